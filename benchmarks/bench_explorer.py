@@ -112,7 +112,7 @@ def bench_run(name: str, run_dir: Path, rng: np.random.Generator) -> bool:
 
 def main() -> int:
     from samm.config import load_study
-    from samm.optimize import run_study
+    from samm.pipeline import run_study
 
     print(f"machine: {machine()}")
     rng = np.random.default_rng(20101213)

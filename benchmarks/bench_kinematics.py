@@ -82,7 +82,7 @@ _COMPILE_SCRIPT = """
 import json, time
 import numpy as np
 from samm.config import load_study
-from samm.mechanisms import _rpr3_kernels as K
+from samm.mechanisms.rpr3 import _kernels as K
 from samm.mechanisms.rpr3 import forward_kinematics_batch, inverse_kinematics
 mech = load_study(preset="harris2010").mechanism
 d = np.ascontiguousarray(inverse_kinematics(mech, np.array([[4.4, 4.0, 1.2]])))
@@ -199,7 +199,7 @@ class Report:
 
 
 def bench_fk(mech, rep, *, n_batch, n_single, n_ref, repeats):
-    from samm.mechanisms import _rpr3_reference as ref
+    from samm.mechanisms.rpr3 import _reference as ref
     from samm.mechanisms.rpr3 import (
         forward_kinematics,
         forward_kinematics_batch,
@@ -284,9 +284,9 @@ def bench_fk(mech, rep, *, n_batch, n_single, n_ref, repeats):
 
 
 def bench_track(mech, rep, *, n_path, n_update, n_ref, repeats):
-    from samm.mechanisms import _rpr3_kernels as K  # noqa: N812
-    from samm.mechanisms import _rpr3_reference as ref
     from samm.mechanisms.rpr3 import TRACK_OK, Tracker, inverse_kinematics, manipulability
+    from samm.mechanisms.rpr3 import _kernels as K  # noqa: N812
+    from samm.mechanisms.rpr3 import _reference as ref
 
     # A smooth closed path inside the workspace, well away from singularities: with 100,000
     # samples, one lap is 100 s of a 1 kHz loop.

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from _common import machine, verdict
 from samm.config import load_study
-from samm.optimize import run_study
+from samm.pipeline import run_study
 
 
 def _best_run(study, repeats: int = 3):

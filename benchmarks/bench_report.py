@@ -19,7 +19,7 @@ from pathlib import Path
 
 from _common import machine, verdict
 from samm.config import load_study
-from samm.optimize import run_study
+from samm.pipeline import run_study
 from samm.report import write_report
 from samm.report._render import default_workers
 

@@ -17,8 +17,8 @@ from samm.config import load_study
 from samm.designs import design_space
 from samm.explorer import create_app
 from samm.explorer.server import ExplorerRun, _bind, _is_loopback, serve, serve_background
-from samm.optimize import run_study
-from samm.store import RunDirectoryError
+from samm.io.store import RunDirectoryError
+from samm.pipeline import run_study
 
 pytest.importorskip("fastapi", reason="the explorer needs fastapi (pip install samm[explore])")
 pytest.importorskip("httpx", reason="the API tests need httpx")

@@ -49,7 +49,7 @@ TIMEOUT_MS = 20_000
 def server(tmp_path_factory):
     from samm.config import load_study
     from samm.explorer.server import serve_background
-    from samm.optimize import run_study
+    from samm.pipeline import run_study
 
     out = tmp_path_factory.mktemp("explorer-browser") / "run"
     run_study(load_study(overrides=SMALL), out, progress=False)

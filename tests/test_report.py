@@ -15,10 +15,10 @@ import pytest
 
 from _tools import require_or_skip
 from samm.config import load_study
-from samm.optimize import run_study
+from samm.io.store import RunDirectoryError
+from samm.pipeline import run_study
 from samm.report import empty_reason, load_run, main, write_report
 from samm.report.html import SECTIONS
-from samm.store import RunDirectoryError
 
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
          "design.r_step=4.4", "selection.thresholds={area={min=4.0}}"]

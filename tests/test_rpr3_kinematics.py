@@ -10,7 +10,6 @@ import pytest
 
 from _designs import random_design
 from samm.errors import SingularPoseError
-from samm.mechanisms import _rpr3_kernels as K  # noqa: N812
 from samm.mechanisms.rpr3 import (
     TRACK_MODE_CHANGE,
     TRACK_NO_CONVERGENCE,
@@ -28,6 +27,7 @@ from samm.mechanisms.rpr3 import (
     track,
     within_limits,
 )
+from samm.mechanisms.rpr3 import _kernels as K  # noqa: N812
 
 
 def _random_poses(rng, n, center=(5.0, 4.0), spread=4.0):

@@ -15,7 +15,6 @@ import pytest
 
 from _designs import random_design
 from samm.config import load_study
-from samm.mechanisms import _rpr3_reference as ref
 from samm.mechanisms.rpr3 import (
     TRACK_OK,
     Rpr3,
@@ -25,6 +24,7 @@ from samm.mechanisms.rpr3 import (
     manipulability,
     track,
 )
+from samm.mechanisms.rpr3 import _reference as ref
 
 ATOL = 1e-8
 MIN_ABS_DET = 0.05

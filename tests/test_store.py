@@ -1,4 +1,4 @@
-"""Tests of samm.store: the run directory (parts, manifest, resume, lock), on real files."""
+"""Tests of samm.io.store: the run directory (parts, manifest, resume, lock), on real files."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
 from samm.errors import SammError  # noqa: E402
-from samm.store import (  # noqa: E402
+from samm.io.store import (  # noqa: E402
     RunDirectoryError,
     RunStore,
     atomic_write_bytes,
@@ -334,7 +334,7 @@ def test_study_hash_is_canonical():
 
 
 def test_import_does_not_load_pyarrow():
-    code = "import sys, samm.store; print('pyarrow' in sys.modules)"
+    code = "import sys, samm.io.store; print('pyarrow' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.strip() == "False"
@@ -362,7 +362,7 @@ def _spawn(code: str, *args: str) -> subprocess.Popen:
 
 LOCK_CHILD = textwrap.dedent(f"""
     import sys, time
-    from samm.store import RunStore
+    from samm.io.store import RunStore
     store = RunStore.open(sys.argv[1], study={STUDY!r})
     with store.lock():
         print("locked", flush=True)
@@ -397,7 +397,7 @@ N_DESIGNS, CHUNK_SIZE = 500, 5  # 100 chunks
 
 WRITER_CHILD = CHUNK_SRC + textwrap.dedent(f"""
     import random, sys, time
-    from samm.store import RunDirectoryError, RunStore
+    from samm.io.store import RunDirectoryError, RunStore
     path, seed = sys.argv[1], int(sys.argv[2])
     rng = random.Random(seed)
     try:

@@ -25,7 +25,7 @@ import pytest
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
-from samm import sweep  # noqa: E402
+from samm.sweep import engine as sweep  # noqa: E402
 from samm.cli import main  # noqa: E402
 from samm.config import load_study  # noqa: E402
 from samm.designs import RPR3_VARIABLES, design_space  # noqa: E402

@@ -409,7 +409,7 @@ def _run_optimize(args) -> int:
     from datetime import datetime
     from pathlib import Path
 
-    from .optimize import run_study
+    from .pipeline import run_study
     from .sweep import DEFAULT_CHUNK_SIZE
 
     study = _study(args)
@@ -480,7 +480,7 @@ def _run_report(args) -> int:
 def _run_explore(args) -> int:
     import importlib.util
 
-    from .store import RunDirectoryError
+    from .io.store import RunDirectoryError
 
     if not 0 <= args.port <= 65535:
         raise UsageError(f"samm explore: error: --port must be from 0 to 65535, got {args.port}")

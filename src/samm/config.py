@@ -334,7 +334,7 @@ def _per_objective(key: str, value: object, n_objectives: int) -> None:
 
 
 def _validate_selection(table: Mapping[str, object]) -> None:
-    """Check a ``[selection]`` table (the selection stage reads it; see samm.optimize)."""
+    """Check a ``[selection]`` table (the selection stage reads it; see samm.pipeline)."""
     _check_keys("selection", table, _SELECTION_KEYS)
     names = _characteristics()
     if table.get("candidates", "all") not in ("all", "best_per_design"):

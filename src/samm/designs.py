@@ -150,7 +150,7 @@ class DesignSpace:
 
     def params(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """Packed kernel parameters of designs ``start:stop``, ndarray of shape (n, 13)."""
-        from .mechanisms._rpr3_kernels import (
+        from .mechanisms.rpr3._kernels import (
             ALPHA,
             BETA,
             D_MAX,
@@ -238,7 +238,7 @@ def _check_geometry(space: DesignSpace) -> None:
         if name == "e" and np.any(col < 0):
             space.mechanism(int(np.argmax(col < 0)))
     p = space.params()
-    from .mechanisms._rpr3_kernels import BETA, D_MAX, D_MIN
+    from .mechanisms.rpr3._kernels import BETA, D_MAX, D_MIN
 
     bad = (p[:, D_MIN] >= p[:, D_MAX]) | (np.abs(np.sin(p[:, BETA])) < 1e-6)
     if np.any(bad):

@@ -4,7 +4,7 @@
 ``pareto.parquet``, ``smart.parquet``, ``summary.json``; fixed names, nothing else) and answers
 the app's questions without any web framework: :meth:`~ExplorerRun.parse_selection` validates a
 selection request, :meth:`~ExplorerRun.select` recomputes the sets with the same chain as
-``samm optimize`` (:func:`samm.optimize.select_sets`, i.e. :mod:`samm.selection`), and
+``samm optimize`` (:func:`samm.pipeline.select_sets`, i.e. :mod:`samm.selection`), and
 :meth:`~ExplorerRun.design`, :meth:`~ExplorerRun.figure_png` and :meth:`~ExplorerRun.study_toml`
 describe, draw and export one design.
 
@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SammError
-from ..store import FORMAT, RunDirectoryError, study_hash
+from ..io.store import FORMAT, RunDirectoryError, study_hash
 from ..sweep import CHARACTERISTICS
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
@@ -218,7 +218,7 @@ class ExplorerRun:
         from ..config import study_from_tables
         from ..designs import design_space
         from ..errors import ConfigError
-        from ..optimize import selection_settings
+        from ..pipeline import selection_settings
 
         self.path = Path(path)
         if not self.path.is_dir():
@@ -315,7 +315,7 @@ class ExplorerRun:
         }
 
     def parse_selection(self, body: Mapping[str, Any]) -> dict:
-        """Validate a ``/api/select`` body into the settings of :func:`samm.optimize.select_sets`.
+        """Validate a ``/api/select`` body into the settings of :func:`samm.pipeline.select_sets`.
 
         Every key is optional; a key left out takes the run's value. ``thresholds`` (when
         given) is the whole set: ``{name: {"min": x, "max": y}}``, either side null or absent.
@@ -463,7 +463,7 @@ class ExplorerRun:
             characteristics, best first; ``counts``; ``elapsed_ms``.
         """
         from .. import selection as sel
-        from ..optimize import select_sets
+        from ..pipeline import select_sets
 
         t0 = time.perf_counter()
         needed = {"design_id", "workspace", *settings["thresholds"],

@@ -29,13 +29,12 @@ Each mechanism supplies five kernels, registered below under its ``kernel_id``:
 from __future__ import annotations
 
 from .._jit import jit
-from . import _rpr3_kernels as _rpr3
-from . import _serial2r_kernels as _serial2r
+from ._ids import RPR3, SERIAL2R
+from .rpr3 import _kernels as _rpr3
+from .serial2r import _kernels as _serial2r
 
 __all__ = ["RPR3", "SERIAL2R", "box", "grid", "omega_all", "point", "prepare", "reject", "span"]
 
-RPR3 = 0
-SERIAL2R = 1
 
 
 @jit(inline="always")

@@ -1,6 +1,6 @@
 """Reading a finished study's run directory into what the report shows.
 
-The run directory is the one :func:`samm.optimize.run_study` writes: ``manifest.json`` (the
+The run directory is the one :func:`samm.pipeline.run_study` writes: ``manifest.json`` (the
 resolved study), ``summary.json`` (counts, timings, selection settings, ranked rows),
 ``candidates.parquet``, ``pareto.parquet`` and ``smart.parquet``.
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..store import RunDirectoryError
+from ..io.store import RunDirectoryError
 
 __all__ = ["THESIS", "RunData", "empty_reason", "load_run", "threshold_mask"]
 

@@ -12,10 +12,10 @@ import math
 import numpy as np
 from numba import prange
 
-from ._jit import jit
-from .maps import EARLY_CHECKS, location_value
-from .mechanisms import _dispatch as _kernels
-from .workspaces import N_COLUMNS, _characterize_kernel, _label_kernel
+from .._jit import jit
+from ..maps import EARLY_CHECKS, location_value
+from ..mechanisms import _dispatch as _kernels
+from ..workspaces import N_COLUMNS, _characterize_kernel, _label_kernel
 
 __all__ = ["sweep_chunk"]
 

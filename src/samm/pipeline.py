@@ -147,7 +147,7 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
     -------
     StudyResult
     """
-    from .cluster import dask_client
+    from .sweep.dask import dask_client
 
     t_start = time.perf_counter()
     space = design_space(study)
@@ -241,7 +241,7 @@ def _write_table(path: Path, table) -> None:
 
     import pyarrow.parquet as pq
 
-    from .store import atomic_write_bytes
+    from .io.store import atomic_write_bytes
 
     buf = io.BytesIO()
     pq.write_table(table, buf)

@@ -1,6 +1,6 @@
 """Plain NumPy/SciPy reference kinematics of the planar 3-RPR mechanism (no Numba).
 
-A slow, careful implementation written independently of :mod:`samm.mechanisms._rpr3_kernels`, for
+A slow, careful implementation written independently of :mod:`samm.mechanisms.rpr3._kernels`, for
 tests and benchmarks to check the kernels against. It shares only the closed-form geometry of
 :mod:`samm.mechanisms.rpr3` (inverse kinematics, Jacobian, det J).
 
@@ -48,7 +48,7 @@ import math
 import numpy as np
 from scipy import optimize
 
-from .rpr3 import Rpr3, inverse_kinematics, jacobian, manipulability
+from . import Rpr3, inverse_kinematics, jacobian, manipulability
 
 __all__ = ["FK_RESIDUAL", "N_SCAN", "fk_reference", "scan_function", "track_reference"]
 

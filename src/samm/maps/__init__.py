@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
-from ._jit import jit
-from .mechanisms import _dispatch as _kernels
+from .._jit import jit
+from ..mechanisms import _dispatch as _kernels
 
 __all__ = ["ManipulabilityMap", "check_step", "fixed_phi_map", "grid_axis", "phi_range_map",
            "phi_samples"]

@@ -47,7 +47,7 @@ from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import SammError
+from ..errors import SammError
 
 if TYPE_CHECKING:  # pragma: no cover
     import pyarrow

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .._jit import jit
+from ..._jit import jit
 
 # Layout of the packed parameter vector.
 P_X, P_Y, Q_X, Q_Y, R_X, R_Y, H1, H2, BETA, E, ALPHA, D_MIN, D_MAX = range(13)

@@ -28,7 +28,7 @@ from typing import Literal
 
 import numpy as np
 
-from ._jit import jit
+from .._jit import jit
 
 __all__ = [
     "DEFAULT_OBJECTIVES",

@@ -28,12 +28,12 @@ from functools import cached_property
 
 import numpy as np
 
-from .._checks import finite_number
-from .._units import tidy_degrees
-from ..errors import ConfigError, SingularPoseError
-from . import _rpr3_kernels as _k
-from ._dispatch import RPR3
-from .base import Drawing
+from ..._checks import finite_number
+from ..._units import tidy_degrees
+from ...errors import ConfigError, SingularPoseError
+from .._ids import RPR3
+from ..base import Drawing
+from . import _kernels as _k
 
 __all__ = [
     "TRACK_MODE_CHANGE",
@@ -553,7 +553,7 @@ def track(mech: Rpr3, lengths, previous_pose, *, max_iter: int = 20) -> tuple[np
     aspect (a valid pose for those lengths, near the true one) or reports a failure;
     ``TRACK_MODE_CHANGE`` flags the cases where Newton lands in the other aspect. For the loop
     itself use :class:`Tracker` (no allocation per call) or call the kernel
-    ``samm.mechanisms._rpr3_kernels.track`` from compiled code.
+    ``samm.mechanisms.rpr3._kernels.track`` from compiled code.
 
     Parameters
     ----------

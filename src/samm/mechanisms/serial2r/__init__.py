@@ -32,10 +32,10 @@ from functools import cached_property
 
 import numpy as np
 
-from .._checks import positive_number
-from ..errors import ConfigError
-from ._dispatch import SERIAL2R
-from .base import Drawing
+from ..._checks import positive_number
+from ...errors import ConfigError
+from .._ids import SERIAL2R
+from ..base import Drawing
 
 __all__ = ["Serial2R", "forward_kinematics", "inverse_kinematics", "jacobian", "manipulability"]
 

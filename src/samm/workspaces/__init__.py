@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ._jit import jit
+from .._jit import jit
 
 __all__ = ["Workspaces", "characterize", "label"]
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._jit import jit
+from ..._jit import jit
 
 
 @jit

@@ -1,0 +1,4 @@
+"""The integer id of each mechanism's kernels in :mod:`samm.mechanisms._dispatch`."""
+
+RPR3 = 0
+SERIAL2R = 1

@@ -1,0 +1,125 @@
+"""The sweep engine: the candidate rows of a range of designs, from the compiled sweep kernel.
+
+Every design is mapped over its own handle grid at ``workspace.h_step`` and its workspaces
+characterized (:mod:`samm.sweep._kernels`); one row per workspace.
+
+Columns of the candidate table: the design variables of the mechanism (angles in degrees),
+``design_id``, ``workspace`` (its rank within the design, 0 = largest), then the characteristics
+of :class:`samm.workspaces.Workspaces`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..designs import RPR3_VARIABLES, DesignSpace
+from ..maps import check_order, check_step, phi_samples
+from ..workspaces import COLUMNS as WORKSPACE_COLUMNS
+from ..workspaces import N_COLUMNS
+
+__all__ = ["CHARACTERISTICS", "DEFAULT_CHUNK_SIZE", "candidate_columns", "sweep_designs"]
+
+CHARACTERISTICS = tuple(c for c in WORKSPACE_COLUMNS if c != "label")
+_INT_COLUMNS = {"design_id", "workspace", "sign", "area_points", "perimeter_points"}
+DEFAULT_CHUNK_SIZE = 2048
+_CAPACITY = 64  # workspaces per design kept in the kernel's buffer; more are redone alone
+
+
+def candidate_columns() -> list[str]:
+    """The columns of the candidate table, in order."""
+    return [*RPR3_VARIABLES, "design_id", "workspace", *CHARACTERISTICS]
+
+
+@dataclass(frozen=True)
+class _Grid:
+    step: float
+    phis: np.ndarray  # in checking order
+    threshold: float
+
+
+def _grid(settings, step: float, natural_phi_order: bool = False) -> _Grid:
+    phis = phi_samples(settings.phi_min, settings.phi_max, settings.phi_step)
+    if not natural_phi_order:
+        phis = phis[check_order(phis.size)]
+    check_step("step", step)
+    return _Grid(float(step), phis, float(settings.threshold))
+
+
+def _kernel_rows(kind: int, params: np.ndarray, grid: _Grid, capacity: int,
+                 flags: int = 15):
+    import numba
+
+    from ._kernels import sweep_chunk
+
+    rows = np.empty((params.shape[0], capacity, N_COLUMNS))
+    counts = np.empty(params.shape[0], dtype=np.int64)
+    # Small parallel chunks balance designs of very different cost between threads.
+    with numba.parallel_chunksize(16):
+        sweep_chunk(kind, params, grid.step, grid.phis, grid.threshold, rows, counts, flags)
+    return rows, counts
+
+
+def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
+                  step: float | None = None, flags: int = 15,
+                  natural_phi_order: bool = False) -> dict[str, np.ndarray]:
+    """Candidate rows (one per workspace) of designs ``start:stop``, as columns.
+
+    Parameters
+    ----------
+    space : DesignSpace
+    start, stop : int
+        Design ids (rows of the space).
+    settings : WorkspaceSettings
+    step : float, optional
+        Handle grid step (``settings.h_step`` by default).
+    flags, natural_phi_order
+        Switch the pruning ideas off, for benchmarks only (see
+        :func:`samm.sweep._kernels.sweep_chunk`); the rows are the same.
+
+    Returns
+    -------
+    dict of str to ndarray
+        The columns of :func:`candidate_columns`.
+    """
+    step = settings.h_step if step is None else step
+    grid = _grid(settings, step, natural_phi_order)
+    kind = space.base.kernel_id
+    params = np.ascontiguousarray(space.params(start, stop))
+    rows, counts = _kernel_rows(kind, params, grid, _CAPACITY, flags)
+    parts = []
+    for d in range(params.shape[0]):
+        k = int(counts[d])
+        if k < 0:  # more workspaces than the buffer held: redo this design with room for all
+            r, c = _kernel_rows(kind, params[d : d + 1], grid, -k, flags)
+            k = int(c[0])
+            parts.append((d, r[0, :k]))
+        elif k > 0:
+            parts.append((d, rows[d, :k]))
+    n_rows = sum(len(r) for _, r in parts)
+    local = np.concatenate([np.full(len(r), d, dtype=np.int64) for d, r in parts]) if parts \
+        else np.empty(0, dtype=np.int64)
+    chars = np.vstack([r for _, r in parts]) if parts else np.empty((0, N_COLUMNS))
+    columns: dict[str, np.ndarray] = {}
+    base = space.base.to_table()
+    varied = {name: j for j, name in enumerate(space.names)}
+    for name in RPR3_VARIABLES:
+        if name in varied:
+            columns[name] = space.values[start + local, varied[name]].astype(np.float64)
+        else:
+            key = name[:6] if name.startswith("base_") else name
+            value = base[key][0 if name.endswith("_x") else 1] if name.startswith("base_") \
+                else base[key]
+            columns[name] = np.full(n_rows, float(value))
+    columns["design_id"] = start + local
+    columns["workspace"] = np.concatenate([np.arange(len(r), dtype=np.int64) for _, r in parts]) \
+        if parts else np.empty(0, dtype=np.int64)
+    for j, name in enumerate(WORKSPACE_COLUMNS):
+        if name == "label":
+            continue
+        col = chars[:, j]
+        columns[name] = col.astype(np.int64) if name in _INT_COLUMNS else col
+    return columns
+
+
