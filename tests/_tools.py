@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+from pathlib import Path
 
 import pytest
 
@@ -12,3 +14,20 @@ def require_or_skip(reason: str) -> None:
     if os.environ.get("SAMM_REQUIRE_BROWSER") == "1":
         pytest.fail(f"{reason} (SAMM_REQUIRE_BROWSER=1: CI must install it)")
     pytest.skip(reason)
+
+
+def chromium() -> str | None:
+    """The Chromium binary the browser tests drive, or None where there is none.
+
+    Looked for in ``SAMM_CHROMIUM``, ``/usr/bin/chromium``, then ``chromium`` and
+    ``chromium-browser`` on the PATH. ``SAMM_NO_BROWSER=1`` answers None whatever is installed:
+    it shows what a machine without a browser does (the browser tests skip, or fail under
+    ``SAMM_REQUIRE_BROWSER=1``).
+    """
+    if os.environ.get("SAMM_NO_BROWSER") == "1":
+        return None
+    for candidate in (os.environ.get("SAMM_CHROMIUM"), "/usr/bin/chromium",
+                      shutil.which("chromium"), shutil.which("chromium-browser")):
+        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
+            return candidate
+    return None

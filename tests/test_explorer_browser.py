@@ -1,44 +1,46 @@
 """The design explorer end to end: a real uvicorn server, Chromium driven by Playwright.
 
 Skipped when Playwright's Python package or a Chromium binary is missing (CI installs both:
-``pip install playwright`` and Debian's ``chromium``; ``playwright install`` is never needed).
+``pip install playwright`` and Debian's ``chromium``; ``playwright install`` is never needed),
+and then before the study is run or a browser launched. ``SAMM_REQUIRE_BROWSER=1`` (CI) turns the
+skip into a failure; ``SAMM_NO_BROWSER=1`` hides an installed Chromium, to check the skip.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-from _tools import require_or_skip
+from _tools import chromium, require_or_skip
 
 pytest.importorskip("fastapi", reason="the explorer needs fastapi (pip install samm[explore])")
 pytest.importorskip("uvicorn", reason="the explorer needs uvicorn (pip install samm[explore])")
 pytest.importorskip("pyarrow")
-sync_api = pytest.importorskip("playwright.sync_api",
-                               reason="Playwright is not installed (pip install playwright)")
+try:
+    from playwright import sync_api
+except ImportError:  # skipped below, or a failure under SAMM_REQUIRE_BROWSER=1
+    sync_api = None
+
+CHROMIUM = chromium()
 
 
-def _chromium() -> str | None:
-    for candidate in (os.environ.get("SAMM_CHROMIUM"), "/usr/bin/chromium",
-                      shutil.which("chromium"), shutil.which("chromium-browser")):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return candidate
-    return None
+@pytest.fixture(scope="module", autouse=True)
+def _needs_a_browser():
+    """Skip (or, under SAMM_REQUIRE_BROWSER=1, fail) before any other fixture of this module.
 
-
-CHROMIUM = _chromium()
-
-
-@pytest.fixture(autouse=True)
-def _needs_chromium():
+    Module-scoped and autouse, so it runs before the module-scoped ``server`` and ``browser``
+    fixtures: on a machine without Chromium nothing is launched or computed, the tests skip.
+    """
+    if sync_api is None:
+        require_or_skip("Playwright is not installed (pip install playwright)")
     if CHROMIUM is None:
         require_or_skip("no Chromium binary (apt-get install chromium, or set SAMM_CHROMIUM)")
+
+
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
 SMALL = ["workspace.h_step=0.8", "design.q_step=2.2", "design.r_step=4.4"]

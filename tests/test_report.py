@@ -13,7 +13,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from _tools import require_or_skip
+from _tools import chromium, require_or_skip
 from samm.config import load_study
 from samm.io.store import RunDirectoryError
 from samm.pipeline import run_study
@@ -72,7 +72,7 @@ def _assert_not_blank(image) -> None:
 
 
 def _chromium_screenshot(html_path, tmp_path):
-    exe = shutil.which("chromium")
+    exe = chromium()
     if exe is None:
         require_or_skip("chromium is not installed (apt-get install chromium); CI installs it")
     shot = tmp_path / "shot.png"
