@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo test lint bench clean
+.PHONY: install demo test test-fast lint bench clean
 
 install: $(STAMP)
 
@@ -24,8 +24,14 @@ demo: install
 lint: install
 	$(BIN)/ruff check src tests benchmarks
 
+# The whole suite. Without Chromium the browser tests skip (SAMM_REQUIRE_BROWSER=1 makes them
+# fail instead, as in CI: .ci/run).
 test: lint
 	$(BIN)/python -m pytest
+
+# The inner loop: lint and every test not marked slow (`pytest -m slow` runs just those).
+test-fast: lint
+	$(BIN)/python -m pytest -m "not slow"
 
 bench: install
 	$(BIN)/python benchmarks/bench_kinematics.py

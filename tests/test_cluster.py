@@ -38,11 +38,13 @@ def cluster():
         yield c
 
 
+@pytest.mark.slow
 def test_local_cluster_gives_identical_results(study, reference, tmp_path):
     result = run_sweep(study, tmp_path / "run", chunk_size=64, progress=False, workers=2)
     assert pq.read_table(result.candidates).equals(reference)
 
 
+@pytest.mark.slow
 def test_existing_scheduler_and_resume(study, reference, cluster, tmp_path):
     out = tmp_path / "run"
 
@@ -62,6 +64,7 @@ def test_existing_scheduler_and_resume(study, reference, cluster, tmp_path):
     assert pq.read_table(result.candidates).equals(reference)
 
 
+@pytest.mark.slow
 def test_a_killed_worker_is_survived(study, reference, cluster, tmp_path):
     with distributed.Client(cluster) as client:
         pids = list(client.run(os.getpid).values())
@@ -87,6 +90,7 @@ def test_scheduler_and_workers_are_exclusive(study, tmp_path):
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_leaves_no_run_behind(study, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(SammError, match="cannot reach the Dask scheduler"):

@@ -19,6 +19,7 @@ ISSUE_ARGS = ["--preset", "harris2010", "--set", "mechanism.base_q=[2.2,0]",
               "--set", "mechanism.base_r=[2.2,2.2]", "--set", "workspace.h_step=0.3"]
 
 
+@pytest.mark.slow
 def test_evaluate_json_as_the_issue_shows(capsys):
     assert main(["evaluate", *ISSUE_ARGS, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -26,6 +26,7 @@ except ImportError:  # skipped below, or a failure under SAMM_REQUIRE_BROWSER=1
     sync_api = None
 
 CHROMIUM = chromium()
+pytestmark = pytest.mark.slow  # a server over a fresh run, and a browser
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -108,6 +108,7 @@ def test_weights_change_the_ranking(tmp_path):
     assert b["final_compactness"][top_b] == pytest.approx(np.min(b["final_compactness"]))
 
 
+@pytest.mark.slow
 def test_table_output(capsys, tmp_path):
     assert main(["optimize", *SMALL, "--out", str(tmp_path / "r"), "--no-progress"]) == 0
     out = capsys.readouterr().out
@@ -118,6 +119,7 @@ def test_table_output(capsys, tmp_path):
     assert "results in" in out
 
 
+@pytest.mark.slow
 def test_no_arguments_runs_the_default_study_into_results(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "samm", "optimize"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=600)

@@ -150,10 +150,12 @@ def test_every_figure_is_written_embedded_and_not_blank(page, run_dir):
         assert len(root.findall(f".//{svg_ns}path")) > 10, p.name
 
 
+@pytest.mark.slow  # drives Chromium
 def test_the_page_renders_in_headless_chromium(report, tmp_path):
     _assert_not_blank(_chromium_screenshot(report, tmp_path))
 
 
+@pytest.mark.slow
 def test_figures_are_the_same_drawn_in_one_process(run_dir, report, tmp_path):
     copy = tmp_path / "run"
     shutil.copytree(run_dir, copy)
@@ -164,6 +166,7 @@ def test_figures_are_the_same_drawn_in_one_process(run_dir, report, tmp_path):
         assert (copy / "figures" / p.name).read_bytes() == p.read_bytes(), p.name
 
 
+@pytest.mark.slow  # drives Chromium
 def test_an_empty_reduced_set_still_renders_and_says_why(empty_run, tmp_path):
     path = write_report(empty_run)
     page = path.read_text("utf-8")
@@ -243,6 +246,7 @@ def test_importing_the_report_draws_nothing():
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_cli_report_and_optimize_write_the_page(empty_run, tmp_path, capsys):
     from samm.cli import main as samm_main
 

@@ -285,6 +285,7 @@ def test_default_thread_count_after_an_explicit_one(tmp_path):
 # --------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_sigkill_at_random_moments_then_resume_equals_uninterrupted_run(tmp_path):
     args = ["--chunk-size", str(KILL_CHUNK), "--no-progress", *sets(KILL)]
     ref = samm_run("optimize", "--out", str(tmp_path / "ref"), *args)
@@ -560,6 +561,7 @@ def _peak(tmp_path: Path, name: str, overrides: list[str]) -> dict:
     return json.loads(proc.stdout)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="ru_maxrss in kB on Linux")
 def test_peak_memory_does_not_grow_with_the_number_of_designs(tmp_path):
     coarse = ["workspace.h_step=2.0"]

@@ -403,7 +403,7 @@ def assert_same(a: Workspaces, b: Workspaces, scale: float):
 SHAPES = [(1, 1), (1, 17), (23, 1), (2, 2), (40, 40), (31, 57), (64, 19), (80, 90)]
 
 
-@pytest.mark.parametrize("kind", ["smooth", "noise"])
+@pytest.mark.parametrize("kind", ["smooth", pytest.param("noise", marks=pytest.mark.slow)])
 def test_kernel_matches_reference(kind):
     rng = np.random.default_rng(SEED + (kind == "noise"))
     make = random_smooth_map if kind == "smooth" else random_sign_noise
