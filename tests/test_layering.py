@@ -44,7 +44,9 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 
 # (importing module, imported module) -> why it is there. Function-level imports only; each is
-# to be removed by the work named in its reason, and then removed from this table.
+# to be removed by the work named in its reason, and then removed from this table. (config's
+# function-level `from .sweep import CHARACTERISTICS`, the other half of the config <-> sweep
+# cycle, points down a layer and so is no exception; the cycle ends with the entry below.)
 KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {
     ("samm.sweep.dask", "samm.config"):
         "a Dask worker rebuilds the Study from its tables (study_from_tables); to go when the "
@@ -217,7 +219,7 @@ def unplaced(root: Path, layers: dict[str, int] = LAYERS, package: str = PACKAGE
 def test_every_module_has_a_layer():
     missing = unplaced(SRC)
     assert missing == [], (f"modules with no layer: {missing}; place their top-level part in "
-                           "LAYER_ORDER (tests/test_layering.py) and docs/architecture.md")
+                           "LAYER_ORDER (tests/test_layering.py) and in docs/architecture.md")
 
 
 def test_the_layers_name_only_parts_that_exist():
