@@ -25,7 +25,7 @@ pytestmark = pytest.mark.slow
 
 def _pytest(**env: str) -> tuple[int, str]:
     environ = {k: v for k, v in os.environ.items()
-               if k not in {"SAMM_REQUIRE_BROWSER", "SAMM_NO_BROWSER"}}
+               if k not in {"SAMM_REQUIRE_BROWSER", "SAMM_NO_BROWSER", "PYTEST_ADDOPTS"}}
     environ.update(env)
     done = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
@@ -35,7 +35,8 @@ def _pytest(**env: str) -> tuple[int, str]:
 
 
 def _summary(output: str) -> dict[str, int]:
-    last = output.strip().splitlines()[-1]
+    """Pytest's closing line as counts: ``{"skipped": 3}``, ``{"error": 3}``, ..."""
+    last = [line for line in output.splitlines() if re.search(r" in [\d.]+s\b", line)][-1]
     return {word.rstrip("s"): int(n) for n, word in re.findall(r"(\d+) (\w+)", last)}
 
 
