@@ -183,10 +183,24 @@ def test_an_empty_reduced_set_still_renders_and_says_why(empty_run, tmp_path):
     _assert_not_blank(_chromium_screenshot(path, tmp_path))
 
 
+def _set_unit(run_dir, unit: str) -> None:
+    """Make a run's study state ``unit`` (the labels follow the run's unit, not a flag)."""
+    from samm.io.store import study_hash
+
+    manifest = json.loads((run_dir / "manifest.json").read_text())
+    manifest["study"]["unit"] = unit
+    manifest["study_hash"] = study_hash(manifest["study"])
+    (run_dir / "manifest.json").write_text(json.dumps(manifest))
+    summary = json.loads((run_dir / "summary.json").read_text())
+    summary["unit"] = unit
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+
+
 def test_without_figures(empty_run, tmp_path):
     copy = tmp_path / "run"
     shutil.copytree(empty_run, copy, ignore=shutil.ignore_patterns("figures", "report.html"))
-    path = write_report(copy, figures=False, unit="mm")
+    _set_unit(copy, "mm")
+    path = write_report(copy, figures=False)
     page = path.read_text("utf-8")
     assert not (copy / "figures").exists()
     assert "data:image" not in page

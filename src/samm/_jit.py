@@ -23,13 +23,16 @@ def _invalidate_stale_caches() -> None:
 
     Numba checks only the cached function's own file, not the kernels it calls from other
     modules, so an edited callee could be served stale. A stamp of the content of every module
-    that defines kernels guards them all instead; a read-only install is left alone.
+    that defines kernels, or holds constants they read (marked ``__kernel_constants__``, e.g.
+    the characteristics' column indices), guards them all instead; a read-only install is left
+    alone.
     """
     package = Path(__file__).resolve().parent
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
-        if path.name == "_jit.py" or b"_jit import jit" in text:  # the modules with kernels
+        if (path.name == "_jit.py" or b"_jit import jit" in text
+                or b"__kernel_constants__ = True" in text):  # kernels and their constants
             digest.update(path.relative_to(package).as_posix().encode())
             digest.update(text)
     stamp_text = digest.hexdigest()

@@ -34,8 +34,8 @@ _STUDY_HELP = """\
 The mechanism comes from a study file (STUDY, TOML; its [mechanism] table) or a built-in preset
 (--preset NAME); with neither, the default preset harris2010 is used. Repeated
 --set section.key=VALUE overrides any value (VALUE in TOML syntax, e.g.
---set mechanism.base_q=[10,0] --set mechanism.beta=60). Lengths are in the study's unit,
-angles in degrees."""
+--set mechanism.base_q=[10,0] --set mechanism.beta=60). Lengths are in the study's unit
+(its top-level unit: in, mm, cm or m; --set unit=mm), angles in degrees."""
 
 
 def _add_study_args(p: argparse.ArgumentParser) -> None:
@@ -182,12 +182,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Write DIR/report.html (one self-contained page: figures"
                        " embedded, no script, no network) and DIR/figures/ (each figure as PNG"
                        " and SVG) for the run directory DIR of 'samm optimize'; print the"
-                       " page's path.")
+                       " page's path. Lengths are labelled in the study's unit, as the run"
+                       " stored it.")
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
                    help="draw the figures (default: yes; needs matplotlib)")
-    p.add_argument("--unit", default="in", metavar="UNIT",
-                   help="the study's length unit, for labels (default: in)")
     p.set_defaults(run=_run_report)
 
     p = sub.add_parser("preset", help="list the built-in presets or print one as a study file",
@@ -239,7 +238,13 @@ def _header(study) -> str:
     m = study.mechanism
     return (f"{study.name} ({m.type}): P=({m.base_p[0]:g}, {m.base_p[1]:g})"
             f" Q=({m.base_q[0]:g}, {m.base_q[1]:g}) R=({m.base_r[0]:g}, {m.base_r[1]:g}),"
-            f" legs {m.d_min:g}..{m.d_max:g}")
+            f" legs {m.d_min:g}..{m.d_max:g} {study.unit}")
+
+
+def _units(study):
+    from .workspaces.characteristics import Units
+
+    return Units.of_study(study)
 
 
 def _run_ik(args) -> int:
@@ -340,18 +345,21 @@ def _plot_path(args):
     return path
 
 
-_COLUMNS = (("sign", "sign", "{:+d}"), ("area_points", "area pts", "{:d}"),
-            ("area", "area", "{:.4g}"), ("perimeter_points", "perim pts", "{:d}"),
-            ("compactness", "compact", "{:.4g}"), ("mean", "mean", "{:.4g}"),
-            ("std", "std", "{:.4g}"), ("median", "median", "{:.4g}"),
-            ("inscribed_radius", "r inscr", "{:.4g}"))
+# The characteristics ``samm evaluate`` prints, and how; their headers and units come from the
+# registry (samm.workspaces.characteristics).
+_COLUMNS = (("sign", "{:+d}"), ("area_points", "{:d}"), ("area", "{:.4g}"),
+            ("perimeter_points", "{:d}"), ("compactness", "{:.4g}"), ("mean", "{:.4g}"),
+            ("std", "{:.4g}"), ("median", "{:.4g}"), ("inscribed_radius", "{:.4g}"))
 
 
-def _workspace_table(rows: list[dict]) -> list[str]:
-    head = "  ".join(f"{title:>9}" for _, title, _ in _COLUMNS)
+def _workspace_table(rows: list[dict], units) -> list[str]:
+    heads = [units.header(key) for key, _ in _COLUMNS]
+    widths = [max(9, len(h)) for h in heads]
+    head = "  ".join(f"{h:>{w}}" for h, w in zip(heads, widths, strict=True))
     lines = [f"  {'#':>3}  {head}"]
     for i, r in enumerate(rows, 1):
-        cells = "  ".join(f"{fmt.format(r[key]):>9}" for key, _, fmt in _COLUMNS)
+        cells = "  ".join(f"{fmt.format(r[key]):>{w}}"
+                          for (key, fmt), w in zip(_COLUMNS, widths, strict=True))
         lines.append(f"  {i:>3}  {cells}")
     return lines
 
@@ -363,18 +371,20 @@ def _run_evaluate(args) -> int:
     step = _step(args, study.workspace.h_step)
     plot = _plot_path(args)
     ev = evaluate(study.mechanism, study.workspace, step=step)
-    payload = ev.to_dict()
+    units = _units(study)
+    payload = {**ev.to_dict(), "unit": study.unit,
+               "units": units.column_units(c for c, _ in _COLUMNS)}
     m = payload["map"]
     lines = [_header(study) if study.mechanism.type == "rpr3" else study.name,
-             f"map: {m['nx']} x {m['ny']} points at step {m['step']:g}, {m['phi_samples']}"
-             f" orientations {m['phi_min']:g}..{m['phi_max']:g} deg, T = {m['threshold']:g};"
-             f" {m['usable_points']} usable points",
+             f"map: {m['nx']} x {m['ny']} points at step {m['step']:g} {study.unit},"
+             f" {m['phi_samples']} orientations {m['phi_min']:g}..{m['phi_max']:g} deg,"
+             f" T = {m['threshold']:g} {units.det_j}; {m['usable_points']} usable points",
              f"{len(payload['workspaces'])} workspace(s), largest first:"]
-    lines += _workspace_table(payload["workspaces"])
+    lines += _workspace_table(payload["workspaces"], units)
     if plot is not None:
         from .plotting import plot_evaluation
 
-        plot_evaluation(ev, plot)
+        plot_evaluation(ev, plot, unit=study.unit)
         payload["plot"] = str(plot)
         lines.append(f"figure written to {plot}")
     _emit(args, payload, "\n".join(lines))
@@ -391,10 +401,11 @@ def _run_map(args) -> int:
         raise UsageError("samm map: error: --phi must be finite")
     plot = _plot_path(args)
     fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step)
-    plot_fixed_phi_map(fmap, study.mechanism, plot)
+    plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit)
     v = fmap.values
     reach = np.isfinite(v)
-    payload = {"design": study.mechanism.to_table(), "phi": args.phi, "step": step,
+    payload = {"design": study.mechanism.to_table(), "unit": study.unit, "phi": args.phi,
+               "step": step,
                "points": int(v.size), "reachable_points": int(reach.sum()),
                "positive_points": int((v > 0).sum()), "negative_points": int((v < 0).sum()),
                "plot": str(plot)}
@@ -439,6 +450,8 @@ def _run_optimize(args) -> int:
                        threads=args.threads, progress=args.progress,
                        scheduler=args.scheduler, workers=args.workers)
     summary = {**result.summary, "run_directory": str(out)}
+    for warning in summary.get("warnings", []):
+        print(f"samm optimize: warning: {warning}", file=sys.stderr)
     c, t = summary["counts"], summary["timings"]
     lines = [f"{study.name}: {c['designs']} designs -> {c['workspaces']} candidate workspaces"
              f" -> {c['post_threshold']} after thresholds -> {c['pareto']} Pareto-optimal"
@@ -449,15 +462,19 @@ def _run_optimize(args) -> int:
     if summary["resumed_chunks"]:
         lines.append(f"resumed: {summary['resumed_chunks']} chunk(s) were already done")
     if summary["smart"]:
-        lines.append(f"ranked designs (final step {summary['final_step']:g}):")
-        lines.append(f"  {'rank':>4} {'score':>6} {'design':>6}  {'Q':>14}  {'R':>14}"
-                     f" {'area':>8} {'compact':>8} {'mean':>7} {'std':>7}")
+        units = _units(study)
+        h = {k: units.header(k) for k in ("area", "compactness", "mean", "std")}
+        w = {k: max(len(v), n) for (k, v), n in zip(h.items(), (8, 8, 7, 7), strict=True)}
+        lines.append(f"ranked designs (final step {summary['final_step']:g} {study.unit}):")
+        lines.append(f"  {'rank':>4} {'score':>6} {'design':>6}  {'Q':>14}  {'R':>14} "
+                     + " ".join(f"{h[k]:>{w[k]}}" for k in h))
         for r in summary["smart"]:
             q = f"({r['base_q_x']:g}, {r['base_q_y']:g})"
             rr = f"({r['base_r_x']:g}, {r['base_r_y']:g})"
             lines.append(f"  {r['rank']:>4} {r['score']:6.3f} {r['design_id']:>6}  {q:>14}"
-                         f"  {rr:>14} {r['final_area']:8.3f} {r['final_compactness']:8.3f}"
-                         f" {r['final_mean']:7.4f} {r['final_std']:7.4f}")
+                         f"  {rr:>14} {r['final_area']:{w['area']}.3f}"
+                         f" {r['final_compactness']:{w['compactness']}.3f}"
+                         f" {r['final_mean']:{w['mean']}.4f} {r['final_std']:{w['std']}.4f}")
     else:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")
@@ -473,7 +490,7 @@ def _run_optimize(args) -> int:
 def _run_report(args) -> int:
     from .report import write_report
 
-    print(write_report(args.run_dir, figures=args.figures, unit=args.unit))
+    print(write_report(args.run_dir, figures=args.figures))
     return 0
 
 

@@ -1,8 +1,11 @@
 """Study files: TOML schema, built-in presets and ``--set section.key=VALUE`` overrides.
 
-A study file has top-level ``name`` and ``description`` and the tables ``[mechanism]``,
-``[workspace]``, ``[design]`` and ``[selection]``. Angles are in degrees in the file. Every error
-names the key and the value (:class:`samm.errors.ConfigError`).
+A study file has top-level ``name``, ``description`` and ``unit`` and the tables
+``[mechanism]``, ``[workspace]``, ``[design]`` and ``[selection]``. ``unit`` is the study's length
+unit, one of ``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every length of the study is in
+it — the mechanism's, the handle steps, the design steps, the threshold T on det J (a length for
+the 3-RPR) and the thresholds on lengths and areas — and every label says it. Angles are in
+degrees in the file. Every error names the key and the value (:class:`samm.errors.ConfigError`).
 
 Examples
 --------
@@ -28,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from ._checks import finite_number, positive_number
-from ._units import tidy_degrees
+from ._units import DEFAULT_UNIT, check_unit, tidy_degrees
 from .errors import ConfigError
 from .mechanisms import mechanism_from_table
 
@@ -45,7 +48,8 @@ __all__ = [
 
 DEFAULT_PRESET = "harris2010"
 _SECTIONS = ("mechanism", "workspace", "design", "selection")
-_TOP_KEYS = ("name", "description", *_SECTIONS)
+_SCALARS = ("name", "description", "unit")
+_TOP_KEYS = (*_SCALARS, *_SECTIONS)
 
 
 def _check_keys(section: str, table: Mapping[str, object], known: Iterable[str]) -> None:
@@ -59,18 +63,20 @@ def _check_keys(section: str, table: Mapping[str, object], known: Iterable[str])
 
 @dataclass(frozen=True, kw_only=True)
 class WorkspaceSettings:
-    """How a design's manipulability map is sampled (method.md §2.2); angles in radians.
+    """How a design's manipulability map is sampled (method.md §2.2); angles in radians,
+    lengths in the study's unit.
 
     Attributes
     ----------
     h_step : float
-        Handle grid step of the design sweep (thesis: 1/1.76).
+        Handle grid step of the design sweep (thesis: 1/1.76 in).
     final_h_step : float
-        Handle grid step of the final characterization (thesis: 0.30).
+        Handle grid step of the final characterization (thesis: 0.30 in).
     phi_min, phi_max, phi_step : float
         Orientation range sampled from phi_min to phi_max in steps of phi_step (radians).
     threshold : float
-        Ill-conditioning threshold T on |det J| (thesis: 0.1).
+        Ill-conditioning threshold T on |det J|, in det J's unit (a length for the 3-RPR;
+        thesis: 0.1 in).
     """
 
     h_step: float = 1.0 / 1.76
@@ -130,6 +136,9 @@ class Study:
     ----------
     name : str
     description : str
+    unit : str
+        The study's length unit (one of ``in``, ``mm``, ``cm``, ``m``): every length, the
+        threshold T and area thresholds are in it, and every label states it.
     mechanism : object
         The mechanism's geometry (e.g. :class:`samm.mechanisms.rpr3.Rpr3`).
     workspace : WorkspaceSettings
@@ -141,6 +150,7 @@ class Study:
 
     name: str
     description: str = ""
+    unit: str = DEFAULT_UNIT
     mechanism: Any
     workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
     design: dict = field(default_factory=dict)
@@ -151,6 +161,7 @@ class Study:
         return {
             "name": self.name,
             "description": self.description,
+            "unit": self.unit,
             "mechanism": self.mechanism.to_table(),
             "workspace": self.workspace.to_table(),
             "design": copy.deepcopy(self.design),
@@ -207,9 +218,9 @@ def apply_override(tables: dict[str, Any], override: str) -> None:
         raise ConfigError("--set", override, "must look like section.key=VALUE")
     value = _parse_value(dotted, text)
     if len(parts) == 1:
-        if parts[0] not in ("name", "description"):
+        if parts[0] not in _SCALARS:
             raise ConfigError(
-                dotted, value, f"unknown key (top-level keys: name, description; tables: "
+                dotted, value, f"unknown key (top-level keys: {', '.join(_SCALARS)}; tables: "
                 f"{', '.join(_SECTIONS)})"
             )
         tables[parts[0]] = value
@@ -294,6 +305,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     description = tables.get("description", "")
     if not isinstance(description, str):
         raise ConfigError("description", description, "must be a string")
+    unit = check_unit("unit", tables.get("unit", DEFAULT_UNIT))
     try:
         mechanism = mechanism_from_table(tables["mechanism"])
     except ConfigError as exc:
@@ -306,6 +318,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     return Study(
         name=name,
         description=description,
+        unit=unit,
         mechanism=mechanism,
         workspace=workspace,
         design=copy.deepcopy(dict(tables.get("design", {}))),
@@ -415,7 +428,7 @@ def study_to_toml(study: Study | Mapping[str, Any]) -> str:
     """A study (or nested tables) as TOML text that :func:`load_study` reads back unchanged."""
     data = study.to_dict() if isinstance(study, Study) else study
     lines = []
-    for key in ("name", "description"):
+    for key in _SCALARS:
         if key in data:
             lines.append(f"{key} = {_toml_value(data[key])}")
     for section in _SECTIONS:

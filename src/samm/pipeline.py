@@ -8,8 +8,12 @@ directory beside the sweep's ``candidates.parquet``:
   ``workspace.final_h_step``: the candidate columns, then ``final_<characteristic>`` for each
   characteristic of the re-mapped workspace, ``ratio_<objective>``, ``score`` and ``rank``,
   sorted by rank;
-- ``summary.json``: counts at each stage, timings, the selection settings used and the ranked
-  set.
+- ``summary.json``: the study's length ``unit``, counts at each stage, timings, the selection
+  settings used, ``warnings`` (a threshold that removes no candidate is named there: it is
+  probably in the wrong unit or too loose) and the ranked set.
+
+The Parquet tables carry the study's unit in their key-value metadata (``samm.unit``, and
+``samm.units``: the unit of each characteristic column as JSON).
 
 The re-mapped workspace of a kept candidate is the workspace of the design's final map, of the
 same sign, whose centroid is nearest the candidate's (the finer grid shifts boundaries, not
@@ -29,8 +33,10 @@ import numpy as np
 from .designs import design_space
 from .evaluation import evaluate
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
+from .workspaces.characteristics import Units
 
-__all__ = ["StudyResult", "run_study", "select_sets", "selection_settings"]
+__all__ = ["StudyResult", "idle_thresholds", "run_study", "select_sets", "selection_settings",
+           "threshold_warnings"]
 
 
 @dataclass
@@ -114,6 +120,69 @@ def select_sets(columns: dict, settings: dict):
     return post, front, kept, objectives
 
 
+def idle_thresholds(columns: dict, settings: dict) -> list[str]:
+    """The thresholds that remove no candidate, each applied alone.
+
+    Parameters
+    ----------
+    columns : dict of str to ndarray
+        The candidate table's columns.
+    settings : dict
+        As :func:`selection_settings` returns; ``candidates = "best_per_design"`` limits the
+        candidates to the best workspace of each design.
+
+    Returns
+    -------
+    list of str
+        The names of the thresholds that keep every candidate (none when there is no candidate).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cols = {"design_id": np.arange(3), "workspace": np.zeros(3, dtype=int),
+    ...         "area": np.array([1.0, 2.0, 3.0]), "mean": np.array([0.1, 0.2, 0.3])}
+    >>> settings = {"candidates": "all", "thresholds": {"area": {"min": 0.0},
+    ...                                                 "mean": {"min": 0.15}}}
+    >>> idle_thresholds(cols, settings)
+    ['area']
+    """
+    from . import selection as sel
+
+    pool = np.ones(len(columns["design_id"]), dtype=bool)
+    if settings.get("candidates") == "best_per_design":
+        pool &= columns["workspace"] == 0
+    if not pool.any():
+        return []
+    idle = []
+    for name, bounds in settings.get("thresholds", {}).items():
+        keep = sel.apply_thresholds(columns, {name: (bounds.get("min"), bounds.get("max"))})
+        if keep[pool].all():
+            idle.append(name)
+    return idle
+
+
+def threshold_warnings(columns: dict, settings: dict, units: Units) -> dict[str, str]:
+    """``{name: sentence}`` for each threshold that removes no candidate (see
+    :func:`idle_thresholds`), the sentence naming its bounds and the candidates' range."""
+    n = len(columns["design_id"])
+    if settings.get("candidates") == "best_per_design":
+        n = int(np.count_nonzero(columns["workspace"] == 0))
+    out = {}
+    for name in idle_thresholds(columns, settings):
+        bounds = settings["thresholds"][name]
+        u = units.of(name)
+        shown = ", ".join(f"{side} = {bounds[side]:g}{' ' + u if u else ''}"
+                          for side in ("min", "max") if bounds.get(side) is not None)
+        v = np.asarray(columns[name], dtype=float)
+        v = v[np.isfinite(v)]
+        span = (f"; the candidates' {name} ranges from {v.min():.4g} to {v.max():.4g}"
+                f"{' ' + u if u else ''}") if v.size else ""
+        out[name] = (f"the threshold selection.thresholds.{name} ({shown}) keeps every one of"
+                     f" the {n:,} candidates: it removes none{span} (lengths are in"
+                     f" {units.length})")
+    return out
+
+
 def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace."""
     final = {f"final_{c}": np.full(len(kept), np.nan) for c in CHARACTERISTICS}
@@ -173,6 +242,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     columns = {name: table.column(name).to_numpy() for name in table.column_names}
     post, front, kept, objectives = select_sets(columns, settings)
     selection_s = time.perf_counter() - t0
+    units = Units.of_study(study)
+    warnings = threshold_warnings(columns, settings, units)
 
     t0 = time.perf_counter()
     final = _final_characteristics(space, study, columns, kept)
@@ -200,10 +271,11 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     order = np.argsort(rank, kind="stable")
     smart = {k: np.asarray(v)[order] for k, v in smart.items()}
 
-    _write_table(out / "pareto.parquet", table.take(pa.array(front, type=pa.int64())))
-    _write_table(out / "smart.parquet", pa.table(smart))
+    _write_table(out / "pareto.parquet", table.take(pa.array(front, type=pa.int64())), units)
+    _write_table(out / "smart.parquet", pa.table(smart), units)
     summary = {
         "study": study.name,
+        "unit": study.unit,
         "counts": {
             "designs": sweep.n_designs,
             "workspaces": sweep.n_workspaces,
@@ -219,6 +291,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
             "compile_s": sweep.timings["compile_s"],
         },
         "selection": {**settings, "objectives": [f"{n}:{d}" for n, d in settings["objectives"]]},
+        "warnings": list(warnings.values()),
+        "idle_thresholds": list(warnings),
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
@@ -236,7 +310,7 @@ def _summary_row(smart: dict, i: int) -> dict:
                 else float(smart[k][i])) for k in keys}
 
 
-def _write_table(path: Path, table) -> None:
+def _write_table(path: Path, table, units: Units) -> None:
     import io
 
     import pyarrow.parquet as pq
@@ -244,5 +318,7 @@ def _write_table(path: Path, table) -> None:
     from .io.store import atomic_write_bytes
 
     buf = io.BytesIO()
-    pq.write_table(table, buf)
+    meta = {**(table.schema.metadata or {}),
+            **{k.encode(): v.encode() for k, v in units.table_metadata(table.column_names).items()}}
+    pq.write_table(table.replace_schema_metadata(meta), buf)
     atomic_write_bytes(path, buf.getvalue())

@@ -14,9 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ._units import DEFAULT_UNIT, power_unit
+
 __all__ = ["draw_device", "plot_evaluation", "plot_fixed_phi_map", "save_figure"]
 
-_UNIT = "in"  # the thesis's length unit; studies may use another, labels say "length" then
+_UNIT = DEFAULT_UNIT  # the thesis's inches; the command line and the explorer pass the study's
 
 
 def _figure(width=6.4, height=5.6):
@@ -84,19 +86,21 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     path : path-like, optional
         Where to save (PNG, SVG, PDF… from the suffix).
     unit : str
-        Length unit for the axis labels.
+        The study's length unit, for the labels (det J's unit follows from the mechanism's
+        ``det_j_length_power``).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    unit_j = power_unit(unit, ev.mechanism.det_j_length_power)
     fig = _figure()
     ax = fig.add_subplot()
     values = np.where(ev.map.values == 0, np.nan, ev.map.values)
     vmax = float(np.nanmax(np.abs(values))) if np.any(np.isfinite(values)) else 1.0
     im = ax.imshow(values, origin="lower", extent=ev.map.extent, cmap="RdBu", vmin=-vmax,
                    vmax=vmax, interpolation="nearest")
-    fig.colorbar(im, ax=ax, label=f"mean det J over the φ range ({unit})", shrink=0.85)
+    fig.colorbar(im, ax=ax, label=f"mean det J over the φ range ({unit_j})", shrink=0.85)
     _outline_workspaces(ax, ev)
     pose = ev.pose_inside_largest()
     title = "no usable workspace"
@@ -111,7 +115,7 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
         ax.plot(pose[0] + circle_r * np.cos(t), pose[1] + circle_r * np.sin(t), "--",
                 color="#e69f00", lw=1.2, label="largest inscribed disc")
         title = (f"{len(w)} workspace{'s' if len(w) != 1 else ''}; largest: "
-                 f"λ={int(w.area_points[0])} pts ({float(w.area[0]):.3g} {unit}²), "
+                 f"λ={int(w.area_points[0])} pts ({float(w.area[0]):.3g} {power_unit(unit, 2)}), "
                  f"ζ={float(w.compactness[0]):.3g}")
     ax.set_title(title, fontsize=10)
     ax.set_xlabel(f"x ({unit})")
@@ -141,11 +145,13 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
         The design (its bases are drawn).
     path : path-like, optional
     unit : str
+        The study's length unit, for the labels (det J's follows from the mechanism).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    unit_j = power_unit(unit, mech.det_j_length_power)
     fig = _figure()
     ax = fig.add_subplot()
     v = fmap.values
@@ -156,7 +162,7 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
               interpolation="nearest")
     if finite.any():
         cs = ax.contourf(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 21), cmap="RdBu")
-        fig.colorbar(cs, ax=ax, label=f"det J ({unit})", shrink=0.85)
+        fig.colorbar(cs, ax=ax, label=f"det J ({unit_j})", shrink=0.85)
         ax.contour(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 11), colors="k",
                    linewidths=0.3)
         if np.nanmin(v) < 0 < np.nanmax(v):

@@ -13,7 +13,9 @@ describe, draw and export one design.
 =====================================  ===========================================================
 ``GET /``                              the app (``static/index.html``)
 ``GET /static/{name}``                 ``app.js``, ``app.css`` (a fixed set, held in memory)
-``GET /api/run``                       summary, study, settings, names, the run's ranked result
+``GET /api/run``                       summary, study, settings, names, the characteristics'
+                                       labels and units (the page has none of its own), the
+                                       run's ranked result
 ``GET /api/candidates``                the candidate columns the plots need (column-wise)
 ``POST /api/select``                   body: thresholds, objectives, deltas, method, weights;
                                        answer: rows of the post/Pareto/reduced sets, ranking
@@ -48,6 +50,7 @@ import numpy as np
 from ..errors import SammError
 from ..io.store import FORMAT, RunDirectoryError, study_hash
 from ..sweep import CHARACTERISTICS
+from ..workspaces.characteristics import Units, by_name
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
            "serve_background"]
@@ -69,6 +72,19 @@ _CACHE_EVALUATIONS = 32
 _CACHE_FIGURES = 128
 _FIGURE_DPI = 110
 _LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1")
+# Which characteristics the page shows where (their labels and units come from the registry):
+# a candidate's tooltip and the comparison of two, a design card's tables, and the order in
+# which "add objective" offers them.
+_VIEWS = {
+    "main": ("sign", "area_points", "area", "perimeter_points", "compactness", "mean", "std",
+             "median", "inscribed_radius"),
+    "card": ("sign", "area_points", "area", "compactness", "mean", "std", "inscribed_radius"),
+    "add_order": ("area", "compactness", "mean", "std", "median", "inscribed_radius",
+                  "area_points", "perimeter_points"),
+}
+for _names in _VIEWS.values():
+    for _name in _names:
+        by_name(_name)  # KeyError at import for a name the registry does not know
 
 
 class ClientError(SammError):
@@ -268,6 +284,7 @@ class ExplorerRun:
         self.pareto = self._read_table("pareto.parquet")
         self.smart = self._read_table("smart.parquet")
         self.characteristics = tuple(CHARACTERISTICS)
+        self.units = Units.of_study(self.study)
         self.design_variables = tuple(
             name for name in self.space.names if name in self.columns) or tuple(self.space.names)
         self._evaluations = _LRU(_CACHE_EVALUATIONS)
@@ -525,7 +542,12 @@ class ExplorerRun:
             "summary": {k: v for k, v in self.summary.items() if k != "smart"},
             "study": self.study.to_dict(),
             "defaults": self.default_request(),
+            "unit": self.study.unit,
+            "det_j_unit": self.units.det_j,
             "characteristics": list(self.characteristics),
+            "characteristic_info": {name: info for name, info in self.units.table().items()
+                                    if name in self.characteristics},
+            "views": {k: [n for n in v if n in self.characteristics] for k, v in _VIEWS.items()},
             "design_variables": list(self.design_variables),
             "ranges": ranges,
             "methods": list(METHODS),
@@ -597,9 +619,9 @@ class ExplorerRun:
 
             ev = self.evaluation(i)
             with self._figure_lock:
-                fig = plot_evaluation(ev)
-                fig.suptitle(f"design {i} at step {self.study.workspace.final_h_step:g}",
-                             fontsize=10)
+                fig = plot_evaluation(ev, unit=self.study.unit)
+                fig.suptitle(f"design {i} at step {self.study.workspace.final_h_step:g}"
+                             f" {self.study.unit}", fontsize=10)
                 buf = io.BytesIO()
                 fig.savefig(buf, format="png", dpi=_FIGURE_DPI)
             return buf.getvalue()

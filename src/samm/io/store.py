@@ -789,12 +789,17 @@ class RunStore:
 
     # ---------------------------------------------------------------------------- finishing
 
-    def finalize(self) -> Path:
+    def finalize(self, metadata: Mapping[str, str] | None = None) -> Path:
         """Concatenate all parts, in chunk order, into ``DIR/candidates.parquet``.
 
         Parts are streamed one at a time, so memory stays bounded by the largest part. The
         table's schema is that of the first part with rows (columns of zero-row parts are cast to
         it); the file is written atomically. Calling it again rewrites the same table.
+
+        Parameters
+        ----------
+        metadata : mapping of str to str, optional
+            Key-value metadata of the table's schema (e.g. the study's unit).
 
         Returns
         -------
@@ -824,6 +829,8 @@ class RunStore:
                     break
             if schema is None:  # no chunk at all
                 schema = pa.schema([(c, pa.null()) for c in self.columns])
+            if metadata:
+                schema = schema.with_metadata(dict(metadata))
 
             def write(f: IO[bytes]) -> None:
                 with pq.ParquetWriter(f, schema, compression=_compression()) as writer:

@@ -6,6 +6,8 @@ A mechanism's geometry object (a frozen dataclass) provides:
 - ``params``: a read-only float64 vector its kernels read;
 - ``grid_center()`` and ``grid_half_width()``: the square of handle locations worth mapping;
 - ``kernel_id``: the index of its Numba map kernels in :mod:`samm.mechanisms._dispatch`;
+- ``det_j_length_power`` (a class attribute): det J is a length^this in the study's unit (1 for
+  the 3-RPR, 2 for the serial 2R), for the units of the det J characteristics and labels;
 - ``reachable_manipulability(poses)``: a plain NumPy version of the pointwise kernel (the
   reference the tests and benchmarks compare the kernels with);
 - ``drawing(pose)``: points and segments to draw the device at a pose.
@@ -51,6 +53,7 @@ class Mechanism(Protocol):
 
     type: str
     params: np.ndarray
+    det_j_length_power: int
 
     def to_table(self) -> dict: ...
 

@@ -72,7 +72,7 @@ def _matching_workspace(ws, row: dict) -> int | None:
     return int(same[int(np.argmin(dist))])
 
 
-def _draw_figures(run: RunData, unit: str, space, runner):
+def _draw_figures(run: RunData, space, runner):
     """Draw and save every figure; return ``{key: FigureFile}`` and the fixed-phi angle.
 
     The design figures go to ``runner`` (a started :class:`TaskRunner`), the others are drawn
@@ -87,6 +87,7 @@ def _draw_figures(run: RunData, unit: str, space, runner):
     folder = run.path / _FIGURES
     folder.mkdir(exist_ok=True)
     written: dict[str, FigureFile] = {}
+    unit, units = run.unit, run.units
     study = run.study
     objectives = run.objectives
     smart = run.smart
@@ -107,7 +108,7 @@ def _draw_figures(run: RunData, unit: str, space, runner):
         rank = int(row["rank"])
         title = (f"Rank {rank}: design {d}    Q = ({row['base_q_x']:g}, {row['base_q_y']:g}),"
                  f" R = ({row['base_r_x']:g}, {row['base_r_y']:g}) {unit}")
-        tasks.append(DesignTask(f"design-{rank}", f"design-{rank:02d}-{d}", cache[d], j, unit,
+        tasks.append(DesignTask(f"design-{rank}", f"design-{rank:02d}-{d}", cache[d], j, units,
                                 title))
     runner.submit(tasks)
 
@@ -122,7 +123,7 @@ def _draw_figures(run: RunData, unit: str, space, runner):
         ranks = [f"#{int(r)}" for r in smart.get("rank", [])]
         x_name = "area" if any(n == "area" for n, _ in objectives) else objectives[0][0]
         threshold = run.selection.get("thresholds", {}).get(x_name)
-        save(fg.pareto_figure(run.candidates, run.pareto, smart, objectives, unit=unit,
+        save(fg.pareto_figure(run.candidates, run.pareto, smart, objectives, units=units,
                              threshold=threshold, smart_labels=ranks),
              "pareto", "pareto", "Pareto plots: each objective against area")
         if len(usable):
@@ -158,9 +159,12 @@ def _n_kept(run_dir: Path) -> int:
         return 0
 
 
-def write_report(run_dir: str | os.PathLike, *, figures: bool = True, unit: str = "in",
+def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
                  workers: int | None = None) -> Path:
     """Write ``run_dir/report.html`` and ``run_dir/figures/`` for a finished study.
+
+    Every length is labelled in the study's unit, as the run stored it (its ``unit``; inches
+    for a run of a study that states none).
 
     Parameters
     ----------
@@ -168,8 +172,6 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True, unit: str 
         A run directory written by :func:`samm.pipeline.run_study` (``samm optimize``).
     figures : bool
         Draw the figures (matplotlib needed); without them the page has its tables only.
-    unit : str
-        The study's length unit, for labels (inches for harris2010).
     workers : int, optional
         Extra processes drawing the design figures beside this one (default: from the number
         of CPUs and of figures; 0: all in this process). The files are the same either way.
@@ -204,20 +206,19 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True, unit: str 
             run = load_run(run_dir)
             space = design_space(run.study)
             folder.mkdir(exist_ok=True)
-            figs, phi_deg = _draw_figures(run, unit, space, runner)
+            figs, phi_deg = _draw_figures(run, space, runner)
     else:
         run = load_run(run_dir)
         space = design_space(run.study)
         figs, phi_deg = {}, None
-    page = render(run, figs, unit=unit, space_names=space.names, phi_deg=phi_deg,
-                  version=_version())
+    page = render(run, figs, space_names=space.names, phi_deg=phi_deg, version=_version())
     path = run.path / "report.html"
     atomic_write_bytes(path, page.encode("utf-8"))
     return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m samm.report DIR [--no-figures] [--unit U]``: write the report, print its path."""
+    """``python -m samm.report DIR [--no-figures]``: write the report, print its path."""
     import argparse
 
     from ..errors import SammError
@@ -227,10 +228,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
                    help="draw the figures (default: yes)")
-    p.add_argument("--unit", default="in", help="length unit for the labels (default: in)")
     args = p.parse_args(argv)
     try:
-        path = write_report(args.run_dir, figures=args.figures, unit=args.unit)
+        path = write_report(args.run_dir, figures=args.figures)
     except SammError as exc:
         print(f"samm: error: {exc}", file=sys.stderr)
         return 1

@@ -14,7 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .._units import DEFAULT_UNIT
 from ..io.store import RunDirectoryError
+from ..workspaces.characteristics import Units
 
 __all__ = ["THESIS", "RunData", "empty_reason", "load_run", "threshold_mask"]
 
@@ -80,6 +82,23 @@ class RunData:
         objs = self.selection.get("objectives",
                                   ["area:max", "compactness:min", "mean:max", "std:min"])
         return [tuple(o.split(":", 1)) for o in objs]
+
+    @property
+    def unit(self) -> str:
+        """The study's length unit, as the run stored it (inches for a run that states none)."""
+        unit = self.summary.get("unit") or getattr(self.study, "unit", None)
+        return unit if isinstance(unit, str) else DEFAULT_UNIT
+
+    @property
+    def units(self) -> Units:
+        """The run's units: its length unit and its mechanism's det J dimension."""
+        mech = getattr(self.study, "mechanism", None)
+        return Units(self.unit, getattr(mech, "det_j_length_power", 1))
+
+    @property
+    def warnings(self) -> list[str]:
+        """What the run warned about (a threshold that removes no candidate, ...)."""
+        return [w for w in self.summary.get("warnings", []) if isinstance(w, str)]
 
     @property
     def n_smart(self) -> int:
@@ -160,13 +179,13 @@ def threshold_mask(columns: dict, selection: dict) -> np.ndarray:
     return mask
 
 
-def describe_thresholds(selection: dict, unit: str) -> str:
+def describe_thresholds(selection: dict, units: Units) -> str:
     """The thresholds in words, e.g. ``area ≥ 17.28 in²``."""
-    from ._format import UNITS, fmt
+    from ._format import fmt
 
     parts = []
     for name, bounds in selection.get("thresholds", {}).items():
-        u = UNITS.get(name, "").format(unit=unit)
+        u = units.of(name)
         u = f" {u}" if u else ""
         lo, hi = bounds.get("min"), bounds.get("max")
         if lo is not None and hi is not None:
@@ -178,10 +197,11 @@ def describe_thresholds(selection: dict, unit: str) -> str:
     return ", ".join(parts)
 
 
-def empty_reason(run: RunData, unit: str = "in") -> str | None:
+def empty_reason(run: RunData) -> str | None:
     """Why the study has no design to show, naming the stage that emptied the set; else None."""
     c = run.counts
     sel = run.selection
+    unit = run.unit
     if run.n_smart and len(run.usable_smart()):
         return None
     n_designs, n_ws = c.get("designs", 0), c.get("workspaces", 0)
@@ -193,15 +213,17 @@ def empty_reason(run: RunData, unit: str = "in") -> str | None:
                 f" {unit}). Every handle location failed the leg limits, the ill-conditioning"
                 " threshold |det J| ≥ T or the one-sign condition over the orientation range.")
     if c.get("post_threshold", 0) == 0:
-        rule = describe_thresholds(sel, unit) or "no threshold"
+        rule = describe_thresholds(sel, run.units) or "no threshold"
         extra = (" (only the best workspace of each design is a candidate)"
                  if sel.get("candidates") == "best_per_design" else "")
         best = ""
         names = list(sel.get("thresholds", {}))
         if names and names[0] in run.candidates and len(run.candidates[names[0]]):
             v = np.asarray(run.candidates[names[0]], dtype=float)
+            u = run.units.of(names[0])
+            u = f" {u}" if u else ""
             best = (f" The candidates' {names[0]} ranges from {np.nanmin(v):.4g} to"
-                    f" {np.nanmax(v):.4g}.")
+                    f" {np.nanmax(v):.4g}{u}.")
         return (f"The thresholds emptied the set: none of the {n_ws:,} candidate workspaces"
                 f"{extra} passed {rule}.{best}")
     if c.get("pareto", 0) == 0:

@@ -1,4 +1,4 @@
-"""Names, units and number formats shared by the report's figures and tables."""
+"""Colours and number formats shared by the report's figures and tables."""
 
 from __future__ import annotations
 
@@ -6,7 +6,10 @@ import math
 
 import numpy as np
 
-__all__ = ["LABELS", "OKABE_ITO", "UNITS", "axis_label", "fmt", "fmt_int"]
+__all__ = ["OKABE_ITO", "fmt", "fmt_int"]
+
+# The characteristics' labels and units are the registry's (samm.workspaces.characteristics:
+# Units.label, Units.of), for the run's unit.
 
 # Okabe & Ito's colour-blind-safe palette.
 OKABE_ITO = {
@@ -19,41 +22,6 @@ OKABE_ITO = {
     "vermillion": "#D55E00",
     "purple": "#CC79A7",
 }
-
-# Units of the characteristics, with {unit} the study's length unit (det J is a length).
-UNITS = {
-    "area": "{unit}²",
-    "area_points": "pts",
-    "perimeter_points": "pts",
-    "compactness": "",
-    "mean": "{unit}",
-    "std": "{unit}",
-    "median": "{unit}",
-    "inscribed_radius": "{unit}",
-}
-
-LABELS = {
-    "area": "area λ·s²",
-    "area_points": "area λ",
-    "perimeter_points": "perimeter ρ",
-    "compactness": "compactness ζ = ρ²/λ",
-    "mean": "mean |det J|",
-    "std": "std of |det J|",
-    "median": "median |det J|",
-    "inscribed_radius": "inscribed radius",
-}
-
-_BETTER = {"max": "higher is better", "min": "lower is better"}
-
-
-def axis_label(name: str, unit: str, direction: str | None = None) -> str:
-    """An axis label with its unit, e.g. ``mean |det J| (in)``, and which way is better."""
-    label = LABELS.get(name, name)
-    u = UNITS.get(name, "").format(unit=unit)
-    parts = [u] if u else []
-    if direction in _BETTER:
-        parts.append(_BETTER[direction])
-    return f"{label} ({'; '.join(parts)})" if parts else label
 
 
 def fmt(value, digits: int = 4) -> str:

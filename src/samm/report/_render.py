@@ -65,14 +65,14 @@ class DesignTask:
     name: str
     ev: object
     j: int
-    unit: str
+    units: object  # samm.workspaces.characteristics.Units
     title: str
 
     def draw(self, folder: Path) -> None:
         from .figures import design_figure, style
 
         with style():
-            fig = design_figure(self.ev, self.j, unit=self.unit, title=self.title)
+            fig = design_figure(self.ev, self.j, units=self.units, title=self.title)
             save_figure_files(fig, folder, self.name)
 
 

@@ -3,7 +3,8 @@
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
 state, no GUI backend); :func:`style` is the report's look (Okabe–Ito colours, cividis for
 magnitudes, RdBu for signed values, light grids), applied with :func:`matplotlib.rc_context`
-while a figure is built and saved. Lengths are labelled in ``unit`` (inches for harris2010).
+while a figure is built and saved. Lengths and characteristics are labelled in the run's units
+(:class:`samm.workspaces.characteristics.Units`: the study's length unit, det J's dimension).
 
 - :func:`counts_figure` — candidates left at each stage, this run beside the thesis's
   (Table 4-3);
@@ -24,7 +25,8 @@ import math
 
 import numpy as np
 
-from ._format import OKABE_ITO, axis_label, fmt
+from ..workspaces.characteristics import Units
+from ._format import OKABE_ITO, fmt
 
 __all__ = ["counts_figure", "design_figure", "fixed_phi_figure", "pareto_figure",
            "ranking_figure", "style"]
@@ -139,8 +141,8 @@ def counts_figure(stages, ours: dict, thesis: dict | None = None):
 # ----------------------------------------------------------------------------------------------
 # Pareto plots
 # ----------------------------------------------------------------------------------------------
-def pareto_figure(candidates: dict, pareto: dict, smart: dict, objectives, *, unit: str = "in",
-                  threshold: dict | None = None, smart_labels=None):
+def pareto_figure(candidates: dict, pareto: dict, smart: dict, objectives, *,
+                  units: Units | None = None, threshold: dict | None = None, smart_labels=None):
     """Each objective against area (or against the first objective when area is not one).
 
     Parameters
@@ -148,12 +150,14 @@ def pareto_figure(candidates: dict, pareto: dict, smart: dict, objectives, *, un
     candidates, pareto, smart : dict of str to ndarray
         Columns of the three tables (values at the sweep step).
     objectives : list of (name, direction)
-    unit : str
+    units : Units, optional
+        For the axis labels (inches and a det J of length by default).
     threshold : dict, optional
         ``{"min": ..., "max": ...}`` on the x characteristic: drawn as dashed lines.
     smart_labels : sequence of str, optional
         A label for each row of ``smart`` (its rank), written beside its point.
     """
+    units = Units() if units is None else units
     names = [n for n, _ in objectives]
     x_name = "area" if "area" in names else names[0]
     directions = dict(objectives)
@@ -185,8 +189,8 @@ def pareto_figure(candidates: dict, pareto: dict, smart: dict, objectives, *, un
         if not len(candidates.get(x_name, ())):
             ax.text(0.5, 0.5, "no candidate workspace", transform=ax.transAxes, ha="center",
                     va="center", color="#777777")
-        ax.set_xlabel(axis_label(x_name, unit, directions.get(x_name)))
-        ax.set_ylabel(axis_label(y_name, unit, directions.get(y_name)))
+        ax.set_xlabel(units.label(x_name, directions.get(x_name)))
+        ax.set_ylabel(units.label(y_name, directions.get(y_name)))
         short = y_name if y_name != x_name else "objectives"
         ax.set_title(f"{short} vs {x_name}")
     handles, labels = axes[0].get_legend_handles_labels()
@@ -377,7 +381,7 @@ def _outline(ax, mask, xs, ys, step, **kw) -> None:
                                      **kw))
 
 
-def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
+def design_figure(ev, j: int, *, units: Units | None = None, title: str = ""):
     """Three panels of one design's workspace ``j`` (an index into ``ev.workspaces``).
 
     (a) the workspace in the plane, its manipulability |det J| as a heat map (the design's
@@ -391,7 +395,8 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
         The design re-mapped (:func:`samm.evaluation.evaluate`).
     j : int
         Which workspace of ``ev.workspaces``.
-    unit : str
+    units : Units, optional
+        The study's units (inches by default; det J's dimension is the mechanism's).
     title : str
         The figure's title.
     """
@@ -402,6 +407,8 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
     from ..plotting import draw_device
 
     m, ws, mech = ev.map, ev.workspaces, ev.mechanism
+    units = Units(det_j_length_power=mech.det_j_length_power) if units is None else units
+    unit, unit_j = units.length, units.det_j
     mask = ev.labels == ws.label[j]
     values = m.values
     fig = _figure(13.6, 4.9, constrained=False)
@@ -425,7 +432,7 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
     im = axa.imshow(mag, origin="lower", extent=(xs[0] - h, xs[-1] + h, ys[0] - h, ys[-1] + h),
                     cmap="cividis", vmin=lo, vmax=hi, interpolation="nearest")
     cb = fig.colorbar(im, ax=axa, shrink=0.9, pad=0.02)
-    cb.set_label(f"|det J| ({unit}), mean over the φ range")
+    cb.set_label(f"|det J| ({unit_j}), mean over the φ range")
     cb.locator = MaxNLocator(4)
     others = (values != 0)[box] & ~mask[box]
     if others.any():
@@ -440,7 +447,7 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
     axa.set_xlabel(f"x ({unit})")
     axa.set_ylabel(f"y ({unit})")
     axa.grid(False)
-    axa.set_title(f"(a) workspace in the plane: {ws.area[j]:.4g} {unit}²")
+    axa.set_title(f"(a) workspace in the plane: {ws.area[j]:.4g} {units.area}")
 
     # (b) 3-D surface
     X, Y = np.meshgrid(xs, ys)
@@ -455,9 +462,9 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
         axis.set_major_locator(MaxNLocator(3))
     axb.set_xlabel(f"x ({unit})", labelpad=-4)
     axb.set_ylabel(f"y ({unit})", labelpad=-4)
-    axb.set_zlabel(f"|det J| ({unit})", labelpad=-4)
+    axb.set_zlabel(f"|det J| ({unit_j})", labelpad=-4)
     axb.tick_params(labelsize=7, pad=-1)
-    axb.set_title(f"(b) |det J|: mean {ws.mean[j]:.3g}, std {ws.std[j]:.2g} {unit}")
+    axb.set_title(f"(b) |det J|: mean {ws.mean[j]:.3g}, std {ws.std[j]:.2g} {unit_j}")
 
     # (c) the device
     _limits(axc, [_cells(m, mask), bases, *drawing.links, drawing.body], margin=0.08)

@@ -207,6 +207,7 @@ _MECH_NAMES = {"base_p": "base joint P", "base_q": "base joint Q", "base_r": "ba
 
 def _settings(run: RunData, unit: str, space_names) -> str:
     st = run.study
+    units = run.units
     mech = st.mechanism.to_table()
     varied = {n[:6] if n.startswith("base_") else n for n in space_names}
     rows = []
@@ -221,7 +222,8 @@ def _settings(run: RunData, unit: str, space_names) -> str:
         ("handle step, final", f"{_e(fmt(ws['final_h_step'], 6))} {_e(unit)}"),
         ("orientation range φ", f"{_e(fmt(ws['phi_min']))}° to {_e(fmt(ws['phi_max']))}°"
                                 f" in steps of {_e(fmt(ws['phi_step']))}°"),
-        ("ill-conditioning threshold T", f"|det J| ≥ {_e(fmt(ws['threshold']))} {_e(unit)}"),
+        ("ill-conditioning threshold T",
+         f"|det J| ≥ {_e(fmt(ws['threshold']))} {_e(units.det_j)}"),
     ]
     design = dict(st.design)
     drows = [("space", _e(design.get("space", "thesis"))),
@@ -234,7 +236,9 @@ def _settings(run: RunData, unit: str, space_names) -> str:
     sel = run.selection
     srows = [
         ("candidates", _e(sel.get("candidates", "all"))),
-        ("thresholds", _e(describe_thresholds(sel, unit) or "none")),
+        ("thresholds", _e(describe_thresholds(sel, units) or "none")
+         + "".join(f' <span class="note">({_e(n)}: removes no candidate)</span>'
+                   for n in run.summary.get("idle_thresholds", []))),
         ("objectives", _e(", ".join(f"{n} ({'max' if d == 'max' else 'min'})"
                                     for n, d in run.objectives))),
         ("reduction", _e(sel.get("method", "smart"))),
@@ -248,9 +252,13 @@ def _settings(run: RunData, unit: str, space_names) -> str:
         srows += [("k", _value(sel.get("k")))]
     srows += [("normalized objectives", _value(sel.get("normalize", True))),
               ("weights", _value(sel.get("weights") or "all 1"))]
+    warnings = "".join(f"<p>{_e(w)}</p>" for w in run.warnings)
+    if warnings:
+        warnings = (f'<div class="callout empty" id="warnings"><h3>Warning</h3>{warnings}'
+                    "<p>Such a threshold does nothing: check its value and its unit.</p></div>")
     return (f'<section id="settings"><h2>1. Study settings</h2>'
             f'<p class="note">Study <b>{_e(st.name)}</b>; lengths in {_e(unit)}, angles in'
-            " degrees. The method is the thesis's (docs/method.md §2).</p>"
+            " degrees. The method is the thesis's (docs/method.md §2).</p>" + warnings +
             '<div class="grid2">'
             + _kv(rows, caption=f"Mechanism ({_e(mech.get('type', ''))})")
             + "<div>" + _kv(wrows, caption="Workspace maps") + _kv(drows, caption="Design space")
@@ -321,18 +329,20 @@ def _pareto(run: RunData, figs: dict, unit: str) -> str:
     return f'<section id="pareto"><h2>3. Pareto plots</h2>{body}</section>'
 
 
-def _design_facts(s: dict, i: int, unit: str) -> str:
+def _design_facts(s: dict, i: int, units) -> str:
     def g(name):
         return s[name][i]
+
+    unit, area, unit_j = units.length, units.area, units.det_j
 
     facts = [
         ("score", f"{float(g('score')):.3f}" if np.isfinite(g("score")) else "–"),
         ("Q", f"({fmt(g('base_q_x'))}, {fmt(g('base_q_y'))})"),
         ("R", f"({fmt(g('base_r_x'))}, {fmt(g('base_r_y'))})"),
-        ("area", f"{fmt(g('final_area'))} {unit}² ({fmt_int(g('final_area_points'))} pts)"),
+        ("area", f"{fmt(g('final_area'))} {area} ({fmt_int(g('final_area_points'))} pts)"),
         ("compactness", fmt(g("final_compactness"))),
-        ("mean |det J|", f"{fmt(g('final_mean'))} {unit}"),
-        ("std", f"{fmt(g('final_std'))} {unit}"),
+        ("mean |det J|", f"{fmt(g('final_mean'))} {unit_j}"),
+        ("std", f"{fmt(g('final_std'))} {unit_j}"),
         ("inscribed radius", f"{fmt(g('final_inscribed_radius'))} {unit}"),
     ]
     return '<div class="facts">' + "".join(
@@ -368,7 +378,7 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
         else:
             body = '<p class="note">Figures were not drawn (written with figures off).</p>'
         cards.append(f'<div class="card" id="design-{rank}"><h3><span class="rank">#{rank}</span>'
-                     f"design {did}</h3>{_design_facts(s, i, unit)}{body}</div>")
+                     f"design {did}</h3>{_design_facts(s, i, run.units)}{body}</div>")
     return head + intro + "".join(cards) + "</section>"
 
 
@@ -409,8 +419,7 @@ def _characteristics(run: RunData, figs: dict, unit: str) -> str:
         num=(0, 1), row_cls=first)
     chars = ["area_points", "area", "perimeter_points", "compactness", "mean", "std", "median",
              "inscribed_radius"]
-    titles = ["area λ (pts)", f"area ({u}²)", "perimeter ρ (pts)", "compactness ζ",
-              f"mean |det J| ({u})", f"std ({u})", f"median ({u})", f"inscribed radius ({u})"]
+    titles = [_e(run.units.label(c)) for c in chars]
 
     formats = {"area_points": "{:,.0f}", "area": "{:,.2f}", "perimeter_points": "{:,.0f}",
                "compactness": "{:.2f}", "mean": "{:.3f}", "std": "{:.4f}", "median": "{:.3f}",
@@ -477,15 +486,17 @@ def _top_callout(run: RunData, unit: str) -> str:
             f"<p>Design {int(s['design_id'][i])}: Q = ({_e(fmt(s['base_q_x'][i]))},"
             f" {_e(fmt(s['base_q_y'][i]))}), R = ({_e(fmt(s['base_r_x'][i]))},"
             f" {_e(fmt(s['base_r_y'][i]))}) {_e(unit)}; a workspace of"
-            f" {_e(fmt(s['final_area'][i]))} {_e(unit)}², compactness"
+            f" {_e(fmt(s['final_area'][i]))} {_e(run.units.area)}, compactness"
             f" {_e(fmt(s['final_compactness'][i]))}, mean |det J| {_e(fmt(s['final_mean'][i]))}"
-            f" {_e(unit)}. <a href=\"#design-{int(s['rank'][i])}\">See it drawn</a>.</p></div>")
+            f" {_e(run.units.det_j)}. <a href=\"#design-{int(s['rank'][i])}\">See it drawn</a>."
+            "</p></div>")
 
 
-def render(run: RunData, figs: dict, *, unit: str = "in", space_names=(),
-           phi_deg: float | None = None, version: str = "") -> str:
-    """The report page as a string."""
-    reason = empty_reason(run, unit)
+def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = None,
+           version: str = "") -> str:
+    """The report page as a string; lengths in the run's unit."""
+    unit = run.unit
+    reason = empty_reason(run)
     st = run.study
     toc = "".join(f'<li><a href="#{sid}">{_e(title)}</a></li>' for sid, title in SECTIONS)
     now = datetime.now().strftime("%Y-%m-%d %H:%M")

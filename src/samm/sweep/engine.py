@@ -5,7 +5,8 @@ characterized (:mod:`samm.sweep._kernels`); one row per workspace.
 
 Columns of the candidate table: the design variables of the mechanism (angles in degrees),
 ``design_id``, ``workspace`` (its rank within the design, 0 = largest), then the characteristics
-of :class:`samm.workspaces.Workspaces`.
+of the registry (:data:`samm.workspaces.characteristics.TABLE_CHARACTERISTICS`; integers as
+int64, the rest float64).
 """
 
 from __future__ import annotations
@@ -16,13 +17,13 @@ import numpy as np
 
 from ..designs import RPR3_VARIABLES, DesignSpace
 from ..maps import check_order, check_step, phi_samples
-from ..workspaces import COLUMNS as WORKSPACE_COLUMNS
 from ..workspaces import N_COLUMNS
+from ..workspaces.characteristics import COL, TABLE_CHARACTERISTICS
 
 __all__ = ["CHARACTERISTICS", "DEFAULT_CHUNK_SIZE", "candidate_columns", "sweep_designs"]
 
-CHARACTERISTICS = tuple(c for c in WORKSPACE_COLUMNS if c != "label")
-_INT_COLUMNS = {"design_id", "workspace", "sign", "area_points", "perimeter_points"}
+CHARACTERISTICS = tuple(c.name for c in TABLE_CHARACTERISTICS)
+"""The characteristic columns of the candidate table, in order."""
 DEFAULT_CHUNK_SIZE = 2048
 _CAPACITY = 64  # workspaces per design kept in the kernel's buffer; more are redone alone
 
@@ -115,11 +116,9 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
     columns["design_id"] = start + local
     columns["workspace"] = np.concatenate([np.arange(len(r), dtype=np.int64) for _, r in parts]) \
         if parts else np.empty(0, dtype=np.int64)
-    for j, name in enumerate(WORKSPACE_COLUMNS):
-        if name == "label":
-            continue
-        col = chars[:, j]
-        columns[name] = col.astype(np.int64) if name in _INT_COLUMNS else col
+    for c in TABLE_CHARACTERISTICS:
+        col = chars[:, getattr(COL, c.name)]
+        columns[c.name] = col.astype(np.int64) if c.is_integer else col
     return columns
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..designs import DesignSpace, design_space
 from ..io.store import RunDirectoryError, RunStore
+from ..workspaces.characteristics import Units
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
 from .progress import Progress
 
@@ -176,7 +177,7 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
         from .dask import sweep_on_cluster
 
         sweep_on_cluster(store, study, client, bar, done, on_chunk, _finish_write)
-        return _finish(store, space, bar, t0, compile_s, resumed)
+        return _finish(store, study, space, bar, t0, compile_s, resumed)
     # Chunk i is written (Parquet, fsync) by one background thread while chunk i + 1 is
     # computed (the kernels release the GIL); at most two chunks are in memory at once.
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="samm-writer") as writer:
@@ -191,15 +192,15 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
             bar.update(done)
         if pending_write is not None:
             _finish_write(*pending_write, on_chunk)
-    return _finish(store, space, bar, t0, compile_s, resumed)
+    return _finish(store, study, space, bar, t0, compile_s, resumed)
 
 
 
-def _finish(store: RunStore, space: DesignSpace, bar, t0: float, compile_s: float,
+def _finish(store: RunStore, study, space: DesignSpace, bar, t0: float, compile_s: float,
             resumed: int) -> SweepResult:
     import pyarrow.parquet as pq
 
-    candidates = store.finalize()
+    candidates = store.finalize(Units.of_study(study).table_metadata(store.columns))
     sweep_s = time.perf_counter() - t0
     bar.update(len(space), force=True)
     bar.close()

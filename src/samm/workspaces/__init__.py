@@ -24,64 +24,54 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .._jit import jit
+from .characteristics import CHARACTERISTICS, COL, COLUMNS, N_COLUMNS
 
-__all__ = ["Workspaces", "characterize", "label"]
-
-_INT_FIELDS = ("label", "sign", "area_points", "perimeter_points")
-COLUMNS = ("label", "sign", "area_points", "area", "perimeter_points", "compactness", "mean",
-           "std", "median", "centroid_x", "centroid_y", "x_min", "x_max", "y_min", "y_max",
-           "inscribed_radius", "inscribed_x", "inscribed_y")
-"""The characteristics, in the order of the Workspaces fields and of the kernel's rows."""
-N_COLUMNS = len(COLUMNS)
+__all__ = ["CHARACTERISTICS", "COLUMNS", "N_COLUMNS", "Workspaces", "characterize", "label"]
 
 
 # --------------------------------------------------------------------------------------------------
 # Result type
 # --------------------------------------------------------------------------------------------------
+def _attributes_doc() -> str:
+    """The numpydoc Attributes section of :class:`Workspaces`, from the registry."""
+    lines = []
+    for c in CHARACTERISTICS:
+        lines.append(f"    {c.name} : ndarray of shape (k,), {c.dtype}")
+        words = c.doc.split()
+        line = "       "
+        for w in words:
+            if len(line) + 1 + len(w) > 96:
+                lines.append(line)
+                line = "       "
+            line += " " + w
+        lines.append(line)
+    return "\n".join(lines)
 
 
-@dataclass(frozen=True, eq=False)
+def _fields_from_registry(cls):
+    """Give ``cls`` one ndarray field per characteristic, in the registry's order, then make it
+    a frozen dataclass (its docstring's ``{attributes}`` filled in from the registry)."""
+    cls.__annotations__ = {c.name: np.ndarray for c in CHARACTERISTICS}
+    cls.__doc__ = cls.__doc__.replace("{attributes}", _attributes_doc())
+    return dataclass(frozen=True, eq=False)(cls)
+
+
+_DTYPES = {c.name: np.dtype(c.dtype) for c in CHARACTERISTICS}
+
+
+@_fields_from_registry
 class Workspaces:
     """Characteristics of the workspaces of one manipulability map, one element per workspace.
 
     Every attribute is a read-only 1-D ndarray of shape ``(k,)``, ``k`` being the number of
     workspaces; the workspaces are sorted by ``area_points`` descending, ties by ``label``.
     Physical quantities use the grid's ``step`` and ``origin`` (see :func:`characterize`).
+    The attributes are the characteristics of :mod:`samm.workspaces.characteristics`, in its
+    order and with its dtypes.
 
     Attributes
     ----------
-    label : ndarray of shape (k,), int32
-        The workspace's label in the array returned by :func:`label` (1 to k).
-    sign : ndarray of shape (k,), int8
-        +1 for a workspace of positive values, -1 for one of negative values.
-    area_points : ndarray of shape (k,), int64
-        Area λ: the number of its grid points.
-    area : ndarray of shape (k,), float64
-        Physical area λ·step².
-    perimeter_points : ndarray of shape (k,), int64
-        Perimeter ρ: the number of its points with at least one of their 4 neighbours outside the
-        workspace (beyond the grid's edge, unusable, of the other sign or of another workspace).
-    compactness : ndarray of shape (k,), float64
-        ζ = ρ²/λ (lower is rounder; a digital disc gives about 10).
-    mean : ndarray of shape (k,), float64
-        Mean of ``|values|`` over its points.
-    std : ndarray of shape (k,), float64
-        Population standard deviation of ``|values|`` over its points.
-    median : ndarray of shape (k,), float64
-        Median of ``|values|`` over its points.
-    centroid_x, centroid_y : ndarray of shape (k,), float64
-        Mean of the physical coordinates of its points.
-    x_min, x_max, y_min, y_max : ndarray of shape (k,), float64
-        Bounding box of its points, physical coordinates.
-    inscribed_radius : ndarray of shape (k,), float64
-        Radius of the largest disc centred on a grid point that stays inside the union of the
-        workspace's cells (squares of side ``step`` centred on its points), to the grid's
-        resolution: ``(d - 0.5)·step``, ``d`` being the largest distance, in grid units, from one
-        of its points to the nearest grid point outside it (points beyond the grid's edge are
-        outside). A one-point workspace has radius ``0.5·step``.
-    inscribed_x, inscribed_y : ndarray of shape (k,), float64
-        Physical position of the disc's centre: the first point, in row-major order, achieving
-        ``d``.
+{attributes}
 
     Examples
     --------
@@ -94,32 +84,10 @@ class Workspaces:
     (8, 2.25)
     """
 
-    label: np.ndarray
-    sign: np.ndarray
-    area_points: np.ndarray
-    area: np.ndarray
-    perimeter_points: np.ndarray
-    compactness: np.ndarray
-    mean: np.ndarray
-    std: np.ndarray
-    median: np.ndarray
-    centroid_x: np.ndarray
-    centroid_y: np.ndarray
-    x_min: np.ndarray
-    x_max: np.ndarray
-    y_min: np.ndarray
-    y_max: np.ndarray
-    inscribed_radius: np.ndarray
-    inscribed_x: np.ndarray
-    inscribed_y: np.ndarray
-
     def __post_init__(self):
         n = None
         for f in fields(self):
-            dtype = {"label": np.int32, "sign": np.int8}.get(
-                f.name, np.int64 if f.name in _INT_FIELDS else np.float64
-            )
-            arr = np.array(getattr(self, f.name), dtype=dtype, copy=True)
+            arr = np.array(getattr(self, f.name), dtype=_DTYPES[f.name], copy=True)
             if arr.ndim != 1:
                 raise ValueError(f"Workspaces.{f.name}: must be 1-D, got shape {arr.shape}")
             if n is None:
@@ -597,8 +565,9 @@ def characterize(values, labels=None, signs=None, *, step, origin=(0.0, 0.0)) ->
 
 @jit
 def _characterize_kernel(values, labels, signs, step, x0, y0):
-    """Every characteristic of every label, as rows of :data:`COLUMNS` (float64), sorted by
-    area_points descending, ties by label. Used by :func:`characterize` and by the sweep."""
+    """Every characteristic of every label, as rows of :data:`COLUMNS` (float64; column
+    ``COL.<name>`` holds characteristic ``<name>``), sorted by area_points descending, ties by
+    label. Used by :func:`characterize` and by the sweep."""
     k = signs.shape[0]
     count, perim, mean, sum_ix, sum_iy, ix_min, ix_max, iy_min, iy_max = _stats_kernel(
         values, labels, k)
@@ -609,24 +578,24 @@ def _characterize_kernel(values, labels, signs, step, x0, y0):
     for r in range(k):
         j = order[r]
         n = count[j]
-        rows[r, 0] = j + 1
-        rows[r, 1] = signs[j]
-        rows[r, 2] = n
-        rows[r, 3] = n * (step * step)
-        rows[r, 4] = perim[j]
-        rows[r, 5] = float(perim[j]) ** 2 / n
-        rows[r, 6] = mean[j]
-        rows[r, 7] = std[j]
-        rows[r, 8] = median[j]
-        rows[r, 9] = x0 + step * (sum_ix[j] / n)
-        rows[r, 10] = y0 + step * (sum_iy[j] / n)
-        rows[r, 11] = x0 + step * ix_min[j]
-        rows[r, 12] = x0 + step * ix_max[j]
-        rows[r, 13] = y0 + step * iy_min[j]
-        rows[r, 14] = y0 + step * iy_max[j]
-        rows[r, 15] = (math.sqrt(float(d2[j])) - 0.5) * step
-        rows[r, 16] = x0 + step * bx[j]
-        rows[r, 17] = y0 + step * by[j]
+        rows[r, COL.label] = j + 1
+        rows[r, COL.sign] = signs[j]
+        rows[r, COL.area_points] = n
+        rows[r, COL.area] = n * (step * step)
+        rows[r, COL.perimeter_points] = perim[j]
+        rows[r, COL.compactness] = float(perim[j]) ** 2 / n
+        rows[r, COL.mean] = mean[j]
+        rows[r, COL.std] = std[j]
+        rows[r, COL.median] = median[j]
+        rows[r, COL.centroid_x] = x0 + step * (sum_ix[j] / n)
+        rows[r, COL.centroid_y] = y0 + step * (sum_iy[j] / n)
+        rows[r, COL.x_min] = x0 + step * ix_min[j]
+        rows[r, COL.x_max] = x0 + step * ix_max[j]
+        rows[r, COL.y_min] = y0 + step * iy_min[j]
+        rows[r, COL.y_max] = y0 + step * iy_max[j]
+        rows[r, COL.inscribed_radius] = (math.sqrt(float(d2[j])) - 0.5) * step
+        rows[r, COL.inscribed_x] = x0 + step * bx[j]
+        rows[r, COL.inscribed_y] = y0 + step * by[j]
     return rows
 
 

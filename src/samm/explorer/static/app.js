@@ -6,20 +6,8 @@
   const SVG = "http://www.w3.org/2000/svg";
   const PLOT = { w: 360, h: 270, l: 58, r: 12, t: 14, b: 42 };
   const HIT_RADIUS = 9; // in SVG units, about pixels
-  const MAIN = ["sign", "area_points", "area", "perimeter_points", "compactness", "mean",
-    "std", "median", "inscribed_radius"];
-  const ADD_ORDER = ["area", "compactness", "mean", "std", "median", "inscribed_radius",
-    "area_points", "perimeter_points"];
-  const CARD = ["sign", "area_points", "area", "compactness", "mean", "std", "inscribed_radius"];
-  const SHORT = { area_points: "area pts", compactness: "ζ", mean: "ω̄", std: "σ",
-    inscribed_radius: "r inscr." };
-  const LABELS = {
-    sign: "sign", area_points: "area (points)", area: "area", perimeter_points:
-      "perimeter (points)", compactness: "compactness ζ", mean: "mean ω̄", std: "std σ",
-    median: "median", centroid_x: "centroid x", centroid_y: "centroid y", x_min: "x min",
-    x_max: "x max", y_min: "y min", y_max: "y max", inscribed_radius: "inscribed radius",
-    inscribed_x: "inscribed x", inscribed_y: "inscribed y",
-  };
+  // The characteristics' labels, units and which to show where come from the server
+  // (/api/run: characteristic_info, views; samm.workspaces.characteristics): none are kept here.
 
   const state = {
     run: null, // /api/run
@@ -69,7 +57,20 @@
     return String(Number(v.toPrecision(digits)));
   }
 
-  const label = (name) => LABELS[name] || name;
+  const info = (name) => (state.run && state.run.characteristic_info[name]) || null;
+  // A label with its unit, e.g. "mean |det J| (mm)"; a name the server did not describe as is.
+  const label = (name) => (info(name) ? info(name).axis_label : name);
+  const header = (name) => (info(name) ? info(name).header : name);
+  function axisLabel(name, direction) {
+    const c = info(name);
+    const parts = c && c.unit ? [c.unit] : [];
+    if (direction === "max" || direction === "min") {
+      parts.push(`${direction === "max" ? "larger" : "smaller"} is better`);
+    }
+    const words = c ? c.label : name;
+    return parts.length ? `${words} (${parts.join("; ")})` : words;
+  }
+  const view = (name) => state.run.views[name];
 
   async function getJSON(url, options) {
     const response = await fetch(url, options);
@@ -315,12 +316,11 @@
       grid.append(svgEl("text", { x: l - 5, y: y + 3.5, "text-anchor": "end", text: fmt(v, 3) }));
     }
     grid.append(svgEl("text", { x: (l + w - r) / 2, y: h - 8, "text-anchor": "middle",
-      class: "label", text: "area (larger is better) →" }));
-    const better = axis.direction === "max" ? "larger" : axis.direction === "min" ? "smaller" : "";
+      class: "label", text: `${axisLabel("area", "max")} →` }));
     grid.append(svgEl("text", {
       x: 14, y: (t + h - b) / 2, "text-anchor": "middle", class: "label",
       transform: `rotate(-90 14 ${(t + h - b) / 2})`,
-      text: `${label(axis.y)}${better ? ` (${better} is better)` : ""}`,
+      text: axisLabel(axis.y, axis.direction),
     }));
     svg.append(grid);
     const n = xs.length;
@@ -466,7 +466,7 @@
       table.append(el("tr", { class: "var" }, el("th", { text: name }),
         el("td", { text: fmt(c[name][row]) })));
     }
-    for (const name of MAIN) {
+    for (const name of view("main")) {
       table.append(el("tr", {}, el("th", { text: label(name) }),
         el("td", { text: fmt(c[name][row]) })));
     }
@@ -507,10 +507,11 @@
         colspan: 5 + vars.length + res.objectives.length,
         text: res.ranking_note || "no candidate passes the thresholds" }))));
     }
-    const step = fmt(state.run.sweep_step, 4);
+    const step = `${fmt(state.run.sweep_step, 4)} ${state.run.unit}`;
     $("#ranking-note").textContent = `Ranked here by the candidates' characteristics at the sweep `
       + `step (h = ${step}) for speed; "samm optimize" re-maps the reduced set at the final step `
-      + `(${fmt(state.run.final_step, 4)}) before ranking, which is the run's result below. `
+      + `(${fmt(state.run.final_step, 4)} ${state.run.unit}) before ranking, which is the run's `
+      + `result below. `
       + `Score: weighted sum of the ratios to the best value in the set, over its largest.`
       + (res.ranking_note ? ` ${res.ranking_note}` : "");
     markSelectedRows();
@@ -550,7 +551,7 @@
     table.replaceChildren(el("thead", {}, head), el("tbody", {}, ...body));
     const sel = run.summary.selection || {};
     $("#result-note").textContent = `From smart.parquet: the run's reduced set `
-      + `(${sel.method || "?"}) re-mapped at the final step ${fmt(run.final_step, 4)} and ranked `
+      + `(${sel.method || "?"}) re-mapped at the final step ${fmt(run.final_step, 4)} ${run.unit} and ranked `
       + `by its final characteristics, with the run's own settings. For reference: the sets above `
       + `follow the settings on the left.`;
   }
@@ -581,11 +582,12 @@
 
   function characteristicTable(rows, highlight, caption) {
     const head = el("tr", {}, el("th", { text: "ws" }),
-      ...CARD.map((k) => el("th", { text: SHORT[k] || label(k), title: label(k) })));
+      ...view("card").map((k) => el("th", { text: header(k), title: label(k) })));
     const body = rows.map((w, i) => el("tr", { class: i === highlight ? "selected" : "" },
-      el("td", { text: String(w.workspace ?? i) }), ...CARD.map((k) => el("td", { text: fmt(w[k]) }))));
+      el("td", { text: String(w.workspace ?? i) }),
+      ...view("card").map((k) => el("td", { text: fmt(w[k]) }))));
     if (!rows.length) {
-      body.push(el("tr", {}, el("td", { colspan: CARD.length + 1, class: "empty",
+      body.push(el("tr", {}, el("td", { colspan: view("card").length + 1, class: "empty",
         text: "no usable workspace" })));
     }
     return el("div", { class: "scroll" }, el("table", { class: "data small" },
@@ -624,9 +626,10 @@
           el("td", { text: Array.isArray(v) ? `(${v.map((x) => fmt(x)).join(", ")})` : fmt(v) })))));
       const sweepIdx = d.workspaces.findIndex((w) => w.row === row);
       info.replaceChildren(mt,
-        characteristicTable(d.workspaces, sweepIdx, `workspaces at the sweep step ${fmt(d.sweep_step, 4)}`),
+        characteristicTable(d.workspaces, sweepIdx,
+          `workspaces at the sweep step ${fmt(d.sweep_step, 4)} ${state.run.unit}`),
         characteristicTable(d.final_workspaces.map((w, i) => ({ ...w, workspace: i })), -1,
-          `workspaces re-mapped at the final step ${fmt(d.final_step, 4)}`));
+          `workspaces re-mapped at the final step ${fmt(d.final_step, 4)} ${state.run.unit}`));
     }).catch((err) => { info.textContent = `could not load the design: ${err.message}`; });
     return card;
   }
@@ -653,7 +656,7 @@
     const [a, b] = state.selected;
     const c = state.cand.columns;
     const objectives = new Map((state.result ? state.result.objectives : []).map((o) => [o.name, o.direction]));
-    const rows = [...state.cand.design_variables, ...MAIN].map((name) => {
+    const rows = [...state.cand.design_variables, ...view("main")].map((name) => {
       const va = c[name][a];
       const vb = c[name][b];
       const dir = objectives.get(name);
@@ -684,7 +687,8 @@
         state.byPair.set(`${cand.columns.design_id[i]}:${cand.columns.workspace[i]}`, i);
       }
       $("#run-title").textContent = `${run.name} · ${run.n_designs} designs, ${run.n_candidates} `
-        + `candidate workspaces at step ${fmt(run.sweep_step, 4)} · ${run.run_directory}`;
+        + `candidate workspaces at step ${fmt(run.sweep_step, 4)} ${run.unit} · lengths in `
+        + `${run.unit} · ${run.run_directory}`;
       document.title = `samm explorer: ${run.name}`;
       $("#thresholds tbody").replaceChildren(...run.characteristics.map(thresholdRow));
       applySettings(run.defaults);
@@ -699,7 +703,7 @@
       });
       $("#add-objective").addEventListener("click", () => {
         const used = new Set([...document.querySelectorAll(".obj-name")].map((s) => s.value));
-        const name = ADD_ORDER.find((n) => !used.has(n) && run.characteristics.includes(n))
+        const name = view("add_order").find((n) => !used.has(n))
           || run.characteristics.find((n) => !used.has(n));
         if (!name) return;
         $("#objectives tbody").append(objectiveRow({ name, direction: "max", delta_t: 0.0245,

@@ -25,6 +25,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
@@ -137,6 +138,8 @@ class Rpr3:
     d_min: float = 3.0
     d_max: float = 10.0
     type: str = field(default="rpr3", init=False, repr=False)
+    det_j_length_power: ClassVar[int] = 1
+    """det J is a length: its rows are (u_i, r_i x u_i), u_i unit vectors (method.md §1)."""
 
     def __post_init__(self):
         for key in ("base_p", "base_q", "base_r"):

@@ -29,6 +29,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
@@ -58,6 +59,8 @@ class Serial2R:
     a2: float
     elbow: str = "up"
     type: str = field(default="serial2r", init=False, repr=False)
+    det_j_length_power: ClassVar[int] = 2
+    """det J = a1·a2·sin(theta2) is a length²."""
 
     def __post_init__(self):
         for key in ("a1", "a2"):

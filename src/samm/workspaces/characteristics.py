@@ -1,0 +1,395 @@
+"""The characteristics of a workspace, in one registry: the single source of their names, types,
+dimensions, symbols, labels and definitions.
+
+Everything that lists characteristics reads :data:`CHARACTERISTICS`: the fields of
+:class:`samm.workspaces.Workspaces` (in this order, with these dtypes), the row layout of the
+characterization kernel (:data:`COL` names its column indices), the candidate table's columns
+and dtypes (:mod:`samm.sweep.engine`), the command line's headers, the report's labels and the
+explorer's (sent by its server). A new characteristic is one entry here plus the kernel and
+reference code that compute it; the summaries of a new per-pose map layer are a few entries
+made by :func:`layer_summaries`.
+
+A characteristic's *dimension* is a power of the study's length unit (``unit`` of the study
+file: area is a length², a centroid a length, compactness dimensionless), a count of grid
+points, or a power of the mechanism's det J, whose own dimension the mechanism states as
+``det_j_length_power`` (a length for the 3-RPR, whose Jacobian rows are (u_i, r_i × u_i); a
+length² for the serial 2R arm, det J = a1·a2·sin θ2). :class:`Units` turns dimensions into unit
+strings and labels for one study.
+
+Examples
+--------
+>>> CHARACTERISTICS[2].name, CHARACTERISTICS[2].symbol, CHARACTERISTICS[2].dtype
+('area_points', 'λ', 'int64')
+>>> units = Units("mm", det_j_length_power=1)
+>>> units.of("area"), units.of("mean"), units.of("area_points"), units.of("compactness")
+('mm²', 'mm', 'pts', '')
+>>> units.label("mean", "max")
+'mean |det J| (mm; higher is better)'
+>>> COL.area, N_COLUMNS
+(3, 18)
+"""
+
+from __future__ import annotations
+
+import json
+from collections import namedtuple
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._units import DEFAULT_UNIT, power_unit
+
+# The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
+# stamp covers this module (marker: __kernel_constants__).
+__kernel_constants__ = True
+
+__all__ = [
+    "AREA",
+    "CHARACTERISTICS",
+    "COL",
+    "COLUMNS",
+    "COUNT",
+    "DET_J",
+    "DIMENSIONLESS",
+    "LENGTH",
+    "N_COLUMNS",
+    "TABLE_CHARACTERISTICS",
+    "Characteristic",
+    "Dimension",
+    "Units",
+    "by_name",
+    "layer_summaries",
+]
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """The physical dimension of a characteristic.
+
+    Attributes
+    ----------
+    length : int
+        Power of the study's length unit.
+    det_j : int
+        Power of the mechanism's det J (itself length^``det_j_length_power``).
+    count : bool
+        A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
+    """
+
+    length: int = 0
+    det_j: int = 0
+    count: bool = False
+
+    def length_power(self, det_j_length_power: int) -> int:
+        """The total power of the length unit, given the mechanism's det J dimension."""
+        return self.length + self.det_j * det_j_length_power
+
+    def unit(self, length_unit: str, det_j_length_power: int) -> str:
+        """The unit string: 'pts' for a count, '' when dimensionless, e.g. 'in²' otherwise."""
+        if self.count:
+            return "pts"
+        return power_unit(length_unit, self.length_power(det_j_length_power))
+
+    def describe(self) -> str:
+        """The dimension in words, e.g. 'length^2', 'det J', 'count', 'dimensionless'."""
+        if self.count:
+            return "count"
+        parts = []
+        if self.length:
+            parts.append("length" if self.length == 1 else f"length^{self.length}")
+        if self.det_j:
+            parts.append("det J" if self.det_j == 1 else f"det J^{self.det_j}")
+        return "·".join(parts) or "dimensionless"
+
+
+DIMENSIONLESS = Dimension()
+LENGTH = Dimension(length=1)
+AREA = Dimension(length=2)
+COUNT = Dimension(count=True)
+DET_J = Dimension(det_j=1)
+
+_DTYPES = ("int8", "int32", "int64", "float64")
+
+
+@dataclass(frozen=True)
+class Characteristic:
+    """One characteristic of a workspace.
+
+    Attributes
+    ----------
+    name : str
+        Its field of :class:`samm.workspaces.Workspaces` and column of the candidate table.
+    dtype : str
+        NumPy dtype of the Workspaces field: ``"int8"``, ``"int32"``, ``"int64"`` or
+        ``"float64"``. The candidate table stores integers as int64 (:attr:`table_dtype`).
+    dimension : Dimension
+    symbol : str
+        The thesis's symbol (λ, ρ, ζ, ω̄, σ, …), or ''.
+    label : str
+        Words for an axis or a table header, without the unit ("compactness ζ = ρ²/λ").
+    short : str
+        A header of at most 9 characters for narrow tables ("compact").
+    doc : str
+        Its definition.
+    in_table : bool
+        Whether it is a column of the candidate table (the label is not: a candidate's
+        ``workspace`` column ranks it within its design instead).
+    """
+
+    name: str
+    dtype: str
+    dimension: Dimension
+    symbol: str
+    label: str
+    short: str
+    doc: str
+    in_table: bool = True
+
+    def __post_init__(self):
+        if self.dtype not in _DTYPES:
+            raise ValueError(f"Characteristic {self.name!r}: dtype = {self.dtype!r}: must be one"
+                             f" of {', '.join(_DTYPES)}")
+        if len(self.short) > 9:
+            raise ValueError(f"Characteristic {self.name!r}: short = {self.short!r}: at most 9"
+                             " characters")
+
+    @property
+    def is_integer(self) -> bool:
+        """True for an integer-valued characteristic."""
+        return self.dtype != "float64"
+
+    @property
+    def table_dtype(self) -> str:
+        """Its dtype in the candidate table: int64 for integers, float64 otherwise."""
+        return "int64" if self.is_integer else "float64"
+
+    def to_dict(self, units: Units | None = None) -> dict[str, object]:
+        """A JSON-ready description; with ``units``, its unit and full label for that study."""
+        out: dict[str, object] = {
+            "name": self.name, "dtype": self.table_dtype, "dimension": self.dimension.describe(),
+            "symbol": self.symbol, "label": self.label, "short": self.short, "doc": self.doc,
+        }
+        if units is not None:
+            out["unit"] = units.of(self.name)
+            out["axis_label"] = units.label(self.name)
+            out["header"] = units.header(self.name)
+        return out
+
+
+_STATS = {
+    "mean": ("mean {q}", "Mean of {q} over its points."),
+    "std": ("std of {q}", "Population standard deviation of {q} over its points."),
+    "median": ("median {q}", "Median of {q} over its points."),
+    "min": ("min {q}", "Smallest {q} over its points."),
+    "max": ("max {q}", "Largest {q} over its points."),
+}
+
+
+def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
+                    stats: Iterable[str] = ("mean", "std", "median"),
+                    names: Mapping[str, str] | None = None,
+                    symbols: Mapping[str, str] | None = None,
+                    shorts: Mapping[str, str] | None = None) -> tuple[Characteristic, ...]:
+    """The characteristics summarizing one per-pose map layer over a workspace's points.
+
+    Parameters
+    ----------
+    layer : str
+        The layer's name (``"det_j"``, ``"inv_cond"``, …); the characteristics are named
+        ``{layer}_{stat}`` unless ``names`` says otherwise.
+    quantity : str
+        The summarized quantity in words, for labels (``"|det J|"``).
+    dimension : Dimension
+        The layer's dimension (every statistic of :data:`_STATS` keeps it).
+    stats : iterable of str
+        Which statistics, in order: ``mean``, ``std``, ``median``, ``min``, ``max``.
+    names, symbols, shorts : mapping of str to str, optional
+        Per statistic: its characteristic's name, symbol and short header.
+
+    Returns
+    -------
+    tuple of Characteristic
+        float64 characteristics, to be put in :data:`CHARACTERISTICS`.
+
+    Examples
+    --------
+    >>> [c.name for c in layer_summaries("inv_cond", quantity="1/κ", dimension=DIMENSIONLESS,
+    ...                                  stats=("min", "mean"))]
+    ['inv_cond_min', 'inv_cond_mean']
+    """
+    names, symbols, shorts = dict(names or {}), dict(symbols or {}), dict(shorts or {})
+    out = []
+    for stat in stats:
+        if stat not in _STATS:
+            raise ValueError(f"stats: {stat!r} is not one of {', '.join(_STATS)}")
+        label, doc = _STATS[stat]
+        name = names.get(stat, f"{layer}_{stat}")
+        out.append(Characteristic(name=name, dtype="float64", dimension=dimension,
+                                  symbol=symbols.get(stat, ""), label=label.format(q=quantity),
+                                  short=shorts.get(stat, name[:9]),
+                                  doc=doc.format(q=f"``{quantity}``")))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------------------------
+# The registry: the order is that of the Workspaces fields and of the kernel's rows.
+# --------------------------------------------------------------------------------------------
+def _c(name, dtype, dimension, symbol, label, short, doc, in_table=True):
+    return Characteristic(name, dtype, dimension, symbol, label, short, doc, in_table)
+
+
+_F = "float64"
+CHARACTERISTICS: tuple[Characteristic, ...] = (
+    _c("label", "int32", DIMENSIONLESS, "", "label", "label",
+       "The workspace's label in the array returned by :func:`samm.workspaces.label` (1 to k).",
+       in_table=False),
+    _c("sign", "int8", DIMENSIONLESS, "", "sign", "sign",
+       "+1 for a workspace of positive values, -1 for one of negative values."),
+    _c("area_points", "int64", COUNT, "λ", "area λ", "area pts",
+       "Area λ: the number of its grid points."),
+    _c("area", _F, AREA, "λ·s²", "area λ·s²", "area", "Physical area λ·step²."),
+    _c("perimeter_points", "int64", COUNT, "ρ", "perimeter ρ", "perim pts",
+       "Perimeter ρ: the number of its points with at least one of their 4 neighbours outside"
+       " the workspace (beyond the grid's edge, unusable, of the other sign or of another"
+       " workspace)."),
+    _c("compactness", _F, DIMENSIONLESS, "ζ", "compactness ζ = ρ²/λ", "compact",
+       "ζ = ρ²/λ (lower is rounder; a digital disc gives about 10)."),
+    *layer_summaries("det_j", quantity="|det J|", dimension=DET_J,
+                     names={"mean": "mean", "std": "std", "median": "median"},
+                     symbols={"mean": "ω̄", "std": "σ", "median": "ω̃"},
+                     shorts={"mean": "mean", "std": "std", "median": "median"}),
+    _c("centroid_x", _F, LENGTH, "x̄", "centroid x", "centr x",
+       "Mean of the physical x coordinates of its points."),
+    _c("centroid_y", _F, LENGTH, "ȳ", "centroid y", "centr y",
+       "Mean of the physical y coordinates of its points."),
+    _c("x_min", _F, LENGTH, "", "x min", "x min", "Bounding box of its points: smallest x."),
+    _c("x_max", _F, LENGTH, "", "x max", "x max", "Bounding box of its points: largest x."),
+    _c("y_min", _F, LENGTH, "", "y min", "y min", "Bounding box of its points: smallest y."),
+    _c("y_max", _F, LENGTH, "", "y max", "y max", "Bounding box of its points: largest y."),
+    _c("inscribed_radius", _F, LENGTH, "r", "inscribed radius", "r inscr",
+       "Radius of the largest disc centred on a grid point that stays inside the union of the"
+       " workspace's cells (squares of side ``step`` centred on its points), to the grid's"
+       " resolution: ``(d - 0.5)·step``, ``d`` being the largest distance, in grid units, from"
+       " one of its points to the nearest grid point outside it (points beyond the grid's edge"
+       " are outside). A one-point workspace has radius ``0.5·step``."),
+    _c("inscribed_x", _F, LENGTH, "", "inscribed disc x", "inscr x",
+       "Physical x of the disc's centre: the first point, in row-major order, achieving ``d``."),
+    _c("inscribed_y", _F, LENGTH, "", "inscribed disc y", "inscr y",
+       "Physical y of the disc's centre (see ``inscribed_x``)."),
+)
+"""Every characteristic, in the order of the Workspaces fields and of the kernel's rows."""
+
+COLUMNS: tuple[str, ...] = tuple(c.name for c in CHARACTERISTICS)
+"""Their names, in order."""
+N_COLUMNS = len(COLUMNS)
+TABLE_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(c for c in CHARACTERISTICS
+                                                          if c.in_table)
+"""The characteristics that are columns of the candidate table, in order."""
+
+_BY_NAME = {c.name: c for c in CHARACTERISTICS}
+if len(_BY_NAME) != N_COLUMNS:  # pragma: no cover - a registry edit gone wrong
+    raise RuntimeError(f"characteristics: repeated names in {COLUMNS}")
+
+COL = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
+"""The column index of each characteristic in the kernel's rows: ``COL.area`` is 3."""
+
+
+def by_name(name: str) -> Characteristic:
+    """The characteristic called ``name``.
+
+    Raises
+    ------
+    KeyError
+        Naming the unknown name and the known ones.
+    """
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"unknown characteristic {name!r} (known: {', '.join(COLUMNS)})") from None
+
+
+def numpy_dtype(name: str) -> np.dtype:
+    """The NumPy dtype of the Workspaces field ``name``."""
+    return np.dtype(by_name(name).dtype)
+
+
+# --------------------------------------------------------------------------------------------
+# Units of one study
+# --------------------------------------------------------------------------------------------
+_BETTER = {"max": "higher is better", "min": "lower is better"}
+
+
+@dataclass(frozen=True)
+class Units:
+    """The units of one study: its length unit and its mechanism's det J dimension.
+
+    Parameters
+    ----------
+    length : str
+        The study's length unit (``"in"``, ``"mm"``, …).
+    det_j_length_power : int
+        det J of the study's mechanism is a length^this (1 for the 3-RPR, 2 for the serial 2R).
+    """
+
+    length: str = DEFAULT_UNIT
+    det_j_length_power: int = 1
+
+    @classmethod
+    def of_study(cls, study) -> Units:
+        """The units of a :class:`samm.config.Study` (its ``unit`` and its mechanism)."""
+        return cls(study.unit, study.mechanism.det_j_length_power)
+
+    @property
+    def det_j(self) -> str:
+        """The unit of det J ('in', 'mm²', …)."""
+        return power_unit(self.length, self.det_j_length_power)
+
+    @property
+    def area(self) -> str:
+        """The unit of an area ('in²')."""
+        return power_unit(self.length, 2)
+
+    def of(self, name: str) -> str:
+        """The unit of characteristic ``name`` ('' when dimensionless, 'pts' for counts).
+
+        A name the registry does not know (a design variable, say) has no unit here: ''.
+        """
+        c = _BY_NAME.get(name)
+        return c.dimension.unit(self.length, self.det_j_length_power) if c is not None else ""
+
+    def label(self, name: str, direction: str | None = None) -> str:
+        """An axis label with its unit, e.g. ``mean |det J| (in)``, and which way is better."""
+        c = _BY_NAME.get(name)
+        label = c.label if c is not None else name
+        parts = [u] if (u := self.of(name)) else []
+        if direction in _BETTER:
+            parts.append(_BETTER[direction])
+        return f"{label} ({'; '.join(parts)})" if parts else label
+
+    def header(self, name: str) -> str:
+        """A short table header with its unit, e.g. ``area (in²)``; counts keep their words."""
+        c = by_name(name)
+        u = self.of(name)
+        return f"{c.short} ({u})" if u and not c.dimension.count else c.short
+
+    def table(self) -> dict[str, dict[str, object]]:
+        """``{name: description}`` of every characteristic, for JSON (the explorer's labels)."""
+        return {c.name: c.to_dict(self) for c in CHARACTERISTICS}
+
+    def table_metadata(self, names: Iterable[str]) -> dict[str, str]:
+        """Key-value metadata for a table of columns ``names`` (Parquet): ``samm.unit``, the
+        study's length unit, and ``samm.units``, the JSON ``{column: unit}`` of its
+        characteristic columns (see :meth:`column_units`)."""
+        return {"samm.unit": self.length,
+                "samm.units": json.dumps(self.column_units(names), ensure_ascii=False)}
+
+    def column_units(self, names: Iterable[str]) -> dict[str, str]:
+        """``{column: unit}`` for the characteristic columns among ``names``, ``final_``
+        characteristics included (for a table's metadata)."""
+        out = {}
+        for name in names:
+            base = name[len("final_"):] if name.startswith("final_") else name
+            if base in _BY_NAME:
+                out[name] = self.of(base)
+        return out
