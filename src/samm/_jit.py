@@ -18,23 +18,31 @@ __all__ = ["jit"]
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 
 
+def _kernel_sources(package: Path) -> list[Path]:
+    """The modules whose content the cache stamp covers: those that define kernels, and those
+    that hold constants kernels read (marked ``__kernel_constants__ = True``)."""
+    out = []
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_bytes()
+        if (path.name == "_jit.py" or b"_jit import jit" in text
+                or b"__kernel_constants__ = True" in text):
+            out.append(path)
+    return out
+
+
 def _invalidate_stale_caches() -> None:
     """Drop samm's on-disk Numba caches when any samm source file changed.
 
     Numba checks only the cached function's own file, not the kernels it calls from other
     modules, so an edited callee could be served stale. A stamp of the content of every module
-    that defines kernels, or holds constants they read (marked ``__kernel_constants__``, e.g.
-    the characteristics' column indices), guards them all instead; a read-only install is left
-    alone.
+    of :func:`_kernel_sources` (kernels and the constants they read, e.g. the characteristics'
+    column indices) guards them all instead; a read-only install is left alone.
     """
     package = Path(__file__).resolve().parent
     digest = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        text = path.read_bytes()
-        if (path.name == "_jit.py" or b"_jit import jit" in text
-                or b"__kernel_constants__ = True" in text):  # kernels and their constants
-            digest.update(path.relative_to(package).as_posix().encode())
-            digest.update(text)
+    for path in _kernel_sources(package):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(path.read_bytes())
     stamp_text = digest.hexdigest()
     stamp = package / "__pycache__" / "samm-kernels.stamp"
     try:

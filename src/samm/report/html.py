@@ -15,6 +15,7 @@ from html import escape
 
 import numpy as np
 
+from ..workspaces.characteristics import by_name
 from ._data import STAGES, THESIS, RunData, describe_thresholds, empty_reason
 from ._format import fmt, fmt_int
 
@@ -333,17 +334,17 @@ def _design_facts(s: dict, i: int, units) -> str:
     def g(name):
         return s[name][i]
 
-    unit, area, unit_j = units.length, units.area, units.det_j
+    def final(name):  # the final value with its unit, labelled from the registry
+        u = units.of(name)
+        return by_name(name).label, f"{fmt(g('final_' + name))}{' ' + u if u else ''}"
 
+    area_label, area = final("area")
     facts = [
         ("score", f"{float(g('score')):.3f}" if np.isfinite(g("score")) else "–"),
         ("Q", f"({fmt(g('base_q_x'))}, {fmt(g('base_q_y'))})"),
         ("R", f"({fmt(g('base_r_x'))}, {fmt(g('base_r_y'))})"),
-        ("area", f"{fmt(g('final_area'))} {area} ({fmt_int(g('final_area_points'))} pts)"),
-        ("compactness", fmt(g("final_compactness"))),
-        ("mean |det J|", f"{fmt(g('final_mean'))} {unit_j}"),
-        ("std", f"{fmt(g('final_std'))} {unit_j}"),
-        ("inscribed radius", f"{fmt(g('final_inscribed_radius'))} {unit}"),
+        (area_label, f"{area} ({fmt_int(g('final_area_points'))} pts)"),
+        *(final(name) for name in ("compactness", "mean", "std", "inscribed_radius")),
     ]
     return '<div class="facts">' + "".join(
         f"<span>{_e(k)} <b>{_e(v)}</b></span>" for k, v in facts) + "</div>"
@@ -487,7 +488,8 @@ def _top_callout(run: RunData, unit: str) -> str:
             f" {_e(fmt(s['base_q_y'][i]))}), R = ({_e(fmt(s['base_r_x'][i]))},"
             f" {_e(fmt(s['base_r_y'][i]))}) {_e(unit)}; a workspace of"
             f" {_e(fmt(s['final_area'][i]))} {_e(run.units.area)}, compactness"
-            f" {_e(fmt(s['final_compactness'][i]))}, mean |det J| {_e(fmt(s['final_mean'][i]))}"
+            f" {_e(fmt(s['final_compactness'][i]))}, {_e(by_name('mean').label)}"
+            f" {_e(fmt(s['final_mean'][i]))}"
             f" {_e(run.units.det_j)}. <a href=\"#design-{int(s['rank'][i])}\">See it drawn</a>."
             "</p></div>")
 

@@ -58,7 +58,7 @@
   }
 
   const info = (name) => (state.run && state.run.characteristic_info[name]) || null;
-  // A label with its unit, e.g. "mean |det J| (mm)"; a name the server did not describe as is.
+  // A label with its unit, as the server wrote it; a name the server did not describe as is.
   const label = (name) => (info(name) ? info(name).axis_label : name);
   const header = (name) => (info(name) ? info(name).header : name);
   function axisLabel(name, direction) {
