@@ -141,6 +141,41 @@ def test_candidates(client, columns):
     np.testing.assert_allclose(data["columns"]["mean"], columns["mean"])
 
 
+def test_the_run_sends_the_labels_and_units_of_the_characteristics(client):
+    """The page has no table of labels of its own: /api/run carries them, from the registry."""
+    info = client.get("/api/run").json()
+    assert info["unit"] == "in"
+    assert info["det_j_unit"] == "in"
+    described = info["characteristic_info"]
+    assert list(described) == info["characteristics"]
+    assert described["area"]["axis_label"] == "area λ·s² (in²)"
+    assert described["area"]["header"] == "area (in²)"
+    assert described["area_points"]["unit"] == "pts"
+    assert described["compactness"]["label"] == "compactness ζ = ρ²/λ"
+    assert described["compactness"]["unit"] == ""
+    assert described["mean"]["axis_label"] == "mean |det J| (in)"
+    assert described["std"]["symbol"] == "σ"
+    for name, c in described.items():
+        assert c["name"] == name
+        assert {"label", "short", "symbol", "unit", "axis_label", "header", "doc",
+                "dimension", "dtype"} <= set(c)
+    views = info["views"]
+    assert set(views) == {"main", "card", "add_order"}
+    for names in views.values():
+        assert names
+        assert set(names) <= set(info["characteristics"])
+
+
+def test_a_run_in_mm_is_labelled_in_mm(tmp_path):
+    out = tmp_path / "run"
+    run_study(load_study(overrides=[*SMALL, "unit=mm"]), out, progress=False)
+    info = _test_client(create_app(out)).get("/api/run").json()
+    assert info["unit"] == "mm"
+    assert info["characteristic_info"]["area"]["axis_label"] == "area λ·s² (mm²)"
+    assert info["characteristic_info"]["inscribed_radius"]["unit"] == "mm"
+    assert info["characteristic_info"]["mean"]["unit"] == "mm"
+
+
 # ------------------------------------------------------------------------------- selection
 def test_default_selection_reproduces_the_run(client, run_dir, columns):
     res = _select(client, {})

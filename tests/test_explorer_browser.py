@@ -160,3 +160,39 @@ def test_export_the_design_and_evaluate_it(page, tmp_path):
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert len(result["workspaces"]) >= 1
+
+
+def test_every_label_on_the_page_is_the_servers(browser, server):
+    """The page keeps no labels of its own: relabel every characteristic in /api/run's answer
+    and the page shows the new labels, and none of the registry's."""
+    import httpx
+
+    from samm.workspaces.characteristics import CHARACTERISTICS
+
+    info = httpx.get(server.url + "api/run", timeout=10).json()
+    for name, c in info["characteristic_info"].items():
+        c.update(label=f"L-{name}", unit="furlong", axis_label=f"L-{name} (furlong)",
+                 header=f"H-{name}")
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    page = context.new_page()
+    page.set_default_timeout(TIMEOUT_MS)
+    page.route("**/api/run", lambda route: route.fulfill(
+        status=200, content_type="application/json", body=json.dumps(info)))
+    page.goto(server.url)
+    page.locator("#ranking tbody tr[data-row]").first.wait_for()
+    cells = page.locator("#thresholds tbody tr td:first-child")
+    assert [cells.nth(i).inner_text() for i in range(cells.count())] == [
+        f"L-{name} (furlong)" for name in info["characteristics"]]
+    labels = [t.text_content() for t in page.locator("svg.plot text.label").all()]
+    assert "L-area (furlong; larger is better) →" in labels
+    assert "L-compactness (furlong; smaller is better)" in labels
+    options = page.locator("select.obj-name").first.locator("option")
+    assert options.first.inner_text() == f"L-{info['characteristics'][0]} (furlong)"
+    page.locator("#ranking tbody tr[data-row]").first.click()
+    card = page.locator("#detail .card").first
+    card.locator("table.small th", has_text="H-area").first.wait_for()
+    text = page.locator("body").inner_text()
+    for c in CHARACTERISTICS:
+        if c.symbol or "|det J|" in c.label:
+            assert c.label not in text, c.label
+    context.close()
