@@ -169,8 +169,12 @@ def test_the_run_sends_the_labels_and_units_of_the_characteristics(client):
 def test_a_run_in_mm_is_labelled_in_mm(tmp_path):
     out = tmp_path / "run"
     run_study(load_study(overrides=[*SMALL, "unit=mm"]), out, progress=False)
-    info = _test_client(create_app(out)).get("/api/run").json()
+    client = _test_client(create_app(out))
+    info = client.get("/api/run").json()
     assert info["unit"] == "mm"
+    design = info["run_result"][0]["design_id"]
+    exported = client.get(f"/api/design/{design}/study.toml").text
+    assert 'unit = "mm"' in exported  # an exported design keeps the run's unit
     assert info["characteristic_info"]["area"]["axis_label"] == "area λ·s² (mm²)"
     assert info["characteristic_info"]["inscribed_radius"]["unit"] == "mm"
     assert info["characteristic_info"]["mean"]["unit"] == "mm"

@@ -139,7 +139,8 @@ def build_parser() -> argparse.ArgumentParser:
                 " Pareto filter (DIR/pareto.parquet), smart Pareto filter, re-mapping of the"
                 " kept designs at workspace.final_h_step and trade-off ranks"
                 " (DIR/smart.parquet); DIR/summary.json holds counts and timings. Prints the"
-                " ranked designs (--json: the summary). With no --out the run goes to"
+                " ranked designs (--json: the summary); a threshold that removes no candidate"
+                " is warned about on stderr. With no --out the run goes to"
                 " ./results/NAME-TIMESTAMP/.")
     _add_study_args(p)
     p.add_argument("--out", metavar="DIR", help="run directory (new, or the one to resume)")
