@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._units import UNIT_NAMES
 from .designs import design_space
 from .evaluation import evaluate
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
@@ -178,8 +179,8 @@ def threshold_warnings(columns: dict, settings: dict, units: Units) -> dict[str,
         span = (f"; the candidates' {name} ranges from {v.min():.4g} to {v.max():.4g}"
                 f"{' ' + u if u else ''}") if v.size else ""
         out[name] = (f"the threshold selection.thresholds.{name} ({shown}) keeps every one of"
-                     f" the {n:,} candidates: it removes none{span} (lengths are in"
-                     f" {units.length})")
+                     f" the {n:,} candidates: it removes none{span} (the study's lengths are in"
+                     f" {UNIT_NAMES.get(units.length, units.length)})")
     return out
 
 

@@ -36,8 +36,6 @@ from collections import namedtuple
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-import numpy as np
-
 from .._units import DEFAULT_UNIT, power_unit
 
 # The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
@@ -307,11 +305,6 @@ def by_name(name: str) -> Characteristic:
         return _BY_NAME[name]
     except KeyError:
         raise KeyError(f"unknown characteristic {name!r} (known: {', '.join(COLUMNS)})") from None
-
-
-def numpy_dtype(name: str) -> np.dtype:
-    """The NumPy dtype of the Workspaces field ``name``."""
-    return np.dtype(by_name(name).dtype)
 
 
 # --------------------------------------------------------------------------------------------
