@@ -187,7 +187,9 @@ def test_every_label_on_the_page_is_the_servers(browser, server):
     assert "L-area (furlong; larger is better) →" in labels
     assert "L-compactness (furlong; smaller is better)" in labels
     options = page.locator("select.obj-name").first.locator("option")
-    assert options.first.inner_text() == f"L-{info['characteristics'][0]} (furlong)"
+    first = info["characteristics"][0]
+    assert options.first.inner_text() == f"H-{first}"
+    assert options.first.get_attribute("title") == f"L-{first} (furlong)"
     page.locator("#ranking tbody tr[data-row]").first.click()
     card = page.locator("#detail .card").first
     card.locator("table.small th", has_text="H-area").first.wait_for()

@@ -133,7 +133,8 @@
   function objectiveRow(obj) {
     const names = state.run.characteristics;
     const name = el("select", { class: "obj-name", "aria-label": "objective characteristic" },
-      ...names.map((n) => el("option", { value: n, text: label(n), selected: n === obj.name })));
+      ...names.map((n) => el("option", { value: n, text: header(n), title: label(n),
+        selected: n === obj.name })));
     const dir = el("select", { class: "obj-dir", "aria-label": "better when" },
       el("option", { value: "max", text: "max", title: "larger is better",
         selected: obj.direction === "max" }),
