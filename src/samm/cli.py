@@ -7,7 +7,6 @@ Usage errors exit with status 2 and one line naming the problem.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Sequence
@@ -15,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .errors import ConfigError, SammError
+from .io.jsonio import dumps
 
 __all__ = ["main"]
 
@@ -230,7 +230,7 @@ def _pose_json(pose) -> dict[str, float]:
 
 def _emit(args, payload: dict, text: str) -> None:
     if args.json:
-        print(json.dumps(payload, indent=2))
+        print(dumps(payload, indent=2))  # strict JSON: NaN and infinity as null
     else:
         print(text)
 

@@ -31,6 +31,7 @@ from ._checks import finite_number, positive_number
 from ._units import tidy_degrees
 from .errors import ConfigError
 from .mechanisms import mechanism_from_table
+from .selection import SelectionSettings
 
 __all__ = [
     "DEFAULT_PRESET",
@@ -136,7 +137,8 @@ class Study:
     design : dict
         The ``[design]`` table as given (validated by the design-space stage).
     selection : dict
-        The ``[selection]`` table as given (validated by the selection stage).
+        The ``[selection]`` table as given, validated (:attr:`selection_settings` is it with
+        every default filled in); kept as given so that the study file and its hash round trip.
     """
 
     name: str
@@ -145,6 +147,11 @@ class Study:
     workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
     design: dict = field(default_factory=dict)
     selection: dict = field(default_factory=dict)
+
+    @property
+    def selection_settings(self) -> SelectionSettings:
+        """The ``[selection]`` table as :class:`samm.selection.SelectionSettings`."""
+        return SelectionSettings.from_table(self.selection)
 
     def to_dict(self) -> dict[str, object]:
         """The study as nested tables, ready for TOML or JSON (angles in degrees)."""
@@ -302,7 +309,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     from .designs import validate_design_table
 
     validate_design_table(tables.get("design", {}), mechanism.type)
-    _validate_selection(tables.get("selection", {}))
+    SelectionSettings.from_table(tables.get("selection", {}))
     return Study(
         name=name,
         description=description,
@@ -311,80 +318,6 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
         design=copy.deepcopy(dict(tables.get("design", {}))),
         selection=copy.deepcopy(dict(tables.get("selection", {}))),
     )
-
-
-_SELECTION_KEYS = ("candidates", "thresholds", "objectives", "method", "delta_t", "delta_r",
-                   "normalize", "eps", "k", "weights")
-_METHODS = ("smart", "epsilon_box", "farthest_point")
-
-
-def _characteristics() -> tuple[str, ...]:
-    from .sweep import CHARACTERISTICS
-
-    return CHARACTERISTICS
-
-
-def _per_objective(key: str, value: object, n_objectives: int) -> None:
-    values = value if isinstance(value, list) else [value]
-    if isinstance(value, list) and len(value) != n_objectives:
-        raise ConfigError(key, value, f"needs one value per objective ({n_objectives})")
-    for v in values:
-        if finite_number(key, v) < 0:
-            raise ConfigError(key, value, "must not be negative")
-
-
-def _validate_selection(table: Mapping[str, object]) -> None:
-    """Check a ``[selection]`` table (the selection stage reads it; see samm.pipeline)."""
-    _check_keys("selection", table, _SELECTION_KEYS)
-    names = _characteristics()
-    if table.get("candidates", "all") not in ("all", "best_per_design"):
-        raise ConfigError("selection.candidates", table["candidates"],
-                          'must be "all" or "best_per_design"')
-    thresholds = table.get("thresholds", {})
-    if not isinstance(thresholds, Mapping):
-        raise ConfigError("selection.thresholds", thresholds, "must be a table")
-    for name, bounds in thresholds.items():
-        key = f"selection.thresholds.{name}"
-        if name not in names:
-            raise ConfigError(key, bounds, f"unknown characteristic (known: {', '.join(names)})")
-        if not isinstance(bounds, Mapping) or not bounds or set(bounds) - {"min", "max"}:
-            raise ConfigError(key, bounds, "must be {min = ...}, {max = ...} or both")
-        for side in bounds:
-            finite_number(f"{key}.{side}", bounds[side])
-        if "min" in bounds and "max" in bounds and bounds["min"] > bounds["max"]:
-            raise ConfigError(f"{key}.min", bounds["min"], f"exceeds max ({bounds['max']})")
-    objectives = table.get("objectives", ["area:max", "compactness:min", "mean:max", "std:min"])
-    if not isinstance(objectives, list) or not objectives:
-        raise ConfigError("selection.objectives", objectives,
-                          'must be a non-empty list like ["area:max", "compactness:min"]')
-    seen = set()
-    for item in objectives:
-        name, _, direction = item.partition(":") if isinstance(item, str) else ("", "", "")
-        if name not in names or direction not in ("max", "min"):
-            raise ConfigError("selection.objectives", item,
-                              f'must be "NAME:max" or "NAME:min", NAME one of {", ".join(names)}')
-        if name in seen:
-            raise ConfigError("selection.objectives", item, "names an objective twice")
-        seen.add(name)
-    method = table.get("method", "smart")
-    if method not in _METHODS:
-        raise ConfigError("selection.method", method, f"must be one of {', '.join(_METHODS)}")
-    for key in ("delta_t", "delta_r", "eps"):
-        if key in table:
-            _per_objective(f"selection.{key}", table[key], len(objectives))
-    if "normalize" in table and not isinstance(table["normalize"], bool):
-        raise ConfigError("selection.normalize", table["normalize"], "must be true or false")
-    if "k" in table and (isinstance(table["k"], bool) or not isinstance(table["k"], int)
-                         or table["k"] < 1):
-        raise ConfigError("selection.k", table["k"], "must be a positive integer")
-    weights = table.get("weights", {})
-    if not isinstance(weights, Mapping):
-        raise ConfigError("selection.weights", weights, "must be a table of NAME = weight")
-    for name, w in weights.items():
-        if name not in seen:
-            raise ConfigError(f"selection.weights.{name}", w, "is not one of the objectives")
-        if finite_number(f"selection.weights.{name}", w) < 0:
-            raise ConfigError(f"selection.weights.{name}", w, "must not be negative")
 
 
 # ----------------------------------------------------------------------------------------------

@@ -28,6 +28,9 @@ import numpy as np
 
 from .designs import design_space
 from .evaluation import evaluate
+from .io.atomic import atomic_write
+from .io.run import SUMMARY, TABLES
+from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
 
 __all__ = ["StudyResult", "run_study", "select_sets", "selection_settings"]
@@ -52,66 +55,9 @@ class StudyResult:
     smart: dict
 
 
-def selection_settings(study) -> dict:
-    """The ``[selection]`` table with its defaults filled in (objectives parsed)."""
-    table = dict(study.selection)
-    objectives = table.get("objectives", ["area:max", "compactness:min", "mean:max", "std:min"])
-    return {
-        "candidates": table.get("candidates", "all"),
-        "thresholds": {k: dict(v) for k, v in table.get("thresholds", {}).items()},
-        "objectives": [tuple(o.split(":")) for o in objectives],
-        "method": table.get("method", "smart"),
-        "delta_t": table.get("delta_t", 0.0245),
-        "delta_r": table.get("delta_r", 10.0),
-        "normalize": table.get("normalize", True),
-        "eps": table.get("eps", 0.05),
-        "k": table.get("k", 8),
-        "weights": dict(table.get("weights", {})),
-    }
-
-
-def select_sets(columns: dict, settings: dict):
-    """Row indices after the thresholds, on the Pareto front, and in the reduced set.
-
-    Parameters
-    ----------
-    columns : dict of str to ndarray
-        The candidate table's columns.
-    settings : dict
-        As :func:`selection_settings` returns.
-
-    Returns
-    -------
-    post, front, kept : ndarray of int
-        Rows passing the thresholds, Pareto-optimal among them, kept by the reduction.
-    objectives : list of Objective
-    """
-    from . import selection as sel
-
-    n = len(columns["design_id"])
-    mask = np.ones(n, dtype=bool)
-    if settings["candidates"] == "best_per_design":
-        mask &= columns["workspace"] == 0
-    if settings["thresholds"]:
-        bounds = {k: (v.get("min"), v.get("max")) for k, v in settings["thresholds"].items()}
-        mask &= sel.apply_thresholds(columns, bounds)
-    post = np.flatnonzero(mask)
-    objectives = [sel.Objective(name, direction) for name, direction in settings["objectives"]]
-    F = sel.objective_matrix({k: v[post] for k, v in columns.items()}, objectives)
-    front = post[sel.pareto_front(F)] if len(post) else post
-    if len(front) == 0:
-        return post, front, front, objectives
-    F_front = sel.objective_matrix({k: v[front] for k, v in columns.items()}, objectives)
-    method = settings["method"]
-    if method == "smart":
-        options = {"delta_t": settings["delta_t"], "delta_r": settings["delta_r"],
-                   "normalize": settings["normalize"]}
-    elif method == "epsilon_box":
-        options = {"eps": settings["eps"], "normalize": settings["normalize"]}
-    else:
-        options = {"k": settings["k"], "normalize": settings["normalize"]}
-    kept = front[sel.reduce_front(F_front, method, **options)]
-    return post, front, kept, objectives
+def selection_settings(study) -> SelectionSettings:
+    """The study's ``[selection]`` table, validated, with its defaults filled in."""
+    return SelectionSettings.from_table(study.selection)
 
 
 def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
@@ -164,8 +110,6 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from . import selection as sel
-
     out = store.path
     settings = selection_settings(study)
     t0 = time.perf_counter()
@@ -186,7 +130,7 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     rank = np.zeros(len(kept), dtype=np.int64)
     if usable.any():
         fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
-        r, s, k = sel.tradeoff_scores(fin, objectives, weights=settings["weights"] or None)
+        r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
         for o in objectives:
             ratios[f"ratio_{o.name}"][usable] = r[o.name]
         score[usable] = s
@@ -200,8 +144,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     order = np.argsort(rank, kind="stable")
     smart = {k: np.asarray(v)[order] for k, v in smart.items()}
 
-    _write_table(out / "pareto.parquet", table.take(pa.array(front, type=pa.int64())))
-    _write_table(out / "smart.parquet", pa.table(smart))
+    _write_table(out / TABLES["pareto"], table.take(pa.array(front, type=pa.int64())))
+    _write_table(out / TABLES["smart"], pa.table(smart))
     summary = {
         "study": study.name,
         "counts": {
@@ -218,13 +162,13 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
             "total_s": time.perf_counter() - t_start,
             "compile_s": sweep.timings["compile_s"],
         },
-        "selection": {**settings, "objectives": [f"{n}:{d}" for n, d in settings["objectives"]]},
+        "selection": settings.to_table(),
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
         "smart": [_summary_row(smart, i) for i in range(len(kept))],
     }
-    store.write_json("summary.json", summary)
+    store.write_json(SUMMARY, summary)
     return StudyResult(out, summary, smart)
 
 
@@ -237,12 +181,6 @@ def _summary_row(smart: dict, i: int) -> dict:
 
 
 def _write_table(path: Path, table) -> None:
-    import io
-
     import pyarrow.parquet as pq
 
-    from .io.store import atomic_write_bytes
-
-    buf = io.BytesIO()
-    pq.write_table(table, buf)
-    atomic_write_bytes(path, buf.getvalue())
+    atomic_write(path, lambda f: pq.write_table(table, f))

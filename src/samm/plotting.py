@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .io.atomic import atomic_write
 
 __all__ = ["draw_device", "plot_evaluation", "plot_fixed_phi_map", "save_figure"]
 
@@ -29,15 +30,8 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
     """Save ``fig`` atomically (a temporary file renamed into place); format from the suffix."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    fmt = path.suffix[1:].lower() or None
+    return atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
 
 
 def draw_device(ax, drawing, *, color="black") -> None:

@@ -1,10 +1,11 @@
 """The explorer's server: a finished run directory served as a JSON API and a local web app.
 
-:class:`ExplorerRun` reads a finished run (``manifest.json``, ``candidates.parquet``,
-``pareto.parquet``, ``smart.parquet``, ``summary.json``; fixed names, nothing else) and answers
+:class:`ExplorerRun` reads a finished run (:class:`samm.io.run.FinishedRun`: ``manifest.json``,
+``candidates.parquet``, ``pareto.parquet``, ``smart.parquet``, ``summary.json``) and answers
 the app's questions without any web framework: :meth:`~ExplorerRun.parse_selection` validates a
-selection request, :meth:`~ExplorerRun.select` recomputes the sets with the same chain as
-``samm optimize`` (:func:`samm.pipeline.select_sets`, i.e. :mod:`samm.selection`), and
+selection request (into :class:`samm.selection.SelectionSettings`, the class that validates a
+study's ``[selection]`` table), :meth:`~ExplorerRun.select` recomputes the sets with the same
+chain as ``samm optimize`` (:func:`samm.selection.select_sets`), and
 :meth:`~ExplorerRun.design`, :meth:`~ExplorerRun.figure_png` and :meth:`~ExplorerRun.study_toml`
 describe, draw and export one design.
 
@@ -31,7 +32,6 @@ the run's own ranking (``smart.parquet``, re-mapped at the final step) is in ``/
 import io
 import ipaddress
 import json
-import math
 import re
 import socket
 import sys
@@ -39,28 +39,27 @@ import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from importlib import resources
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import SammError
-from ..io.store import FORMAT, RunDirectoryError, study_hash
+from .._checks import finite_number
+from ..errors import ConfigError, SammError
+from ..io.jsonio import dumps_bytes
+from ..io.run import FinishedRun
+from ..io.store import RunDirectoryError
+from ..selection import METHODS, SelectionSettings
 from ..sweep import CHARACTERISTICS
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
            "serve_background"]
 
 DEFAULT_PORT = 8765
-METHODS = ("smart", "epsilon_box", "farthest_point")
-_RUN_FILES = ("manifest.json", "candidates.parquet", "pareto.parquet", "smart.parquet",
-              "summary.json")
 _ASSETS = {"index.html": "text/html; charset=utf-8",
            "app.js": "text/javascript; charset=utf-8",
            "app.css": "text/css; charset=utf-8"}
-_BODY_KEYS = ("candidates", "thresholds", "objectives", "method", "normalize", "delta_t",
-              "delta_r", "eps", "k", "weights")
 _OBJECTIVE_KEYS = ("name", "direction", "delta_t", "delta_r", "weight")
 _MAX_BODY = 1 << 20
 _MAX_K = 100_000
@@ -91,66 +90,20 @@ def _bad(message: str) -> ClientError:
     return ClientError(422, message)
 
 
-def _jsonable(obj: Any) -> Any:
-    """``obj`` with NumPy values as Python ones and non-finite floats as None."""
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _column_list(obj)
-    if isinstance(obj, np.generic):
-        return _jsonable(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
-def _column_list(values: np.ndarray) -> list:
-    """A 1-D column as a JSON-ready list (NaN and ±inf as None)."""
-    values = np.asarray(values)
-    if values.dtype.kind == "f":
-        bad = ~np.isfinite(values)
-        if bad.any():
-            out = values.astype(object)
-            out[bad] = None
-            return out.tolist()
-    return values.tolist()
-
-
 def dumps(obj: Any) -> bytes:
-    """Compact JSON of ``obj`` (see :func:`_jsonable`), as UTF-8 bytes."""
-    return json.dumps(_jsonable(obj), allow_nan=False, separators=(",", ":")).encode("utf-8")
+    """Compact strict JSON of ``obj`` (:func:`samm.io.jsonio.dumps`: NaN as null), as UTF-8."""
+    return dumps_bytes(obj, compact=True)
 
 
 # ----------------------------------------------------------------------------------------------
 # Request validation
 # ----------------------------------------------------------------------------------------------
-def _number(value: object, what: str, *, minimum: float | None = None,
-            positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _bad(f"{what} must be a number, got {json.dumps(value)[:80]}")
-    try:
-        v = float(value)
-    except OverflowError:
-        raise _bad(f"{what} is too large") from None
-    if not math.isfinite(v):
-        raise _bad(f"{what} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise _bad(f"{what} must be > 0, got {value!r}")
-    if minimum is not None and v < minimum:
-        raise _bad(f"{what} must be >= {minimum:g}, got {value!r}")
+def _item_number(value: object, key: str) -> float:
+    """A number >= 0 given in an objective object (the explorer's own form of the settings)."""
+    v = finite_number(key, value)
+    if v < 0:
+        raise ConfigError(key, value, "must be >= 0")
     return v
-
-
-def _per_objective(value: object, n: int, what: str, *, positive: bool = False) -> list[float]:
-    if isinstance(value, list):
-        if len(value) != n:
-            raise _bad(f"{what} must be a number or a list of {n} numbers (one per objective),"
-                       f" got a list of {len(value)}")
-        return [_number(v, f"{what}[{i}]", minimum=0.0, positive=positive)
-                for i, v in enumerate(value)]
-    return [_number(value, what, minimum=0.0, positive=positive)] * n
 
 
 def parse_body(raw: bytes) -> dict:
@@ -217,47 +170,20 @@ class ExplorerRun:
     def __init__(self, path):
         from ..config import study_from_tables
         from ..designs import design_space
-        from ..errors import ConfigError
-        from ..pipeline import selection_settings
 
-        self.path = Path(path)
-        if not self.path.is_dir():
-            what = "is not a directory" if self.path.exists() else "does not exist"
-            raise RunDirectoryError(self.path, f"{what}; give the run directory of a finished"
-                                               " 'samm optimize'")
-        missing = [name for name in _RUN_FILES if not (self.path / name).is_file()]
-        if missing:
-            raise RunDirectoryError(self.path, f"is not a finished samm run (missing:"
-                                               f" {', '.join(missing)}); run 'samm optimize"
-                                               " --out DIR' to the end first")
-        manifest = self._read_json("manifest.json")
-        if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
-            raise RunDirectoryError(self.path, f"manifest.json is not a {FORMAT} manifest")
-        study_table = manifest.get("study")
-        if not isinstance(study_table, dict) or study_hash(study_table) != manifest.get(
-                "study_hash"):
-            raise RunDirectoryError(self.path, "manifest.json: its study does not match its"
-                                               " study_hash")
-        finished, n_chunks = manifest.get("finished"), manifest.get("n_chunks")
-        if not isinstance(finished, list) or len(set(finished)) != n_chunks:
-            raise RunDirectoryError(self.path, "the sweep is not finished (manifest.json lists"
-                                               " unfinished chunks); resume it with 'samm"
-                                               " optimize --resume --out DIR'")
-        self.summary = self._read_json("summary.json")
-        if not isinstance(self.summary, dict) or "counts" not in self.summary:
-            raise RunDirectoryError(self.path, "summary.json is not a run summary")
+        run = FinishedRun(path)
+        self.path = run.path
+        self.manifest = run.manifest
+        self.summary = run.summary
         try:
-            self.study = study_from_tables(study_table)
+            self.study = study_from_tables(run.study_tables)
             self.space = design_space(self.study)
         except ConfigError as exc:
             raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
-        self.defaults = selection_settings(self.study)
-        self.manifest = manifest
+        self.defaults: SelectionSettings = self.study.selection_settings
 
-        self.columns = self._read_table("candidates.parquet")
-        for name in ("design_id", "workspace", *CHARACTERISTICS):
-            if name not in self.columns:
-                raise RunDirectoryError(self.path, f"candidates.parquet has no column {name!r}")
+        self.columns = run.table("candidates",
+                                 required=("design_id", "workspace", *CHARACTERISTICS))
         self.n = len(self.columns["design_id"])
         ids = self.columns["design_id"]
         if self.n and (ids.min() < 0 or ids.max() >= len(self.space)):
@@ -265,8 +191,8 @@ class ExplorerRun:
                                                " run's design space")
         self._by_design = np.argsort(ids, kind="stable")
         self._sorted_ids = ids[self._by_design]
-        self.pareto = self._read_table("pareto.parquet")
-        self.smart = self._read_table("smart.parquet")
+        self.pareto = run.table("pareto")
+        self.smart = run.table("smart")
         self.characteristics = tuple(CHARACTERISTICS)
         self.design_variables = tuple(
             name for name in self.space.names if name in self.columns) or tuple(self.space.names)
@@ -278,50 +204,46 @@ class ExplorerRun:
             self.select(self.parse_selection({"method": method}))
         self.select(self.parse_selection({"thresholds": {}}))  # every candidate: the prefilter
 
-    # -- reading -------------------------------------------------------------------------------
-    def _read_json(self, name: str):
-        try:
-            return json.loads((self.path / name).read_bytes())
-        except (OSError, ValueError) as exc:
-            raise RunDirectoryError(self.path, f"{name} does not read: {exc}") from None
-
-    def _read_table(self, name: str) -> dict[str, np.ndarray]:
-        import pyarrow.parquet as pq
-
-        try:
-            table = pq.read_table(self.path / name)
-        except (OSError, ValueError) as exc:  # pyarrow's errors derive from these
-            raise RunDirectoryError(self.path, f"{name} does not read: {exc}") from None
-        return {c: table.column(c).to_numpy() for c in table.column_names}
-
     # -- settings ------------------------------------------------------------------------------
     def default_request(self) -> dict:
         """The run's ``[selection]`` settings in the form of a ``/api/select`` body."""
         d = self.defaults
-        n = len(d["objectives"])
-        dt = _per_objective(d["delta_t"], n, "delta_t")
-        dr = _per_objective(d["delta_r"], n, "delta_r")
+        dt, dr = d.per_objective("delta_t"), d.per_objective("delta_r")
+        table = d.to_table()
         return {
-            "candidates": d["candidates"],
-            "thresholds": {k: {"min": v.get("min"), "max": v.get("max")}
-                           for k, v in d["thresholds"].items()},
-            "objectives": [{"name": name, "direction": direction, "delta_t": dt[j],
-                            "delta_r": dr[j], "weight": float(d["weights"].get(name, 1.0))}
-                           for j, (name, direction) in enumerate(d["objectives"])],
-            "method": d["method"],
-            "normalize": bool(d["normalize"]),
-            "eps": d["eps"],
-            "k": d["k"],
+            "candidates": d.candidates,
+            "thresholds": {t.name: {"min": t.lo, "max": t.hi} for t in d.thresholds},
+            "objectives": [{"name": o.name, "direction": o.direction, "delta_t": dt[j],
+                            "delta_r": dr[j], "weight": d.weight(o.name)}
+                           for j, o in enumerate(d.objectives)],
+            "method": d.method,
+            "normalize": d.normalize,
+            "eps": table["eps"],
+            "k": d.k,
         }
 
-    def parse_selection(self, body: Mapping[str, Any]) -> dict:
-        """Validate a ``/api/select`` body into the settings of :func:`samm.pipeline.select_sets`.
+    @staticmethod
+    def objective_defaults() -> dict:
+        """Δt, Δr and weight of an objective the designer adds (the ``[selection]`` defaults)."""
+        default = SelectionSettings()
+        return {"delta_t": default.delta_t, "delta_r": default.delta_r, "weight": 1.0}
 
-        Every key is optional; a key left out takes the run's value. ``thresholds`` (when
-        given) is the whole set: ``{name: {"min": x, "max": y}}``, either side null or absent.
-        ``objectives`` is a list of ``"name:max"`` strings or objects ``{"name", "direction",
-        "delta_t", "delta_r", "weight"}``; ``delta_t``/``delta_r`` at the top level (a number
-        or one per objective) fill what the objects leave out; ``weights`` is ``{name: w}``.
+    def parse_selection(self, body: Mapping[str, Any]) -> SelectionSettings:
+        """Validate a ``/api/select`` body into :class:`samm.selection.SelectionSettings`.
+
+        The body is a ``[selection]`` table as JSON (the same keys, values and rules, checked by
+        :meth:`SelectionSettings.from_table <samm.selection.SelectionSettings.from_table>`, so
+        that a bad value gets the message ``samm optimize`` would give), with three
+        conveniences of the explorer's own:
+
+        - every key is optional, and a key left out takes the run's value; ``thresholds``
+          (when given) is the whole set, and a ``null`` bound is an open side;
+        - an objective may also be an object ``{"name", "direction", "delta_t", "delta_r",
+          "weight"}`` (``direction`` "max" unless given), whose values win over the top-level
+          ``delta_t``, ``delta_r`` and ``weights``;
+        - an objective's Δt and Δr not given in the body are the run's for that objective
+          (the defaults for an objective the run did not have), so the answer's ``delta_t``
+          and ``delta_r`` always have one value per objective.
 
         Raises
         ------
@@ -329,129 +251,89 @@ class ExplorerRun:
             422 naming the first problem (unknown key or characteristic, wrong type, negative
             delta, empty threshold, ...).
         """
+        try:
+            return self._parse_selection(body)
+        except ConfigError as exc:
+            raise _bad(str(exc)) from None
+
+    def _parse_selection(self, body: Mapping[str, Any]) -> SelectionSettings:
         if not isinstance(body, Mapping):
             raise _bad("request body must be a JSON object")
-        unknown = sorted(set(body) - set(_BODY_KEYS))
-        if unknown:
-            raise _bad(f"unknown field(s) {', '.join(map(repr, unknown))}; known fields:"
-                       f" {', '.join(_BODY_KEYS)}")
         d = self.defaults
-        names = self.characteristics
+        table = {**d.to_table(), **body}
+        names = set(self.characteristics)
 
-        candidates = body.get("candidates", d["candidates"])
-        if candidates not in ("all", "best_per_design"):
-            raise _bad(f'candidates must be "all" or "best_per_design", got'
-                       f" {json.dumps(candidates)[:80]}")
+        if isinstance(table["thresholds"], Mapping):  # a null bound is an open side
+            thresholds = {}
+            for name, bounds in table["thresholds"].items():
+                if isinstance(bounds, Mapping):
+                    bounds = {side: v for side, v in bounds.items() if v is not None}
+                    if not bounds and name in names:
+                        continue
+                thresholds[name] = bounds
+            table["thresholds"] = thresholds
 
-        thresholds = {}
-        raw = body["thresholds"] if "thresholds" in body else d["thresholds"]
-        if not isinstance(raw, Mapping):
-            raise _bad("thresholds must be an object {name: {min, max}}")
-        for name, bounds in raw.items():
-            if name not in names:
-                raise _bad(f"thresholds: unknown characteristic {name!r}; characteristics:"
-                           f" {', '.join(names)}")
-            if not isinstance(bounds, Mapping) or set(bounds) - {"min", "max"}:
-                raise _bad(f"thresholds.{name} must be an object with min and/or max")
-            entry = {}
-            for side in ("min", "max"):
-                if bounds.get(side) is not None:
-                    entry[side] = _number(bounds[side], f"thresholds.{name}.{side}")
-            if "min" in entry and "max" in entry and entry["min"] > entry["max"]:
-                raise _bad(f"thresholds.{name}: min {entry['min']:g} > max {entry['max']:g}"
-                           " (no candidate can pass)")
-            if entry:
-                thresholds[name] = entry
+        item_dt: dict[int, float] = {}
+        item_dr: dict[int, float] = {}
+        item_w: dict[str, float] = {}
+        if isinstance(table["objectives"], list):
+            objectives = []
+            for i, item in enumerate(table["objectives"]):
+                if isinstance(item, Mapping):
+                    key = f"selection.objectives[{i}]"
+                    extra = sorted(set(item) - set(_OBJECTIVE_KEYS))
+                    if extra:
+                        raise ConfigError(key, dict(item), f"unknown field(s)"
+                                          f" {', '.join(map(repr, extra))}; known:"
+                                          f" {', '.join(_OBJECTIVE_KEYS)}")
+                    name, direction = item.get("name"), item.get("direction", "max")
+                    for field, into in (("delta_t", item_dt), ("delta_r", item_dr)):
+                        if item.get(field) is not None:
+                            into[i] = _item_number(item[field], f"{key}.{field}")
+                    if item.get("weight") is not None and isinstance(name, str):
+                        item_w[name] = _item_number(item["weight"], f"{key}.weight")
+                    if isinstance(name, str) and isinstance(direction, str):
+                        item = f"{name}:{direction}"
+                    else:  # not an objective: SelectionSettings names the problem
+                        item = dict(item)
+                objectives.append(item)
+            table["objectives"] = objectives
+        m = len(table["objectives"]) if isinstance(table["objectives"], list) else 0
 
-        default_dt = dict(zip((n for n, _ in d["objectives"]),
-                              _per_objective(d["delta_t"], len(d["objectives"]), "delta_t"),
-                              strict=True))
-        default_dr = dict(zip((n for n, _ in d["objectives"]),
-                              _per_objective(d["delta_r"], len(d["objectives"]), "delta_r"),
-                              strict=True))
-        raw_obj = body.get("objectives", [f"{n}:{r}" for n, r in d["objectives"]])
-        if not isinstance(raw_obj, list) or not raw_obj:
-            raise _bad('objectives must be a non-empty list like ["area:max", "std:min"]')
-        objectives: list[tuple[str, str]] = []
-        item_dt: list[float | None] = []
-        item_dr: list[float | None] = []
-        weights: dict[str, float] = {}
-        for i, item in enumerate(raw_obj):
-            what = f"objectives[{i}]"
-            if isinstance(item, str):
-                name, _, direction = item.partition(":")
-                item = {"name": name, "direction": direction}
-            if not isinstance(item, Mapping):
-                raise _bad(f'{what} must be "name:max", "name:min" or an object {{name,'
-                           " direction, delta_t, delta_r, weight}}")
-            extra = sorted(set(item) - set(_OBJECTIVE_KEYS))
-            if extra:
-                raise _bad(f"{what}: unknown field(s) {', '.join(map(repr, extra))}; known:"
-                           f" {', '.join(_OBJECTIVE_KEYS)}")
-            name, direction = item.get("name"), item.get("direction", "max")
-            if not isinstance(name, str) or name not in names:
-                raise _bad(f"{what}: unknown characteristic {json.dumps(name)[:80]};"
-                           f" characteristics: {', '.join(names)}")
-            if direction not in ("max", "min"):
-                raise _bad(f'{what}: direction must be "max" or "min", got'
-                           f" {json.dumps(direction)[:80]}")
-            if any(name == n for n, _ in objectives):
-                raise _bad(f"{what}: objective {name!r} is given twice")
-            objectives.append((name, direction))
-            item_dt.append(None if item.get("delta_t") is None
-                           else _number(item["delta_t"], f"{what}.delta_t", minimum=0.0))
-            item_dr.append(None if item.get("delta_r") is None
-                           else _number(item["delta_r"], f"{what}.delta_r", minimum=0.0))
-            if item.get("weight") is not None:
-                weights[name] = _number(item["weight"], f"{what}.weight", minimum=0.0)
-        m = len(objectives)
-        top_dt = (_per_objective(body["delta_t"], m, "delta_t")
-                  if body.get("delta_t") is not None else None)
-        top_dr = (_per_objective(body["delta_r"], m, "delta_r")
-                  if body.get("delta_r") is not None else None)
-        fallback_dt = d["delta_t"] if not isinstance(d["delta_t"], list) else 0.0245
-        fallback_dr = d["delta_r"] if not isinstance(d["delta_r"], list) else 10.0
-        delta_t = [item_dt[j] if item_dt[j] is not None else
-                   top_dt[j] if top_dt is not None else
-                   default_dt.get(objectives[j][0], float(fallback_dt)) for j in range(m)]
-        delta_r = [item_dr[j] if item_dr[j] is not None else
-                   top_dr[j] if top_dr is not None else
-                   default_dr.get(objectives[j][0], float(fallback_dr)) for j in range(m)]
+        # The run's per-objective values may not fit other objectives: they are matched by
+        # name below; what the body gives is validated as it is.
+        default = SelectionSettings()
+        for key in ("delta_t", "delta_r"):
+            if body.get(key) is None:
+                table[key] = getattr(default, key)
+        if "eps" not in body and isinstance(table["eps"], list) and len(table["eps"]) != m:
+            table["eps"] = default.eps
+        if "weights" not in body:
+            table["weights"] = {}
+        settings = SelectionSettings.from_table(table)
 
-        raw_w = body.get("weights", {})
-        if not isinstance(raw_w, Mapping):
-            raise _bad("weights must be an object {objective name: weight}")
-        for name, w in raw_w.items():
-            if name not in (n for n, _ in objectives):
-                raise _bad(f"weights: {name!r} is not one of the objectives"
-                           f" ({', '.join(n for n, _ in objectives)})")
-            weights[name] = _number(w, f"weights.{name}", minimum=0.0)
-        if "weights" not in body and not any(isinstance(o, Mapping) for o in raw_obj):
-            weights = {k: v for k, v in d["weights"].items() if k in dict(objectives)}
-        if weights and len(weights) == m and not any(w > 0 for w in weights.values()):
-            raise _bad("weights: at least one weight must be positive")
-
-        method = body.get("method", d["method"])
-        if method not in METHODS:
-            raise _bad(f"method must be one of {', '.join(METHODS)}, got"
-                       f" {json.dumps(method)[:80]}")
-        normalize = body.get("normalize", d["normalize"])
-        if not isinstance(normalize, bool):
-            raise _bad("normalize must be true or false")
-        eps_raw = body.get("eps", d["eps"])
-        if "eps" not in body and isinstance(eps_raw, list) and len(eps_raw) != m:
-            eps_raw = 0.05  # the run's per-objective eps does not fit these objectives
-        eps = _per_objective(eps_raw, m, "eps", positive=True)
-        k = body.get("k", d["k"])
-        if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= _MAX_K:
-            raise _bad(f"k must be an integer from 1 to {_MAX_K}, got {json.dumps(k)[:80]}")
-        return {"candidates": candidates, "thresholds": thresholds, "objectives": objectives,
-                "method": method, "delta_t": delta_t, "delta_r": delta_r,
-                "normalize": normalize, "eps": eps if isinstance(eps_raw, list) else eps[0],
-                "k": k, "weights": weights}
+        objective_names = settings.objective_names
+        deltas = {}
+        for key, items in (("delta_t", item_dt), ("delta_r", item_dr)):
+            given = settings.per_objective(key) if body.get(key) is not None else None
+            run = dict(zip(d.objective_names, d.per_objective(key), strict=True))
+            fallback = getattr(d, key) if not isinstance(getattr(d, key), tuple) \
+                else getattr(default, key)
+            deltas[key] = tuple(
+                items[j] if j in items else given[j] if given is not None
+                else run.get(name, fallback) for j, name in enumerate(objective_names))
+        weights = {**item_w, **settings.weights_by_name}
+        if "weights" not in body and not any(isinstance(o, Mapping) for o in body.get(
+                "objectives", ())):
+            weights = {k: v for k, v in d.weights_by_name.items() if k in objective_names}
+        settings = replace(settings, **deltas, weights=tuple(weights.items()))
+        if settings.k > _MAX_K:
+            raise ConfigError("selection.k", settings.k, f"must be at most {_MAX_K} in the"
+                              " explorer")
+        return settings
 
     # -- selection -----------------------------------------------------------------------------
-    def select(self, settings: Mapping[str, Any]) -> dict:
+    def select(self, settings: SelectionSettings) -> dict:
         """The sets and the ranking for validated settings (see :meth:`parse_selection`).
 
         Returns
@@ -462,12 +344,11 @@ class ExplorerRun:
             :func:`samm.selection.tradeoff_scores` on the candidates' (sweep-step)
             characteristics, best first; ``counts``; ``elapsed_ms``.
         """
-        from .. import selection as sel
-        from ..pipeline import select_sets
+        from ..selection import select_sets, tradeoff_scores
 
         t0 = time.perf_counter()
-        needed = {"design_id", "workspace", *settings["thresholds"],
-                  *(name for name, _ in settings["objectives"])}
+        needed = {"design_id", "workspace", *(t.name for t in settings.thresholds),
+                  *settings.objective_names}
         columns = {name: self.columns[name] for name in needed}
         post, front, kept, objectives = select_sets(columns, settings)
         ranking: list[dict] = []
@@ -475,8 +356,8 @@ class ExplorerRun:
         if len(kept):
             values = {o.name: self.columns[o.name][kept] for o in objectives}
             try:
-                ratios, score, rank = sel.tradeoff_scores(
-                    values, objectives, weights=settings["weights"] or None)
+                ratios, score, rank = tradeoff_scores(
+                    values, objectives, weights=settings.weights_by_name or None)
             except ValueError as exc:
                 note = f"no trade-off ranking for these objectives: {exc}"
             else:
@@ -501,8 +382,7 @@ class ExplorerRun:
             "ranking": ranking,
             "ranking_note": note,
             "objectives": [{"name": o.name, "direction": o.direction} for o in objectives],
-            "settings": {**settings,
-                         "objectives": [f"{n}:{r}" for n, r in settings["objectives"]]},
+            "settings": settings.to_table(),
             "elapsed_ms": elapsed,
         }
 
@@ -529,6 +409,7 @@ class ExplorerRun:
             "design_variables": list(self.design_variables),
             "ranges": ranges,
             "methods": list(METHODS),
+            "objective_defaults": self.objective_defaults(),
             "n_candidates": self.n,
             "n_designs": len(self.space),
             "sweep_step": self.study.workspace.h_step,

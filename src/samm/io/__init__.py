@@ -1,1 +1,10 @@
-"""Files: atomic writes, the run directory's store (the writer) and a finished run (the reader)."""
+"""Files: atomic writes, strict JSON, the run directory's store (the writer) and a finished run
+(the reader).
+
+- :mod:`.atomic`: :func:`~.atomic.atomic_write`, the one way samm writes a file;
+- :mod:`.jsonio`: strict JSON (NaN and infinity as ``null``), written and read;
+- :mod:`.store`: :class:`~.store.RunStore`, a run directory being written chunk by chunk;
+- :mod:`.run`: :class:`~.run.FinishedRun`, a finished run directory, read.
+
+Nothing here imports pyarrow until a Parquet file is read or written.
+"""

@@ -16,10 +16,12 @@ directory* ``DIR``:
 ``DIR/.lock``
     Held (``flock``) by the process that writes the run; it holds that process's pid.
 
-Every file is written atomically: to a temporary file ``.NAME.PID.TOKEN.tmp`` in the same
-directory, flushed and ``fsync``-ed, moved into place with :func:`os.replace`, then the directory
-is ``fsync``-ed. A part is in place before the manifest lists it, so a process killed at any
-moment leaves a run that :meth:`RunStore.open` resumes. Leftover temporary files are removed.
+Every file is written atomically (:func:`samm.io.atomic.atomic_write`): to a temporary file
+``.NAME.PID.TOKEN.tmp`` in the same directory, flushed and ``fsync``-ed, moved into place with
+:func:`os.replace`, then the directory is ``fsync``-ed. A part is in place before the manifest
+lists it, so a process killed at any moment leaves a run that :meth:`RunStore.open` resumes.
+Leftover temporary files are removed. JSON is strict (:mod:`samm.io.jsonio`: NaN as ``null``).
+A finished run is read with :class:`samm.io.run.FinishedRun`.
 
 pyarrow (``pip install samm[io]``) is imported only when a Parquet file is read or written.
 
@@ -35,12 +37,9 @@ import contextlib
 import errno
 import hashlib
 import json
-import math
 import os
-import re
-import secrets
 import threading
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Iterator, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
@@ -48,6 +47,12 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import SammError
+from .atomic import TEMP_NAME as _TMP_RE
+from .atomic import TEMP_NAME_PID as _TMP_PID_RE
+from .atomic import atomic_write as _atomic_write
+from .atomic import atomic_write_bytes
+from .atomic import fsync_dir as _fsync_dir
+from .jsonio import atomic_write_json, jsonable
 
 if TYPE_CHECKING:  # pragma: no cover
     import pyarrow
@@ -66,8 +71,6 @@ _MANIFEST = "manifest.json"
 _PARTS = "parts"
 _CANDIDATES = "candidates.parquet"
 _LOCK = ".lock"
-_TMP_RE = re.compile(r"^\..+\.tmp$")
-_TMP_PID_RE = re.compile(r"^\..+\.(\d+)\.[0-9a-f]+\.tmp$")
 _MANIFEST_KEYS = ("format", "study", "study_hash", "n_designs", "chunk_size", "n_chunks",
                   "columns", "finished", "created", "updated")
 
@@ -89,129 +92,6 @@ class RunDirectoryError(SammError):
         self.path = Path(path)
         self.reason = reason
         super().__init__(f"{self.path}: {reason}")
-
-
-# --------------------------------------------------------------------------------------------------
-# Atomic files
-# --------------------------------------------------------------------------------------------------
-
-
-def _fsync_dir(directory: Path) -> None:
-    """Make a rename or unlink in ``directory`` durable (no-op where that is impossible)."""
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:  # pragma: no cover - platforms without directory file descriptors
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover - some file systems refuse fsync on directories
-        pass
-    finally:
-        os.close(fd)
-
-
-def _temp_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-
-
-def _atomic_write(path: Path, write: Callable[[IO[bytes]], None], *, exclusive: bool = False
-                  ) -> None:
-    """Write ``path`` through ``write(file)`` into a temporary file, then move it into place.
-
-    With ``exclusive``, fail with FileExistsError instead of replacing an existing ``path``.
-    """
-    path = Path(path)
-    tmp = _temp_path(path)
-    try:
-        with open(tmp, "xb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        if exclusive:
-            try:
-                os.link(tmp, path)  # atomic "create if absent"
-            except FileExistsError:
-                raise
-            except OSError:  # pragma: no cover - file systems without hard links
-                if path.exists():
-                    raise FileExistsError(errno.EEXIST, "File exists", str(path)) from None
-                os.replace(tmp, path)
-            else:
-                os.unlink(tmp)
-        else:
-            os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    _fsync_dir(path.parent)
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically and durably.
-
-    The bytes go to a temporary file ``.NAME.PID.TOKEN.tmp`` next to ``path``, which is flushed,
-    ``fsync``-ed and moved over ``path`` (:func:`os.replace`); the directory is then ``fsync``-ed.
-    A reader sees either the old file or the new one, never a part of it.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file to write; its directory must exist.
-    data : bytes
-        The new content.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
-    path = Path(path)
-    payload = bytes(data)
-    _atomic_write(path, lambda f: f.write(payload))
-    return path
-
-
-def _jsonable(obj: Any) -> Any:
-    """Copy ``obj`` with non-finite floats as None, NumPy values as Python ones, tuples as lists."""
-    if isinstance(obj, Mapping):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return _jsonable(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
-def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:
-    """Write ``obj`` as JSON to ``path`` atomically (see :func:`atomic_write_bytes`).
-
-    The JSON is indented by 2, keeps the keys' order and ends with a newline. NaN and ±infinity
-    (which JSON cannot hold) become ``null``; NumPy scalars and arrays become numbers and lists.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file to write; its directory must exist.
-    obj : object
-        Anything :func:`json.dumps` accepts after the conversions above.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-
-    Raises
-    ------
-    TypeError
-        ``obj`` holds something JSON cannot represent.
-    """
-    text = json.dumps(_jsonable(obj), indent=2, sort_keys=False, allow_nan=False)
-    return atomic_write_bytes(path, (text + "\n").encode("utf-8"))
 
 
 def study_hash(study: Mapping[str, Any]) -> str:
@@ -306,7 +186,7 @@ def _remove_leftovers(directory: Path, *, keep_live: bool) -> list[Path]:
 
 
 def _canonical(value: Any) -> str:
-    return json.dumps(_jsonable(value), sort_keys=True, separators=(",", ":"))
+    return json.dumps(jsonable(value), sort_keys=True, separators=(",", ":"))
 
 
 def _differing_keys(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
@@ -437,7 +317,7 @@ class RunStore:
         now = _now()
         manifest = {
             "format": FORMAT,
-            "study": _jsonable(study),
+            "study": jsonable(study),
             "study_hash": digest,
             "n_designs": n,
             "chunk_size": size,

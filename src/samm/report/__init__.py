@@ -150,11 +150,12 @@ def _draw_figures(run: RunData, unit: str, space, runner):
 
 def _n_kept(run_dir: Path) -> int:
     """The size of the reduced set, from summary.json (0 if unreadable: load_run will say)."""
-    import json
+    from ..io.run import FinishedRun
+    from ..io.store import RunDirectoryError
 
     try:
-        return int(json.loads((run_dir / "summary.json").read_text("utf-8"))["counts"]["smart"])
-    except (OSError, ValueError, KeyError, TypeError):
+        return int(FinishedRun(run_dir).summary["counts"]["smart"])
+    except (RunDirectoryError, KeyError, TypeError, ValueError):
         return 0
 
 
@@ -190,7 +191,7 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True, unit: str 
 
     from ..designs import design_space
     from ..errors import SammError
-    from ..io.store import atomic_write_bytes
+    from ..io.atomic import atomic_write_bytes
     from ._render import TaskRunner, default_workers
     from .html import render
 

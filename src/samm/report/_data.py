@@ -2,19 +2,24 @@
 
 The run directory is the one :func:`samm.pipeline.run_study` writes: ``manifest.json`` (the
 resolved study), ``summary.json`` (counts, timings, selection settings, ranked rows),
-``candidates.parquet``, ``pareto.parquet`` and ``smart.parquet``.
+``candidates.parquet``, ``pareto.parquet`` and ``smart.parquet``; it is read with
+:class:`samm.io.run.FinishedRun`, and its selection settings with
+:class:`samm.selection.SelectionSettings`.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import ConfigError
+from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
+from ..selection import SelectionSettings, candidate_mask
 
 __all__ = ["THESIS", "RunData", "empty_reason", "load_run", "threshold_mask"]
 
@@ -71,15 +76,19 @@ class RunData:
     def counts(self) -> dict:
         return self.summary.get("counts", {})
 
+    @cached_property
+    def settings(self) -> SelectionSettings:
+        """The selection settings the run used (``summary.json``'s, validated)."""
+        return SelectionSettings.from_table(self.summary.get("selection", {}))
+
     @property
     def selection(self) -> dict:
-        return self.summary.get("selection", {})
+        """The selection settings as a full ``[selection]`` table (every default filled in)."""
+        return self.settings.to_table()
 
     @property
     def objectives(self) -> list[tuple[str, str]]:
-        objs = self.selection.get("objectives",
-                                  ["area:max", "compactness:min", "mean:max", "std:min"])
-        return [tuple(o.split(":", 1)) for o in objs]
+        return [(o.name, o.direction) for o in self.settings.objectives]
 
     @property
     def n_smart(self) -> int:
@@ -92,72 +101,44 @@ class RunData:
         return np.flatnonzero(np.isfinite(np.asarray(self.smart["final_area"], dtype=float)))
 
 
-def _read_json(path: Path, run_dir: Path) -> dict:
-    try:
-        return json.loads(path.read_text("utf-8"))
-    except FileNotFoundError:
-        raise RunDirectoryError(run_dir, f"holds no finished study (no {path.name}); run"
-                                         " 'samm optimize' into it first") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RunDirectoryError(run_dir, f"{path.name} is not valid JSON ({exc})") from None
-
-
-def _read_table(path: Path, run_dir: Path, columns=None) -> dict:
-    import pyarrow.parquet as pq
-
-    if not path.exists():
-        raise RunDirectoryError(run_dir, f"holds no finished study (no {path.name}); run"
-                                         " 'samm optimize' into it first")
-    schema = pq.read_schema(path)
-    names = [c for c in columns if c in schema.names] if columns is not None else None
-    table = pq.read_table(path, columns=names)
-    return {n: table.column(n).to_numpy() for n in table.column_names}
-
-
 def load_run(run_dir) -> RunData:
     """Read a finished study's run directory.
 
     Raises
     ------
     RunDirectoryError
-        If ``run_dir`` is not a directory or lacks a file of a finished study.
+        If ``run_dir`` is not a directory, lacks a file of a finished study, or holds a file
+        that does not read (:class:`samm.io.run.FinishedRun`), or its study or selection
+        settings do not load.
     """
     from ..config import study_from_tables
 
-    run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        what = "is not a directory" if run_dir.exists() else "does not exist"
-        raise RunDirectoryError(run_dir, f"{what}; give the run directory of 'samm optimize'")
-    manifest = _read_json(run_dir / "manifest.json", run_dir)
-    summary = _read_json(run_dir / "summary.json", run_dir)
-    if "pareto" not in summary.get("counts", {}):
-        raise RunDirectoryError(run_dir, "holds a sweep but no selection (summary.json has no"
-                                         " Pareto count); run 'samm optimize' into it")
-    study = study_from_tables(manifest["study"])
-    objectives = [o.split(":", 1)[0] for o in summary.get("selection", {}).get("objectives", [])]
-    thresholds = list(summary.get("selection", {}).get("thresholds", {}))
-    wanted = list(dict.fromkeys([*_PLOT_COLUMNS, *objectives, *thresholds]))
-    candidates = _read_table(run_dir / "candidates.parquet", run_dir, wanted)
-    pareto = _read_table(run_dir / "pareto.parquet", run_dir, wanted)
-    smart = _read_table(run_dir / "smart.parquet", run_dir)
-    return RunData(run_dir, manifest, summary, study, candidates, pareto, smart)
+    run = FinishedRun(run_dir)
+    try:
+        study = study_from_tables(run.study_tables)
+    except ConfigError as exc:
+        raise RunDirectoryError(run.path, f"the run's study does not load: {exc}") from None
+    try:
+        settings = SelectionSettings.from_table(run.summary.get("selection", {}))
+    except ConfigError as exc:
+        raise RunDirectoryError(run.path, f"summary.json: its selection settings do not load:"
+                                          f" {exc}") from None
+    wanted = [*_PLOT_COLUMNS, *settings.objective_names, *(t.name for t in settings.thresholds)]
+    candidates = run.table("candidates", wanted)
+    pareto = run.table("pareto", wanted)
+    smart = run.table("smart")
+    return RunData(run.path, run.manifest, run.summary, study, candidates, pareto, smart)
 
 
-def threshold_mask(columns: dict, selection: dict) -> np.ndarray:
-    """Which rows pass the study's candidate rule and thresholds (bounds inclusive)."""
-    n = len(columns.get("design_id", ()))
-    mask = np.ones(n, dtype=bool)
-    if selection.get("candidates") == "best_per_design" and "workspace" in columns:
-        mask &= columns["workspace"] == 0
-    for name, bounds in selection.get("thresholds", {}).items():
-        if name not in columns:
-            continue
-        v = np.asarray(columns[name], dtype=float)
-        if bounds.get("min") is not None:
-            mask &= v >= bounds["min"]
-        if bounds.get("max") is not None:
-            mask &= v <= bounds["max"]
-    return mask
+def threshold_mask(columns: dict, selection: SelectionSettings | dict) -> np.ndarray:
+    """Which rows pass the study's candidate rule and thresholds (bounds inclusive).
+
+    ``selection`` is the settings or a ``[selection]`` table (see
+    :func:`samm.selection.candidate_mask`).
+    """
+    if not isinstance(selection, SelectionSettings):
+        selection = SelectionSettings.from_table(selection)
+    return candidate_mask(columns, selection)
 
 
 def describe_thresholds(selection: dict, unit: str) -> str:
@@ -195,9 +176,9 @@ def empty_reason(run: RunData, unit: str = "in") -> str | None:
     if c.get("post_threshold", 0) == 0:
         rule = describe_thresholds(sel, unit) or "no threshold"
         extra = (" (only the best workspace of each design is a candidate)"
-                 if sel.get("candidates") == "best_per_design" else "")
+                 if sel["candidates"] == "best_per_design" else "")
         best = ""
-        names = list(sel.get("thresholds", {}))
+        names = list(sel["thresholds"])
         if names and names[0] in run.candidates and len(run.candidates[names[0]]):
             v = np.asarray(run.candidates[names[0]], dtype=float)
             best = (f" The candidates' {names[0]} ranges from {np.nanmin(v):.4g} to"
@@ -207,7 +188,7 @@ def empty_reason(run: RunData, unit: str = "in") -> str | None:
     if c.get("pareto", 0) == 0:
         return "The Pareto filter emptied the set (no non-dominated candidate)."
     if c.get("smart", 0) == 0:
-        return (f"The reduction ({sel.get('method', 'smart')}) emptied the set: it kept none of"
+        return (f"The reduction ({sel['method']}) emptied the set: it kept none of"
                 f" the {c['pareto']:,} Pareto-optimal candidates.")
     return (f"The final re-mapping emptied the set: the workspaces of all {c['smart']} kept"
             f" designs vanished at the final step ({fmt_step(run.summary.get('final_step'))}"

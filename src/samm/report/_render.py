@@ -23,6 +23,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..io.atomic import atomic_write_bytes
+
 __all__ = ["DesignTask", "TaskRunner", "default_workers", "save_figure_files"]
 
 _PNG_DPI = 100
@@ -30,16 +32,8 @@ _WORKER_TIMEOUT_S = 600.0
 
 
 def _write_file(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file renamed into place (mode 0644)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``data`` to ``path`` atomically, readable by all (no fsync: a figure is redrawn)."""
+    atomic_write_bytes(path, data, mode=0o644, durable=False)
 
 
 def save_figure_files(fig, folder: Path, name: str) -> bytes:
@@ -162,9 +156,7 @@ class TaskRunner:
         assert self._taskdir is not None, "start() first"
         self.tasks = list(tasks)
         data = pickle.dumps((self.tasks, str(self.folder)), protocol=pickle.HIGHEST_PROTOCOL)
-        tmp = self._taskdir / ".tasks.pkl"
-        tmp.write_bytes(data)
-        os.replace(tmp, self._taskdir / "tasks.pkl")
+        atomic_write_bytes(self._taskdir / "tasks.pkl", data, durable=False)
         self._submitted = True
 
     def finish(self) -> None:

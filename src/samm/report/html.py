@@ -231,23 +231,23 @@ def _settings(run: RunData, unit: str, space_names) -> str:
                   ("R step (square grid)", f"{_e(fmt(design.get('r_step', 2.2)))} {_e(unit)}")]
     for k, v in design.get("vary", {}).items():
         drows.append((f"vary {_e(k)}", _value(v)))
-    sel = run.selection
+    sel = run.selection  # the full table: every default filled in
     srows = [
-        ("candidates", _e(sel.get("candidates", "all"))),
+        ("candidates", _e(sel["candidates"])),
         ("thresholds", _e(describe_thresholds(sel, unit) or "none")),
         ("objectives", _e(", ".join(f"{n} ({'max' if d == 'max' else 'min'})"
                                     for n, d in run.objectives))),
-        ("reduction", _e(sel.get("method", "smart"))),
+        ("reduction", _e(sel["method"])),
     ]
-    method = sel.get("method", "smart")
+    method = sel["method"]
     if method == "smart":
-        srows += [("Δt", _value(sel.get("delta_t"))), ("Δr", _value(sel.get("delta_r")))]
+        srows += [("Δt", _value(sel["delta_t"])), ("Δr", _value(sel["delta_r"]))]
     elif method == "epsilon_box":
-        srows += [("ε", _value(sel.get("eps")))]
+        srows += [("ε", _value(sel["eps"]))]
     else:
-        srows += [("k", _value(sel.get("k")))]
-    srows += [("normalized objectives", _value(sel.get("normalize", True))),
-              ("weights", _value(sel.get("weights") or "all 1"))]
+        srows += [("k", _value(sel["k"]))]
+    srows += [("normalized objectives", _value(sel["normalize"])),
+              ("weights", _value(sel["weights"] or "all 1"))]
     return (f'<section id="settings"><h2>1. Study settings</h2>'
             f'<p class="note">Study <b>{_e(st.name)}</b>; lengths in {_e(unit)}, angles in'
             " degrees. The method is the thesis's (docs/method.md §2).</p>"

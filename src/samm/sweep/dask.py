@@ -1,7 +1,8 @@
 """The sweep on a Dask cluster: an existing one (``--scheduler``) or a local one (``--workers``).
 
-Chunks of designs run as tasks (:func:`chunk_task`) that take the study as plain tables; the
-client writes each result as it arrives. Dask itself is imported only when asked for:
+Chunks of designs run as tasks (:func:`chunk_task`) that take the study itself (a frozen,
+picklable :class:`samm.config.Study`; this module never imports :mod:`samm.config`); the client
+writes each result as it arrives. Dask itself is imported only when asked for:
 ``import samm`` never imports it.
 """
 
@@ -14,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from ..designs import DesignSpace, design_space
+from ..io.store import study_hash
 from .engine import sweep_designs
 
 __all__ = ["chunk_task", "dask_client", "sweep_on_cluster", "warm_up"]
@@ -67,25 +69,21 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, *,
         yield client
 
 
-_SPACES: dict[str, tuple[object, DesignSpace]] = {}
+_SPACES: dict[str, DesignSpace] = {}
 
 
-def chunk_task(study_tables: dict, start: int, stop: int) -> dict[str, np.ndarray]:
-    """Rows of designs ``start:stop`` of a study given as plain tables: a Dask task.
+def chunk_task(study, start: int, stop: int) -> dict[str, np.ndarray]:
+    """Rows of designs ``start:stop`` of a study: a Dask task.
 
-    Workers receive the study (its resolved tables), never closures over the client's state;
-    each worker process builds the design space once per study and keeps it.
+    Workers receive the study itself (a frozen :class:`samm.config.Study`, pickled), never
+    closures over the client's state; each worker process builds the design space once per
+    study (keyed by the study's hash) and keeps it.
     """
-    from ..config import study_from_tables
-    from ..io.store import study_hash
-
-    key = study_hash(study_tables)
+    key = study_hash(study.to_dict())
     if key not in _SPACES:
-        study = study_from_tables(study_tables)
         _SPACES.clear()
-        _SPACES[key] = (study, design_space(study))
-    study, space = _SPACES[key]
-    return sweep_designs(space, start, stop, study.workspace)
+        _SPACES[key] = design_space(study)
+    return sweep_designs(_SPACES[key], start, stop, study.workspace)
 
 
 def sweep_on_cluster(store, study, client, bar, done: int, on_chunk, finish_write) -> None:
@@ -97,7 +95,6 @@ def sweep_on_cluster(store, study, client, bar, done: int, on_chunk, finish_writ
     """
     from distributed import as_completed
 
-    tables = study.to_dict()
     queue = iter(store.pending())
     # A bounded number of tasks in flight keeps the client's memory flat for any study size.
     n_workers = len(client.scheduler_info().get("workers", {}))
@@ -105,7 +102,7 @@ def sweep_on_cluster(store, study, client, bar, done: int, on_chunk, finish_writ
 
     def submit(i: int):
         start, stop = store.chunk_range(i)
-        return client.submit(chunk_task, tables, start, stop, retries=3, pure=False,
+        return client.submit(chunk_task, study, start, stop, retries=3, pure=False,
                              key=f"samm-chunk-{store.study_hash[:12]}-{i}")
 
     chunk_of = {}
@@ -138,5 +135,6 @@ def sweep_on_cluster(store, study, client, bar, done: int, on_chunk, finish_writ
 
 
 
-def warm_up(study_tables: dict) -> None:
-    chunk_task(study_tables, 0, 1)
+def warm_up(study) -> None:
+    """Compile the kernels (or load their cache) and build the design space on a worker."""
+    chunk_task(study, 0, 1)

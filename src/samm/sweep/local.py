@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..designs import DesignSpace, design_space
+from ..io.run import SUMMARY
 from ..io.store import RunDirectoryError, RunStore
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
 from .progress import Progress
@@ -105,7 +106,7 @@ def run_sweep(
         with store.lock():
             result = sweep_into(store, space, study, progress=progress, on_chunk=on_chunk,
                                 client=client)
-            store.write_json("summary.json", {
+            store.write_json(SUMMARY, {
                 "study": study.name,
                 "counts": {"designs": result.n_designs, "workspaces": result.n_workspaces},
                 "timings": result.timings,
@@ -167,7 +168,7 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
     else:  # each worker compiles or loads its cache once
         from .dask import warm_up
 
-        client.run(warm_up, study.to_dict())
+        client.run(warm_up, study)
     compile_s = time.perf_counter() - t0
     bar = Progress(len(space), progress)
     done = sum(store.chunk_range(i)[1] - store.chunk_range(i)[0] for i in store.finished)

@@ -702,8 +702,8 @@
         const name = ADD_ORDER.find((n) => !used.has(n) && run.characteristics.includes(n))
           || run.characteristics.find((n) => !used.has(n));
         if (!name) return;
-        $("#objectives tbody").append(objectiveRow({ name, direction: "max", delta_t: 0.0245,
-          delta_r: 10, weight: 1 }));
+        $("#objectives tbody").append(objectiveRow({ name, direction: "max",
+          ...run.objective_defaults }));
         methodOptions();
         schedule(0);
       });
