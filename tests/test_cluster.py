@@ -92,3 +92,26 @@ def test_unreachable_scheduler_leaves_no_run_behind(study, tmp_path):
     with pytest.raises(SammError, match="cannot reach the Dask scheduler"):
         run_sweep(study, out, progress=False, scheduler="tcp://127.0.0.1:9")
     assert not out.exists()
+
+
+def test_a_task_takes_the_study_itself(study):
+    """The Dask task gets the pickled Study (the sweep never rebuilds it from tables through
+    samm.config) and builds the design space once per study."""
+    import pickle
+
+    import numpy as np
+
+    from samm.designs import design_space
+    from samm.sweep import dask as sweep_dask
+    from samm.sweep import sweep_designs
+
+    copy = pickle.loads(pickle.dumps(study))
+    assert copy == study
+    rows = sweep_dask.chunk_task(copy, 2, 7)
+    expected = sweep_designs(design_space(study), 2, 7, study.workspace)
+    assert list(rows) == list(expected)
+    for name in expected:
+        np.testing.assert_array_equal(rows[name], expected[name])
+    space = next(iter(sweep_dask._SPACES.values()))
+    sweep_dask.chunk_task(pickle.loads(pickle.dumps(study)), 0, 1)
+    assert next(iter(sweep_dask._SPACES.values())) is space  # kept, not rebuilt

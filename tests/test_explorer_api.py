@@ -7,6 +7,7 @@ import asyncio
 import json
 import shutil
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -510,3 +511,76 @@ def test_real_server_answers_loopback_names_only(run_dir):
 def test_cli_refuses_a_directory_that_is_not_a_run(tmp_path, capsys):
     assert main(["explore", str(tmp_path), "--port", "0"]) == 2
     assert "not a finished samm run" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------- one source of the settings
+SAME_AS_CONFIG = [
+    {"colour": 1}, {"candidates": "some"}, {"candidates": 3}, {"thresholds": []},
+    {"thresholds": {"volume": {"min": 1}}}, {"thresholds": {"area": 5}},
+    {"thresholds": {"area": {"least": 5}}}, {"thresholds": {"area": {"min": "5"}}},
+    {"thresholds": {"area": {"min": 5, "max": 1}}}, {"objectives": []},
+    {"objectives": "area:max"}, {"objectives": ["area:up"]}, {"objectives": [3]},
+    {"objectives": ["area:max", "area:min"]}, {"method": "kmeans"}, {"delta_t": -0.1},
+    {"delta_t": [0.1, 0.2]}, {"delta_r": [0.1, 0.2, 0.3, -1]}, {"eps": 0}, {"eps": [0.1]},
+    {"normalize": 1}, {"k": 0}, {"k": 2.5}, {"weights": [1, 2]}, {"weights": {"median": 1}},
+    {"weights": {"area": "heavy"}}, {"weights": {"area": -1}},
+    {"weights": {"area": 0, "compactness": 0, "mean": 0, "std": 0}},
+]
+
+
+@pytest.mark.parametrize("table", SAME_AS_CONFIG,
+                         ids=[f"same{i}" for i in range(len(SAME_AS_CONFIG))])
+def test_the_explorer_and_config_give_identical_errors(lenient, run_dir, table):
+    from samm.config import study_from_tables
+    from samm.errors import ConfigError
+
+    tables = json.loads((run_dir / "manifest.json").read_text())["study"]
+    with pytest.raises(ConfigError) as info:
+        study_from_tables({**tables, "selection": table})
+    r = lenient.post("/api/select", json=table)
+    assert r.status_code == 422, r.text
+    assert r.json()["error"] == str(info.value)
+
+
+def test_requests_become_selection_settings(app):
+    run = app.state.run
+    assert run.defaults == load_study(overrides=SMALL).selection_settings
+    parsed = run.parse_selection({})
+    assert isinstance(parsed, sel.SelectionSettings)
+    assert parsed.per_objective("delta_t") == run.defaults.per_objective("delta_t")
+    assert parsed.delta_t == (0.0245,) * 4  # the explorer answers one value per objective
+    assert replace(parsed, delta_t=0.0245, delta_r=10.0) == run.defaults
+    spelled = run.parse_selection(run.default_request())  # every weight spelled out: 1
+    assert spelled.weights_by_name == {"area": 1.0, "compactness": 1.0, "mean": 1.0, "std": 1.0}
+    assert replace(spelled, weights=()) == parsed
+    # a null bound is an open side; both null: no threshold
+    assert run.parse_selection({"thresholds": {"area": {"min": None, "max": 5.0},
+                                               "std": {"min": None}}}).bounds() == {
+        "area": (None, 5.0)}
+    # objects: their values win, a new objective gets the [selection] defaults
+    s = run.parse_selection({"objectives": [
+        {"name": "mean", "direction": "max", "weight": 2.0},
+        {"name": "y_min", "direction": "min", "delta_t": 0.3}]})
+    assert s.objective_names == ("mean", "y_min")
+    assert s.delta_t == (0.0245, 0.3)
+    assert s.delta_r == (10.0, 10.0)
+    assert s.weights_by_name == {"mean": 2.0}
+    # the explorer's own forms keep their own messages
+    with pytest.raises(sel_client_error(), match=r"objectives\[0\]\.delta_r = -2: must be >= 0"):
+        run.parse_selection({"objectives": [{"name": "std", "delta_r": -2}]})
+    with pytest.raises(sel_client_error(), match="at most 100000"):
+        run.parse_selection({"k": 100_001})
+
+
+def sel_client_error():
+    from samm.explorer import ClientError
+
+    return ClientError
+
+
+def test_run_info_takes_methods_and_objective_defaults_from_the_settings(client):
+    info = client.get("/api/run").json()
+    assert info["methods"] == list(sel.METHODS)
+    default = sel.SelectionSettings()
+    assert info["objective_defaults"] == {"delta_t": default.delta_t,
+                                          "delta_r": default.delta_r, "weight": 1.0}
