@@ -50,7 +50,7 @@ from ..errors import ConfigError, SammError
 from ..io.jsonio import dumps_bytes
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
-from ..selection import METHODS, SelectionSettings
+from ..selection import DEFAULT_SELECTION, METHODS, SelectionSettings
 from ..sweep import CHARACTERISTICS
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
@@ -225,7 +225,7 @@ class ExplorerRun:
     @staticmethod
     def objective_defaults() -> dict:
         """Δt, Δr and weight of an objective the designer adds (the ``[selection]`` defaults)."""
-        default = SelectionSettings()
+        default = DEFAULT_SELECTION
         return {"delta_t": default.delta_t, "delta_r": default.delta_r, "weight": 1.0}
 
     def parse_selection(self, body: Mapping[str, Any]) -> SelectionSettings:
@@ -302,7 +302,7 @@ class ExplorerRun:
 
         # The run's per-objective values may not fit other objectives: they are matched by
         # name below; what the body gives is validated as it is.
-        default = SelectionSettings()
+        default = DEFAULT_SELECTION
         for key in ("delta_t", "delta_r"):
             if body.get(key) is None:
                 table[key] = getattr(default, key)

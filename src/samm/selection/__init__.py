@@ -34,12 +34,13 @@ from .pareto import _front_indices as _front_indices
 from .pareto import pareto_front
 from .reduce import METHODS, epsilon_box, farthest_point, reduce_front, smart_pareto
 from .sets import candidate_mask, select_sets
-from .settings import SelectionSettings, Threshold, characteristic_names
+from .settings import DEFAULT_SELECTION, SelectionSettings, Threshold, characteristic_names
 from .thresholds import apply_thresholds
 from .tradeoff import tradeoff_scores
 
 __all__ = [
     "DEFAULT_OBJECTIVES",
+    "DEFAULT_SELECTION",
     "METHODS",
     "Objective",
     "SelectionSettings",

@@ -35,7 +35,8 @@ from ..workspaces import COLUMNS as _WORKSPACE_COLUMNS
 from .objectives import DEFAULT_OBJECTIVES, Objective
 from .reduce import _REDUCERS, METHODS
 
-__all__ = ["CANDIDATES", "KEYS", "SelectionSettings", "Threshold", "characteristic_names"]
+__all__ = ["CANDIDATES", "DEFAULT_SELECTION", "KEYS", "SelectionSettings", "Threshold",
+           "characteristic_names"]
 
 KEYS: tuple[str, ...] = ("candidates", "thresholds", "objectives", "method", "delta_t",
                          "delta_r", "normalize", "eps", "k", "weights")
@@ -149,7 +150,10 @@ class SelectionSettings:
             Naming ``selection.KEY`` (``selection.thresholds.NAME.min``, ...) and the value of
             the first problem found.
         """
-        return cls(**_parse({} if table is None else table))
+        out = object.__new__(cls)  # the fields are validated: no second pass through __post_init__
+        for name, value in _parse({} if table is None else table).items():
+            object.__setattr__(out, name, value)
+        return out
 
     def to_table(self) -> dict[str, Any]:
         """The settings as a full ``[selection]`` table (every key; lists, not tuples).
@@ -329,3 +333,7 @@ def _per_objective(key: str, value: object, m: int, *, positive: bool = False
     if any(v < 0 for v in values):
         raise ConfigError(key, _listed(value), "must not be negative")
     return tuple(values) if many else values[0]
+
+
+DEFAULT_SELECTION = SelectionSettings()
+"""Every setting at its default (the thesis's, with no threshold)."""
