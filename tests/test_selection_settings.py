@@ -155,7 +155,7 @@ BAD = [
     ({"thresholds": {"area": {"max": float("inf")}}}, "selection.thresholds.area.max",
      "must be finite"),
     ({"thresholds": {"area": {"min": 5, "max": 1}}}, "selection.thresholds.area.min",
-     "exceeds max (1)"),
+     "exceeds max (min 5 > max 1: no candidate can pass)"),
     ({"objectives": []}, "selection.objectives", "non-empty list"),
     ({"objectives": "area:max"}, "selection.objectives", "non-empty list"),
     ({"objectives": ["area:up"]}, "selection.objectives", 'must be "NAME:max" or "NAME:min"'),

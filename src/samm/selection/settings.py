@@ -262,7 +262,9 @@ def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
             raise ConfigError(key, bounds, "must be {min = ...}, {max = ...} or both")
         side = {s: finite_number(f"{key}.{s}", bounds[s]) for s in ("min", "max") if s in bounds}
         if "min" in side and "max" in side and side["min"] > side["max"]:
-            raise ConfigError(f"{key}.min", bounds["min"], f"exceeds max ({bounds['max']})")
+            raise ConfigError(f"{key}.min", bounds["min"],
+                              f"exceeds max (min {side['min']:g} > max {side['max']:g}: no"
+                              " candidate can pass)")
         parsed_thresholds.append(Threshold(name, side.get("min"), side.get("max")))
     out["thresholds"] = tuple(parsed_thresholds)
 
