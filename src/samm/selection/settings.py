@@ -167,7 +167,7 @@ class SelectionSettings:
         if isinstance(objectives, tuple | list):
             objectives = [f"{o.name}:{o.direction}" if isinstance(o, Objective) else o
                           for o in objectives]
-        if _all_of(weights, tuple):
+        if _all_of(weights, tuple) and all(len(pair) == 2 for pair in weights):
             weights = dict(weights)
         return {
             "candidates": self.candidates,
