@@ -47,11 +47,7 @@ LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for par
 # to be removed by the work named in its reason, and then removed from this table. (config's
 # function-level `from .sweep import CHARACTERISTICS`, the other half of the config <-> sweep
 # cycle, points down a layer and so is no exception; the cycle ends with the entry below.)
-KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {
-    ("samm.sweep.dask", "samm.config"):
-        "a Dask worker rebuilds the Study from its tables (study_from_tables); to go when the "
-        "config <-> sweep cycle is broken (issue 11, item 3)",
-}
+KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {}
 
 
 @dataclass(frozen=True)

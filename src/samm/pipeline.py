@@ -33,6 +33,9 @@ import numpy as np
 from ._units import UNIT_NAMES
 from .designs import design_space
 from .evaluation import evaluate
+from .io.atomic import atomic_write
+from .io.run import SUMMARY, TABLES
+from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
 from .workspaces.characteristics import Units
 
@@ -59,78 +62,22 @@ class StudyResult:
     smart: dict
 
 
-def selection_settings(study) -> dict:
-    """The ``[selection]`` table with its defaults filled in (objectives parsed)."""
-    table = dict(study.selection)
-    objectives = table.get("objectives", ["area:max", "compactness:min", "mean:max", "std:min"])
-    return {
-        "candidates": table.get("candidates", "all"),
-        "thresholds": {k: dict(v) for k, v in table.get("thresholds", {}).items()},
-        "objectives": [tuple(o.split(":")) for o in objectives],
-        "method": table.get("method", "smart"),
-        "delta_t": table.get("delta_t", 0.0245),
-        "delta_r": table.get("delta_r", 10.0),
-        "normalize": table.get("normalize", True),
-        "eps": table.get("eps", 0.05),
-        "k": table.get("k", 8),
-        "weights": dict(table.get("weights", {})),
-    }
+def selection_settings(study) -> SelectionSettings:
+    """The study's ``[selection]`` table, validated, with its defaults filled in."""
+    return SelectionSettings.from_table(study.selection)
 
 
-def select_sets(columns: dict, settings: dict):
-    """Row indices after the thresholds, on the Pareto front, and in the reduced set.
-
-    Parameters
-    ----------
-    columns : dict of str to ndarray
-        The candidate table's columns.
-    settings : dict
-        As :func:`selection_settings` returns.
-
-    Returns
-    -------
-    post, front, kept : ndarray of int
-        Rows passing the thresholds, Pareto-optimal among them, kept by the reduction.
-    objectives : list of Objective
-    """
-    from . import selection as sel
-
-    n = len(columns["design_id"])
-    mask = np.ones(n, dtype=bool)
-    if settings["candidates"] == "best_per_design":
-        mask &= columns["workspace"] == 0
-    if settings["thresholds"]:
-        bounds = {k: (v.get("min"), v.get("max")) for k, v in settings["thresholds"].items()}
-        mask &= sel.apply_thresholds(columns, bounds)
-    post = np.flatnonzero(mask)
-    objectives = [sel.Objective(name, direction) for name, direction in settings["objectives"]]
-    F = sel.objective_matrix({k: v[post] for k, v in columns.items()}, objectives)
-    front = post[sel.pareto_front(F)] if len(post) else post
-    if len(front) == 0:
-        return post, front, front, objectives
-    F_front = sel.objective_matrix({k: v[front] for k, v in columns.items()}, objectives)
-    method = settings["method"]
-    if method == "smart":
-        options = {"delta_t": settings["delta_t"], "delta_r": settings["delta_r"],
-                   "normalize": settings["normalize"]}
-    elif method == "epsilon_box":
-        options = {"eps": settings["eps"], "normalize": settings["normalize"]}
-    else:
-        options = {"k": settings["k"], "normalize": settings["normalize"]}
-    kept = front[sel.reduce_front(F_front, method, **options)]
-    return post, front, kept, objectives
-
-
-def idle_thresholds(columns: dict, settings: dict) -> list[str]:
+def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[str]:
     """The thresholds that remove no candidate, each applied alone.
 
     Parameters
     ----------
     columns : dict of str to ndarray
         The candidate table's columns.
-    settings : dict
-        As :func:`selection_settings` returns; ``candidates = "best_per_design"`` limits the
-        candidates to the best workspace of each design.
+    settings : SelectionSettings or dict
+        As :func:`selection_settings` returns, or a ``[selection]`` table;
+        ``candidates = "best_per_design"`` limits the candidates to the best workspace of each
+        design.
 
     Returns
     -------
@@ -142,38 +89,42 @@ def idle_thresholds(columns: dict, settings: dict) -> list[str]:
     >>> import numpy as np
     >>> cols = {"design_id": np.arange(3), "workspace": np.zeros(3, dtype=int),
     ...         "area": np.array([1.0, 2.0, 3.0]), "mean": np.array([0.1, 0.2, 0.3])}
-    >>> settings = {"candidates": "all", "thresholds": {"area": {"min": 0.0},
-    ...                                                 "mean": {"min": 0.15}}}
+    >>> settings = SelectionSettings.from_table(
+    ...     {"thresholds": {"area": {"min": 0.0}, "mean": {"min": 0.15}}})
     >>> idle_thresholds(cols, settings)
     ['area']
     """
     from . import selection as sel
 
+    if not isinstance(settings, SelectionSettings):
+        settings = SelectionSettings.from_table(settings)
     pool = np.ones(len(columns["design_id"]), dtype=bool)
-    if settings.get("candidates") == "best_per_design":
+    if settings.candidates == "best_per_design":
         pool &= columns["workspace"] == 0
     if not pool.any():
         return []
     idle = []
-    for name, bounds in settings.get("thresholds", {}).items():
-        keep = sel.apply_thresholds(columns, {name: (bounds.get("min"), bounds.get("max"))})
+    for name, bounds in settings.bounds().items():
+        keep = sel.apply_thresholds(columns, {name: bounds})
         if keep[pool].all():
             idle.append(name)
     return idle
 
 
-def threshold_warnings(columns: dict, settings: dict, units: Units) -> dict[str, str]:
+def threshold_warnings(columns: dict, settings: SelectionSettings,
+                       units: Units) -> dict[str, str]:
     """``{name: sentence}`` for each threshold that removes no candidate (see
     :func:`idle_thresholds`), the sentence naming its bounds and the candidates' range."""
     n = len(columns["design_id"])
-    if settings.get("candidates") == "best_per_design":
+    if settings.candidates == "best_per_design":
         n = int(np.count_nonzero(columns["workspace"] == 0))
     out = {}
+    all_bounds = settings.bounds()
     for name in idle_thresholds(columns, settings):
-        bounds = settings["thresholds"][name]
         u = units.of(name)
-        shown = ", ".join(f"{side} = {bounds[side]:g}{' ' + u if u else ''}"
-                          for side in ("min", "max") if bounds.get(side) is not None)
+        shown = ", ".join(f"{side} = {value:g}{' ' + u if u else ''}"
+                          for side, value in zip(("min", "max"), all_bounds[name], strict=True)
+                          if value is not None)
         v = np.asarray(columns[name], dtype=float)
         v = v[np.isfinite(v)]
         span = (f"; the candidates' {name} ranges from {v.min():.4g} to {v.max():.4g}"
@@ -234,8 +185,6 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from . import selection as sel
-
     out = store.path
     settings = selection_settings(study)
     t0 = time.perf_counter()
@@ -258,7 +207,7 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     rank = np.zeros(len(kept), dtype=np.int64)
     if usable.any():
         fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
-        r, s, k = sel.tradeoff_scores(fin, objectives, weights=settings["weights"] or None)
+        r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
         for o in objectives:
             ratios[f"ratio_{o.name}"][usable] = r[o.name]
         score[usable] = s
@@ -272,8 +221,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     order = np.argsort(rank, kind="stable")
     smart = {k: np.asarray(v)[order] for k, v in smart.items()}
 
-    _write_table(out / "pareto.parquet", table.take(pa.array(front, type=pa.int64())), units)
-    _write_table(out / "smart.parquet", pa.table(smart), units)
+    _write_table(out / TABLES["pareto"], table.take(pa.array(front, type=pa.int64())), units)
+    _write_table(out / TABLES["smart"], pa.table(smart), units)
     summary = {
         "study": study.name,
         "unit": study.unit,
@@ -291,7 +240,7 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
             "total_s": time.perf_counter() - t_start,
             "compile_s": sweep.timings["compile_s"],
         },
-        "selection": {**settings, "objectives": [f"{n}:{d}" for n, d in settings["objectives"]]},
+        "selection": settings.to_table(),
         "warnings": list(warnings.values()),
         "idle_thresholds": list(warnings),
         "sweep_step": study.workspace.h_step,
@@ -299,7 +248,7 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "resumed_chunks": sweep.resumed_chunks,
         "smart": [_summary_row(smart, i) for i in range(len(kept))],
     }
-    store.write_json("summary.json", summary)
+    store.write_json(SUMMARY, summary)
     return StudyResult(out, summary, smart)
 
 
@@ -312,14 +261,9 @@ def _summary_row(smart: dict, i: int) -> dict:
 
 
 def _write_table(path: Path, table, units: Units) -> None:
-    import io
-
     import pyarrow.parquet as pq
 
-    from .io.store import atomic_write_bytes
-
-    buf = io.BytesIO()
     meta = {**(table.schema.metadata or {}),
             **{k.encode(): v.encode() for k, v in units.table_metadata(table.column_names).items()}}
-    pq.write_table(table.replace_schema_metadata(meta), buf)
-    atomic_write_bytes(path, buf.getvalue())
+    table = table.replace_schema_metadata(meta)
+    atomic_write(path, lambda f: pq.write_table(table, f))

@@ -707,8 +707,8 @@
         const name = view("add_order").find((n) => !used.has(n))
           || run.characteristics.find((n) => !used.has(n));
         if (!name) return;
-        $("#objectives tbody").append(objectiveRow({ name, direction: "max", delta_t: 0.0245,
-          delta_r: 10, weight: 1 }));
+        $("#objectives tbody").append(objectiveRow({ name, direction: "max",
+          ...run.objective_defaults }));
         methodOptions();
         schedule(0);
       });
