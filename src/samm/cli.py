@@ -138,9 +138,12 @@ def build_parser() -> argparse.ArgumentParser:
                 " interrupted run continue with --resume); then [selection]: thresholds,"
                 " Pareto filter (DIR/pareto.parquet), smart Pareto filter, re-mapping of the"
                 " kept designs at workspace.final_h_step and trade-off ranks"
-                " (DIR/smart.parquet); DIR/summary.json holds counts and timings. Prints the"
-                " ranked designs (--json: the summary). With no --out the run goes to"
-                " ./results/NAME-TIMESTAMP/.")
+                " (DIR/smart.parquet); DIR/summary.json holds counts, timings and the grid"
+                " convergence of the kept set (are the kept designs still Pareto-optimal among"
+                " themselves at the final step, how far did their characteristics move)."
+                " Prints the ranked designs (--json: the summary), and the counts of the"
+                " study's declared reference (e.g. the thesis's) beside its own. With no --out"
+                " the run goes to ./results/NAME-TIMESTAMP/.")
     _add_study_args(p)
     p.add_argument("--out", metavar="DIR", help="run directory (new, or the one to resume)")
     p.add_argument("--resume", action="store_true",
@@ -159,6 +162,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the sweep on a local Dask cluster of N worker processes")
     p.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
                    help="write DIR/report.html and DIR/figures/ at the end (default: yes)")
+    p.add_argument("--convergence", nargs="?", const="auto", default=None, metavar="STEP",
+                   help="also sweep the study at a second handle step STEP into"
+                        " DIR/convergence/ and report the overlap of the two kept sets"
+                        " (default STEP: workspace.final_h_step, or half workspace.h_step"
+                        " when the two are equal)")
     p.set_defaults(run=_run_optimize)
 
     p = sub.add_parser(
@@ -425,6 +433,7 @@ def _run_optimize(args) -> int:
     if args.threads is not None and args.threads > numba.config.NUMBA_NUM_THREADS:
         raise UsageError(f"samm optimize: error: --threads {args.threads}: this machine runs at"
                          f" most {numba.config.NUMBA_NUM_THREADS}")
+    second = _convergence_step(args.convergence, study)
     if args.out:
         out = Path(args.out)
     else:
@@ -437,7 +446,8 @@ def _run_optimize(args) -> int:
     result = run_study(study, out, resume=args.resume,
                        chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
                        threads=args.threads, progress=args.progress,
-                       scheduler=args.scheduler, workers=args.workers)
+                       scheduler=args.scheduler, workers=args.workers,
+                       convergence_step=second)
     summary = {**result.summary, "run_directory": str(out)}
     c, t = summary["counts"], summary["timings"]
     lines = [f"{study.name}: {c['designs']} designs -> {c['workspaces']} candidate workspaces"
@@ -446,6 +456,14 @@ def _run_optimize(args) -> int:
              f"time: sweep {t['sweep_s']:.3f} s, selection {t['selection_s']:.3f} s,"
              f" final re-mapping {t['final_s']:.3f} s, total {t['total_s']:.3f} s"
              f" (+ {t['compile_s']:.2f} s compile/load)"]
+    ref = summary.get("reference")
+    if ref:
+        rc = ref["counts"]
+        lines.append(f"{ref['label']}, as published: {rc['designs']} designs ->"
+                     f" {rc['workspaces']} candidate workspaces -> {rc['post_threshold']} after"
+                     f" thresholds -> {rc['pareto']} Pareto-optimal -> {rc['smart']} kept"
+                     f" (sweep step {ref['sweep_step']:g}, final {ref['final_step']:g})")
+    lines.extend(_convergence_lines(summary["convergence"]))
     if summary["resumed_chunks"]:
         lines.append(f"resumed: {summary['resumed_chunks']} chunk(s) were already done")
     if summary["smart"]:
@@ -468,6 +486,59 @@ def _run_optimize(args) -> int:
         lines.append(f"report: {summary['report']}")
     _emit(args, summary, "\n".join(lines))
     return 0
+
+
+def _convergence_step(value: str | None, study) -> float | None:
+    """The second sweep step of ``--convergence [STEP]`` (None without the flag)."""
+    if value is None:
+        return None
+    ws = study.workspace
+    if value == "auto":
+        return ws.final_h_step if ws.final_h_step != ws.h_step else ws.h_step / 2
+    try:
+        step = float(value)
+    except ValueError:
+        step = math.nan
+    if not (math.isfinite(step) and step > 0):
+        raise UsageError(f"samm optimize: error: --convergence {value}: must be a positive"
+                         " handle step")
+    if step == ws.h_step:
+        raise UsageError(f"samm optimize: error: --convergence {value}: equals the sweep step"
+                         " (workspace.h_step); nothing to compare")
+    return step
+
+
+def _convergence_lines(conv: dict) -> list[str]:
+    """The grid-convergence lines of the optimize summary."""
+    n = conv["kept"]
+    if not n:
+        return []
+    lines = [f"grid convergence (sweep step {conv['sweep_step']:g} -> final"
+             f" {conv['final_step']:g}): {conv['still_pareto']} of {n} kept designs still"
+             f" Pareto-optimal among the kept at the final step (stability"
+             f" {conv['stability']:.2f})"
+             + (f", {conv['vanished']} vanished" if conv["vanished"] else "")
+             + (f", {conv['failing_thresholds']} fail the thresholds there"
+                if conv["failing_thresholds"] else "")]
+    moves = [f"{name} {c['median']:.1%} (max {c['max']:.1%})"
+             for name, c in conv["abs_relative_change"].items() if c["median"] is not None]
+    if moves:
+        lines.append("  median |relative change|: " + ", ".join(moves))
+    unstable = [d for d in conv["designs"] if not d["pareto_at_final"]]
+    for d in unstable:
+        what = ("its workspace vanished at the final step" if d["vanished_at_final"] else
+                "dominated at the final step by design(s) "
+                + ", ".join(str(b) for b in d["dominated_by"]))
+        lines.append(f"  design {d['design_id']} (workspace {d['workspace']}): {what}")
+    second = conv.get("second_sweep")
+    if second:
+        c = second["counts"]
+        lines.append(f"second sweep at step {second['step']:g} ({second['run']}/):"
+                     f" {c['workspaces']} candidate workspaces -> {c['post_threshold']} after"
+                     f" thresholds -> {c['pareto']} Pareto-optimal -> {c['smart']} kept;"
+                     f" overlap with this sweep (Jaccard of design ids): kept"
+                     f" {second['kept_jaccard']:.2f}, Pareto {second['pareto_jaccard']:.2f}")
+    return lines
 
 
 def _run_report(args) -> int:

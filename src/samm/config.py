@@ -1,8 +1,9 @@
 """Study files: TOML schema, built-in presets and ``--set section.key=VALUE`` overrides.
 
-A study file has top-level ``name`` and ``description`` and the tables ``[mechanism]``,
-``[workspace]``, ``[design]`` and ``[selection]``. Angles are in degrees in the file. Every error
-names the key and the value (:class:`samm.errors.ConfigError`).
+A study file has top-level ``name``, ``description`` and, optionally, ``reference`` (a published
+study to compare with, :mod:`samm.references`) and the tables ``[mechanism]``, ``[workspace]``,
+``[design]`` and ``[selection]``. Angles are in degrees in the file. Every error names the key and
+the value (:class:`samm.errors.ConfigError`).
 
 Examples
 --------
@@ -31,6 +32,7 @@ from ._checks import finite_number, positive_number
 from ._units import tidy_degrees
 from .errors import ConfigError
 from .mechanisms import mechanism_from_table
+from .references import reference_names
 
 __all__ = [
     "DEFAULT_PRESET",
@@ -45,7 +47,8 @@ __all__ = [
 
 DEFAULT_PRESET = "harris2010"
 _SECTIONS = ("mechanism", "workspace", "design", "selection")
-_TOP_KEYS = ("name", "description", *_SECTIONS)
+_SCALARS = ("name", "description", "reference")
+_TOP_KEYS = (*_SCALARS, *_SECTIONS)
 
 
 def _check_keys(section: str, table: Mapping[str, object], known: Iterable[str]) -> None:
@@ -64,7 +67,8 @@ class WorkspaceSettings:
     Attributes
     ----------
     h_step : float
-        Handle grid step of the design sweep (thesis: 1/1.76).
+        Handle grid step of the design sweep (thesis: 1.76, a step in its length unit like its
+        Q and R steps; method.md §2.2).
     final_h_step : float
         Handle grid step of the final characterization (thesis: 0.30).
     phi_min, phi_max, phi_step : float
@@ -73,7 +77,7 @@ class WorkspaceSettings:
         Ill-conditioning threshold T on |det J| (thesis: 0.1).
     """
 
-    h_step: float = 1.0 / 1.76
+    h_step: float = 1.76
     final_h_step: float = 0.30
     phi_min: float = math.radians(0.1)
     phi_max: float = math.radians(90.1)
@@ -130,6 +134,9 @@ class Study:
     ----------
     name : str
     description : str
+    reference : str or None
+        The published study this one is compared with (a name of
+        :func:`samm.references.reference_names`), or None: compared with nothing.
     mechanism : object
         The mechanism's geometry (e.g. :class:`samm.mechanisms.rpr3.Rpr3`).
     workspace : WorkspaceSettings
@@ -141,16 +148,22 @@ class Study:
 
     name: str
     description: str = ""
+    reference: str | None = None
     mechanism: Any
     workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
     design: dict = field(default_factory=dict)
     selection: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
-        """The study as nested tables, ready for TOML or JSON (angles in degrees)."""
+        """The study as nested tables, ready for TOML or JSON (angles in degrees).
+
+        ``reference`` appears only when the study declares one.
+        """
+        head = {"name": self.name, "description": self.description}
+        if self.reference is not None:
+            head["reference"] = self.reference
         return {
-            "name": self.name,
-            "description": self.description,
+            **head,
             "mechanism": self.mechanism.to_table(),
             "workspace": self.workspace.to_table(),
             "design": copy.deepcopy(self.design),
@@ -207,9 +220,9 @@ def apply_override(tables: dict[str, Any], override: str) -> None:
         raise ConfigError("--set", override, "must look like section.key=VALUE")
     value = _parse_value(dotted, text)
     if len(parts) == 1:
-        if parts[0] not in ("name", "description"):
+        if parts[0] not in _SCALARS:
             raise ConfigError(
-                dotted, value, f"unknown key (top-level keys: name, description; tables: "
+                dotted, value, f"unknown key (top-level keys: {', '.join(_SCALARS)}; tables: "
                 f"{', '.join(_SECTIONS)})"
             )
         tables[parts[0]] = value
@@ -294,6 +307,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     description = tables.get("description", "")
     if not isinstance(description, str):
         raise ConfigError("description", description, "must be a string")
+    reference = _reference(tables.get("reference", ""))
     try:
         mechanism = mechanism_from_table(tables["mechanism"])
     except ConfigError as exc:
@@ -306,11 +320,21 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     return Study(
         name=name,
         description=description,
+        reference=reference,
         mechanism=mechanism,
         workspace=workspace,
         design=copy.deepcopy(dict(tables.get("design", {}))),
         selection=copy.deepcopy(dict(tables.get("selection", {}))),
     )
+
+
+def _reference(value: object) -> str | None:
+    """Validate ``reference``: a known reference's name, or ``""`` (none)."""
+    known = reference_names()
+    if not isinstance(value, str) or (value and value not in known):
+        raise ConfigError("reference", value, f"unknown reference (known: {', '.join(known)};"
+                                              ' "" for none)')
+    return value or None
 
 
 _SELECTION_KEYS = ("candidates", "thresholds", "objectives", "method", "delta_t", "delta_r",
@@ -415,7 +439,7 @@ def study_to_toml(study: Study | Mapping[str, Any]) -> str:
     """A study (or nested tables) as TOML text that :func:`load_study` reads back unchanged."""
     data = study.to_dict() if isinstance(study, Study) else study
     lines = []
-    for key in ("name", "description"):
+    for key in _SCALARS:
         if key in data:
             lines.append(f"{key} = {_toml_value(data[key])}")
     for section in _SECTIONS:

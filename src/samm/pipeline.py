@@ -7,9 +7,20 @@ directory beside the sweep's ``candidates.parquet``:
 - ``smart.parquet``: the reduced set (smart Pareto filter by default), re-mapped at
   ``workspace.final_h_step``: the candidate columns, then ``final_<characteristic>`` for each
   characteristic of the re-mapped workspace, ``ratio_<objective>``, ``score`` and ``rank``,
-  sorted by rank;
-- ``summary.json``: counts at each stage, timings, the selection settings used and the ranked
-  set.
+  the grid-convergence columns ``pareto_at_final``, ``passes_thresholds_at_final`` and
+  ``change_<objective>`` (see below), sorted by rank;
+- ``summary.json``: counts at each stage, timings, the selection settings used, the ranked
+  set, the study's declared reference (:mod:`samm.references`, or null) and ``convergence``;
+- with ``convergence_step``, ``convergence/``: the same study swept at that second step, a run
+  directory of its own.
+
+Grid convergence, in every run (:mod:`samm.selection.convergence`): for each kept design,
+whether it is still non-dominated among the kept designs at the final step (``pareto_at_final``),
+whether its final characteristics still pass the thresholds, and the relative change of each
+objective between the sweep step and the final step (counts of points compared as physical
+quantities); for the study, the stability: the fraction of kept designs still non-dominated at
+the final step. With ``convergence_step`` the whole selection is run again on a sweep at that
+step, and summary.json gives the overlap of the two kept sets (Jaccard index of design ids).
 
 The re-mapped workspace of a kept candidate is the workspace of the design's final map, of the
 same sign, whose centroid is nearest the candidate's (the finer grid shifts boundaries, not
@@ -19,6 +30,8 @@ is ranked last.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import os
 import time
 from dataclasses import dataclass
@@ -28,6 +41,8 @@ import numpy as np
 
 from .designs import design_space
 from .evaluation import evaluate
+from .references import reference
+from .selection.convergence import grid_convergence, jaccard
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
 
 __all__ = ["StudyResult", "run_study", "select_sets", "selection_settings"]
@@ -138,26 +153,95 @@ def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
 def run_study(study, out: str | os.PathLike, *, resume: bool = False,
               chunk_size: int = DEFAULT_CHUNK_SIZE,
               threads: int | None = None, progress: bool | None = None,
-              scheduler: str | None = None, workers: int | None = None) -> StudyResult:
+              scheduler: str | None = None, workers: int | None = None,
+              convergence_step: float | None = None) -> StudyResult:
     """Run the whole study into the run directory ``out`` (see the module docstring).
 
-    Parameters are those of :func:`samm.sweep.run_sweep`.
+    Parameters
+    ----------
+    study, out, resume, chunk_size, threads, progress, scheduler, workers
+        As :func:`samm.sweep.run_sweep` takes them.
+    convergence_step : float, optional
+        Also run the study with its sweep at this handle step, into ``out/convergence/``, and
+        report the overlap of the two kept sets in ``summary["convergence"]["second_sweep"]``.
+        It must differ from ``study.workspace.h_step``.
 
     Returns
     -------
     StudyResult
+
+    Raises
+    ------
+    ValueError
+        If ``convergence_step`` is not a positive number or equals the sweep step.
     """
     from .sweep.dask import dask_client
 
+    if convergence_step is not None:
+        if not (isinstance(convergence_step, int | float) and math.isfinite(convergence_step)
+                and convergence_step > 0):
+            raise ValueError(f"convergence_step = {convergence_step!r}: must be a positive"
+                             " number")
+        if convergence_step == study.workspace.h_step:
+            raise ValueError(f"convergence_step = {convergence_step!r}: equals the sweep step"
+                             " (workspace.h_step); nothing to compare")
     t_start = time.perf_counter()
-    space = design_space(study)
     with dask_client(scheduler, workers) as client:  # connect before creating the run
-        store = open_run(study, out, space, resume=resume, chunk_size=chunk_size,
-                         threads=threads)
-        with store.lock():
-            sweep = sweep_into(store, space, study, progress=progress, client=client)
-            result = _select_and_rank(store, space, study, sweep, t_start)
+        options = {"chunk_size": chunk_size, "threads": threads, "progress": progress,
+                   "client": client}
+        return _run(study, Path(out), resume=resume, t_start=t_start,
+                    convergence_step=convergence_step, **options)
+
+
+def _run(study, out: Path, *, resume, t_start, convergence_step, chunk_size, threads, progress,
+         client) -> StudyResult:
+    space = design_space(study)
+    store = open_run(study, out, space, resume=resume, chunk_size=chunk_size, threads=threads)
+    with store.lock():
+        sweep = sweep_into(store, space, study, progress=progress, client=client)
+        result = _select_and_rank(store, space, study, sweep, t_start)
+        if convergence_step is not None:
+            t0 = time.perf_counter()
+            second_dir = out / "convergence"
+            second = _run(_at_sweep_step(study, convergence_step), second_dir,
+                          resume=resume and (second_dir / "manifest.json").exists(),
+                          t_start=t0, convergence_step=None, chunk_size=chunk_size,
+                          threads=threads, progress=progress, client=client)
+            result.summary["convergence"]["second_sweep"] = _second_sweep(result, second)
+            result.summary["timings"]["convergence_s"] = time.perf_counter() - t0
+            result.summary["timings"]["total_s"] = time.perf_counter() - t_start
+        store.write_json("summary.json", result.summary)
     return result
+
+
+def _at_sweep_step(study, step: float):
+    """The same study with its sweep at ``step``."""
+    return dataclasses.replace(study, workspace=dataclasses.replace(study.workspace,
+                                                                    h_step=float(step)))
+
+
+def _second_sweep(first: StudyResult, second: StudyResult) -> dict:
+    """How the kept set of a sweep at a second step compares with the first's."""
+    import pyarrow.parquet as pq
+
+    def ids(path):
+        return set(pq.read_table(path, columns=["design_id"]).column(0).to_pylist())
+
+    kept_a = {int(d) for d in first.smart["design_id"]}
+    kept_b = {int(d) for d in second.smart["design_id"]}
+    front_a = ids(first.path / "pareto.parquet")
+    front_b = ids(second.path / "pareto.parquet")
+    return {
+        "step": second.summary["sweep_step"],
+        "run": second.path.name,
+        "counts": second.summary["counts"],
+        "stability": second.summary["convergence"]["stability"],
+        "kept_jaccard": jaccard(kept_a, kept_b),
+        "pareto_jaccard": jaccard(front_a, front_b),
+        "kept_both": sorted(kept_a & kept_b),
+        "kept_only_first": sorted(kept_a - kept_b),
+        "kept_only_second": sorted(kept_b - kept_a),
+    }
 
 
 def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
@@ -197,6 +281,18 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     smart.update(ratios)
     smart["score"] = score
     smart["rank"] = rank
+    conv = grid_convergence(
+        {o.name: columns[o.name][kept] for o in objectives}
+        | {k: columns[k][kept] for k in settings["thresholds"]},
+        {o.name: final[f"final_{o.name}"] for o in objectives}
+        | {k: final[f"final_{k}"] for k in settings["thresholds"]},
+        objectives, sweep_step=study.workspace.h_step, final_step=study.workspace.final_h_step,
+        thresholds={k: (v.get("min"), v.get("max")) for k, v in settings["thresholds"].items()},
+    )
+    smart["pareto_at_final"] = conv["pareto"]
+    smart["passes_thresholds_at_final"] = conv["passes_thresholds"]
+    for o in objectives:
+        smart[f"change_{o.name}"] = conv["change"][o.name]
     order = np.argsort(rank, kind="stable")
     smart = {k: np.asarray(v)[order] for k, v in smart.items()}
 
@@ -223,9 +319,51 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
         "smart": [_summary_row(smart, i) for i in range(len(kept))],
+        "reference": (reference(study.reference).to_dict()
+                      if study.reference is not None else None),
+        "convergence": _convergence_summary(conv, columns, kept, order, objectives, study),
     }
-    store.write_json("summary.json", summary)
     return StudyResult(out, summary, smart)
+
+
+def _finite(value) -> float | None:
+    """A float for JSON: None for NaN or infinity."""
+    v = float(value)
+    return v if math.isfinite(v) else None
+
+
+def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, study) -> dict:
+    """The ``convergence`` entry of summary.json (designs in rank order)."""
+    designs = []
+    ids = columns["design_id"][kept]
+    for i in order:
+        designs.append({
+            "design_id": int(ids[i]),
+            "workspace": int(columns["workspace"][kept[i]]),
+            "pareto_at_final": bool(conv["pareto"][i]),
+            "vanished_at_final": bool(conv["vanished"][i]),
+            "dominated_by": [int(ids[j]) for j in conv["dominated_by"][i]],
+            "passes_thresholds_at_final": bool(conv["passes_thresholds"][i]),
+            "change": {o.name: _finite(conv["change"][o.name][i]) for o in objectives},
+        })
+    change = {}
+    for o in objectives:
+        v = np.abs(conv["change"][o.name])
+        v = v[np.isfinite(v)]
+        change[o.name] = ({"median": float(np.median(v)), "max": float(v.max())} if len(v)
+                          else {"median": None, "max": None})
+    n = len(kept)
+    return {
+        "sweep_step": study.workspace.h_step,
+        "final_step": study.workspace.final_h_step,
+        "kept": n,
+        "still_pareto": int(np.count_nonzero(conv["pareto"])),
+        "stability": conv["stability"],
+        "vanished": int(np.count_nonzero(conv["vanished"])),
+        "failing_thresholds": int(np.count_nonzero(~conv["passes_thresholds"])),
+        "abs_relative_change": change,
+        "designs": designs,
+    }
 
 
 def _summary_row(smart: dict, i: int) -> dict:

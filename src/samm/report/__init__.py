@@ -6,15 +6,23 @@ page is self-contained: no script, no network, no external style sheet or font; 
 embedded as PNG data URIs and link their files in ``figures/``. It shows
 
 - the study's settings and the counts at each stage (designs, candidate workspaces, after the
-  thresholds, Pareto-optimal, reduced set) with timings, beside the thesis's own counts
-  (Table 4-3; docs/method.md §2.6), clearly labelled as the thesis's;
-- the Pareto plots: each objective against area (Figure 4-1);
+  thresholds, Pareto-optimal, reduced set) with timings; for a study that declares a reference
+  (``reference = "harris2010"``, :mod:`samm.references`), beside the reference's own counts
+  (the thesis's Table 4-3; docs/method.md §2.6), clearly labelled as the reference's, and
+  only then;
+- the Pareto plots: each objective against area (the thesis's Figure 4-1);
 - each kept design re-mapped at the final step: its workspace, its manipulability as a heat map
   and a surface (Table 4-4), the device at a pose inside the workspace with the largest
   inscribed disc (Table 4-8);
-- the characteristics in points and physical units, the ratios to the best, trade-off scores,
-  ranks and base coordinates (Tables 4-5 to 4-7, 4-9);
-- a fixed-phi map of the top design at mid orientation range (Figures 2-5, 2-7).
+- the characteristics in points and physical units at the final step (Table 4-5; its physical
+  areas, Table 4-7, convert points inconsistently), the ratios to the best and trade-off scores
+  (Table 4-6), ranks and base coordinates (Table 4-9);
+- a fixed-phi map of the top design at mid orientation range (Figures 2-5, 2-7);
+- the grid convergence of the kept set: which kept designs are still Pareto-optimal among the
+  kept at the final step, how far their characteristics moved, and with ``samm optimize
+  --convergence`` the overlap with the kept set of a sweep at a second step.
+
+Table and figure numbers are the thesis's, cited for a study that declares it as its reference.
 
 A study whose reduced set is empty still gets a report, which names the stage that emptied it.
 
@@ -80,7 +88,7 @@ def _draw_figures(run: RunData, unit: str, space, runner):
     """
     from ..evaluation import evaluate
     from . import figures as fg
-    from ._data import STAGES, THESIS
+    from ._data import STAGES, reference_of
     from ._render import DesignTask, save_figure_files
     from .html import FigureFile
 
@@ -117,7 +125,9 @@ def _draw_figures(run: RunData, unit: str, space, runner):
 
     phi_deg = None
     with fg.style():
-        save(fg.counts_figure(STAGES, run.counts, THESIS), "counts", "counts",
+        ref = reference_of(run)
+        save(fg.counts_figure(STAGES, run.counts, ref and ref["counts"],
+                              ref and f"{ref['label']}, as published"), "counts", "counts",
              "bar chart of the counts at each stage")
         ranks = [f"#{int(r)}" for r in smart.get("rank", [])]
         x_name = "area" if any(n == "area" for n, _ in objectives) else objectives[0][0]

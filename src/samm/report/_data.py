@@ -16,21 +16,7 @@ import numpy as np
 
 from ..io.store import RunDirectoryError
 
-__all__ = ["THESIS", "RunData", "empty_reason", "load_run", "threshold_mask"]
-
-# What the thesis reports about its own run (method.md §2.6), shown beside ours, never compared
-# as a target: its sweep step is ambiguous, so these are orders of magnitude.
-THESIS = {
-    "designs": 6657,
-    "workspaces": 21520,
-    "post_threshold": 601,
-    "pareto": 72,
-    "smart": 8,
-    "total_s": 8 * 3600.0,
-    "machine": "Mathematica on a 2.4 GHz Core 2 Duo",
-    "sweep_step": "1/1.76 (read as a step of 0.568)",
-    "final_step": 0.30,
-}
+__all__ = ["RunData", "empty_reason", "load_run", "reference_of", "threshold_mask"]
 
 STAGES = (
     ("designs", "designs tried"),
@@ -141,6 +127,18 @@ def load_run(run_dir) -> RunData:
     pareto = _read_table(run_dir / "pareto.parquet", run_dir, wanted)
     smart = _read_table(run_dir / "smart.parquet", run_dir)
     return RunData(run_dir, manifest, summary, study, candidates, pareto, smart)
+
+
+def reference_of(run: RunData) -> dict | None:
+    """The published study the run's study declares as its reference (as
+    :meth:`samm.references.Reference.to_dict` gives it), or None: compare with nothing."""
+    from ..references import REFERENCES
+
+    ref = run.summary.get("reference")
+    if isinstance(ref, dict) and "counts" in ref:
+        return ref
+    name = getattr(run.study, "reference", None)
+    return REFERENCES[name].to_dict() if name in REFERENCES else None
 
 
 def threshold_mask(columns: dict, selection: dict) -> np.ndarray:

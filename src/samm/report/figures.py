@@ -97,13 +97,17 @@ def freeze_layout(fig) -> None:
 # ----------------------------------------------------------------------------------------------
 # Counts
 # ----------------------------------------------------------------------------------------------
-def counts_figure(stages, ours: dict, thesis: dict | None = None):
-    """Horizontal bars (log scale): how many are left at each stage, ours and the thesis's.
+def counts_figure(stages, ours: dict, thesis: dict | None = None,
+                  thesis_label: str = "thesis (Harris 2010), as published"):
+    """Horizontal bars (log scale): how many are left at each stage, ours and a reference's.
 
     Parameters
     ----------
     stages : sequence of (key, label)
     ours, thesis : dict of key to int
+        This run's counts and, when the study declares a reference, the reference's.
+    thesis_label : str
+        The reference's legend entry.
     """
     fig = _figure(6.4, 0.42 * len(stages) + 1.1, constrained=False)
     _margins(fig, 1.55, 0.15, 0.5, 0.3)
@@ -113,8 +117,8 @@ def counts_figure(stages, ours: dict, thesis: dict | None = None):
     vals = [max(int(ours.get(k, 0)), 0) for k, _ in stages]
     series = [("this run", vals, PARETO_COLOR, +height / 2 if thesis else 0.0)]
     if thesis:
-        series.append(("thesis (Harris 2010), as published", [thesis.get(k, 0) for k, _ in stages],
-                       THESIS_COLOR, -height / 2))
+        series.append((thesis_label, [thesis.get(k, 0) for k, _ in stages], THESIS_COLOR,
+                       -height / 2))
     top = max([1, *vals, *(thesis.get(k, 0) for k, _ in stages)] if thesis else [1, *vals])
     for label, v, color, dy in series:
         bars = ax.barh(y + dy, [max(x, 0.8) - 0.8 for x in v], height=height * 0.95,

@@ -15,7 +15,7 @@ from html import escape
 
 import numpy as np
 
-from ._data import STAGES, THESIS, RunData, describe_thresholds, empty_reason
+from ._data import STAGES, RunData, describe_thresholds, empty_reason, reference_of
 from ._format import fmt, fmt_int
 
 __all__ = ["SECTIONS", "FigureFile", "render"]
@@ -27,6 +27,7 @@ SECTIONS = (
     ("designs", "The kept designs"),
     ("characteristics", "Characteristics and ranks"),
     ("fixed-phi-map", "Fixed-φ map of the top design"),
+    ("convergence", "Grid convergence"),
 )
 
 
@@ -81,6 +82,7 @@ tbody tr:nth-child(even) td { background: #fafbfc; }
 td.num, th.num { text-align: right; white-space: nowrap; }
 th.thesis, td.thesis { background: var(--thesis-bg) !important; color: var(--thesis); }
 tr.top td { font-weight: 600; }
+tr.unstable td { background: var(--bad-bg) !important; }
 .grid2 { display: grid; grid-template-columns: repeat(auto-fit, minmax(330px, 1fr));
   gap: 6px 28px; }
 .kv th { font-weight: 500; color: var(--muted); background: none; white-space: nowrap;
@@ -257,63 +259,87 @@ def _settings(run: RunData, unit: str, space_names) -> str:
             + "</div>" + _kv(srows, caption="Selection") + "</div></section>")
 
 
+def _cf(ref: dict | None, key: str) -> str:
+    """A pointer to where the reference tabulates ``key``, or "" without a reference."""
+    where = (ref or {}).get("tables", {}).get(key)
+    return f" (cf. the {_e(ref.get('kind', 'reference'))}'s {_e(where)})" if where else ""
+
+
 def _counts(run: RunData, figs: dict, reason: str | None) -> str:
     c = run.counts
     t = run.summary.get("timings", {})
+    ref = reference_of(run)
+    rc = ref["counts"] if ref else {}
     boxes = []
     for i, (key, label) in enumerate(STAGES):
         n = int(c.get(key, 0))
         cls = "stage zero" if n == 0 else "stage"
+        theirs = f"<i>{_e(ref['name'])}: {fmt_int(rc.get(key, 0))}</i>" if ref else ""
         boxes.append(f'<div class="{cls}"><b>{fmt_int(n)}</b><span>{_e(label)}</span>'
-                     f"<i>thesis: {fmt_int(THESIS[key])}</i></div>")
+                     f"{theirs}</div>")
         if i < len(STAGES) - 1:
             boxes.append('<div class="arrow">→</div>')
-    rows = [(_e(label), fmt_int(c.get(key, 0)), fmt_int(THESIS[key])) for key, label in STAGES]
-    counts_table = _table(["stage", "this run", "thesis (Harris 2010)"], rows, num=(1, 2),
-                          header_cls={2: "thesis"})
+    heads = ["stage", "this run", *([_e(ref["label"])] if ref else [])]
+    num, hcls = ((1, 2), {2: "thesis"}) if ref else ((1,), {})
+    rows = [(_e(label), fmt_int(c.get(key, 0)), *([fmt_int(rc.get(key, 0))] if ref else []))
+            for key, label in STAGES]
+    counts_table = _table(heads, rows, num=num, header_cls=hcls)
+    ref_total = [f"<b>{_seconds(ref['total_s'])}</b>"] if ref else []
+    blank = [""] if ref else []
     trows = [
-        ("sweep (map and characterize every design)", _seconds(t.get("sweep_s")), ""),
-        ("selection (thresholds, Pareto, reduction)", _seconds(t.get("selection_s")), ""),
-        ("final re-mapping of the kept designs", _seconds(t.get("final_s")), ""),
-        ("total", f"<b>{_seconds(t.get('total_s'))}</b>",
-         f"<b>{_seconds(THESIS['total_s'])}</b>"),
-        ("compilation / cache load (before the clock)", _seconds(t.get("compile_s")), ""),
+        ("sweep (map and characterize every design)", _seconds(t.get("sweep_s")), *blank),
+        ("selection (thresholds, Pareto, reduction)", _seconds(t.get("selection_s")), *blank),
+        ("final re-mapping of the kept designs", _seconds(t.get("final_s")), *blank),
+        *([("second sweep (--convergence)", _seconds(t["convergence_s"]), *blank)]
+          if "convergence_s" in t else []),
+        ("total", f"<b>{_seconds(t.get('total_s'))}</b>", *ref_total),
+        ("compilation / cache load (before the clock)", _seconds(t.get("compile_s")), *blank),
     ]
-    time_table = _table(["stage", "this run", "thesis (Harris 2010)"], trows, num=(1, 2),
-                        header_cls={2: "thesis"})
+    time_table = _table(heads, trows, num=num, header_cls=hcls)
     steps = _table(
-        ["handle step", "this run", "thesis (Harris 2010)"],
-        [("sweep", _e(fmt(run.summary.get("sweep_step"), 4)), _e(THESIS["sweep_step"])),
-         ("final", _e(fmt(run.summary.get("final_step"), 4)), _e(fmt(THESIS["final_step"])))],
-        num=(1, 2), header_cls={2: "thesis"})
+        ["handle step", *heads[1:]],
+        [("sweep", _e(fmt(run.summary.get("sweep_step"), 4)),
+          *([_e(fmt(ref["sweep_step"], 4))] if ref else [])),
+         ("final", _e(fmt(run.summary.get("final_step"), 4)),
+          *([_e(fmt(ref["final_step"], 4))] if ref else []))],
+        num=num, header_cls=hcls)
     speed = ""
     total = t.get("total_s")
-    if isinstance(total, int | float) and total > 0:
-        speed = (f"<p class=\"note\">The whole study took {_seconds(total)} here; the thesis"
-                 f" reports 8 h ({_e(THESIS['machine'])}), about {THESIS['total_s'] / total:,.0f}"
+    if ref and isinstance(total, int | float) and total > 0:
+        speed = (f"<p class=\"note\">The whole study took {_seconds(total)} here;"
+                 f" {_e(ref['label'])} reports {_seconds(ref['total_s'])}"
+                 f" ({_e(ref['machine'])}), about {ref['total_s'] / total:,.0f}"
                  " times longer, on other hardware.</p>")
     empty = (f'<div class="callout empty" id="empty-reason"><h3>No design to show</h3>'
              f"<p>{_e(reason)}</p></div>") if reason else ""
-    fig = figs["counts"].img("Candidates left at each stage, this run beside the thesis's"
-                             " published counts (log scale).", cls="narrow") \
-        if "counts" in figs else ""
+    caption = ("Candidates left at each stage, this run beside the reference's published counts"
+               " (log scale)." if ref else "Candidates left at each stage (log scale).")
+    fig = figs["counts"].img(caption, cls="narrow") if "counts" in figs else ""
+    if ref:
+        notes = "".join(f"<li>{_e(n)}</li>" for n in ref.get("notes", []))
+        about = (f'<p class="note" id="reference-note">The study declares <b>{_e(ref["name"])}'
+                 f"</b> as its reference: the {_e(ref['label'])} column is what"
+                 f" {_e(ref['citation'])} reports for its own run (docs/method.md §2.6).</p>"
+                 f'<ul class="note">{notes}</ul>')
+    else:
+        about = ('<p class="note" id="reference-note">The study declares no reference'
+                 " (a study file's <code>reference</code> key, e.g. the harris2010 preset's),"
+                 " so its counts are compared with no published study's.</p>")
     return (f'<section id="counts"><h2>2. Counts at each stage</h2>'
             f'<div class="funnel">{"".join(boxes)}</div>{empty}'
-            '<div class="grid2"><div><h3>Counts (cf. the thesis\'s Table 4-3)</h3>'
+            f'<div class="grid2"><div><h3>Counts{_cf(ref, "counts")}</h3>'
             f"{counts_table}<h3>Handle grid steps</h3>{steps}</div>"
             f"<div><h3>Timings</h3>{time_table}{speed}</div></div>"
-            '<p class="note">The thesis\'s column is what Harris (2010) reports for its own run'
-            " (docs/method.md §2.6). Its sweep step is ambiguous, so its counts are orders of"
-            " magnitude to compare with, not targets.</p>"
-            f"{fig}</section>")
+            f"{about}{fig}</section>")
 
 
 def _pareto(run: RunData, figs: dict, unit: str) -> str:
     if "pareto" not in figs:
         body = '<p class="note">Figures were not drawn (written with figures off).</p>'
     else:
+        cf = _cf(reference_of(run), "pareto_plots")
         body = figs["pareto"].img(
-            "Each objective against area at the sweep step (cf. the thesis's Figure 4-1):"
+            f"Each objective against area at the sweep step{cf}:"
             " every candidate workspace (grey), the Pareto-optimal set (blue circles) and the"
             " reduced set (vermillion diamonds, labelled with their rank). The Pareto set is"
             f" non-dominated in all {len(run.objectives)} objectives at once, so in a"
@@ -347,13 +373,15 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
                 f"<p>{_e(reason or 'No design was kept.')}</p></div></section>")
     chips = "".join(f'<a href="#design-{int(s["rank"][i])}">#{int(s["rank"][i])} · design'
                     f' {int(s["design_id"][i])}</a>' for i in range(run.n_smart))
+    ref = reference_of(run)
+    cf44, cf48 = _cf(ref, "surfaces"), _cf(ref, "devices")
     intro = ("<p>Each kept design re-mapped at the final handle step"
              f" ({_e(fmt(run.summary.get('final_step'), 4))} {_e(unit)}), best rank first:"
              " (a) its workspace in the plane with its manipulability |det J| as a heat map"
              " (the best point marked +, the design's other workspaces outlined in grey) and"
-             " (b) as a surface (cf. the thesis's Table 4-4); (c) the device — base joints,"
+             f" (b) as a surface{cf44}; (c) the device — base joints,"
              " legs, plate and handle — at the centre of the workspace's largest inscribed"
-             " disc, mid orientation range (cf. Table 4-8).</p>"
+             f" disc, mid orientation range{cf48}.</p>"
              f'<div class="chips">{chips}</div>')
     cards = []
     for i in range(run.n_smart):
@@ -438,17 +466,27 @@ def _characteristics(run: RunData, figs: dict, unit: str) -> str:
     fig = figs["ranking"].img("Each design's score as the sum of its (weighted) ratios to the"
                               " best, scaled so the best design scores 1.", cls="narrow") \
         if "ranking" in figs else ""
-    return (head + "<h3>Base joints (cf. the thesis's Table 4-9)</h3>"
+    ref = reference_of(run)
+    areas = ""
+    if ref and ref.get("tables", {}).get("areas"):
+        areas = (f" The physical areas are λ·s² {u}²; the {_e(ref.get('kind', 'reference'))}'s"
+                 f" {_e(ref['tables']['areas'])}"
+                 f" converts points to {_e(ref['unit'])}² inconsistently with its own"
+                 f" {_e(fmt(ref['final_step']))} grid (a point of which covers"
+                 f" {_e(fmt(ref['final_step'] ** 2))} {_e(ref['unit'])}²): compare the point"
+                 " counts λ with its"
+                 f" {_e(ref['tables'].get('final', 'tables'))}, not its in² figures.")
+    return (head + f"<h3>Base joints{_cf(ref, 'bases')}</h3>"
             f'<p class="note">Lengths in {u}; P anchors the frame.</p>{bases}'
-            "<h3>At the final step (cf. Table 4-6)</h3>"
-            f'<p class="note">Re-mapped at the final handle step'
+            f"<h3>At the final step{_cf(ref, 'final')}</h3>"
+            f'<p class="note" id="final-step-note">Re-mapped at the final handle step'
             f" {_e(fmt(run.summary.get('final_step'), 4))} {u}: these values rank the designs."
-            f"</p>{char_table('final_')}"
-            "<h3>At the sweep step (cf. Table 4-5)</h3>"
+            f"{areas}</p>{char_table('final_')}"
+            "<h3>At the sweep step</h3>"
             f'<p class="note">As found by the sweep, at handle step'
             f" {_e(fmt(run.summary.get('sweep_step'), 4))} {u}: these values chose the designs."
             f"</p>{char_table('')}"
-            "<h3>Ratio to the best, trade-off score and rank (cf. Table 4-7)</h3>"
+            f"<h3>Ratio to the best, trade-off score and rank{_cf(ref, 'scores')}</h3>"
             '<p class="note">For each characteristic, the ratio to the best value in the kept'
             " set (value/best where more is better, best/value where less is); a design's score"
             " is the sum of its ratios divided by the largest such sum. A guide for the"
@@ -466,6 +504,88 @@ def _fixed_phi(run: RunData, figs: dict, unit: str, phi_deg: float | None) -> st
         " the handle grid at the final step (cf. the thesis's Figures 2-5 and 2-7): contours of"
         " det J, the singular curve det J = 0 (bold) and the unreachable region (grey).",
         cls="narrow") + "</section>"
+
+
+def _pct(v) -> str:
+    v = float(v)
+    return f"{v:+.1%}" if np.isfinite(v) else "–"
+
+
+def _convergence(run: RunData) -> str:
+    head = '<section id="convergence"><h2>7. Grid convergence</h2>'
+    conv = run.summary.get("convergence")
+    if not conv:
+        return (head + '<p class="note">This run\'s summary.json holds no convergence figures'
+                " (it was written by an older samm).</p></section>")
+    sweep, final = fmt(conv["sweep_step"], 4), fmt(conv["final_step"], 4)
+    n = conv["kept"]
+    parts = [head]
+    if not n:
+        parts.append('<p class="note">No kept design: nothing to compare.</p>')
+    elif conv["sweep_step"] == conv["final_step"]:
+        parts.append(
+            f'<p id="convergence-figure">The sweep ran at the final step ({_e(final)}): the kept'
+            " designs were chosen on the values that rank them, so nothing moved between the"
+            f" steps; all {n} are Pareto-optimal among the kept. How the choice depends on the"
+            " step shows only beside a sweep at another step (<code>samm optimize"
+            " --convergence STEP</code>).</p>")
+    else:
+        parts.append(
+            f'<p id="convergence-figure">The designs were chosen at the sweep step {_e(sweep)}'
+            f" and ranked re-mapped at the final step {_e(final)}. At the final step"
+            f" <b>{conv['still_pareto']} of {n}</b> kept designs are still Pareto-optimal among"
+            f" the kept designs: stability <b>{conv['stability']:.2f}</b>"
+            + (f"; {conv['vanished']} vanished" if conv["vanished"] else "")
+            + (f"; {conv['failing_thresholds']} no longer pass the thresholds"
+               if conv["failing_thresholds"] else "")
+            + ". A design that is dominated there would not have been kept had the sweep run"
+            " at the final step.</p>")
+    if n:
+        objectives = list(conv["abs_relative_change"])
+        ids = {int(d): int(r) for d, r in zip(run.smart.get("design_id", []),
+                                              run.smart.get("rank", []), strict=True)}
+        rows = []
+        for d in conv["designs"]:
+            if d.get("vanished_at_final"):
+                status = "no: its workspace vanished"
+            elif d["pareto_at_final"]:
+                status = "yes"
+            else:
+                status = "no: dominated by design " + ", ".join(_e(b) for b in d["dominated_by"])
+            rows.append([_e(ids.get(d["design_id"], "–")), _e(d["design_id"]), _e(d["workspace"]),
+                         status, "yes" if d["passes_thresholds_at_final"] else "no",
+                         *(_pct(np.nan if d["change"][o] is None else d["change"][o])
+                           for o in objectives)])
+        cls = lambda k: "" if conv["designs"][k]["pareto_at_final"] else "unstable"  # noqa: E731
+        parts.append(_table(
+            ["rank", "design", "workspace", "Pareto-optimal among the kept at the final step",
+             "passes the thresholds there", *(f"Δ {_e(o)}" for o in objectives)],
+            rows, num=(0, 1, 2, *range(5, 5 + len(objectives))), cls="wide", row_cls=cls))
+        moves = ", ".join(f"{_e(o)} {c['median']:.1%} (max {c['max']:.1%})"
+                          for o, c in conv["abs_relative_change"].items()
+                          if c["median"] is not None)
+        parts.append(
+            '<p class="note">Δ: the relative change of each objective from the sweep step to'
+            " the final step (final − sweep)/|sweep|; counts of points are compared as"
+            f" physical quantities (λ·s², ρ·s). Median |Δ| over the kept designs: {moves}.</p>")
+    second = conv.get("second_sweep")
+    if second:
+        c = second["counts"]
+        only_a = ", ".join(_e(d) for d in second["kept_only_first"]) or "none"
+        only_b = ", ".join(_e(d) for d in second["kept_only_second"]) or "none"
+        both = ", ".join(_e(d) for d in second["kept_both"]) or "none"
+        parts.append(
+            f'<h3 id="second-sweep">A second sweep at step {_e(fmt(second["step"], 4))}</h3>'
+            f"<p>The same study swept at {_e(fmt(second['step'], 4))} (its run directory:"
+            f" <code>{_e(second['run'])}/</code>): {fmt_int(c['workspaces'])} candidate"
+            f" workspaces → {fmt_int(c['post_threshold'])} after the thresholds →"
+            f" {fmt_int(c['pareto'])} Pareto-optimal → {fmt_int(c['smart'])} kept. Overlap with"
+            " this run (Jaccard index of design ids, 1 = the same designs): kept sets"
+            f" <b>{second['kept_jaccard']:.2f}</b>, Pareto sets"
+            f" <b>{second['pareto_jaccard']:.2f}</b>.</p>"
+            + _table(["", "designs"], [("kept by both", both), ("kept only here", only_a),
+                                       ("kept only by the second sweep", only_b)]))
+    return "".join(parts) + "</section>"
 
 
 def _top_callout(run: RunData, unit: str) -> str:
@@ -512,6 +632,7 @@ def render(run: RunData, figs: dict, *, unit: str = "in", space_names=(),
         _designs(run, figs, unit, reason),
         _characteristics(run, figs, unit),
         _fixed_phi(run, figs, unit, phi_deg),
+        _convergence(run),
         "</main>",
         "<footer>Method: W. K. Harris, <i>Optimal Design of a Planar 3-RPR Haptic Interface"
         " Based on Manipulability</i>, MSc thesis, Brigham Young University, 2010; smart"
