@@ -274,7 +274,8 @@ def _counts(run: RunData, figs: dict, reason: str | None) -> str:
     for i, (key, label) in enumerate(STAGES):
         n = int(c.get(key, 0))
         cls = "stage zero" if n == 0 else "stage"
-        theirs = f"<i>{_e(ref['name'])}: {fmt_int(rc.get(key, 0))}</i>" if ref else ""
+        theirs = (f"<i>{_e(ref.get('kind', ref['name']))}: {fmt_int(rc.get(key, 0))}</i>"
+                  if ref else "")
         boxes.append(f'<div class="{cls}"><b>{fmt_int(n)}</b><span>{_e(label)}</span>'
                      f"{theirs}</div>")
         if i < len(STAGES) - 1:
@@ -519,16 +520,19 @@ def _convergence(run: RunData) -> str:
                 " (it was written by an older samm).</p></section>")
     sweep, final = fmt(conv["sweep_step"], 4), fmt(conv["final_step"], 4)
     n = conv["kept"]
+    second = conv.get("second_sweep")
+    same_step = conv["sweep_step"] == conv["final_step"]
     parts = [head]
     if not n:
         parts.append('<p class="note">No kept design: nothing to compare.</p>')
-    elif conv["sweep_step"] == conv["final_step"]:
+    elif same_step:
+        where = ("below" if second else "beside a sweep at another step (<code>samm optimize"
+                 " --convergence STEP</code>)")
         parts.append(
             f'<p id="convergence-figure">The sweep ran at the final step ({_e(final)}): the kept'
             " designs were chosen on the values that rank them, so nothing moved between the"
             f" steps; all {n} are Pareto-optimal among the kept. How the choice depends on the"
-            " step shows only beside a sweep at another step (<code>samm optimize"
-            " --convergence STEP</code>).</p>")
+            f" step shows only {where}.</p>")
     else:
         parts.append(
             f'<p id="convergence-figure">The designs were chosen at the sweep step {_e(sweep)}'
@@ -540,7 +544,7 @@ def _convergence(run: RunData) -> str:
                if conv["failing_thresholds"] else "")
             + ". A design that is dominated there would not have been kept had the sweep run"
             " at the final step.</p>")
-    if n:
+    if n and not same_step:
         objectives = list(conv["abs_relative_change"])
         ids = {int(d): int(r) for d, r in zip(run.smart.get("design_id", []),
                                               run.smart.get("rank", []), strict=True)}
@@ -568,7 +572,6 @@ def _convergence(run: RunData) -> str:
             '<p class="note">Δ: the relative change of each objective from the sweep step to'
             " the final step (final − sweep)/|sweep|; counts of points are compared as"
             f" physical quantities (λ·s², ρ·s). Median |Δ| over the kept designs: {moves}.</p>")
-    second = conv.get("second_sweep")
     if second:
         c = second["counts"]
         only_a = ", ".join(_e(d) for d in second["kept_only_first"]) or "none"
