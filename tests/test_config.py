@@ -27,7 +27,7 @@ def test_default_preset_is_the_thesis_geometry():
     assert math.isclose(m.alpha, math.radians(30))
     assert math.isclose(m.e, 2 / math.sqrt(3), rel_tol=1e-15)
     w = study.workspace
-    assert math.isclose(w.h_step, 1 / 1.76)
+    assert w.h_step == 1.76  # the thesis's "1.76" is a step in inches (method.md §2.2)
     assert w.final_h_step == 0.3
     assert math.isclose(w.phi_min, math.radians(0.1))
     assert math.isclose(w.phi_max, math.radians(90.1))
@@ -113,7 +113,7 @@ def test_file_errors(tmp_path):
         ("selection.thresholds={area={min=5, max=1}}", "exceeds max"),
         ("selection.thresholds={area={least=5}}", "must be {min = ...}"),
         ("selection.weights={median=1}", "is not one of the objectives"),
-        ("selection.weights={area=-1}", "must not be negative"),
+        ("selection.weights={compactness=-1}", "must not be negative"),
         ("selection.k=0", "must be a positive integer"),
         ("selection.normalize=1", "must be true or false"),
         ("selection.colour=1", "selection.colour = 1: unknown key"),
@@ -127,7 +127,7 @@ def test_bad_selection_tables(override, fragment):
 
 def test_nested_tables_round_trip(tmp_path):
     study = load_study(overrides=["design.vary={h1={start=1.5, stop=2.5, step=0.5}}",
-                                  "selection.weights={area=2.0}"])
+                                  "selection.weights={compactness=2.0}"])
     path = tmp_path / "s.toml"
     path.write_text(study_to_toml(study))
     assert load_study(path) == study

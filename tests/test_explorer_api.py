@@ -32,7 +32,10 @@ def _test_client(app, **kwargs):
     return TestClient(app, **kwargs)
 
 
-SMALL = ["workspace.h_step=0.8", "design.q_step=2.2", "design.r_step=4.4"]
+# The objectives and normalization these tests check are pinned here, not taken from the preset.
+SMALL = ["workspace.h_step=0.8", "design.q_step=2.2", "design.r_step=4.4",
+         'selection.objectives=["area:max", "compactness:min", "mean:max", "std:min"]',
+         "selection.normalize=true"]
 OBJECTIVES = [sel.Objective("area", "max"), sel.Objective("compactness", "min"),
               sel.Objective("mean", "max"), sel.Objective("std", "min")]
 

@@ -41,7 +41,10 @@ def _needs_chromium():
         require_or_skip("no Chromium binary (apt-get install chromium, or set SAMM_CHROMIUM)")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
-SMALL = ["workspace.h_step=0.8", "design.q_step=2.2", "design.r_step=4.4"]
+# The objectives and normalization these tests check are pinned here, not taken from the preset.
+SMALL = ["workspace.h_step=0.8", "design.q_step=2.2", "design.r_step=4.4",
+         'selection.objectives=["area:max", "compactness:min", "mean:max", "std:min"]',
+         "selection.normalize=true"]
 TIMEOUT_MS = 20_000
 
 

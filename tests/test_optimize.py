@@ -15,9 +15,12 @@ from samm.config import load_study
 from samm.designs import design_space
 from samm.evaluation import evaluate
 
+# The objectives and normalization these tests check are pinned here, not taken from the preset.
 SMALL = ["--set", "workspace.h_step=0.8", "--set", "workspace.final_h_step=0.4",
          "--set", "design.q_step=2.2", "--set", "design.r_step=4.4",
-         "--set", "selection.thresholds={area={min=4.0}}"]
+         "--set", "selection.thresholds={area={min=4.0}}",
+         "--set", 'selection.objectives=["area:max", "compactness:min", "mean:max", "std:min"]',
+         "--set", "selection.normalize=true"]
 
 
 @pytest.fixture(scope="module")
