@@ -333,16 +333,20 @@ def _finite(value) -> float | None:
 
 
 def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, study) -> dict:
-    """The ``convergence`` entry of summary.json (designs in rank order)."""
+    """The ``convergence`` entry of summary.json (designs, and who dominates them, in rank
+    order)."""
     designs = []
     ids = columns["design_id"][kept]
+    position = np.empty(len(order), dtype=np.int64)
+    position[order] = np.arange(len(order))
     for i in order:
         designs.append({
             "design_id": int(ids[i]),
             "workspace": int(columns["workspace"][kept[i]]),
             "pareto_at_final": bool(conv["pareto"][i]),
             "vanished_at_final": bool(conv["vanished"][i]),
-            "dominated_by": [int(ids[j]) for j in conv["dominated_by"][i]],
+            "dominated_by": [int(ids[j]) for j in sorted(conv["dominated_by"][i],
+                                                         key=lambda j: position[j])],
             "passes_thresholds_at_final": bool(conv["passes_thresholds"][i]),
             "change": {o.name: _finite(conv["change"][o.name][i]) for o in objectives},
         })

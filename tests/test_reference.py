@@ -1,0 +1,54 @@
+"""A study's declared reference (``reference = "harris2010"``): validated, round-tripped, stored."""
+
+from __future__ import annotations
+
+import pytest
+
+from samm.config import load_study, study_from_tables, study_to_toml
+from samm.errors import ConfigError
+from samm.references import REFERENCES, reference, reference_names
+
+
+def test_the_thesis_is_a_reference_with_its_published_counts():
+    assert "harris2010" in reference_names()
+    ref = reference("harris2010")
+    assert dict(ref.counts) == {"designs": 6657, "workspaces": 21520, "post_threshold": 601,
+                                "pareto": 72, "smart": 8}
+    assert (ref.sweep_step, ref.final_step, ref.unit) == (1.76, 0.30, "in")
+    assert ref.tables["final"] == "Table 4-5"
+    assert ref.tables["scores"] == "Table 4-6"
+    assert ref.tables["areas"] == "Table 4-7"
+    assert any("Table 4-7" in n and "inconsistent" in n for n in ref.notes)
+    assert ref.to_dict()["counts"] == dict(ref.counts)
+    with pytest.raises(KeyError, match="known: harris2010"):
+        reference("nobody2020")
+    with pytest.raises(TypeError):
+        REFERENCES["x"] = ref  # read-only
+
+
+def test_a_study_declares_a_reference_or_none(tmp_path):
+    thesis = load_study()
+    assert thesis.reference == "harris2010"
+    assert thesis.to_dict()["reference"] == "harris2010"
+    none = load_study(overrides=['reference=""'])
+    assert none.reference is None
+    assert "reference" not in none.to_dict()  # studies without one hash as before
+    for study in (thesis, none):
+        path = tmp_path / "s.toml"
+        path.write_text(study_to_toml(study))
+        assert load_study(path) == study
+    again = study_from_tables({**none.to_dict(), "reference": "harris2010"})
+    assert again.reference == "harris2010"
+
+
+@pytest.mark.parametrize("value", ["'harris2011'", "1", "true", "['harris2010']"])
+def test_an_unknown_reference_names_the_key_and_the_known_ones(value):
+    with pytest.raises(ConfigError) as info:
+        load_study(overrides=[f"reference={value}"])
+    assert info.value.key == "reference"
+    assert "unknown reference (known: harris2010" in str(info.value)
+
+
+def test_the_top_level_keys_of_an_override():
+    with pytest.raises(ConfigError, match="top-level keys: name, description, reference"):
+        load_study(overrides=["colour=1"])
