@@ -1,6 +1,7 @@
 """Benchmark: the explorer's POST /api/select latency, against the 200 ms target.
 
-Two runs are made in a temporary folder: the default study (harris2010, ~4,500 candidates) and a
+Two runs are made in a temporary folder: the thesis's design space (harris2010 swept at 0.568,
+~4,500 candidates, normalized objectives: the load this benchmark has always measured) and a
 finer design space (design.q_step = 0.44, ~10^4 candidates). Each is served by a real uvicorn
 server on a free loopback port; ~50 selections with varied thresholds (including none: every
 candidate), objectives, methods and weights are posted over one keep-alive HTTP connection. The
@@ -25,9 +26,12 @@ from _common import machine, verdict
 
 TARGET_MS = 200.0
 N_REQUESTS = 50
+# Pinned, not the preset's: the sizes and settings this benchmark's history was measured with.
+PINNED = ["workspace.h_step=0.5681818181818182", "selection.normalize=true",
+          'selection.objectives=["area:max", "compactness:min", "mean:max", "std:min"]']
 RUNS = {
-    "default study (harris2010)": [],
-    "finer design space (design.q_step=0.44)": ["design.q_step=0.44"],
+    "thesis design space, sweep 0.568": PINNED,
+    "finer design space (design.q_step=0.44)": [*PINNED, "design.q_step=0.44"],
 }
 
 

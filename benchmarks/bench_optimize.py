@@ -1,6 +1,6 @@
 """Benchmark: the whole harris2010 study end to end (sweep, selection, final re-mapping, ranks).
 
-Targets (issue: selection and samm optimize): as the thesis set it (sweep step 1/1.76, final
+Targets (issue: selection and samm optimize): as the thesis set it (sweep step 1.76, final
 0.30) in <= 1 s wall after compilation; with the sweep at 0.30 in <= 1.5 s. The thesis took
 8 hours in Mathematica on a 2.4 GHz Core 2 Duo. Run: ``python benchmarks/bench_optimize.py``.
 """
@@ -34,7 +34,7 @@ def main() -> int:
     print(f"machine: {machine()}")
     rows = []
     for label, overrides, target in (
-        ("thesis settings (sweep 1/1.76, final 0.30)", [], 1.0),
+        ("thesis settings (sweep 1.76, final 0.30)", [], 1.0),
         ("sweep at 0.30, final 0.30", ["workspace.h_step=0.3"], 1.5),
     ):
         wall, s = _best_run(load_study(overrides=overrides))
