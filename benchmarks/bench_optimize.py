@@ -1,7 +1,8 @@
 """Benchmark: the whole harris2010 study end to end (sweep, selection, final re-mapping, ranks).
 
-Targets (issue: selection and samm optimize): as the thesis set it (sweep step 1.76, final
-0.30) in <= 1 s wall after compilation; with the sweep at 0.30 in <= 1.5 s. The thesis took
+Targets (issue: selection and samm optimize): as the thesis set it (preset harris2010: sweep step
+1.76, final 0.30) in <= 1 s wall after compilation; with the sweep at 0.30 (preset
+harris2010-refined) in <= 1.5 s. The thesis took
 8 hours in Mathematica on a 2.4 GHz Core 2 Duo. Run: ``python benchmarks/bench_optimize.py``.
 """
 
@@ -33,11 +34,11 @@ def _best_run(study, repeats: int = 3):
 def main() -> int:
     print(f"machine: {machine()}")
     rows = []
-    for label, overrides, target in (
-        ("thesis settings (sweep 1.76, final 0.30)", [], 1.0),
-        ("sweep at 0.30, final 0.30", ["workspace.h_step=0.3"], 1.5),
+    for label, preset, target in (
+        ("harris2010 (sweep 1.76, final 0.30)", "harris2010", 1.0),
+        ("harris2010-refined (sweep 0.30, final 0.30)", "harris2010-refined", 1.5),
     ):
-        wall, s = _best_run(load_study(overrides=overrides))
+        wall, s = _best_run(load_study(preset=preset))
         rows.append((label, wall, target, s))
     print(f"{'study':<44}{'wall s':>8}{'target':>8}  verdict  counts"
           " (designs > workspaces > thresholded > Pareto > smart)")
