@@ -12,7 +12,7 @@ import pytest
 
 from samm import selection as sel
 from samm.cli import main
-from samm.config import load_study
+from samm.config import differing_keys, load_study
 from samm.designs import design_space
 from samm.evaluation import evaluate
 from samm.pipeline import run_study
@@ -147,6 +147,8 @@ def test_an_unstable_kept_set_is_reported(unstable):
 
 def test_the_report_shows_the_unstable_designs(unstable):
     page = write_report(unstable, figures=False).read_text("utf-8")
+    assert "This study differs from the harris2010 preset" in page
+    assert "<code>workspace.final_h_step</code>" in page
     conv = json.loads((unstable / "summary.json").read_text())["convergence"]
     section = re.search(r'<section id="convergence">(.*?)</section>', page, re.S).group(1)
     assert f"{conv['still_pareto']} of {conv['kept']}</b> kept designs" in section
@@ -169,6 +171,13 @@ def test_the_cli_prints_the_convergence_and_the_reference(capsys, tmp_path):
         if not d["pareto_at_final"]:
             assert f"design {d['design_id']} (workspace {d['workspace']}): dominated" in out
     assert "thesis (Harris 2010), as published: 6657 designs -> 21520" in out
+    # ... and says that this is not the thesis's own study
+    differs = json.loads((tmp_path / "a" / "summary.json").read_text())["reference"][
+        "study_differs_in"]
+    assert differs == differing_keys(load_study(overrides=UNSTABLE), load_study())
+    assert "workspace.final_h_step" in differs
+    assert ("this study differs from the harris2010 preset, the reference's own study, in: "
+            + ", ".join(differs)) in out
     # a study that declares no reference is compared with nothing
     assert main([*argv, "--set", 'reference=""', "--out", str(tmp_path / "b")]) == 0
     out = capsys.readouterr().out

@@ -174,6 +174,8 @@ def test_the_default_report_compares_with_the_thesis_and_cites_its_tables(defaul
         assert where in page
     assert re.search(r"At the final step \(cf\. the thesis's Table 4-5\)", page)
     assert re.search(r"trade-off score and rank \(cf\. the thesis's Table 4-6\)", page)
+    assert "This study is the reference's own study (preset harris2010)" in page
+    assert _summary(default_run)["reference"]["study_differs_in"] == []
     assert '<section id="convergence">' in page
     assert "7 of 7</b> kept designs are still Pareto-optimal" in page
 

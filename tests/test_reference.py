@@ -52,3 +52,19 @@ def test_an_unknown_reference_names_the_key_and_the_known_ones(value):
 def test_the_top_level_keys_of_an_override():
     with pytest.raises(ConfigError, match="top-level keys: name, description, reference"):
         load_study(overrides=["colour=1"])
+
+
+def test_differing_keys_names_what_a_study_changed():
+    from samm.config import differing_keys
+
+    base = load_study()
+    assert differing_keys(base, load_study()) == []
+    changed = load_study(overrides=["selection.normalize=true", "workspace.h_step=0.3",
+                                    "name='other'", 'description="x"', "design.q_step=2.2"])
+    assert differing_keys(changed, base) == ["workspace.h_step", "design.q_step",
+                                             "selection.normalize"]
+    assert differing_keys(load_study(overrides=['reference=""']), base) == ["reference"]
+    refined = load_study(preset="harris2010-refined")
+    assert set(differing_keys(refined, base)) == {
+        "reference", "workspace.h_step", "selection.objectives", "selection.delta_t",
+        "selection.delta_r", "selection.normalize"}

@@ -463,6 +463,9 @@ def _run_optimize(args) -> int:
                      f" {rc['workspaces']} candidate workspaces -> {rc['post_threshold']} after"
                      f" thresholds -> {rc['pareto']} Pareto-optimal -> {rc['smart']} kept"
                      f" (sweep step {ref['sweep_step']:g}, final {ref['final_step']:g})")
+        if ref.get("study_differs_in"):
+            lines.append(f"  this study differs from the {ref['preset']} preset, the reference's"
+                         f" own study, in: {', '.join(ref['study_differs_in'])}")
     lines.extend(_convergence_lines(summary["convergence"]))
     if summary["resumed_chunks"]:
         lines.append(f"resumed: {summary['resumed_chunks']} chunk(s) were already done")

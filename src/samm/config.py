@@ -39,6 +39,7 @@ __all__ = [
     "Study",
     "WorkspaceSettings",
     "apply_override",
+    "differing_keys",
     "load_study",
     "preset_names",
     "preset_text",
@@ -409,6 +410,34 @@ def _validate_selection(table: Mapping[str, object]) -> None:
             raise ConfigError(f"selection.weights.{name}", w, "is not one of the objectives")
         if finite_number(f"selection.weights.{name}", w) < 0:
             raise ConfigError(f"selection.weights.{name}", w, "must not be negative")
+
+
+def differing_keys(study: Study, other: Study) -> list[str]:
+    """The dotted keys (``workspace.h_step``) whose values differ between two studies, in the
+    order of ``study``'s tables, then ``other``'s; ``name`` and ``description`` are ignored.
+
+    Examples
+    --------
+    >>> differing_keys(load_study(overrides=["workspace.h_step=0.3", "name='x'"]), load_study())
+    ['workspace.h_step']
+    """
+    def flat(data: Mapping[str, Any]) -> dict[str, object]:
+        out = {}
+        for key, value in data.items():
+            if key in ("name", "description"):
+                continue
+            if key in _SECTIONS and isinstance(value, Mapping):
+                out.update({f"{key}.{k}": v for k, v in value.items()})
+            else:
+                out[key] = value
+        return out
+
+    a, b = flat(study.to_dict()), flat(other.to_dict())
+    keys = [*a, *(k for k in b if k not in a)]
+    return [k for k in keys if a.get(k, _MISSING) != b.get(k, _MISSING)]
+
+
+_MISSING = object()
 
 
 # ----------------------------------------------------------------------------------------------

@@ -319,11 +319,24 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
         "smart": [_summary_row(smart, i) for i in range(len(kept))],
-        "reference": (reference(study.reference).to_dict()
-                      if study.reference is not None else None),
+        "reference": _reference_summary(study),
         "convergence": _convergence_summary(conv, columns, kept, order, objectives, study),
     }
     return StudyResult(out, summary, smart)
+
+
+def _reference_summary(study) -> dict | None:
+    """The declared reference (:mod:`samm.references`), with ``study_differs_in``: the keys in
+    which this study differs from the reference's own preset (empty: it is that study)."""
+    if study.reference is None:
+        return None
+    from .config import differing_keys, load_study
+
+    ref = reference(study.reference)
+    out = ref.to_dict()
+    out["study_differs_in"] = (differing_keys(study, load_study(preset=ref.preset))
+                               if ref.preset else None)
+    return out
 
 
 def _finite(value) -> float | None:

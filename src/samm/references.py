@@ -61,6 +61,8 @@ class Reference:
         manipulability surface) and ``devices`` (each kept design drawn).
     notes : tuple of str
         What a reader must know before comparing (each a sentence).
+    preset : str or None
+        The built-in preset that is its study, to tell a user how their study differs from it.
     """
 
     name: str
@@ -75,6 +77,7 @@ class Reference:
     unit: str
     tables: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     notes: tuple[str, ...] = ()
+    preset: str | None = None
 
     def to_dict(self) -> dict:
         """The reference as JSON-ready data (for ``summary.json``)."""
@@ -82,7 +85,8 @@ class Reference:
                 "citation": self.citation, "counts": dict(self.counts),
                 "total_s": self.total_s, "machine": self.machine,
                 "sweep_step": self.sweep_step, "final_step": self.final_step,
-                "unit": self.unit, "tables": dict(self.tables), "notes": list(self.notes)}
+                "unit": self.unit, "tables": dict(self.tables), "notes": list(self.notes),
+                "preset": self.preset}
 
 
 REFERENCES = MappingProxyType({
@@ -96,6 +100,7 @@ REFERENCES = MappingProxyType({
                                  "pareto": 72, "smart": 8}),
         total_s=8 * 3600.0,
         machine="Mathematica on a 2.4 GHz Core 2 Duo",
+        preset="harris2010",
         sweep_step=1.76,
         final_step=0.30,
         unit="in",

@@ -318,10 +318,20 @@ def _counts(run: RunData, figs: dict, reason: str | None) -> str:
     fig = figs["counts"].img(caption, cls="narrow") if "counts" in figs else ""
     if ref:
         notes = "".join(f"<li>{_e(n)}</li>" for n in ref.get("notes", []))
+        differs = ref.get("study_differs_in")
+        if differs:
+            same = (f' <b id="reference-differs">This study differs from the {_e(ref["preset"])}'
+                    " preset, the reference's own study, in "
+                    + ", ".join(f"<code>{_e(k)}</code>" for k in differs)
+                    + ": its counts are not the reference's study's.</b>")
+        elif differs is not None:
+            same = f" This study is the reference's own study (preset {_e(ref['preset'])})."
+        else:
+            same = ""
         about = (f'<p class="note" id="reference-note">The study declares <b>{_e(ref["name"])}'
                  f"</b> as its reference: the {_e(ref['label'])} column is what"
-                 f" {_e(ref['citation'])} reports for its own run (docs/method.md §2.6).</p>"
-                 f'<ul class="note">{notes}</ul>')
+                 f" {_e(ref['citation'])} reports for its own run (docs/method.md §2.6).{same}"
+                 f'</p><ul class="note">{notes}</ul>')
     else:
         about = ('<p class="note" id="reference-note">The study declares no reference'
                  " (a study file's <code>reference</code> key, e.g. the harris2010 preset's),"
