@@ -30,7 +30,7 @@ PACKAGE = "samm"
 ROOT = "__init__"  # the package root's own part: samm/__init__.py
 
 LAYER_ORDER: tuple[tuple[str, ...], ...] = (
-    ("errors", "_checks", "_units", "_jit"),                # L0
+    ("errors", "_checks", "_units", "_jit", "references"),  # L0
     ("io", "mechanisms"),                                   # L1
     ("maps",),                                              # L2
     ("workspaces",),                                        # L3
@@ -44,9 +44,8 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 
 # (importing module, imported module) -> why it is there. Function-level imports only; each is
-# to be removed by the work named in its reason, and then removed from this table. (config's
-# function-level `from .sweep import CHARACTERISTICS`, the other half of the config <-> sweep
-# cycle, points down a layer and so is no exception; the cycle ends with the entry below.)
+# to be removed by the work named in its reason, and then removed from this table. Empty: the
+# config <-> sweep cycle is gone (the sweep takes a Study object and never imports config).
 KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {}
 
 

@@ -56,9 +56,13 @@ def test_defaults_are_the_thesis_settings():
                      "eps": 0.05, "k": 8, "weights": {}}
 
 
-def test_the_preset_selection_is_the_defaults_with_the_thesis_threshold():
+def test_the_preset_selection_is_the_thesis_run():
+    # the defaults but for the thesis's run (method.md §2.5): area in points, raw objectives,
+    # and its area threshold
     study = load_study()
-    assert study.selection_settings == replace(SelectionSettings(),
+    objectives = (Objective("area_points", "max"), *SelectionSettings().objectives[1:])
+    assert study.selection_settings == replace(SelectionSettings(), objectives=objectives,
+                                               normalize=False,
                                                thresholds=(Threshold("area", 17.28, None),))
 
 

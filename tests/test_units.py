@@ -81,7 +81,9 @@ def test_an_unknown_top_level_key_lists_unit():
 def small_mm_run(tmp_path_factory):
     """The small study with its unit set to mm (its numbers unchanged: a label test)."""
     out = tmp_path_factory.mktemp("units") / "run"
-    run_study(load_study(overrides=[*SMALL, "unit=mm"]), out, progress=False)
+    # reference="": the thesis's own tables, which a reference study's report quotes, are in
+    # inches; this is a test of samm's labels
+    run_study(load_study(overrides=[*SMALL, "unit=mm", 'reference=""']), out, progress=False)
     return out
 
 
@@ -171,6 +173,7 @@ def _in_mm(tables: dict) -> dict:
     """The study scaled from inches to mm: every length, step, T and length threshold."""
     mm = copy.deepcopy(tables)
     mm["unit"] = "mm"
+    mm["reference"] = ""  # the thesis's tables, quoted by a reference study's report, are in in
     m = mm["mechanism"]
     for key in _POINTS:
         m[key] = [v * INCH for v in m[key]]
@@ -181,7 +184,12 @@ def _in_mm(tables: dict) -> dict:
     mm["workspace"]["threshold"] *= INCH  # det J of the 3-RPR is a length
     for key in ("q_step", "r_step"):
         mm["design"][key] *= INCH
-    assert mm["selection"]["normalize"] is True  # delta_t, delta_r: on normalized objectives
+    sel = mm["selection"]
+    if not sel.get("normalize", True):  # raw objectives: delta_t, delta_r in their units
+        names = [o.split(":")[0] for o in sel["objectives"]]
+        for key in ("delta_t", "delta_r"):
+            values = sel[key] if isinstance(sel[key], list) else [sel[key]] * len(names)
+            sel[key] = [v * INCH ** _power(n) for v, n in zip(values, names, strict=True)]
     for name, bounds in mm["selection"]["thresholds"].items():
         power = by_name(name).dimension.length_power(1)
         for side in bounds:
@@ -204,6 +212,7 @@ def inch_and_mm(tmp_path_factory):
     """The thesis's study in inches (run_study) and scaled to mm (samm optimize, its output)."""
     folder = tmp_path_factory.mktemp("mm")
     tables = tomllib.loads(preset_text("harris2010"))
+    tables["reference"] = ""  # both reports alike: no quotes of the thesis's (inch) tables
     study_file = folder / "harris2010-mm.toml"
     study_file.write_text(study_to_toml(_in_mm(tables)), "utf-8")
     inch, mm = folder / "in", folder / "mm"

@@ -1,11 +1,12 @@
 """Study files: TOML schema, built-in presets and ``--set section.key=VALUE`` overrides.
 
-A study file has top-level ``name``, ``description`` and ``unit`` and the tables
-``[mechanism]``, ``[workspace]``, ``[design]`` and ``[selection]``. ``unit`` is the study's length
-unit, one of ``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every length of the study is in
-it — the mechanism's, the handle steps, the design steps, the threshold T on det J (a length for
-the 3-RPR) and the thresholds on lengths and areas — and every label says it. Angles are in
-degrees in the file. Every error names the key and the value (:class:`samm.errors.ConfigError`).
+A study file has top-level ``name``, ``description``, ``unit`` and, optionally, ``reference``
+(a published study to compare with, :mod:`samm.references`) and the tables ``[mechanism]``,
+``[workspace]``, ``[design]`` and ``[selection]``. ``unit`` is the study's length unit, one of
+``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every length of the study is in it — the
+mechanism's, the handle steps, the design steps, the threshold T on det J (a length for the
+3-RPR) and the thresholds on lengths and areas — and every label says it. Angles are in degrees
+in the file. Every error names the key and the value (:class:`samm.errors.ConfigError`).
 
 Examples
 --------
@@ -34,6 +35,7 @@ from ._checks import finite_number, positive_number
 from ._units import DEFAULT_UNIT, check_unit, tidy_degrees
 from .errors import ConfigError
 from .mechanisms import mechanism_from_table
+from .references import reference_names
 from .selection import SelectionSettings
 
 __all__ = [
@@ -41,6 +43,7 @@ __all__ = [
     "Study",
     "WorkspaceSettings",
     "apply_override",
+    "differing_keys",
     "load_study",
     "preset_names",
     "preset_text",
@@ -49,7 +52,7 @@ __all__ = [
 
 DEFAULT_PRESET = "harris2010"
 _SECTIONS = ("mechanism", "workspace", "design", "selection")
-_SCALARS = ("name", "description", "unit")
+_SCALARS = ("name", "description", "unit", "reference")
 _TOP_KEYS = (*_SCALARS, *_SECTIONS)
 
 
@@ -70,7 +73,8 @@ class WorkspaceSettings:
     Attributes
     ----------
     h_step : float
-        Handle grid step of the design sweep (thesis: 1/1.76 in).
+        Handle grid step of the design sweep (thesis: 1.76, a step in its length unit like its
+        Q and R steps; method.md §2.2).
     final_h_step : float
         Handle grid step of the final characterization (thesis: 0.30 in).
     phi_min, phi_max, phi_step : float
@@ -80,7 +84,7 @@ class WorkspaceSettings:
         thesis: 0.1 in).
     """
 
-    h_step: float = 1.0 / 1.76
+    h_step: float = 1.76
     final_h_step: float = 0.30
     phi_min: float = math.radians(0.1)
     phi_max: float = math.radians(90.1)
@@ -140,6 +144,9 @@ class Study:
     unit : str
         The study's length unit (one of ``in``, ``mm``, ``cm``, ``m``): every length, the
         threshold T and area thresholds are in it, and every label states it.
+    reference : str or None
+        The published study this one is compared with (a name of
+        :func:`samm.references.reference_names`), or None: compared with nothing.
     mechanism : object
         The mechanism's geometry (e.g. :class:`samm.mechanisms.rpr3.Rpr3`).
     workspace : WorkspaceSettings
@@ -153,6 +160,7 @@ class Study:
     name: str
     description: str = ""
     unit: str = DEFAULT_UNIT
+    reference: str | None = None
     mechanism: Any
     workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
     design: dict = field(default_factory=dict)
@@ -164,11 +172,15 @@ class Study:
         return SelectionSettings.from_table(self.selection)
 
     def to_dict(self) -> dict[str, object]:
-        """The study as nested tables, ready for TOML or JSON (angles in degrees)."""
+        """The study as nested tables, ready for TOML or JSON (angles in degrees).
+
+        ``reference`` appears only when the study declares one.
+        """
+        head = {"name": self.name, "description": self.description, "unit": self.unit}
+        if self.reference is not None:
+            head["reference"] = self.reference
         return {
-            "name": self.name,
-            "description": self.description,
-            "unit": self.unit,
+            **head,
             "mechanism": self.mechanism.to_table(),
             "workspace": self.workspace.to_table(),
             "design": copy.deepcopy(self.design),
@@ -313,6 +325,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     if not isinstance(description, str):
         raise ConfigError("description", description, "must be a string")
     unit = check_unit("unit", tables.get("unit", DEFAULT_UNIT))
+    reference = _reference(tables.get("reference", ""))
     try:
         mechanism = mechanism_from_table(tables["mechanism"])
     except ConfigError as exc:
@@ -326,11 +339,49 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
         name=name,
         description=description,
         unit=unit,
+        reference=reference,
         mechanism=mechanism,
         workspace=workspace,
         design=copy.deepcopy(dict(tables.get("design", {}))),
         selection=copy.deepcopy(dict(tables.get("selection", {}))),
     )
+
+
+def _reference(value: object) -> str | None:
+    """Validate ``reference``: a known reference's name, or ``""`` (none)."""
+    known = reference_names()
+    if not isinstance(value, str) or (value and value not in known):
+        raise ConfigError("reference", value, f"unknown reference (known: {', '.join(known)};"
+                                              ' "" for none)')
+    return value or None
+
+
+def differing_keys(study: Study, other: Study) -> list[str]:
+    """The dotted keys (``workspace.h_step``) whose values differ between two studies, in the
+    order of ``study``'s tables, then ``other``'s; ``name`` and ``description`` are ignored.
+
+    Examples
+    --------
+    >>> differing_keys(load_study(overrides=["workspace.h_step=0.3", "name='x'"]), load_study())
+    ['workspace.h_step']
+    """
+    def flat(data: Mapping[str, Any]) -> dict[str, object]:
+        out = {}
+        for key, value in data.items():
+            if key in ("name", "description"):
+                continue
+            if key in _SECTIONS and isinstance(value, Mapping):
+                out.update({f"{key}.{k}": v for k, v in value.items()})
+            else:
+                out[key] = value
+        return out
+
+    a, b = flat(study.to_dict()), flat(other.to_dict())
+    keys = [*a, *(k for k in b if k not in a)]
+    return [k for k in keys if a.get(k, _MISSING) != b.get(k, _MISSING)]
+
+
+_MISSING = object()
 
 
 # ----------------------------------------------------------------------------------------------
