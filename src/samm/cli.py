@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ConfigError, SammError
+from .errors import ConfigError, NotAvailableError, SammError
 
 __all__ = ["main"]
 
@@ -34,7 +34,7 @@ _STUDY_HELP = """\
 The mechanism comes from a study file (STUDY, TOML; its [mechanism] table) or a built-in preset
 (--preset NAME); with neither, the default preset harris2010 is used. Repeated
 --set section.key=VALUE overrides any value (VALUE in TOML syntax, e.g.
---set mechanism.base_q=[10,0] --set mechanism.beta=60). Lengths are in the study's unit,
+--set workspace.h_step=0.3 --set workspace.phi_max=45). Lengths are in the study's unit,
 angles in degrees."""
 
 
@@ -51,8 +51,9 @@ def _add_study_args(p: argparse.ArgumentParser) -> None:
 
 def _add_pose_arg(p: argparse.ArgumentParser, required: bool = True) -> None:
     p.add_argument(
-        "--pose", nargs=3, type=float, metavar=("X", "Y", "PHI"), required=required,
-        help="handle pose: position X Y and plate angle PHI in degrees",
+        "--pose", nargs="+", metavar="C", required=required,
+        help="handle pose, one value per pose coordinate of the mechanism, angles in degrees"
+             " (3-RPR: X Y PHI; 2R arm: X Y)",
     )
 
 
@@ -61,7 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="samm",
         description=(
-            "samm: optimal kinematic design of parallel haptic interfaces (planar 3-RPR), by\n"
+            "samm: optimal kinematic design of haptic interfaces (planar 3-RPR, serial 2R arm),"
+            " by\n"
             "singularity avoidance and manipulability maximization (Harris 2010).\n\n"
             "  a whole study:  optimize (sweep, select, rank, report), report, explore\n"
             "  one design:     evaluate (workspaces), map (det J at one angle)\n"
@@ -80,33 +82,38 @@ def build_parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
 
-    p = command("ik", "inverse kinematics: leg lengths of a pose",
-                "Inverse kinematics: the leg lengths d1, d2, d3 of a handle pose, and whether each"
-                " lies within [d_min, d_max].")
+    p = command("ik", "inverse kinematics: actuator values of a pose",
+                "Inverse kinematics: the actuator values of a handle pose (3-RPR: the leg"
+                " lengths d1, d2, d3; 2R arm: the joint angles theta1, theta2 on the study's"
+                " elbow branch, in degrees), and whether each lies within its limits.")
     _add_study_args(p)
     _add_pose_arg(p)
     p.set_defaults(run=_run_ik)
 
-    p = command("fk", "forward kinematics: every pose of given leg lengths",
-                "Forward kinematics: every real assembly mode (up to six) for leg lengths"
-                " D1 D2 D3, each verified by inverse kinematics, with its det J. Leg limits"
+    p = command("fk", "forward kinematics: every pose of given actuator values",
+                "Forward kinematics: every pose (assembly mode) of the actuator values (3-RPR:"
+                " leg lengths D1 D2 D3, up to six modes, each verified by inverse kinematics;"
+                " 2R arm: joint angles in degrees, one pose), with its det J. Actuator limits"
                 " are reported, not applied.")
     _add_study_args(p)
-    p.add_argument("--lengths", nargs=3, type=float, metavar=("D1", "D2", "D3"), required=True,
-                   help="leg lengths")
+    p.add_argument("--lengths", "--joints", dest="actuators", nargs="+", required=True,
+                   metavar="V", help="actuator values, one per actuator (lengths of prismatic"
+                                     " actuators, angles in degrees of revolute ones)")
     p.set_defaults(run=_run_fk)
 
     p = command("jacobian", "Jacobian and manipulability (det J) at a pose",
-                "The Jacobian J (qdot = J xdot; its third column per radian of phi), the"
-                " manipulability det J and, optionally, statics: the handle wrench from actuator"
-                " forces (--forces) or the actuator forces rendering a wrench (--wrench).")
+                "The Jacobian J in the mechanism's convention (3-RPR: qdot = J xdot, its third"
+                " column per radian of phi; 2R arm: xdot = J thetadot), the manipulability"
+                " det J and, optionally, statics: the handle wrench from actuator forces"
+                " (--forces) or the actuator forces rendering a wrench (--wrench).")
     _add_study_args(p)
     _add_pose_arg(p)
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--forces", nargs=3, type=float, metavar=("F1", "F2", "F3"),
-                   help="actuator forces: print the handle wrench J^T F")
-    g.add_argument("--wrench", nargs=3, type=float, metavar=("FX", "FY", "M"),
-                   help="wanted handle wrench (moment about H): print the actuator forces J^-T W")
+    g.add_argument("--forces", nargs="+", metavar="F",
+                   help="actuator forces or torques, one per actuator: print the handle wrench")
+    g.add_argument("--wrench", nargs="+", metavar="W",
+                   help="wanted handle wrench (3-RPR: FX FY M, the moment about H; 2R arm:"
+                        " FX FY): print the actuator forces or torques rendering it")
     p.set_defaults(run=_run_jacobian)
 
     p = command("evaluate", "map one design and characterize its workspaces",
@@ -217,15 +224,84 @@ def _study(args):
     return load_study(args.study, preset=args.preset, overrides=args.overrides)
 
 
-def _pose_radians(args) -> list[float]:
-    x, y, phi = args.pose
-    if not all(map(math.isfinite, args.pose)):
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _numbers(args, names: Sequence[tuple[str, str]]) -> dict[str, list[float] | None]:
+    """The numeric multi-value options ``names`` ((dest, flag) pairs) as floats.
+
+    A last value that is no number, when no STUDY was given, is the STUDY (``--pose 1 2 3
+    study.toml``): the option takes as many values as the mechanism has coordinates.
+    """
+    out: dict[str, list[float] | None] = {}
+    for dest, flag in names:
+        raw = getattr(args, dest)
+        if raw is None:
+            out[dest] = None
+            continue
+        raw = list(raw)
+        if args.study is None and len(raw) > 1 and not _is_number(raw[-1]):
+            args.study = raw.pop()
+        values = []
+        for text in raw:
+            if not _is_number(text):
+                raise UsageError(f"samm {args.command}: error: argument {flag}: invalid float"
+                                 f" value: {text!r}")
+            values.append(float(text))
+        out[dest] = values
+    return out
+
+
+def _count(args, flag: str, values: list[float], names: Sequence[str], what: str) -> None:
+    if len(values) != len(names):
+        raise UsageError(f"samm {args.command}: error: argument {flag}: expected {len(names)}"
+                         f" arguments ({what}: {' '.join(names)}), got {len(values)}")
+
+
+def _pose_radians(args, mech, values: list[float]) -> list[float]:
+    _count(args, "--pose", values, [c.name for c in mech.pose],
+           f"the pose coordinates of {mech.type}")
+    if not all(map(math.isfinite, values)):
         raise UsageError(f"samm {args.command}: error: --pose values must be finite")
-    return [x, y, math.radians(phi)]
+    return [math.radians(v) if c.dimension == "angle" else v
+            for c, v in zip(mech.pose, values, strict=True)]
 
 
-def _pose_json(pose) -> dict[str, float]:
-    return {"x": float(pose[0]), "y": float(pose[1]), "phi": math.degrees(float(pose[2]))}
+def _pose_json(mech, pose) -> dict[str, float]:
+    return {c.name: math.degrees(float(v)) if c.dimension == "angle" else float(v)
+            for c, v in zip(mech.pose, pose, strict=True)}
+
+
+def _pose_text(mech, pose) -> str:
+    return " ".join(f"{k}={v:g}" + (" deg" if c.dimension == "angle" else "")
+                    for c, (k, v) in zip(mech.pose, _pose_json(mech, pose).items(), strict=True))
+
+
+def _revolute(a) -> bool:
+    return a.kind == "revolute"
+
+
+def _actuators_key(mech) -> str:
+    """The JSON key of actuator values: lengths (prismatic), angles (revolute, degrees)."""
+    kinds = {a.kind for a in mech.actuators}
+    return "lengths" if kinds == {"prismatic"} else "angles" if kinds == {"revolute"} \
+        else "values"
+
+
+def _actuators_flag(mech) -> str:
+    kinds = {a.kind for a in mech.actuators}
+    return "--lengths" if kinds == {"prismatic"} else "--joints" if kinds == {"revolute"} \
+        else "--lengths/--joints"
+
+
+def _actuator_json(mech, values) -> list[float | None]:
+    return [None if not math.isfinite(v) else math.degrees(v) if _revolute(a) else float(v)
+            for a, v in zip(mech.actuators, values, strict=True)]
 
 
 def _emit(args, payload: dict, text: str) -> None:
@@ -237,79 +313,94 @@ def _emit(args, payload: dict, text: str) -> None:
 
 def _header(study) -> str:
     m = study.mechanism
-    return (f"{study.name} ({m.type}): P=({m.base_p[0]:g}, {m.base_p[1]:g})"
-            f" Q=({m.base_q[0]:g}, {m.base_q[1]:g}) R=({m.base_r[0]:g}, {m.base_r[1]:g}),"
-            f" legs {m.d_min:g}..{m.d_max:g}")
+    return f"{study.name} ({m.type}): {m.describe()}"
 
 
 def _run_ik(args) -> int:
-    from .mechanisms import rpr3
-
+    given = _numbers(args, [("pose", "--pose")])
     study = _study(args)
     mech = study.mechanism
-    pose = _pose_radians(args)
-    d = rpr3.inverse_kinematics(mech, pose)
-    inside = [bool(mech.d_min <= v <= mech.d_max) for v in d]
-    payload = {"pose": _pose_json(pose), "lengths": [float(v) for v in d],
-               "within_limits": all(inside), "legs_within_limits": inside}
-    rows = [f"  d{i + 1} = {v:.9g}{'' if ok else '   (outside limits)'}"
-            for i, (v, ok) in enumerate(zip(d, inside, strict=True))]
-    text = "\n".join([_header(study),
-                      f"pose x={pose[0]:g} y={pose[1]:g} phi={args.pose[2]:g} deg", *rows])
-    _emit(args, payload, text)
+    pose = _pose_radians(args, mech, given["pose"])
+    values = np.asarray(mech.ik(pose), dtype=np.float64)
+    reached = bool(np.all(np.isfinite(values)))
+    inside = [bool(v) for v in mech.actuators_within_limits(values)] if reached \
+        else [False] * len(values)
+    payload = {"pose": _pose_json(mech, pose), "actuators": [a.name for a in mech.actuators],
+               _actuators_key(mech): _actuator_json(mech, values), "reachable": reached,
+               "within_limits": reached and all(inside), "actuators_within_limits": inside}
+    lines = [_header(study), f"pose {_pose_text(mech, pose)}"]
+    if not reached:
+        lines.append("no solution: the pose is out of reach")
+    else:
+        for a, v, ok in zip(mech.actuators, values, inside, strict=True):
+            shown = f"{math.degrees(v):.9g} deg" if _revolute(a) else f"{v:.9g}"
+            lines.append(f"  {a.name} = {shown}{'' if ok else '   (outside limits)'}")
+    _emit(args, payload, "\n".join(lines))
     return 0
 
 
 def _run_fk(args) -> int:
-    from .mechanisms import rpr3
-
+    given = _numbers(args, [("actuators", "--lengths/--joints")])
     study = _study(args)
     mech = study.mechanism
-    lengths = args.lengths
-    if not all(math.isfinite(v) and v > 0 for v in lengths):
-        raise UsageError("samm fk: error: --lengths must be positive and finite")
-    sol = rpr3.forward_kinematics(mech, lengths)
-    solutions = [{**_pose_json(p), "det_j": float(w)} for p, w in zip(sol.poses, sol.det_j,
-                                                                        strict=True)]
-    inside = bool(rpr3.within_limits(mech, lengths))
-    payload = {"lengths": list(lengths), "within_limits": inside, "solutions": solutions}
-    lines = [_header(study), f"leg lengths {lengths[0]:g}, {lengths[1]:g}, {lengths[2]:g}"
-             + ("" if inside else "  (outside the leg limits)")]
+    values = given["actuators"]
+    flag = _actuators_flag(mech)
+    _count(args, flag, values, [a.name for a in mech.actuators],
+           f"the actuators of {mech.type}")
+    for a, v in zip(mech.actuators, values, strict=True):
+        if not math.isfinite(v) or (not _revolute(a) and v <= 0):
+            need = "finite" if _revolute(a) else "positive and finite"
+            raise UsageError(f"samm fk: error: {flag} must be {need}")
+    q = [math.radians(v) if _revolute(a) else v
+         for a, v in zip(mech.actuators, values, strict=True)]
+    sol = mech.fk(q)
+    solutions = [{**_pose_json(mech, p), "det_j": float(w)}
+                 for p, w in zip(sol.poses, sol.det_j, strict=True)]
+    inside = bool(np.all(mech.actuators_within_limits(q)))
+    payload = {_actuators_key(mech): list(values), "within_limits": inside,
+               "solutions": solutions}
+    shown = ", ".join(f"{a.name}={v:g}" + (" deg" if _revolute(a) else "")
+                      for a, v in zip(mech.actuators, values, strict=True))
+    lines = [_header(study), f"actuators {shown}" + ("" if inside else "  (outside the limits)")]
     if not solutions:
-        lines.append("no assembly: these lengths cannot be assembled")
+        lines.append("no assembly: these actuator values cannot be assembled")
     else:
         lines.append(f"{len(solutions)} assembly mode{'s' if len(solutions) > 1 else ''}:")
-        lines.append(f"  {'#':>2}  {'x':>12} {'y':>12} {'phi (deg)':>12} {'det J':>12}")
+        heads = [f"{c.name} (deg)" if c.dimension == "angle" else c.name for c in mech.pose]
+        lines.append(f"  {'#':>2}  " + " ".join(f"{h:>12}" for h in [*heads, "det J"]))
         for i, s in enumerate(solutions, 1):
-            lines.append(f"  {i:>2}  {s['x']:12.6f} {s['y']:12.6f} {s['phi']:12.6f}"
-                         f" {s['det_j']:12.6f}")
+            lines.append(f"  {i:>2}  " + " ".join(f"{v:12.6f}" for v in s.values()))
     _emit(args, payload, "\n".join(lines))
     return 0
 
 
 def _run_jacobian(args) -> int:
-    from .mechanisms import rpr3
-
+    given = _numbers(args, [("pose", "--pose"), ("forces", "--forces"), ("wrench", "--wrench")])
     study = _study(args)
     mech = study.mechanism
-    pose = _pose_radians(args)
-    j = rpr3.jacobian(mech, pose)
-    w = float(rpr3.manipulability(mech, pose))
-    payload: dict = {"pose": _pose_json(pose), "jacobian": j.tolist(), "det_j": w,
-                     "jacobian_units": "columns: d(d_i)/dx, d(d_i)/dy, d(d_i)/dphi per radian"}
-    lines = [_header(study), f"pose x={pose[0]:g} y={pose[1]:g} phi={args.pose[2]:g} deg",
-             "J (qdot = J xdot; third column per radian):"]
+    pose = _pose_radians(args, mech, given["pose"])
+    j = np.asarray(mech.jacobian_at(pose))
+    w = mech.det_j_at(pose)
+    payload: dict = {"pose": _pose_json(mech, pose), "jacobian": j.tolist(), "det_j": w,
+                     "jacobian_units": mech.jacobian_units}
+    lines = [_header(study), f"pose {_pose_text(mech, pose)}", f"J ({mech.jacobian_doc}):"]
     lines += ["  [" + "  ".join(f"{v:10.6f}" for v in row) + "]" for row in j]
     lines.append(f"det J = {w:.9g}")
-    if args.forces is not None:
-        f = rpr3.handle_wrench(mech, pose, args.forces)
-        payload["forces"] = list(args.forces)
-        payload["wrench"] = {"fx": float(f[0]), "fy": float(f[1]), "m": float(f[2])}
-        lines.append(f"handle wrench from forces {args.forces}: fx={f[0]:.9g} fy={f[1]:.9g}"
-                     f" m={f[2]:.9g}")
-    if args.wrench is not None:
-        tau = rpr3.actuator_forces(mech, pose, args.wrench)
-        payload["wrench"] = dict(zip(("fx", "fy", "m"), args.wrench, strict=True))
+    names = [c.name for c in mech.wrench]
+    if given["forces"] is not None:
+        forces = given["forces"]
+        _count(args, "--forces", forces, [f"f{i + 1}" for i in range(len(mech.actuators))],
+               f"one per actuator of {mech.type}")
+        f = mech.wrench_from_forces(pose, forces)
+        payload["forces"] = forces
+        payload["wrench"] = {k: float(v) for k, v in zip(names, f, strict=True)}
+        lines.append(f"handle wrench from forces {forces}: "
+                     + " ".join(f"{k}={v:.9g}" for k, v in zip(names, f, strict=True)))
+    if given["wrench"] is not None:
+        wrench = given["wrench"]
+        _count(args, "--wrench", wrench, names, f"the handle wrench of {mech.type}")
+        tau = mech.forces_for_wrench(pose, wrench)
+        payload["wrench"] = dict(zip(names, wrench, strict=True))
         payload["forces"] = [float(v) for v in tau]
         lines.append("actuator forces for the wrench: "
                      + ", ".join(f"f{i + 1}={v:.9g}" for i, v in enumerate(tau)))
@@ -365,7 +456,7 @@ def _run_evaluate(args) -> int:
     ev = evaluate(study.mechanism, study.workspace, step=step)
     payload = ev.to_dict()
     m = payload["map"]
-    lines = [_header(study) if study.mechanism.type == "rpr3" else study.name,
+    lines = [_header(study),
              f"map: {m['nx']} x {m['ny']} points at step {m['step']:g}, {m['phi_samples']}"
              f" orientations {m['phi_min']:g}..{m['phi_max']:g} deg, T = {m['threshold']:g};"
              f" {m['usable_points']} usable points",
@@ -449,15 +540,14 @@ def _run_optimize(args) -> int:
     if summary["resumed_chunks"]:
         lines.append(f"resumed: {summary['resumed_chunks']} chunk(s) were already done")
     if summary["smart"]:
+        describe = type(study.mechanism).describe_row
         lines.append(f"ranked designs (final step {summary['final_step']:g}):")
-        lines.append(f"  {'rank':>4} {'score':>6} {'design':>6}  {'Q':>14}  {'R':>14}"
-                     f" {'area':>8} {'compact':>8} {'mean':>7} {'std':>7}")
+        lines.append(f"  {'rank':>4} {'score':>6} {'design':>6} {'area':>8} {'compact':>8}"
+                     f" {'mean':>7} {'std':>7}  design variables")
         for r in summary["smart"]:
-            q = f"({r['base_q_x']:g}, {r['base_q_y']:g})"
-            rr = f"({r['base_r_x']:g}, {r['base_r_y']:g})"
-            lines.append(f"  {r['rank']:>4} {r['score']:6.3f} {r['design_id']:>6}  {q:>14}"
-                         f"  {rr:>14} {r['final_area']:8.3f} {r['final_compactness']:8.3f}"
-                         f" {r['final_mean']:7.4f} {r['final_std']:7.4f}")
+            lines.append(f"  {r['rank']:>4} {r['score']:6.3f} {r['design_id']:>6}"
+                         f" {r['final_area']:8.3f} {r['final_compactness']:8.3f}"
+                         f" {r['final_mean']:7.4f} {r['final_std']:7.4f}  {describe(r)}")
     else:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")
@@ -533,7 +623,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE
-    except ConfigError as exc:
+    except (ConfigError, NotAvailableError) as exc:
         print(f"samm: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except SammError as exc:

@@ -6,13 +6,13 @@ names the key and the value (:class:`samm.errors.ConfigError`).
 
 Examples
 --------
->>> study = load_study(preset="harris2010", overrides=["mechanism.base_q=[10, 0]"])
->>> study.mechanism.base_q
-(10.0, 0.0)
->>> load_study(preset="harris2010", overrides=["mechanism.h1=-2"])
+>>> study = load_study(preset="serial2r-demo", overrides=["mechanism.a2=1.5"])
+>>> study.mechanism.a2
+1.5
+>>> load_study(preset="serial2r-demo", overrides=["mechanism.a1=-2"])
 Traceback (most recent call last):
 ...
-samm.errors.ConfigError: mechanism.h1 = -2.0: must be positive
+samm.errors.ConfigError: mechanism.a1 = -2: must be positive
 """
 
 from __future__ import annotations
@@ -131,7 +131,8 @@ class Study:
     name : str
     description : str
     mechanism : object
-        The mechanism's geometry (e.g. :class:`samm.mechanisms.rpr3.Rpr3`).
+        The mechanism's geometry: a registered mechanism class's instance
+        (:mod:`samm.mechanisms`).
     workspace : WorkspaceSettings
     design : dict
         The ``[design]`` table as given (validated by the design-space stage).
@@ -191,7 +192,7 @@ def _parse_value(key: str, text: str) -> object:
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
-        if _BARE_WORD.match(text.strip()):  # let `--set mechanism.type=rpr3` mean the string
+        if _BARE_WORD.match(text.strip()):  # let `--set mechanism.elbow=down` mean the string
             return text.strip()
         raise ConfigError(key, text, "is not a valid TOML value (strings need quotes)") from None
 

@@ -1,25 +1,30 @@
 """Design spaces: which designs a study tries, from its ``[design]`` table.
 
-Two kinds of space, both optionally crossed with more variables:
+Generic over the mechanism: its design variables, named spaces and validity rules come from its
+class (:mod:`samm.mechanisms.base`). Two kinds of space, both optionally crossed with more
+variables:
 
-- ``space = "thesis"`` (default) — method.md §2.1: P at the origin, Q on the x-axis from 0 to
-  ``2 d_max + h2`` in steps of ``q_step``; R on the square grid ``-L + k r_step`` over
-  ``[-L, L]^2``, ``L = 2 d_max + h1``, keeping ``|R| <= d_max + h1 + d_max``. With the thesis's
-  steps (1.1, 2.2) this is 21 x 317 = 6,657 designs.
-- ``space = "grid"`` — the Cartesian product of the ranges in ``[design.vary]`` only.
+- a mechanism's named space (``space = NAME``; the default is the mechanism's own
+  ``default_space``), which sets some variables itself from the space's options (e.g. the
+  3-RPR mechanism's ``"thesis"`` space of method.md §2.1, with options ``q_step``,
+  ``r_step``);
+- ``space = "grid"`` — the Cartesian product of the ranges in ``[design.vary]`` only (with no
+  ``[design]`` table at all, a mechanism whose default space is the grid has one design: the
+  study's own).
 
-``[design.vary]`` gives any scalar design variable a range ``{start, stop, step}`` (stop
-included, to 1e-9 steps) or an explicit list of values; angles in degrees. Scalar variables of
-3-RPR: ``base_p_x``, ``base_p_y``, ``base_q_x``, ``base_q_y``, ``base_r_x``, ``base_r_y``, ``h1``,
-``h2``, ``beta``, ``e``, ``alpha``, ``d_min``, ``d_max``. Variables not varied keep the study's
-``[mechanism]`` values. Designs whose geometry is invalid (e.g. d_min >= d_max) are an error.
+``[design.vary]`` gives any of the mechanism's design variables a range
+``{start, stop, step}`` (stop included, to 1e-9 steps) or an explicit list of values; angles in
+degrees. Variables not varied keep the study's ``[mechanism]`` values. Designs whose geometry is
+invalid are an error naming the design and the key.
 
 Examples
 --------
 >>> from samm.config import load_study
->>> space = design_space(load_study())
->>> len(space), space.names[:3]
-(6657, ('base_q_x', 'base_r_x', 'base_r_y'))
+>>> space = design_space(load_study(preset="serial2r-demo"))
+>>> len(space), space.names
+(9, ('a1', 'a2'))
+>>> space.table(5)
+{'type': 'serial2r', 'a1': 1.5, 'a2': 1.5, 'elbow': 'up'}
 """
 
 from __future__ import annotations
@@ -33,13 +38,11 @@ import numpy as np
 
 from ._checks import finite_number, positive_number
 from .errors import ConfigError
+from .mechanisms import mechanism_class, mechanism_from_table
+from .mechanisms.base import clean_grid as _clean
 
 __all__ = ["DesignSpace", "design_space", "validate_design_table"]
 
-RPR3_VARIABLES = ("base_p_x", "base_p_y", "base_q_x", "base_q_y", "base_r_x", "base_r_y",
-                  "h1", "h2", "beta", "e", "alpha", "d_min", "d_max")
-_ANGLES = ("beta", "alpha")
-_DESIGN_KEYS = ("space", "q_step", "r_step", "vary")
 _MAX_DESIGNS = 50_000_000
 _RANGE_FORM = "must be {start = ..., stop = ..., step = ...} or a list of values"
 
@@ -63,44 +66,62 @@ def _range_values(key: str, spec: object) -> np.ndarray:
     raise ConfigError(key, spec, _RANGE_FORM)
 
 
-def _clean(values: np.ndarray, step: float) -> np.ndarray:
-    """Round grid values to 12 significant digits of the step (2.2, not 2.199999999999992)."""
-    digits = max(0, 12 - math.floor(math.log10(step)))
-    return np.round(values, min(digits, 15))
+def _choices(names: tuple[str, ...]) -> str:
+    quoted = [f'"{n}"' for n in names]
+    if len(quoted) == 1:
+        return f"must be {quoted[0]}"
+    if len(quoted) == 2:
+        return f"must be {quoted[0]} or {quoted[1]}"
+    return f"must be one of {', '.join(quoted)}"
 
 
-def validate_design_table(table: Mapping[str, object], mechanism_type: str) -> dict:
-    """Check a ``[design]`` table; return it normalized (errors name ``design.KEY``)."""
+def validate_design_table(table: Mapping[str, object], mechanism) -> dict:
+    """Check a ``[design]`` table; return it normalized (errors name ``design.KEY``).
+
+    Parameters
+    ----------
+    table : mapping
+        The ``[design]`` table as read.
+    mechanism : str, mechanism class or design
+        Whose design space it is (its ``type`` will do).
+
+    Returns
+    -------
+    dict
+        ``space``, the named space's options (defaults filled in), any other space's options
+        given (validated, unused) and ``vary``.
+    """
+    cls = mechanism_class(mechanism)
+    option_keys = [o.name for s in cls.spaces for o in s.options]
+    known = ("space", *option_keys, "vary")
     for key in table:
-        if key not in _DESIGN_KEYS:
+        if key not in known:
             raise ConfigError(f"design.{key}", table[key],
-                              f"unknown key (known keys: {', '.join(_DESIGN_KEYS)})")
-    space = table.get("space", "thesis")
-    if space not in ("thesis", "grid"):
-        raise ConfigError("design.space", space, 'must be "thesis" or "grid"')
-    if mechanism_type != "rpr3" and table:
-        raise ConfigError("mechanism.type", mechanism_type,
-                          "design spaces are defined for rpr3 only so far")
+                              f"unknown key (known keys: {', '.join(known)})")
+    space = table.get("space", cls.default_space)
+    if not isinstance(space, str) or space not in cls.space_names():
+        raise ConfigError("design.space", space, _choices(cls.space_names()))
+    named = cls.named_space(space)
     out: dict = {"space": space}
-    if space == "thesis":
-        out["q_step"] = positive_number("design.q_step", table.get("q_step", 1.1))
-        out["r_step"] = positive_number("design.r_step", table.get("r_step", 2.2))
-    else:  # q_step and r_step are the thesis space's; a grid space ignores them
-        for key in ("q_step", "r_step"):
-            if key in table:
-                out[key] = positive_number(f"design.{key}", table[key])
+    if named is not None:
+        for o in named.options:
+            out[o.name] = positive_number(f"design.{o.name}", table.get(o.name, o.default))
+    for key in option_keys:  # another space's options: checked, then ignored
+        if key in table and key not in out:
+            out[key] = positive_number(f"design.{key}", table[key])
     vary = table.get("vary", {})
     if not isinstance(vary, Mapping):
         raise ConfigError("design.vary", vary, "must be a table of variable = range")
+    names = cls.variable_names()
     for key, spec in vary.items():
-        if key not in RPR3_VARIABLES:
+        if key not in names:
             raise ConfigError(f"design.vary.{key}", spec,
-                              f"unknown design variable (known: {', '.join(RPR3_VARIABLES)})")
-        if space == "thesis" and key in ("base_q_x", "base_q_y", "base_r_x", "base_r_y"):
+                              f"unknown design variable of {cls.type} (known: {', '.join(names)})")
+        if named is not None and key in named.sets:
             raise ConfigError(f"design.vary.{key}", spec,
-                              'is set by space = "thesis"; use space = "grid" to vary it')
+                              f'is set by space = "{space}"; use space = "grid" to vary it')
         _range_values(f"design.vary.{key}", spec)
-    if space == "grid" and not vary:
+    if named is None and not vary and "space" in table:
         raise ConfigError("design.vary", {}, 'space = "grid" needs at least one variable')
     out["vary"] = {k: (list(v) if isinstance(v, list) else dict(v)) for k, v in vary.items()}
     return out
@@ -113,10 +134,10 @@ class DesignSpace:
     Attributes
     ----------
     names : tuple of str
-        The varied scalar design variables (angles in degrees), e.g. ``base_q_x``.
+        The varied design variables of the mechanism (angles in degrees), e.g. ``a1``.
     values : ndarray of shape (n_designs, n_vars)
         Their values, design by design (design id = row index).
-    base : object
+    base : MechanismBase
         The study's mechanism: every variable not varied keeps its value.
     """
 
@@ -127,56 +148,33 @@ class DesignSpace:
     def __len__(self) -> int:
         return self.values.shape[0]
 
+    @property
+    def mechanism_class(self) -> type:
+        """The class of the designs (:class:`samm.mechanisms.base.MechanismBase`)."""
+        return type(self.base)
+
+    def variables(self, i: int) -> dict[str, float]:
+        """Every design variable of design ``i`` (table units), varied or not."""
+        out = self.base.variable_values()
+        out.update(zip(self.names, self.values[i].tolist(), strict=True))
+        return out
+
     def table(self, i: int) -> dict[str, object]:
         """The ``[mechanism]`` table of design ``i``."""
-        t = self.base.to_table()
-        for name, v in zip(self.names, self.values[i], strict=True):
-            if name.startswith("base_"):
-                key, axis = name[:6], 0 if name.endswith("_x") else 1
-                t[key] = list(t[key])
-                t[key][axis] = float(v)
-            else:
-                t[name] = float(v)
-        return t
+        return self.base.with_variables(dict(zip(self.names, self.values[i].tolist(),
+                                                 strict=True)))
 
     def mechanism(self, i: int):
         """The geometry of design ``i`` (validated)."""
-        from .mechanisms import mechanism_from_table
-
         try:
             return mechanism_from_table(self.table(i))
         except ConfigError as exc:
             raise ConfigError(f"design {i} ({exc.key})", exc.value, exc.reason) from None
 
     def params(self, start: int = 0, stop: int | None = None) -> np.ndarray:
-        """Packed kernel parameters of designs ``start:stop``, ndarray of shape (n, 13)."""
-        from .mechanisms.rpr3._kernels import (
-            ALPHA,
-            BETA,
-            D_MAX,
-            D_MIN,
-            H1,
-            H2,
-            N_PARAMS,
-            P_X,
-            P_Y,
-            Q_X,
-            Q_Y,
-            R_X,
-            R_Y,
-            E,
-        )
-
+        """Packed kernel parameters of designs ``start:stop``, ndarray of shape (n, n_params)."""
         stop = len(self) if stop is None else stop
-        index = {"base_p_x": P_X, "base_p_y": P_Y, "base_q_x": Q_X, "base_q_y": Q_Y,
-                 "base_r_x": R_X, "base_r_y": R_Y, "h1": H1, "h2": H2, "beta": BETA, "e": E,
-                 "alpha": ALPHA, "d_min": D_MIN, "d_max": D_MAX}
-        out = np.empty((stop - start, N_PARAMS))
-        out[:] = self.base.params
-        for j, name in enumerate(self.names):
-            col = self.values[start:stop, j]
-            out[:, index[name]] = np.radians(col) if name in _ANGLES else col
-        return out
+        return self.mechanism_class.pack(self.base, self.names, self.values[start:stop])
 
 
 def design_space(study) -> DesignSpace:
@@ -189,22 +187,16 @@ def design_space(study) -> DesignSpace:
         design whose geometry is invalid.
     """
     mech = study.mechanism
-    table = validate_design_table(study.design, mech.type)
+    cls = type(mech)
+    table = validate_design_table(study.design, cls)
     names: list[str] = []
     columns: list[np.ndarray] = []
-    if table["space"] == "thesis":
-        qs = _clean(np.arange(math.floor((2 * mech.d_max + mech.h2) / table["q_step"] + 1e-9) + 1)
-                    * table["q_step"], table["q_step"])
-        half = 2 * mech.d_max + mech.h1
-        rs = _clean(-half + table["r_step"] * np.arange(
-            math.floor(2 * half / table["r_step"] + 1e-9) + 1), table["r_step"])
-        rx, ry = np.meshgrid(rs, rs, indexing="xy")  # R row by row: y outer, x inner
-        keep = np.hypot(rx, ry) <= 2 * mech.d_max + mech.h1 + 1e-9
-        r_pts = np.column_stack([rx[keep], ry[keep]])
-        q_col = np.repeat(qs, len(r_pts))
-        r_cols = np.tile(r_pts, (len(qs), 1))
-        names += ["base_q_x", "base_r_x", "base_r_y"]
-        columns += [q_col, r_cols[:, 0], r_cols[:, 1]]
+    named = cls.named_space(table["space"])
+    if named is not None:
+        set_names, set_columns = named.enumerate(mech, {o.name: table[o.name]
+                                                        for o in named.options})
+        names += list(set_names)
+        columns += [np.asarray(c, dtype=np.float64) for c in set_columns]
     vary = {k: _range_values(f"design.vary.{k}", v) for k, v in table["vary"].items()}
     n_base = len(columns[0]) if columns else 1
     n_total = n_base * math.prod(len(v) for v in vary.values())
@@ -222,24 +214,20 @@ def design_space(study) -> DesignSpace:
         else:
             values = combos
         names += list(vary)
-    else:
+    elif columns:
         values = np.column_stack(columns)
+    else:  # no [design] table, a mechanism whose default space is the grid: the study's design
+        values = np.empty((1, 0))
     space = DesignSpace(tuple(names), np.ascontiguousarray(values), mech)
     _check_geometry(space)
     return space
 
 
 def _check_geometry(space: DesignSpace) -> None:
-    """Every design must be a valid geometry; check the varied columns' extremes cheaply."""
-    for name, col in zip(space.names, space.values.T, strict=True):
-        if name in ("h1", "h2", "d_min") and np.any(col <= 0):
-            i = int(np.argmax(col <= 0))
-            space.mechanism(i)  # raises with the key and design number
-        if name == "e" and np.any(col < 0):
-            space.mechanism(int(np.argmax(col < 0)))
-    p = space.params()
-    from .mechanisms.rpr3._kernels import BETA, D_MAX, D_MIN
-
-    bad = (p[:, D_MIN] >= p[:, D_MAX]) | (np.abs(np.sin(p[:, BETA])) < 1e-6)
+    """Every design must be a valid geometry: the mechanism's vectorized check of the packed
+    designs, then the first flagged design built to raise the error that names its key."""
+    bad = space.mechanism_class.invalid(space.params())
     if np.any(bad):
-        space.mechanism(int(np.argmax(bad)))
+        i = int(np.argmax(bad))
+        space.mechanism(i)  # raises with the key and design number
+        raise ConfigError(f"design {i}", space.variables(i), "is not a valid geometry")

@@ -1,12 +1,13 @@
 """Exceptions samm raises on purpose.
 
 Every error about user input names the offending key and value, so that a message such as
-``mechanism.d_min = 12.0: must be smaller than d_max (10.0)`` can be shown to a user as it is.
+``workspace.h_step = -1.0: must be positive`` can be shown to a user as it is.
 """
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "SammError", "SingularPoseError"]
+__all__ = ["ConfigError", "MechanismTypeError", "NotAvailableError", "SammError",
+           "SingularPoseError", "UnreachablePoseError"]
 
 
 class SammError(Exception):
@@ -19,7 +20,7 @@ class ConfigError(SammError, ValueError):
     Parameters
     ----------
     key : str
-        Dotted name of the offending key (``"mechanism.h1"``), or ``""`` when the problem is
+        Dotted name of the offending key (``"workspace.h_step"``), or ``""`` when the problem is
         not tied to one key.
     value : object
         The offending value (shown with ``repr``).
@@ -41,3 +42,22 @@ class ConfigError(SammError, ValueError):
 
 class SingularPoseError(SammError, ValueError):
     """A computation needs a non-singular pose (for instance inverting ``J``) and got one."""
+
+
+class NotAvailableError(SammError):
+    """A mechanism does not offer what was asked of it (e.g. forward kinematics).
+
+    The message names what and the mechanism: ``forward kinematics is not available for
+    mechanism fivebar``. The command line prints it as one line and exits with status 2.
+    """
+
+
+class MechanismTypeError(SammError, TypeError):
+    """A function of one mechanism was given another mechanism's geometry (or something else).
+
+    The message names the function, the mechanism it needs and what it was given.
+    """
+
+
+class UnreachablePoseError(SammError, ValueError):
+    """A computation needs a pose the mechanism can reach (e.g. a Jacobian) and got another."""

@@ -3,8 +3,7 @@
 Examples
 --------
 >>> from samm.config import load_study
->>> study = load_study(overrides=["mechanism.base_q=[2.2,0]", "mechanism.base_r=[2.2,2.2]",
-...                               "workspace.h_step=0.3"])
+>>> study = load_study(preset="serial2r-demo", overrides=["workspace.h_step=0.3"])
 >>> ev = evaluate(study.mechanism, study.workspace)
 >>> len(ev.workspaces) >= 1, int(ev.workspaces.area_points[0]) > 0
 (True, True)
@@ -82,7 +81,7 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
     Parameters
     ----------
     mech : Mechanism
-        The design (e.g. :class:`samm.mechanisms.rpr3.Rpr3`).
+        The design: a registered mechanism class's instance (:mod:`samm.mechanisms`).
     settings : WorkspaceSettings, optional
         Orientation range and threshold; the thesis's by default.
     step : float, optional

@@ -222,16 +222,17 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
-        "smart": [_summary_row(smart, i) for i in range(len(kept))],
+        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables())
+                  for i in range(len(kept))],
     }
     store.write_json("summary.json", summary)
     return StudyResult(out, summary, smart)
 
 
-def _summary_row(smart: dict, i: int) -> dict:
-    keys = ("rank", "score", "design_id", "workspace", "base_q_x", "base_q_y", "base_r_x",
-            "base_r_y", "final_area_points", "final_area", "final_compactness", "final_mean",
-            "final_std")
+def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...]) -> dict:
+    """One ranked design for summary.json: ids, the variables that name it, final values."""
+    keys = ("rank", "score", "design_id", "workspace", *key_variables, "final_area_points",
+            "final_area", "final_compactness", "final_mean", "final_std")
     return {k: (int(smart[k][i]) if np.issubdtype(np.asarray(smart[k]).dtype, np.integer)
                 else float(smart[k][i])) for k in keys}
 

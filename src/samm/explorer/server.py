@@ -17,7 +17,7 @@ describe, draw and export one design.
 ``GET /api/candidates``                the candidate columns the plots need (column-wise)
 ``POST /api/select``                   body: thresholds, objectives, deltas, method, weights;
                                        answer: rows of the post/Pareto/reduced sets, ranking
-``GET /api/design/{id}``               the design's ``[mechanism]`` table and workspaces (sweep
+``GET /api/design/{id}``               the design's title, ``[mechanism]`` table, workspaces (sweep
                                        step from the run, final step re-mapped)
 ``GET /api/design/{id}/figure.png``    :func:`samm.plotting.plot_evaluation` at the final step
 ``GET /api/design/{id}/study.toml``    a study file of this design (download)
@@ -578,6 +578,7 @@ class ExplorerRun:
         ev = self.evaluation(i)
         return {
             "design_id": i,
+            "title": self.space.mechanism_class.describe_row(self.space.variables(i)),
             "mechanism": self.space.table(i),
             "variables": dict(zip(self.space.names, self.space.values[i].tolist(),
                                   strict=True)),

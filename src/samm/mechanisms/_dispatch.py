@@ -24,63 +24,93 @@ Each mechanism supplies five kernels, registered below under its ``kernel_id``:
 ``grid(params) -> (cx, cy, half_width)``
     The square of handle locations a design's map covers (its ``grid_center()`` and
     ``grid_half_width()``), for the sweep, where every design has its own.
+
+Every mechanism has its own explicit branch in each switch; an id without one runs no
+mechanism's kernel: it maps nothing (an empty box, every location rejected and unreachable).
+Kernels cannot raise inside the sweep's parallel loop without losing the parallelism, so the
+Python entry points check the id first (:func:`check_kernel_id`).
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from .._jit import jit
 from ._ids import RPR3, SERIAL2R
 from .rpr3 import _kernels as _rpr3
 from .serial2r import _kernels as _serial2r
 
-__all__ = ["RPR3", "SERIAL2R", "box", "grid", "omega_all", "point", "prepare", "reject", "span"]
+__all__ = ["KERNELS", "KERNEL_IDS", "RPR3", "SERIAL2R", "box", "check_kernel_id", "grid",
+           "omega_all", "point", "prepare", "reject", "span"]
 
+KERNEL_IDS = (RPR3, SERIAL2R)  # each has a branch in every switch below
+KERNELS = ("prepare", "reject", "span", "point", "omega_all", "box", "grid")
+
+
+def check_kernel_id(kind: int) -> None:
+    """ValueError unless ``kind`` is the id of a mechanism with kernels here."""
+    if kind not in KERNEL_IDS:
+        raise ValueError(f"kernel id {kind!r} has no map kernels (known ids: {KERNEL_IDS})")
 
 
 @jit(inline="always")
 def prepare(kind, params, phis):
     if kind == RPR3:
         return _rpr3.map_prepare(params, phis)
-    return _serial2r.map_prepare(params, phis)
+    if kind == SERIAL2R:
+        return _serial2r.map_prepare(params, phis)
+    return np.zeros((phis.shape[0], 1))
 
 
 @jit(inline="always")
 def reject(kind, params, table, x, y):
     if kind == RPR3:
         return _rpr3.map_reject(params, table, x, y)
-    return _serial2r.map_reject(params, table, x, y)
+    if kind == SERIAL2R:
+        return _serial2r.map_reject(params, table, x, y)
+    return True
 
 
 @jit(inline="always")
 def span(kind, params, table, y):
     if kind == RPR3:
         return _rpr3.map_span(params, table, y)
-    return _serial2r.map_span(params, table, y)
+    if kind == SERIAL2R:
+        return _serial2r.map_span(params, table, y)
+    return 1.0, 0.0
 
 
 @jit(inline="always")
 def point(kind, params, table, j, x, y, phi):
     if kind == RPR3:
         return _rpr3.map_point(params, table, j, x, y, phi)
-    return _serial2r.map_point(params, table, j, x, y, phi)
+    if kind == SERIAL2R:
+        return _serial2r.map_point(params, table, j, x, y, phi)
+    return False, 0.0
 
 
 @jit(inline="always")
 def box(kind, params):
     if kind == RPR3:
         return _rpr3.map_box(params)
-    return _serial2r.map_box(params)
+    if kind == SERIAL2R:
+        return _serial2r.map_box(params)
+    return 0.0, -1.0, 0.0, -1.0
 
 
 @jit(inline="always")
 def grid(kind, params):
     if kind == RPR3:
         return _rpr3.map_grid(params)
-    return _serial2r.map_grid(params)
+    if kind == SERIAL2R:
+        return _serial2r.map_grid(params)
+    return 0.0, 0.0, 0.0
 
 
 @jit(inline="always")
 def omega_all(kind, params, table, k0, n, x, y, out):
     if kind == RPR3:
         return _rpr3.map_omega_all(params, table, k0, n, x, y, out)
-    return _serial2r.map_omega_all(params, table, k0, n, x, y, out)
+    if kind == SERIAL2R:
+        return _serial2r.map_omega_all(params, table, k0, n, x, y, out)
+    return False

@@ -1,26 +1,259 @@
-"""What the map stage needs from a mechanism, and nothing more.
+"""The mechanism protocol: everything the pipeline asks of a mechanism, owned by the mechanism.
 
-A mechanism's geometry object (a frozen dataclass) provides:
+A mechanism is a frozen dataclass (its geometry) deriving from :class:`MechanismBase`, registered
+by its ``type`` in :mod:`samm.mechanisms`. Nothing outside ``mechanisms/<name>/`` names its
+variables: the design spaces, the sweep's columns, the command line, the report and the explorer
+read them from here.
 
-- ``type`` (str) and ``to_table()``: its study-file form;
-- ``params``: a read-only float64 vector its kernels read;
-- ``grid_center()`` and ``grid_half_width()``: the square of handle locations worth mapping;
-- ``kernel_id``: the index of its Numba map kernels in :mod:`samm.mechanisms._dispatch`;
-- ``reachable_manipulability(poses)``: a plain NumPy version of the pointwise kernel (the
-  reference the tests and benchmarks compare the kernels with);
-- ``drawing(pose)``: points and segments to draw the device at a pose.
+What a mechanism class provides (class attributes unless marked *method*):
+
+Study file and design variables
+    ``type`` (str) and ``from_table()`` / ``to_table()``: its ``[mechanism]`` table (angles in
+    degrees); ``table_keys``: the keys of that table (:class:`TableKey`); ``variables``: its
+    scalar design variables (:class:`DesignVariable`, the candidate table's columns, in order);
+    ``key_groups``: the variables that name a design in titles and summaries
+    (:class:`VariableGroup`); ``spaces`` and ``default_space``: its named design spaces beyond
+    the generic ``"grid"`` (:class:`NamedSpace`); *methods* ``pack()`` (variable values of many
+    designs to kernel parameters), ``with_variables()`` (one design's ``[mechanism]`` table),
+    ``invalid()`` (a vectorized validity check of packed designs), ``describe()`` (a one-line
+    header) and ``describe_row()`` (a design from its candidate-table row).
+Kinematics (*methods*; each raises :class:`~samm.errors.NotAvailableError` unless overridden)
+    ``pose`` and ``actuators`` name the coordinates (:class:`Coordinate`, :class:`Actuator`),
+    ``wrench`` the handle wrench's components, ``jacobian_doc`` and ``jacobian_units`` the
+    Jacobian's convention and the units of its columns;
+    ``ik()``, ``actuators_within_limits()``, ``fk()`` (every solution, with its det J),
+    ``track_pose()``, ``jacobian_at()``, ``det_j_at()``, ``wrench_from_forces()`` and
+    ``forces_for_wrench()`` (statics both ways).
+The map stage
+    ``params``: a read-only float64 vector its kernels read; ``kernel_id``: the index of its
+    Numba map kernels in :mod:`samm.mechanisms._dispatch`; ``grid_center()`` and
+    ``grid_half_width()``: the square of handle locations worth mapping;
+    ``reachable_manipulability(poses)``: a plain NumPy version of the pointwise kernel (the
+    reference the tests and benchmarks compare the kernels with); ``drawing(pose)``: points and
+    segments to draw the device at a pose.
 
 The maps (:mod:`samm.maps`) and workspaces (:mod:`samm.workspaces`) never name a mechanism.
+Python API values are radians; tables, files, the command line and JSON use degrees.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Drawing", "Mechanism"]
+from ..errors import NotAvailableError
+
+__all__ = [
+    "ANGLE",
+    "DIMENSIONLESS",
+    "DIMENSIONS",
+    "LENGTH",
+    "Actuator",
+    "Coordinate",
+    "DesignVariable",
+    "Drawing",
+    "Mechanism",
+    "MechanismBase",
+    "NamedSpace",
+    "Solutions",
+    "SpaceOption",
+    "TableKey",
+    "VariableGroup",
+    "clean_grid",
+    "protocol_problems",
+]
+
+LENGTH = "length"
+ANGLE = "angle"
+DIMENSIONLESS = "dimensionless"
+DIMENSIONS = (LENGTH, ANGLE, DIMENSIONLESS)
+_ACTUATOR_KINDS = {"prismatic": LENGTH, "revolute": ANGLE}
+
+
+def _check_dimension(owner: str, dimension: str) -> None:
+    if dimension not in DIMENSIONS:
+        raise ValueError(f"{owner}: dimension {dimension!r} is not one of {', '.join(DIMENSIONS)}")
+
+
+def clean_grid(values: np.ndarray, step: float) -> np.ndarray:
+    """Round grid values to 12 significant digits of the step (2.2, not 2.199999999999992)."""
+    digits = max(0, 12 - math.floor(math.log10(step)))
+    return np.round(values, min(digits, 15))
+
+
+@dataclass(frozen=True)
+class DesignVariable:
+    """One scalar design variable: a column of the candidate table.
+
+    Attributes
+    ----------
+    name : str
+        The column name, also the key of ``[design.vary]`` (e.g. ``"base_x"``).
+    dimension : str
+        ``"length"``, ``"angle"`` (degrees in tables and files, radians in the kernels) or
+        ``"dimensionless"``.
+    symbol : str
+        A short label (``"B_x"``).
+    doc : str
+        What it is, in a few words (``"x of the base joint"``).
+    key : str
+        The ``[mechanism]`` table key it sets (``"base"``).
+    index : int or None
+        Which component of a point-valued key it is (0: x, 1: y); None for a scalar key.
+    param : int
+        Its index in the mechanism's kernel parameter vector ``params``.
+    """
+
+    name: str
+    dimension: str
+    symbol: str
+    doc: str
+    key: str
+    index: int | None = None
+    param: int = -1
+
+    def __post_init__(self):
+        _check_dimension(f"design variable {self.name}", self.dimension)
+
+    @property
+    def degrees(self) -> bool:
+        """Whether tables hold it in degrees (an angle)."""
+        return self.dimension == ANGLE
+
+
+@dataclass(frozen=True)
+class TableKey:
+    """One key of a mechanism's ``[mechanism]`` table.
+
+    Attributes
+    ----------
+    name : str
+    dimension : str
+        One of :data:`DIMENSIONS`, or ``"choice"`` for a string (``type``, ``elbow``); a
+        point-valued key (``[x, y]``) has the dimension of its coordinates.
+    label : str
+        What it is, for a reader (``"first link, a1"``).
+    """
+
+    name: str
+    dimension: str
+    label: str
+
+
+@dataclass(frozen=True)
+class VariableGroup:
+    """Design variables shown together, e.g. a base joint B = (base_x, base_y).
+
+    Attributes
+    ----------
+    symbol : str
+        Its label (``"Q"``).
+    names : tuple of str
+        Its design variables, in order.
+    doc : str
+        What it is (``"base joint Q"``).
+    axes : str
+        The components' names for a table header (``"x, y"``), empty for one variable.
+    """
+
+    symbol: str
+    names: tuple[str, ...]
+    doc: str = ""
+    axes: str = ""
+
+    def format(self, row: Mapping[str, object], fmt: Callable[[float], str] | None = None) -> str:
+        """The group's values in ``row``: ``2.2`` for one variable, ``(2.2, 0)`` for several."""
+        fmt = _g if fmt is None else fmt
+        values = [fmt(float(row[n])) for n in self.names]
+        return values[0] if len(values) == 1 else f"({', '.join(values)})"
+
+    @property
+    def header(self) -> str:
+        """A table header: ``Q (x, y)``, or the symbol alone."""
+        return f"{self.symbol} ({self.axes})" if self.axes else self.symbol
+
+
+@dataclass(frozen=True)
+class SpaceOption:
+    """A positive number of a named design space's ``[design]`` table (e.g. ``q_step``)."""
+
+    name: str
+    default: float
+    dimension: str
+    doc: str
+
+
+@dataclass(frozen=True)
+class NamedSpace:
+    """A mechanism's own design space (``[design] space = NAME``), beyond the generic grid.
+
+    Attributes
+    ----------
+    name : str
+    doc : str
+    options : tuple of SpaceOption
+        Its keys in the ``[design]`` table, each a positive number with a default.
+    sets : tuple of str
+        The design variables it sets (they cannot also be in ``[design.vary]``).
+    enumerate : callable
+        ``enumerate(mechanism, options) -> (names, columns)``: the variables it sets, in order,
+        and one ndarray of values (table units) per variable, one entry per design.
+    """
+
+    name: str
+    doc: str
+    options: tuple[SpaceOption, ...]
+    sets: tuple[str, ...]
+    enumerate: Callable[[Any, Mapping[str, float]], tuple[tuple[str, ...], list[np.ndarray]]]
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """A named coordinate of a pose or a wrench, with its dimension (``"force"``, ...)."""
+
+    name: str
+    dimension: str
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """An actuated joint: its name (``"d1"``) and kind (``"prismatic"`` or ``"revolute"``)."""
+
+    name: str
+    kind: str
+
+    def __post_init__(self):
+        if self.kind not in _ACTUATOR_KINDS:
+            raise ValueError(f"actuator {self.name}: kind {self.kind!r} is not prismatic or"
+                             " revolute")
+
+    @property
+    def dimension(self) -> str:
+        """``"length"`` for a prismatic actuator, ``"angle"`` for a revolute one."""
+        return _ACTUATOR_KINDS[self.kind]
+
+
+@dataclass(frozen=True)
+class Solutions:
+    """Every pose (assembly mode) of one set of actuator values.
+
+    Attributes
+    ----------
+    poses : ndarray of shape (n, n_pose)
+        Poses (angles in radians, in (-pi, pi]); ``n`` may be 0 (cannot be assembled).
+    det_j : ndarray of shape (n,)
+        det J of each pose (its sign tells the assembly mode or elbow branch).
+    """
+
+    poses: np.ndarray
+    det_j: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
 
 
 @dataclass(frozen=True)
@@ -37,17 +270,257 @@ class Drawing:
         A closed polygon for the moving body (the plate), possibly empty.
     handle : ndarray of shape (2,)
         The point the user holds.
+    label : str
+        What the links and body are, for a legend (``"legs and plate"``).
+    base_labels : tuple of str
+        A name per base joint (``("P", "Q", "R")``); empty: numbered.
     """
 
     bases: np.ndarray
     links: list
     body: np.ndarray
     handle: np.ndarray
+    label: str = "links"
+    base_labels: tuple[str, ...] = ()
+
+
+def _g(v: float) -> str:
+    return f"{v:g}"
+
+
+class MechanismBase:
+    """What every mechanism shares; a mechanism class derives from it (see module docstring).
+
+    The class attributes below are the protocol's data; subclasses set them (unannotated, so a
+    dataclass does not take them for fields). The kinematics methods raise
+    :class:`~samm.errors.NotAvailableError` until a mechanism overrides them.
+    """
+
+    variables: ClassVar[tuple[DesignVariable, ...]] = ()
+    table_keys: ClassVar[tuple[TableKey, ...]] = ()
+    key_groups: ClassVar[tuple[VariableGroup, ...]] = ()
+    spaces: ClassVar[tuple[NamedSpace, ...]] = ()
+    default_space: ClassVar[str] = "grid"
+    pose: ClassVar[tuple[Coordinate, ...]] = ()
+    actuators: ClassVar[tuple[Actuator, ...]] = ()
+    wrench: ClassVar[tuple[Coordinate, ...]] = ()
+    jacobian_doc: ClassVar[str] = ""
+    jacobian_units: ClassVar[str] = ""
+
+    # -- design variables ------------------------------------------------------------------
+    @classmethod
+    def variable_names(cls) -> tuple[str, ...]:
+        """The design variables' names: the candidate table's first columns, in order."""
+        return tuple(v.name for v in cls.variables)
+
+    @classmethod
+    def variable(cls, name: str) -> DesignVariable:
+        """The design variable called ``name`` (KeyError if there is none)."""
+        for v in cls.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    @classmethod
+    def named_space(cls, name: str) -> NamedSpace | None:
+        """The named design space ``name``, or None (the generic grid, or unknown)."""
+        return next((s for s in cls.spaces if s.name == name), None)
+
+    @classmethod
+    def space_names(cls) -> tuple[str, ...]:
+        """Every value ``[design] space`` may take: the named spaces, then ``"grid"``."""
+        return (*(s.name for s in cls.spaces), "grid")
+
+    @classmethod
+    def key_variables(cls) -> tuple[str, ...]:
+        """The variables that name a design (those of ``key_groups``; all, without groups)."""
+        if not cls.key_groups:
+            return cls.variable_names()
+        return tuple(n for g in cls.key_groups for n in g.names)
+
+    def variable_values(self) -> dict[str, float]:
+        """This design's value of every design variable (table units: angles in degrees)."""
+        table = self.to_table()
+        return {v.name: float(table[v.key] if v.index is None else table[v.key][v.index])
+                for v in self.variables}
+
+    def with_variables(self, values: Mapping[str, float]) -> dict[str, object]:
+        """The ``[mechanism]`` table of this design with some design variables replaced.
+
+        ``values`` maps variable names to values in table units (angles in degrees).
+        """
+        table = self.to_table()
+        for name, value in values.items():
+            v = self.variable(name)
+            if v.index is None:
+                table[v.key] = float(value)
+            else:
+                point = list(table[v.key])
+                point[v.index] = float(value)
+                table[v.key] = point
+        return table
+
+    @classmethod
+    def pack(cls, base, names: Sequence[str], values: np.ndarray) -> np.ndarray:
+        """Kernel parameters of many designs: ``base.params`` with the ``names`` columns set.
+
+        Parameters
+        ----------
+        base : MechanismBase
+            The design every variable not in ``names`` comes from.
+        names : sequence of str
+            Design variables, one per column of ``values``.
+        values : ndarray of shape (n, len(names))
+            Their values (table units: angles in degrees).
+
+        Returns
+        -------
+        ndarray of shape (n, len(base.params))
+        """
+        values = np.asarray(values, dtype=np.float64).reshape(-1, len(names))
+        out = np.empty((values.shape[0], base.params.size))
+        out[:] = base.params
+        for j, name in enumerate(names):
+            v = cls.variable(name)
+            col = values[:, j]
+            out[:, v.param] = np.radians(col) if v.degrees else col
+        return out
+
+    @classmethod
+    def invalid(cls, params: np.ndarray) -> np.ndarray:
+        """Which packed designs (rows of ``params``) are not a valid geometry; shape (n,).
+
+        The base check is finiteness; a mechanism adds its own rules. A flagged design is built
+        with ``from_table`` to raise the error that names the key.
+        """
+        return ~np.all(np.isfinite(params), axis=1)
+
+    # -- descriptions ----------------------------------------------------------------------
+    def describe(self) -> str:
+        """A one-line description of the design for headers (without its type)."""
+        return ", ".join(f"{k}={v}" for k, v in self.to_table().items() if k != "type")
+
+    @classmethod
+    def describe_row(cls, row: Mapping[str, object], unit: str = "",
+                     fmt: Callable[[float], str] | None = None) -> str:
+        """A design named by its key variables, from a candidate-table row (or a mapping).
+
+        Examples: ``Q = (2.2, 0), R = (2.2, 2.2) in`` (3-RPR), ``a1 = 2, a2 = 1 in`` (2R arm).
+        Lengths take ``unit`` (once at the end when every one is a length), angles ``°``.
+        """
+        groups = cls.key_groups or tuple(VariableGroup(v.symbol, (v.name,))
+                                         for v in cls.variables)
+        dims = [{cls.variable(n).dimension for n in g.names} for g in groups]
+        all_lengths = all(d == {LENGTH} for d in dims)
+        parts = []
+        for g, d in zip(groups, dims, strict=True):
+            text = f"{g.symbol} = {g.format(row, fmt)}"
+            if not all_lengths:
+                text += "°" if d == {ANGLE} else (f" {unit}" if d == {LENGTH} and unit else "")
+            parts.append(text)
+        text = ", ".join(parts)
+        return f"{text} {unit}" if all_lengths and unit else text
+
+    # -- kinematics: not available unless a mechanism says otherwise --------------------------
+    def _not_available(self, what: str):
+        raise NotAvailableError(f"{what} is not available for mechanism {self.type}")
+
+    def ik(self, pose) -> np.ndarray:
+        """Actuator values (radians for revolute ones) of a pose ``(len(pose),)``."""
+        self._not_available("inverse kinematics")
+
+    def actuators_within_limits(self, values) -> np.ndarray:
+        """Whether each actuator value lies within its limits; bool ndarray (n_actuators,)."""
+        self._not_available("actuator limits")
+
+    def fk(self, values) -> Solutions:
+        """Every pose of the actuator values, each with its det J."""
+        self._not_available("forward kinematics")
+
+    def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
+        """The pose of the actuator values nearest ``previous_pose``'s mode; (pose, status 0 if
+        ok)."""
+        self._not_available("tracking forward kinematics")
+
+    def jacobian_at(self, pose) -> np.ndarray:
+        """The Jacobian at a pose (its convention: ``jacobian_doc``)."""
+        self._not_available("the Jacobian")
+
+    def det_j_at(self, pose) -> float:
+        """det J at a pose (the manipulability the maps use)."""
+        self._not_available("the Jacobian")
+
+    def wrench_from_forces(self, pose, forces) -> np.ndarray:
+        """The handle wrench (``wrench`` components) that actuator forces/torques produce."""
+        self._not_available("statics")
+
+    def forces_for_wrench(self, pose, wrench) -> np.ndarray:
+        """The actuator forces/torques that render a handle wrench."""
+        self._not_available("statics")
+
+
+# Members a registered mechanism must have (checked by the registry and the tests).
+_CLASS_MEMBERS = ("type", "variables", "table_keys", "key_groups", "spaces", "default_space",
+                  "pose", "actuators", "wrench", "jacobian_doc", "jacobian_units",
+                  "from_table")
+_INSTANCE_MEMBERS = ("to_table", "params", "kernel_id", "grid_center", "grid_half_width",
+                     "reachable_manipulability", "drawing", "describe")
+KINEMATICS = ("ik", "actuators_within_limits", "fk", "track_pose", "jacobian_at", "det_j_at",
+              "wrench_from_forces", "forces_for_wrench")
+
+
+def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
+    """What ``cls`` lacks of the mechanism protocol (empty when nothing).
+
+    With ``kinematics``, also list the kinematics methods it does not implement.
+    """
+    problems = []
+    if not (isinstance(cls, type) and issubclass(cls, MechanismBase)):
+        return [f"{cls!r} does not derive from samm.mechanisms.base.MechanismBase"]
+    for name in (*_CLASS_MEMBERS, *_INSTANCE_MEMBERS):
+        if not hasattr(cls, name):
+            problems.append(f"{cls.__name__} has no {name}")
+    if problems:
+        return problems
+    if not isinstance(cls.type, str) or not cls.type:
+        problems.append(f"{cls.__name__}.type must be a non-empty string")
+    names = [v.name for v in cls.variables]
+    if not names:
+        problems.append(f"{cls.__name__} has no design variables")
+    if len(set(names)) != len(names):
+        problems.append(f"{cls.__name__} repeats a design variable name")
+    keys = {k.name for k in cls.table_keys}
+    for v in cls.variables:
+        if v.key not in keys:
+            problems.append(f"{cls.__name__}: variable {v.name} sets unknown key {v.key!r}")
+        if v.param < 0:
+            problems.append(f"{cls.__name__}: variable {v.name} has no kernel parameter")
+    for g in cls.key_groups:
+        for n in g.names:
+            if n not in names:
+                problems.append(f"{cls.__name__}: key group {g.symbol} names unknown {n!r}")
+    if cls.default_space not in cls.space_names():
+        problems.append(f"{cls.__name__}: default_space {cls.default_space!r} is not a space")
+    for s in cls.spaces:
+        if s.name == "grid":
+            problems.append(f"{cls.__name__}: a named space may not be called grid")
+        for n in s.sets:
+            if n not in names:
+                problems.append(f"{cls.__name__}: space {s.name} sets unknown {n!r}")
+    if not cls.pose:
+        problems.append(f"{cls.__name__} names no pose coordinates")
+    if not cls.actuators:
+        problems.append(f"{cls.__name__} names no actuators")
+    if kinematics:
+        for name in KINEMATICS:
+            if getattr(cls, name) is getattr(MechanismBase, name):
+                problems.append(f"{cls.__name__} does not implement {name}")
+    return problems
 
 
 @runtime_checkable
 class Mechanism(Protocol):
-    """The interface a mechanism's geometry offers to the pipeline (see module docstring)."""
+    """The interface a mechanism's geometry offers to the map stage (see module docstring)."""
 
     type: str
     params: np.ndarray

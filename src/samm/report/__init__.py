@@ -13,7 +13,7 @@ embedded as PNG data URIs and link their files in ``figures/``. It shows
   and a surface (Table 4-4), the device at a pose inside the workspace with the largest
   inscribed disc (Table 4-8);
 - the characteristics in points and physical units, the ratios to the best, trade-off scores,
-  ranks and base coordinates (Tables 4-5 to 4-7, 4-9);
+  ranks and the designs' variables (Tables 4-5 to 4-7, 4-9);
 - a fixed-phi map of the top design at mid orientation range (Figures 2-5, 2-7).
 
 A study whose reduced set is empty still gets a report, which names the stage that emptied it.
@@ -105,8 +105,7 @@ def _draw_figures(run: RunData, unit: str, space, runner):
         if j is None:
             continue
         rank = int(row["rank"])
-        title = (f"Rank {rank}: design {d}    Q = ({row['base_q_x']:g}, {row['base_q_y']:g}),"
-                 f" R = ({row['base_r_x']:g}, {row['base_r_y']:g}) {unit}")
+        title = f"Rank {rank}: design {d}    {space.mechanism_class.describe_row(row, unit)}"
         tasks.append(DesignTask(f"design-{rank}", f"design-{rank:02d}-{d}", cache[d], j, unit,
                                 title))
     runner.submit(tasks)

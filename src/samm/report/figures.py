@@ -265,19 +265,18 @@ def ranking_figure(smart: dict, rows, objectives, weights: dict | None = None):
 # ----------------------------------------------------------------------------------------------
 # One design
 # ----------------------------------------------------------------------------------------------
-def _base_labels(mech, n: int) -> list[str]:
-    keys = [k for k in mech.to_table() if k.startswith("base_")]
-    if len(keys) == n:
-        return [k[5:].upper() for k in keys]
+def _base_labels(drawing, n: int) -> list[str]:
+    if len(drawing.base_labels) == n:
+        return list(drawing.base_labels)
     return [f"B{i + 1}" for i in range(n)]
 
 
-def _draw_bases(ax, mech, bases, *, labels=True) -> None:
+def _draw_bases(ax, drawing, bases, *, labels=True) -> None:
     ax.plot(bases[:, 0], bases[:, 1], "^", color="black", ms=9, markerfacecolor="white",
             markeredgewidth=1.5, zorder=6, label="base joints")
     if not labels:
         return
-    names = _base_labels(mech, len(bases))
+    names = _base_labels(drawing, len(bases))
     groups: dict[tuple, list[str]] = {}  # bases at one place share a label ("P = Q")
     for (bx, by), name in zip(bases, names, strict=True):
         groups.setdefault((round(float(bx), 9), round(float(by), 9)), []).append(name)
@@ -381,9 +380,9 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
     """Three panels of one design's workspace ``j`` (an index into ``ev.workspaces``).
 
     (a) the workspace in the plane, its manipulability |det J| as a heat map (the design's
-    other workspaces outlined in grey); (b) the same as a 3-D surface; (c) the device (bases
-    P, Q, R, legs, plate, handle) at the centre of the workspace's largest inscribed disc and
-    mid orientation range, the workspace shaded and outlined, the disc dashed.
+    other workspaces outlined in grey); (b) the same as a 3-D surface; (c) the device (base
+    joints, links or legs and plate, handle) at the centre of the workspace's largest inscribed
+    disc and mid orientation range, the workspace shaded and outlined, the disc dashed.
 
     Parameters
     ----------
@@ -468,11 +467,11 @@ def design_figure(ev, j: int, *, unit: str = "in", title: str = ""):
     axc.add_patch(Circle((pose[0], pose[1]), r, fill=False, ls="--", lw=1.3, ec=C["orange"],
                          zorder=4))
     draw_device(axc, drawing)
-    _draw_bases(axc, mech, bases)
+    _draw_bases(axc, drawing, bases)
     axc.legend(handles=[
         Patch(facecolor=C["sky"], alpha=0.5, edgecolor=C["blue"], label="workspace"),
         Line2D([], [], ls="--", color=C["orange"], label=f"inscribed disc, r = {r:.3g} {unit}"),
-        Line2D([], [], color="black", lw=2, label="legs and plate"),
+        Line2D([], [], color="black", lw=2, label=drawing.label),
         Line2D([], [], ls="", marker="*", color=C["orange"], markeredgecolor="black", ms=10,
                label="handle"),
     ], loc=_free_corner(axc, [_cells(m, mask), bases, drawing.body], drawing.links),

@@ -15,6 +15,7 @@ from html import escape
 
 import numpy as np
 
+from ..mechanisms.base import VariableGroup
 from ._data import STAGES, THESIS, RunData, describe_thresholds, empty_reason
 from ._format import fmt, fmt_int
 
@@ -197,23 +198,21 @@ def _seconds(s) -> str:
 # ----------------------------------------------------------------------------------------------
 # Sections
 # ----------------------------------------------------------------------------------------------
-_MECH_UNITS = {"beta": "°", "alpha": "°"}
-_MECH_NAMES = {"base_p": "base joint P", "base_q": "base joint Q", "base_r": "base joint R",
-               "h1": "plate side AC, h1", "h2": "plate side AB, h2",
-               "beta": "plate angle at A, β", "e": "handle offset, e",
-               "alpha": "handle angle, α", "d_min": "shortest leg, d_min",
-               "d_max": "longest leg, d_max"}
+def _unit_of(dimension: str, unit: str) -> str:
+    return f" {unit}" if dimension == "length" else "°" if dimension == "angle" else ""
 
 
 def _settings(run: RunData, unit: str, space_names) -> str:
     st = run.study
+    cls = type(st.mechanism)
     mech = st.mechanism.to_table()
-    varied = {n[:6] if n.startswith("base_") else n for n in space_names}
+    keys = {k.name: k for k in cls.table_keys}
+    varied = {cls.variable(n).key for n in space_names}
     rows = []
     for k, v in mech.items():
-        u = _MECH_UNITS.get(k, "" if k == "type" else f" {unit}")
+        u = _unit_of(keys[k].dimension, unit) if k in keys else ""
         note = ' <span class="note">(varied by the design space)</span>' if k in varied else ""
-        name = _MECH_NAMES.get(k, k) if mech.get("type") == "rpr3" else k
+        name = keys[k].label if k in keys else k
         rows.append((_e(name), _value(v) + (_e(u) if not isinstance(v, str) else "") + note))
     ws = st.workspace.to_table()
     wrows = [
@@ -224,11 +223,12 @@ def _settings(run: RunData, unit: str, space_names) -> str:
         ("ill-conditioning threshold T", f"|det J| ≥ {_e(fmt(ws['threshold']))} {_e(unit)}"),
     ]
     design = dict(st.design)
-    drows = [("space", _e(design.get("space", "thesis"))),
-             ("designs", _e(fmt_int(run.counts.get("designs", 0))))]
-    if design.get("space", "thesis") == "thesis":
-        drows += [("Q step (on the x-axis)", f"{_e(fmt(design.get('q_step', 1.1)))} {_e(unit)}"),
-                  ("R step (square grid)", f"{_e(fmt(design.get('r_step', 2.2)))} {_e(unit)}")]
+    space = design.get("space", cls.default_space)
+    drows = [("space", _e(space)), ("designs", _e(fmt_int(run.counts.get("designs", 0))))]
+    named = cls.named_space(space)
+    for o in named.options if named is not None else ():
+        drows.append((_e(o.doc), f"{_e(fmt(design.get(o.name, o.default)))}"
+                                 f"{_e(_unit_of(o.dimension, unit))}"))
     for k, v in design.get("vary", {}).items():
         drows.append((f"vary {_e(k)}", _value(v)))
     sel = run.selection
@@ -321,14 +321,14 @@ def _pareto(run: RunData, figs: dict, unit: str) -> str:
     return f'<section id="pareto"><h2>3. Pareto plots</h2>{body}</section>'
 
 
-def _design_facts(s: dict, i: int, unit: str) -> str:
+def _design_facts(s: dict, i: int, unit: str, cls) -> str:
     def g(name):
         return s[name][i]
 
+    row = {n: g(n) for n in cls.key_variables()}
     facts = [
         ("score", f"{float(g('score')):.3f}" if np.isfinite(g("score")) else "–"),
-        ("Q", f"({fmt(g('base_q_x'))}, {fmt(g('base_q_y'))})"),
-        ("R", f"({fmt(g('base_r_x'))}, {fmt(g('base_r_y'))})"),
+        *((grp.symbol, grp.format(row, fmt)) for grp in cls.key_groups),
         ("area", f"{fmt(g('final_area'))} {unit}² ({fmt_int(g('final_area_points'))} pts)"),
         ("compactness", fmt(g("final_compactness"))),
         ("mean |det J|", f"{fmt(g('final_mean'))} {unit}"),
@@ -341,6 +341,7 @@ def _design_facts(s: dict, i: int, unit: str) -> str:
 
 def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
     s = run.smart
+    cls = type(run.study.mechanism)
     head = '<section id="designs"><h2>4. The kept designs</h2>'
     if not run.n_smart:
         return (head + f'<div class="callout empty"><h3>The reduced set is empty</h3>'
@@ -351,8 +352,8 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
              f" ({_e(fmt(run.summary.get('final_step'), 4))} {_e(unit)}), best rank first:"
              " (a) its workspace in the plane with its manipulability |det J| as a heat map"
              " (the best point marked +, the design's other workspaces outlined in grey) and"
-             " (b) as a surface (cf. the thesis's Table 4-4); (c) the device — base joints,"
-             " legs, plate and handle — at the centre of the workspace's largest inscribed"
+             " (b) as a surface (cf. the thesis's Table 4-4); (c) the device — its base joints,"
+             " links and handle — at the centre of the workspace's largest inscribed"
              " disc, mid orientation range (cf. Table 4-8).</p>"
              f'<div class="chips">{chips}</div>')
     cards = []
@@ -368,7 +369,7 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
         else:
             body = '<p class="note">Figures were not drawn (written with figures off).</p>'
         cards.append(f'<div class="card" id="design-{rank}"><h3><span class="rank">#{rank}</span>'
-                     f"design {did}</h3>{_design_facts(s, i, unit)}{body}</div>")
+                     f"design {did}</h3>{_design_facts(s, i, unit, cls)}{body}</div>")
     return head + intro + "".join(cards) + "</section>"
 
 
@@ -380,8 +381,20 @@ def _bar(value, best=1.0) -> str:
             f"<span>{float(value):.3f}</span></div>")
 
 
-def _characteristics(run: RunData, figs: dict, unit: str) -> str:
+def _variable_groups(cls, space_names) -> list:
+    """The key groups of the mechanism, then each varied variable outside them."""
+    groups = list(cls.key_groups)
+    shown = {n for g in groups for n in g.names}
+    for n in space_names:
+        if n not in shown:
+            v = cls.variable(n)
+            groups.append(VariableGroup(v.symbol, (n,), v.doc))
+    return groups
+
+
+def _characteristics(run: RunData, figs: dict, unit: str, space_names=()) -> str:
     s = run.smart
+    cls = type(run.study.mechanism)
     head = '<section id="characteristics"><h2>5. Characteristics and ranks</h2>'
     if not run.n_smart:
         return head + '<p class="note">No kept design: nothing to tabulate.</p></section>'
@@ -399,14 +412,15 @@ def _characteristics(run: RunData, figs: dict, unit: str) -> str:
         return [f'<a href="#design-{int(s["rank"][i])}">{int(s["rank"][i])}</a>',
                 _e(int(s["design_id"][i]))]
 
-    bases = _table(
-        ["rank", "design", "P (x, y)", "Q (x, y)", "R (x, y)", "d<sub>min</sub>…d<sub>max</sub>"],
-        [[*ident(i),
-          f"({num('base_p_x', i)}, {num('base_p_y', i)})",
-          f"({num('base_q_x', i)}, {num('base_q_y', i)})",
-          f"({num('base_r_x', i)}, {num('base_r_y', i)})",
-          f"{num('d_min', i)}…{num('d_max', i)}"] for i in rows_idx],
+    groups = _variable_groups(cls, space_names)
+    variables = _table(
+        ["rank", "design", *(_e(g.header) for g in groups)],
+        [[*ident(i), *(_e(g.format({n: s[n][i] for n in g.names}, lambda v: fmt(v, 4)))
+                       for g in groups)] for i in rows_idx],
         num=(0, 1), row_cls=first)
+    dims = sorted({cls.variable(n).dimension for g in groups for n in g.names})
+    dims_note = "; ".join({"length": f"lengths in {u}", "angle": "angles in degrees"}.get(d, d)
+                          for d in dims if d != "dimensionless")
     chars = ["area_points", "area", "perimeter_points", "compactness", "mean", "std", "median",
              "inscribed_radius"]
     titles = ["area λ (pts)", f"area ({u}²)", "perimeter ρ (pts)", "compactness ζ",
@@ -438,8 +452,9 @@ def _characteristics(run: RunData, figs: dict, unit: str) -> str:
     fig = figs["ranking"].img("Each design's score as the sum of its (weighted) ratios to the"
                               " best, scaled so the best design scores 1.", cls="narrow") \
         if "ranking" in figs else ""
-    return (head + "<h3>Base joints (cf. the thesis's Table 4-9)</h3>"
-            f'<p class="note">Lengths in {u}; P anchors the frame.</p>{bases}'
+    return (head + "<h3>Design variables (cf. the thesis's Table 4-9)</h3>"
+            f'<p class="note">The variables that name each design ({_e(dims_note)}).</p>'
+            f"{variables}"
             "<h3>At the final step (cf. Table 4-6)</h3>"
             f'<p class="note">Re-mapped at the final handle step'
             f" {_e(fmt(run.summary.get('final_step'), 4))} {u}: these values rank the designs."
@@ -473,10 +488,11 @@ def _top_callout(run: RunData, unit: str) -> str:
     if not len(usable):
         return ""
     s, i = run.smart, int(usable[0])
+    cls = type(run.study.mechanism)
+    row = {n: s[n][i] for n in cls.key_variables()}
     return ('<div class="callout"><h3>Top-ranked design</h3>'
-            f"<p>Design {int(s['design_id'][i])}: Q = ({_e(fmt(s['base_q_x'][i]))},"
-            f" {_e(fmt(s['base_q_y'][i]))}), R = ({_e(fmt(s['base_r_x'][i]))},"
-            f" {_e(fmt(s['base_r_y'][i]))}) {_e(unit)}; a workspace of"
+            f"<p>Design {int(s['design_id'][i])}: {_e(cls.describe_row(row, unit, fmt))};"
+            " a workspace of"
             f" {_e(fmt(s['final_area'][i]))} {_e(unit)}², compactness"
             f" {_e(fmt(s['final_compactness'][i]))}, mean |det J| {_e(fmt(s['final_mean'][i]))}"
             f" {_e(unit)}. <a href=\"#design-{int(s['rank'][i])}\">See it drawn</a>.</p></div>")
@@ -510,7 +526,7 @@ def render(run: RunData, figs: dict, *, unit: str = "in", space_names=(),
         _counts(run, figs, reason),
         _pareto(run, figs, unit),
         _designs(run, figs, unit, reason),
-        _characteristics(run, figs, unit),
+        _characteristics(run, figs, unit, space_names),
         _fixed_phi(run, figs, unit, phi_deg),
         "</main>",
         "<footer>Method: W. K. Harris, <i>Optimal Design of a Planar 3-RPR Haptic Interface"

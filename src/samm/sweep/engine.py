@@ -3,9 +3,9 @@
 Every design is mapped over its own handle grid at ``workspace.h_step`` and its workspaces
 characterized (:mod:`samm.sweep._kernels`); one row per workspace.
 
-Columns of the candidate table: the design variables of the mechanism (angles in degrees),
-``design_id``, ``workspace`` (its rank within the design, 0 = largest), then the characteristics
-of :class:`samm.workspaces.Workspaces`.
+Columns of the candidate table: the design variables of the mechanism (its ``variables``, in
+order; angles in degrees), ``design_id``, ``workspace`` (its rank within the design, 0 =
+largest), then the characteristics of :class:`samm.workspaces.Workspaces`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..designs import RPR3_VARIABLES, DesignSpace
+from ..designs import DesignSpace
 from ..maps import check_order, check_step, phi_samples
+from ..mechanisms import DEFAULT_TYPE, mechanism_class
+from ..mechanisms._dispatch import check_kernel_id
 from ..workspaces import COLUMNS as WORKSPACE_COLUMNS
 from ..workspaces import N_COLUMNS
 
@@ -27,9 +29,17 @@ DEFAULT_CHUNK_SIZE = 2048
 _CAPACITY = 64  # workspaces per design kept in the kernel's buffer; more are redone alone
 
 
-def candidate_columns() -> list[str]:
-    """The columns of the candidate table, in order."""
-    return [*RPR3_VARIABLES, "design_id", "workspace", *CHARACTERISTICS]
+def candidate_columns(mechanism=None) -> list[str]:
+    """The columns of the candidate table of a mechanism, in order.
+
+    Parameters
+    ----------
+    mechanism : str, mechanism class or design, optional
+        Whose table (by default the default mechanism type's, that of a ``[mechanism]`` table
+        without a ``type``).
+    """
+    cls = mechanism_class(DEFAULT_TYPE if mechanism is None else mechanism)
+    return [*cls.variable_names(), "design_id", "workspace", *CHARACTERISTICS]
 
 
 @dataclass(frozen=True)
@@ -86,6 +96,7 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
     step = settings.h_step if step is None else step
     grid = _grid(settings, step, natural_phi_order)
     kind = space.base.kernel_id
+    check_kernel_id(kind)
     params = np.ascontiguousarray(space.params(start, stop))
     rows, counts = _kernel_rows(kind, params, grid, _CAPACITY, flags)
     parts = []
@@ -102,16 +113,13 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
         else np.empty(0, dtype=np.int64)
     chars = np.vstack([r for _, r in parts]) if parts else np.empty((0, N_COLUMNS))
     columns: dict[str, np.ndarray] = {}
-    base = space.base.to_table()
+    base = space.base.variable_values()
     varied = {name: j for j, name in enumerate(space.names)}
-    for name in RPR3_VARIABLES:
+    for name in space.mechanism_class.variable_names():
         if name in varied:
             columns[name] = space.values[start + local, varied[name]].astype(np.float64)
         else:
-            key = name[:6] if name.startswith("base_") else name
-            value = base[key][0 if name.endswith("_x") else 1] if name.startswith("base_") \
-                else base[key]
-            columns[name] = np.full(n_rows, float(value))
+            columns[name] = np.full(n_rows, base[name])
     columns["design_id"] = start + local
     columns["workspace"] = np.concatenate([np.arange(len(r), dtype=np.int64) for _, r in parts]) \
         if parts else np.empty(0, dtype=np.int64)

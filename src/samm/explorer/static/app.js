@@ -623,7 +623,7 @@
         el("tbody", {}, ...Object.entries(mech).map(([key, v]) => el("tr", {}, el("th", { text: key }),
           el("td", { text: Array.isArray(v) ? `(${v.map((x) => fmt(x)).join(", ")})` : fmt(v) })))));
       const sweepIdx = d.workspaces.findIndex((w) => w.row === row);
-      info.replaceChildren(mt,
+      info.replaceChildren(el("p", { class: "design-title", text: d.title }), mt,
         characteristicTable(d.workspaces, sweepIdx, `workspaces at the sweep step ${fmt(d.sweep_step, 4)}`),
         characteristicTable(d.final_workspaces.map((w, i) => ({ ...w, workspace: i })), -1,
           `workspaces re-mapped at the final step ${fmt(d.final_step, 4)}`));

@@ -10,6 +10,13 @@ det J does not depend on theta1, is largest at theta2 = +-pi/2 and vanishes when
 straight or folded. Over the plane the arm reaches, the chosen elbow branch (``"up"``:
 theta2 > 0) fixes the sign. The arm has no orientation: in the maps phi is ignored.
 
+Its design variables are the link lengths ``a1`` and ``a2`` (design space ``"grid"`` only, e.g.
+``[design.vary] a1 = {start = 1, stop = 2, step = 0.5}``); its pose is the tip ``(x, y)``, its
+actuators the joint angles ``theta1``, ``theta2`` (revolute). Forward kinematics is unique;
+inverse kinematics follows the chosen elbow; ``J = d(x, y)/d(theta)`` and the joint torques of a
+tip force ``f`` are ``tau = J^T f``. The functions below check that they are given a
+:class:`Serial2R` (:class:`~samm.errors.MechanismTypeError` otherwise).
+
 References
 ----------
 .. [1] W. K. Harris, "Optimal Design of a Planar 3-RPR Haptic Interface Based on
@@ -33,17 +40,44 @@ from functools import cached_property
 import numpy as np
 
 from ..._checks import positive_number
-from ...errors import ConfigError
+from ...errors import ConfigError, MechanismTypeError, SingularPoseError, UnreachablePoseError
 from .._ids import SERIAL2R
-from ..base import Drawing
+from ..base import (
+    LENGTH,
+    Actuator,
+    Coordinate,
+    DesignVariable,
+    Drawing,
+    MechanismBase,
+    Solutions,
+    TableKey,
+    VariableGroup,
+)
 
 __all__ = ["Serial2R", "forward_kinematics", "inverse_kinematics", "jacobian", "manipulability"]
 
 _KEYS = ("type", "a1", "a2", "elbow")
 
 
+def _require(arm, what: str) -> None:
+    """MechanismTypeError unless ``arm`` is a serial 2R arm."""
+    if not isinstance(arm, Serial2R):
+        kind = getattr(arm, "type", None)
+        got = f"a {type(arm).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
+                                            else "")
+        raise MechanismTypeError(f"{what} needs a serial 2R arm"
+                                 f" (samm.mechanisms.serial2r.Serial2R), got {got}")
+
+
+def _as_point(pose) -> np.ndarray:
+    p = np.asarray(pose, dtype=np.float64)
+    if p.shape != (2,):
+        raise ValueError(f"pose must have shape (2,) as (x, y); got shape {p.shape}")
+    return p
+
+
 @dataclass(frozen=True, kw_only=True)
-class Serial2R:
+class Serial2R(MechanismBase):
     """Geometry of a serial two-bar arm.
 
     Parameters
@@ -58,6 +92,22 @@ class Serial2R:
     a2: float
     elbow: str = "up"
     type: str = field(default="serial2r", init=False, repr=False)
+
+    # -- the mechanism protocol's data (samm.mechanisms.base) ------------------------------
+    variables = (DesignVariable("a1", LENGTH, "a1", "first link", "a1", None, 0),
+                 DesignVariable("a2", LENGTH, "a2", "second link", "a2", None, 1))
+    table_keys = (TableKey("type", "choice", "type"),
+                  TableKey("a1", LENGTH, "first link, a1"),
+                  TableKey("a2", LENGTH, "second link, a2"),
+                  TableKey("elbow", "choice", "elbow branch"))
+    key_groups = (VariableGroup("a1", ("a1",), "first link"),
+                  VariableGroup("a2", ("a2",), "second link"))
+    default_space = "grid"
+    pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH))
+    actuators = (Actuator("theta1", "revolute"), Actuator("theta2", "revolute"))
+    wrench = (Coordinate("fx", "force"), Coordinate("fy", "force"))
+    jacobian_doc = "xdot = J thetadot; columns per radian"
+    jacobian_units = "columns: d(x, y)/dtheta1, d(x, y)/dtheta2 per radian"
 
     def __post_init__(self):
         for key in ("a1", "a2"):
@@ -114,11 +164,84 @@ class Serial2R:
         elbow = self.a1 * np.array([math.cos(t1), math.sin(t1)])
         return Drawing(bases=np.zeros((1, 2)), links=[np.array([[0.0, 0.0], elbow]),
                                                         np.array([elbow, p])],
-                       body=np.zeros((0, 2)), handle=p.copy())
+                       body=np.zeros((0, 2)), handle=p.copy(), label="links",
+                       base_labels=("O",))
+
+    # -- design variables and descriptions ---------------------------------------------------
+    @classmethod
+    def invalid(cls, params: np.ndarray) -> np.ndarray:
+        """Packed designs that are not a valid arm (a link not positive)."""
+        p = np.asarray(params, dtype=np.float64)
+        with np.errstate(invalid="ignore"):
+            return super().invalid(p) | (p[:, 0] <= 0) | (p[:, 1] <= 0)
+
+    def describe(self) -> str:
+        """``links a1=2, a2=1, elbow up``."""
+        return f"links a1={self.a1:g}, a2={self.a2:g}, elbow {self.elbow}"
+
+    # -- kinematics (samm.mechanisms.base.MechanismBase) -------------------------------------
+    def _theta(self, pose) -> np.ndarray:
+        p = _as_point(pose)
+        theta = inverse_kinematics(self, p)
+        if not np.all(np.isfinite(theta)):
+            raise UnreachablePoseError(
+                f"point ({p[0]:g}, {p[1]:g}) is out of the arm's reach (its distance from the"
+                f" base must lie in [{abs(self.a1 - self.a2):g}, {self.a1 + self.a2:g}])")
+        return theta
+
+    def ik(self, pose) -> np.ndarray:
+        """Joint angles (theta1, theta2) reaching the point (x, y); NaN if out of reach."""
+        return inverse_kinematics(self, _as_point(pose))
+
+    def actuators_within_limits(self, values) -> np.ndarray:
+        """The joints have no limits: True for every finite angle."""
+        return np.isfinite(np.asarray(values, dtype=np.float64))
+
+    def fk(self, values) -> Solutions:
+        """The tip (unique) of joint angles (theta1, theta2), with det J = a1 a2 sin(theta2)."""
+        t = np.asarray(values, dtype=np.float64)
+        if t.shape != (2,) or not np.all(np.isfinite(t)):
+            raise ValueError(f"joint angles must be 2 finite values; got {t.tolist()}")
+        return Solutions(forward_kinematics(self, t)[None], manipulability(self, t)[None])
+
+    def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
+        """The tip of the joint angles (forward kinematics is unique); status 0."""
+        return self.fk(values).poses[0], 0
+
+    def jacobian_at(self, pose) -> np.ndarray:
+        """J = d(x, y)/d(theta) at the point (x, y), on the arm's elbow branch."""
+        return jacobian(self, self._theta(pose))
+
+    def det_j_at(self, pose) -> float:
+        """det J = a1 a2 sin(theta2) at the point (x, y), on the arm's elbow branch."""
+        return float(manipulability(self, self._theta(pose)))
+
+    def wrench_from_forces(self, pose, forces) -> np.ndarray:
+        """The tip force ``f = J^-T tau`` that joint torques ``tau`` hold in balance."""
+        j = self.jacobian_at(pose)
+        tau = np.asarray(forces, dtype=np.float64)
+        if tau.shape != (2,):
+            raise ValueError(f"torques must have shape (2,); got shape {tau.shape}")
+        det = float(np.linalg.det(j))
+        if not abs(det) > 1e-12 * max(1.0, float(np.abs(j).max())) ** 2:
+            p = _as_point(pose)
+            raise SingularPoseError(
+                f"point ({p[0]:g}, {p[1]:g}) is singular (det J = {det:.3g}: the arm is straight"
+                " or folded): the torques cannot balance every tip force there")
+        return np.linalg.solve(j.T, tau)
+
+    def forces_for_wrench(self, pose, wrench) -> np.ndarray:
+        """The joint torques ``tau = J^T f`` that render the tip force ``f = (fx, fy)``."""
+        j = self.jacobian_at(pose)
+        f = np.asarray(wrench, dtype=np.float64)
+        if f.shape != (2,):
+            raise ValueError(f"force must have shape (2,); got shape {f.shape}")
+        return j.T @ f
 
 
 def forward_kinematics(arm: Serial2R, theta) -> np.ndarray:
     """Tip position of joint angles ``theta`` (..., 2) -> ndarray of shape (..., 2)."""
+    _require(arm, "forward_kinematics")
     t = np.asarray(theta, dtype=np.float64)
     t1, t12 = t[..., 0], t[..., 0] + t[..., 1]
     return np.stack([arm.a1 * np.cos(t1) + arm.a2 * np.cos(t12),
@@ -128,6 +251,7 @@ def forward_kinematics(arm: Serial2R, theta) -> np.ndarray:
 def inverse_kinematics(arm: Serial2R, point) -> np.ndarray:
     """Joint angles (..., 2) reaching ``point`` (..., 2) on the arm's elbow branch; NaN if out of
     reach."""
+    _require(arm, "inverse_kinematics")
     p = np.asarray(point, dtype=np.float64)
     x, y = p[..., 0], p[..., 1]
     c = (x * x + y * y - arm.a1**2 - arm.a2**2) / (2 * arm.a1 * arm.a2)
@@ -143,6 +267,7 @@ def inverse_kinematics(arm: Serial2R, point) -> np.ndarray:
 
 def jacobian(arm: Serial2R, theta) -> np.ndarray:
     """J = d(x, y)/d(theta1, theta2), ndarray of shape (..., 2, 2)."""
+    _require(arm, "jacobian")
     t = np.asarray(theta, dtype=np.float64)
     t1, t12 = t[..., 0], t[..., 0] + t[..., 1]
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t12), np.cos(t12)
@@ -154,5 +279,6 @@ def jacobian(arm: Serial2R, theta) -> np.ndarray:
 
 def manipulability(arm: Serial2R, theta) -> np.ndarray:
     """det J = a1 a2 sin(theta2) for joint angles (..., 2); shape (...)."""
+    _require(arm, "manipulability")
     t = np.asarray(theta, dtype=np.float64)
     return arm.a1 * arm.a2 * np.sin(t[..., 1])

@@ -1,0 +1,294 @@
+"""The geometry of one planar 3-RPR design, and the mechanism protocol it implements.
+
+Three prismatic (actuated) legs join fixed base joints P, Q, R to the plate joints A, B, C of a
+moving triangular plate; the user holds the handle H, fixed to the plate. With plate angle phi and
+``u(t) = (cos t, sin t)``::
+
+    A = H - e u(phi + alpha),   B = A + h2 u(phi),   C = A + h1 u(phi + beta)
+    d1 = |A - P|,  d2 = |B - Q|,  d3 = |C - R|
+
+A pose is ``(x_H, y_H, phi)``. The Python API uses radians throughout; study files, the command
+line and JSON use degrees (see :meth:`Rpr3.from_table`). The kinematics are in
+:mod:`samm.mechanisms.rpr3.kinematics`, the design variables and the thesis's design space in
+:mod:`samm.mechanisms.rpr3.space`.
+
+References
+----------
+.. [1] W. K. Harris, "Optimal Design of a Planar 3-RPR Haptic Interface Based on
+   Manipulability", MSc thesis, Brigham Young University, 2010.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ..._checks import finite_number
+from ..._units import tidy_degrees
+from ...errors import ConfigError
+from .._ids import RPR3
+from ..base import ANGLE, LENGTH, Actuator, Coordinate, Drawing, MechanismBase, Solutions
+from . import _kernels as _k
+from .space import KEY_GROUPS, TABLE_KEYS, THESIS_SPACE, VARIABLES
+
+__all__ = ["Rpr3"]
+
+_THESIS_E = 2.0 / math.sqrt(3.0)
+_TABLE_KEYS = tuple(k.name for k in TABLE_KEYS)
+
+
+def _point(key: str, value: object) -> tuple[float, float]:
+    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ConfigError(key, value, "must be a point [x, y]")
+    return (finite_number(key, value[0]), finite_number(key, value[1]))
+
+
+def _kinematics():
+    # The kinematics check their argument's type against this module's Rpr3: import them late.
+    from . import kinematics
+
+    return kinematics
+
+
+@dataclass(frozen=True, kw_only=True)
+class Rpr3(MechanismBase):
+    """Geometry of one planar 3-RPR design.
+
+    Defaults are the thesis's plate and legs [1]_ (Table 4-1): an equilateral plate of side 2,
+    the handle at its centroid, legs from 3 to 10 (inches).
+
+    Parameters
+    ----------
+    base_q, base_r : (float, float)
+        Base joints Q (leg 2) and R (leg 3).
+    base_p : (float, float), default (0, 0)
+        Base joint P (leg 1). The thesis fixes it at the origin.
+    h1 : float, default 2
+        Plate side AC (> 0).
+    h2 : float, default 2
+        Plate side AB (> 0).
+    beta : float, default pi/3
+        Plate angle at A between AB and AC, radians (sin beta != 0).
+    e : float, default 2/sqrt(3)
+        Distance from A to the handle H (>= 0; 0 puts the handle on joint A).
+    alpha : float, default pi/6
+        Direction of AH relative to AB, radians.
+    d_min, d_max : float, default 3, 10
+        Leg stroke limits, ``0 < d_min < d_max``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the key and value, for a non-finite value, a non-positive length, an empty stroke
+        or a degenerate (flat) plate.
+
+    Examples
+    --------
+    >>> import math
+    >>> from samm.mechanisms.rpr3 import Rpr3
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> round(math.degrees(mech.beta), 6)
+    60.0
+    >>> Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0), d_min=12.0)
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: d_min = 12.0: must be smaller than d_max (10.0)
+    """
+
+    base_q: tuple[float, float]
+    base_r: tuple[float, float]
+    base_p: tuple[float, float] = (0.0, 0.0)
+    h1: float = 2.0
+    h2: float = 2.0
+    beta: float = math.pi / 3.0
+    e: float = _THESIS_E
+    alpha: float = math.pi / 6.0
+    d_min: float = 3.0
+    d_max: float = 10.0
+    type: str = field(default="rpr3", init=False, repr=False)
+
+    # -- the mechanism protocol's data (samm.mechanisms.base) ------------------------------
+    variables = VARIABLES
+    table_keys = TABLE_KEYS
+    key_groups = KEY_GROUPS
+    spaces = (THESIS_SPACE,)
+    default_space = "thesis"
+    pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH), Coordinate("phi", ANGLE))
+    actuators = (Actuator("d1", "prismatic"), Actuator("d2", "prismatic"),
+                 Actuator("d3", "prismatic"))
+    wrench = (Coordinate("fx", "force"), Coordinate("fy", "force"), Coordinate("m", "moment"))
+    jacobian_doc = "qdot = J xdot; third column per radian"
+    jacobian_units = "columns: d(d_i)/dx, d(d_i)/dy, d(d_i)/dphi per radian"
+
+    def __post_init__(self):
+        for key in ("base_p", "base_q", "base_r"):
+            object.__setattr__(self, key, _point(key, getattr(self, key)))
+        for key in ("h1", "h2", "beta", "e", "alpha", "d_min", "d_max"):
+            object.__setattr__(self, key, finite_number(key, getattr(self, key)))
+        for key in ("h1", "h2", "d_min"):
+            if getattr(self, key) <= 0.0:
+                raise ConfigError(key, getattr(self, key), "must be positive")
+        if self.e < 0.0:
+            raise ConfigError("e", self.e, "must be zero or positive")
+        if self.d_max <= self.d_min:
+            raise ConfigError("d_min", self.d_min, f"must be smaller than d_max ({self.d_max})")
+        if abs(math.sin(self.beta)) < 1e-6:
+            raise ConfigError(
+                "beta", math.degrees(self.beta),
+                "makes a degenerate plate (A, B, C on one line); use an angle away from 0 and 180",
+            )
+
+    # -- study-file form ------------------------------------------------------------------
+    @classmethod
+    def from_table(cls, table: Mapping[str, object]) -> Rpr3:
+        """Build a design from a study file's ``[mechanism]`` table (angles in degrees).
+
+        Keys: ``type = "rpr3"``, ``base_p``, ``base_q``, ``base_r``, ``h1``, ``h2``, ``beta``,
+        ``e``, ``alpha``, ``d_min``, ``d_max``. Keys left out take the defaults of :class:`Rpr3`.
+
+        Raises
+        ------
+        ConfigError
+            For an unknown key, a wrong ``type``, a missing base point or a bad value; the key
+            is given without a section prefix (the caller adds it).
+
+        Examples
+        --------
+        >>> m = Rpr3.from_table({"type": "rpr3", "base_q": [10, 0], "base_r": [5, 8], "beta": 90})
+        >>> round(m.beta, 12) == round(math.pi / 2, 12)
+        True
+        """
+        unknown = sorted(set(table) - set(_TABLE_KEYS))
+        if unknown:
+            raise ConfigError(
+                unknown[0], table[unknown[0]],
+                f"unknown key (known keys: {', '.join(_TABLE_KEYS)})",
+            )
+        kind = table.get("type", "rpr3")
+        if kind != "rpr3":
+            raise ConfigError("type", kind, 'must be "rpr3"')
+        for key in ("base_q", "base_r"):
+            if key not in table:
+                raise ConfigError(key, None, "is required")
+        kwargs = {k: v for k, v in table.items() if k != "type"}
+        for key in ("beta", "alpha"):
+            if key in kwargs:
+                kwargs[key] = math.radians(finite_number(key, kwargs[key]))
+        return cls(**kwargs)
+
+    def to_table(self) -> dict[str, object]:
+        """The design as a ``[mechanism]`` table (angles in degrees); inverse of from_table."""
+        return {
+            "type": "rpr3",
+            "base_p": list(self.base_p),
+            "base_q": list(self.base_q),
+            "base_r": list(self.base_r),
+            "h1": self.h1,
+            "h2": self.h2,
+            "beta": tidy_degrees(self.beta),
+            "e": self.e,
+            "alpha": tidy_degrees(self.alpha),
+            "d_min": self.d_min,
+            "d_max": self.d_max,
+        }
+
+    # -- kernel form ----------------------------------------------------------------------
+    @cached_property
+    def params(self) -> np.ndarray:
+        """Packed float64 parameter vector for the kernels (layout: ``_kernels.PARAMS``)."""
+        p = np.array(
+            [*self.base_p, *self.base_q, *self.base_r, self.h1, self.h2, self.beta, self.e,
+             self.alpha, self.d_min, self.d_max],
+            dtype=np.float64,
+        )
+        p.flags.writeable = False
+        return p
+
+    @property
+    def bases(self) -> np.ndarray:
+        """Base joints P, Q, R as an ndarray of shape (3, 2)."""
+        return np.array([self.base_p, self.base_q, self.base_r], dtype=np.float64)
+
+    # -- the map stage's interface (samm.mechanisms.base.Mechanism) -------------------------
+    def grid_center(self) -> tuple[float, float]:
+        """Centre of the handle grid: base joint P (the origin in the thesis)."""
+        return self.base_p
+
+    def grid_half_width(self) -> float:
+        """Half-width L = 2 d_max + max(h1, h2) of the handle grid (method.md §2.2)."""
+        return _k.map_grid(self.params)[2]
+
+    @property
+    def kernel_id(self) -> int:
+        """Index of this mechanism's map kernels in :mod:`samm.mechanisms._dispatch`."""
+        return RPR3
+
+    def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
+        """Plain NumPy pointwise kernel: (legs within limits, det J) for poses (..., 3)."""
+        k = _kinematics()
+        return (k.within_limits(self, k.inverse_kinematics(self, poses)),
+                k.manipulability(self, poses))
+
+    def drawing(self, pose) -> Drawing:
+        """Bases, legs, plate and handle at ``pose`` (x, y, phi) for plots."""
+        joints = _kinematics().plate_joints(self, pose)
+        bases = self.bases
+        links = [np.array([bases[i], joints[i]]) for i in range(3)]
+        return Drawing(bases=bases, links=links, body=joints,
+                       handle=np.asarray(pose, dtype=np.float64)[:2].copy(),
+                       label="legs and plate", base_labels=("P", "Q", "R"))
+
+    # -- design variables and descriptions ---------------------------------------------------
+    @classmethod
+    def invalid(cls, params: np.ndarray) -> np.ndarray:
+        """Packed designs that are not a valid geometry (the rules of :class:`Rpr3`)."""
+        p = np.asarray(params, dtype=np.float64)
+        with np.errstate(invalid="ignore"):
+            return (super().invalid(p) | (p[:, _k.H1] <= 0) | (p[:, _k.H2] <= 0)
+                    | (p[:, _k.D_MIN] <= 0) | (p[:, _k.E] < 0)
+                    | (p[:, _k.D_MIN] >= p[:, _k.D_MAX])
+                    | (np.abs(np.sin(p[:, _k.BETA])) < 1e-6))
+
+    def describe(self) -> str:
+        """``P=(0, 0) Q=(10, 0) R=(5, 8), legs 3..10``: the bases and the leg stroke."""
+        p, q, r = self.base_p, self.base_q, self.base_r
+        return (f"P=({p[0]:g}, {p[1]:g}) Q=({q[0]:g}, {q[1]:g}) R=({r[0]:g}, {r[1]:g}),"
+                f" legs {self.d_min:g}..{self.d_max:g}")
+
+    # -- kinematics (samm.mechanisms.base.MechanismBase) -------------------------------------
+    def ik(self, pose) -> np.ndarray:
+        """Leg lengths (d1, d2, d3) of a pose (x, y, phi); see :func:`inverse_kinematics`."""
+        return _kinematics().inverse_kinematics(self, pose)
+
+    def actuators_within_limits(self, values) -> np.ndarray:
+        """Whether each leg length lies in ``[d_min, d_max]``."""
+        d = np.asarray(values, dtype=np.float64)
+        return (d >= self.d_min) & (d <= self.d_max)
+
+    def fk(self, values) -> Solutions:
+        """Every assembly mode of leg lengths; see :func:`forward_kinematics`."""
+        return _kinematics().forward_kinematics(self, values)
+
+    def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
+        """The pose in the previous pose's assembly mode; see :func:`track`."""
+        return _kinematics().track(self, values, previous_pose)
+
+    def jacobian_at(self, pose) -> np.ndarray:
+        """J with qdot = J xdot at a pose; see :func:`jacobian`."""
+        return _kinematics().jacobian(self, pose)
+
+    def det_j_at(self, pose) -> float:
+        """det J at a pose; see :func:`manipulability`."""
+        return float(_kinematics().manipulability(self, pose))
+
+    def wrench_from_forces(self, pose, forces) -> np.ndarray:
+        """The handle wrench J^T tau of leg forces; see :func:`handle_wrench`."""
+        return _kinematics().handle_wrench(self, pose, forces)
+
+    def forces_for_wrench(self, pose, wrench) -> np.ndarray:
+        """The leg forces J^-T F rendering a wrench; see :func:`actuator_forces`."""
+        return _kinematics().actuator_forces(self, pose, wrench)

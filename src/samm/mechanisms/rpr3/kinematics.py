@@ -1,0 +1,448 @@
+"""Kinematics of the planar 3-RPR mechanism: inverse and forward kinematics, the Jacobian,
+manipulability, statics and tracking.
+
+Every function takes an :class:`~samm.mechanisms.rpr3.Rpr3` first and checks that it is one
+(:class:`~samm.errors.MechanismTypeError` otherwise: another mechanism's parameters would be read
+as 3-RPR's). Poses are ``(x_H, y_H, phi)``, phi in radians.
+
+References
+----------
+.. [1] W. K. Harris, "Optimal Design of a Planar 3-RPR Haptic Interface Based on
+   Manipulability", MSc thesis, Brigham Young University, 2010.
+.. [2] C. Gosselin, J. Sefrioui and M. J. Richard, "Solutions polynomiales au problème de la
+   cinématique directe des manipulateurs parallèles plans à trois degrés de liberté",
+   Mechanism and Machine Theory 27(2), 107-119, 1992.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...errors import MechanismTypeError, SingularPoseError
+from ..base import Solutions
+from . import _kernels as _k
+from .geometry import Rpr3
+
+__all__ = [
+    "TRACK_MODE_CHANGE",
+    "TRACK_NO_CONVERGENCE",
+    "TRACK_OK",
+    "TRACK_SINGULAR",
+    "BatchSolutions",
+    "Solutions",
+    "Tracker",
+    "actuator_forces",
+    "forward_kinematics",
+    "forward_kinematics_batch",
+    "handle_wrench",
+    "inverse_kinematics",
+    "jacobian",
+    "manipulability",
+    "plate_joints",
+    "track",
+    "within_limits",
+]
+
+TRACK_OK = _k.TRACK_OK
+TRACK_NO_CONVERGENCE = _k.TRACK_NO_CONVERGENCE
+TRACK_MODE_CHANGE = _k.TRACK_MODE_CHANGE
+TRACK_SINGULAR = _k.TRACK_SINGULAR
+_TRACK_MESSAGES = {
+    TRACK_OK: "ok",
+    TRACK_NO_CONVERGENCE: "did not converge (lengths not reachable from the previous pose)",
+    TRACK_MODE_CHANGE: "assembly mode changed (det J changed sign: a singularity was crossed)",
+    TRACK_SINGULAR: "pose is singular (det J = 0)",
+}
+_F64 = np.dtype(np.float64)
+_SHAPE_3 = (3,)
+_STRIDES_3 = (8,)  # contiguous
+
+
+def _require(mech, what: str) -> None:
+    """MechanismTypeError unless ``mech`` is a 3-RPR design."""
+    if not isinstance(mech, Rpr3):
+        kind = getattr(mech, "type", None)
+        got = f"a {type(mech).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
+                                             else "")
+        raise MechanismTypeError(f"{what} needs a 3-RPR design (samm.mechanisms.rpr3.Rpr3),"
+                                 f" got {got}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Inverse kinematics and the Jacobian: closed form, vectorized with NumPy over any leading shape.
+# ----------------------------------------------------------------------------------------------
+def _as_poses(pose, name="pose") -> np.ndarray:
+    arr = np.asarray(pose, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise ValueError(f"{name} must have shape (..., 3) as (x, y, phi); got shape {arr.shape}")
+    return arr
+
+
+def plate_joints(mech: Rpr3, pose) -> np.ndarray:
+    """Plate joints A, B, C at a pose.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+        Poses ``(x_H, y_H, phi)``, phi in radians.
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 2)
+        A, B, C for each pose.
+    """
+    _require(mech, "plate_joints")
+    x = _as_poses(pose)
+    phi = x[..., 2]
+    a = x[..., :2] - mech.e * np.stack([np.cos(phi + mech.alpha), np.sin(phi + mech.alpha)], -1)
+    b = a + mech.h2 * np.stack([np.cos(phi), np.sin(phi)], -1)
+    c = a + mech.h1 * np.stack([np.cos(phi + mech.beta), np.sin(phi + mech.beta)], -1)
+    return np.stack([a, b, c], axis=-2)
+
+
+def inverse_kinematics(mech: Rpr3, pose) -> np.ndarray:
+    """Leg lengths ``(d1, d2, d3)`` of each pose (closed form).
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+        Poses ``(x_H, y_H, phi)``, phi in radians.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Leg lengths; limits are not applied (see :func:`within_limits`).
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> inverse_kinematics(mech, [5.0, 3.0, 0.6]).round(6)
+    array([4.908466, 4.934452, 4.099168])
+    """
+    _require(mech, "inverse_kinematics")
+    joints = plate_joints(mech, pose)
+    return np.linalg.norm(joints - mech.bases, axis=-1)
+
+
+def within_limits(mech: Rpr3, lengths) -> np.ndarray:
+    """Whether every leg length of each row lies in ``[d_min, d_max]``; shape (...)."""
+    _require(mech, "within_limits")
+    d = np.asarray(lengths, dtype=np.float64)
+    return np.all((d >= mech.d_min) & (d <= mech.d_max), axis=-1)
+
+
+def jacobian(mech: Rpr3, pose) -> np.ndarray:
+    """The Jacobian ``J`` with ``qdot = J @ xdot`` (analytic).
+
+    Row i is ``[u_ix, u_iy, r_ix u_iy - r_iy u_ix]``, with u_i the unit vector of leg i from its
+    base joint to its plate joint and r_i the vector from H to that plate joint.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+        The third column is per radian of phi. NaN rows where a leg has zero length.
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> jacobian(mech, [5.0, 3.0, 0.6]).round(4)
+    array([[ 0.9169,  0.3991,  0.7554],
+           [-0.78  ,  0.6258,  0.7893],
+           [-0.1591, -0.9873,  0.7953]])
+    """
+    _require(mech, "jacobian")
+    x = _as_poses(pose)
+    joints = plate_joints(mech, x)
+    legs = joints - mech.bases
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = legs / np.linalg.norm(legs, axis=-1, keepdims=True)
+    r = joints - x[..., None, :2]
+    third = r[..., 0] * u[..., 1] - r[..., 1] * u[..., 0]
+    return np.concatenate([u, third[..., None]], axis=-1)
+
+
+def manipulability(mech: Rpr3, pose) -> np.ndarray:
+    """The thesis's manipulability ``omega = det J`` (a length), for each pose.
+
+    |omega| -> 0 at a singularity; its sign tells which aspect the pose is in. It does not depend
+    on where the handle sits on the plate.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    _require(mech, "manipulability")
+    return np.linalg.det(jacobian(mech, pose))
+
+
+def _singular_tolerance(j: np.ndarray) -> float:
+    return 1e-12 * max(1.0, float(np.abs(j).max())) ** 3
+
+
+def handle_wrench(mech: Rpr3, pose, forces) -> np.ndarray:
+    """The wrench ``F = (f_x, f_y, m) = J^T tau`` on the handle from actuator forces ``tau``.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (3,)
+    forces : array_like of shape (3,)
+        Actuator forces, positive pushing a leg longer.
+
+    Returns
+    -------
+    ndarray of shape (3,)
+        Force on the handle and moment about H.
+    """
+    _require(mech, "handle_wrench")
+    j = jacobian(mech, _as_poses(pose).reshape(3))
+    tau = np.asarray(forces, dtype=np.float64)
+    if tau.shape != (3,):
+        raise ValueError(f"forces must have shape (3,); got shape {tau.shape}")
+    return j.T @ tau
+
+
+def actuator_forces(mech: Rpr3, pose, wrench) -> np.ndarray:
+    """The actuator forces ``tau = J^-T F`` that render the handle wrench ``F``.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (3,)
+    wrench : array_like of shape (3,)
+        Wanted ``(f_x, f_y, m)``, moment about H.
+
+    Returns
+    -------
+    ndarray of shape (3,)
+
+    Raises
+    ------
+    SingularPoseError
+        When J is singular at the pose (no finite forces render every wrench there).
+    """
+    _require(mech, "actuator_forces")
+    x = _as_poses(pose).reshape(3)
+    j = jacobian(mech, x)
+    f = np.asarray(wrench, dtype=np.float64)
+    if f.shape != (3,):
+        raise ValueError(f"wrench must have shape (3,); got shape {f.shape}")
+    det = np.linalg.det(j) if np.all(np.isfinite(j)) else 0.0
+    if not abs(det) > _singular_tolerance(j):
+        raise SingularPoseError(
+            f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is singular"
+            f" (det J = {det:.3g}): the actuators cannot render every wrench there"
+        )
+    return np.linalg.solve(j.T, f)
+
+
+# ----------------------------------------------------------------------------------------------
+# Forward kinematics.
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BatchSolutions:
+    """Forward kinematics of many length triples.
+
+    Attributes
+    ----------
+    poses : ndarray of shape (m, 6, 3)
+        Row i holds ``count[i]`` poses, sorted by phi, then NaN.
+    det_j : ndarray of shape (m, 6)
+    count : ndarray of shape (m,)
+        Number of real assembly modes (0 when the lengths cannot be assembled).
+    """
+
+    poses: np.ndarray
+    det_j: np.ndarray
+    count: np.ndarray
+
+    def __getitem__(self, i: int) -> Solutions:
+        n = int(self.count[i])
+        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
+
+
+def _as_lengths(lengths) -> np.ndarray:
+    d = np.asarray(lengths, dtype=np.float64)
+    if d.ndim == 0 or d.shape[-1] != 3:
+        raise ValueError(f"lengths must have shape (..., 3); got shape {d.shape}")
+    if not np.all(np.isfinite(d)) or np.any(d <= 0):
+        raise ValueError("lengths must be finite and positive")
+    return d
+
+
+def forward_kinematics_batch(mech: Rpr3, lengths) -> BatchSolutions:
+    """Every real assembly mode for each row of ``lengths`` (m, 3); see :func:`forward_kinematics`.
+
+    Raises
+    ------
+    ValueError
+        If some lengths admit a continuum of poses (an architecture singularity of the design).
+    """
+    _require(mech, "forward_kinematics_batch")
+    d = np.ascontiguousarray(_as_lengths(lengths).reshape(-1, 3))
+    m = d.shape[0]
+    poses = np.full((m, _k.MAX_SOLUTIONS, 3), np.nan)
+    det_j = np.full((m, _k.MAX_SOLUTIONS), np.nan)
+    count = np.zeros(m, dtype=np.int64)
+    _k.fk_all_batch(mech.params, d, poses, det_j, count)
+    if np.any(count < 0):
+        bad = d[int(np.argmax(count < 0))]
+        raise ValueError(
+            f"lengths {bad.tolist()} admit a continuum of poses: this design is architecturally"
+            " singular (base and plate similar)"
+        )
+    return BatchSolutions(poses, det_j, count)
+
+
+def forward_kinematics(mech: Rpr3, lengths) -> Solutions:
+    """Every real assembly mode (up to six) for leg lengths ``(d1, d2, d3)``.
+
+    Eliminating the handle position leaves a trigonometric polynomial of degree 3 in phi, solved
+    as a degree-6 polynomial in ``z = exp(i phi)`` (so phi = +-pi is an ordinary angle). Each root
+    is polished by Newton's method on the closure equations and kept only if its inverse
+    kinematics reproduces the lengths to a relative residual of 1e-9. Leg limits are not
+    applied: use :func:`within_limits` on the lengths.
+
+    Unlike the thesis [1]_ (one local solution from an initial guess), every mode is returned.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    lengths : array_like of shape (3,)
+
+    Returns
+    -------
+    Solutions
+        Empty (``len == 0``) when the lengths cannot be assembled.
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> sol = forward_kinematics(mech, [6.0, 6.0, 6.0])
+    >>> len(sol)
+    2
+    >>> sol.poses.round(6)
+    array([[ 5.078393,  2.453317, -1.865581],
+           [ 4.921607,  2.453317,  1.865581]])
+    >>> bool(np.allclose(inverse_kinematics(mech, sol.poses), 6.0))
+    True
+    >>> len(forward_kinematics(mech, [3.0, 3.0, 9.0]))  # cannot be assembled
+    0
+    """
+    _require(mech, "forward_kinematics")
+    d = _as_lengths(lengths)
+    if d.shape != (3,):
+        raise ValueError(f"lengths must have shape (3,); got shape {d.shape}")
+    return forward_kinematics_batch(mech, d[None])[0]
+
+
+def track(mech: Rpr3, lengths, previous_pose, *, max_iter: int = 20) -> tuple[np.ndarray, int]:
+    """Tracking forward kinematics: the pose, in the previous pose's assembly mode, for new lengths.
+
+    Newton's method from the previous pose; for a haptic loop, where lengths change little
+    between samples. Lengths alone cannot tell a pose from its mirror across a fold
+    singularity: when the true motion crosses det J = 0, the solver keeps to the previous
+    aspect (a valid pose for those lengths, near the true one) or reports a failure;
+    ``TRACK_MODE_CHANGE`` flags the cases where Newton lands in the other aspect. For the loop
+    itself use :class:`Tracker` (no allocation per call) or call the kernel
+    ``samm.mechanisms.rpr3._kernels.track`` from compiled code.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    lengths : array_like of shape (3,)
+    previous_pose : array_like of shape (3,)
+    max_iter : int, default 20
+
+    Returns
+    -------
+    pose : ndarray of shape (3,)
+        The new pose, or the previous pose if the step failed.
+    status : int
+        ``TRACK_OK`` (0) on success; ``TRACK_NO_CONVERGENCE``, ``TRACK_MODE_CHANGE`` or
+        ``TRACK_SINGULAR`` otherwise.
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> d = inverse_kinematics(mech, [5.01, 3.0, 0.62])
+    >>> pose, status = track(mech, d, [5.0, 3.0, 0.6])
+    >>> status == TRACK_OK, pose.round(9).tolist()
+    (True, [5.01, 3.0, 0.62])
+    """
+    _require(mech, "track")
+    d = np.ascontiguousarray(_as_lengths(lengths), dtype=np.float64).reshape(3)
+    prev = np.ascontiguousarray(_as_poses(previous_pose, "previous_pose"), np.float64).reshape(3)
+    out = np.empty(3)
+    status = _k.track(mech.params, d, prev, out, int(max_iter))
+    return out, int(status)
+
+
+class Tracker:
+    """Stateful tracking forward kinematics for a haptic loop.
+
+    Holds the current pose in a preallocated array; :meth:`update` runs one Newton solve in place
+    (no allocation) and returns the status code.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (3,)
+        Starting pose (a pose of the assembly mode to follow).
+    max_iter : int, default 20
+
+    Attributes
+    ----------
+    pose : ndarray of shape (3,)
+        The latest pose (unchanged by a failed update).
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> tr = Tracker(mech, [5.0, 3.0, 0.6])
+    >>> tr.update(inverse_kinematics(mech, [5.0, 3.1, 0.61])) == TRACK_OK
+    True
+    >>> tr.pose.round(9).tolist()
+    [5.0, 3.1, 0.61]
+    """
+
+    __slots__ = ("_kernel", "_params", "max_iter", "pose")
+
+    def __init__(self, mech: Rpr3, pose, *, max_iter: int = 20):
+        _require(mech, "Tracker")
+        self._params = mech.params
+        self.pose = np.array(_as_poses(pose).reshape(3), dtype=np.float64)
+        self.max_iter = int(max_iter)
+        self._kernel = _k.track
+
+    def update(self, lengths: np.ndarray) -> int:
+        """Solve for new leg lengths; return the status code.
+
+        ``lengths`` should be a contiguous float64 ndarray of shape (3,) (the fast path: no
+        conversion, no allocation); anything else is converted first, which costs an
+        allocation (and a one-off compilation would otherwise land inside the loop).
+        """
+        if not (type(lengths) is np.ndarray and lengths.dtype is _F64
+                and lengths.shape == _SHAPE_3 and lengths.strides == _STRIDES_3):
+            lengths = np.ascontiguousarray(lengths, dtype=np.float64).reshape(3)
+        return self._kernel(self._params, lengths, self.pose, self.pose, self.max_iter)
+
+    @staticmethod
+    def describe(status: int) -> str:
+        """A sentence for a status code."""
+        return _TRACK_MESSAGES.get(int(status), f"unknown status {status}")

@@ -1,0 +1,89 @@
+"""The design variables of the planar 3-RPR mechanism and the thesis's design space.
+
+Design variables (the candidate table's first columns, in this order; angles in degrees in
+tables): ``base_p_x``, ``base_p_y``, ``base_q_x``, ``base_q_y``, ``base_r_x``, ``base_r_y``,
+``h1``, ``h2``, ``beta``, ``e``, ``alpha``, ``d_min``, ``d_max``.
+
+``space = "thesis"`` (3-RPR's default design space), method.md §2.1: P at the origin, Q on the
+x-axis from 0 to ``2 d_max + h2`` in steps of ``q_step``; R on the square grid ``-L + k r_step``
+over ``[-L, L]^2``, ``L = 2 d_max + h1``, keeping ``|R| <= d_max + h1 + d_max``. With the
+thesis's steps (1.1, 2.2) this is 21 x 317 = 6,657 designs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..base import ANGLE, LENGTH, DesignVariable, NamedSpace, SpaceOption, TableKey, VariableGroup
+from ..base import clean_grid as _clean
+from . import _kernels as _k
+
+__all__ = ["KEY_GROUPS", "RPR3_VARIABLES", "TABLE_KEYS", "THESIS_SPACE", "VARIABLES"]
+
+
+def _point(key: str, what: str, px: int) -> tuple[DesignVariable, DesignVariable]:
+    letter = key[-1].upper()
+    return (DesignVariable(f"{key}_x", LENGTH, f"{letter}_x", f"x of {what}", key, 0, px),
+            DesignVariable(f"{key}_y", LENGTH, f"{letter}_y", f"y of {what}", key, 1, px + 1))
+
+
+VARIABLES = (
+    *_point("base_p", "base joint P", _k.P_X),
+    *_point("base_q", "base joint Q", _k.Q_X),
+    *_point("base_r", "base joint R", _k.R_X),
+    DesignVariable("h1", LENGTH, "h1", "plate side AC", "h1", None, _k.H1),
+    DesignVariable("h2", LENGTH, "h2", "plate side AB", "h2", None, _k.H2),
+    DesignVariable("beta", ANGLE, "β", "plate angle at A", "beta", None, _k.BETA),
+    DesignVariable("e", LENGTH, "e", "handle offset from A", "e", None, _k.E),
+    DesignVariable("alpha", ANGLE, "α", "handle angle from AB", "alpha", None, _k.ALPHA),
+    DesignVariable("d_min", LENGTH, "d_min", "shortest leg", "d_min", None, _k.D_MIN),
+    DesignVariable("d_max", LENGTH, "d_max", "longest leg", "d_max", None, _k.D_MAX),
+)
+RPR3_VARIABLES = tuple(v.name for v in VARIABLES)
+
+TABLE_KEYS = (
+    TableKey("type", "choice", "type"),
+    TableKey("base_p", LENGTH, "base joint P"),
+    TableKey("base_q", LENGTH, "base joint Q"),
+    TableKey("base_r", LENGTH, "base joint R"),
+    TableKey("h1", LENGTH, "plate side AC, h1"),
+    TableKey("h2", LENGTH, "plate side AB, h2"),
+    TableKey("beta", ANGLE, "plate angle at A, β"),
+    TableKey("e", LENGTH, "handle offset, e"),
+    TableKey("alpha", ANGLE, "handle angle, α"),
+    TableKey("d_min", LENGTH, "shortest leg, d_min"),
+    TableKey("d_max", LENGTH, "longest leg, d_max"),
+)
+
+KEY_GROUPS = (
+    VariableGroup("Q", ("base_q_x", "base_q_y"), "base joint Q", "x, y"),
+    VariableGroup("R", ("base_r_x", "base_r_y"), "base joint R", "x, y"),
+)
+
+
+def _thesis(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
+    """Q on the x-axis, R on a square grid within reach (method.md §2.1)."""
+    q_step, r_step = options["q_step"], options["r_step"]
+    qs = _clean(np.arange(math.floor((2 * mech.d_max + mech.h2) / q_step + 1e-9) + 1) * q_step,
+                q_step)
+    half = 2 * mech.d_max + mech.h1
+    rs = _clean(-half + r_step * np.arange(math.floor(2 * half / r_step + 1e-9) + 1), r_step)
+    rx, ry = np.meshgrid(rs, rs, indexing="xy")  # R row by row: y outer, x inner
+    keep = np.hypot(rx, ry) <= 2 * mech.d_max + mech.h1 + 1e-9
+    r_pts = np.column_stack([rx[keep], ry[keep]])
+    q_col = np.repeat(qs, len(r_pts))
+    r_cols = np.tile(r_pts, (len(qs), 1))
+    return ("base_q_x", "base_r_x", "base_r_y"), [q_col, r_cols[:, 0], r_cols[:, 1]]
+
+
+THESIS_SPACE = NamedSpace(
+    name="thesis",
+    doc="the thesis's space (method.md §2.1): Q on the x-axis, R on a square grid within reach",
+    options=(SpaceOption("q_step", 1.1, LENGTH, "Q step (on the x-axis)"),
+             SpaceOption("r_step", 2.2, LENGTH, "R step (square grid)")),
+    sets=("base_q_x", "base_q_y", "base_r_x", "base_r_y"),
+    enumerate=_thesis,
+)
