@@ -377,7 +377,9 @@ class MechanismBase:
         -------
         ndarray of shape (n, len(base.params))
         """
-        values = np.asarray(values, dtype=np.float64).reshape(-1, len(names))
+        values = np.asarray(values, dtype=np.float64)
+        if values.ndim != 2 or values.shape[1] != len(names):
+            raise ValueError(f"values must have shape (n, {len(names)}); got {values.shape}")
         out = np.empty((values.shape[0], base.params.size))
         out[:] = base.params
         for j, name in enumerate(names):

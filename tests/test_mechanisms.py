@@ -1,0 +1,293 @@
+"""The mechanism registry and protocol: every registered mechanism has every protocol member
+and every map kernel (each reached by its own branch of the integer dispatch), its design
+variables pack into its kernel parameters, and the mechanism-specific public functions refuse
+another mechanism's geometry."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from samm import mechanisms
+from samm.errors import ConfigError, MechanismTypeError, NotAvailableError
+from samm.mechanisms import _dispatch
+from samm.mechanisms.base import KINEMATICS, MechanismBase, Solutions, protocol_problems
+from samm.mechanisms.rpr3 import Rpr3
+from samm.mechanisms.serial2r import Serial2R
+
+# One design and one reachable, non-singular pose per registered mechanism: a new mechanism
+# must add its own here (the first test fails until it does).
+EXAMPLES = {
+    "rpr3": ({"type": "rpr3", "base_q": [10.0, 0.0], "base_r": [5.0, 8.0], "beta": 70.0,
+              "alpha": 20.0}, [5.0, 3.0, math.radians(30.0)]),
+    "serial2r": ({"type": "serial2r", "a1": 2.0, "a2": 1.2, "elbow": "down"}, [1.5, 1.0]),
+}
+
+
+OTHERS = {"rpr3": {"type": "rpr3", "base_q": [3.0, 1.0], "base_r": [2.0, 4.0]},
+          "serial2r": {"type": "serial2r", "a1": 0.7, "a2": 0.4}}
+
+
+def _designs():
+    return [pytest.param(mechanisms.mechanism_from_table(table), np.array(pose), id=kind)
+            for kind, (table, pose) in EXAMPLES.items()]
+
+
+def test_every_registered_mechanism_has_an_example_and_the_whole_protocol():
+    registry = mechanisms.registered_mechanisms()
+    assert set(registry) == set(mechanisms.MECHANISM_TYPES) == set(EXAMPLES)
+    assert mechanisms.DEFAULT_TYPE in registry
+    ids = []
+    for kind, cls in registry.items():
+        assert cls.type == kind
+        assert protocol_problems(cls, kinematics=True) == [], kind
+        mech = mechanisms.mechanism_from_table(EXAMPLES[kind][0])
+        assert type(mech) is cls
+        ids.append(mech.kernel_id)
+    assert len(set(ids)) == len(ids)  # one id each
+    assert sorted(ids) == sorted(_dispatch.KERNEL_IDS)  # ... each with its dispatch branches
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_every_kernel_is_dispatched_to_the_mechanism_own(mech, pose):
+    kernels = importlib.import_module(f"samm.mechanisms.{mech.type}._kernels")
+    kind, p = mech.kernel_id, np.ascontiguousarray(mech.params)
+    phis = np.linspace(0.1, 0.9, 5)
+    for name in _dispatch.KERNELS:
+        assert callable(getattr(kernels, f"map_{name}")), name
+    table = kernels.map_prepare(p, phis)
+    np.testing.assert_array_equal(_dispatch.prepare(kind, p, phis), table)
+    assert _dispatch.box(kind, p) == kernels.map_box(p)
+    assert _dispatch.grid(kind, p) == kernels.map_grid(p)
+    assert _dispatch.span(kind, p, table, 1.0) == kernels.map_span(p, table, 1.0)
+    x, y = float(pose[0]), float(pose[1])
+    assert _dispatch.reject(kind, p, table, x, y) == kernels.map_reject(p, table, x, y)
+    got = _dispatch.point(kind, p, table, 2, x, y, phis[2])
+    assert got == kernels.map_point(p, table, 2, x, y, phis[2])
+    out_a, out_b = np.zeros(5), np.zeros(5)
+    assert (_dispatch.omega_all(kind, p, table, 0, 5, x, y, out_a)
+            == kernels.map_omega_all(p, table, 0, 5, x, y, out_b))
+    np.testing.assert_array_equal(out_a, out_b)
+    # ... and the kernel agrees with the mechanism's NumPy reference at the pose
+    ok, w = mech.reachable_manipulability(np.array([[x, y, phis[2]]]))
+    assert bool(got[0]) == bool(ok[0])
+    assert got[1] == pytest.approx(float(w[0]), rel=1e-9, abs=1e-12)
+
+
+def test_an_unknown_kernel_id_runs_no_mechanism():
+    p = np.ascontiguousarray(Serial2R(a1=1.0, a2=1.0).params)
+    phis = np.array([0.0])
+    table = _dispatch.prepare(99, p, phis)
+    assert _dispatch.reject(99, p, table, 0.5, 0.5)
+    assert _dispatch.point(99, p, table, 0, 1.0, 0.0, 0.0) == (False, 0.0)
+    x0, x1, y0, y1 = _dispatch.box(99, p)
+    assert x1 < x0
+    assert y1 < y0
+    with pytest.raises(ValueError, match="kernel id 99 has no map kernels"):
+        _dispatch.check_kernel_id(99)
+
+
+def test_the_sweep_refuses_an_unknown_kernel_id():
+    from samm.config import WorkspaceSettings
+    from samm.designs import DesignSpace
+    from samm.sweep import sweep_designs
+
+    @dataclass(frozen=True, kw_only=True)
+    class Stray(Serial2R):
+        @property
+        def kernel_id(self) -> int:
+            return 7
+
+    space = DesignSpace(("a1",), np.array([[1.0]]), Stray(a1=1.0, a2=1.0))
+    with pytest.raises(ValueError, match="kernel id 7"):
+        sweep_designs(space, 0, 1, WorkspaceSettings())
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_design_variables_pack_into_the_kernel_parameters(mech, pose):
+    cls = type(mech)
+    values = mech.variable_values()
+    assert list(values) == list(cls.variable_names())
+    names = cls.variable_names()
+    row = np.array([[values[n] for n in names]])
+    # every variable in table units packs back into exactly the design's parameters
+    np.testing.assert_array_equal(cls.pack(mech, names, row)[0], mech.params)
+    # ... from another design too, whose parameters fill only what no variable sets
+    other = mechanisms.mechanism_from_table(OTHERS[mech.type])
+    packed = cls.pack(other, names, row)[0]
+    covered = np.zeros(mech.params.size, dtype=bool)
+    covered[[v.param for v in cls.variables]] = True
+    np.testing.assert_array_equal(packed[covered], mech.params[covered])
+    np.testing.assert_array_equal(packed[~covered], other.params[~covered])
+    # changing one variable changes its table key, and only it
+    v = cls.variables[-1]
+    changed = mech.with_variables({v.name: values[v.name] * 0.5 + 1.0})
+    rebuilt = mechanisms.mechanism_from_table(changed)
+    assert rebuilt.variable_values()[v.name] == pytest.approx(values[v.name] * 0.5 + 1.0)
+    assert {k for k, val in changed.items() if val != mech.to_table()[k]} == {v.key}
+    assert not cls.invalid(mech.params[None])[0]
+    bad = np.array(mech.params)[None].copy()
+    bad[0, 0] = np.nan
+    assert cls.invalid(bad)[0]
+
+
+def test_invalid_designs_match_the_constructor(rng):
+    """The vectorized check flags exactly the packed designs the constructor refuses."""
+    base = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    names = ("h1", "e", "beta", "d_min", "d_max")
+    values = np.column_stack([rng.choice([-1.0, 0.0, 2.0], 300), rng.choice([-0.5, 0.0, 1.0], 300),
+                              rng.choice([0.0, 60.0, 180.0, 200.0], 300),
+                              rng.choice([0.0, 3.0, 12.0], 300), rng.choice([2.0, 10.0], 300)])
+    flagged = Rpr3.invalid(Rpr3.pack(base, names, values))
+    for row, bad in zip(values, flagged, strict=True):
+        table = base.with_variables(dict(zip(names, row.tolist(), strict=True)))
+        try:
+            Rpr3.from_table(table)
+            refused = False
+        except ConfigError:
+            refused = True
+        assert refused == bool(bad), row
+    assert flagged.any()
+    assert not flagged.all()
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_kinematics_behind_the_generic_interface_agree(mech, pose):
+    q = mech.ik(pose)
+    assert q.shape == (len(mech.actuators),)
+    assert mech.actuators_within_limits(q).shape == q.shape
+    sol = mech.fk(q)
+    assert isinstance(sol, Solutions)
+    assert len(sol) >= 1
+    k = int(np.argmin(np.linalg.norm(sol.poses - pose, axis=1)))
+    np.testing.assert_allclose(sol.poses[k], pose, atol=1e-9)  # the pose is one of them
+    assert sol.det_j[k] == pytest.approx(mech.det_j_at(pose), rel=1e-9)
+    tracked, status = mech.track_pose(q, pose)
+    assert status == 0
+    np.testing.assert_allclose(tracked, pose, atol=1e-9)
+    j = mech.jacobian_at(pose)
+    assert np.linalg.det(j) == pytest.approx(mech.det_j_at(pose), rel=1e-9)
+    # statics both ways are inverses, and power balances: tau . qdot = F . xdot
+    forces = np.linspace(1.0, 2.0, len(mech.actuators))
+    wrench = mech.wrench_from_forces(pose, forces)
+    assert wrench.shape == (len(mech.wrench),)
+    np.testing.assert_allclose(mech.forces_for_wrench(pose, wrench), forces, rtol=1e-9)
+    # finite differences of the inverse kinematics, dq/dx: the Jacobian in its convention
+    h = 1e-6
+    dq = np.column_stack([(mech.ik(pose + e) - mech.ik(pose - e)) / (2 * h)
+                          for e in h * np.eye(len(pose))])
+    expected = j if mech.jacobian_doc.startswith("qdot = J xdot") else np.linalg.inv(j)
+    np.testing.assert_allclose(dq, expected, atol=1e-6)
+    # ... and the statics balance power with it: tau . qdot = F . xdot for any velocity
+    for xdot in np.eye(len(pose)) + 0.3:
+        assert forces @ (dq @ xdot) == pytest.approx(wrench @ xdot, rel=1e-6)
+
+
+def test_a_mechanism_without_kinematics_says_so():
+    @dataclass(frozen=True, kw_only=True)
+    class Bare(MechanismBase):
+        a: float = 1.0
+        type: str = field(default="bare", init=False, repr=False)
+
+    bare = Bare()
+    for name in KINEMATICS:
+        method = getattr(bare, name)
+        args = {"ik": ([0, 0],), "actuators_within_limits": ([0],), "fk": ([0],),
+                "track_pose": ([0], [0]), "jacobian_at": ([0, 0],), "det_j_at": ([0, 0],),
+                "wrench_from_forces": ([0, 0], [0]), "forces_for_wrench": ([0, 0], [0])}[name]
+        with pytest.raises(NotAvailableError, match=r"is not available for mechanism bare$"):
+            method(*args)
+    with pytest.raises(NotAvailableError, match=r"^forward kinematics is not available"):
+        bare.fk([1.0])
+    problems = protocol_problems(Bare)
+    assert "Bare has no from_table" in problems
+    with pytest.raises(ValueError, match="cannot register"):
+        mechanisms.register_mechanism(Bare)
+    assert "bare" not in mechanisms.registered_mechanisms()
+
+
+RPR3_FUNCTIONS = ["inverse_kinematics", "jacobian", "manipulability", "plate_joints",
+                  "forward_kinematics", "forward_kinematics_batch", "within_limits"]
+
+
+@pytest.mark.parametrize("name", RPR3_FUNCTIONS)
+def test_rpr3_functions_refuse_another_mechanism(name):
+    from samm.mechanisms import rpr3
+
+    arm = Serial2R(a1=2.0, a2=1.0)
+    arg = [[6.0, 6.0, 6.0]] if name == "forward_kinematics_batch" else [6.0, 6.0, 6.0]
+    with pytest.raises(MechanismTypeError, match=rf"^{name} needs a 3-RPR design .* got a"
+                                                 r" Serial2R \(mechanism serial2r\)"):
+        getattr(rpr3, name)(arm, arg)
+    with pytest.raises(TypeError):  # also a TypeError, for callers that catch those
+        getattr(rpr3, name)(arm.params, arg)
+
+
+def test_rpr3_statics_tracking_refuse_another_mechanism():
+    from samm.mechanisms import rpr3
+
+    arm = Serial2R(a1=2.0, a2=1.0)
+    pose = [5.0, 3.0, 0.5]
+    for call, name in ((lambda: rpr3.handle_wrench(arm, pose, [1, 2, 3]), "handle_wrench"),
+                       (lambda: rpr3.actuator_forces(arm, pose, [1, 2, 3]), "actuator_forces"),
+                       (lambda: rpr3.track(arm, [6, 6, 6], pose), "track"),
+                       (lambda: rpr3.Tracker(arm, pose), "Tracker")):
+        with pytest.raises(MechanismTypeError, match=f"^{name} needs a 3-RPR design"):
+            call()
+    # the issue's case: no longer the 3-RPR kernel on the arm's three parameters
+    with pytest.raises(MechanismTypeError):
+        rpr3.forward_kinematics(arm, [6.0, 6.0, 6.0])
+
+
+@pytest.mark.parametrize("name", ["forward_kinematics", "inverse_kinematics", "jacobian",
+                                  "manipulability"])
+def test_serial2r_functions_refuse_another_mechanism(name):
+    from samm.mechanisms import serial2r
+
+    mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    with pytest.raises(MechanismTypeError, match=rf"^{name} needs a serial 2R arm .* got a Rpr3"
+                                                 r" \(mechanism rpr3\)"):
+        getattr(serial2r, name)(mech, [1.0, 0.5])
+
+
+def test_registry_lookups():
+    assert mechanisms.mechanism_class("rpr3") is Rpr3
+    assert mechanisms.mechanism_class(Serial2R) is Serial2R
+    assert mechanisms.mechanism_class(Serial2R(a1=1.0, a2=1.0)) is Serial2R
+    with pytest.raises(ConfigError, match=r"type = 'fivebar': unknown mechanism \(known: rpr3,"
+                                          r" serial2r\)"):
+        mechanisms.mechanism_class("fivebar")
+    with pytest.raises(ConfigError, match="unknown mechanism"):
+        mechanisms.mechanism_class(["rpr3"])
+    assert type(mechanisms.mechanism_from_table({"base_q": [1, 0], "base_r": [1, 1]})) is Rpr3
+    @dataclass(frozen=True, kw_only=True)
+    class Other(Serial2R):
+        pass
+
+    with pytest.raises(ValueError, match="already registered"):
+        mechanisms.register_mechanism(Other)
+    assert mechanisms.register_mechanism(Serial2R) is Serial2R  # registering again is a no-op
+
+
+def test_descriptions():
+    mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    assert mech.describe() == "P=(0, 0) Q=(10, 0) R=(5, 8), legs 3..10"
+    row = {"base_q_x": 2.2, "base_q_y": 0.0, "base_r_x": 2.2, "base_r_y": 2.2}
+    assert Rpr3.describe_row(row, "in") == "Q = (2.2, 0), R = (2.2, 2.2) in"
+    assert Rpr3.describe_row(row) == "Q = (2.2, 0), R = (2.2, 2.2)"
+    assert Rpr3.key_variables() == ("base_q_x", "base_q_y", "base_r_x", "base_r_y")
+    assert Serial2R(a1=2.0, a2=1.0).describe() == "links a1=2, a2=1, elbow up"
+    assert Serial2R.describe_row({"a1": 2.0, "a2": 1.5}, "mm") == "a1 = 2, a2 = 1.5 mm"
+
+    @dataclass(frozen=True, kw_only=True)
+    class Keyless(Rpr3):  # no key groups: every variable names the design, with its unit
+        key_groups = ()
+
+    text = Keyless.describe_row({v.name: 1.0 for v in Rpr3.variables}, "in")
+    assert "β = 1°" in text
+    assert "h1 = 1 in" in text
+    assert text.count(" = ") == 13
