@@ -247,7 +247,7 @@ def test_the_checker_sees_samms_own_imports():
     """A guard against a checker that finds nothing: known edges of today's code are seen."""
     edges = {(imp.source, imp.target, imp.module_level) for imp in collect_imports(SRC)}
     assert ("samm.sweep._kernels", "samm._jit", True) in edges
-    assert ("samm.mechanisms.rpr3", "samm.errors", True) in edges
+    assert ("samm.mechanisms.rpr3.geometry", "samm.errors", True) in edges
     assert any(src == "samm.cli" and not level for src, _, level in edges)
 
 

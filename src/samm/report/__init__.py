@@ -16,7 +16,7 @@ embedded as PNG data URIs and link their files in ``figures/``. It shows
   inscribed disc (Table 4-8);
 - the characteristics in points and physical units at the final step (Table 4-5; its physical
   areas, Table 4-7, convert points inconsistently), the ratios to the best and trade-off scores
-  (Table 4-6), ranks and base coordinates (Table 4-9);
+  (Table 4-6), ranks and the designs' variables (Table 4-9);
 - a fixed-phi map of the top design at mid orientation range (Figures 2-5, 2-7);
 - the grid convergence of the kept set: which kept designs are still Pareto-optimal among the
   kept at the final step, how far their characteristics moved, and with ``samm optimize
@@ -114,8 +114,7 @@ def _draw_figures(run: RunData, space, runner):
         if j is None:
             continue
         rank = int(row["rank"])
-        title = (f"Rank {rank}: design {d}    Q = ({row['base_q_x']:g}, {row['base_q_y']:g}),"
-                 f" R = ({row['base_r_x']:g}, {row['base_r_y']:g}) {unit}")
+        title = f"Rank {rank}: design {d}    {space.mechanism_class.describe_row(row, unit)}"
         tasks.append(DesignTask(f"design-{rank}", f"design-{rank:02d}-{d}", cache[d], j, units,
                                 title))
     runner.submit(tasks)
