@@ -25,12 +25,12 @@ import pytest
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
-from samm.sweep import engine as sweep  # noqa: E402
 from samm.cli import main  # noqa: E402
 from samm.config import load_study  # noqa: E402
 from samm.designs import RPR3_VARIABLES, design_space  # noqa: E402
 from samm.evaluation import evaluate  # noqa: E402
 from samm.sweep import CHARACTERISTICS, candidate_columns, run_sweep, sweep_designs  # noqa: E402
+from samm.sweep import engine as sweep  # noqa: E402
 
 SAMM = [sys.executable, "-m", "samm"]
 

@@ -30,6 +30,7 @@ from typing import Any
 from ._checks import finite_number, positive_number
 from ._units import tidy_degrees
 from .errors import ConfigError
+from .maps.layers import check_layer_names, check_layer_options, layer_option_names
 from .mechanisms import mechanism_from_table
 
 __all__ = [
@@ -71,6 +72,13 @@ class WorkspaceSettings:
         Orientation range sampled from phi_min to phi_max in steps of phi_step (radians).
     threshold : float
         Ill-conditioning threshold T on |det J| (thesis: 0.1).
+    layers : tuple of str
+        Extra map layers to compute and summarize per workspace
+        (:func:`samm.maps.layers.extra_layers`, e.g. ``("conditioning",)``); none by default.
+    characteristic_length : float or None
+        The length L dividing the 3-RPR Jacobian's phi column for the ``conditioning`` layer,
+        in the study's length unit; None: the mechanism's default
+        (:func:`samm.mechanisms.rpr3.characteristic_length`).
     """
 
     h_step: float = 1.0 / 1.76
@@ -79,15 +87,31 @@ class WorkspaceSettings:
     phi_max: float = math.radians(90.1)
     phi_step: float = math.radians(1.0)
     threshold: float = 0.1
+    layers: tuple[str, ...] = ()
+    characteristic_length: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "layers", check_layer_names(self.layers, "workspace.layers"))
+        try:
+            options = check_layer_options(self.layer_options())
+        except ConfigError as exc:
+            raise exc.with_prefix("workspace") from None
+        for key, value in options.items():
+            object.__setattr__(self, key, value)
+
+    def layer_options(self) -> dict[str, float | None]:
+        """The options of the layers (:attr:`samm.maps.layers.Layer.options`), by name."""
+        return {key: getattr(self, key) for key in layer_option_names()}
 
     _DEGREES = ("phi_min", "phi_max", "phi_step")
 
     @classmethod
     def from_table(cls, table: Mapping[str, object]) -> WorkspaceSettings:
         """Validate a ``[workspace]`` table (angles in degrees)."""
-        known = ("h_step", "final_h_step", "phi_min", "phi_max", "phi_step", "threshold")
+        known = ("h_step", "final_h_step", "phi_min", "phi_max", "phi_step", "threshold",
+                 "layers", "characteristic_length")
         _check_keys("workspace", table, known)
-        kw: dict[str, float] = {}
+        kw: dict[str, Any] = {}
         for key in ("h_step", "final_h_step", "phi_step"):
             if key in table:
                 kw[key] = positive_number(f"workspace.{key}", table[key])
@@ -102,6 +126,15 @@ class WorkspaceSettings:
         for key in cls._DEGREES:
             if key in kw:
                 kw[key] = math.radians(kw[key])
+        if "layers" in table:
+            layers = table["layers"]
+            if not isinstance(layers, list | tuple):
+                raise ConfigError("workspace.layers", layers, 'must be a list of layer names like'
+                                  ' ["conditioning"]')
+            kw["layers"] = tuple(layers)
+        if "characteristic_length" in table:
+            kw["characteristic_length"] = positive_number("workspace.characteristic_length",
+                                                          table["characteristic_length"])
         out = cls(**kw)
         if out.phi_min > out.phi_max:
             raise ConfigError(
@@ -110,7 +143,7 @@ class WorkspaceSettings:
             )
         return out
 
-    def to_table(self) -> dict[str, float]:
+    def to_table(self) -> dict[str, object]:
         """The settings as a ``[workspace]`` table (angles in degrees)."""
         return {
             "h_step": self.h_step,
@@ -119,6 +152,10 @@ class WorkspaceSettings:
             "phi_max": tidy_degrees(self.phi_max),
             "phi_step": tidy_degrees(self.phi_step),
             "threshold": self.threshold,
+            # Only when set, so that a study without layers keeps its table (and run hash).
+            **({"layers": list(self.layers)} if self.layers else {}),
+            **({"characteristic_length": self.characteristic_length}
+               if self.characteristic_length is not None else {}),
         }
 
 

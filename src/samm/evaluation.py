@@ -12,7 +12,7 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -21,6 +21,7 @@ from ._units import tidy_degrees
 from .config import WorkspaceSettings
 from .maps import ManipulabilityMap, phi_range_map
 from .workspaces import Workspaces, characterize, label
+from .workspaces.layers import characterize_layers
 
 __all__ = ["Evaluation", "evaluate"]
 
@@ -34,11 +35,15 @@ class Evaluation:
     mechanism : Mechanism
     settings : WorkspaceSettings
     map : ManipulabilityMap
-        The phi-range map (mean omega where usable, 0 elsewhere).
+        The phi-range map (mean omega where usable, 0 elsewhere), with the extra layers of
+        ``settings.layers``.
     labels : ndarray of shape (ny, nx)
         Workspace labels of the map (0: unusable); see :func:`samm.workspaces.label`.
     workspaces : Workspaces
         One entry per workspace, largest first.
+    layer_characteristics : dict of str to ndarray
+        Each extra layer summarized over each workspace, in the order of ``workspaces``
+        (:func:`samm.workspaces.layers.characterize_layers`); empty without extra layers.
     """
 
     mechanism: Any
@@ -46,11 +51,20 @@ class Evaluation:
     map: ManipulabilityMap
     labels: np.ndarray
     workspaces: Workspaces
+    layer_characteristics: dict = field(default_factory=dict)
+
+    def workspace_rows(self) -> list[dict[str, int | float]]:
+        """One dict per workspace: its characteristics, then its per-layer ones."""
+        rows = self.workspaces.rows()
+        for name, column in self.layer_characteristics.items():
+            for row, value in zip(rows, column.tolist(), strict=True):
+                row[name] = value
+        return rows
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready summary: design, map settings and the workspaces (angles in degrees)."""
         m = self.map
-        return {
+        out = {
             "design": self.mechanism.to_table(),
             "map": {
                 "step": m.step,
@@ -63,8 +77,11 @@ class Evaluation:
                 "threshold": m.threshold,
                 "usable_points": int(np.count_nonzero(m.values)),
             },
-            "workspaces": self.workspaces.rows(),
+            "workspaces": self.workspace_rows(),
         }
+        if m.layers:
+            out["map"]["layers"] = list(m.layers)
+        return out
 
     def pose_inside_largest(self) -> np.ndarray | None:
         """A pose inside the largest workspace: its inscribed disc's centre, mid phi range."""
@@ -94,8 +111,11 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
     """
     settings = WorkspaceSettings() if settings is None else settings
     step = settings.h_step if step is None else step
+    layers = settings.layers
     m = phi_range_map(mech, step=step, phi_min=settings.phi_min, phi_max=settings.phi_max,
-                      phi_step=settings.phi_step, threshold=settings.threshold)
+                      phi_step=settings.phi_step, threshold=settings.threshold, layers=layers,
+                      layer_options=settings.layer_options() if layers else None)
     labels, signs = label(m.values)
     ws = characterize(m.values, labels, signs, step=m.step, origin=m.origin)
-    return Evaluation(mech, settings, m, labels, ws)
+    extra = characterize_layers(m.layers, labels, ws) if layers else {}
+    return Evaluation(mech, settings, m, labels, ws, extra)

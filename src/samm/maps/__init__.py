@@ -1,4 +1,4 @@
-"""Manipulability maps of one design (method.md §2.2), for any mechanism.
+"""Manipulability maps of one design (method.md §2.2), for any mechanism, with named layers.
 
 Two maps over the square grid of handle locations ``x = cx - L + k s`` (k = 0, 1, ... while
 x <= cx + L; the same for y), with (cx, cy) and L from the mechanism:
@@ -9,6 +9,15 @@ x <= cx + L; the same for y), with (cx, cy) and L from the mechanism:
   crossed); the value is then the mean of omega over the samples, else 0 (unusable).
 
 Arrays are indexed ``values[iy, ix]`` (rows are y), as images are.
+
+det J is the maps' primary layer. Either map can also carry extra layers
+(:mod:`samm.maps.layers`, e.g. ``layers=["conditioning"]``): per-pose quantities evaluated
+where the location is usable (phi-range map) or reachable (fixed-phi map), reduced over the
+orientations as each layer says, NaN elsewhere; they never change ``values``.
+
+The package holds the public API (here), the Numba kernels (:mod:`samm.maps._kernels`), their
+plain NumPy references (:mod:`samm.maps._reference`), the grid helpers (:mod:`samm.maps._grid`)
+and the layer registry (:mod:`samm.maps.layers`).
 
 References
 ----------
@@ -22,180 +31,47 @@ Examples
 >>> m = phi_range_map(mech, step=0.3)
 >>> m.values.shape, len(m.phis)
 ((147, 147), 91)
+>>> m = phi_range_map(mech, step=0.6, layers=["conditioning"])
+>>> bool(((m.layer("conditioning") > 0) == (m.values != 0)).all())
+True
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
 
 import numpy as np
-from numba import prange
 
-from .._jit import jit
-from ..mechanisms import _dispatch as _kernels
+from ..mechanisms import _dispatch as _mech_kernels
+from . import layers
+from ._grid import check_order, check_step, grid_axis, handle_grid, phi_samples
+from ._kernels import (
+    EARLY_CHECKS,
+    _fixed_phi_kernel,
+    _fixed_phi_layers_kernel,
+    _phi_range_kernel,
+    _phi_range_layers_kernel,
+    check_layers,
+    location_layers,
+    location_value,
+)
+from ._reference import _fixed_phi_map_reference, _phi_range_map_reference  # noqa: F401
+from ._result import ManipulabilityMap
 
-__all__ = ["ManipulabilityMap", "check_step", "fixed_phi_map", "grid_axis", "phi_range_map",
-           "phi_samples"]
-
-
-def grid_axis(center: float, half_width: float, step: float) -> np.ndarray:
-    """Grid coordinates ``center - L + k step`` for k = 0, 1, ... while <= center + L.
-
-    A tolerance of 1e-9 steps keeps the last point when rounding would drop it.
-    """
-    check_step("step", step)
-    n = math.floor(2.0 * half_width / step + 1e-9) + 1
-    return center - half_width + step * np.arange(n)
-
-
-def phi_samples(phi_min: float, phi_max: float, phi_step: float) -> np.ndarray:
-    """Orientations ``phi_min + k phi_step`` while <= phi_max (radians; 1e-9-step tolerance)."""
-    check_step("phi_step", phi_step)
-    if phi_max < phi_min:
-        raise ValueError(f"phi_min ({phi_min}) must not exceed phi_max ({phi_max})")
-    n = math.floor((phi_max - phi_min) / phi_step + 1e-9) + 1
-    return phi_min + phi_step * np.arange(n)
+__all__ = ["EARLY_CHECKS", "ManipulabilityMap", "check_order", "check_step", "fixed_phi_map",
+           "grid_axis", "handle_grid", "layers", "location_layers", "location_value",
+           "phi_range_map", "phi_samples"]
 
 
-def check_step(name: str, step: float) -> None:
-    """ValueError unless ``step`` is a positive finite number."""
-    if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {step!r}")
-
-
-@dataclass(frozen=True, eq=False)
-class ManipulabilityMap:
-    """A map over the handle grid.
-
-    Attributes
-    ----------
-    values : ndarray of shape (ny, nx)
-        ``values[iy, ix]`` at (xs[ix], ys[iy]); meaning depends on the map (see module doc).
-    xs : ndarray of shape (nx,)
-    ys : ndarray of shape (ny,)
-    step : float
-        Grid step.
-    phis : ndarray of shape (n_phi,)
-        The plate angles sampled (radians); one element for a fixed-phi map.
-    threshold : float
-        The ill-conditioning threshold T used (0 for a fixed-phi map).
-    """
-
-    values: np.ndarray
-    xs: np.ndarray
-    ys: np.ndarray
-    step: float
-    phis: np.ndarray
-    threshold: float
-
-    @property
-    def origin(self) -> tuple[float, float]:
-        """Physical coordinates of ``values[0, 0]``."""
-        return (float(self.xs[0]), float(self.ys[0]))
-
-    @property
-    def extent(self) -> tuple[float, float, float, float]:
-        """(x_min, x_max, y_min, y_max) of the cells, for ``imshow(extent=...)``."""
-        h = self.step / 2
-        return (self.xs[0] - h, self.xs[-1] + h, self.ys[0] - h, self.ys[-1] + h)
-
-
-def _grid(mech, step: float) -> tuple[np.ndarray, np.ndarray]:
-    cx, cy = mech.grid_center()
-    half = mech.grid_half_width()
-    return grid_axis(cx, half, step), grid_axis(cy, half, step)
-
-
-# ----------------------------------------------------------------------------------------------
-# Kernels: generic over the mechanism, whose kernels are reached through mechanisms._dispatch.
-# ----------------------------------------------------------------------------------------------
-EARLY_CHECKS = 8  # orientations checked one by one (with early exit) before the vectorized rest
-
-
-@jit(inline="always")
-def location_value(kind, params, table, x, y, phis, threshold, scratch, use_reject=True,
-                   early=EARLY_CHECKS):
-    """The phi-range map's value at one handle location (0 if unusable); see the module doc.
-
-    The first few orientations (in checking order) are tried one at a time, since most
-    locations fail there; a location that passes them has the rest computed in one
-    vectorizable loop into ``scratch`` (length >= len(phis)). ``use_reject=False`` skips the
-    mechanism's cheap reach bound and ``early=len(phis)`` checks every orientation one by one
-    (same result, for benchmarks).
-    """
-    if use_reject and _kernels.reject(kind, params, table, x, y):
-        return 0.0
-    n = phis.shape[0]
-    m = min(n, early)
-    total = 0.0
-    sign = 0.0
-    for k in range(m):
-        ok, w = _kernels.point(kind, params, table, k, x, y, phis[k])
-        # |w| >= T and one sign over the range; w == 0 (T = 0) has no sign: unusable.
-        if not ok or not (abs(w) >= threshold) or w == 0.0:
-            return 0.0
-        s = 1.0 if w > 0.0 else -1.0
-        if k == 0:
-            sign = s
-        elif s != sign:
-            return 0.0
-        total += w
-    if n > m:
-        if not _kernels.omega_all(kind, params, table, m, n, x, y, scratch):
-            return 0.0
-        for k in range(m, n):
-            w = scratch[k]
-            if not (abs(w) >= threshold) or w == 0.0 or (w > 0.0) != (sign > 0.0):
-                return 0.0
-            total += w
-    return total / n
-
-
-@jit(parallel=True)
-def _phi_range_kernel(kind, params, table, xs, ys, phis, threshold, out):
-    for iy in prange(ys.shape[0]):
-        y = ys[iy]
-        scratch = np.empty(phis.shape[0])
-        lo, hi = _kernels.span(kind, params, table, y)
-        for ix in range(xs.shape[0]):
-            x = xs[ix]
-            if x < lo or x > hi:
-                out[iy, ix] = 0.0
-            else:
-                out[iy, ix] = location_value(kind, params, table, x, y, phis, threshold,
-                                             scratch)
-
-
-def check_order(n: int) -> np.ndarray:
-    """The order in which the phi samples are checked: both ends, then ever finer midpoints.
-
-    A location usually fails at the ends of the range first; every order gives the same map
-    (all samples must pass), so this only makes the failures cheaper.
-    """
-    order = [0] if n == 1 else [0, n - 1]
-    seen = set(order)
-    level = [(0, n - 1)]
-    while level:
-        nxt = []
-        for lo, hi in level:
-            if hi - lo < 2:
-                continue
-            mid = (lo + hi) // 2
-            if mid not in seen:
-                seen.add(mid)
-                order.append(mid)
-            nxt += [(lo, mid), (mid, hi)]
-        level = nxt
-    return np.array(order, dtype=np.int64)
-
-
-@jit(parallel=True)
-def _fixed_phi_kernel(kind, params, table, xs, ys, phi, out):
-    for iy in prange(ys.shape[0]):
-        for ix in range(xs.shape[0]):
-            ok, w = _kernels.point(kind, params, table, 0, xs[ix], ys[iy], phi)
-            out[iy, ix] = w if ok else np.nan
+def _layers(mech, names, layer_options):
+    """(names, ids, reduces, per-design constants) of the extra layers asked for."""
+    names = layers.check_layer_names(names)
+    ids, reduces, args = layers.pack_layers(names, layer_options)
+    if not names:
+        return names, ids, reduces, args
+    consts = check_layers(mech.kernel_id, mech.params, ids, args)
+    return names, ids, reduces, consts
 
 
 def phi_range_map(
@@ -206,6 +82,8 @@ def phi_range_map(
     phi_max: float = math.radians(90.1),
     phi_step: float = math.radians(1.0),
     threshold: float = 0.1,
+    layers: Iterable[str] = (),
+    layer_options: Mapping[str, float | None] | None = None,
 ) -> ManipulabilityMap:
     """The phi-range manipulability map of one design (method.md §2.2).
 
@@ -219,57 +97,66 @@ def phi_range_map(
         Orientation samples, radians (defaults: the thesis's 0.1 deg to 90.1 deg by 1 deg).
     threshold : float
         Ill-conditioning threshold T >= 0 on |omega| (thesis: 0.1).
+    layers : iterable of str, optional
+        Extra layers to compute (:func:`samm.maps.layers.extra_layers`), e.g.
+        ``["conditioning"]``; none by default.
+    layer_options : mapping, optional
+        The layers' options (:attr:`samm.maps.layers.Layer.options`), e.g.
+        ``{"characteristic_length": 2.0}``; an option left out or None takes the mechanism's
+        default.
 
     Returns
     -------
     ManipulabilityMap
-        ``values`` holds the mean omega where usable, 0 elsewhere.
+        ``values`` holds the mean omega where usable, 0 elsewhere; ``layers`` the extra layers,
+        each reduced over phi where usable, NaN elsewhere.
+
+    Raises
+    ------
+    ValueError
+        For a bad step, orientation range or threshold.
+    ConfigError
+        For an unknown layer or a bad layer option (naming it).
     """
     if not (math.isfinite(threshold) and threshold >= 0):
         raise ValueError(f"threshold must be finite and >= 0, got {threshold!r}")
-    xs, ys = _grid(mech, step)
+    names, ids, reduces, consts = _layers(mech, layers, layer_options)
+    xs, ys = handle_grid(mech, step)
     phis = phi_samples(phi_min, phi_max, phi_step)
     checked = phis[check_order(phis.size)]
-    table = _kernels.prepare(mech.kernel_id, mech.params, checked)
+    table = _mech_kernels.prepare(mech.kernel_id, mech.params, checked)
     out = np.empty((ys.size, xs.size))
     _phi_range_kernel(mech.kernel_id, mech.params, table, xs, ys, checked, float(threshold), out)
-    return ManipulabilityMap(out, xs, ys, float(step), phis, float(threshold))
+    extra = {}
+    if names:
+        lay = np.empty((len(names), ys.size, xs.size))
+        _phi_range_layers_kernel(mech.kernel_id, mech.params, table, xs, ys, checked, out, ids,
+                                 reduces, consts, lay)
+        extra = {name: lay[i] for i, name in enumerate(names)}
+    return ManipulabilityMap(out, xs, ys, float(step), phis, float(threshold), extra)
 
 
-def fixed_phi_map(mech, phi: float, *, step: float) -> ManipulabilityMap:
+def fixed_phi_map(mech, phi: float, *, step: float, layers: Iterable[str] = (),
+                  layer_options: Mapping[str, float | None] | None = None) -> ManipulabilityMap:
     """Signed omega = det J over the handle grid at plate angle ``phi`` (radians).
 
     Unreachable locations (a joint beyond its limits) hold NaN. The thesis draws these maps as
     contours of det J with the singular curve (omega = 0) and the unreachable region (Figures 2-5
-    and 2-7 [1]_).
+    and 2-7 [1]_). Extra ``layers`` (with ``layer_options``, as for :func:`phi_range_map`)
+    hold their per-pose value at the reachable locations, NaN elsewhere.
     """
     if not math.isfinite(phi):
         raise ValueError(f"phi must be finite, got {phi!r}")
-    xs, ys = _grid(mech, step)
+    names, ids, _, consts = _layers(mech, layers, layer_options)
+    xs, ys = handle_grid(mech, step)
     phis = np.array([float(phi)])
-    table = _kernels.prepare(mech.kernel_id, mech.params, phis)
+    table = _mech_kernels.prepare(mech.kernel_id, mech.params, phis)
     out = np.empty((ys.size, xs.size))
     _fixed_phi_kernel(mech.kernel_id, mech.params, table, xs, ys, float(phi), out)
-    return ManipulabilityMap(out, xs, ys, float(step), phis, 0.0)
-
-
-# ----------------------------------------------------------------------------------------------
-# Plain NumPy references (tests compare the kernels with these; benchmarks report the ratio).
-# ----------------------------------------------------------------------------------------------
-def _phi_range_map_reference(mech, *, step, phi_min, phi_max, phi_step, threshold):
-    xs, ys = _grid(mech, step)
-    phis = phi_samples(phi_min, phi_max, phi_step)
-    gy, gx, gp = np.meshgrid(ys, xs, phis, indexing="ij")
-    ok, w = mech.reachable_manipulability(np.stack([gx, gy, gp], axis=-1))
-    good = ok & (np.abs(w) >= threshold) & (w != 0)
-    one_sign = np.all(w > 0, axis=-1) | np.all(w < 0, axis=-1)
-    usable = np.all(good, axis=-1) & one_sign
-    values = np.where(usable, np.where(usable[..., None], w, 0.0).mean(axis=-1), 0.0)
-    return ManipulabilityMap(values, xs, ys, float(step), phis, float(threshold))
-
-
-def _fixed_phi_map_reference(mech, phi, *, step):
-    xs, ys = _grid(mech, step)
-    gy, gx = np.meshgrid(ys, xs, indexing="ij")
-    ok, w = mech.reachable_manipulability(np.stack([gx, gy, np.full_like(gx, phi)], axis=-1))
-    return ManipulabilityMap(np.where(ok, w, np.nan), xs, ys, float(step), np.array([phi]), 0.0)
+    extra = {}
+    if names:
+        lay = np.empty((len(names), ys.size, xs.size))
+        _fixed_phi_layers_kernel(mech.kernel_id, mech.params, table, xs, ys, phis, out, ids,
+                                 consts, lay)
+        extra = {name: lay[i] for i, name in enumerate(names)}
+    return ManipulabilityMap(out, xs, ys, float(step), phis, 0.0, extra)

@@ -24,16 +24,33 @@ Each mechanism supplies five kernels, registered below under its ``kernel_id``:
 ``grid(params) -> (cx, cy, half_width)``
     The square of handle locations a design's map covers (its ``grid_center()`` and
     ``grid_half_width()``), for the sweep, where every design has its own.
+
+and, for each map layer (:mod:`samm.maps.layers`; ids in :mod:`samm.mechanisms._layer_ids`),
+two more, reached through :func:`layer_prepare` and :func:`layer_point`:
+
+``layer_<name>_prepare(params, args, consts) -> bool``
+    Per-design constants of the layer into ``consts`` (length ``N_LAYER_ARGS``), from its
+    arguments ``args`` (the study's options, 0 meaning "the mechanism's default").
+``layer_<name>(params, table, consts, j, x, y, phi) -> float``
+    The layer's value at pose (x, y, phis[j]), a pose known to be usable.
+
+The layer switch has an explicit branch per mechanism and per layer: an unknown pair makes
+``layer_prepare`` return False (the generic kernels raise on it before their parallel loops, since
+raising inside one would serialize it) and ``layer_point`` return NaN.
 """
 
 from __future__ import annotations
 
+import math
+
 from .._jit import jit
 from ._ids import RPR3, SERIAL2R
+from ._layer_ids import CONDITIONING, DET_J
 from .rpr3 import _kernels as _rpr3
 from .serial2r import _kernels as _serial2r
 
-__all__ = ["RPR3", "SERIAL2R", "box", "grid", "omega_all", "point", "prepare", "reject", "span"]
+__all__ = ["RPR3", "SERIAL2R", "box", "grid", "layer_point", "layer_prepare", "omega_all", "point",
+           "prepare", "reject", "span"]
 
 
 
@@ -84,3 +101,37 @@ def omega_all(kind, params, table, k0, n, x, y, out):
     if kind == RPR3:
         return _rpr3.map_omega_all(params, table, k0, n, x, y, out)
     return _serial2r.map_omega_all(params, table, k0, n, x, y, out)
+
+
+@jit(inline="always")
+def layer_prepare(kind, layer, params, args, consts):
+    if kind == RPR3:
+        if layer == DET_J:
+            return _rpr3.layer_det_j_prepare(params, args, consts)
+        if layer == CONDITIONING:
+            return _rpr3.layer_conditioning_prepare(params, args, consts)
+        return False
+    if kind == SERIAL2R:
+        if layer == DET_J:
+            return _serial2r.layer_det_j_prepare(params, args, consts)
+        if layer == CONDITIONING:
+            return _serial2r.layer_conditioning_prepare(params, args, consts)
+        return False
+    return False
+
+
+@jit(inline="always")
+def layer_point(kind, layer, params, table, consts, j, x, y, phi):
+    if kind == RPR3:
+        if layer == DET_J:
+            return _rpr3.layer_det_j(params, table, consts, j, x, y, phi)
+        if layer == CONDITIONING:
+            return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
+        return math.nan
+    if kind == SERIAL2R:
+        if layer == DET_J:
+            return _serial2r.layer_det_j(params, table, consts, j, x, y, phi)
+        if layer == CONDITIONING:
+            return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
+        return math.nan
+    return math.nan

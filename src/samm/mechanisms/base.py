@@ -8,6 +8,8 @@ A mechanism's geometry object (a frozen dataclass) provides:
 - ``kernel_id``: the index of its Numba map kernels in :mod:`samm.mechanisms._dispatch`;
 - ``reachable_manipulability(poses)``: a plain NumPy version of the pointwise kernel (the
   reference the tests and benchmarks compare the kernels with);
+- ``pose_layer(name, poses, options)``: a plain NumPy version of each map layer's per-pose
+  kernel (:mod:`samm.maps.layers`), the reference of the layer kernels;
 - ``drawing(pose)``: points and segments to draw the device at a pose.
 
 The maps (:mod:`samm.maps`) and workspaces (:mod:`samm.workspaces`) never name a mechanism.
@@ -62,5 +64,7 @@ class Mechanism(Protocol):
     def kernel_id(self) -> int: ...
 
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def pose_layer(self, name: str, poses, options=None) -> np.ndarray: ...
 
     def drawing(self, pose) -> Drawing: ...

@@ -2,7 +2,8 @@
 
 Generic over the mechanism (its kernels are reached through :mod:`samm.mechanisms._dispatch`); one
 design per parallel iteration, each mapped only inside its ``box`` of usable locations, then
-labelled and characterized without leaving compiled code.
+labelled and characterized without leaving compiled code; extra map layers, when asked for, are
+evaluated at the usable locations and summarized per workspace in the same pass.
 """
 
 from __future__ import annotations
@@ -13,23 +14,31 @@ import numpy as np
 from numba import prange
 
 from .._jit import jit
-from ..maps import EARLY_CHECKS, location_value
+from ..maps import EARLY_CHECKS, location_layers, location_value
+from ..maps._kernels import check_layers, layer_constants
 from ..mechanisms import _dispatch as _kernels
 from ..workspaces import N_COLUMNS, _characterize_kernel, _label_kernel
+from ..workspaces.layers import _layer_summary_kernel
 
 __all__ = ["sweep_chunk"]
 
 
 @jit(parallel=True)
-def sweep_chunk(kind, params, step, phis, threshold, rows, counts, flags=15):
+def sweep_chunk(kind, params, step, phis, threshold, layer_ids, reduces, layer_args, rows,
+                counts, flags=15):
     """Characterize the workspaces of every design (row of ``params``).
 
     Each design is mapped on its own handle grid (``grid`` of its mechanism, sampled as
     :func:`samm.maps.grid_axis` does); ``phis`` are the orientations in the order they are
     checked (:func:`samm.maps.check_order`).
     Writes up to ``rows.shape[1]`` workspaces per design into ``rows`` (n, capacity,
-    N_COLUMNS), sorted largest first, and their number into ``counts``; a design with more
-    workspaces than that gets ``-count`` (the caller redoes it with room to spare).
+    N_COLUMNS + 2 n_layers), sorted largest first, and their number into ``counts``; a design
+    with more workspaces than that gets ``-count`` (the caller redoes it with room to spare).
+
+    Extra layers (``layer_ids``, ``reduces``, ``layer_args`` as
+    :func:`samm.maps.layers.pack_layers` gives them; empty for none) are evaluated at the
+    usable locations and each workspace's summaries (:mod:`samm.workspaces.layers`) fill the
+    columns after the N_COLUMNS characteristics.
 
     ``flags`` switches the pruning ideas off for benchmarks (the results do not change):
     bit 0 maps only the design's ``box`` (else the whole grid), bit 1 skips locations outside
@@ -38,6 +47,9 @@ def sweep_chunk(kind, params, step, phis, threshold, rows, counts, flags=15):
     """
     capacity = rows.shape[1]
     early = EARLY_CHECKS if flags & 8 else phis.shape[0]
+    n_layers = layer_ids.shape[0]
+    if n_layers > 0 and params.shape[0] > 0:  # raise here, not in the parallel loop
+        check_layers(kind, params[0], layer_ids, layer_args)
     for d in prange(params.shape[0]):
         p = params[d]
         cx, cy, half = _kernels.grid(kind, p)
@@ -96,4 +108,18 @@ def sweep_chunk(kind, params, step, phis, threshold, rows, counts, flags=15):
         for i in range(k):
             for c in range(N_COLUMNS):
                 rows[d, i, c] = r[i, c]
+        if n_layers > 0:
+            consts, _ = layer_constants(kind, p, layer_ids, layer_args)
+            lay = np.full((n_layers, uy1 - uy0 + 1, ux1 - ux0 + 1), np.nan)
+            for iy in range(uy0, uy1 + 1):
+                y = y0 + step * (iy0 + iy)
+                for ix in range(ux0, ux1 + 1):
+                    if values[iy, ix] != 0.0:
+                        location_layers(kind, p, table, x0 + step * (ix0 + ix), y, phis,
+                                        layer_ids, reduces, consts, lay, iy - uy0, ix - ux0)
+            summary = _layer_summary_kernel(lay, labels, k)
+            for i in range(k):
+                j = int(r[i, 0]) - 1
+                for c in range(summary.shape[1]):
+                    rows[d, i, N_COLUMNS + c] = summary[j, c]
         counts[d] = k

@@ -5,7 +5,8 @@ characterized (:mod:`samm.sweep._kernels`); one row per workspace.
 
 Columns of the candidate table: the design variables of the mechanism (angles in degrees),
 ``design_id``, ``workspace`` (its rank within the design, 0 = largest), then the characteristics
-of :class:`samm.workspaces.Workspaces`.
+of :class:`samm.workspaces.Workspaces`, then, when the study asks for extra map layers
+(``workspace.layers``), their per-workspace summaries (:mod:`samm.workspaces.layers`).
 """
 
 from __future__ import annotations
@@ -16,8 +17,10 @@ import numpy as np
 
 from ..designs import RPR3_VARIABLES, DesignSpace
 from ..maps import check_order, check_step, phi_samples
+from ..maps.layers import pack_layers
 from ..workspaces import COLUMNS as WORKSPACE_COLUMNS
 from ..workspaces import N_COLUMNS
+from ..workspaces.layers import layer_columns
 
 __all__ = ["CHARACTERISTICS", "DEFAULT_CHUNK_SIZE", "candidate_columns", "sweep_designs"]
 
@@ -27,9 +30,10 @@ DEFAULT_CHUNK_SIZE = 2048
 _CAPACITY = 64  # workspaces per design kept in the kernel's buffer; more are redone alone
 
 
-def candidate_columns() -> list[str]:
-    """The columns of the candidate table, in order."""
-    return [*RPR3_VARIABLES, "design_id", "workspace", *CHARACTERISTICS]
+def candidate_columns(layers=()) -> list[str]:
+    """The columns of the candidate table, in order, for a study with extra map ``layers``
+    (``workspace.layers``; none by default)."""
+    return [*RPR3_VARIABLES, "design_id", "workspace", *CHARACTERISTICS, *layer_columns(layers)]
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,14 @@ class _Grid:
     step: float
     phis: np.ndarray  # in checking order
     threshold: float
+    layers: tuple[str, ...]
+    layer_ids: np.ndarray
+    reduces: np.ndarray
+    layer_args: np.ndarray
+
+    @property
+    def width(self) -> int:
+        return N_COLUMNS + len(layer_columns(self.layers))
 
 
 def _grid(settings, step: float, natural_phi_order: bool = False) -> _Grid:
@@ -44,7 +56,9 @@ def _grid(settings, step: float, natural_phi_order: bool = False) -> _Grid:
     if not natural_phi_order:
         phis = phis[check_order(phis.size)]
     check_step("step", step)
-    return _Grid(float(step), phis, float(settings.threshold))
+    layers = tuple(settings.layers)
+    ids, reduces, args = pack_layers(layers, settings.layer_options() if layers else None)
+    return _Grid(float(step), phis, float(settings.threshold), layers, ids, reduces, args)
 
 
 def _kernel_rows(kind: int, params: np.ndarray, grid: _Grid, capacity: int,
@@ -53,11 +67,12 @@ def _kernel_rows(kind: int, params: np.ndarray, grid: _Grid, capacity: int,
 
     from ._kernels import sweep_chunk
 
-    rows = np.empty((params.shape[0], capacity, N_COLUMNS))
+    rows = np.empty((params.shape[0], capacity, grid.width))
     counts = np.empty(params.shape[0], dtype=np.int64)
     # Small parallel chunks balance designs of very different cost between threads.
     with numba.parallel_chunksize(16):
-        sweep_chunk(kind, params, grid.step, grid.phis, grid.threshold, rows, counts, flags)
+        sweep_chunk(kind, params, grid.step, grid.phis, grid.threshold, grid.layer_ids,
+                    grid.reduces, grid.layer_args, rows, counts, flags)
     return rows, counts
 
 
@@ -81,7 +96,7 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
     Returns
     -------
     dict of str to ndarray
-        The columns of :func:`candidate_columns`.
+        The columns of :func:`candidate_columns` (with ``settings.layers``).
     """
     step = settings.h_step if step is None else step
     grid = _grid(settings, step, natural_phi_order)
@@ -100,7 +115,7 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
     n_rows = sum(len(r) for _, r in parts)
     local = np.concatenate([np.full(len(r), d, dtype=np.int64) for d, r in parts]) if parts \
         else np.empty(0, dtype=np.int64)
-    chars = np.vstack([r for _, r in parts]) if parts else np.empty((0, N_COLUMNS))
+    chars = np.vstack([r for _, r in parts]) if parts else np.empty((0, grid.width))
     columns: dict[str, np.ndarray] = {}
     base = space.base.to_table()
     varied = {name: j for j, name in enumerate(space.names)}
@@ -120,6 +135,8 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
             continue
         col = chars[:, j]
         columns[name] = col.astype(np.int64) if name in _INT_COLUMNS else col
+    for j, name in enumerate(layer_columns(grid.layers)):
+        columns[name] = chars[:, N_COLUMNS + j]
     return columns
 
 

@@ -144,7 +144,7 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
             raise RunDirectoryError(out, "holds no run to resume (no manifest.json)")
         return RunStore.open(out, study=study_dict)
     return RunStore.create(out, study=study_dict, n_designs=len(space), chunk_size=chunk_size,
-                           columns=candidate_columns())
+                           columns=candidate_columns(study.workspace.layers))
 
 
 

@@ -45,9 +45,11 @@ __all__ = [
     "Solutions",
     "Tracker",
     "actuator_forces",
+    "characteristic_length",
     "forward_kinematics",
     "forward_kinematics_batch",
     "handle_wrench",
+    "inverse_condition_number",
     "inverse_kinematics",
     "jacobian",
     "manipulability",
@@ -245,6 +247,18 @@ class Rpr3:
         """Plain NumPy pointwise kernel: (legs within limits, det J) for poses (..., 3)."""
         return within_limits(self, inverse_kinematics(self, poses)), manipulability(self, poses)
 
+    def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
+                   ) -> np.ndarray:
+        """Plain NumPy per-pose value of map layer ``name`` (:mod:`samm.maps.layers`) at
+        poses (..., 3): the reference of the layer kernels. ``options`` holds the layer's
+        options (``characteristic_length`` for ``conditioning``; None: the default)."""
+        if name == "det_j":
+            return manipulability(self, poses)
+        if name == "conditioning":
+            length = (options or {}).get("characteristic_length")
+            return inverse_condition_number(self, poses, length=length)
+        raise ValueError(f"layer {name!r}: the 3-RPR has no such layer")
+
     def drawing(self, pose) -> Drawing:
         """Bases, legs, plate and handle at ``pose`` (x, y, phi) for plots."""
         joints = plate_joints(self, pose)
@@ -366,6 +380,65 @@ def manipulability(mech: Rpr3, pose) -> np.ndarray:
     ndarray of shape (...)
     """
     return np.linalg.det(jacobian(mech, pose))
+
+
+def characteristic_length(mech: Rpr3) -> float:
+    """The default characteristic length L of :func:`inverse_condition_number`.
+
+    L is the root-mean-square distance from the handle H to the plate joints,
+    ``sqrt((|A - H|^2 + |B - H|^2 + |C - H|^2) / 3)``: the rms speed of the plate joints per
+    unit rotation rate about H, so that a rotation rate times L is comparable with a handle
+    speed. It is fixed by the plate (rigid) and scales with the study's length unit; for the
+    thesis's plate (handle at the centroid of an equilateral plate of side 2) it is the
+    circumradius 2/sqrt(3).
+
+    Examples
+    --------
+    >>> round(characteristic_length(Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))), 6)
+    1.154701
+    """
+    joints = plate_joints(mech, [0.0, 0.0, 0.0])
+    return float(np.sqrt(np.mean(np.sum(joints * joints, axis=-1))))
+
+
+def inverse_condition_number(mech: Rpr3, pose, *, length: float | None = None) -> np.ndarray:
+    """The inverse condition number 1/kappa of the Jacobian, in [0, 1], at each pose.
+
+    J mixes units: its first two columns are dimensionless, its third (per radian of phi) is a
+    length. Its phi column is divided by a characteristic length L so that all three share
+    one unit, then 1/kappa = sigma_min / sigma_max (singular values): 1 where the handle is
+    isotropic, 0 at a singularity. kappa depends on L, which is a choice [1]_.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+    length : float, optional
+        L (> 0), in the mechanism's length unit; :func:`characteristic_length` by default.
+
+    Returns
+    -------
+    ndarray of shape (...)
+
+    References
+    ----------
+    .. [1] J.-P. Merlet, "Jacobian, manipulability, condition number, and accuracy of parallel
+       robots", Journal of Mechanical Design 128(1), 199-206, 2006.
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> inverse_condition_number(mech, [5.0, 3.0, 0.6]).round(4)
+    np.float64(0.9357)
+    """
+    if length is None:
+        length = characteristic_length(mech)
+    elif isinstance(length, bool) or not (isinstance(length, int | float | np.floating)
+                                          and math.isfinite(length) and length > 0):
+        raise ValueError(f"length must be a positive finite number, got {length!r}")
+    j = jacobian(mech, pose) * np.array([1.0, 1.0, 1.0 / float(length)])
+    s = np.linalg.svd(j, compute_uv=False)
+    return s[..., -1] / s[..., 0]
 
 
 def _singular_tolerance(j: np.ndarray) -> float:

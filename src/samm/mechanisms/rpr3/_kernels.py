@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..._jit import jit
+from .._linalg import inverse_condition_3x3
 
 # Layout of the packed parameter vector.
 P_X, P_Y, Q_X, Q_Y, R_X, R_Y, H1, H2, BETA, E, ALPHA, D_MIN, D_MAX = range(13)
@@ -605,3 +606,68 @@ def map_omega_all(params, table, k0, n, x, y, out):
         m3 = c0 * l3y - c1 * l3x
         out[k] = det3(l1x, l1y, m1, l2x, l2y, m2, l3x, l3y, m3) / math.sqrt(s1 * s2 * s3)
     return bad == 0
+
+
+# --------------------------------------------------------------------------------------------
+# Layer kernels (the contract is in samm.mechanisms._dispatch; the layers in samm.maps.layers).
+# --------------------------------------------------------------------------------------------
+@jit
+def characteristic_length(params):
+    """The default characteristic length: the root-mean-square distance from the handle H to
+    the plate joints, sqrt((r_A^2 + r_B^2 + r_C^2) / 3) (the rms speed of the plate joints per
+    unit rotation rate about H)."""
+    ra, rb, rc = _plate_radii(params)
+    return math.sqrt((ra * ra + rb * rb + rc * rc) / 3.0)
+
+
+@jit
+def layer_det_j_prepare(params, args, consts):
+    """det J needs no per-design constants."""
+    return True
+
+
+@jit
+def layer_det_j(params, table, consts, k, x, y, phi):
+    """det J at (x, y, phis[k]) (the map's primary layer; see :func:`map_point`)."""
+    return map_point(params, table, k, x, y, phi)[1]
+
+
+@jit
+def layer_conditioning_prepare(params, args, consts):
+    """``consts[0] = 1 / L``: L is ``args[0]`` when positive, else :func:`characteristic_length`."""
+    length = args[0] if args[0] > 0.0 else characteristic_length(params)
+    consts[0] = 1.0 / length
+    return True
+
+
+@jit
+def layer_conditioning(params, table, consts, k, x, y, phi):
+    """1/kappa of J at (x, y, phis[k]), its phi column divided by L (``1/L = consts[0]``).
+
+    Row i of J is (u_ix, u_iy, (r_i x u_i) / L): leg i's unit vector and its moment arm about H
+    in units of L, so that the three columns share one unit. NaN where a leg has zero length.
+    """
+    inv_l = consts[0]
+    a0 = table[0, k]
+    a1 = table[1, k]
+    b0 = table[2, k]
+    b1 = table[3, k]
+    c0 = table[4, k]
+    c1 = table[5, k]
+    # The same leg vectors as map_point.
+    l1x = x + a0 - params[P_X]
+    l1y = y + a1 - params[P_Y]
+    l2x = x + b0 - params[Q_X]
+    l2y = y + b1 - params[Q_Y]
+    l3x = x + c0 - params[R_X]
+    l3y = y + c1 - params[R_Y]
+    n1 = math.sqrt(l1x * l1x + l1y * l1y)
+    n2 = math.sqrt(l2x * l2x + l2y * l2y)
+    n3 = math.sqrt(l3x * l3x + l3y * l3y)
+    if n1 == 0.0 or n2 == 0.0 or n3 == 0.0:
+        return math.nan
+    m1 = (a0 * l1y - a1 * l1x) * inv_l / n1
+    m2 = (b0 * l2y - b1 * l2x) * inv_l / n2
+    m3 = (c0 * l3y - c1 * l3x) * inv_l / n3
+    return inverse_condition_3x3(l1x / n1, l1y / n1, m1, l2x / n2, l2y / n2, m2,
+                                 l3x / n3, l3y / n3, m3)

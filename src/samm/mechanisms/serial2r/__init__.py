@@ -37,7 +37,8 @@ from ...errors import ConfigError
 from .._ids import SERIAL2R
 from ..base import Drawing
 
-__all__ = ["Serial2R", "forward_kinematics", "inverse_kinematics", "jacobian", "manipulability"]
+__all__ = ["Serial2R", "forward_kinematics", "inverse_condition_number", "inverse_kinematics",
+           "jacobian", "manipulability"]
 
 _KEYS = ("type", "a1", "a2", "elbow")
 
@@ -107,6 +108,22 @@ class Serial2R:
         w = np.where(ok, manipulability(self, np.where(ok[..., None], theta, 0.0)), 0.0)
         return ok, w
 
+    def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
+                   ) -> np.ndarray:
+        """Plain NumPy per-pose value of map layer ``name`` (:mod:`samm.maps.layers`) at the
+        tip positions ``poses[..., :2]`` (phi ignored; NaN out of reach): the reference of the
+        layer kernels. No layer of the arm takes options."""
+        theta = inverse_kinematics(self, np.asarray(poses, dtype=np.float64)[..., :2])
+        ok = np.all(np.isfinite(theta), axis=-1)
+        theta = np.where(ok[..., None], theta, 0.0)
+        if name == "det_j":
+            value = manipulability(self, theta)
+        elif name == "conditioning":
+            value = inverse_condition_number(self, theta)
+        else:
+            raise ValueError(f"layer {name!r}: the serial 2R arm has no such layer")
+        return np.where(ok, value, np.nan)
+
     def drawing(self, pose) -> Drawing:
         """Base, links and tip at the point ``pose[:2]`` (elbow branch of the geometry)."""
         p = np.asarray(pose, dtype=np.float64)[:2]
@@ -156,3 +173,25 @@ def manipulability(arm: Serial2R, theta) -> np.ndarray:
     """det J = a1 a2 sin(theta2) for joint angles (..., 2); shape (...)."""
     t = np.asarray(theta, dtype=np.float64)
     return arm.a1 * arm.a2 * np.sin(t[..., 1])
+
+
+def inverse_condition_number(arm: Serial2R, theta) -> np.ndarray:
+    """The inverse condition number 1/kappa = sigma_min / sigma_max of J, in [0, 1]; shape (...).
+
+    J = d(x, y)/d(theta) is unit-consistent (both columns are lengths), so kappa needs no
+    characteristic length. It does not depend on theta1; the arm is isotropic (kappa = 1) when
+    a1 = sqrt(2) a2 and theta2 = +-135 deg [1]_.
+
+    References
+    ----------
+    .. [1] J. K. Salisbury and J. J. Craig, "Articulated hands: force control and kinematic
+       issues", The International Journal of Robotics Research 1(1), 4-17, 1982.
+
+    Examples
+    --------
+    >>> arm = Serial2R(a1=math.sqrt(2.0), a2=1.0)
+    >>> round(float(inverse_condition_number(arm, [0.4, math.radians(135)])), 12)
+    1.0
+    """
+    s = np.linalg.svd(jacobian(arm, theta), compute_uv=False)
+    return s[..., -1] / s[..., 0]

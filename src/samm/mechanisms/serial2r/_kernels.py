@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from ..._jit import jit
+from .._linalg import inverse_condition_2x2
 
 
 @jit
@@ -60,3 +61,38 @@ def map_omega_all(params, table, k0, n, x, y, out):
     for k in range(k0, n):
         out[k] = w
     return ok
+
+
+# Layer kernels (the contract is in samm.mechanisms._dispatch; the layers in samm.maps.layers).
+@jit
+def layer_det_j_prepare(params, args, consts):
+    """det J needs no per-design constants."""
+    return True
+
+
+@jit
+def layer_det_j(params, table, consts, k, x, y, phi):
+    """det J = a1 a2 sin(theta2) at the tip position (x, y) (see :func:`map_point`)."""
+    return map_point(params, table, k, x, y, phi)[1]
+
+
+@jit
+def layer_conditioning_prepare(params, args, consts):
+    """J = d(x, y)/d(theta) has one unit (length) in both columns: no characteristic length."""
+    return True
+
+
+@jit
+def layer_conditioning(params, table, consts, k, x, y, phi):
+    """1/kappa of J at the tip position (x, y); NaN out of reach.
+
+    The singular values do not depend on theta1 (it rotates J), so J is taken at theta1 = 0:
+    ``[[-a2 s2, -a2 s2], [a1 + a2 c2, a2 c2]]``.
+    """
+    a1 = params[0]
+    a2 = params[1]
+    c = (x * x + y * y - a1 * a1 - a2 * a2) / (2.0 * a1 * a2)
+    if c < -1.0 or c > 1.0:
+        return math.nan
+    s = params[2] * math.sqrt(1.0 - c * c)
+    return inverse_condition_2x2(-a2 * s, -a2 * s, a1 + a2 * c, a2 * c)

@@ -1,0 +1,176 @@
+"""Numba kernels of the maps: generic over the mechanism, whose kernels are reached through
+:mod:`samm.mechanisms._dispatch` (validate nothing; :mod:`samm.maps` does).
+
+The primary layer, det J, decides usability and its mean is the map's value
+(:func:`location_value`); extra layers (:mod:`samm.maps.layers`) are evaluated afterwards, at
+usable locations only (:func:`location_layers`), so a map without them costs what it did.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import jit
+from ..mechanisms import _dispatch as _kernels
+from ..mechanisms._layer_ids import N_LAYER_ARGS
+
+__all__ = ["EARLY_CHECKS", "REDUCE_MAX", "REDUCE_MEAN", "REDUCE_MIN", "check_layers",
+           "layer_constants", "location_layers", "location_value"]
+
+EARLY_CHECKS = 8  # orientations checked one by one (with early exit) before the vectorized rest
+
+# How a layer reduces over the orientations at one location (samm.maps.layers.Layer.reduce).
+REDUCE_MEAN = 0
+REDUCE_MIN = 1
+REDUCE_MAX = 2
+
+
+@jit(inline="always")
+def location_value(kind, params, table, x, y, phis, threshold, scratch, use_reject=True,
+                   early=EARLY_CHECKS):
+    """The phi-range map's value at one handle location (0 if unusable); see :mod:`samm.maps`.
+
+    The first few orientations (in checking order) are tried one at a time, since most
+    locations fail there; a location that passes them has the rest computed in one
+    vectorizable loop into ``scratch`` (length >= len(phis)). ``use_reject=False`` skips the
+    mechanism's cheap reach bound and ``early=len(phis)`` checks every orientation one by one
+    (same result, for benchmarks).
+    """
+    if use_reject and _kernels.reject(kind, params, table, x, y):
+        return 0.0
+    n = phis.shape[0]
+    m = min(n, early)
+    total = 0.0
+    sign = 0.0
+    for k in range(m):
+        ok, w = _kernels.point(kind, params, table, k, x, y, phis[k])
+        # |w| >= T and one sign over the range; w == 0 (T = 0) has no sign: unusable.
+        if not ok or not (abs(w) >= threshold) or w == 0.0:
+            return 0.0
+        s = 1.0 if w > 0.0 else -1.0
+        if k == 0:
+            sign = s
+        elif s != sign:
+            return 0.0
+        total += w
+    if n > m:
+        if not _kernels.omega_all(kind, params, table, m, n, x, y, scratch):
+            return 0.0
+        for k in range(m, n):
+            w = scratch[k]
+            if not (abs(w) >= threshold) or w == 0.0 or (w > 0.0) != (sign > 0.0):
+                return 0.0
+            total += w
+    return total / n
+
+
+@jit(parallel=True)
+def _phi_range_kernel(kind, params, table, xs, ys, phis, threshold, out):
+    for iy in prange(ys.shape[0]):
+        y = ys[iy]
+        scratch = np.empty(phis.shape[0])
+        lo, hi = _kernels.span(kind, params, table, y)
+        for ix in range(xs.shape[0]):
+            x = xs[ix]
+            if x < lo or x > hi:
+                out[iy, ix] = 0.0
+            else:
+                out[iy, ix] = location_value(kind, params, table, x, y, phis, threshold,
+                                             scratch)
+
+
+@jit(parallel=True)
+def _fixed_phi_kernel(kind, params, table, xs, ys, phi, out):
+    for iy in prange(ys.shape[0]):
+        for ix in range(xs.shape[0]):
+            ok, w = _kernels.point(kind, params, table, 0, xs[ix], ys[iy], phi)
+            out[iy, ix] = w if ok else np.nan
+
+
+# ----------------------------------------------------------------------------------------------
+# Extra layers
+# ----------------------------------------------------------------------------------------------
+@jit(inline="always")
+def layer_constants(kind, params, layer_ids, args):
+    """Per-design constants of every layer, shape (n_layers, N_LAYER_ARGS), and whether the
+    mechanism has a kernel for each of them."""
+    n = layer_ids.shape[0]
+    consts = np.zeros((n, N_LAYER_ARGS))
+    ok = True
+    for i in range(n):
+        ok = _kernels.layer_prepare(kind, layer_ids[i], params, args[i], consts[i]) and ok
+    return consts, ok
+
+
+@jit
+def check_layers(kind, params, layer_ids, args):
+    """Raise ValueError unless mechanism ``kind`` has a kernel for every layer (called before
+    the parallel loops: raising inside one would keep it from running in parallel)."""
+    consts, ok = layer_constants(kind, params, layer_ids, args)
+    if not ok:
+        raise ValueError("a layer has no kernel for this mechanism (see samm.mechanisms._dispatch)")
+    return consts
+
+
+@jit(inline="always")
+def location_layers(kind, params, table, x, y, phis, layer_ids, reduces, consts, out, iy, ix):
+    """Every extra layer at one usable location, reduced over ``phis``, into ``out[:, iy, ix]``.
+
+    A mean is summed in the order of ``phis`` (as :func:`location_value` sums det J); a NaN
+    sample makes the location's value NaN.
+    """
+    n = phis.shape[0]
+    for i in range(layer_ids.shape[0]):
+        lid = layer_ids[i]
+        red = reduces[i]
+        c = consts[i]
+        if red == REDUCE_MEAN:
+            acc = 0.0
+        elif red == REDUCE_MIN:
+            acc = math.inf
+        else:
+            acc = -math.inf
+        for k in range(n):
+            v = _kernels.layer_point(kind, lid, params, table, c, k, x, y, phis[k])
+            if v != v:
+                acc = math.nan
+                break
+            if red == REDUCE_MEAN:
+                acc += v
+            elif red == REDUCE_MIN:
+                acc = min(acc, v)
+            else:
+                acc = max(acc, v)
+        out[i, iy, ix] = acc / n if red == REDUCE_MEAN else acc
+
+
+@jit(parallel=True)
+def _phi_range_layers_kernel(kind, params, table, xs, ys, phis, values, layer_ids, reduces,
+                             consts, out):
+    """Extra layers of a phi-range map where ``values`` (its det J layer) is usable, NaN
+    elsewhere; ``out`` has shape (n_layers, ny, nx)."""
+    for iy in prange(ys.shape[0]):
+        for ix in range(xs.shape[0]):
+            if values[iy, ix] != 0.0:
+                location_layers(kind, params, table, xs[ix], ys[iy], phis, layer_ids,
+                                reduces, consts, out, iy, ix)
+            else:
+                for i in range(layer_ids.shape[0]):
+                    out[i, iy, ix] = np.nan
+
+
+@jit(parallel=True)
+def _fixed_phi_layers_kernel(kind, params, table, xs, ys, phis, values, layer_ids, consts, out):
+    """Extra layers of a fixed-phi map where ``values`` (det J) is reachable (not NaN)."""
+    for iy in prange(ys.shape[0]):
+        for ix in range(xs.shape[0]):
+            reachable = values[iy, ix] == values[iy, ix]
+            for i in range(layer_ids.shape[0]):
+                if reachable:
+                    out[i, iy, ix] = _kernels.layer_point(kind, layer_ids[i], params, table,
+                                                          consts[i], 0, xs[ix], ys[iy], phis[0])
+                else:
+                    out[i, iy, ix] = np.nan

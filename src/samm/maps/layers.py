@@ -1,0 +1,224 @@
+"""Map layers: the named per-pose quantities a map carries, and how each reduces over phi.
+
+A layer is one number per pose (x, y, phi). The phi-range map reduces it over the sampled
+orientations at each handle location (the mean, or the minimum for a quantity that must be
+guaranteed over the whole range), and the workspace characterization summarizes each reduced
+layer over each workspace (:mod:`samm.workspaces.layers`).
+
+``det_j``, the primary layer, is the thesis's manipulability omega = det J: it alone decides
+which locations are usable (method.md §2.2) and its mean is the map's ``values``, from which
+every characteristic of :class:`samm.workspaces.Workspaces` follows. Extra layers are
+evaluated only at usable locations and only when asked for (``[workspace] layers``); a map or a
+sweep without them costs what it cost before layers existed.
+
+Adding a per-pose quantity means: one kernel pair per mechanism (``layer_<name>_prepare`` and
+``layer_<name>`` in its ``_kernels``, plus a NumPy reference in its ``pose_layer``), one id in
+:mod:`samm.mechanisms._layer_ids` with a branch per mechanism in
+:func:`samm.mechanisms._dispatch.layer_point`, and one :class:`Layer` entry below. No kernel
+signature changes: a layer's options (study keys) reach its kernels as one row of numbers.
+
+Layers
+------
+det_j
+    omega = det J (3-RPR: a length; 2R arm: a length squared), mean over phi.
+conditioning
+    The inverse condition number 1/kappa = sigma_min / sigma_max of J, in [0, 1]: 1 where the
+    handle moves (and resists) equally well in every direction (isotropic), 0 at a singularity;
+    reduced by the minimum over phi, the dexterity guaranteed over the whole orientation range
+    [1]_ [2]_. J must have one unit in all its columns for kappa to mean anything: the 2R
+    arm's J = d(x, y)/d(theta) has; the 3-RPR's mixes translation and rotation, so its phi
+    column is divided by a characteristic length L (option ``characteristic_length``, in the
+    study's length unit; default: the rms distance from the handle to the plate joints, see
+    :func:`samm.mechanisms.rpr3.characteristic_length`). kappa then depends on L: a choice, not
+    a property of the device [3]_.
+
+References
+----------
+.. [1] J. K. Salisbury and J. J. Craig, "Articulated hands: force control and kinematic
+   issues", The International Journal of Robotics Research 1(1), 4-17, 1982.
+.. [2] J. Angeles, *Fundamentals of Robotic Mechanical Systems*, 4th ed., Springer, 2014,
+   §4.9 (kinetostatic performance indices, the characteristic length).
+.. [3] J.-P. Merlet, "Jacobian, manipulability, condition number, and accuracy of parallel
+   robots", Journal of Mechanical Design 128(1), 199-206, 2006.
+
+Examples
+--------
+>>> LAYERS["conditioning"].reduce, LAYERS["conditioning"].dimension
+('min', 0)
+>>> extra_layers()
+('conditioning',)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from .._checks import positive_number
+from ..errors import ConfigError
+from ..mechanisms._layer_ids import CONDITIONING, DET_J, N_LAYER_ARGS
+from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
+
+__all__ = ["LAYERS", "PRIMARY", "REDUCTIONS", "Layer", "check_layer_names",
+           "check_layer_options", "extra_layers", "get_layer", "layer_option_names",
+           "pack_layers"]
+
+PRIMARY = "det_j"
+REDUCTIONS = MappingProxyType({"mean": REDUCE_MEAN, "min": REDUCE_MIN, "max": REDUCE_MAX})
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One registered map layer.
+
+    Attributes
+    ----------
+    name : str
+        Its name in studies, maps and column names (``conditioning`` -> ``conditioning_min``).
+    layer_id : int
+        Its id in the kernels' dispatch (:mod:`samm.mechanisms._layer_ids`).
+    reduce : {"mean", "min", "max"}
+        How its per-pose values reduce over the orientations at one handle location.
+    dimension : int or None
+        Its unit as a power of the study's length unit (0: dimensionless); None where it
+        depends on the mechanism (det J: a length for the 3-RPR, a length squared for the 2R
+        arm).
+    symbol : str
+        A short symbol for tables and axes.
+    label : str
+        A plain-words label for reports.
+    doc : str
+        One sentence on what it measures.
+    options : tuple of str
+        The ``[workspace]`` keys it reads, in the order its kernels receive them (0 in a
+        kernel's argument row means "not given: the mechanism's default").
+    """
+
+    name: str
+    layer_id: int
+    reduce: str
+    dimension: int | None
+    symbol: str
+    label: str
+    doc: str
+    options: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.reduce not in REDUCTIONS:
+            raise ValueError(f"Layer {self.name}: reduce = {self.reduce!r} must be one of"
+                             f" {', '.join(REDUCTIONS)}")
+        if len(self.options) > N_LAYER_ARGS:
+            raise ValueError(f"Layer {self.name}: at most {N_LAYER_ARGS} options")
+
+
+LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
+    Layer(PRIMARY, DET_J, "mean", None, "ω", "manipulability (det J)",
+          "The thesis's manipulability omega = det J; decides usability (|omega| >= T, one sign "
+          "over the orientation range)."),
+    Layer("conditioning", CONDITIONING, "min", 0, "1/κ", "inverse condition number (1/κ)",
+          "sigma_min / sigma_max of the unit-consistent Jacobian, in [0, 1] (1: isotropic); "
+          "the worst over the orientation range.",
+          options=("characteristic_length",)),
+)})
+"""Every layer, by name; ``det_j`` first."""
+
+
+def extra_layers() -> tuple[str, ...]:
+    """The names of the layers a study may ask for (every layer but the primary one)."""
+    return tuple(name for name in LAYERS if name != PRIMARY)
+
+
+def get_layer(name: str) -> Layer:
+    """The registered layer ``name``.
+
+    Raises
+    ------
+    ConfigError
+        If there is no such layer (key ``layers``).
+    """
+    if not isinstance(name, str) or name not in LAYERS:
+        raise ConfigError("layers", name, f"unknown layer (known: {', '.join(LAYERS)})")
+    return LAYERS[name]
+
+
+def check_layer_names(names: Iterable[str], key: str = "layers") -> tuple[str, ...]:
+    """Validate a list of extra layers to compute; returns it as a tuple.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``key``: not a list of strings, an unknown layer, the primary layer (always
+        computed), or a layer named twice.
+    """
+    if isinstance(names, str | bytes) or not isinstance(names, Iterable):
+        raise ConfigError(key, names, f'must be a list of layer names like ["conditioning"]'
+                          f" (known: {', '.join(extra_layers())})")
+    names = list(names)
+    seen: list[str] = []
+    for name in names:
+        if name == PRIMARY:
+            raise ConfigError(key, names, f"{PRIMARY!r} is the primary layer, always computed:"
+                              " list only extra layers")
+        if not isinstance(name, str) or name not in LAYERS:
+            raise ConfigError(key, names, f"unknown layer {name!r} (known: "
+                              f"{', '.join(extra_layers())})")
+        if name in seen:
+            raise ConfigError(key, names, f"names layer {name!r} twice")
+        seen.append(name)
+    return tuple(seen)
+
+
+def layer_option_names() -> tuple[str, ...]:
+    """Every option some layer reads, in registry order."""
+    out: list[str] = []
+    for layer in LAYERS.values():
+        out += [o for o in layer.options if o not in out]
+    return tuple(out)
+
+
+def check_layer_options(options: Mapping[str, object] | None) -> dict[str, float | None]:
+    """Validate layer options: known names, each None (the default) or a positive number.
+
+    Raises
+    ------
+    ConfigError
+        Naming the option.
+    """
+    known = layer_option_names()
+    out: dict[str, float | None] = {}
+    for key, value in dict(options or {}).items():
+        if key not in known:
+            raise ConfigError(key, value, f"unknown layer option (known: {', '.join(known)})")
+        if value is None:
+            out[key] = None
+            continue
+        out[key] = positive_number(key, value)
+    return out
+
+
+def pack_layers(names: Iterable[str], options: Mapping[str, object] | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' form of a list of extra layers.
+
+    Returns
+    -------
+    ids : ndarray of int64, shape (n,)
+        Each layer's :attr:`Layer.layer_id`.
+    reduces : ndarray of int64, shape (n,)
+        Each layer's reduction code.
+    args : ndarray of float64, shape (n, N_LAYER_ARGS)
+        Each layer's options in its order, 0 where not given.
+    """
+    names = check_layer_names(names)
+    opts = check_layer_options(options)
+    ids = np.array([LAYERS[n].layer_id for n in names], dtype=np.int64)
+    reduces = np.array([REDUCTIONS[LAYERS[n].reduce] for n in names], dtype=np.int64)
+    args = np.zeros((len(names), N_LAYER_ARGS))
+    for i, n in enumerate(names):
+        for j, option in enumerate(LAYERS[n].options):
+            value = opts.get(option)
+            args[i, j] = 0.0 if value is None else value
+    return ids, reduces, args

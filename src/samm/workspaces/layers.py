@@ -1,0 +1,207 @@
+"""Per-layer characteristics of workspaces: each extra map layer summarized over each workspace.
+
+A phi-range map's extra layers (:mod:`samm.maps.layers`, e.g. ``conditioning``) hold one value
+per usable location; over the points of each workspace (:func:`samm.workspaces.label`) this
+module reports their minimum and mean, as the characteristics ``<layer>_min`` and
+``<layer>_mean`` (e.g. ``conditioning_min``: the worst inverse condition number anywhere in
+the workspace over the whole orientation range). The compiled kernel is used by
+:func:`characterize_layers` and by the sweep; :func:`_characterize_layers_reference` is the plain
+NumPy reference.
+
+:func:`layer_characteristics` lists these characteristics with their dtype, dimension, symbol,
+label and doc: the entries a characteristics registry needs.
+
+Examples
+--------
+>>> import numpy as np
+>>> from samm.workspaces import characterize, label
+>>> values = np.array([[0.5, 0.4, 0.0, -0.2]])
+>>> labels, signs = label(values)
+>>> ws = characterize(values, labels, signs, step=1.0)
+>>> cols = characterize_layers({"conditioning": np.array([[0.9, 0.7, np.nan, 0.3]])},
+...                            labels, ws)
+>>> cols["conditioning_min"], cols["conditioning_mean"]
+(array([0.7, 0.3]), array([0.8, 0.3]))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._jit import jit
+from ..maps.layers import LAYERS, check_layer_names
+
+__all__ = ["LAYER_STATISTICS", "LayerCharacteristic", "characterize_layers",
+           "layer_characteristics", "layer_columns"]
+
+LAYER_STATISTICS = ("min", "mean")
+"""The summaries of each extra layer over a workspace, in column order."""
+N_STATISTICS = len(LAYER_STATISTICS)
+
+
+@dataclass(frozen=True)
+class LayerCharacteristic:
+    """One per-layer characteristic of a workspace (a column of the candidate table).
+
+    Attributes
+    ----------
+    name : str
+        ``<layer>_<statistic>``, e.g. ``conditioning_min``.
+    layer : str
+    statistic : str
+        One of :data:`LAYER_STATISTICS`.
+    dtype : str
+        ``"float64"``.
+    dimension : int or None
+        Power of the study's length unit (0: dimensionless); that of the layer.
+    symbol, label, doc : str
+    """
+
+    name: str
+    layer: str
+    statistic: str
+    dtype: str
+    dimension: int | None
+    symbol: str
+    label: str
+    doc: str
+
+
+_STAT_WORDS = {"min": ("min", "minimum", "The minimum over the workspace's points of"),
+               "mean": ("mean", "mean", "The mean over the workspace's points of")}
+
+
+def layer_columns(names: Iterable[str]) -> tuple[str, ...]:
+    """The characteristic names of extra layers ``names``, in column order
+    (``conditioning`` -> ``conditioning_min``, ``conditioning_mean``)."""
+    return tuple(f"{n}_{s}" for n in check_layer_names(names) for s in LAYER_STATISTICS)
+
+
+def layer_characteristics(names: Iterable[str] | None = None) -> tuple[LayerCharacteristic, ...]:
+    """The per-layer characteristics of layers ``names`` (every extra layer by default), with
+    their dtype, dimension, symbol, label and doc, in column order."""
+    from ..maps.layers import extra_layers
+
+    names = extra_layers() if names is None else check_layer_names(names)
+    out = []
+    for n in names:
+        layer = LAYERS[n]
+        for s in LAYER_STATISTICS:
+            short, word, lead = _STAT_WORDS[s]
+            out.append(LayerCharacteristic(
+                name=f"{n}_{s}", layer=n, statistic=s, dtype="float64",
+                dimension=layer.dimension, symbol=f"{short} {layer.symbol}",
+                label=f"{layer.label}, {word} over the workspace",
+                doc=f"{lead} the layer {n!r} ({layer.reduce} over the orientations): "
+                    f"{layer.doc}"))
+    return tuple(out)
+
+
+@jit
+def _layer_summary_kernel(layers, labels, k):
+    """Per label j (row j - 1): min and mean of every layer (``layers`` (n, ny, nx)) over the
+    label's points, as columns (layer 0 min, layer 0 mean, layer 1 min, ...). A NaN on a point
+    makes its label's statistics NaN. Means use a compensated (Neumaier) sum."""
+    n_layers, ny, nx = layers.shape
+    count = np.zeros(k, dtype=np.int64)
+    lo = np.full((k, n_layers), np.inf)
+    total = np.zeros((k, n_layers))
+    comp = np.zeros((k, n_layers))
+    for iy in range(ny):
+        for ix in range(nx):
+            lab = labels[iy, ix]
+            if lab == 0:
+                continue
+            j = lab - 1
+            count[j] += 1
+            for i in range(n_layers):
+                a = layers[i, iy, ix]
+                if a != a or lo[j, i] != lo[j, i]:
+                    lo[j, i] = np.nan
+                elif a < lo[j, i]:
+                    lo[j, i] = a
+                t = total[j, i] + a
+                if abs(total[j, i]) >= abs(a):
+                    comp[j, i] += (total[j, i] - t) + a
+                else:
+                    comp[j, i] += (a - t) + total[j, i]
+                total[j, i] = t
+    out = np.empty((k, N_STATISTICS * n_layers))
+    for j in range(k):
+        for i in range(n_layers):
+            out[j, N_STATISTICS * i] = lo[j, i] if count[j] > 0 else np.nan
+            out[j, N_STATISTICS * i + 1] = ((total[j, i] + comp[j, i]) / count[j]
+                                            if count[j] > 0 else np.nan)
+    return out
+
+
+def _check(layers: Mapping[str, np.ndarray], labels, workspaces):
+    names = check_layer_names(list(layers))
+    lab = np.asarray(labels)
+    if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):
+        raise ValueError(f"labels: must be a 2-D integer array, got {lab.dtype} of shape"
+                         f" {lab.shape}")
+    stack = np.empty((len(names), *lab.shape))
+    for i, n in enumerate(names):
+        arr = np.asarray(layers[n], dtype=np.float64)
+        if arr.shape != lab.shape:
+            raise ValueError(f"layers[{n!r}]: shape {arr.shape} differs from labels' shape"
+                             f" {lab.shape}")
+        stack[i] = arr
+    order = np.asarray(workspaces.label, dtype=np.int64)
+    if order.size and (order.min() < 1 or (lab.size and order.max() > lab.max())):
+        raise ValueError("workspaces: its labels are not those of `labels`; characterize the"
+                         " same labels")
+    return names, np.ascontiguousarray(lab, dtype=np.int32), stack, order
+
+
+def characterize_layers(layers: Mapping[str, np.ndarray], labels, workspaces
+                        ) -> dict[str, np.ndarray]:
+    """Summarize each extra layer over each workspace.
+
+    Parameters
+    ----------
+    layers : mapping of str to ndarray of shape (ny, nx)
+        Extra layers of a map by name (:attr:`samm.maps.ManipulabilityMap.layers`).
+    labels : ndarray of shape (ny, nx), integer
+        The map's workspace labels (:func:`samm.workspaces.label`).
+    workspaces : Workspaces
+        The characterization of those labels (:func:`samm.workspaces.characterize`): the
+        columns follow its order (largest first).
+
+    Returns
+    -------
+    dict of str to ndarray of shape (k,)
+        ``<layer>_<statistic>`` for each layer and each of :data:`LAYER_STATISTICS`, in the
+        order of :func:`layer_columns`; NaN where a layer is NaN on a point of the workspace.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown layer name.
+    ValueError
+        For arrays of the wrong shape, or workspaces not characterized from these labels.
+    """
+    names, lab, stack, order = _check(layers, labels, workspaces)
+    k = int(lab.max()) if lab.size else 0
+    summary = _layer_summary_kernel(stack, lab, k)
+    rows = summary[order - 1] if order.size else np.empty((0, summary.shape[1]))
+    columns = layer_columns(names)
+    return {c: np.ascontiguousarray(rows[:, j]) for j, c in enumerate(columns)}
+
+
+def _characterize_layers_reference(layers: Mapping[str, np.ndarray], labels, workspaces
+                                   ) -> dict[str, np.ndarray]:
+    """Reference of :func:`characterize_layers`: NumPy, one workspace (label) at a time."""
+    names, lab, stack, order = _check(layers, labels, workspaces)
+    reduce = {"min": np.min, "mean": np.mean}
+    out: dict[str, list] = {c: [] for c in layer_columns(names)}
+    for label in order:
+        mask = lab == label
+        for i, n in enumerate(names):
+            for s in LAYER_STATISTICS:
+                out[f"{n}_{s}"].append(reduce[s](stack[i][mask]))
+    return {c: np.asarray(v, dtype=np.float64) for c, v in out.items()}
