@@ -2,7 +2,9 @@
 
 Targets (issue: maps and workspaces): the map at h_step 0.30 (147 x 147 handle points x 91
 orientations) in <= 5 ms after compilation, with the NumPy reference's time in the same run;
-segmentation + characterization of that map in <= 2 ms.
+segmentation + characterization of that map in <= 2 ms. Then the same map with the extra
+``conditioning`` layer (1/kappa at the usable locations only; no target: it is asked for) and its
+per-workspace summaries, each beside its NumPy reference.
 
 Run: ``python benchmarks/bench_maps.py``.
 """
@@ -60,7 +62,31 @@ def main() -> int:
                                                         origin=m.origin), 3)
     print(f"  segmentation + characterization, SciPy ref: {t_seg_ref * 1e3:7.2f} ms"
           f"   ratio {t_seg_ref / t_seg:6.1f}x")
-    return 0 if same else 1
+
+    # ---- an extra layer: conditioning (1/kappa), at the usable locations only --------------
+    from samm.workspaces.layers import _characterize_layers_reference, characterize_layers
+
+    lkw = {**kw, "layers": ["conditioning"]}
+    ml = phi_range_map(mech, **lkw)
+    t_lay = best_of(lambda: phi_range_map(mech, **lkw), 10)
+    t_lay_ref = best_of(lambda: _phi_range_map_reference(mech, **lkw), 1)
+    ref_l = _phi_range_map_reference(mech, **lkw)
+    c, rc = ml.layer("conditioning"), ref_l.layer("conditioning")
+    ok = ~np.isnan(c)
+    same_l = (np.array_equal(ml.values, m.values) and np.array_equal(ok, ~np.isnan(rc))
+              and np.allclose(c[ok], rc[ok], rtol=1e-10, atol=0))
+    extra_ms = (t_lay - t_map) * 1e3
+    print(f"  phi-range map + conditioning layer: {t_lay * 1e3:7.2f} ms (+{extra_ms:.2f}"
+          f" ms for {int(ok.sum())} usable points x {m.phis.size} phi); NumPy ref"
+          f" {t_lay_ref * 1e3:.1f} ms, ratio {t_lay_ref / t_lay:5.0f}x; kernel == reference:"
+          f" {same_l}")
+    labels, signs = label(m.values)
+    ws = characterize(m.values, labels, signs, step=m.step, origin=m.origin)
+    t_sum = best_of(lambda: characterize_layers(ml.layers, labels, ws), 50)
+    t_sum_ref = best_of(lambda: _characterize_layers_reference(ml.layers, labels, ws), 3)
+    print(f"  per-workspace layer summaries (min, mean): {t_sum * 1e3:7.3f} ms; NumPy ref"
+          f" {t_sum_ref * 1e3:.2f} ms, ratio {t_sum_ref / t_sum:5.1f}x")
+    return 0 if same and same_l else 1
 
 
 if __name__ == "__main__":

@@ -149,6 +149,51 @@ def test_an_unknown_layer_or_mechanism_never_falls_through():
 # --------------------------------------------------------------------------------------------
 
 
+def random_matrices(rng, n, size, log_min):
+    """Random matrices with singular values spread over 10^log_min..1, a quarter of them with
+    two (or, in 3x3, all) singular values nearly equal."""
+    out = []
+    for i in range(n):
+        u, _ = np.linalg.qr(rng.normal(size=(size, size)))
+        v, _ = np.linalg.qr(rng.normal(size=(size, size)))
+        s = np.sort(10 ** rng.uniform(log_min, 0, size))[::-1]
+        if i % 4 == 0:
+            s[1] = s[0] * (1 + 10 ** rng.uniform(-12, -1))
+        elif i % 4 == 1:
+            s[-1] = s[-2] * (1 + 10 ** rng.uniform(-12, -1))
+        elif i % 4 == 2:
+            s[:] = s[0] * (1 + 10 ** rng.uniform(-12, -1, size))
+        out.append(u @ np.diag(s) @ v.T * 10 ** rng.uniform(-3, 3))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("log_min", [-2, -5])
+def test_small_svd_kernels_match_numpy(log_min):
+    from samm.mechanisms._linalg import (
+        _inverse_condition_3x3_jacobi,
+        inverse_condition_2x2,
+        inverse_condition_3x3,
+    )
+
+    rng = np.random.default_rng(11)
+    for a in random_matrices(rng, 3000, 3, log_min):
+        s = np.linalg.svd(a, compute_uv=False)
+        want = s[-1] / s[0]
+        # LAPACK's own error on sigma_min is about eps * sigma_max.
+        tol = 1e-12 + 4e-16 / want
+        assert inverse_condition_3x3(*a.ravel()) == pytest.approx(want, rel=tol)
+        assert _inverse_condition_3x3_jacobi(*a.ravel()) == pytest.approx(want, rel=tol)
+    for a in random_matrices(rng, 3000, 2, log_min):
+        s = np.linalg.svd(a, compute_uv=False)
+        want = s[-1] / s[0]
+        assert inverse_condition_2x2(*a.ravel()) == pytest.approx(want, rel=1e-12 + 4e-16 / want)
+    assert inverse_condition_3x3(*np.zeros(9)) == 0.0
+    assert inverse_condition_3x3(*(2 * np.eye(3)).ravel()) == 1.0
+    assert inverse_condition_3x3(*np.diag([1.0, 1.0, 0.0]).ravel()) == 0.0
+    assert inverse_condition_2x2(0.0, 0.0, 0.0, 0.0) == 0.0
+    assert inverse_condition_2x2(0.0, -3.0, 3.0, 0.0) == 1.0
+
+
 def fd_jacobian(mech, pose, h=1e-6):
     """Central finite differences of the inverse kinematics: J = dq/dx (3, 3)."""
     cols = []
@@ -532,3 +577,53 @@ def test_evaluate_the_serial_arm_with_layers():
     np.testing.assert_array_equal(ev.layer_characteristics["conditioning_min"], want["min"])
     # Isotropy needs a1 = sqrt(2) a2: this arm's best is below 1; its worst near the rim.
     assert 0 < want["min"][0] < want["mean"][0] < 1
+
+
+def test_optimize_with_layers_writes_layer_columns_end_to_end(tmp_path, capsys):
+    pq = pytest.importorskip("pyarrow.parquet")
+    from samm.cli import main
+
+    out = tmp_path / "run"
+    sets = [a for o in [*LAYERED, "workspace.final_h_step=0.6",
+                        "selection.thresholds={area={min=20.0}}"] for a in ("--set", o)]
+    assert main(["optimize", *sets, "--out", str(out), "--json", "--no-progress",
+                 "--no-report"]) == 0
+    capsys.readouterr()
+    manifest = (out / "manifest.json").read_text()
+    assert '"conditioning_min"' in manifest
+    table = pq.read_table(out / "candidates.parquet")
+    cand = {n: table.column(n).to_numpy() for n in table.column_names}
+    assert table.column_names == candidate_columns(["conditioning"])
+    study = load_study(overrides=LAYERED)
+    space = design_space(study)
+    rows = sweep_designs(space, 0, len(space), study.workspace)
+    for name in layer_columns(["conditioning"]):
+        np.testing.assert_array_equal(cand[name], rows[name])
+    smart_t = pq.read_table(out / "smart.parquet")
+    smart = {n: smart_t.column(n).to_numpy() for n in smart_t.column_names}
+    assert len(smart["design_id"]) > 0
+    final_study = load_study(overrides=[*LAYERED, "workspace.final_h_step=0.6"])
+    for i, d in enumerate(smart["design_id"]):
+        ev = evaluate(space.mechanism(int(d)), final_study.workspace, step=0.6)
+        ws = ev.workspaces
+        j = int(np.flatnonzero((ws.centroid_x == smart["final_centroid_x"][i])
+                               & (ws.centroid_y == smart["final_centroid_y"][i]))[0])
+        for name in layer_columns(["conditioning"]):
+            assert smart[f"final_{name}"][i] == ev.layer_characteristics[name][j]
+
+
+def test_evaluate_command_reports_layers(capsys):
+    import json
+
+    from samm.cli import main
+
+    sets = [a for o in [*LAYERED, "mechanism.base_q=[2.2,0]", "mechanism.base_r=[2.2,2.2]"]
+            for a in ("--set", o)]
+    assert main(["evaluate", *sets, "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["map"]["layers"] == ["conditioning"]
+    study = load_study(overrides=[*LAYERED, "mechanism.base_q=[2.2,0]",
+                                  "mechanism.base_r=[2.2,2.2]"])
+    ev = evaluate(study.mechanism, study.workspace)
+    assert [w["conditioning_min"] for w in payload["workspaces"]] == \
+        ev.layer_characteristics["conditioning_min"].tolist()

@@ -6,8 +6,8 @@ directory beside the sweep's ``candidates.parquet``:
 - ``pareto.parquet``: the Pareto-optimal candidates (the candidate table's columns);
 - ``smart.parquet``: the reduced set (smart Pareto filter by default), re-mapped at
   ``workspace.final_h_step``: the candidate columns, then ``final_<characteristic>`` for each
-  characteristic of the re-mapped workspace, ``ratio_<objective>``, ``score`` and ``rank``,
-  sorted by rank;
+  characteristic of the re-mapped workspace (with the per-layer ones of ``workspace.layers``),
+  ``ratio_<objective>``, ``score`` and ``rank``, sorted by rank;
 - ``summary.json``: counts at each stage, timings, the selection settings used and the ranked
   set.
 
@@ -29,6 +29,7 @@ import numpy as np
 from .designs import design_space
 from .evaluation import evaluate
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
+from .workspaces.layers import layer_columns
 
 __all__ = ["StudyResult", "run_study", "select_sets", "selection_settings"]
 
@@ -116,14 +117,15 @@ def select_sets(columns: dict, settings: dict):
 
 def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace."""
-    final = {f"final_{c}": np.full(len(kept), np.nan) for c in CHARACTERISTICS}
+    extra = layer_columns(study.workspace.layers)
+    final = {f"final_{c}": np.full(len(kept), np.nan) for c in (*CHARACTERISTICS, *extra)}
     cache: dict[int, object] = {}
     for i, r in enumerate(kept):
         d = int(rows["design_id"][r])
         if d not in cache:
             cache[d] = evaluate(space.mechanism(d), study.workspace,
-                                step=study.workspace.final_h_step).workspaces
-        ws = cache[d]
+                                step=study.workspace.final_h_step)
+        ws = cache[d].workspaces
         same = np.flatnonzero(ws.sign == rows["sign"][r])
         if len(same) == 0:
             continue
@@ -132,6 +134,8 @@ def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
         j = same[int(np.argmin(dist))]
         for c in CHARACTERISTICS:
             final[f"final_{c}"][i] = getattr(ws, c)[j]
+        for c in extra:
+            final[f"final_{c}"][i] = cache[d].layer_characteristics[c][j]
     return final
 
 

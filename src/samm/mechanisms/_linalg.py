@@ -1,7 +1,7 @@
 """Small dense linear algebra for the per-pose kernels: singular values of 2x2 and 3x3 matrices.
 
-Allocation-free Numba kernels (they run once per pose inside the map loops), accurate to a few
-units in the last place, and a plain NumPy check in the tests (``numpy.linalg.svd``).
+Allocation-free Numba kernels (they run once per pose inside the map loops), accurate to about
+1e-12 relative, checked against ``numpy.linalg.svd`` in the tests.
 """
 
 from __future__ import annotations
@@ -12,6 +12,8 @@ from .._jit import jit
 
 _EPS = 2.220446049250313e-16
 _MAX_SWEEPS = 30
+_GAP = 1e-4  # relative gap below which the closed form hands over to Jacobi
+_ILL = 1e7  # sigma_1^4 / (sigma_2 sigma_3)^2 beyond which it hands over too
 
 
 @jit(inline="always")
@@ -47,11 +49,13 @@ def _rotate(x0, x1, x2, y0, y1, y2):
 
 
 @jit(inline="always")
-def inverse_condition_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
-    """sigma_min / sigma_max of the 3x3 matrix ``[[a00, a01, a02], ...]`` (0 if it is zero).
+def _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22):
+    """sigma_min / sigma_max of a 3x3 matrix by one-sided Jacobi (0 if it is zero).
 
-    One-sided Jacobi (Hestenes): plane rotations orthogonalize the columns, whose norms are then
-    the singular values, to high relative accuracy; a handful of sweeps converge for 3x3.
+    Plane rotations (Hestenes) orthogonalize the columns, whose norms are then the singular
+    values, to high relative accuracy; three or four sweeps converge for 3x3. Robust but about
+    six times slower than the closed form of :func:`inverse_condition_3x3`, which falls back to
+    it where that form loses digits.
     """
     # Columns u, v, w.
     u0, u1, u2 = a00, a10, a20
@@ -70,3 +74,59 @@ def inverse_condition_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     if hi == 0.0:
         return 0.0
     return min(su, sv, sw) / hi
+
+
+@jit(inline="always")
+def inverse_condition_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
+    """sigma_min / sigma_max of the 3x3 matrix ``[[a00, a01, a02], ...]`` (0 if it is zero).
+
+    Closed form, from invariants computed from the matrix J itself: the largest eigenvalue
+    lambda_1 of J^T J by the trigonometric solution of its characteristic cubic (Smith 1961),
+    then, with ``P = det(J)^2 / lambda_1 = lambda_2 lambda_3`` and
+    ``S = (||adj J||_F^2 - P) / lambda_1 = lambda_2 + lambda_3`` (no cancellation: the
+    subtraction removes at most a third), ``lambda_2 = (S + sqrt(S^2 - 4P)) / 2`` and
+    ``sigma_3 / sigma_1 = sqrt(P / (lambda_1 lambda_2))``. Where this loses digits (nearly equal
+    singular values, or sigma_1^2 / (sigma_2 sigma_3) beyond about 3000), the one-sided Jacobi
+    method decides instead; either way the result agrees with a full SVD to about 1e-12.
+    """
+    g00 = a00 * a00 + a10 * a10 + a20 * a20
+    g11 = a01 * a01 + a11 * a11 + a21 * a21
+    g22 = a02 * a02 + a12 * a12 + a22 * a22
+    g01 = a00 * a01 + a10 * a11 + a20 * a21
+    g02 = a00 * a02 + a10 * a12 + a20 * a22
+    g12 = a01 * a02 + a11 * a12 + a21 * a22
+    m = (g00 + g11 + g22) / 3.0
+    d0 = g00 - m
+    d1 = g11 - m
+    d2 = g22 - m
+    p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0
+    if not (p2 > _GAP * m * m):  # nearly isotropic (or zero, or NaN)
+        return _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    p = math.sqrt(p2)
+    det_b = (d0 * (d1 * d2 - g12 * g12) - g01 * (g01 * d2 - g12 * g02)
+             + g02 * (g01 * g12 - d1 * g02))
+    r = det_b / (2.0 * p2 * p)
+    if r <= -1.0 + _GAP:  # the two largest singular values nearly equal
+        return _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    lam1 = m + 2.0 * p * math.cos(math.acos(min(r, 1.0)) / 3.0)
+    # Cofactors of J: ||adj J||_F^2 = sum of the products of pairs of eigenvalues; det J.
+    k00 = a11 * a22 - a12 * a21
+    k01 = a12 * a20 - a10 * a22
+    k02 = a10 * a21 - a11 * a20
+    k10 = a02 * a21 - a01 * a22
+    k11 = a00 * a22 - a02 * a20
+    k12 = a01 * a20 - a00 * a21
+    k20 = a01 * a12 - a02 * a11
+    k21 = a02 * a10 - a00 * a12
+    k22 = a00 * a11 - a01 * a10
+    c1 = (k00 * k00 + k01 * k01 + k02 * k02 + k10 * k10 + k11 * k11 + k12 * k12
+          + k20 * k20 + k21 * k21 + k22 * k22)
+    det = a00 * k00 + a01 * k01 + a02 * k02
+    prod = det * det / lam1
+    s = (c1 - prod) / lam1
+    disc = s * s - 4.0 * prod
+    # Nearly equal smaller singular values, or det J too small for its digits.
+    if not (disc > _GAP * s * s) or not (lam1 * lam1 < _ILL * prod):
+        return _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    lam2 = 0.5 * (s + math.sqrt(disc))
+    return min(1.0, math.sqrt(prod / (lam2 * lam1)))
