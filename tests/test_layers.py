@@ -17,7 +17,7 @@ import pytest
 
 from _designs import random_design
 from samm import maps
-from samm.config import WorkspaceSettings, load_study, study_from_tables
+from samm.config import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.designs import design_space
 from samm.errors import ConfigError
 from samm.evaluation import evaluate
@@ -365,6 +365,11 @@ def test_map_layers_are_read_only_and_named():
         m.layers["conditioning"][0, 0] = 1.0
     with pytest.raises(TypeError):
         m.layers["other"] = m.values
+    import pickle
+
+    back = pickle.loads(pickle.dumps(m))  # the report draws evaluations in another process
+    np.testing.assert_array_equal(back.layers["conditioning"], m.layers["conditioning"])
+    assert list(back.layers) == ["conditioning"]
     with pytest.raises(KeyError, match="carries: det_j, conditioning"):
         m.layer("force")
     with pytest.raises(ValueError, match="shape"):
@@ -486,7 +491,7 @@ SMALL = ["workspace.h_step=1.0", "design.q_step=5.5", "design.r_step=5.5"]
 LAYERED = [*SMALL, 'workspace.layers=["conditioning"]']
 
 
-def test_study_layers_round_trip_and_stay_out_of_plain_studies():
+def test_study_layers_round_trip_and_stay_out_of_plain_studies(tmp_path):
     plain = load_study(overrides=SMALL)
     assert plain.workspace.layers == ()
     assert plain.workspace.characteristic_length is None
@@ -499,6 +504,9 @@ def test_study_layers_round_trip_and_stay_out_of_plain_studies():
     again = study_from_tables(study.to_dict())
     assert again.workspace == study.workspace
     assert study.to_dict()["workspace"]["layers"] == ["conditioning"]
+    path = tmp_path / "study.toml"
+    path.write_text(study_to_toml(study))
+    assert load_study(path).workspace == study.workspace
 
 
 @pytest.mark.parametrize(("override", "match"), [

@@ -2,13 +2,33 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 
 __all__ = ["ManipulabilityMap"]
+
+
+class _Layers(Mapping):
+    """A read-only mapping of layer names to arrays (picklable, unlike a mappingproxy)."""
+
+    __slots__ = ("_layers",)
+
+    def __init__(self, layers: dict[str, np.ndarray]):
+        self._layers = layers
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._layers[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._layers)
+
+    def __len__(self) -> int:
+        return len(self._layers)
+
+    def __repr__(self) -> str:
+        return f"{{{', '.join(repr(k) for k in self._layers)}}}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,7 +72,7 @@ class ManipulabilityMap:
                                  f" {np.shape(self.values)}")
             a.setflags(write=False)
             layers[name] = a
-        object.__setattr__(self, "layers", MappingProxyType(layers))
+        object.__setattr__(self, "layers", _Layers(layers))
 
     def layer(self, name: str) -> np.ndarray:
         """The values of layer ``name``: ``"det_j"`` is :attr:`values`, the others are

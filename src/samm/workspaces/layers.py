@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jit
-from ..maps.layers import LAYERS, check_layer_names
+from ..maps.layers import LAYERS, check_layer_names, extra_layers
 
 __all__ = ["LAYER_STATISTICS", "LayerCharacteristic", "characterize_layers",
            "layer_characteristics", "layer_columns"]
@@ -83,8 +83,6 @@ def layer_columns(names: Iterable[str]) -> tuple[str, ...]:
 def layer_characteristics(names: Iterable[str] | None = None) -> tuple[LayerCharacteristic, ...]:
     """The per-layer characteristics of layers ``names`` (every extra layer by default), with
     their dtype, dimension, symbol, label and doc, in column order."""
-    from ..maps.layers import extra_layers
-
     names = extra_layers() if names is None else check_layer_names(names)
     out = []
     for n in names:
