@@ -15,12 +15,15 @@ On one machine, in one run, it prints:
   ``_characterize_reference``, per design) on a random subsample, scaled to every design;
 * what each pruning idea buys (``sweep_designs(..., flags=F, natural_phi_order=B)``; flag 8:
   vectorized rest of the orientation loop), each as
-  wall time and speed-up over all ideas off, with a check that every variant gives the same rows.
+  wall time and speed-up over all ideas off, with a check that every variant gives the same rows;
+* with ``--layers``, the cost of the extra ``conditioning`` map layer (``sweep_designs`` with
+  ``workspace.layers = ["conditioning"]`` against without), and a check that its other columns
+  are those of the plain sweep, bit for bit.
 
 It is a report, not a test: the exit code is 0 whether the targets are met or not, and 1 when a
 correctness check fails (a variant's rows, the reference's rows or the run's file disagree).
 
-Run: ``python benchmarks/bench_sweep.py [--quick]``.
+Run: ``python benchmarks/bench_sweep.py [--quick] [--layers]``.
 """
 
 from __future__ import annotations
@@ -110,6 +113,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
                         help="fewer repeats, fewer reference designs")
+    parser.add_argument("--layers", action="store_true",
+                        help="also time the sweep with the conditioning map layer")
     args = parser.parse_args()
     repeats = 1 if args.quick else 3
     n_ref = 2 if args.quick else 5
@@ -269,6 +274,23 @@ def main() -> int:
         print(f"\nNumPy reference: {len(picks)} random designs ({', '.join(map(str, picks))}),"
               f" {per_design:.2f} s per design -> {scaled:,.0f} s ({scaled / 3600:.2f} h) for"
               f" all {n_designs:,}; ratio to run_sweep {scaled / wall:,.0f}x")
+
+        # ---- an extra map layer -------------------------------------------------------------
+        if args.layers:
+            layered = load_study(overrides=[*OVERRIDES, 'workspace.layers=["conditioning"]'])
+            sweep_designs(space, 0, 1, layered.workspace)
+            t_plain = t_layers = float("inf")
+            for _ in range(repeats):  # interleaved, on the same (noisy) machine
+                t_plain = min(t_plain, _best(lambda: sweep_designs(space, 0, n_designs, w), 1)[0])
+                t, lay_rows = _best(lambda: sweep_designs(space, 0, n_designs,
+                                                          layered.workspace), 1)
+                t_layers = min(t_layers, t)
+            same = all(np.array_equal(lay_rows[k], v) for k, v in ref_rows.items())
+            if not same:
+                failures.append("the layered sweep's det J columns differ from the plain sweep's")
+            print(f"\nconditioning layer (sweep_designs, best of {repeats}, interleaved):"
+                  f" {t_plain:.3f} s -> {t_layers:.3f} s ({t_layers / t_plain:.1f}x);"
+                  f" other columns identical: {same}")
 
     if failures:
         print("\nCORRECTNESS FAILURES:")

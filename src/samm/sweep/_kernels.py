@@ -32,8 +32,9 @@ def sweep_chunk(kind, params, step, phis, threshold, layer_ids, reduces, layer_a
     :func:`samm.maps.grid_axis` does); ``phis`` are the orientations in the order they are
     checked (:func:`samm.maps.check_order`).
     Writes up to ``rows.shape[1]`` workspaces per design into ``rows`` (n, capacity,
-    N_COLUMNS + 2 n_layers), sorted largest first, and their number into ``counts``; a design
-    with more workspaces than that gets ``-count`` (the caller redoes it with room to spare).
+    N_COLUMNS + N_STATISTICS n_layers), sorted largest first, and their number into
+    ``counts``; a design with more workspaces than that gets ``-count`` (the caller redoes it
+    with room to spare).
 
     Extra layers (``layer_ids``, ``reduces``, ``layer_args`` as
     :func:`samm.maps.layers.pack_layers` gives them; empty for none) are evaluated at the
