@@ -6,7 +6,8 @@ directory beside the sweep's ``candidates.parquet``:
 - ``pareto.parquet``: the Pareto-optimal candidates (the candidate table's columns);
 - ``smart.parquet``: the reduced set (smart Pareto filter by default), re-mapped at
   ``workspace.final_h_step``: the candidate columns, then ``final_<characteristic>`` for each
-  characteristic of the re-mapped workspace, ``ratio_<objective>``, ``score`` and ``rank``,
+  characteristic of the re-mapped workspace (with the per-layer ones of ``workspace.layers``),
+  ``ratio_<objective>``, ``score`` and ``rank``,
   the grid-convergence columns ``pareto_at_final``, ``passes_thresholds_at_final`` and
   ``change_<objective>`` (see below), sorted by rank;
 - ``summary.json``: the study's length ``unit``, counts at each stage, timings, the selection
@@ -54,6 +55,7 @@ from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .selection.convergence import grid_convergence, jaccard
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
 from .workspaces.characteristics import Units
+from .workspaces.layers import layer_columns
 
 __all__ = ["StudyResult", "idle_thresholds", "run_study", "select_sets", "selection_settings",
            "threshold_warnings"]
@@ -153,14 +155,15 @@ def threshold_warnings(columns: dict, settings: SelectionSettings,
 
 def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace."""
-    final = {f"final_{c}": np.full(len(kept), np.nan) for c in CHARACTERISTICS}
+    extra = layer_columns(study.workspace.layers)
+    final = {f"final_{c}": np.full(len(kept), np.nan) for c in (*CHARACTERISTICS, *extra)}
     cache: dict[int, object] = {}
     for i, r in enumerate(kept):
         d = int(rows["design_id"][r])
         if d not in cache:
             cache[d] = evaluate(space.mechanism(d), study.workspace,
-                                step=study.workspace.final_h_step).workspaces
-        ws = cache[d]
+                                step=study.workspace.final_h_step)
+        ws = cache[d].workspaces
         same = np.flatnonzero(ws.sign == rows["sign"][r])
         if len(same) == 0:
             continue
@@ -169,6 +172,8 @@ def _final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
         j = same[int(np.argmin(dist))]
         for c in CHARACTERISTICS:
             final[f"final_{c}"][i] = getattr(ws, c)[j]
+        for c in extra:
+            final[f"final_{c}"][i] = cache[d].layer_characteristics[c][j]
     return final
 
 

@@ -29,10 +29,12 @@ The map stage
     Numba map kernels in :mod:`samm.mechanisms._dispatch`; ``grid_center()`` and
     ``grid_half_width()``: the square of handle locations worth mapping;
     ``reachable_manipulability(poses)``: a plain NumPy version of the pointwise kernel (the
-    reference the tests and benchmarks compare the kernels with); ``drawing(pose)``: points and
-    segments to draw the device at a pose; ``det_j_length_power``: det J is a length^this in
-    the study's unit (1 for the 3-RPR, 2 for the serial 2R), for the units of the det J
-    characteristics and labels.
+    reference the tests and benchmarks compare the kernels with); *method*
+    ``pose_layer(name, poses, options)``: a plain NumPy version of each map layer's per-pose
+    kernel (:mod:`samm.maps.layers`), the reference of the layer kernels; ``drawing(pose)``:
+    points and segments to draw the device at a pose; ``det_j_length_power``: det J is a
+    length^this in the study's unit (1 for the 3-RPR, 2 for the serial 2R), for the units of
+    the det J characteristics and labels.
 
 The maps (:mod:`samm.maps`) and workspaces (:mod:`samm.workspaces`) never name a mechanism.
 Python API values are radians; tables, files, the command line and JSON use degrees.
@@ -542,5 +544,7 @@ class Mechanism(Protocol):
     def kernel_id(self) -> int: ...
 
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def pose_layer(self, name: str, poses, options=None) -> np.ndarray: ...
 
     def drawing(self, pose) -> Drawing: ...

@@ -234,6 +234,19 @@ class Rpr3(MechanismBase):
         return (k.within_limits(self, k.inverse_kinematics(self, poses)),
                 k.manipulability(self, poses))
 
+    def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
+                   ) -> np.ndarray:
+        """Plain NumPy per-pose value of map layer ``name`` (:mod:`samm.maps.layers`) at
+        poses (..., 3): the reference of the layer kernels. ``options`` holds the layer's
+        options (``characteristic_length`` for ``conditioning``; None: the default)."""
+        k = _kinematics()
+        if name == "det_j":
+            return k.manipulability(self, poses)
+        if name == "conditioning":
+            length = (options or {}).get("characteristic_length")
+            return k.inverse_condition_number(self, poses, length=length)
+        raise ValueError(f"layer {name!r}: the 3-RPR has no such layer")
+
     def drawing(self, pose) -> Drawing:
         """Bases, legs, plate and handle at ``pose`` (x, y, phi) for plots."""
         joints = _kinematics().plate_joints(self, pose)
