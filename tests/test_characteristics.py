@@ -106,7 +106,7 @@ def test_kernel_rows_equal_the_reference_by_name():
 
 
 def test_no_literal_row_index_in_the_kernels():
-    text = (SRC / "workspaces" / "__init__.py").read_text()
+    text = (SRC / "workspaces" / "_kernels.py").read_text()
     assert not re.search(r"rows\[r, \d+\]", text)
     assert "rows[r, COL.area]" in text
 
@@ -135,7 +135,7 @@ def test_the_candidate_table_follows_the_registry():
 def test_the_cache_stamp_covers_the_registry():
     sources = {p.name for p in _kernel_sources(SRC)}
     assert "characteristics.py" in sources
-    assert "__init__.py" in sources  # workspaces' kernels (and others)
+    assert "_kernels.py" in sources  # workspaces/_kernels.py (and the other kernel modules)
 
 
 def test_units_of_the_3rpr_and_of_the_serial_arm():

@@ -17,7 +17,8 @@ from .._jit import jit
 from ..maps import EARLY_CHECKS, location_layers, location_value
 from ..maps._kernels import check_layers, layer_constants
 from ..mechanisms import _dispatch as _kernels
-from ..workspaces import N_COLUMNS, _characterize_kernel, _label_kernel
+from ..workspaces._kernels import _characterize_kernel, _label_kernel
+from ..workspaces.characteristics import N_COLUMNS
 from ..workspaces.layers import _layer_summary_kernel
 
 __all__ = ["sweep_chunk"]
