@@ -26,8 +26,8 @@ References
 
 Examples
 --------
->>> from samm.mechanisms.rpr3 import Rpr3
->>> mech = Rpr3(base_q=(2.2, 0.0), base_r=(2.2, 2.2))
+>>> from samm.config import load_study
+>>> mech = load_study().mechanism  # the default preset's design (any mechanism will do)
 >>> m = phi_range_map(mech, step=0.3)
 >>> m.values.shape, len(m.phis)
 ((147, 147), 91)
