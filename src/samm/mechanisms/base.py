@@ -49,7 +49,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import NotAvailableError
+from ..errors import MechanismTypeError, NotAvailableError
 
 __all__ = [
     "ANGLE",
@@ -290,6 +290,20 @@ class Drawing:
 
 def _g(v: float) -> str:
     return f"{v:g}"
+
+
+def require_instance(obj, cls: type, what: str, expected: str) -> None:
+    """MechanismTypeError unless ``obj`` is a ``cls``: a mechanism's public functions call it
+    first, so another mechanism's parameters are never read by its kernels.
+
+    ``what`` names the function, ``expected`` the design it needs (``"a 3-RPR design
+    (samm.mechanisms.rpr3.Rpr3)"``).
+    """
+    if not isinstance(obj, cls):
+        kind = getattr(obj, "type", None)
+        got = f"a {type(obj).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
+                                           else "")
+        raise MechanismTypeError(f"{what} needs {expected}, got {got}")
 
 
 class MechanismBase:

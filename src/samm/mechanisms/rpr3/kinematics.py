@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import MechanismTypeError, SingularPoseError
-from ..base import Solutions
+from ...errors import SingularPoseError
+from ..base import Solutions, require_instance
 from . import _kernels as _k
 from .geometry import Rpr3
 
@@ -65,12 +65,7 @@ _STRIDES_3 = (8,)  # contiguous
 
 def _require(mech, what: str) -> None:
     """MechanismTypeError unless ``mech`` is a 3-RPR design."""
-    if not isinstance(mech, Rpr3):
-        kind = getattr(mech, "type", None)
-        got = f"a {type(mech).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
-                                             else "")
-        raise MechanismTypeError(f"{what} needs a 3-RPR design (samm.mechanisms.rpr3.Rpr3),"
-                                 f" got {got}")
+    require_instance(mech, Rpr3, what, "a 3-RPR design (samm.mechanisms.rpr3.Rpr3)")
 
 
 # ----------------------------------------------------------------------------------------------

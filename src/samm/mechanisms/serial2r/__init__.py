@@ -41,7 +41,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..._checks import positive_number
-from ...errors import ConfigError, MechanismTypeError, SingularPoseError, UnreachablePoseError
+from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import SERIAL2R
 from ..base import (
     LENGTH,
@@ -53,6 +53,7 @@ from ..base import (
     Solutions,
     TableKey,
     VariableGroup,
+    require_instance,
 )
 
 __all__ = ["Serial2R", "forward_kinematics", "inverse_condition_number", "inverse_kinematics",
@@ -63,12 +64,7 @@ _KEYS = ("type", "a1", "a2", "elbow")
 
 def _require(arm, what: str) -> None:
     """MechanismTypeError unless ``arm`` is a serial 2R arm."""
-    if not isinstance(arm, Serial2R):
-        kind = getattr(arm, "type", None)
-        got = f"a {type(arm).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
-                                            else "")
-        raise MechanismTypeError(f"{what} needs a serial 2R arm"
-                                 f" (samm.mechanisms.serial2r.Serial2R), got {got}")
+    require_instance(arm, Serial2R, what, "a serial 2R arm (samm.mechanisms.serial2r.Serial2R)")
 
 
 def _as_point(pose) -> np.ndarray:
