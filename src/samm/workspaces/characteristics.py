@@ -6,8 +6,11 @@ Everything that lists characteristics reads :data:`CHARACTERISTICS`: the fields 
 characterization kernel (:data:`COL` names its column indices), the candidate table's columns
 and dtypes (:mod:`samm.sweep.engine`), the command line's headers, the report's labels and the
 explorer's (sent by its server). A new characteristic is one entry here plus the kernel and
-reference code that compute it; the summaries of a new per-pose map layer are a few entries
-made by :func:`layer_summaries`.
+reference code that compute it. The summaries of the extra per-pose map layers
+(:mod:`samm.maps.layers`: ``conditioning``, ...) are :data:`LAYER_CHARACTERISTICS`, made by
+:func:`layer_summaries` from each layer's registry entry: a new layer gets its
+``<layer>_min`` and ``<layer>_mean`` here, with their units and labels, and with them its place
+in selection, tables, the report and the explorer, without an edit to this module.
 
 A characteristic's *dimension* is a power of the study's length unit (``unit`` of the study
 file: area is a length², a centroid a length, compactness dimensionless), a count of grid
@@ -35,8 +38,10 @@ import json
 from collections import namedtuple
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from .._units import DEFAULT_UNIT, power_unit
+from ..maps.layers import LAYERS, check_layer_names, extra_layers
 
 # The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
 # stamp covers this module (marker: __kernel_constants__).
@@ -50,6 +55,8 @@ __all__ = [
     "COUNT",
     "DET_J",
     "DIMENSIONLESS",
+    "LAYER_CHARACTERISTICS",
+    "LAYER_STATISTICS",
     "LENGTH",
     "N_COLUMNS",
     "TABLE_CHARACTERISTICS",
@@ -57,11 +64,13 @@ __all__ = [
     "Dimension",
     "Units",
     "by_name",
+    "layer_characteristics",
+    "layer_columns",
     "layer_summaries",
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Dimension:
     """The physical dimension of a characteristic.
 
@@ -73,6 +82,9 @@ class Dimension:
         Power of the mechanism's det J (itself length^``det_j_length_power``).
     count : bool
         A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
+
+    A plain length power compares equal to its int, the form of the layer registry
+    (:attr:`samm.maps.layers.Layer.dimension`): ``Dimension(length=2) == 2``.
     """
 
     length: int = 0
@@ -88,6 +100,26 @@ class Dimension:
         if self.count:
             return "pts"
         return power_unit(length_unit, self.length_power(det_j_length_power))
+
+    @classmethod
+    def of_layer(cls, power: int) -> Dimension:
+        """The dimension of a map layer whose unit is the study's length unit to ``power``
+        (:attr:`samm.maps.layers.Layer.dimension`)."""
+        return cls(length=int(power))
+
+    def __eq__(self, other: object) -> bool:
+        # An int n stands for length^n, the form of samm.maps.layers.Layer.dimension.
+        if isinstance(other, int) and not isinstance(other, bool):
+            return not self.count and not self.det_j and self.length == other
+        if isinstance(other, Dimension):
+            return (self.length, self.det_j, self.count) == (other.length, other.det_j,
+                                                              other.count)
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        if not self.count and not self.det_j:
+            return hash(self.length)  # equal to the int it equals
+        return hash((self.length, self.det_j, self.count))
 
     def describe(self) -> str:
         """The dimension in words, e.g. 'length^2', 'det J', 'count', 'dimensionless'."""
@@ -133,6 +165,12 @@ class Characteristic:
     in_table : bool
         Whether it is a column of the candidate table (the label is not: a candidate's
         ``workspace`` column ranks it within its design instead).
+    layer : str or None
+        For a summary of a map layer (:func:`layer_summaries`), the layer's name (``"det_j"``
+        for ``mean``, ``"conditioning"`` for the entries of :data:`LAYER_CHARACTERISTICS`);
+        None otherwise.
+    statistic : str or None
+        For a layer summary, which statistic (``"min"``, ``"mean"``, ...).
     """
 
     name: str
@@ -143,6 +181,8 @@ class Characteristic:
     short: str
     doc: str
     in_table: bool = True
+    layer: str | None = None
+    statistic: str | None = None
 
     def __post_init__(self):
         if self.dtype not in _DTYPES:
@@ -168,6 +208,8 @@ class Characteristic:
             "name": self.name, "dtype": self.table_dtype, "dimension": self.dimension.describe(),
             "symbol": self.symbol, "label": self.label, "short": self.short, "doc": self.doc,
         }
+        if self.layer is not None:
+            out["layer"], out["statistic"] = self.layer, self.statistic
         if units is not None:
             out["unit"] = units.of(self.name)
             out["axis_label"] = units.label(self.name)
@@ -188,7 +230,8 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
                     stats: Iterable[str] = ("mean", "std", "median"),
                     names: Mapping[str, str] | None = None,
                     symbols: Mapping[str, str] | None = None,
-                    shorts: Mapping[str, str] | None = None) -> tuple[Characteristic, ...]:
+                    shorts: Mapping[str, str] | None = None,
+                    note: str = "") -> tuple[Characteristic, ...]:
     """The characteristics summarizing one per-pose map layer over a workspace's points.
 
     Parameters
@@ -204,11 +247,14 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
         Which statistics, in order: ``mean``, ``std``, ``median``, ``min``, ``max``.
     names, symbols, shorts : mapping of str to str, optional
         Per statistic: its characteristic's name, symbol and short header.
+    note : str, optional
+        A sentence appended to every definition (what the layer is).
 
     Returns
     -------
     tuple of Characteristic
-        float64 characteristics, to be put in :data:`CHARACTERISTICS`.
+        float64 characteristics (their ``layer`` is ``layer``, their ``statistic`` the
+        statistic), for :data:`CHARACTERISTICS` or :data:`LAYER_CHARACTERISTICS`.
 
     Examples
     --------
@@ -226,7 +272,9 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
         out.append(Characteristic(name=name, dtype="float64", dimension=dimension,
                                   symbol=symbols.get(stat, ""), label=label.format(q=quantity),
                                   short=shorts.get(stat, name[:9]),
-                                  doc=doc.format(q=f"``{quantity}``")))
+                                  doc=" ".join(filter(None, (doc.format(q=f"``{quantity}``"),
+                                                             note))),
+                                  layer=layer, statistic=stat))
     return tuple(out)
 
 
@@ -285,9 +333,60 @@ TABLE_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(c for c in CHARACTERIS
                                                           if c.in_table)
 """The characteristics that are columns of the candidate table, in order."""
 
-_BY_NAME = {c.name: c for c in CHARACTERISTICS}
-if len(_BY_NAME) != N_COLUMNS:  # pragma: no cover - a registry edit gone wrong
-    raise RuntimeError(f"characteristics: repeated names in {COLUMNS}")
+# --------------------------------------------------------------------------------------------
+# The summaries of the extra map layers (samm.maps.layers): columns of the candidate table
+# after TABLE_CHARACTERISTICS when a study asks for the layer (``[workspace] layers``).
+# --------------------------------------------------------------------------------------------
+LAYER_STATISTICS: tuple[str, ...] = ("min", "mean")
+"""The summaries of each extra layer over a workspace, in column order."""
+
+
+def _layer_entries(name: str) -> tuple[Characteristic, ...]:
+    layer = LAYERS[name]
+    return layer_summaries(
+        name, quantity=layer.label, dimension=Dimension.of_layer(layer.dimension),
+        stats=LAYER_STATISTICS,
+        symbols={s: f"{s} {layer.symbol}" for s in LAYER_STATISTICS},
+        shorts={s: f"{layer.symbol} {s}"[:9] for s in LAYER_STATISTICS},
+        note=f"The layer {name!r} is the {layer.reduce} over the orientations at each"
+             f" location of: {layer.doc}")
+
+
+_LAYER_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
+    {name: _layer_entries(name) for name in extra_layers()})
+LAYER_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(
+    c for entries in _LAYER_ENTRIES.values() for c in entries)
+"""The summaries of every extra map layer (``conditioning_min``, ``conditioning_mean``, ...),
+built from the layer registry's entries: a study's candidate table has those of its layers."""
+
+
+def layer_characteristics(names: Iterable[str] | None = None) -> tuple[Characteristic, ...]:
+    """The characteristics summarizing extra layers ``names`` (every extra layer by default),
+    in column order.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown layer, the primary one, or one named twice (key ``layers``).
+
+    Examples
+    --------
+    >>> [(c.name, c.short) for c in layer_characteristics(["conditioning"])]
+    [('conditioning_min', '1/κ min'), ('conditioning_mean', '1/κ mean')]
+    """
+    names = extra_layers() if names is None else check_layer_names(names)
+    return tuple(c for n in names for c in _LAYER_ENTRIES[n])
+
+
+def layer_columns(names: Iterable[str]) -> tuple[str, ...]:
+    """The characteristic names of extra layers ``names``, in column order
+    (``conditioning`` -> ``conditioning_min``, ``conditioning_mean``)."""
+    return tuple(c.name for c in layer_characteristics(names))
+
+
+_BY_NAME = {c.name: c for c in (*CHARACTERISTICS, *LAYER_CHARACTERISTICS)}
+if len(_BY_NAME) != N_COLUMNS + len(LAYER_CHARACTERISTICS):  # pragma: no cover
+    raise RuntimeError(f"characteristics: repeated names in {COLUMNS} and the layers'")
 
 COL = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
 """The column index of each characteristic in the kernel's rows: ``COL.area`` is 3."""
@@ -304,7 +403,8 @@ def by_name(name: str) -> Characteristic:
     try:
         return _BY_NAME[name]
     except KeyError:
-        raise KeyError(f"unknown characteristic {name!r} (known: {', '.join(COLUMNS)})") from None
+        raise KeyError(f"unknown characteristic {name!r} (known: {', '.join(_BY_NAME)})"
+                       ) from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -366,9 +466,11 @@ class Units:
         u = self.of(name)
         return f"{c.short} ({u})" if u and not c.dimension.count else c.short
 
-    def table(self) -> dict[str, dict[str, object]]:
-        """``{name: description}`` of every characteristic, for JSON (the explorer's labels)."""
-        return {c.name: c.to_dict(self) for c in CHARACTERISTICS}
+    def table(self, layers: Iterable[str] = ()) -> dict[str, dict[str, object]]:
+        """``{name: description}`` of every characteristic, then of the summaries of extra
+        layers ``layers`` (a study's ``workspace.layers``), for JSON (the explorer's labels)."""
+        return {c.name: c.to_dict(self)
+                for c in (*CHARACTERISTICS, *layer_characteristics(layers))}
 
     def table_metadata(self, names: Iterable[str]) -> dict[str, str]:
         """Key-value metadata for a table of columns ``names`` (Parquet): ``samm.unit``, the

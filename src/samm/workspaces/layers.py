@@ -8,8 +8,10 @@ the workspace over the whole orientation range). The compiled kernel is used by
 :func:`characterize_layers` and by the sweep; :func:`_characterize_layers_reference` is the plain
 NumPy reference.
 
-:func:`layer_characteristics` lists these characteristics with their dtype, dimension, symbol,
-label and doc: the entries a characteristics registry needs.
+The characteristics themselves (names, column order, dtype, dimension, symbol, label, doc) are
+entries of the characteristics registry,
+:data:`samm.workspaces.characteristics.LAYER_CHARACTERISTICS`, built from the layer registry;
+:func:`layer_columns` and :func:`layer_characteristics` are the registry's, re-exported here.
 
 Examples
 --------
@@ -26,76 +28,20 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import numpy as np
 
 from .._jit import jit
-from ..maps.layers import LAYERS, check_layer_names, extra_layers
+from ..maps.layers import check_layer_names
+from .characteristics import LAYER_STATISTICS, layer_characteristics, layer_columns
 
-__all__ = ["LAYER_STATISTICS", "LayerCharacteristic", "characterize_layers",
-           "layer_characteristics", "layer_columns"]
+__all__ = ["LAYER_STATISTICS", "characterize_layers", "layer_characteristics", "layer_columns"]
 
-LAYER_STATISTICS = ("min", "mean")
-"""The summaries of each extra layer over a workspace, in column order."""
 N_STATISTICS = len(LAYER_STATISTICS)
-
-
-@dataclass(frozen=True)
-class LayerCharacteristic:
-    """One per-layer characteristic of a workspace (a column of the candidate table).
-
-    Attributes
-    ----------
-    name : str
-        ``<layer>_<statistic>``, e.g. ``conditioning_min``.
-    layer : str
-    statistic : str
-        One of :data:`LAYER_STATISTICS`.
-    dtype : str
-        ``"float64"``.
-    dimension : int or None
-        Power of the study's length unit (0: dimensionless); that of the layer.
-    symbol, label, doc : str
-    """
-
-    name: str
-    layer: str
-    statistic: str
-    dtype: str
-    dimension: int | None
-    symbol: str
-    label: str
-    doc: str
-
-
-_STAT_WORDS = {"min": ("min", "minimum", "The minimum over the workspace's points of"),
-               "mean": ("mean", "mean", "The mean over the workspace's points of")}
-
-
-def layer_columns(names: Iterable[str]) -> tuple[str, ...]:
-    """The characteristic names of extra layers ``names``, in column order
-    (``conditioning`` -> ``conditioning_min``, ``conditioning_mean``)."""
-    return tuple(f"{n}_{s}" for n in check_layer_names(names) for s in LAYER_STATISTICS)
-
-
-def layer_characteristics(names: Iterable[str] | None = None) -> tuple[LayerCharacteristic, ...]:
-    """The per-layer characteristics of layers ``names`` (every extra layer by default), with
-    their dtype, dimension, symbol, label and doc, in column order."""
-    names = extra_layers() if names is None else check_layer_names(names)
-    out = []
-    for n in names:
-        layer = LAYERS[n]
-        for s in LAYER_STATISTICS:
-            short, word, lead = _STAT_WORDS[s]
-            out.append(LayerCharacteristic(
-                name=f"{n}_{s}", layer=n, statistic=s, dtype="float64",
-                dimension=layer.dimension, symbol=f"{short} {layer.symbol}",
-                label=f"{layer.label}, {word} over the workspace",
-                doc=f"{lead} the layer {n!r} ({layer.reduce} over the orientations): "
-                    f"{layer.doc}"))
-    return tuple(out)
+if LAYER_STATISTICS != ("min", "mean"):  # pragma: no cover - the kernel writes min, then mean
+    raise RuntimeError(f"LAYER_STATISTICS = {LAYER_STATISTICS}: _layer_summary_kernel computes"
+                       " ('min', 'mean')")
 
 
 @jit
