@@ -452,14 +452,22 @@ _COLUMNS = (("sign", "{:+d}"), ("area_points", "{:d}"), ("area", "{:.4g}"),
             ("std", "{:.4g}"), ("median", "{:.4g}"), ("inscribed_radius", "{:.4g}"))
 
 
-def _workspace_table(rows: list[dict], units) -> list[str]:
-    heads = [units.header(key) for key, _ in _COLUMNS]
+def _evaluate_columns(layers=()) -> tuple[tuple[str, str], ...]:
+    """:data:`_COLUMNS`, then the summaries of the study's extra layers ``layers``."""
+    from .workspaces.characteristics import layer_columns
+
+    return (*_COLUMNS, *((name, "{:.4g}") for name in layer_columns(layers)))
+
+
+def _workspace_table(rows: list[dict], units, layers=()) -> list[str]:
+    columns = _evaluate_columns(layers)
+    heads = [units.header(key) for key, _ in columns]
     widths = [max(9, len(h)) for h in heads]
     head = "  ".join(f"{h:>{w}}" for h, w in zip(heads, widths, strict=True))
     lines = [f"  {'#':>3}  {head}"]
     for i, r in enumerate(rows, 1):
         cells = "  ".join(f"{fmt.format(r[key]):>{w}}"
-                          for (key, fmt), w in zip(_COLUMNS, widths, strict=True))
+                          for (key, fmt), w in zip(columns, widths, strict=True))
         lines.append(f"  {i:>3}  {cells}")
     return lines
 
@@ -473,14 +481,15 @@ def _run_evaluate(args) -> int:
     ev = evaluate(study.mechanism, study.workspace, step=step)
     units = _units(study)
     payload = {**ev.to_dict(), "unit": study.unit,
-               "units": units.column_units(c for c, _ in _COLUMNS)}
+               "units": units.column_units(
+                   c for c, _ in _evaluate_columns(study.workspace.layers))}
     m = payload["map"]
     lines = [_header(study),
              f"map: {m['nx']} x {m['ny']} points at step {m['step']:g} {study.unit},"
              f" {m['phi_samples']} orientations {m['phi_min']:g}..{m['phi_max']:g} deg,"
              f" T = {m['threshold']:g} {units.det_j}; {m['usable_points']} usable points",
              f"{len(payload['workspaces'])} workspace(s), largest first:"]
-    lines += _workspace_table(payload["workspaces"], units)
+    lines += _workspace_table(payload["workspaces"], units, study.workspace.layers)
     if plot is not None:
         from .plotting import plot_evaluation
 
@@ -577,8 +586,13 @@ def _run_optimize(args) -> int:
     if summary["smart"]:
         units = _units(study)
         describe = type(study.mechanism).describe_row
-        h = {k: units.header(k) for k in ("area", "compactness", "mean", "std")}
-        w = {k: max(len(v), n) for (k, v), n in zip(h.items(), (8, 8, 7, 7), strict=True)}
+        from .workspaces.characteristics import layer_columns
+
+        extra = [c for c in layer_columns(study.workspace.layers)
+                 if f"final_{c}" in summary["smart"][0]]
+        h = {k: units.header(k) for k in ("area", "compactness", "mean", "std", *extra)}
+        w = {k: max(len(v), n)
+             for (k, v), n in zip(h.items(), (8, 8, 7, 7, *(7,) * len(extra)), strict=True)}
         lines.append(f"ranked designs (final step {summary['final_step']:g} {study.unit}):")
         lines.append(f"  {'rank':>4} {'score':>6} {'design':>6} "
                      + " ".join(f"{h[k]:>{w[k]}}" for k in h) + "  design variables")
@@ -587,7 +601,8 @@ def _run_optimize(args) -> int:
                          f" {r['final_area']:{w['area']}.3f}"
                          f" {r['final_compactness']:{w['compactness']}.3f}"
                          f" {r['final_mean']:{w['mean']}.4f} {r['final_std']:{w['std']}.4f}"
-                         f"  {describe(r, study.unit)}")
+                         + "".join(f" {r[f'final_{c}']:{w[c]}.4f}" for c in extra)
+                         + f"  {describe(r, study.unit)}")
     else:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")

@@ -192,7 +192,9 @@ class Study:
         The ``[design]`` table as given (validated by the design-space stage).
     selection : dict
         The ``[selection]`` table as given, validated (:attr:`selection_settings` is it with
-        every default filled in); kept as given so that the study file and its hash round trip.
+        every default filled in), knowing ``workspace.layers`` (an objective or threshold may
+        name their summaries, ``conditioning_min``, ...); kept as given so that the study file
+        and its hash round trip.
     """
 
     name: str
@@ -207,7 +209,7 @@ class Study:
     @property
     def selection_settings(self) -> SelectionSettings:
         """The ``[selection]`` table as :class:`samm.selection.SelectionSettings`."""
-        return SelectionSettings.from_table(self.selection)
+        return SelectionSettings.from_table(self.selection, layers=self.workspace.layers)
 
     def to_dict(self) -> dict[str, object]:
         """The study as nested tables, ready for TOML or JSON (angles in degrees).
@@ -372,7 +374,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
     from .designs import validate_design_table
 
     validate_design_table(tables.get("design", {}), mechanism.type)
-    SelectionSettings.from_table(tables.get("selection", {}))
+    SelectionSettings.from_table(tables.get("selection", {}), layers=workspace.layers)
     return Study(
         name=name,
         description=description,

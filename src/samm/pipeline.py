@@ -82,7 +82,7 @@ class StudyResult:
 
 def selection_settings(study) -> SelectionSettings:
     """The study's ``[selection]`` table, validated, with its defaults filled in."""
-    return SelectionSettings.from_table(study.selection)
+    return SelectionSettings.from_table(study.selection, layers=study.workspace.layers)
 
 
 def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[str]:
@@ -348,7 +348,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
-        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables())
+        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables(),
+                               layer_columns(study.workspace.layers))
                   for i in range(len(kept))],
         "reference": _reference_summary(study),
         "convergence": _convergence_summary(conv, columns, kept, order, objectives, study),
@@ -414,10 +415,13 @@ def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, stu
     }
 
 
-def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...]) -> dict:
-    """One ranked design for summary.json: ids, the variables that name it, final values."""
+def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...],
+                 layer_names: tuple[str, ...] = ()) -> dict:
+    """One ranked design for summary.json: ids, the variables that name it, final values (with
+    the final summaries ``layer_names`` of the study's extra layers)."""
     keys = ("rank", "score", "design_id", "workspace", *key_variables, "final_area_points",
-            "final_area", "final_compactness", "final_mean", "final_std")
+            "final_area", "final_compactness", "final_mean", "final_std",
+            *(f"final_{c}" for c in layer_names))
     return {k: (int(smart[k][i]) if np.issubdtype(np.asarray(smart[k]).dtype, np.integer)
                 else float(smart[k][i])) for k in keys}
 

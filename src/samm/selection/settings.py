@@ -25,13 +25,15 @@ samm.errors.ConfigError: selection.k = 0: must be a positive integer
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
 from .._checks import finite_number
 from ..errors import ConfigError
+from ..maps.layers import check_layer_names, extra_layers
 from ..workspaces import COLUMNS as _WORKSPACE_COLUMNS
+from ..workspaces.characteristics import LAYER_CHARACTERISTICS, layer_columns
 from .objectives import DEFAULT_OBJECTIVES, Objective
 from .reduce import _REDUCERS, METHODS
 
@@ -46,17 +48,36 @@ CANDIDATES: tuple[str, ...] = ("all", "best_per_design")
 """Which candidate workspaces enter the selection: all, or each design's largest only."""
 
 _PER_OBJECTIVE = ("delta_t", "delta_r", "eps")
+_LAYER_CHARACTERISTICS = {c.name: c for c in LAYER_CHARACTERISTICS}
 
 
-def characteristic_names() -> tuple[str, ...]:
+def characteristic_names(layers: Iterable[str] = ()) -> tuple[str, ...]:
     """The characteristics a threshold or an objective may name (the candidate table's).
+
+    Parameters
+    ----------
+    layers : iterable of str, optional
+        The study's extra map layers (``workspace.layers``): their summaries
+        (``conditioning_min``, ...) follow the workspace characteristics.
 
     Examples
     --------
     >>> characteristic_names()[:4]
     ('sign', 'area_points', 'area', 'perimeter_points')
+    >>> characteristic_names(["conditioning"])[-2:]
+    ('conditioning_min', 'conditioning_mean')
     """
-    return tuple(c for c in _WORKSPACE_COLUMNS if c != "label")
+    return (*(c for c in _WORKSPACE_COLUMNS if c != "label"), *layer_columns(layers))
+
+
+def _check_name(key: str, value: object, name: object, layers: tuple[str, ...] | None) -> None:
+    """Refuse a threshold's or an objective's ``name`` that summarizes a layer not in the
+    study's ``layers`` (None: every registered layer is allowed)."""
+    c = _LAYER_CHARACTERISTICS.get(name) if isinstance(name, str) else None
+    if c is not None and layers is not None and c.layer not in layers:
+        raise ConfigError(key, value, f"{name!r} summarizes the map layer {c.layer!r}, which"
+                          f" the study does not compute: add {c.layer!r} to workspace.layers"
+                          f" (now {list(layers)})")
 
 
 @dataclass(frozen=True)
@@ -132,13 +153,19 @@ class SelectionSettings:
             object.__setattr__(self, name, value)
 
     @classmethod
-    def from_table(cls, table: Mapping[str, Any] | None) -> SelectionSettings:
+    def from_table(cls, table: Mapping[str, Any] | None, *,
+                   layers: Iterable[str] | None = None) -> SelectionSettings:
         """Validate a ``[selection]`` table; keys left out take their defaults.
 
         Parameters
         ----------
         table : mapping or None
             The table as read from TOML (or JSON); None is the empty table.
+        layers : iterable of str, optional
+            The study's extra map layers (``workspace.layers``): a threshold or an objective
+            may name their summaries (``conditioning_min``, ...), and only theirs. None (the
+            default) accepts the summaries of every registered layer, for a table validated
+            before (a finished run's); settings built directly do the same.
 
         Returns
         -------
@@ -148,10 +175,12 @@ class SelectionSettings:
         ------
         ConfigError
             Naming ``selection.KEY`` (``selection.thresholds.NAME.min``, ...) and the value of
-            the first problem found.
+            the first problem found; for a layer's summary when ``layers`` lacks the layer,
+            saying to add it to ``workspace.layers``.
         """
         out = object.__new__(cls)  # the fields are validated: no second pass through __post_init__
-        for name, value in _parse({} if table is None else table).items():
+        layers = None if layers is None else tuple(check_layer_names(layers, "workspace.layers"))
+        for name, value in _parse({} if table is None else table, layers).items():
             object.__setattr__(out, name, value)
         return out
 
@@ -233,8 +262,9 @@ def _all_of(value, kind) -> bool:
 # ------------------------------------------------------------------------------------------------
 # Validation
 # ------------------------------------------------------------------------------------------------
-def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
-    """The fields of :class:`SelectionSettings` from a ``[selection]`` table, validated."""
+def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The fields of :class:`SelectionSettings` from a ``[selection]`` table, validated; the
+    summaries of extra layers ``layers`` (of every registered one when None) may be named."""
     if not isinstance(table, Mapping):
         raise ConfigError("selection", table, "must be a table")
     for key in table:
@@ -242,7 +272,7 @@ def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
             raise ConfigError(f"selection.{key}", table[key],
                               f"unknown key (known keys: {', '.join(KEYS)})")
     default = {f.name: f.default for f in fields(SelectionSettings)}
-    names = characteristic_names()
+    names = characteristic_names(extra_layers() if layers is None else layers)
     out: dict[str, Any] = {}
 
     candidates = table.get("candidates", default["candidates"])
@@ -256,6 +286,7 @@ def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
     parsed_thresholds = []
     for name, bounds in thresholds.items():
         key = f"selection.thresholds.{name}"
+        _check_name(key, bounds, name, layers)
         if name not in names:
             raise ConfigError(key, bounds, f"unknown characteristic (known: {', '.join(names)})")
         if not isinstance(bounds, Mapping) or not bounds or set(bounds) - {"min", "max"}:
@@ -277,6 +308,7 @@ def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
         if isinstance(item, Objective):
             item = f"{item.name}:{item.direction}"
         name, _, direction = item.partition(":") if isinstance(item, str) else ("", "", "")
+        _check_name("selection.objectives", item, name, layers)
         if name not in names or direction not in ("max", "min"):
             raise ConfigError("selection.objectives", item,
                               f'must be "NAME:max" or "NAME:min", NAME one of {", ".join(names)}')
