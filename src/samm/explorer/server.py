@@ -54,7 +54,7 @@ from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
 from ..selection import DEFAULT_SELECTION, METHODS, SelectionSettings
 from ..sweep import CHARACTERISTICS
-from ..workspaces.characteristics import Units, by_name
+from ..workspaces.characteristics import Units, by_name, layer_columns
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
            "serve_background"]
@@ -198,8 +198,11 @@ class ExplorerRun:
             raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
         self.defaults: SelectionSettings = self.study.selection_settings
 
+        # The study's extra map layers: their summaries are characteristics of this run too.
+        self.layers = tuple(self.study.workspace.layers)
+        layered = layer_columns(self.layers)
         self.columns = run.table("candidates",
-                                 required=("design_id", "workspace", *CHARACTERISTICS))
+                                 required=("design_id", "workspace", *CHARACTERISTICS, *layered))
         self.n = len(self.columns["design_id"])
         ids = self.columns["design_id"]
         if self.n and (ids.min() < 0 or ids.max() >= len(self.space)):
@@ -209,7 +212,7 @@ class ExplorerRun:
         self._sorted_ids = ids[self._by_design]
         self.pareto = run.table("pareto")
         self.smart = run.table("smart")
-        self.characteristics = tuple(CHARACTERISTICS)
+        self.characteristics = (*CHARACTERISTICS, *layered)
         self.units = Units.of_study(self.study)
         self.design_variables = tuple(
             name for name in self.space.names if name in self.columns) or tuple(self.space.names)
@@ -327,7 +330,7 @@ class ExplorerRun:
             table["eps"] = default.eps
         if "weights" not in body:
             table["weights"] = {}
-        settings = SelectionSettings.from_table(table)
+        settings = SelectionSettings.from_table(table, layers=self.layers)
 
         objective_names = settings.objective_names
         deltas = {}
@@ -406,6 +409,7 @@ class ExplorerRun:
     # -- the run -------------------------------------------------------------------------------
     def run_info(self) -> dict:
         """What ``/api/run`` answers."""
+        layered = layer_columns(self.layers)
         result_keys = [k for k in self.smart if k in ("rank", "score", "design_id", "workspace")
                        or k.startswith(("final_", "ratio_")) or k in self.design_variables]
         result = [{k: self.smart[k][i] for k in result_keys}
@@ -425,9 +429,11 @@ class ExplorerRun:
             "unit": self.study.unit,
             "det_j_unit": self.units.det_j,
             "characteristics": list(self.characteristics),
-            "characteristic_info": {name: info for name, info in self.units.table().items()
+            "characteristic_info": {name: info for name, info
+                                    in self.units.table(self.layers).items()
                                     if name in self.characteristics},
-            "views": {k: [n for n in v if n in self.characteristics] for k, v in _VIEWS.items()},
+            "views": {k: [*(n for n in v if n in self.characteristics), *layered]
+                      for k, v in _VIEWS.items()},
             "design_variables": list(self.design_variables),
             "ranges": ranges,
             "methods": list(METHODS),

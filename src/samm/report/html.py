@@ -16,7 +16,7 @@ from html import escape
 import numpy as np
 
 from ..mechanisms.base import VariableGroup
-from ..workspaces.characteristics import by_name
+from ..workspaces.characteristics import by_name, layer_columns
 from ._data import STAGES, RunData, describe_thresholds, empty_reason, reference_of
 from ._format import fmt, fmt_int
 
@@ -367,7 +367,14 @@ def _pareto(run: RunData, figs: dict, unit: str) -> str:
     return f'<section id="pareto"><h2>3. Pareto plots</h2>{body}</section>'
 
 
-def _design_facts(s: dict, i: int, units, cls) -> str:
+def _layer_names(run: RunData) -> list[str]:
+    """The summaries of the run's extra map layers (``conditioning_min``, ...) that its
+    reduced set holds, at the sweep step and the final one; none for a run without layers."""
+    return [c for c in layer_columns(run.study.workspace.layers)
+            if c in run.smart and f"final_{c}" in run.smart]
+
+
+def _design_facts(s: dict, i: int, units, cls, layers=()) -> str:
     def g(name):
         return s[name][i]
 
@@ -381,7 +388,8 @@ def _design_facts(s: dict, i: int, units, cls) -> str:
         ("score", f"{float(g('score')):.3f}" if np.isfinite(g("score")) else "–"),
         *((grp.symbol, grp.format(row, fmt)) for grp in cls.key_groups),
         (area_label, f"{area} ({fmt_int(g('final_area_points'))} pts)"),
-        *(final(name) for name in ("compactness", "mean", "std", "inscribed_radius")),
+        *(final(name) for name in ("compactness", "mean", "std", "inscribed_radius",
+                                   *(c for c in layers if f"final_{c}" in s))),
     ]
     return '<div class="facts">' + "".join(
         f"<span>{_e(k)} <b>{_e(v)}</b></span>" for k, v in facts) + "</div>"
@@ -419,7 +427,8 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
         else:
             body = '<p class="note">Figures were not drawn (written with figures off).</p>'
         cards.append(f'<div class="card" id="design-{rank}"><h3><span class="rank">#{rank}</span>'
-                     f"design {did}</h3>{_design_facts(s, i, run.units, cls)}{body}</div>")
+                     f"design {did}</h3>{_design_facts(s, i, run.units, cls, _layer_names(run))}"
+                     f"{body}</div>")
     return head + intro + "".join(cards) + "</section>"
 
 
@@ -471,13 +480,14 @@ def _characteristics(run: RunData, figs: dict, unit: str, space_names=()) -> str
     dims = sorted({cls.variable(n).dimension for g in groups for n in g.names})
     dims_note = "; ".join({"length": f"lengths in {u}", "angle": "angles in degrees"}.get(d, d)
                           for d in dims if d != "dimensionless")
+    layered = _layer_names(run)
     chars = ["area_points", "area", "perimeter_points", "compactness", "mean", "std", "median",
-             "inscribed_radius"]
+             "inscribed_radius", *layered]
     titles = [_e(run.units.label(c)) for c in chars]
 
     formats = {"area_points": "{:,.0f}", "area": "{:,.2f}", "perimeter_points": "{:,.0f}",
                "compactness": "{:.2f}", "mean": "{:.3f}", "std": "{:.4f}", "median": "{:.3f}",
-               "inscribed_radius": "{:.2f}"}
+               "inscribed_radius": "{:.2f}", **dict.fromkeys(layered, "{:.3f}")}
 
     def fixed(name, c, i):
         v = float(s[name][i])
