@@ -27,6 +27,7 @@ from samm.workspaces.characteristics import (
     by_name,
     layer_characteristics,
     layer_columns,
+    layers_in,
 )
 
 pq = pytest.importorskip("pyarrow.parquet")
@@ -78,6 +79,12 @@ def test_layer_entries_come_from_the_layer_registry():
         layer_columns(["force"])
 
 
+def test_layers_in_a_table_are_those_with_every_summary_column():
+    assert layers_in(candidate_columns(layers=["conditioning"])) == ("conditioning",)
+    assert layers_in(candidate_columns()) == ()
+    assert layers_in(["conditioning_min"]) == ()  # half a layer is none
+
+
 def test_dimension_equals_its_length_power_and_hashes_alike():
     assert Dimension(length=2) == 2
     assert Dimension() == 0
@@ -119,8 +126,11 @@ def test_settings_accept_the_study_layers_summaries():
     assert s.objectives[1] == Objective("conditioning_min", "max")
     assert s.thresholds == (Threshold("conditioning_min", 0.2, None),)
     assert SelectionSettings.from_table(s.to_table(), layers=("conditioning",)) == s
-    # a table validated before (a finished run's summary.json), and settings built directly
-    assert SelectionSettings.from_table(TABLE) == s
+    # by default a table is a plain study's: no layer summaries
+    with pytest.raises(ConfigError, match=r"add 'conditioning' to workspace\.layers"):
+        SelectionSettings.from_table(TABLE)
+    # None accepts every registered layer's, as settings built directly do
+    assert SelectionSettings.from_table(TABLE, layers=None) == s
     assert SelectionSettings(objectives=s.objectives, thresholds=s.thresholds) == s
     assert characteristic_names(["conditioning"]) == (
         *characteristic_names(), "conditioning_min", "conditioning_mean")
@@ -344,3 +354,48 @@ def test_explorer_refuses_layer_summaries_a_plain_run_lacks(tmp_path):
     assert "add 'conditioning' to workspace.layers" in r.json()["error"]
     assert r.json()["error"].startswith("selection.objectives")
     assert math.isfinite(info["n_candidates"])
+
+
+# --------------------------------------------------------------------------------------------
+# samm map --layer
+# --------------------------------------------------------------------------------------------
+def test_map_command_draws_a_layer_and_reports_its_range(tmp_path, capsys):
+    from samm.maps import _fixed_phi_map_reference
+
+    plot = tmp_path / "cond.png"
+    assert main(["map", "--layer", "conditioning", "--phi", "30", "--step", "0.8", "--plot",
+                 str(plot), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert plot.stat().st_size > 0
+    study = load_study()
+    ref = _fixed_phi_map_reference(study.mechanism, math.radians(30.0), step=0.8,
+                                   layers=["conditioning"])
+    lv = ref.layers["conditioning"]
+    defined = np.isfinite(lv)
+    assert payload["layer"]["name"] == "conditioning"
+    assert payload["layer"]["usable_points"] == int(defined.sum()) == payload["reachable_points"]
+    assert payload["layer"]["min"] == pytest.approx(lv[defined].min(), rel=1e-9)
+    assert payload["layer"]["max"] == pytest.approx(lv[defined].max(), rel=1e-9)
+    assert 0 < payload["layer"]["min"] < payload["layer"]["max"] <= 1
+    assert main(["map", "--layer", "conditioning", "--phi", "30", "--step", "0.8", "--plot",
+                 str(plot)]) == 0
+    assert capsys.readouterr().out.startswith("conditioning at phi = 30 deg: defined at")
+    # without --layer, the payload is as before
+    assert main(["map", "--phi", "30", "--step", "0.8", "--plot", str(plot), "--json"]) == 0
+    assert "layer" not in json.loads(capsys.readouterr().out)
+
+
+def test_map_command_refuses_an_unknown_layer(tmp_path, capsys):
+    assert main(["map", "--layer", "det_j", "--plot", str(tmp_path / "x.png")]) == 2
+    assert "--layer det_j: unknown layer (known: conditioning)" in capsys.readouterr().err
+
+
+def test_plot_fixed_phi_map_refuses_a_layer_the_map_lacks():
+    pytest.importorskip("matplotlib")
+    from samm.maps import fixed_phi_map
+    from samm.plotting import plot_fixed_phi_map
+
+    mech = load_study().mechanism
+    fmap = fixed_phi_map(mech, 0.0, step=1.5)
+    with pytest.raises(ValueError, match="'conditioning' is not a layer of this map"):
+        plot_fixed_phi_map(fmap, mech, layer="conditioning")

@@ -136,6 +136,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.final_h_step)")
     p.add_argument("--plot", metavar="FILE", required=True, help="output figure (PNG, SVG)")
+    p.add_argument("--layer", metavar="NAME",
+                   help="draw this extra map layer (e.g. conditioning) instead of det J, and"
+                        " report its min, max and number of points where it is defined")
     p.set_defaults(run=_run_map)
 
     p = command("optimize", "run a whole study: sweep, select, rank",
@@ -509,8 +512,18 @@ def _run_map(args) -> int:
     if not math.isfinite(args.phi):
         raise UsageError("samm map: error: --phi must be finite")
     plot = _plot_path(args)
-    fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step)
-    plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit)
+    layer = getattr(args, "layer", None)
+    if layer is not None:
+        from .maps.layers import extra_layers
+
+        if layer not in extra_layers():
+            raise UsageError(f"samm map: error: --layer {layer}: unknown layer (known:"
+                             f" {', '.join(extra_layers())})")
+    fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step,
+                         layers=() if layer is None else (layer,),
+                         layer_options=None if layer is None
+                         else study.workspace.layer_options())
+    plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit, layer=layer)
     v = fmap.values
     reach = np.isfinite(v)
     payload = {"design": study.mechanism.to_table(), "unit": study.unit, "phi": args.phi,
@@ -521,6 +534,17 @@ def _run_map(args) -> int:
     text = (f"det J at phi = {args.phi:g} deg: {payload['reachable_points']} of {v.size} points"
             f" reachable ({payload['positive_points']} positive, {payload['negative_points']}"
             f" negative); figure written to {plot}")
+    if layer is not None:
+        lv = fmap.layers[layer]
+        defined = np.isfinite(lv)
+        payload["layer"] = {"name": layer, "usable_points": int(defined.sum()),
+                            "min": float(lv[defined].min()) if defined.any() else None,
+                            "max": float(lv[defined].max()) if defined.any() else None}
+        lo, hi = payload["layer"]["min"], payload["layer"]["max"]
+        text = (f"{layer} at phi = {args.phi:g} deg: defined at {int(defined.sum())} of"
+                f" {v.size} points"
+                + (f", from {lo:.4g} to {hi:.4g}" if defined.any() else "")
+                + f"; figure written to {plot}")
     _emit(args, payload, text)
     return 0
 

@@ -54,7 +54,7 @@ from .references import reference
 from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .selection.convergence import grid_convergence, jaccard
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
-from .workspaces.characteristics import Units
+from .workspaces.characteristics import Units, layers_in
 from .workspaces.layers import layer_columns
 
 __all__ = ["StudyResult", "idle_thresholds", "run_study", "select_sets", "selection_settings",
@@ -115,7 +115,7 @@ def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[s
     from . import selection as sel
 
     if not isinstance(settings, SelectionSettings):
-        settings = SelectionSettings.from_table(settings)
+        settings = SelectionSettings.from_table(settings, layers=layers_in(columns))
     pool = np.ones(len(columns["design_id"]), dtype=bool)
     if settings.candidates == "best_per_design":
         pool &= columns["workspace"] == 0

@@ -15,6 +15,7 @@ import numpy as np
 
 from ._units import DEFAULT_UNIT, power_unit
 from .io.atomic import atomic_write
+from .maps.layers import LAYERS
 
 __all__ = ["draw_device", "plot_evaluation", "plot_fixed_phi_map", "save_figure"]
 
@@ -126,9 +127,10 @@ def _any_pose(mech):
 
 
 def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
-                       unit: str = _UNIT):
+                       unit: str = _UNIT, layer: str | None = None):
     """A fixed-phi map as the thesis's Figures 2-5/2-7: contours of det J, the singular curve
-    (det J = 0) and the unreachable region.
+    (det J = 0) and the unreachable region; or, with ``layer``, that extra layer's values
+    (with the same singular curve and unreachable region).
 
     Parameters
     ----------
@@ -139,11 +141,17 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     path : path-like, optional
     unit : str
         The study's length unit, for the labels (det J's follows from the mechanism).
+    layer : str, optional
+        An extra layer of ``fmap`` (:attr:`samm.maps.ManipulabilityMap.layers`) to draw
+        instead of det J.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    if layer is not None and layer not in fmap.layers:
+        raise ValueError(f"layer: {layer!r} is not a layer of this map (it has:"
+                         f" {', '.join(fmap.layers) or 'none'})")
     unit_j = power_unit(unit, mech.det_j_length_power)
     fig = _figure()
     ax = fig.add_subplot()
@@ -153,13 +161,21 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     unreachable = np.where(finite, np.nan, 1.0)
     ax.imshow(unreachable, origin="lower", extent=fmap.extent, cmap="Greys", vmin=0, vmax=2.5,
               interpolation="nearest")
-    if finite.any():
+    if finite.any() and layer is not None:
+        lv = fmap.layers[layer]
+        lo, hi = float(np.nanmin(lv)), float(np.nanmax(lv))
+        cs = ax.contourf(fmap.xs, fmap.ys, lv, levels=np.linspace(lo, hi if hi > lo else lo + 1,
+                                                                  21), cmap="viridis")
+        lu = power_unit(unit, LAYERS[layer].dimension)
+        fig.colorbar(cs, ax=ax, label=LAYERS[layer].label + (f" ({lu})" if lu else ""),
+                     shrink=0.85)
+    elif finite.any():
         cs = ax.contourf(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 21), cmap="RdBu")
         fig.colorbar(cs, ax=ax, label=f"det J ({unit_j})", shrink=0.85)
         ax.contour(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 11), colors="k",
                    linewidths=0.3)
-        if np.nanmin(v) < 0 < np.nanmax(v):
-            ax.contour(fmap.xs, fmap.ys, v, levels=[0.0], colors="black", linewidths=2.0)
+    if finite.any() and np.nanmin(v) < 0 < np.nanmax(v):
+        ax.contour(fmap.xs, fmap.ys, v, levels=[0.0], colors="black", linewidths=2.0)
     bases = mech.drawing(_any_pose(mech)).bases
     _zoom(ax, fmap, finite, [bases])
     ax.plot(bases[:, 0], bases[:, 1], "^", color="black", ms=9, markerfacecolor="white",
@@ -171,7 +187,8 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
                        Patch(color="#b0b0b0", label="unreachable"),
                        Line2D([], [], ls="", marker="^", color="black", markerfacecolor="white",
                               label="base joints")], loc="upper right", fontsize=8)
-    ax.set_title(f"det J at φ = {math.degrees(float(fmap.phis[0])):g}°", fontsize=10)
+    ax.set_title(f"{'det J' if layer is None else layer} at"
+                 f" φ = {math.degrees(float(fmap.phis[0])):g}°", fontsize=10)
     ax.set_xlabel(f"x ({unit})")
     ax.set_ylabel(f"y ({unit})")
     ax.set_aspect("equal")

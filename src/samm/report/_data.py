@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
 from ..selection import SelectionSettings, candidate_mask
-from ..workspaces.characteristics import Units
+from ..workspaces.characteristics import Units, layers_in
 
 __all__ = ["RunData", "empty_reason", "load_run", "reference_of", "threshold_mask"]
 
@@ -67,7 +67,13 @@ class RunData:
     @cached_property
     def settings(self) -> SelectionSettings:
         """The selection settings the run used (``summary.json``'s, validated)."""
-        return SelectionSettings.from_table(self.summary.get("selection", {}))
+        return SelectionSettings.from_table(self.summary.get("selection", {}),
+                                            layers=self.layers)
+
+    @property
+    def layers(self) -> tuple[str, ...]:
+        """The study's extra map layers (``workspace.layers``); none without a study."""
+        return tuple(getattr(getattr(self.study, "workspace", None), "layers", ()))
 
     @property
     def selection(self) -> dict:
@@ -124,7 +130,8 @@ def load_run(run_dir) -> RunData:
     except ConfigError as exc:
         raise RunDirectoryError(run.path, f"the run's study does not load: {exc}") from None
     try:
-        settings = SelectionSettings.from_table(run.summary.get("selection", {}))
+        settings = SelectionSettings.from_table(run.summary.get("selection", {}),
+                                                layers=study.workspace.layers)
     except ConfigError as exc:
         raise RunDirectoryError(run.path, f"summary.json: its selection settings do not load:"
                                           f" {exc}") from None
@@ -151,10 +158,11 @@ def threshold_mask(columns: dict, selection: SelectionSettings | dict) -> np.nda
     """Which rows pass the study's candidate rule and thresholds (bounds inclusive).
 
     ``selection`` is the settings or a ``[selection]`` table (see
-    :func:`samm.selection.candidate_mask`).
+    :func:`samm.selection.candidate_mask`), which may name the summaries of the layers
+    whose columns ``columns`` holds.
     """
     if not isinstance(selection, SelectionSettings):
-        selection = SelectionSettings.from_table(selection)
+        selection = SelectionSettings.from_table(selection, layers=layers_in(columns))
     return candidate_mask(columns, selection)
 
 

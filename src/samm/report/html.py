@@ -370,7 +370,7 @@ def _pareto(run: RunData, figs: dict, unit: str) -> str:
 def _layer_names(run: RunData) -> list[str]:
     """The summaries of the run's extra map layers (``conditioning_min``, ...) that its
     reduced set holds, at the sweep step and the final one; none for a run without layers."""
-    return [c for c in layer_columns(run.study.workspace.layers)
+    return [c for c in layer_columns(run.layers)
             if c in run.smart and f"final_{c}" in run.smart]
 
 

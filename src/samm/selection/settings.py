@@ -154,18 +154,18 @@ class SelectionSettings:
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any] | None, *,
-                   layers: Iterable[str] | None = None) -> SelectionSettings:
+                   layers: Iterable[str] | None = ()) -> SelectionSettings:
         """Validate a ``[selection]`` table; keys left out take their defaults.
 
         Parameters
         ----------
         table : mapping or None
             The table as read from TOML (or JSON); None is the empty table.
-        layers : iterable of str, optional
-            The study's extra map layers (``workspace.layers``): a threshold or an objective
-            may name their summaries (``conditioning_min``, ...), and only theirs. None (the
-            default) accepts the summaries of every registered layer, for a table validated
-            before (a finished run's); settings built directly do the same.
+        layers : iterable of str or None, optional
+            The study's extra map layers (``workspace.layers``; none by default): a threshold
+            or an objective may name their summaries (``conditioning_min``, ...), and only
+            theirs. None accepts the summaries of every registered layer, as settings built
+            directly (or by :func:`dataclasses.replace`) do: the study's check is this one.
 
         Returns
         -------

@@ -67,6 +67,7 @@ __all__ = [
     "layer_characteristics",
     "layer_columns",
     "layer_summaries",
+    "layers_in",
 ]
 
 
@@ -382,6 +383,20 @@ def layer_columns(names: Iterable[str]) -> tuple[str, ...]:
     """The characteristic names of extra layers ``names``, in column order
     (``conditioning`` -> ``conditioning_min``, ``conditioning_mean``)."""
     return tuple(c.name for c in layer_characteristics(names))
+
+
+def layers_in(names: Iterable[str]) -> tuple[str, ...]:
+    """The extra layers whose summaries are all among ``names`` (a table's columns), in
+    registry order: the layers a candidate table was swept with.
+
+    Examples
+    --------
+    >>> layers_in(["area", "conditioning_min", "conditioning_mean"]), layers_in(["area"])
+    (('conditioning',), ())
+    """
+    names = set(names)
+    return tuple(n for n, entries in _LAYER_ENTRIES.items()
+                 if all(c.name in names for c in entries))
 
 
 _BY_NAME = {c.name: c for c in (*CHARACTERISTICS, *LAYER_CHARACTERISTICS)}
