@@ -13,6 +13,7 @@ import pytest
 
 from samm.cli import main
 from samm.config import load_study
+from samm.designs import design_space
 from samm.errors import ConfigError
 from samm.maps.layers import LAYERS, extra_layers
 from samm.selection import Objective, SelectionSettings, Threshold, characteristic_names
@@ -399,3 +400,18 @@ def test_plot_fixed_phi_map_refuses_a_layer_the_map_lacks():
     fmap = fixed_phi_map(mech, 0.0, step=1.5)
     with pytest.raises(ValueError, match="'conditioning' is not a layer of this map"):
         plot_fixed_phi_map(fmap, mech, layer="conditioning")
+
+
+def test_explorer_design_cards_carry_the_layer_summaries(run):
+    from samm.evaluation import evaluate
+
+    client = _client(run)
+    smart = _columns(run / "smart.parquet")
+    d = int(smart["design_id"][0])
+    got = client.get(f"/api/design/{d}").json()
+    assert all("conditioning_min" in w for w in got["workspaces"])
+    study = load_study(overrides=[*LAYERED, *SELECT])
+    ev = evaluate(design_space(study).mechanism(d), study.workspace,
+                  step=study.workspace.final_h_step)
+    assert [w["conditioning_mean"] for w in got["final_workspaces"]] == \
+        ev.layer_characteristics["conditioning_mean"].tolist()

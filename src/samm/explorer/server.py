@@ -494,7 +494,7 @@ class ExplorerRun:
             "sweep_step": self.study.workspace.h_step,
             "final_step": self.study.workspace.final_h_step,
             "workspaces": sweep,
-            "final_workspaces": ev.workspaces.rows(),
+            "final_workspaces": ev.workspace_rows(),
             "figure": f"/api/design/{i}/figure.png",
             "study_file": f"/api/design/{i}/study.toml",
         }
