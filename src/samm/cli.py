@@ -136,6 +136,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.final_h_step)")
     p.add_argument("--plot", metavar="FILE", required=True, help="output figure (PNG, SVG)")
+    p.add_argument("--layer", metavar="NAME",
+                   help="draw this extra map layer (e.g. conditioning) instead of det J, and"
+                        " report its min, max and number of points where it is defined")
     p.set_defaults(run=_run_map)
 
     p = command("optimize", "run a whole study: sweep, select, rank",
@@ -452,14 +455,22 @@ _COLUMNS = (("sign", "{:+d}"), ("area_points", "{:d}"), ("area", "{:.4g}"),
             ("std", "{:.4g}"), ("median", "{:.4g}"), ("inscribed_radius", "{:.4g}"))
 
 
-def _workspace_table(rows: list[dict], units) -> list[str]:
-    heads = [units.header(key) for key, _ in _COLUMNS]
+def _evaluate_columns(layers=()) -> tuple[tuple[str, str], ...]:
+    """:data:`_COLUMNS`, then the summaries of the study's extra layers ``layers``."""
+    from .workspaces.characteristics import layer_columns
+
+    return (*_COLUMNS, *((name, "{:.4g}") for name in layer_columns(layers)))
+
+
+def _workspace_table(rows: list[dict], units, layers=()) -> list[str]:
+    columns = _evaluate_columns(layers)
+    heads = [units.header(key) for key, _ in columns]
     widths = [max(9, len(h)) for h in heads]
     head = "  ".join(f"{h:>{w}}" for h, w in zip(heads, widths, strict=True))
     lines = [f"  {'#':>3}  {head}"]
     for i, r in enumerate(rows, 1):
         cells = "  ".join(f"{fmt.format(r[key]):>{w}}"
-                          for (key, fmt), w in zip(_COLUMNS, widths, strict=True))
+                          for (key, fmt), w in zip(columns, widths, strict=True))
         lines.append(f"  {i:>3}  {cells}")
     return lines
 
@@ -473,14 +484,15 @@ def _run_evaluate(args) -> int:
     ev = evaluate(study.mechanism, study.workspace, step=step)
     units = _units(study)
     payload = {**ev.to_dict(), "unit": study.unit,
-               "units": units.column_units(c for c, _ in _COLUMNS)}
+               "units": units.column_units(
+                   c for c, _ in _evaluate_columns(study.workspace.layers))}
     m = payload["map"]
     lines = [_header(study),
              f"map: {m['nx']} x {m['ny']} points at step {m['step']:g} {study.unit},"
              f" {m['phi_samples']} orientations {m['phi_min']:g}..{m['phi_max']:g} deg,"
              f" T = {m['threshold']:g} {units.det_j}; {m['usable_points']} usable points",
              f"{len(payload['workspaces'])} workspace(s), largest first:"]
-    lines += _workspace_table(payload["workspaces"], units)
+    lines += _workspace_table(payload["workspaces"], units, study.workspace.layers)
     if plot is not None:
         from .plotting import plot_evaluation
 
@@ -500,8 +512,18 @@ def _run_map(args) -> int:
     if not math.isfinite(args.phi):
         raise UsageError("samm map: error: --phi must be finite")
     plot = _plot_path(args)
-    fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step)
-    plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit)
+    layer = getattr(args, "layer", None)
+    if layer is not None:
+        from .maps.layers import extra_layers
+
+        if layer not in extra_layers():
+            raise UsageError(f"samm map: error: --layer {layer}: unknown layer (known:"
+                             f" {', '.join(extra_layers())})")
+    fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step,
+                         layers=() if layer is None else (layer,),
+                         layer_options=None if layer is None
+                         else study.workspace.layer_options())
+    plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit, layer=layer)
     v = fmap.values
     reach = np.isfinite(v)
     payload = {"design": study.mechanism.to_table(), "unit": study.unit, "phi": args.phi,
@@ -512,6 +534,17 @@ def _run_map(args) -> int:
     text = (f"det J at phi = {args.phi:g} deg: {payload['reachable_points']} of {v.size} points"
             f" reachable ({payload['positive_points']} positive, {payload['negative_points']}"
             f" negative); figure written to {plot}")
+    if layer is not None:
+        lv = fmap.layers[layer]
+        defined = np.isfinite(lv)
+        payload["layer"] = {"name": layer, "usable_points": int(defined.sum()),
+                            "min": float(lv[defined].min()) if defined.any() else None,
+                            "max": float(lv[defined].max()) if defined.any() else None}
+        lo, hi = payload["layer"]["min"], payload["layer"]["max"]
+        text = (f"{layer} at phi = {args.phi:g} deg: defined at {int(defined.sum())} of"
+                f" {v.size} points"
+                + (f", from {lo:.4g} to {hi:.4g}" if defined.any() else "")
+                + f"; figure written to {plot}")
     _emit(args, payload, text)
     return 0
 
@@ -577,8 +610,13 @@ def _run_optimize(args) -> int:
     if summary["smart"]:
         units = _units(study)
         describe = type(study.mechanism).describe_row
-        h = {k: units.header(k) for k in ("area", "compactness", "mean", "std")}
-        w = {k: max(len(v), n) for (k, v), n in zip(h.items(), (8, 8, 7, 7), strict=True)}
+        from .workspaces.characteristics import layer_columns
+
+        extra = [c for c in layer_columns(study.workspace.layers)
+                 if f"final_{c}" in summary["smart"][0]]
+        h = {k: units.header(k) for k in ("area", "compactness", "mean", "std", *extra)}
+        w = {k: max(len(v), n)
+             for (k, v), n in zip(h.items(), (8, 8, 7, 7, *(7,) * len(extra)), strict=True)}
         lines.append(f"ranked designs (final step {summary['final_step']:g} {study.unit}):")
         lines.append(f"  {'rank':>4} {'score':>6} {'design':>6} "
                      + " ".join(f"{h[k]:>{w[k]}}" for k in h) + "  design variables")
@@ -587,7 +625,8 @@ def _run_optimize(args) -> int:
                          f" {r['final_area']:{w['area']}.3f}"
                          f" {r['final_compactness']:{w['compactness']}.3f}"
                          f" {r['final_mean']:{w['mean']}.4f} {r['final_std']:{w['std']}.4f}"
-                         f"  {describe(r, study.unit)}")
+                         + "".join(f" {r[f'final_{c}']:{w[c]}.4f}" for c in extra)
+                         + f"  {describe(r, study.unit)}")
     else:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")

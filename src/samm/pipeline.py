@@ -54,7 +54,7 @@ from .references import reference
 from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .selection.convergence import grid_convergence, jaccard
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
-from .workspaces.characteristics import Units
+from .workspaces.characteristics import Units, layers_in
 from .workspaces.layers import layer_columns
 
 __all__ = ["StudyResult", "idle_thresholds", "run_study", "select_sets", "selection_settings",
@@ -82,7 +82,7 @@ class StudyResult:
 
 def selection_settings(study) -> SelectionSettings:
     """The study's ``[selection]`` table, validated, with its defaults filled in."""
-    return SelectionSettings.from_table(study.selection)
+    return SelectionSettings.from_table(study.selection, layers=study.workspace.layers)
 
 
 def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[str]:
@@ -115,7 +115,7 @@ def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[s
     from . import selection as sel
 
     if not isinstance(settings, SelectionSettings):
-        settings = SelectionSettings.from_table(settings)
+        settings = SelectionSettings.from_table(settings, layers=layers_in(columns))
     pool = np.ones(len(columns["design_id"]), dtype=bool)
     if settings.candidates == "best_per_design":
         pool &= columns["workspace"] == 0
@@ -348,7 +348,8 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
-        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables())
+        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables(),
+                               layer_columns(study.workspace.layers))
                   for i in range(len(kept))],
         "reference": _reference_summary(study),
         "convergence": _convergence_summary(conv, columns, kept, order, objectives, study),
@@ -414,10 +415,13 @@ def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, stu
     }
 
 
-def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...]) -> dict:
-    """One ranked design for summary.json: ids, the variables that name it, final values."""
+def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...],
+                 layer_names: tuple[str, ...] = ()) -> dict:
+    """One ranked design for summary.json: ids, the variables that name it, final values (with
+    the final summaries ``layer_names`` of the study's extra layers)."""
     keys = ("rank", "score", "design_id", "workspace", *key_variables, "final_area_points",
-            "final_area", "final_compactness", "final_mean", "final_std")
+            "final_area", "final_compactness", "final_mean", "final_std",
+            *(f"final_{c}" for c in layer_names))
     return {k: (int(smart[k][i]) if np.issubdtype(np.asarray(smart[k]).dtype, np.integer)
                 else float(smart[k][i])) for k in keys}
 
