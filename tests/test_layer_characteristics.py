@@ -86,15 +86,12 @@ def test_layers_in_a_table_are_those_with_every_summary_column():
     assert layers_in(["conditioning_min"]) == ()  # half a layer is none
 
 
-def test_dimension_equals_its_length_power_and_hashes_alike():
-    assert Dimension(length=2) == 2
-    assert Dimension() == 0
-    assert hash(Dimension()) == hash(0)
-    assert Dimension(det_j=1) != 1
-    assert Dimension(count=True) != 0
+def test_a_layer_dimension_is_a_length_power():
+    assert Dimension.of_layer(2) == Dimension(length=2)
+    assert Dimension.of_layer(0) == Dimension()
     assert Dimension(length=1) != Dimension(det_j=1)
     assert Dimension(length=1) == Dimension(length=1)
-    assert Dimension() != True  # noqa: E712 - a bool is no length power
+    assert Dimension(count=True) != Dimension()
     assert len({Dimension(), Dimension(count=True), Dimension(det_j=1)}) == 3
 
 

@@ -38,6 +38,7 @@ from samm.mechanisms.serial2r import inverse_condition_number as icn2r
 from samm.mechanisms.serial2r import jacobian as jacobian2r
 from samm.sweep import candidate_columns, sweep_designs
 from samm.workspaces import characterize, label
+from samm.workspaces.characteristics import Dimension
 from samm.workspaces.layers import (
     LAYER_STATISTICS,
     _characterize_layers_reference,
@@ -475,7 +476,8 @@ def test_layer_characteristics_for_a_registry():
     assert LAYER_STATISTICS == ("min", "mean")
     for c in chars:
         assert c.dtype == "float64"
-        assert c.dimension == registry.LAYERS[c.layer].dimension == 0
+        assert c.dimension == Dimension.of_layer(registry.LAYERS[c.layer].dimension)
+        assert registry.LAYERS[c.layer].dimension == 0
         assert c.name.endswith(f"_{c.statistic}")
         assert c.symbol
         assert c.label

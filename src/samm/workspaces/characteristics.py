@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True)
 class Dimension:
     """The physical dimension of a characteristic.
 
@@ -84,8 +84,8 @@ class Dimension:
     count : bool
         A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
 
-    A plain length power compares equal to its int, the form of the layer registry
-    (:attr:`samm.maps.layers.Layer.dimension`): ``Dimension(length=2) == 2``.
+    A map layer states its dimension as a plain length power
+    (:attr:`samm.maps.layers.Layer.dimension`); :meth:`of_layer` turns it into one.
     """
 
     length: int = 0
@@ -107,20 +107,6 @@ class Dimension:
         """The dimension of a map layer whose unit is the study's length unit to ``power``
         (:attr:`samm.maps.layers.Layer.dimension`)."""
         return cls(length=int(power))
-
-    def __eq__(self, other: object) -> bool:
-        # An int n stands for length^n, the form of samm.maps.layers.Layer.dimension.
-        if isinstance(other, int) and not isinstance(other, bool):
-            return not self.count and not self.det_j and self.length == other
-        if isinstance(other, Dimension):
-            return (self.length, self.det_j, self.count) == (other.length, other.det_j,
-                                                              other.count)
-        return NotImplemented
-
-    def __hash__(self) -> int:
-        if not self.count and not self.det_j:
-            return hash(self.length)  # equal to the int it equals
-        return hash((self.length, self.det_j, self.count))
 
     def describe(self) -> str:
         """The dimension in words, e.g. 'length^2', 'det J', 'count', 'dimensionless'."""
