@@ -19,6 +19,9 @@ from .io.jsonio import dumps
 __all__ = ["main"]
 
 EXIT_USAGE = 2
+EXIT_ERROR = 1
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a command stopped by Ctrl-C
+_MAX_NAME_CHARS = 64  # the study-name part of a default run directory's name
 
 
 class UsageError(Exception):
@@ -260,6 +263,9 @@ def _numbers(args, names: Sequence[tuple[str, str]]) -> dict[str, list[float] | 
             if not _is_number(text):
                 raise UsageError(f"samm {args.command}: error: argument {flag}: invalid float"
                                  f" value: {text!r}")
+            if not math.isfinite(float(text)):
+                raise UsageError(f"samm {args.command}: error: argument {flag}: values must be"
+                                 f" finite, got {text!r}")
             values.append(float(text))
         out[dest] = values
     return out
@@ -367,7 +373,10 @@ def _run_fk(args) -> int:
             raise UsageError(f"samm fk: error: {flag} must be {need}")
     q = [math.radians(v) if _revolute(a) else v
          for a, v in zip(mech.actuators, values, strict=True)]
-    sol = mech.fk(q)
+    try:
+        sol = mech.fk(q)
+    except ValueError as exc:  # lengths out of range, or an architecturally singular design
+        raise UsageError(f"samm fk: error: {exc}") from None
     solutions = [{**_pose_json(mech, p), "det_j": float(w)}
                  for p, w in zip(sol.poses, sol.det_j, strict=True)]
     inside = bool(np.all(mech.actuators_within_limits(q)))
@@ -539,12 +548,19 @@ def _run_optimize(args) -> int:
     second = _convergence_step(args.convergence, study)
     if args.out:
         out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: exists and is not a"
+                             " directory")
+        if not out.exists() and out.parent.exists() and not out.parent.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: {str(out.parent)!r} is"
+                             " not a directory")
     else:
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("results") / f"{study.name}-{stamp}"
+        slug = safe_name(study.name)
+        out = Path("results") / f"{slug}-{stamp}"
         n = 2
         while out.exists():  # two runs in the same second
-            out = Path("results") / f"{study.name}-{stamp}-{n}"
+            out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
     result = run_study(study, out, resume=args.resume,
                        chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
@@ -598,6 +614,34 @@ def _run_optimize(args) -> int:
         lines.append(f"report: {summary['report']}")
     _emit(args, summary, "\n".join(lines))
     return 0
+
+
+def safe_name(name: str, *, limit: int = _MAX_NAME_CHARS) -> str:
+    """``name`` as a safe file-name part: a slug of ASCII letters, digits, ``.``, ``_``, ``-``.
+
+    Any other character (a path separator, NUL, a space, a non-ASCII letter) becomes ``_``,
+    runs of ``_`` one ``_``; leading dots, underscores and dashes are dropped (no hidden file,
+    no ``..``, no option-like name); at most ``limit`` characters; ``study`` when nothing is
+    left. The result never names another directory: ``Path("results") / safe_name(x)`` stays
+    in ``results``.
+
+    Examples
+    --------
+    >>> safe_name("../../../x")
+    'x'
+    >>> safe_name("/etc/passwd")
+    'etc_passwd'
+    >>> safe_name("Harris 2010 (MSc)")
+    'Harris_2010_MSc'
+    >>> safe_name("..")
+    'study'
+    """
+    import re
+
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name))
+    slug = re.sub(r"\.{2,}", ".", slug)
+    slug = slug.lstrip("._-")[:limit].rstrip("._-")
+    return slug or "study"
 
 
 def _convergence_step(value: str | None, study) -> float | None:
@@ -680,8 +724,6 @@ def _run_explore(args) -> int:
     except OSError as exc:  # port in use, unknown host
         raise UsageError(f"samm explore: error: cannot listen on {args.host}:{args.port}:"
                          f" {exc.strerror or exc}") from None
-    except KeyboardInterrupt:
-        pass
     return 0
 
 
@@ -721,9 +763,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except SammError as exc:
         print(f"samm: error: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
     except BrokenPipeError:  # e.g. 'samm preset show harris2010 | head'
         return 0
+    except KeyboardInterrupt:  # Ctrl-C: no traceback, the shell's status for SIGINT
+        print("samm: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # disk full, read-only or missing folder, ...: one line
+        print(f"samm: error: {_os_error_text(exc)}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+def _os_error_text(exc: OSError) -> str:
+    """An OSError as one line naming the path and the reason."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    where = exc.filename if exc.filename is not None else None
+    return f"{where}: {reason}" if where is not None else reason
 
 
 if __name__ == "__main__":

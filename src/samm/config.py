@@ -102,6 +102,20 @@ class WorkspaceSettings:
     characteristic_length: float | None = None
 
     def __post_init__(self):
+        # Checked here too, so that a WorkspaceSettings built in Python is as valid as one read
+        # from a file (from_table checks the file's values, in degrees, first).
+        for key in ("h_step", "final_h_step", "phi_step"):
+            object.__setattr__(self, key, positive_number(f"workspace.{key}", getattr(self, key)))
+        for key in ("phi_min", "phi_max", "threshold"):
+            object.__setattr__(self, key, finite_number(f"workspace.{key}", getattr(self, key)))
+        if self.threshold < 0:
+            raise ConfigError("workspace.threshold", self.threshold, "must not be negative")
+        if self.phi_min > self.phi_max:
+            raise ConfigError("workspace.phi_min", self.phi_min,
+                              f"must not exceed workspace.phi_max ({self.phi_max:g}, radians)")
+        if isinstance(self.layers, str):
+            raise ConfigError("workspace.layers", self.layers,
+                              'must be a list of layer names like ["conditioning"]')
         object.__setattr__(self, "layers", check_layer_names(self.layers, "workspace.layers"))
         try:
             options = check_layer_options(self.layer_options())
@@ -146,13 +160,14 @@ class WorkspaceSettings:
         if "characteristic_length" in table:
             kw["characteristic_length"] = positive_number("workspace.characteristic_length",
                                                           table["characteristic_length"])
-        out = cls(**kw)
-        if out.phi_min > out.phi_max:
+        phi_min = kw.get("phi_min", cls.phi_min)
+        phi_max = kw.get("phi_max", cls.phi_max)
+        if phi_min > phi_max:
             raise ConfigError(
-                "workspace.phi_min", math.degrees(out.phi_min),
-                f"must not exceed workspace.phi_max ({math.degrees(out.phi_max):g})",
+                "workspace.phi_min", math.degrees(phi_min),
+                f"must not exceed workspace.phi_max ({math.degrees(phi_max):g})",
             )
-        return out
+        return cls(**kw)
 
     def to_table(self) -> dict[str, object]:
         """The settings as a ``[workspace]`` table (angles in degrees)."""
@@ -203,6 +218,24 @@ class Study:
     workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
     design: dict = field(default_factory=dict)
     selection: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        # What study_from_tables checks of a file, checked of a Study built in Python as well.
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ConfigError("name", self.name, "must be a non-empty string")
+        if not isinstance(self.description, str):
+            raise ConfigError("description", self.description, "must be a string")
+        object.__setattr__(self, "unit", check_unit("unit", self.unit))
+        if self.reference is not None:
+            object.__setattr__(self, "reference", _reference(self.reference))
+        if not isinstance(self.workspace, WorkspaceSettings):
+            raise ConfigError("workspace", self.workspace, "must be a WorkspaceSettings")
+        if not (hasattr(self.mechanism, "to_table") and hasattr(self.mechanism, "type")):
+            raise ConfigError("mechanism", self.mechanism,
+                              "must be a mechanism's geometry (e.g. samm.Rpr3)")
+        for key in ("design", "selection"):
+            if not isinstance(getattr(self, key), Mapping):
+                raise ConfigError(key, getattr(self, key), "must be a table (a dict)")
 
     @property
     def selection_settings(self) -> SelectionSettings:
@@ -299,6 +332,55 @@ def _read_toml(text: str, source: str) -> dict[str, Any]:
         raise ConfigError("", None, f"{source}: not valid TOML ({exc})") from None
 
 
+_MAX_STUDY_BYTES = 16 * 1024 * 1024  # a study file is a few kB; more is not a study
+
+
+def read_study_text(path: str | Path) -> str:
+    """The text of a study file, checked: a regular file, UTF-8 (a BOM is allowed), no NUL.
+
+    The file type is checked before the file is opened, so that a FIFO or a device never
+    blocks the reading.
+
+    Raises
+    ------
+    ConfigError
+        Naming the path and the reason.
+    """
+    import os
+    import stat
+
+    p = Path(path)
+
+    def fail(reason: str) -> ConfigError:
+        return ConfigError("", None, f"cannot read study file {str(p)!r}: {reason}")
+
+    try:
+        info = os.stat(p)
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
+        raise fail(getattr(exc, "strerror", None) or str(exc)) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise fail("is a directory")
+    if not stat.S_ISREG(info.st_mode):
+        kind = ("a FIFO" if stat.S_ISFIFO(info.st_mode) else
+                "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else
+                "a socket" if stat.S_ISSOCK(info.st_mode) else "not a regular file")
+        raise fail(f"is {kind}, not a regular file" if kind.startswith("a ") else kind)
+    if info.st_size > _MAX_STUDY_BYTES:
+        raise fail(f"{info.st_size} bytes is too large for a study file"
+                   f" (at most {_MAX_STUDY_BYTES})")
+    try:
+        with open(p, "rb") as f:
+            data = f.read(_MAX_STUDY_BYTES + 1)
+    except OSError as exc:
+        raise fail(exc.strerror or str(exc)) from None
+    if b"\0" in data:
+        raise fail("a binary file, not TOML text (it holds NUL bytes)")
+    try:
+        return data.decode("utf-8-sig")  # a UTF-8 byte-order mark is text with a mark
+    except UnicodeDecodeError as exc:
+        raise fail(f"not UTF-8 text (byte {exc.start}: {data[exc.start]:#04x})") from None
+
+
 def load_study(
     path: str | Path | None = None,
     *,
@@ -314,8 +396,9 @@ def load_study(
     preset : str, optional
         A built-in preset name. With neither ``path`` nor ``preset``, the default preset
         (``harris2010``) is used; giving both is an error.
-    overrides : iterable of str
-        ``section.key=VALUE`` strings (VALUE in TOML syntax), applied in order.
+    overrides : iterable of str, or str
+        ``section.key=VALUE`` strings (VALUE in TOML syntax), applied in order; one string is
+        one override.
 
     Returns
     -------
@@ -324,17 +407,27 @@ def load_study(
     Raises
     ------
     ConfigError
-        Naming the key and value of the first problem found.
+        Naming the key and value of the first problem found, or the study file and why it
+        cannot be read (missing, not a regular file, not UTF-8 text, binary).
+    TypeError
+        If ``overrides`` is neither a string nor an iterable of strings.
     """
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    else:
+        try:
+            overrides = tuple(overrides)
+        except TypeError:
+            raise TypeError("overrides must be a string or an iterable of strings, got"
+                            f" {type(overrides).__name__}") from None
+    for override in overrides:
+        if not isinstance(override, str):
+            raise TypeError(f"each override must be a string, got {override!r}")
     if path is not None and preset is not None:
         raise ConfigError("", None, "give a study file or --preset, not both")
     if path is not None:
         p = Path(path)
-        try:
-            text = p.read_text("utf-8")
-        except OSError as exc:
-            reason = f"cannot read study file {str(p)!r}: {exc.strerror}"
-            raise ConfigError("", None, reason) from None
+        text = read_study_text(p)
         tables = _read_toml(text, str(p))
         default_name = p.stem
     else:

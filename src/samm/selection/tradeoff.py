@@ -48,8 +48,10 @@ def tradeoff_scores(
     Raises
     ------
     ValueError
-        For a weight naming no objective, a negative or NaN weight, all weights zero, or a
-        negative or non-finite characteristic.
+        For a weight naming no objective, a negative, NaN or infinite weight, all weights
+        zero, or a negative or non-finite characteristic. Huge or tiny finite weights are
+        scaled by the largest when their sums would overflow or vanish, so scores and ranks
+        are always finite.
 
     Notes
     -----
@@ -95,8 +97,7 @@ def tradeoff_scores(
 
     n = _table_length(columns)
     ratios: dict[str, np.ndarray] = {}
-    total = np.zeros(n)
-    for obj, wj in zip(objectives, w, strict=True):
+    for obj in objectives:
         values = _real_column(columns, obj.name)
         if not np.all(np.isfinite(values)) or np.any(values < 0):
             raise ValueError(f"column {obj.name!r} must be finite and >= 0 for trade-off"
@@ -110,10 +111,25 @@ def tradeoff_scores(
             else:
                 ratio[other] = best / values[other]
         ratios[obj.name] = ratio
-        total += wj * ratio
     if n == 0:
-        return ratios, total, np.empty(0, dtype=np.int64)
-    score = total / total.max()
+        return ratios, np.zeros(0), np.empty(0, dtype=np.int64)
+    score = _scores(ratios, names, w)
+    if not np.all(np.isfinite(score)):
+        # Weights so large that the sums overflow (or so small that they vanish): the scores
+        # do not change when every weight is divided by the largest, so sum those instead.
+        score = _scores(ratios, names, w / w.max())
+    if not np.all(np.isfinite(score)):  # cannot happen for finite weights; never rank NaN
+        raise ValueError(f"trade-off scores are not finite for the weights {weights!r}")
     rank = np.empty(n, dtype=np.int64)
     rank[np.argsort(-score, kind="stable")] = np.arange(1, n + 1)
     return ratios, score, rank
+
+
+def _scores(ratios: Mapping[str, np.ndarray], names: Sequence[str],
+            w: np.ndarray) -> np.ndarray:
+    """The weighted sums of the ratios, divided by the largest (NaN where that is 0 or inf)."""
+    total = np.zeros(len(ratios[names[0]]))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for name, wj in zip(names, w, strict=True):
+            total += wj * ratios[name]
+        return total / total.max()

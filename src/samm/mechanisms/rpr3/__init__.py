@@ -19,7 +19,7 @@ References
 
 from __future__ import annotations
 
-from .geometry import Rpr3
+from .geometry import AngleUnitWarning, Rpr3
 from .kinematics import (
     TRACK_MODE_CHANGE,
     TRACK_NO_CONVERGENCE,
@@ -49,6 +49,7 @@ __all__ = [
     "TRACK_NO_CONVERGENCE",
     "TRACK_OK",
     "TRACK_SINGULAR",
+    "AngleUnitWarning",
     "BatchSolutions",
     "Rpr3",
     "Solutions",

@@ -21,6 +21,7 @@ References
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -35,7 +36,7 @@ from ..base import ANGLE, LENGTH, Actuator, Coordinate, Drawing, MechanismBase, 
 from . import _kernels as _k
 from .space import KEY_GROUPS, TABLE_KEYS, THESIS_SPACE, VARIABLES
 
-__all__ = ["Rpr3"]
+__all__ = ["AngleUnitWarning", "Rpr3"]
 
 _THESIS_E = 2.0 / math.sqrt(3.0)
 _TABLE_KEYS = tuple(k.name for k in TABLE_KEYS)
@@ -55,6 +56,10 @@ def _kinematics():
 
 
 @dataclass(frozen=True, kw_only=True)
+class AngleUnitWarning(UserWarning):
+    """An angle given to :class:`Rpr3` beyond 2 pi radians: probably meant in degrees."""
+
+
 class Rpr3(MechanismBase):
     """Geometry of one planar 3-RPR design.
 
@@ -72,11 +77,13 @@ class Rpr3(MechanismBase):
     h2 : float, default 2
         Plate side AB (> 0).
     beta : float, default pi/3
-        Plate angle at A between AB and AC, radians (sin beta != 0).
+        Plate angle at A between AB and AC, **radians** (sin beta != 0). ``Rpr3(beta=60)`` is
+        60 radians, not 60 degrees: an angle beyond 2 pi warns (:class:`AngleUnitWarning`);
+        build from degrees with :meth:`from_degrees`.
     e : float, default 2/sqrt(3)
         Distance from A to the handle H (>= 0; 0 puts the handle on joint A).
     alpha : float, default pi/6
-        Direction of AH relative to AB, radians.
+        Direction of AH relative to AB, **radians** (as ``beta``).
     d_min, d_max : float, default 3, 10
         Leg stroke limits, ``0 < d_min < d_max``.
 
@@ -137,11 +144,33 @@ class Rpr3(MechanismBase):
             raise ConfigError("e", self.e, "must be zero or positive")
         if self.d_max <= self.d_min:
             raise ConfigError("d_min", self.d_min, f"must be smaller than d_max ({self.d_max})")
+        for key in ("beta", "alpha"):
+            angle = getattr(self, key)
+            if abs(angle) > 2.0 * math.pi:
+                warnings.warn(
+                    f"Rpr3 {key} = {angle!r} radians ({math.degrees(angle):g} degrees): angles"
+                    " are in radians; for degrees use Rpr3.from_degrees(...)",
+                    AngleUnitWarning, stacklevel=3)
         if abs(math.sin(self.beta)) < 1e-6:
             raise ConfigError(
                 "beta", math.degrees(self.beta),
                 "makes a degenerate plate (A, B, C on one line); use an angle away from 0 and 180",
             )
+
+    @classmethod
+    def from_degrees(cls, **kwargs) -> Rpr3:
+        """Build a design with ``beta`` and ``alpha`` given in degrees (the rest as in Rpr3).
+
+        Examples
+        --------
+        >>> m = Rpr3.from_degrees(base_q=(10.0, 0.0), base_r=(5.0, 8.0), beta=90, alpha=45)
+        >>> round(math.degrees(m.beta), 9), round(math.degrees(m.alpha), 9)
+        (90.0, 45.0)
+        """
+        for key in ("beta", "alpha"):
+            if key in kwargs:
+                kwargs[key] = math.radians(finite_number(key, kwargs[key]))
+        return cls(**kwargs)
 
     # -- study-file form ------------------------------------------------------------------
     @classmethod

@@ -348,6 +348,18 @@ def _as_lengths(lengths) -> np.ndarray:
     return d
 
 
+# Lengths beyond this many times the design's size lose the FK polynomial's precision (its
+# coefficients grow as d**4); a failure there is reported as lengths out of range.
+_FK_RANGE = 1e6
+
+
+def _design_size(mech: Rpr3) -> float:
+    """The largest dimension of the design: base span, plate sides, plate offset."""
+    pts = np.array([mech.base_p, mech.base_q, mech.base_r])
+    span = float(np.max(np.ptp(pts, axis=0)))
+    return max(span, mech.h1, mech.h2, mech.e)
+
+
 def forward_kinematics_batch(mech: Rpr3, lengths) -> BatchSolutions:
     """Every real assembly mode for each row of ``lengths`` (m, 3); see :func:`forward_kinematics`.
 
@@ -365,6 +377,12 @@ def forward_kinematics_batch(mech: Rpr3, lengths) -> BatchSolutions:
     _k.fk_all_batch(mech.params, d, poses, det_j, count)
     if np.any(count < 0):
         bad = d[int(np.argmax(count < 0))]
+        size = _design_size(mech)
+        if bad.max() > _FK_RANGE * size:  # precision lost, not a singular architecture
+            raise ValueError(
+                f"lengths {bad.tolist()} are out of range: more than {_FK_RANGE:g} times the"
+                f" design's size ({size:g}), where forward kinematics loses its precision"
+            )
         raise ValueError(
             f"lengths {bad.tolist()} admit a continuum of poses: this design is architecturally"
             " singular (base and plate similar)"
