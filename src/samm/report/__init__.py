@@ -40,12 +40,14 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+from ..io.jsonio import atomic_write_json, loads
 from ._data import RunData, empty_reason, load_run
 
 __all__ = ["RunData", "empty_reason", "load_run", "main", "write_report"]
@@ -152,10 +154,29 @@ def _draw_figures(run: RunData, space, runner):
                                     f"{t.name}.svg", f"{t.title}: workspace, manipulability,"
                                     " device")
     names = {n for f in written.values() for n in (f.png_name, f.svg_name)}
-    for p in folder.iterdir():  # figures an earlier report of this run wrote, this one did not
-        if p.suffix in (".png", ".svg") and p.name not in names:
-            p.unlink(missing_ok=True)
+    # Figures an earlier report of this run wrote (its manifest says which) and this one did
+    # not: removed. Any other file in the folder is the user's and is left alone.
+    for name in sorted(_figure_manifest(folder) - names):
+        (folder / name).unlink(missing_ok=True)
+    atomic_write_json(folder / FIGURE_MANIFEST, {"figures": sorted(names)}, durable=False)
     return written, phi_deg
+
+
+FIGURE_MANIFEST = ".samm-figures.json"
+_FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*\.(png|svg)$")
+
+
+def _figure_manifest(folder: Path) -> set[str]:
+    """The figure files the last report wrote into ``folder`` (empty if it left no manifest,
+    or a damaged one): plain ``NAME.png``/``NAME.svg`` names only, never a path."""
+    try:
+        data = loads((folder / FIGURE_MANIFEST).read_bytes())
+        names = data["figures"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return set()
+    if not isinstance(names, list):
+        return set()
+    return {n for n in names if isinstance(n, str) and _FIGURE_NAME.match(n)}
 
 
 def _n_kept(run_dir: Path) -> int:
@@ -209,6 +230,12 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
     if figures and importlib.util.find_spec("matplotlib") is None:
         raise SammError("the report's figures need matplotlib (pip install 'samm[plot]');"
                         " write it without them with figures=False (samm report --no-figures)")
+    for name, want_dir in ((_FIGURES, True), ("report.html", False)):
+        target = Path(run_dir) / name
+        if target.exists() and target.is_dir() != want_dir:
+            what = "a directory" if want_dir else "a file"
+            raise SammError(f"{target}: exists and is not {what}; move it away to write the"
+                            " report")
     if figures:
         folder = Path(run_dir) / _FIGURES
         n = workers if workers is not None else default_workers(_n_kept(Path(run_dir)))

@@ -37,6 +37,9 @@ STAGES = (
 _PLOT_COLUMNS = ("design_id", "workspace", "area", "area_points", "compactness", "mean", "std",
                  "median", "perimeter_points", "inscribed_radius")
 
+# Columns the report reads from the reduced (smart) table, besides the final objectives.
+_SMART_COLUMNS = ("design_id", "workspace", "rank", "score", "final_area", "final_area_points")
+
 
 @dataclass(frozen=True, eq=False)
 class RunData:
@@ -132,6 +135,11 @@ def load_run(run_dir) -> RunData:
     candidates = run.table("candidates", wanted)
     pareto = run.table("pareto", wanted)
     smart = run.table("smart")
+    needed = [*_SMART_COLUMNS, *(f"final_{n}" for n in settings.objective_names)]
+    missing = [c for c in dict.fromkeys(needed) if c not in smart]
+    if missing:
+        raise RunDirectoryError(run.path, f"smart.parquet is damaged: it lacks the column(s)"
+                                          f" {', '.join(missing)}")
     return RunData(run.path, run.manifest, run.summary, study, candidates, pareto, smart)
 
 

@@ -8,6 +8,11 @@ second to draw twice — are shared out between this process and worker processe
 next task by creating its claim file exclusively, draws it and leaves a done marker. A task a
 worker did not finish (it crashed, hung or could not start) is drawn here, so workers only ever
 make the report faster.
+
+Nothing outlives the report: a worker exits when its parent dies (Linux: the kernel signals it,
+``PR_SET_PDEATHSIG``; elsewhere it checks its parent before each task), removing the task folder
+as it goes, and a task folder whose owner died unnoticed (``samm-report-PID-*`` in the temporary
+directory) is removed by the next report.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import io
 import os
 import pickle
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -25,7 +31,8 @@ from pathlib import Path
 
 from ..io.atomic import atomic_write_bytes
 
-__all__ = ["DesignTask", "TaskRunner", "default_workers", "save_figure_files"]
+__all__ = ["DesignTask", "TaskRunner", "default_workers", "remove_orphan_taskdirs",
+           "save_figure_files"]
 
 _PNG_DPI = 100
 _WORKER_TIMEOUT_S = 600.0
@@ -98,9 +105,15 @@ def _done(taskdir: Path, i: int) -> bool:
     return (taskdir / f"{i}.done").exists()
 
 
-def _work(taskdir: Path, tasks: list, folder: Path, *, claim: bool = True) -> None:
-    """Draw every task not yet claimed (with ``claim=False``: every task not yet done)."""
+def _work(taskdir: Path, tasks: list, folder: Path, *, claim: bool = True,
+          parent: int | None = None) -> None:
+    """Draw every task not yet claimed (with ``claim=False``: every task not yet done).
+
+    With ``parent`` (a worker's), stop as soon as that process is no longer the parent.
+    """
     for i, task in enumerate(tasks):
+        if parent is not None and os.getppid() != parent:
+            return  # the report was abandoned (its process died)
         if claim and not _claim(taskdir, i):
             continue
         if not claim and _done(taskdir, i):
@@ -137,14 +150,16 @@ class TaskRunner:
             self._stop()
 
     def start(self) -> TaskRunner:
-        self._taskdir = Path(tempfile.mkdtemp(prefix="samm-report-"))
+        remove_orphan_taskdirs()
+        self._taskdir = Path(tempfile.mkdtemp(prefix=f"{_TASKDIR_PREFIX}{os.getpid()}-"))
         env = dict(os.environ)
         src = str(Path(__file__).resolve().parents[2])  # the folder holding the samm package
         env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
         for _ in range(self.workers):
             try:
                 self._procs.append(subprocess.Popen(
-                    [sys.executable, "-m", "samm.report._render", str(self._taskdir)],
+                    [sys.executable, "-m", "samm.report._render", str(self._taskdir),
+                     str(os.getpid())],
                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                     stderr=subprocess.DEVNULL, env=env))
             except OSError:  # cannot start processes here: draw everything in this one
@@ -190,6 +205,65 @@ class TaskRunner:
             shutil.rmtree(self._taskdir, ignore_errors=True)
 
 
+_TASKDIR_PREFIX = "samm-report-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+def remove_orphan_taskdirs(tmp: str | None = None) -> list[Path]:
+    """Remove the task folders (``samm-report-PID-*``) of reports whose process is gone.
+
+    Returns the folders removed. Folders of live processes, and names not of that form, are
+    left alone.
+    """
+    removed = []
+    root = Path(tmp or tempfile.gettempdir())
+    try:
+        entries = list(root.glob(f"{_TASKDIR_PREFIX}*-*"))
+    except OSError:
+        return removed
+    for p in entries:
+        owner = p.name[len(_TASKDIR_PREFIX):].split("-", 1)[0]
+        if not owner.isdigit() or not p.is_dir() or p.is_symlink():
+            continue
+        try:
+            if p.stat().st_uid != os.getuid():
+                continue
+        except (OSError, AttributeError):
+            continue
+        if not _alive(int(owner)):
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(p)
+    return removed
+
+
+def _die_with_parent(taskdir: Path) -> None:
+    """Have the kernel send this worker SIGTERM when its parent dies (Linux), and on SIGTERM
+    remove the task folder and exit at once."""
+    def on_term(signum, frame):
+        shutil.rmtree(taskdir, ignore_errors=True)
+        os._exit(0)
+
+    signal.signal(signal.SIGTERM, on_term)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, int(signal.SIGTERM), 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the getppid checks remain
+            pass
+
+
 def _warm_up() -> None:
     """Import the figure machinery and load the fonts (while the tasks are being prepared)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -204,17 +278,27 @@ def _warm_up() -> None:
 
 def _worker_main(argv: list[str]) -> int:
     taskdir = Path(argv[0])
-    parent = os.getppid()
+    parent = int(argv[1]) if len(argv) > 1 else os.getppid()
+    _die_with_parent(taskdir)
+    try:
+        if os.getppid() == parent:  # else the parent died before the signal was asked for
+            _worker_tasks(taskdir, parent)
+    finally:
+        if os.getppid() != parent:  # abandoned: nobody else will remove the task folder
+            shutil.rmtree(taskdir, ignore_errors=True)
+    return 0
+
+
+def _worker_tasks(taskdir: Path, parent: int) -> None:
     _warm_up()
     deadline = time.monotonic() + _WORKER_TIMEOUT_S
     while not (taskdir / "tasks.pkl").exists():
         if os.getppid() != parent or not taskdir.is_dir() or time.monotonic() > deadline:
-            return 0  # the report was abandoned
+            return  # the report was abandoned
         time.sleep(0.005)
     with open(taskdir / "tasks.pkl", "rb") as f:
         tasks, folder = pickle.load(f)
-    _work(taskdir, tasks, Path(folder))
-    return 0
+    _work(taskdir, tasks, Path(folder), parent=parent)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@ from .objectives import Objective, _objectives
 
 __all__ = ["tradeoff_scores"]
 
+# The range of the largest weight within which the weighted sums are exact enough as given.
+_SAFE_WEIGHTS = (1e-150, 1e150)
+
 
 def tradeoff_scores(
     columns: Mapping[str, np.ndarray],
@@ -113,11 +116,12 @@ def tradeoff_scores(
         ratios[obj.name] = ratio
     if n == 0:
         return ratios, np.zeros(0), np.empty(0, dtype=np.int64)
+    if not _SAFE_WEIGHTS[0] <= w.max() <= _SAFE_WEIGHTS[1]:
+        # Weights so large that the sums would overflow, or so small that they would lose
+        # their precision or vanish: the scores do not change when every weight is divided by
+        # the largest, so sum those instead (ordinary weights are summed as given).
+        w = w / w.max()
     score = _scores(ratios, names, w)
-    if not np.all(np.isfinite(score)):
-        # Weights so large that the sums overflow (or so small that they vanish): the scores
-        # do not change when every weight is divided by the largest, so sum those instead.
-        score = _scores(ratios, names, w / w.max())
     if not np.all(np.isfinite(score)):  # cannot happen for finite weights; never rank NaN
         raise ValueError(f"trade-off scores are not finite for the weights {weights!r}")
     rank = np.empty(n, dtype=np.int64)

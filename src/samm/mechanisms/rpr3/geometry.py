@@ -55,11 +55,11 @@ def _kinematics():
     return kinematics
 
 
-@dataclass(frozen=True, kw_only=True)
 class AngleUnitWarning(UserWarning):
     """An angle given to :class:`Rpr3` beyond 2 pi radians: probably meant in degrees."""
 
 
+@dataclass(frozen=True, kw_only=True)
 class Rpr3(MechanismBase):
     """Geometry of one planar 3-RPR design.
 
