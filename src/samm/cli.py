@@ -194,6 +194,11 @@ def build_parser() -> argparse.ArgumentParser:
                         " address is reachable from the network and is served with a warning)")
     p.add_argument("--port", type=int, default=8765,
                    help="port to listen on (default 8765; 0: any free port)")
+    p.add_argument("--allow-host", dest="allow_hosts", action="append", default=[],
+                   metavar="NAME",
+                   help="also answer requests whose Host header is NAME (repeatable; the"
+                        " address listened on, this machine's names and the loopback names"
+                        " are always allowed; '*': any host, no check)")
     p.add_argument("--open", action="store_true", help="open the app in the default browser")
     p.set_defaults(run=_run_explore)
 
@@ -718,7 +723,8 @@ def _run_explore(args) -> int:
     from .explorer import serve
 
     try:
-        serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open)
+        serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open,
+              allowed_hosts=args.allow_hosts)
     except RunDirectoryError as exc:
         raise UsageError(f"samm explore: error: {exc}") from None
     except OSError as exc:  # port in use, unknown host

@@ -34,13 +34,14 @@ the run's own ranking (``smart.parquet``, re-mapped at the final step) is in ``/
 import io
 import ipaddress
 import json
+import logging
 import re
 import socket
 import sys
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from importlib import resources
 from typing import Any
@@ -56,10 +57,12 @@ from ..selection import DEFAULT_SELECTION, METHODS, SelectionSettings
 from ..sweep import CHARACTERISTICS
 from ..workspaces.characteristics import Units, by_name
 
-__all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "create_app", "serve",
+__all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "allowed_hosts_for", "create_app",
+           "serve",
            "serve_background"]
 
 DEFAULT_PORT = 8765
+_log = logging.getLogger("samm.explorer")
 _ASSETS = {"index.html": "text/html; charset=utf-8",
            "app.js": "text/javascript; charset=utf-8",
            "app.css": "text/css; charset=utf-8"}
@@ -122,14 +125,23 @@ def _item_number(value: object, key: str) -> float:
     return v
 
 
-def parse_body(raw: bytes) -> dict:
-    """The JSON object of a request body (ClientError 400/413 when it is not one)."""
+def parse_body(raw: bytes, content_type: str | None = None) -> dict:
+    """The JSON object of a request body (ClientError 400/413/415 when it is not one).
+
+    A body that is not empty must be sent as ``application/json`` (``content_type``, the
+    request's Content-Type header; None: not checked); else 415.
+    """
     if len(raw) > _MAX_BODY:
         raise ClientError(413, f"request body is larger than {_MAX_BODY} bytes")
     if not raw.strip():
         return {}
+    if content_type is not None:
+        media = content_type.split(";", 1)[0].strip().lower()
+        if media != "application/json":
+            raise ClientError(415, f"request body must be application/json, got Content-Type"
+                                   f" {content_type[:100]!r}")
     try:
-        body = json.loads(raw)
+        body = json.loads(raw.decode("utf-8"))  # JSON on the wire is UTF-8 (RFC 8259)
     except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise ClientError(400, f"request body is not valid JSON: {exc}") from None
     if not isinstance(body, dict):
@@ -562,8 +574,9 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
     run_dir : path-like
         A finished run (see :class:`ExplorerRun`).
     allowed_hosts : list of str, optional
-        Host names the server answers to (a guard against DNS rebinding); any by default.
-        :func:`serve` gives the loopback names when it binds to loopback.
+        Host names the server answers to (a guard against DNS rebinding; a request with
+        another Host header gets 400); any by default. :func:`serve` gives them from the
+        address it binds to (:func:`allowed_hosts_for`).
 
     Returns
     -------
@@ -579,6 +592,7 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
     from starlette.concurrency import run_in_threadpool
     from starlette.exceptions import HTTPException as StarletteHTTPException
     from starlette.middleware.gzip import GZipMiddleware
+    from starlette.requests import ClientDisconnect
     from starlette.responses import Response
 
     run = ExplorerRun(run_dir)
@@ -646,9 +660,15 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
     def api_candidates():
         return json_response(None, raw=run.candidates_json())
 
+    @app.exception_handler(ClientDisconnect)
+    async def _disconnected(request, exc):  # the client went away mid-request: one line
+        _log.warning("samm explore: client disconnected during %s %s", request.method,
+                  request.url.path[:200])
+        return Response(status_code=499)
+
     @app.post("/api/select")
     async def api_select(request: Request):
-        body = parse_body(await request.body())
+        body = parse_body(await request.body(), request.headers.get("content-type", ""))
         settings = run.parse_selection(body)
         result = await run_in_threadpool(run.select, settings)
         return json_response(result)
@@ -716,12 +736,33 @@ def _url(sock: socket.socket) -> str:
     return f"http://{host}:{port}/"
 
 
-def _server(run_dir, host: str, port: int):
+def allowed_hosts_for(host: str, extra: Sequence[str] = ()) -> list[str]:
+    """The Host names the explorer answers to when it listens on ``host``.
+
+    Always the loopback names and ``host`` itself (so that the printed URL works, e.g. on
+    127.0.0.2); on a non-loopback address also this machine's name and fully qualified name
+    and its addresses; then ``extra`` (``samm explore --allow-host``; ``"*"``: any host, no
+    check).
+    """
+    names = [*_LOOPBACK_NAMES, "[::1]"]
+    if host not in ("0.0.0.0", "::", ""):
+        names.append(host.strip("[]"))
+    if not _is_loopback(host):
+        try:
+            me = socket.gethostname()
+            names += [me, socket.getfqdn()]
+            names += socket.gethostbyname_ex(me)[2]
+        except OSError:
+            pass
+    names += [str(h) for h in extra]
+    return list(dict.fromkeys(n for n in names if n))
+
+
+def _server(run_dir, host: str, port: int, allowed_hosts: Sequence[str] = ()):
     import uvicorn
 
     loopback = _is_loopback(host)
-    app = create_app(run_dir, allowed_hosts=(
-        [*_LOOPBACK_NAMES, "[::1]"] if loopback else None))
+    app = create_app(run_dir, allowed_hosts=allowed_hosts_for(host, allowed_hosts))
     sock = _bind(host, port)
     config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off",
                             server_header=False)
@@ -729,7 +770,7 @@ def _server(run_dir, host: str, port: int):
 
 
 def serve(run_dir, host: str = "127.0.0.1", port: int = DEFAULT_PORT,
-          open_browser: bool = False) -> None:
+          open_browser: bool = False, allowed_hosts: Sequence[str] = ()) -> None:
     """Serve the explorer of ``run_dir`` until interrupted (what ``samm explore`` runs).
 
     Parameters
@@ -743,6 +784,8 @@ def serve(run_dir, host: str = "127.0.0.1", port: int = DEFAULT_PORT,
         Port; 0 picks a free one. The URL is printed either way.
     open_browser : bool
         Open the URL in the default browser (:mod:`webbrowser`) once the server listens.
+    allowed_hosts : sequence of str
+        More Host names to answer to than :func:`allowed_hosts_for` gives (``"*"``: any).
 
     Raises
     ------
@@ -751,7 +794,7 @@ def serve(run_dir, host: str = "127.0.0.1", port: int = DEFAULT_PORT,
     OSError
         If the address cannot be bound (port in use, unknown host).
     """
-    server, sock, loopback = _server(run_dir, host, port)
+    server, sock, loopback = _server(run_dir, host, port, allowed_hosts)
     url = _url(sock)
     if not loopback:
         print(f"samm explore: warning: listening on {host}, not on loopback: anyone who can"
@@ -784,8 +827,9 @@ class BackgroundServer:
         The base URL, ending in ``/``.
     """
 
-    def __init__(self, run_dir, host: str = "127.0.0.1", port: int = 0):
-        self._server, self._sock, _ = _server(run_dir, host, port)
+    def __init__(self, run_dir, host: str = "127.0.0.1", port: int = 0,
+                 allowed_hosts: Sequence[str] = ()):
+        self._server, self._sock, _ = _server(run_dir, host, port, allowed_hosts)
         self.url = _url(self._sock)
         self._thread = threading.Thread(target=self._server.run,
                                         kwargs={"sockets": [self._sock]}, daemon=True)
