@@ -567,11 +567,17 @@ def _run_optimize(args) -> int:
         while out.exists():  # two runs in the same second
             out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
-    result = run_study(study, out, resume=args.resume,
-                       chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
-                       threads=args.threads, progress=args.progress,
-                       scheduler=args.scheduler, workers=args.workers,
-                       convergence_step=second)
+    try:
+        result = run_study(study, out, resume=args.resume,
+                           chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
+                           threads=args.threads, progress=args.progress,
+                           scheduler=args.scheduler, workers=args.workers,
+                           convergence_step=second)
+    except OSError as exc:
+        if exc.filename is not None:
+            raise
+        # e.g. a full disk seen by the Parquet writer, which names no file: name the run
+        raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from None
     summary = {**result.summary, "run_directory": str(out)}
     for warning in summary.get("warnings", []):
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
