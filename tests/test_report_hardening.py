@@ -1,0 +1,187 @@
+"""Hardening of ``samm report`` (issue 13, items 7 and 8): the user's files in ``figures/`` are
+kept, damaged run directories are one-line errors, and a killed report leaves no worker and no
+temporary folder behind (real processes, really killed)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from samm.cli import main
+from samm.config import load_study
+from samm.pipeline import run_study
+from samm.report import FIGURE_MANIFEST, write_report
+from samm.report._render import remove_orphan_taskdirs
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
+         "design.r_step=4.4"]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report-hardening") / "run"
+    run_study(load_study(overrides=SMALL), out, progress=False)
+    return out
+
+
+@pytest.fixture
+def copy(run_dir, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(run_dir, out)
+    return out
+
+
+def test_the_report_removes_only_its_own_stale_figures(copy):
+    figures = copy / "figures"
+    figures.mkdir()
+    mine = {"notes.png": b"my notes", "plot.svg": b"<svg/>", "readme.txt": b"keep"}
+    for name, data in mine.items():
+        (figures / name).write_bytes(data)
+    write_report(copy, workers=0)
+    manifest = json.loads((figures / FIGURE_MANIFEST).read_text("utf-8"))["figures"]
+    assert "counts.png" in manifest
+    assert not set(mine) & set(manifest)
+    # a figure an earlier report wrote and this one does not (e.g. a design no longer kept)
+    (figures / "design-99-12345.png").write_bytes(b"old")
+    (figures / FIGURE_MANIFEST).write_text(json.dumps(
+        {"figures": [*manifest, "design-99-12345.png", "../escape.png", "notes/../x.png"]}))
+    (copy / "escape.png").write_bytes(b"outside")
+    write_report(copy, workers=0)
+    assert not (figures / "design-99-12345.png").exists()
+    assert (copy / "escape.png").read_bytes() == b"outside"  # a path in the manifest: ignored
+    for name, data in mine.items():
+        assert (figures / name).read_bytes() == data
+    assert all((figures / n).is_file() for n in manifest)
+
+
+def test_a_damaged_manifest_removes_nothing(copy):
+    figures = copy / "figures"
+    figures.mkdir()
+    (figures / "mine.png").write_bytes(b"mine")
+    (figures / FIGURE_MANIFEST).write_bytes(b"\x00not json")
+    write_report(copy, figures=True, workers=0)
+    assert (figures / "mine.png").read_bytes() == b"mine"
+
+
+def _truncate(name):
+    def damage(d: Path):
+        p = d / name
+        p.write_bytes(p.read_bytes()[:100])
+    return damage
+
+
+def _smart_without_scores(d: Path):
+    shutil.copy(d / "pareto.parquet", d / "smart.parquet")
+
+
+@pytest.mark.parametrize(("damage", "says"), [
+    (_truncate("summary.json"), "summary.json is not valid JSON"),
+    (_truncate("manifest.json"), "manifest.json is not valid JSON"),
+    (_truncate("smart.parquet"), "smart.parquet does not read"),
+    (_truncate("candidates.parquet"), "candidates.parquet does not read"),
+    (lambda d: (d / "summary.json").write_text("[]"), "not the summary of a finished study"),
+    (lambda d: (d / "summary.json").write_bytes(b"\xff\xfe\x00"), "summary.json"),
+    (_smart_without_scores, "smart.parquet is damaged: it lacks the column(s) rank, score"),
+    (lambda d: (d / "report.html").mkdir(), "report.html: exists and is not a file"),
+    (lambda d: (d / "figures").write_text("x"), "figures: exists and is not a directory"),
+])
+def test_damaged_run_directories_are_one_line_errors(damage, says, copy, capsys):
+    damage(copy)
+    code = main(["report", str(copy)])
+    _, err = capsys.readouterr()
+    assert code in (1, 2)
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert says in lines[0]
+    assert str(copy) in lines[0]
+
+
+def test_orphan_task_folders_are_removed_and_live_ones_kept(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    orphan = tmp_path / f"samm-report-{dead.pid}-abc"
+    live = tmp_path / f"samm-report-{os.getpid()}-def"
+    other = tmp_path / "samm-report-notapid-x"
+    for d in (orphan, live, other):
+        d.mkdir()
+        (d / "tasks.pkl").write_bytes(b"x" * 1000)
+    assert remove_orphan_taskdirs(str(tmp_path)) == [orphan]
+    assert not orphan.exists()
+    assert live.is_dir()
+    assert other.is_dir()
+
+
+def _workers_of(taskdir_root: Path) -> list[int]:
+    """PIDs of report workers whose task folder is under ``taskdir_root`` (Linux /proc)."""
+    pids = []
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
+            continue
+        try:
+            cmd = (p / "cmdline").read_bytes().split(b"\x00")
+        except OSError:
+            continue
+        if b"samm.report._render" in cmd and any(str(taskdir_root).encode() in c for c in cmd):
+            pids.append(int(p.name))
+    return pids
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    # a zombie is gone for our purpose: it draws nothing
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(") ", 1)[1].startswith("Z")
+    except OSError:
+        return True
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs Linux /proc")
+def test_a_killed_report_leaves_no_worker_and_no_temporary_folder(run_dir, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(run_dir, run)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "PYTHONPATH": SRC, "TMPDIR": str(tmp)}
+    code = ("import sys; from samm.report import write_report;"
+            " write_report(sys.argv[1], workers=2)")
+    parent = subprocess.Popen([sys.executable, "-c", code, str(run)], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        workers: list[int] = []
+        while len(workers) < 2:
+            assert parent.poll() is None, "the report ended before its workers were seen"
+            assert time.monotonic() < deadline, "no workers started"
+            time.sleep(0.02)
+            workers = _workers_of(tmp)
+        assert list(tmp.glob("samm-report-*"))  # the task folder exists meanwhile
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+        deadline = time.monotonic() + 30
+        while not all(_gone(pid) for pid in workers):
+            assert time.monotonic() < deadline, f"orphan workers still running: {workers}"
+            time.sleep(0.05)
+        deadline = time.monotonic() + 10
+        while list(tmp.glob("samm-report-*")):
+            assert time.monotonic() < deadline, "the task folder was left behind"
+            time.sleep(0.05)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+        for pid in _workers_of(tmp):
+            os.kill(pid, signal.SIGKILL)
