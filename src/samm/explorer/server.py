@@ -58,8 +58,7 @@ from ..sweep import CHARACTERISTICS
 from ..workspaces.characteristics import Units, by_name
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "allowed_hosts_for", "create_app",
-           "serve",
-           "serve_background"]
+           "serve", "serve_background"]
 
 DEFAULT_PORT = 8765
 _log = logging.getLogger("samm.explorer")
@@ -854,6 +853,7 @@ class BackgroundServer:
         self.close()
 
 
-def serve_background(run_dir, host: str = "127.0.0.1", port: int = 0) -> BackgroundServer:
+def serve_background(run_dir, host: str = "127.0.0.1", port: int = 0,
+                     allowed_hosts: Sequence[str] = ()) -> BackgroundServer:
     """Start :class:`BackgroundServer` (port 0: a free one); ``.url`` says where."""
-    return BackgroundServer(run_dir, host, port)
+    return BackgroundServer(run_dir, host, port, allowed_hosts)
