@@ -268,9 +268,10 @@ def _numbers(args, names: Sequence[tuple[str, str]]) -> dict[str, list[float] | 
             if not _is_number(text):
                 raise UsageError(f"samm {args.command}: error: argument {flag}: invalid float"
                                  f" value: {text!r}")
-            if not math.isfinite(float(text)):
-                raise UsageError(f"samm {args.command}: error: argument {flag}: values must be"
-                                 f" finite, got {text!r}")
+            if dest in ("forces", "wrench") and not math.isfinite(float(text)):
+                # (--pose and the actuator values are checked with the mechanism's count)
+                raise UsageError(f"samm {args.command}: error: {flag} values must be finite,"
+                                 f" got {text!r}")
             values.append(float(text))
         out[dest] = values
     return out
