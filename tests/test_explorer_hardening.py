@@ -5,9 +5,14 @@ and a client that disconnects mid-request is logged in one line."""
 from __future__ import annotations
 
 import logging
+import os
+import signal
 import socket
+import subprocess
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import pytest
 
@@ -123,3 +128,32 @@ def test_a_client_disconnect_is_one_log_line(run_dir, caplog):
     assert [r.getMessage() for r in lines] == [
         "samm explore: client disconnected during POST /api/select"]
     assert all(r.exc_info is None for r in caplog.records)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_samm_explore_quietly_with_130(run_dir):
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    p = subprocess.Popen([sys.executable, "-m", "samm", "explore", str(run_dir), "--port", "0"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = p.stdout.readline()
+        assert "serving" in line
+        url = line.split(" at ", 1)[1].split()[0]
+        deadline = time.monotonic() + 30
+        while True:  # until the server answers at its URL
+            try:
+                if httpx.get(url + "api/run", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            assert time.monotonic() < deadline, "the explorer did not answer"
+            time.sleep(0.05)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 130, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines() == ["samm: interrupted"]
