@@ -36,8 +36,24 @@ def _test_client(app, **kwargs):
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("explorer-hardening") / "run"
     run_study(load_study(overrides=["workspace.h_step=0.8", "design.q_step=2.2",
-                                    "design.r_step=4.4"]), out, progress=False)
+                                    "design.r_step=4.4", f"name='{HOSTILE_NAME}'"]),
+              out, progress=False)
     return out
+
+
+HOSTILE_NAME = "../../evil/" + "n" * 300
+
+
+def test_the_exported_study_file_name_is_safe(run_dir):
+    client = _test_client(create_app(run_dir))
+    design = client.get("/api/run").json()
+    assert design["name"] == HOSTILE_NAME
+    ranking = client.post("/api/select", json={}).json()["ranking"]
+    r = client.get(f"/api/design/{ranking[0]['design_id']}/study.toml")
+    assert r.status_code == 200
+    disposition = r.headers["content-disposition"]
+    filename = disposition.split('filename="', 1)[1].rstrip('"')
+    assert filename == f"evil_{'n' * 59}-design-{ranking[0]['design_id']}.toml"
 
 
 def _can_bind(host: str) -> bool:

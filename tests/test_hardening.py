@@ -285,14 +285,17 @@ def test_sigint_to_a_real_optimize_exits_130_without_a_traceback(tmp_path):
     env = {**os.environ, "PYTHONPATH": SRC}
     p = subprocess.Popen([sys.executable, "-m", "samm", "optimize", "--out",
                           str(tmp_path / "run"), "--no-report", "--no-progress",
-                          "--set", "workspace.h_step=0.2"],
+                          "--set", "workspace.h_step=0.1", "--chunk-size", "64"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         deadline = 120
         import time
 
         start = time.monotonic()
-        while not (tmp_path / "run" / "manifest.json").exists():  # the sweep has started
+        parts = tmp_path / "run" / "parts"
+        # the first chunk is stored: the kernels are compiled (a signal that arrives inside
+        # Numba's compiler callbacks is reported there and lost) and the sweep is under way
+        while not (parts.is_dir() and any(parts.iterdir())):
             assert p.poll() is None, p.communicate()
             assert time.monotonic() - start < deadline
             time.sleep(0.05)

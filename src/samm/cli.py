@@ -15,13 +15,13 @@ import numpy as np
 
 from .errors import ConfigError, NotAvailableError, SammError
 from .io.jsonio import dumps
+from .io.names import safe_name
 
-__all__ = ["main"]
+__all__ = ["main", "safe_name"]
 
 EXIT_USAGE = 2
 EXIT_ERROR = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a command stopped by Ctrl-C
-_MAX_NAME_CHARS = 64  # the study-name part of a default run directory's name
 
 
 class UsageError(Exception):
@@ -626,34 +626,6 @@ def _run_optimize(args) -> int:
         lines.append(f"report: {summary['report']}")
     _emit(args, summary, "\n".join(lines))
     return 0
-
-
-def safe_name(name: str, *, limit: int = _MAX_NAME_CHARS) -> str:
-    """``name`` as a safe file-name part: a slug of ASCII letters, digits, ``.``, ``_``, ``-``.
-
-    Any other character (a path separator, NUL, a space, a non-ASCII letter) becomes ``_``,
-    runs of ``_`` one ``_``; leading dots, underscores and dashes are dropped (no hidden file,
-    no ``..``, no option-like name); at most ``limit`` characters; ``study`` when nothing is
-    left. The result never names another directory: ``Path("results") / safe_name(x)`` stays
-    in ``results``.
-
-    Examples
-    --------
-    >>> safe_name("../../../x")
-    'x'
-    >>> safe_name("/etc/passwd")
-    'etc_passwd'
-    >>> safe_name("Harris 2010 (MSc)")
-    'Harris_2010_MSc'
-    >>> safe_name("..")
-    'study'
-    """
-    import re
-
-    slug = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name))
-    slug = re.sub(r"\.{2,}", ".", slug)
-    slug = slug.lstrip("._-")[:limit].rstrip("._-")
-    return slug or "study"
 
 
 def _convergence_step(value: str | None, study) -> float | None:

@@ -51,6 +51,7 @@ import numpy as np
 from .._checks import finite_number
 from ..errors import ConfigError, SammError
 from ..io.jsonio import dumps_bytes
+from ..io.names import safe_name
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
 from ..selection import DEFAULT_SELECTION, METHODS, SelectionSettings
@@ -543,8 +544,7 @@ class ExplorerRun:
         return header + study_to_toml(tables)
 
     def study_filename(self, i: int) -> str:
-        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", self.study.name).strip("._") or "study"
-        return f"{stem}-design-{i}.toml"
+        return f"{safe_name(self.study.name)}-design-{i}.toml"
 
 
 # ----------------------------------------------------------------------------------------------

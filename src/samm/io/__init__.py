@@ -4,7 +4,8 @@
 - :mod:`.atomic`: :func:`~.atomic.atomic_write`, the one way samm writes a file;
 - :mod:`.jsonio`: strict JSON (NaN and infinity as ``null``), written and read;
 - :mod:`.store`: :class:`~.store.RunStore`, a run directory being written chunk by chunk;
-- :mod:`.run`: :class:`~.run.FinishedRun`, a finished run directory, read.
+- :mod:`.run`: :class:`~.run.FinishedRun`, a finished run directory, read;
+- :mod:`.names`: :func:`~.names.safe_name`, a study name made safe for a file name.
 
 Nothing here imports pyarrow until a Parquet file is read or written.
 """
