@@ -185,3 +185,32 @@ def test_a_killed_report_leaves_no_worker_and_no_temporary_folder(run_dir, tmp_p
             parent.wait()
         for pid in _workers_of(tmp):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_a_report_into_a_read_only_run_is_one_line(run_dir, tmp_path, capsys):
+    from samm.report import main as report_main
+
+    if sys.platform != "linux" or os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root on Linux")
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mnt)],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
+    try:
+        shutil.copytree(run_dir, mnt / "run")
+        subprocess.run(["mount", "-o", "remount,ro", str(mnt)], check=True)
+        for argv in (["report", str(mnt / "run"), "--no-figures"],
+                     ["report", str(mnt / "run")]):
+            assert main(argv) == 1
+            err = capsys.readouterr().err
+            assert "Traceback" not in err
+            lines = err.strip().splitlines()
+            assert len(lines) == 1, err
+            assert "Read-only file system" in lines[0]
+            assert str(mnt / "run") in lines[0]
+        assert report_main([str(mnt / "run"), "--no-figures"]) == 1
+        assert "Read-only file system" in capsys.readouterr().err
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)

@@ -271,5 +271,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SammError as exc:
         print(f"samm: error: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:  # a full disk, a read-only run directory: one line
+        where = f"{exc.filename}: " if exc.filename is not None else ""
+        print(f"samm: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("samm: interrupted", file=sys.stderr)
+        return 130
     print(path)
     return 0
