@@ -15,10 +15,13 @@ import numpy as np
 
 from .errors import ConfigError, NotAvailableError, SammError
 from .io.jsonio import dumps
+from .io.names import safe_name
 
-__all__ = ["main"]
+__all__ = ["main", "safe_name"]
 
 EXIT_USAGE = 2
+EXIT_ERROR = 1
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a command stopped by Ctrl-C
 
 
 class UsageError(Exception):
@@ -194,6 +197,11 @@ def build_parser() -> argparse.ArgumentParser:
                         " address is reachable from the network and is served with a warning)")
     p.add_argument("--port", type=int, default=8765,
                    help="port to listen on (default 8765; 0: any free port)")
+    p.add_argument("--allow-host", dest="allow_hosts", action="append", default=[],
+                   metavar="NAME",
+                   help="also answer requests whose Host header is NAME (repeatable; the"
+                        " address listened on, this machine's names and the loopback names"
+                        " are always allowed; '*': any host, no check)")
     p.add_argument("--open", action="store_true", help="open the app in the default browser")
     p.set_defaults(run=_run_explore)
 
@@ -263,6 +271,10 @@ def _numbers(args, names: Sequence[tuple[str, str]]) -> dict[str, list[float] | 
             if not _is_number(text):
                 raise UsageError(f"samm {args.command}: error: argument {flag}: invalid float"
                                  f" value: {text!r}")
+            if dest in ("forces", "wrench") and not math.isfinite(float(text)):
+                # (--pose and the actuator values are checked with the mechanism's count)
+                raise UsageError(f"samm {args.command}: error: {flag} values must be finite,"
+                                 f" got {text!r}")
             values.append(float(text))
         out[dest] = values
     return out
@@ -370,7 +382,10 @@ def _run_fk(args) -> int:
             raise UsageError(f"samm fk: error: {flag} must be {need}")
     q = [math.radians(v) if _revolute(a) else v
          for a, v in zip(mech.actuators, values, strict=True)]
-    sol = mech.fk(q)
+    try:
+        sol = mech.fk(q)
+    except ValueError as exc:  # lengths out of range, or an architecturally singular design
+        raise UsageError(f"samm fk: error: {exc}") from None
     solutions = [{**_pose_json(mech, p), "det_j": float(w)}
                  for p, w in zip(sol.poses, sol.det_j, strict=True)]
     inside = bool(np.all(mech.actuators_within_limits(q)))
@@ -572,18 +587,31 @@ def _run_optimize(args) -> int:
     second = _convergence_step(args.convergence, study)
     if args.out:
         out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: exists and is not a"
+                             " directory")
+        if not out.exists() and out.parent.exists() and not out.parent.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: {str(out.parent)!r} is"
+                             " not a directory")
     else:
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("results") / f"{study.name}-{stamp}"
+        slug = safe_name(study.name)
+        out = Path("results") / f"{slug}-{stamp}"
         n = 2
         while out.exists():  # two runs in the same second
-            out = Path("results") / f"{study.name}-{stamp}-{n}"
+            out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
-    result = run_study(study, out, resume=args.resume,
-                       chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
-                       threads=args.threads, progress=args.progress,
-                       scheduler=args.scheduler, workers=args.workers,
-                       convergence_step=second)
+    try:
+        result = run_study(study, out, resume=args.resume,
+                           chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
+                           threads=args.threads, progress=args.progress,
+                           scheduler=args.scheduler, workers=args.workers,
+                           convergence_step=second)
+    except OSError as exc:
+        if exc.filename is not None:
+            raise
+        # e.g. a full disk seen by the Parquet writer, which names no file: name the run
+        raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from None
     summary = {**result.summary, "run_directory": str(out)}
     for warning in summary.get("warnings", []):
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
@@ -713,14 +741,13 @@ def _run_explore(args) -> int:
     from .explorer import serve
 
     try:
-        serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open)
+        serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open,
+              allowed_hosts=args.allow_hosts)
     except RunDirectoryError as exc:
         raise UsageError(f"samm explore: error: {exc}") from None
     except OSError as exc:  # port in use, unknown host
         raise UsageError(f"samm explore: error: cannot listen on {args.host}:{args.port}:"
                          f" {exc.strerror or exc}") from None
-    except KeyboardInterrupt:
-        pass
     return 0
 
 
@@ -760,9 +787,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except SammError as exc:
         print(f"samm: error: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
     except BrokenPipeError:  # e.g. 'samm preset show harris2010 | head'
         return 0
+    except KeyboardInterrupt:  # Ctrl-C: no traceback, the shell's status for SIGINT
+        print("samm: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # disk full, read-only or missing folder, ...: one line
+        print(f"samm: error: {_os_error_text(exc)}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+def _os_error_text(exc: OSError) -> str:
+    """An OSError as one line naming the path and the reason."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    where = exc.filename if exc.filename is not None else None
+    return f"{where}: {reason}" if where is not None else reason
 
 
 if __name__ == "__main__":
