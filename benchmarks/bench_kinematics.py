@@ -322,7 +322,7 @@ def bench_track(mech, rep, *, n_path, n_update, n_ref, repeats):
     tracker.update(rows[0])  # compile (or load) outside the timing
 
     def run_updates():
-        tracker.pose[:] = start
+        tracker.pose = start
         update = tracker.update
         bad = 0
         for d in rows:

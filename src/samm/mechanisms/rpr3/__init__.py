@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from .geometry import Rpr3
 from .kinematics import (
+    TRACK_INVALID_LENGTHS,
     TRACK_MODE_CHANGE,
     TRACK_NO_CONVERGENCE,
     TRACK_OK,
@@ -45,6 +46,7 @@ from .space import RPR3_VARIABLES
 
 __all__ = [
     "RPR3_VARIABLES",
+    "TRACK_INVALID_LENGTHS",
     "TRACK_MODE_CHANGE",
     "TRACK_NO_CONVERGENCE",
     "TRACK_OK",

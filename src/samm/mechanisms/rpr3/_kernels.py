@@ -31,6 +31,7 @@ TRACK_OK = 0
 TRACK_NO_CONVERGENCE = 1
 TRACK_MODE_CHANGE = 2
 TRACK_SINGULAR = 3
+TRACK_INVALID_LENGTHS = 4
 
 
 @jit
@@ -382,7 +383,8 @@ def track(params, lengths, previous, out, max_iter):
     Newton's method from ``previous`` (x, y, phi) for leg lengths ``lengths`` (3,). On success
     writes the pose into ``out`` (3,) and returns ``TRACK_OK``; otherwise copies ``previous`` into
     ``out`` and returns a failure code (no convergence, assembly mode changed, singular pose).
-    Allocates nothing; ``out`` may be ``previous``.
+    Lengths that are not finite and positive (NaN, infinite, zero or negative) are refused with
+    ``TRACK_INVALID_LENGTHS`` before any solve. Allocates nothing; ``out`` may be ``previous``.
     """
     x0 = previous[0]
     y0 = previous[1]
@@ -390,6 +392,12 @@ def track(params, lengths, previous, out, max_iter):
     d1 = lengths[0]
     d2 = lengths[1]
     d3 = lengths[2]
+    # "not (0 < d < inf)" is also true for NaN.
+    if not (0.0 < d1 < math.inf and 0.0 < d2 < math.inf and 0.0 < d3 < math.inf):
+        out[0] = x0
+        out[1] = y0
+        out[2] = phi0
+        return TRACK_INVALID_LENGTHS
     scale = d1 + d2 + d3 + params[H1] + params[H2]
     ax = x0 - params[E] * math.cos(phi0 + params[ALPHA]) - params[P_X]
     ay = y0 - params[E] * math.sin(phi0 + params[ALPHA]) - params[P_Y]

@@ -27,6 +27,7 @@ from . import _kernels as _k
 from .geometry import Rpr3
 
 __all__ = [
+    "TRACK_INVALID_LENGTHS",
     "TRACK_MODE_CHANGE",
     "TRACK_NO_CONVERGENCE",
     "TRACK_OK",
@@ -52,11 +53,13 @@ TRACK_OK = _k.TRACK_OK
 TRACK_NO_CONVERGENCE = _k.TRACK_NO_CONVERGENCE
 TRACK_MODE_CHANGE = _k.TRACK_MODE_CHANGE
 TRACK_SINGULAR = _k.TRACK_SINGULAR
+TRACK_INVALID_LENGTHS = _k.TRACK_INVALID_LENGTHS
 _TRACK_MESSAGES = {
     TRACK_OK: "ok",
     TRACK_NO_CONVERGENCE: "did not converge (lengths not reachable from the previous pose)",
     TRACK_MODE_CHANGE: "assembly mode changed (det J changed sign: a singularity was crossed)",
     TRACK_SINGULAR: "pose is singular (det J = 0)",
+    TRACK_INVALID_LENGTHS: "invalid leg lengths (each must be finite and positive)",
 }
 _F64 = np.dtype(np.float64)
 _SHAPE_3 = (3,)
@@ -459,20 +462,33 @@ def track(mech: Rpr3, lengths, previous_pose, *, max_iter: int = 20) -> tuple[np
 class Tracker:
     """Stateful tracking forward kinematics for a haptic loop.
 
-    Holds the current pose in a preallocated array; :meth:`update` runs one Newton solve in place
-    (no allocation) and returns the status code.
+    Holds the current pose in a private preallocated array; :meth:`update` runs one Newton solve
+    in place (no allocation) and returns the status code.
 
     Parameters
     ----------
     mech : Rpr3
     pose : array_like of shape (3,)
-        Starting pose (a pose of the assembly mode to follow).
+        Starting pose (a pose of the assembly mode to follow); finite.
     max_iter : int, default 20
+        Newton iterations per update, ≥ 1.
 
     Attributes
     ----------
     pose : ndarray of shape (3,)
-        The latest pose (unchanged by a failed update).
+        The latest pose (unchanged by a failed update), as a read-only float64 view of the
+        tracker's own buffer: it changes with each successful update (copy it to keep a pose).
+        Assigning ``tracker.pose = p`` validates ``p`` (shape (3,), finite) and copies it into
+        that buffer; the buffer itself can never be replaced.
+    max_iter : int
+        Newton iterations per update; assigning it validates it.
+
+    Notes
+    -----
+    Lengths that are not finite and positive (NaN, infinite, zero or negative: what
+    :func:`track` refuses with a ValueError) make :meth:`update` return
+    ``TRACK_INVALID_LENGTHS`` and keep the pose; the loop is never interrupted by an exception
+    for a bad sample.
 
     Examples
     --------
@@ -482,28 +498,68 @@ class Tracker:
     True
     >>> tr.pose.round(9).tolist()
     [5.0, 3.1, 0.61]
+    >>> tr.update(np.array([5.0, -1.0, 4.0])) == TRACK_INVALID_LENGTHS
+    True
     """
 
-    __slots__ = ("_kernel", "_params", "max_iter", "pose")
+    __slots__ = ("_kernel", "_max_iter", "_params", "_pose", "_view")
 
     def __init__(self, mech: Rpr3, pose, *, max_iter: int = 20):
         _require(mech, "Tracker")
         self._params = mech.params
-        self.pose = np.array(_as_poses(pose).reshape(3), dtype=np.float64)
-        self.max_iter = int(max_iter)
+        self._pose = np.zeros(3, dtype=np.float64)
+        view = self._pose.view()
+        view.flags.writeable = False
+        self._view = view
+        self.pose = pose
+        self.max_iter = max_iter
         self._kernel = _k.track
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The latest pose: a read-only view of the tracker's buffer (see the class's doc)."""
+        return self._view
+
+    @pose.setter
+    def pose(self, value) -> None:
+        p = _as_poses(value)
+        if p.shape != _SHAPE_3:
+            raise ValueError(f"pose must have shape (3,) as (x, y, phi); got shape {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise ValueError(f"pose must be finite; got {p.tolist()}")
+        self._pose[:] = p
+
+    @property
+    def max_iter(self) -> int:
+        """Newton iterations per update (≥ 1)."""
+        return self._max_iter
+
+    @max_iter.setter
+    def max_iter(self, value) -> None:
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+            raise ValueError(f"max_iter = {value!r}: must be an integer ≥ 1")
+        self._max_iter = int(value)
 
     def update(self, lengths: np.ndarray) -> int:
         """Solve for new leg lengths; return the status code.
 
         ``lengths`` should be a contiguous float64 ndarray of shape (3,) (the fast path: no
         conversion, no allocation); anything else is converted first, which costs an
-        allocation (and a one-off compilation would otherwise land inside the loop).
+        allocation (and a one-off compilation would otherwise land inside the loop). Lengths
+        that are not finite and positive return ``TRACK_INVALID_LENGTHS`` (pose unchanged).
+
+        Raises
+        ------
+        ValueError
+            ``lengths`` does not hold exactly three numbers.
         """
         if not (type(lengths) is np.ndarray and lengths.dtype is _F64
                 and lengths.shape == _SHAPE_3 and lengths.strides == _STRIDES_3):
-            lengths = np.ascontiguousarray(lengths, dtype=np.float64).reshape(3)
-        return self._kernel(self._params, lengths, self.pose, self.pose, self.max_iter)
+            lengths = np.asarray(lengths, dtype=np.float64)
+            if lengths.size != 3:
+                raise ValueError(f"lengths must hold 3 numbers; got shape {lengths.shape}")
+            lengths = np.ascontiguousarray(lengths).reshape(3)
+        return self._kernel(self._params, lengths, self._pose, self._pose, self._max_iter)
 
     @staticmethod
     def describe(status: int) -> str:
