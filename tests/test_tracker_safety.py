@@ -26,7 +26,9 @@ TARGET = np.array([5.0, 3.1, 0.61])
 def test_pose_is_a_read_only_view_of_the_trackers_own_buffer():
     tr = Tracker(MECH, START)
     view = tr.pose
-    assert view.dtype == np.float64 and view.shape == (3,) and not view.flags.writeable
+    assert view.dtype == np.float64
+    assert view.shape == (3,)
+    assert not view.flags.writeable
     with pytest.raises(ValueError, match="read-only"):
         tr.pose[0] = 1.0
     with pytest.raises(ValueError, match="read-only"):
