@@ -142,7 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
                 "Run a study (method.md §2): every design of [design] is mapped at"
                 " workspace.h_step and its workspaces characterized, one row per workspace"
                 " streamed chunk by chunk to DIR/candidates.parquet (DIR/manifest.json lets an"
-                " interrupted run continue with --resume); then [selection]: thresholds,"
+                " interrupted run continue with --resume; a damaged or replaced part is"
+                " computed again); then [selection]: thresholds,"
                 " Pareto filter (DIR/pareto.parquet), smart Pareto filter, re-mapping of the"
                 " kept designs at workspace.final_h_step and trade-off ranks"
                 " (DIR/smart.parquet); DIR/summary.json holds counts, timings and the grid"
@@ -151,11 +152,15 @@ def build_parser() -> argparse.ArgumentParser:
                 " Prints the ranked designs (--json: the summary), and the counts of the"
                 " study's declared reference (e.g. the thesis's) beside its own; a threshold"
                 " that removes no candidate is warned about on stderr. With no --out the run"
-                " goes to ./results/NAME-TIMESTAMP/.")
+                " goes to ./results/NAME-TIMESTAMP/. To select again with other settings,"
+                " run --out DIR --resume with the changed [selection] (e.g. --set"
+                " selection.k=5): the sweep is not repeated.")
     _add_study_args(p)
     p.add_argument("--out", metavar="DIR", help="run directory (new, or the one to resume)")
     p.add_argument("--resume", action="store_true",
-                   help="continue the interrupted run in --out (same study required)")
+                   help="continue the interrupted run in --out (same study required, but"
+                        " for [selection]: a study that changes only [selection] re-selects"
+                        " the run's candidates, without sweeping again)")
     p.add_argument("--threads", type=int, metavar="N", help="compute threads (default: all cores)")
     p.add_argument("--chunk-size", type=int, metavar="N", default=None,
                    help="designs per chunk, the unit of resumption and of a Dask task"

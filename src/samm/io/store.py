@@ -7,14 +7,26 @@ directory* ``DIR``:
 ``DIR/manifest.json``
     ``{"format": "samm-run/1", "study": {...}, "study_hash": "<sha256 hex>", "n_designs": int,
     "chunk_size": int, "n_chunks": int, "columns": [names], "finished": [sorted chunk indices],
-    "created": iso time, "updated": iso time}``. It is the only record of what is finished: a
-    part file that the manifest does not list is ignored and written again.
+    "created": iso time, "updated": iso time, "parts": {"<chunk index>": {"sha256": "<hex>",
+    "bytes": int, "rows": int, "design_ids": [first, last] or null}}}``. It is the only record
+    of what is finished: a part file that the manifest does not list is ignored and written
+    again. ``study_hash`` must be the hash of ``study`` (an edited study is refused).
+    ``parts`` records each finished part's checksum (SHA-256 of the file), size, row count and
+    design-id range; a manifest of an older samm without it is still read (its parts are then
+    checked by their design ids alone).
 ``DIR/parts/chunk-000123.parquet``
     One Parquet file per finished chunk (possibly with zero rows, always with every column).
 ``DIR/candidates.parquet``
     Written by :meth:`RunStore.finalize`: all parts, concatenated in chunk order.
 ``DIR/.lock``
     Held (``flock``) by the process that writes the run; it holds that process's pid.
+
+Parts are verified: :meth:`RunStore.open` (a resume) checks every finished part against the
+manifest (its checksum; for a manifest without checksums, its design ids against the chunk's
+range) and treats a damaged, truncated or swapped part as not finished, so the resumed sweep
+computes that chunk again (:attr:`RunStore.redone` names them); :meth:`RunStore.finalize`
+checks them again and refuses, with a :class:`RunDirectoryError` naming the part, to build a
+candidate table from a part that does not match (resume the run to redo it).
 
 Every file is written atomically (:func:`samm.io.atomic.atomic_write`): to a temporary file
 ``.NAME.PID.TOKEN.tmp`` in the same directory, flushed and ``fsync``-ed, moved into place with
@@ -73,6 +85,7 @@ _CANDIDATES = "candidates.parquet"
 _LOCK = ".lock"
 _MANIFEST_KEYS = ("format", "study", "study_hash", "n_designs", "chunk_size", "n_chunks",
                   "columns", "finished", "created", "updated")
+_PART_KEYS = ("sha256", "bytes", "rows", "design_ids")  # of each entry of the optional "parts"
 
 
 class RunDirectoryError(SammError):
@@ -246,6 +259,8 @@ class RunStore:
         self._manifest = manifest
         self._mutex = threading.RLock()
         self._lock_fd: int | None = None
+        self._adopt: dict[str, Any] | None = None  # a study to record on taking the lock
+        self.redone: tuple[int, ...] = ()
 
     # ---------------------------------------------------------------------------- construction
 
@@ -326,6 +341,7 @@ class RunStore:
             "finished": [],
             "created": now,
             "updated": now,
+            "parts": {},
         }
         text = json.dumps(manifest, indent=2, sort_keys=False, allow_nan=False) + "\n"
         try:
@@ -340,10 +356,13 @@ class RunStore:
         return cls(path, manifest, _token=_PRIVATE)
 
     @classmethod
-    def open(cls, path: str | os.PathLike[str], *, study: Mapping[str, Any]) -> RunStore:
+    def open(cls, path: str | os.PathLike[str], *, study: Mapping[str, Any],
+             may_differ_in: tuple[str, ...] = ()) -> RunStore:
         """Open an existing run in ``path`` to resume it (or read it).
 
-        Leftover temporary files of dead processes are removed.
+        Leftover temporary files of dead processes are removed. Every finished part is
+        verified against the manifest (see the module docstring); those that fail are treated
+        as not finished (listed in :attr:`redone`), so that resuming writes them again.
 
         Parameters
         ----------
@@ -351,7 +370,11 @@ class RunStore:
             The run directory.
         study : mapping
             The resolved study; it must be the one the run was created with (same
-            :func:`study_hash`).
+            :func:`study_hash`), except for the top-level keys in ``may_differ_in``.
+        may_differ_in : tuple of str, optional
+            Top-level keys of the study that do not change the sweep's rows (the
+            ``selection``): a study that differs from the run's in those alone is accepted,
+            and recorded in the manifest (with its hash) when :meth:`lock` is taken.
 
         Returns
         -------
@@ -381,21 +404,79 @@ class RunStore:
 
         if not isinstance(study, Mapping):
             raise TypeError(f"study must be a dict, got {type(study).__name__}")
-        if study_hash(dict(study)) != manifest["study_hash"]:
+        if study_hash(manifest["study"]) != manifest["study_hash"]:
+            raise RunDirectoryError(path, f"{_MANIFEST}'s study does not match its study_hash "
+                                          "(the manifest was edited or damaged); start a new "
+                                          "run")
+        adopt = None
+        study = dict(study)
+        if study_hash(study) != manifest["study_hash"]:
             keys = _differing_keys(manifest["study"], study)
-            detail = f" (differs in: {', '.join(keys)})" if keys else ""
-            raise RunDirectoryError(path, f"holds a different study{detail}; resume with the "
-                                          "study it was created with, or use another --out")
+            if not keys or not set(keys) <= set(may_differ_in):
+                detail = f" (differs in: {', '.join(keys)})" if keys else ""
+                raise RunDirectoryError(path, f"holds a different study{detail}; resume with "
+                                              "the study it was created with, or use another "
+                                              "--out")
+            adopt = study
 
         _remove_leftovers(path, keep_live=True)
         _remove_leftovers(path / _PARTS, keep_live=True)
         store = cls(path, manifest, _token=_PRIVATE)
+        store._adopt = adopt
         missing = [i for i in manifest["finished"] if not store.part_path(i).is_file()]
         if missing:
             raise RunDirectoryError(path, f"the manifest lists {len(missing)} finished chunk(s) "
                                           f"without a part file (first: chunk {missing[0]}); "
                                           "the run is damaged, start a new one")
+        bad = [i for i in manifest["finished"] if store._part_problem(i) is not None]
+        if bad:
+            store._manifest = {**manifest,
+                               "finished": [i for i in manifest["finished"] if i not in bad]}
+            store.redone = tuple(bad)
         return store
+
+    # ---------------------------------------------------------------------------- verification
+
+    def _part_problem(self, i: int, data: bytes | None = None) -> str | None:
+        """What is wrong with chunk ``i``'s part file (None: it is the part the manifest
+        recorded). ``data``: the file's bytes, if already read."""
+        path = self.part_path(i)
+        if data is None:
+            try:
+                data = path.read_bytes()
+            except OSError as exc:
+                return f"cannot be read ({exc.strerror or exc})"
+        entry = self._manifest.get("parts", {}).get(str(i))
+        if entry is not None:
+            if (hashlib.sha256(data).hexdigest() != entry["sha256"]
+                    or len(data) != entry["bytes"]):
+                return "does not match its checksum in manifest.json (damaged or replaced)"
+            return None
+        # No checksum (a manifest of an older samm): check the design ids against the chunk's
+        # range, which a part copied over another fails.
+        pa, pq = _arrow()
+        try:
+            table = pq.read_table(pa.BufferReader(data))
+        except (pa.ArrowException, OSError, ValueError) as exc:
+            return f"is not a readable Parquet file ({exc})"
+        return self._ids_problem(i, table)
+
+    def _ids_problem(self, i: int, table: Any) -> str | None:
+        """What is wrong with the design ids (and columns) of chunk ``i``'s table, or None."""
+        if list(table.column_names) != list(self.columns):
+            return "does not have the run's columns"
+        if "design_id" not in self.columns or table.num_rows == 0:
+            return None
+        try:
+            self._check_design_ids(i, table.column("design_id"))
+        except ValueError as exc:
+            return f"holds the wrong designs ({str(exc).removeprefix(f'chunk {i}: ')})"
+        return None
+
+    def _part_error(self, i: int, problem: str) -> RunDirectoryError:
+        return RunDirectoryError(self.path, f"part {self.part_path(i).relative_to(self.path)} of "
+                                            f"chunk {i} {problem}; resume the run (--resume) "
+                                            "to compute that chunk again")
 
     @staticmethod
     def _check_manifest(path: Path, m: Any) -> None:
@@ -424,6 +505,12 @@ class RunStore:
         if (not isinstance(fin, list) or not all(_is_index(i) and 0 <= i < n_chunks for i in fin)
                 or fin != sorted(set(fin))):
             raise bad("has an invalid list of finished chunks")
+        parts = m.get("parts", {})  # absent in the manifests of an older samm
+        if not isinstance(parts, dict) or not all(
+                isinstance(e, dict) and set(e) == set(_PART_KEYS)
+                and isinstance(e["sha256"], str) and _is_index(e["bytes"])
+                and _is_index(e["rows"]) for e in parts.values()):
+            raise bad("has an invalid table of parts")
 
     # ---------------------------------------------------------------------------- properties
 
@@ -541,6 +628,13 @@ class RunStore:
             self._lock_fd = fd
             _remove_leftovers(self.path, keep_live=False)
             _remove_leftovers(self.path / _PARTS, keep_live=False)
+            if self._adopt is not None:  # a study that differs only in may_differ_in keys
+                with self._mutex:
+                    manifest = {**self._manifest, "study": jsonable(self._adopt),
+                                "study_hash": study_hash(self._adopt), "updated": _now()}
+                    atomic_write_json(self.path / _MANIFEST, manifest)
+                    self._manifest = manifest
+                    self._adopt = None
             try:
                 yield self
             finally:
@@ -638,11 +732,22 @@ class RunStore:
             if not parts.is_dir():
                 parts.mkdir(exist_ok=True)
                 _fsync_dir(self.path)
-            codec = _compression()
-            _atomic_write(self.part_path(i), lambda f: pq.write_table(tbl, f, compression=codec))
+            pa, _ = _arrow()
+            sink = pa.BufferOutputStream()
+            pq.write_table(tbl, sink, compression=_compression())
+            data = sink.getvalue().to_pybytes()
+            atomic_write_bytes(self.part_path(i), data)
+            ids = None
+            if "design_id" in self.columns and tbl.num_rows:
+                column = tbl.column("design_id")
+                ids = [int(column[0].as_py()), int(column[-1].as_py())]
             manifest = dict(self._manifest)
             manifest["finished"] = sorted({*manifest["finished"], i})
             manifest["updated"] = _now()
+            parts = dict(manifest.get("parts", {}))
+            parts[str(i)] = {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data),
+                             "rows": tbl.num_rows, "design_ids": ids}
+            manifest["parts"] = parts
             atomic_write_json(self.path / _MANIFEST, manifest)
             self._manifest = manifest
 
@@ -701,8 +806,8 @@ class RunStore:
                                                    "run before finalizing")
             paths = [self.part_path(i) for i in range(self.n_chunks)]
             schema = None
-            for p in paths:
-                meta = pq.read_metadata(p)
+            for i in range(self.n_chunks):
+                meta = self._verified_part(i, metadata_only=True)
                 if schema is None or meta.num_rows > 0:
                     schema = meta.schema.to_arrow_schema().remove_metadata()
                 if meta.num_rows > 0:
@@ -714,8 +819,8 @@ class RunStore:
 
             def write(f: IO[bytes]) -> None:
                 with pq.ParquetWriter(f, schema, compression=_compression()) as writer:
-                    for i, p in enumerate(paths):
-                        part = pq.read_table(p)
+                    for i in range(len(paths)):
+                        part = self._verified_part(i)
                         if part.num_rows == 0:
                             continue
                         if not part.schema.equals(schema, check_metadata=False):
@@ -732,6 +837,32 @@ class RunStore:
 
             _atomic_write(self.candidates_path, write)
             return self.candidates_path
+
+    def _verified_part(self, i: int, *, metadata_only: bool = False) -> Any:
+        """Chunk ``i``'s part, checked against the manifest: its table (or only its Parquet
+        metadata); a RunDirectoryError naming the part if it does not match."""
+        pa, pq = _arrow()
+        path = self.part_path(i)
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            raise self._part_error(i, f"cannot be read ({exc.strerror or exc})") from None
+        problem = self._part_problem(i, data)
+        if problem is not None:
+            raise self._part_error(i, problem)
+        try:
+            if metadata_only:
+                return pq.read_metadata(pa.BufferReader(data))
+            table = pq.read_table(pa.BufferReader(data))
+        except (pa.ArrowException, OSError, ValueError) as exc:
+            raise self._part_error(i, f"is not a readable Parquet file ({exc})") from None
+        entry = self._manifest.get("parts", {}).get(str(i))
+        problem = self._ids_problem(i, table)
+        if problem is None and entry is not None and table.num_rows != entry["rows"]:
+            problem = f"has {table.num_rows} rows, the manifest records {entry['rows']}"
+        if problem is not None:
+            raise self._part_error(i, problem)
+        return table
 
     def read_candidates(self) -> pyarrow.Table:
         """Read ``DIR/candidates.parquet`` (written by :meth:`finalize`).

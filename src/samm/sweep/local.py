@@ -22,7 +22,11 @@ from ..workspaces.characteristics import Units
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
 from .progress import Progress
 
-__all__ = ["SweepResult", "open_run", "run_sweep", "sweep_into"]
+__all__ = ["SWEEP_INDEPENDENT", "SweepResult", "open_run", "run_sweep", "sweep_into"]
+
+SWEEP_INDEPENDENT: tuple[str, ...] = ("selection",)
+"""The study's top-level tables that do not change the candidate table: a run resumed with a
+study that differs only in them is the same sweep (the selection is run again)."""
 
 @dataclass
 class SweepResult:
@@ -122,6 +126,10 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
              chunk_size: int = DEFAULT_CHUNK_SIZE, threads: int | None = None) -> RunStore:
     """Create (or, with ``resume``, open) the run directory of a study; set the thread count.
 
+    Resuming accepts the study the run was created with, or one that differs from it only in
+    its ``[selection]`` table (:data:`SWEEP_INDEPENDENT`), which is then recorded in the run's
+    manifest: the candidate table does not depend on the selection.
+
     Raises
     ------
     ValueError
@@ -144,7 +152,9 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
     if resume:
         if not (out / "manifest.json").exists():
             raise RunDirectoryError(out, "holds no run to resume (no manifest.json)")
-        return RunStore.open(out, study=study_dict)
+        # The sweep's identity is the study without its [selection]: a changed selection
+        # re-selects a run's candidates without sweeping again.
+        return RunStore.open(out, study=study_dict, may_differ_in=SWEEP_INDEPENDENT)
     return RunStore.create(out, study=study_dict, n_designs=len(space), chunk_size=chunk_size,
                            columns=candidate_columns(space.base, study.workspace.layers))
 

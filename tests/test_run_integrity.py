@@ -1,0 +1,213 @@
+"""Run-store integrity (issue 13, items 2 and 3): part checksums and design-id ranges verified
+on resume and on finalize, the manifest's study hash verified, and a finished sweep selected
+again with changed [selection] settings without sweeping again. All on real run directories."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+pa = pytest.importorskip("pyarrow")
+pq = pytest.importorskip("pyarrow.parquet")
+
+from samm.cli import main  # noqa: E402
+from samm.config import load_study  # noqa: E402
+from samm.io.run import FinishedRun  # noqa: E402
+from samm.io.store import RunDirectoryError, RunStore  # noqa: E402
+from samm.pipeline import run_study  # noqa: E402
+
+PRESET = "serial2r-demo"  # 9 designs
+CHUNK = 2                 # 5 chunks
+
+
+def _study(*overrides):
+    return load_study(preset=PRESET, overrides=list(overrides))
+
+
+def _run(study, out, **kw):
+    return run_study(study, out, chunk_size=CHUNK, progress=False, **kw)
+
+
+def _table(path):
+    return pq.read_table(path)
+
+
+def _bytes_of_parts(run):
+    return {p.name: p.read_bytes() for p in sorted((run / "parts").iterdir())}
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    """A finished run of the study, never touched by the tests (copy it first)."""
+    out = tmp_path_factory.mktemp("fresh") / "run"
+    _run(_study(), out)
+    return out
+
+
+@pytest.fixture
+def run(fresh, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(fresh, out)
+    return out
+
+
+def _manifest(run):
+    return json.loads((run / "manifest.json").read_text())
+
+
+def test_the_manifest_records_each_parts_checksum_and_design_ids(run):
+    import hashlib
+
+    m = _manifest(run)
+    assert m["n_chunks"] == 5
+    assert sorted(m["parts"], key=int) == [str(i) for i in range(5)]
+    for i in range(5):
+        part = run / "parts" / f"chunk-{i:06d}.parquet"
+        data = part.read_bytes()
+        entry = m["parts"][str(i)]
+        assert entry["sha256"] == hashlib.sha256(data).hexdigest()
+        assert entry["bytes"] == len(data)
+        ids = _table(part).column("design_id").to_numpy()
+        assert entry["rows"] == len(ids)
+        if len(ids):
+            assert entry["design_ids"] == [int(ids[0]), int(ids[-1])]
+            assert CHUNK * i <= ids[0] <= ids[-1] < CHUNK * (i + 1)
+
+
+def _swap(run, a=1, b=2):
+    pa_, pb = (run / "parts" / f"chunk-{i:06d}.parquet" for i in (a, b))
+    shutil.copyfile(pa_, pb)  # a part copied over another
+
+
+def _truncate(run, i=3):
+    part = run / "parts" / f"chunk-{i:06d}.parquet"
+    data = part.read_bytes()
+    part.write_bytes(data[: len(data) // 2])
+
+
+@pytest.mark.parametrize("damage", [_swap, _truncate])
+def test_finalize_refuses_a_damaged_part_naming_it(run, damage):
+    study = _study().to_dict()
+    store = RunStore.open(run, study=study)
+    assert store.redone == ()
+    damage(run)
+    which = "chunk-000002" if damage is _swap else "chunk-000003"
+    with store.lock(), pytest.raises(RunDirectoryError, match=rf"parts/{which}\.parquet of chunk"
+                                                              r" \d .*--resume"):
+        store.finalize()
+
+
+@pytest.mark.parametrize("damage", [_swap, _truncate])
+def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, damage, capsys):
+    damage(run)
+    before = _bytes_of_parts(run)
+    store = RunStore.open(run, study=_study().to_dict())
+    assert store.redone == ((2,) if damage is _swap else (3,))
+    assert store.pending() == list(store.redone)
+    code = main(["optimize", "--preset", PRESET, "--out", str(run), "--resume",
+                 "--chunk-size", str(CHUNK), "--no-progress", "--no-report"])
+    capsys.readouterr()
+    assert code == 0
+    after = _bytes_of_parts(run)
+    redone = f"chunk-{store.redone[0]:06d}.parquet"
+    assert after == _bytes_of_parts(fresh)  # the damaged part written again, the same bytes
+    assert {k for k in after if after[k] != before[k]} == {redone}
+    for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
+        assert _table(run / name).equals(_table(fresh / name)), name
+    ids = _table(run / "candidates.parquet").column("design_id").to_numpy()
+    assert np.array_equal(np.unique(ids), np.arange(9))
+    assert json.loads((run / "summary.json").read_text())["resumed_chunks"] == 4
+
+
+def test_an_edited_study_in_the_manifest_is_refused(run):
+    m = _manifest(run)
+    m["study"]["workspace"]["threshold"] = 0.2  # hash left as it was
+    (run / "manifest.json").write_text(json.dumps(m))
+    with pytest.raises(RunDirectoryError, match="study does not match its study_hash"):
+        RunStore.open(run, study=_study().to_dict())
+    with pytest.raises(RunDirectoryError, match="study_hash"):
+        FinishedRun(run)
+    # Also when the edited study is the one given: the run's rows are not that study's.
+    with pytest.raises(RunDirectoryError, match="study does not match its study_hash"):
+        RunStore.open(run, study=m["study"])
+
+
+def test_a_manifest_without_checksums_resumes_and_its_parts_are_checked_by_design_ids(
+        fresh, run, capsys):
+    m = _manifest(run)
+    del m["parts"]  # as an older samm wrote it
+    (run / "manifest.json").write_text(json.dumps(m))
+    assert FinishedRun(run).manifest["n_chunks"] == 5  # still readable
+    assert RunStore.open(run, study=_study().to_dict()).redone == ()
+    _swap(run, 0, 4)
+    assert RunStore.open(run, study=_study().to_dict()).redone == (4,)
+    assert main(["optimize", "--preset", PRESET, "--out", str(run), "--resume",
+                 "--chunk-size", str(CHUNK), "--no-progress", "--no-report"]) == 0
+    capsys.readouterr()
+    for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
+        assert _table(run / name).equals(_table(fresh / name)), name
+
+
+def test_a_normal_resume_of_a_finished_run_rewrites_no_part(fresh, run):
+    before = _bytes_of_parts(run)
+    store = RunStore.open(run, study=_study().to_dict())
+    assert store.redone == ()
+    assert store.pending() == []
+    result = _run(_study(), run, resume=True)
+    assert result.summary["resumed_chunks"] == 5
+    assert _bytes_of_parts(run) == before
+    assert _table(run / "smart.parquet").equals(_table(fresh / "smart.parquet"))
+
+
+# --------------------------------------------------------------------------------------------
+# Re-selection of a finished sweep (item 3)
+# --------------------------------------------------------------------------------------------
+
+RESELECT = ('selection.method="farthest_point"', "selection.k=3",
+            "selection.weights={area=2.0}", 'selection.thresholds={area={min=1.0}}')
+
+
+def test_a_finished_sweep_is_selected_again_with_changed_selection(run, tmp_path, capsys):
+    changed = _study(*RESELECT)
+    expected = tmp_path / "expected"
+    _run(changed, expected)  # a fresh run with those settings
+    before = _bytes_of_parts(run)
+    args = ["optimize", "--preset", PRESET, "--out", str(run), "--resume", "--chunk-size",
+            str(CHUNK), "--no-progress", "--no-report"]
+    for s in RESELECT:
+        args += ["--set", s]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert _bytes_of_parts(run) == before  # not swept again
+    for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
+        assert _table(run / name).equals(_table(expected / name)), name
+    got = json.loads((run / "summary.json").read_text())
+    want = json.loads((expected / "summary.json").read_text())
+    assert got["resumed_chunks"] == 5
+    for key in ("counts", "selection", "smart", "convergence", "warnings"):
+        assert got[key] == want[key], key
+    # The run now records the new study (the report and the explorer read it), consistently.
+    finished = FinishedRun(run)
+    assert finished.manifest["study"] == changed.to_dict()
+    assert finished.manifest["study_hash"] == _manifest(expected)["study_hash"]
+    # And the old selection can be had back the same way.
+    assert main(["optimize", "--preset", PRESET, "--out", str(run), "--resume",
+                 "--chunk-size", str(CHUNK), "--no-progress", "--no-report"]) == 0
+    capsys.readouterr()
+    assert FinishedRun(run).manifest["study"] == _study().to_dict()
+
+
+def test_a_change_outside_selection_is_still_a_different_study(run, capsys):
+    before = _bytes_of_parts(run)
+    manifest = (run / "manifest.json").read_bytes()
+    code = main(["optimize", "--preset", PRESET, "--out", str(run), "--resume",
+                 "--chunk-size", str(CHUNK), "--no-progress", "--no-report",
+                 "--set", "selection.k=3", "--set", "workspace.threshold=0.2"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "different study (differs in: workspace, selection)" in err
+    assert _bytes_of_parts(run) == before
+    assert (run / "manifest.json").read_bytes() == manifest
