@@ -2,13 +2,30 @@
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
+import os
+import re
+from collections.abc import Iterator
 
 import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["finite_number", "positive_number"]
+__all__ = ["DEFAULT_MEMORY_LIMIT", "allowing_large", "check_memory", "finite_number",
+           "format_bytes", "memory_limit", "positive_number"]
+
+DEFAULT_MEMORY_LIMIT = 2 * 1024**3
+"""The memory one step of a study may ask for before it is refused: 2 GiB (see
+:func:`memory_limit`)."""
+
+_ALLOW_LARGE: contextvars.ContextVar[bool] = contextvars.ContextVar("samm_allow_large",
+                                                                    default=False)
+_SIZE = re.compile(r"^\s*([0-9]+(?:\.[0-9]*)?)\s*([kmgt]?i?b?)?\s*$", re.IGNORECASE)
+_FACTORS = {"": 1, "b": 1, "k": 1e3, "kb": 1e3, "m": 1e6, "mb": 1e6, "g": 1e9, "gb": 1e9,
+            "t": 1e12, "tb": 1e12, "ki": 1024, "kib": 1024, "mi": 1024**2, "mib": 1024**2,
+            "gi": 1024**3, "gib": 1024**3, "ti": 1024**4, "tib": 1024**4}
 
 
 def finite_number(key: str, value: object) -> float:
@@ -27,3 +44,67 @@ def positive_number(key: str, value: object) -> float:
     if v <= 0:
         raise ConfigError(key, value, "must be positive")
     return v
+
+
+# ----------------------------------------------------------------------------------------------
+# The work budget: memory asked for before it is allocated
+# ----------------------------------------------------------------------------------------------
+
+
+def memory_limit() -> int | None:
+    """The memory (bytes) one step may ask for, or None for no limit.
+
+    :data:`DEFAULT_MEMORY_LIMIT` (2 GiB) unless the environment says otherwise:
+    ``SAMM_ALLOW_LARGE=1`` (or the command line's ``--allow-large``, see :func:`allowing_large`)
+    lifts the limit; ``SAMM_MEMORY_LIMIT`` sets it (``8GiB``, ``500MB``, a number of bytes).
+
+    Raises
+    ------
+    ConfigError
+        ``SAMM_MEMORY_LIMIT`` is not a size.
+    """
+    if _ALLOW_LARGE.get() or os.environ.get("SAMM_ALLOW_LARGE", "").strip().lower() in {
+            "1", "true", "yes", "on"}:
+        return None
+    text = os.environ.get("SAMM_MEMORY_LIMIT")
+    if text is None or not text.strip():
+        return DEFAULT_MEMORY_LIMIT
+    m = _SIZE.match(text)
+    if not m or (m.group(2) or "").lower() not in _FACTORS:
+        raise ConfigError("SAMM_MEMORY_LIMIT", text, "must be a size such as 8GiB, 500MB or a"
+                          " number of bytes")
+    return int(float(m.group(1)) * _FACTORS[(m.group(2) or "").lower()])
+
+
+@contextlib.contextmanager
+def allowing_large() -> Iterator[None]:
+    """Lift the memory limit (:func:`memory_limit`) inside the ``with`` block (this thread or
+    task only): what ``--allow-large`` does."""
+    token = _ALLOW_LARGE.set(True)
+    try:
+        yield
+    finally:
+        _ALLOW_LARGE.reset(token)
+
+
+def format_bytes(n: float) -> str:
+    """``n`` bytes for a message: ``14.4 GiB``, ``512 MiB``, ``3 kiB``, ``80 B``."""
+    for unit, factor in (("TiB", 1024**4), ("GiB", 1024**3), ("MiB", 1024**2), ("kiB", 1024)):
+        if n >= factor:
+            return f"{n / factor:.3g} {unit}"
+    return f"{int(n)} B"
+
+
+def check_memory(key: str, value: object, need: float, what: str) -> None:
+    """ConfigError naming ``key = value`` when ``need`` bytes exceed :func:`memory_limit`.
+
+    ``what`` says what needs them (``"one design's map needs"``); the message gives the
+    estimate, the limit and the override.
+    """
+    limit = memory_limit()
+    if limit is None or need <= limit:
+        return
+    raise ConfigError(key, value, f"{what} {format_bytes(need)} (limit {format_bytes(limit)});"
+                      " refused before allocating anything: choose smaller values, or lift the"
+                      " limit with --allow-large (SAMM_ALLOW_LARGE=1) or SAMM_MEMORY_LIMIT=SIZE"
+                      " if you mean it")

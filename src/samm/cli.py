@@ -125,6 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
     p.add_argument("--plot", metavar="FILE", help="draw the map, workspaces and device (PNG, SVG)")
+    _add_allow_large(p)
     p.set_defaults(run=_run_evaluate)
 
     p = command("map", "draw a fixed-phi manipulability map",
@@ -136,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.final_h_step)")
     p.add_argument("--plot", metavar="FILE", required=True, help="output figure (PNG, SVG)")
+    _add_allow_large(p)
     p.set_defaults(run=_run_map)
 
     p = command("optimize", "run a whole study: sweep, select, rank",
@@ -180,6 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
                         " DIR/convergence/ and report the overlap of the two kept sets"
                         " (default STEP: workspace.final_h_step, or half workspace.h_step"
                         " when the two are equal)")
+    _add_allow_large(p)
     p.set_defaults(run=_run_optimize)
 
     p = sub.add_parser(
@@ -228,6 +231,14 @@ def _version() -> str:
         return version("samm")
     except PackageNotFoundError:  # running from a source tree
         return "unknown"
+
+
+def _add_allow_large(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--allow-large", action="store_true",
+                   help="lift the memory limit: without it, a map, design space or sweep"
+                        " estimated to need more than 2 GiB (or SAMM_MEMORY_LIMIT) is refused"
+                        " before anything is allocated, with the estimate and the key to"
+                        " change (SAMM_ALLOW_LARGE=1 does the same)")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -469,11 +480,26 @@ def _workspace_table(rows: list[dict], units) -> list[str]:
     return lines
 
 
+def _check_map(study, step: float, args, default_key: str, *, n_phi: int | None = None,
+               n_layers: int = 0) -> None:
+    """Refuse a map beyond the memory limit before computing it, naming --step or the key."""
+    from .maps import check_map_size, phi_count
+
+    ws = study.workspace
+    if n_phi is None:
+        n_phi = phi_count(ws.phi_min, ws.phi_max, ws.phi_step)
+    if isinstance(step, int | float) and math.isfinite(step) and step > 0:
+        check_map_size(study.mechanism.grid_half_width(), step, n_phi, n_layers,
+                       key="--step" if args.step is not None else default_key,
+                       phi_key="workspace.phi_step", phi_value=math.degrees(ws.phi_step))
+
+
 def _run_evaluate(args) -> int:
     from .evaluation import evaluate
 
     study = _study(args)
     step = _step(args, study.workspace.h_step)
+    _check_map(study, step, args, "workspace.h_step", n_layers=len(study.workspace.layers))
     plot = _plot_path(args)
     ev = evaluate(study.mechanism, study.workspace, step=step)
     units = _units(study)
@@ -502,6 +528,7 @@ def _run_map(args) -> int:
 
     study = _study(args)
     step = _step(args, study.workspace.final_h_step)
+    _check_map(study, step, args, "workspace.final_h_step", n_phi=1)
     if not math.isfinite(args.phi):
         raise UsageError("samm map: error: --phi must be finite")
     plot = _plot_path(args)
@@ -704,6 +731,16 @@ def _run_preset_show(args) -> int:
     return 0
 
 
+def _run_command(args) -> int:
+    """Run the parsed command; with ``--allow-large``, without the memory limit."""
+    if getattr(args, "allow_large", False):
+        from ._checks import allowing_large
+
+        with allowing_large():
+            return args.run(args)
+    return args.run(args)
+
+
 # ----------------------------------------------------------------------------------------------
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``samm`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
@@ -717,7 +754,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             # a command with sub-actions given none, e.g. 'samm preset'
             raise UsageError(f"samm {args.command}: error: choose an action"
                              f" (see 'samm {args.command} --help')")
-        return args.run(args)
+        return _run_command(args)
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE

@@ -29,29 +29,33 @@ Examples
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import finite_number, positive_number
+from ._checks import check_memory, finite_number, positive_number
 from .errors import ConfigError
 from .mechanisms import mechanism_class, mechanism_from_table
 from .mechanisms.base import clean_grid as _clean
 
-__all__ = ["DesignSpace", "design_space", "validate_design_table"]
+__all__ = ["DesignSpace", "design_count", "design_space", "design_table_bytes",
+           "validate_design_table"]
 
 _MAX_DESIGNS = 50_000_000
+_CHECK_BLOCK = 1 << 16
 _RANGE_FORM = "must be {start = ..., stop = ..., step = ...} or a list of values"
 
 
-def _range_values(key: str, spec: object) -> np.ndarray:
+def _range_length(key: str, spec: object) -> int:
+    """The number of values of a ``[design.vary]`` range, computed (nothing allocated)."""
     if isinstance(spec, list):
         if not spec:
             raise ConfigError(key, spec, "is an empty list of values")
-        return np.array([finite_number(key, v) for v in spec])
+        for v in spec:
+            finite_number(key, v)
+        return len(spec)
     if isinstance(spec, Mapping):
         unknown = set(spec) - {"start", "stop", "step"}
         if unknown or set(spec) != {"start", "stop", "step"}:
@@ -62,8 +66,19 @@ def _range_values(key: str, spec: object) -> np.ndarray:
         if stop < start:
             raise ConfigError(f"{key}.stop", stop, f"is below start ({start}): an empty range")
         n = math.floor((stop - start) / step + 1e-9) + 1
-        return _clean(start + step * np.arange(n), step)
+        if n > _MAX_DESIGNS:
+            raise ConfigError(f"{key}.step", step, f"gives {n:,} values from {start:g} to "
+                              f"{stop:g} (a design space holds at most {_MAX_DESIGNS:,} designs)")
+        return n
     raise ConfigError(key, spec, _RANGE_FORM)
+
+
+def _range_values(key: str, spec: object) -> np.ndarray:
+    n = _range_length(key, spec)
+    if isinstance(spec, list):
+        return np.array([finite_number(key, v) for v in spec])
+    start, step = float(spec["start"]), float(spec["step"])
+    return _clean(start + step * np.arange(n), step)
 
 
 def _choices(names: tuple[str, ...]) -> str:
@@ -120,7 +135,7 @@ def validate_design_table(table: Mapping[str, object], mechanism) -> dict:
         if named is not None and key in named.sets:
             raise ConfigError(f"design.vary.{key}", spec,
                               f'is set by space = "{space}"; use space = "grid" to vary it')
-        _range_values(f"design.vary.{key}", spec)
+        _range_length(f"design.vary.{key}", spec)
     if named is None and not vary and "space" in table:
         raise ConfigError("design.vary", {}, 'space = "grid" needs at least one variable')
     out["vary"] = {k: (list(v) if isinstance(v, list) else dict(v)) for k, v in vary.items()}
@@ -177,21 +192,68 @@ class DesignSpace:
         return self.mechanism_class.pack(self.base, self.names, self.values[start:stop])
 
 
-def design_space(study) -> DesignSpace:
-    """Enumerate the designs of a study (see the module docstring).
+def design_count(study) -> tuple[int, int]:
+    """How many designs the study's space holds, computed without enumerating it.
+
+    Returns
+    -------
+    about, at_most : int
+        The count (exact for grids; a named space's estimate otherwise) and an upper bound of
+        it (what enumerating the space allocates for).
 
     Raises
     ------
     ConfigError
-        For a bad ``[design]`` table, an empty space, a space of more than 5e7 designs, or a
+        For a bad ``[design]`` table.
+    """
+    cls = type(study.mechanism)
+    table = validate_design_table(study.design, cls)
+    named = cls.named_space(table["space"])
+    about = at_most = 1
+    if named is not None:
+        options = {o.name: table[o.name] for o in named.options}
+        if named.count is not None:
+            about, at_most = named.count(study.mechanism, options)
+        else:  # a space with no count: enumerate it (its own business to stay small)
+            about = at_most = len(named.enumerate(study.mechanism, options)[1][0])
+    n_vary = math.prod(_range_length(f"design.vary.{k}", v) for k, v in table["vary"].items())
+    return about * n_vary, at_most * n_vary
+
+
+def design_table_bytes(n_designs: int, n_names: int) -> int:
+    """Bytes the enumerated space of ``n_designs`` designs over ``n_names`` variables holds
+    (its values and a copy while it is built, float64), an estimate."""
+    return int(n_designs) * max(1, int(n_names)) * 8 * 2
+
+
+def design_space(study) -> DesignSpace:
+    """Enumerate the designs of a study (see the module docstring).
+
+    The number of designs is computed first (:func:`design_count`), so a space that is too
+    large is refused before anything is allocated.
+
+    Raises
+    ------
+    ConfigError
+        For a bad ``[design]`` table, an empty space, a space of more than 5e7 designs (or
+        whose table would need more memory than :func:`samm._checks.memory_limit`), or a
         design whose geometry is invalid.
     """
     mech = study.mechanism
     cls = type(mech)
     table = validate_design_table(study.design, cls)
+    about, at_most = design_count(study)
+    if about > _MAX_DESIGNS:
+        raise ConfigError("design", dict(study.design),
+                          f"the design space has {'about ' if about != at_most else ''}"
+                          f"{about:,} designs (limit {_MAX_DESIGNS:,})")
+    named = cls.named_space(table["space"])
+    n_names = (len(named.sets) if named is not None else 0) + len(table["vary"])
+    check_memory("design", dict(study.design), design_table_bytes(at_most, n_names),
+                 f"the design space has {'about ' if about != at_most else ''}{about:,}"
+                 f" designs of {max(1, n_names)} variables: its table needs")
     names: list[str] = []
     columns: list[np.ndarray] = []
-    named = cls.named_space(table["space"])
     if named is not None:
         set_names, set_columns = named.enumerate(mech, {o.name: table[o.name]
                                                         for o in named.options})
@@ -206,7 +268,10 @@ def design_space(study) -> DesignSpace:
         raise ConfigError("design", dict(study.design),
                           f"the design space has {n_total:,} designs (limit {_MAX_DESIGNS:,})")
     if vary:
-        combos = np.array(list(itertools.product(*vary.values())), dtype=np.float64)
+        # The Cartesian product, last variable fastest (itertools.product's order), in arrays.
+        grids = np.meshgrid(*vary.values(), indexing="ij")
+        combos = np.column_stack([g.reshape(-1) for g in grids]).astype(np.float64)
+        del grids
         if columns:
             base_block = np.column_stack(columns)
             values = np.hstack([np.repeat(base_block, len(combos), axis=0),
@@ -226,8 +291,9 @@ def design_space(study) -> DesignSpace:
 def _check_geometry(space: DesignSpace) -> None:
     """Every design must be a valid geometry: the mechanism's vectorized check of the packed
     designs, then the first flagged design built to raise the error that names its key."""
-    bad = space.mechanism_class.invalid(space.params())
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        space.mechanism(i)  # raises with the key and design number
-        raise ConfigError(f"design {i}", space.variables(i), "is not a valid geometry")
+    for start in range(0, len(space), _CHECK_BLOCK):  # blocks: the packed designs stay small
+        bad = space.mechanism_class.invalid(space.params(start, start + _CHECK_BLOCK))
+        if np.any(bad):
+            i = start + int(np.argmax(bad))
+            space.mechanism(i)  # raises with the key and design number
+            raise ConfigError(f"design {i}", space.variables(i), "is not a valid geometry")

@@ -11,6 +11,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -18,7 +19,7 @@ import numpy as np
 
 from ._units import tidy_degrees
 from .config import WorkspaceSettings
-from .maps import ManipulabilityMap, phi_range_map
+from .maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
 from .workspaces import Workspaces, characterize, label
 from .workspaces.layers import characterize_layers
 
@@ -107,10 +108,22 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
     Returns
     -------
     Evaluation
+
+    Raises
+    ------
+    ConfigError
+        If the map would need more memory than :func:`samm._checks.memory_limit` allows
+        (naming ``workspace.h_step``, or ``step`` when given), before anything is allocated.
     """
     settings = WorkspaceSettings() if settings is None else settings
+    key = "workspace.h_step" if step is None else "step"
     step = settings.h_step if step is None else step
     layers = settings.layers
+    check_step(key, step)
+    check_map_size(mech.grid_half_width(), step,
+                   phi_count(settings.phi_min, settings.phi_max, settings.phi_step),
+                   len(layers), key=key, phi_key="workspace.phi_step",
+                   phi_value=math.degrees(settings.phi_step))
     m = phi_range_map(mech, step=step, phi_min=settings.phi_min, phi_max=settings.phi_max,
                       phi_step=settings.phi_step, threshold=settings.threshold, layers=layers,
                       layer_options=settings.layer_options() if layers else None)

@@ -54,6 +54,7 @@ from .references import reference
 from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .selection.convergence import grid_convergence, jaccard
 from .sweep import CHARACTERISTICS, DEFAULT_CHUNK_SIZE, open_run, sweep_into
+from .sweep.budget import check_work
 from .workspaces.characteristics import Units
 from .workspaces.layers import layer_columns
 
@@ -201,6 +202,10 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
     ------
     ValueError
         If ``convergence_step`` is not a positive number or equals the sweep step.
+    ConfigError
+        If the sweep, the final re-mapping (or the convergence sweep) would need more memory
+        than :func:`samm._checks.memory_limit` allows (:func:`samm.sweep.budget.check_work`):
+        refused before the run directory is created.
     """
     from .sweep.dask import dask_client
 
@@ -213,16 +218,22 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
             raise ValueError(f"convergence_step = {convergence_step!r}: equals the sweep step"
                              " (workspace.h_step); nothing to compare")
     t_start = time.perf_counter()
+    # Bound the work before anything is allocated or created (the final step included: a
+    # study must not fail after its whole sweep).
+    space = design_space(study)
+    check_work(study, space, threads=threads, chunk_size=chunk_size)
+    if convergence_step is not None:
+        check_work(study, space, threads=threads, chunk_size=chunk_size,
+                   step=convergence_step, step_key="convergence_step", final=False)
     with dask_client(scheduler, workers) as client:  # connect before creating the run
         options = {"chunk_size": chunk_size, "threads": threads, "progress": progress,
                    "client": client}
-        return _run(study, Path(out), resume=resume, t_start=t_start,
+        return _run(study, Path(out), space, resume=resume, t_start=t_start,
                     convergence_step=convergence_step, **options)
 
 
-def _run(study, out: Path, *, resume, t_start, convergence_step, chunk_size, threads, progress,
-         client) -> StudyResult:
-    space = design_space(study)
+def _run(study, out: Path, space, *, resume, t_start, convergence_step, chunk_size, threads,
+         progress, client) -> StudyResult:
     store = open_run(study, out, space, resume=resume, chunk_size=chunk_size, threads=threads)
     with store.lock():
         sweep = sweep_into(store, space, study, progress=progress, client=client)
@@ -230,7 +241,7 @@ def _run(study, out: Path, *, resume, t_start, convergence_step, chunk_size, thr
         if convergence_step is not None:
             t0 = time.perf_counter()
             second_dir = out / "convergence"
-            second = _run(_at_sweep_step(study, convergence_step), second_dir,
+            second = _run(_at_sweep_step(study, convergence_step), second_dir, space,
                           resume=resume and (second_dir / "manifest.json").exists(),
                           t_start=t0, convergence_step=None, chunk_size=chunk_size,
                           threads=threads, progress=progress, client=client)

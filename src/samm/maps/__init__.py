@@ -45,7 +45,15 @@ import numpy as np
 
 from ..mechanisms import _dispatch as _mech_kernels
 from . import layers
-from ._grid import check_order, check_step, grid_axis, handle_grid, phi_samples
+from ._grid import (
+    check_map_size,
+    check_order,
+    check_step,
+    grid_axis,
+    handle_grid,
+    phi_count,
+    phi_samples,
+)
 from ._kernels import (
     EARLY_CHECKS,
     _fixed_phi_kernel,
@@ -59,9 +67,22 @@ from ._kernels import (
 from ._reference import _fixed_phi_map_reference, _phi_range_map_reference  # noqa: F401
 from ._result import ManipulabilityMap
 
-__all__ = ["EARLY_CHECKS", "ManipulabilityMap", "check_order", "check_step", "fixed_phi_map",
-           "grid_axis", "handle_grid", "layers", "location_layers", "location_value",
-           "phi_range_map", "phi_samples"]
+__all__ = [
+    "EARLY_CHECKS",
+    "ManipulabilityMap",
+    "check_map_size",
+    "check_order",
+    "check_step",
+    "fixed_phi_map",
+    "grid_axis",
+    "handle_grid",
+    "layers",
+    "location_layers",
+    "location_value",
+    "phi_count",
+    "phi_range_map",
+    "phi_samples",
+]
 
 
 def _layers(mech, names, layer_options):
@@ -116,11 +137,16 @@ def phi_range_map(
     ValueError
         For a bad step, orientation range or threshold.
     ConfigError
-        For an unknown layer or a bad layer option (naming it).
+        For an unknown layer or a bad layer option (naming it), or a map that would need more
+        memory than :func:`samm._checks.memory_limit` allows (2 GiB unless lifted), refused
+        before anything is allocated.
     """
     if not (math.isfinite(threshold) and threshold >= 0):
         raise ValueError(f"threshold must be finite and >= 0, got {threshold!r}")
     names, ids, reduces, consts = _layers(mech, layers, layer_options)
+    check_step("step", step)
+    check_map_size(mech.grid_half_width(), step, phi_count(phi_min, phi_max, phi_step),
+                   len(names), phi_value=phi_step)
     xs, ys = handle_grid(mech, step)
     phis = phi_samples(phi_min, phi_max, phi_step)
     checked = phis[check_order(phis.size)]
@@ -148,6 +174,8 @@ def fixed_phi_map(mech, phi: float, *, step: float, layers: Iterable[str] = (),
     if not math.isfinite(phi):
         raise ValueError(f"phi must be finite, got {phi!r}")
     names, ids, _, consts = _layers(mech, layers, layer_options)
+    check_step("step", step)
+    check_map_size(mech.grid_half_width(), step, 1, len(names))
     xs, ys = handle_grid(mech, step)
     phis = np.array([float(phi)])
     table = _mech_kernels.prepare(mech.kernel_id, mech.params, phis)

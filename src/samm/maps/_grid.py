@@ -6,7 +6,66 @@ import math
 
 import numpy as np
 
-__all__ = ["check_order", "check_step", "grid_axis", "handle_grid", "phi_samples"]
+from .._checks import check_memory, format_bytes
+
+__all__ = ["LAYER_BYTES_PER_POINT", "MAP_BYTES_PER_POINT", "PHI_BYTES", "axis_length",
+           "check_map_size", "check_order", "check_step", "grid_axis", "handle_grid",
+           "map_bytes", "phi_count", "phi_samples"]
+
+MAP_BYTES_PER_POINT = 20
+"""Bytes one handle-grid location of a map costs: its float64 value, its int32 workspace label
+and a float64 copy (the sweep's box of usable locations, the labelling's scratch)."""
+LAYER_BYTES_PER_POINT = 8
+"""Bytes each extra map layer adds per location (float64)."""
+PHI_BYTES = 128
+"""Bytes one orientation sample costs (the samples, their checking order, the kernels'
+per-orientation table of a design)."""
+
+
+def axis_length(half_width: float, step: float) -> int:
+    """The number of points of :func:`grid_axis` (computed, nothing allocated)."""
+    check_step("step", step)
+    return math.floor(2.0 * half_width / step + 1e-9) + 1
+
+
+def phi_count(phi_min: float, phi_max: float, phi_step: float) -> int:
+    """The number of :func:`phi_samples` (computed, nothing allocated)."""
+    check_step("phi_step", phi_step)
+    if phi_max < phi_min:
+        raise ValueError(f"phi_min ({phi_min}) must not exceed phi_max ({phi_max})")
+    return math.floor((phi_max - phi_min) / phi_step + 1e-9) + 1
+
+
+def map_bytes(n_axis: int, n_phi: int, n_layers: int = 0) -> int:
+    """Bytes a map of ``n_axis`` x ``n_axis`` locations at ``n_phi`` orientations with
+    ``n_layers`` extra layers needs (an estimate from :data:`MAP_BYTES_PER_POINT`,
+    :data:`LAYER_BYTES_PER_POINT` and :data:`PHI_BYTES`)."""
+    per_point = MAP_BYTES_PER_POINT + LAYER_BYTES_PER_POINT * n_layers
+    return n_axis * n_axis * per_point + n_phi * PHI_BYTES
+
+
+def check_map_size(half_width: float, step: float, n_phi: int, n_layers: int = 0, *,
+                   key: str = "step", value: object = None, copies: int = 1,
+                   phi_key: str = "phi_step", phi_value: object = None) -> int:
+    """Refuse (ConfigError naming ``key``) a map that would need more memory than
+    :func:`samm._checks.memory_limit`, before anything is allocated; return its bytes.
+
+    ``copies`` maps are held at once (the sweep's threads); ``value`` is shown as the key's
+    value (``step`` by default).
+    """
+    n = axis_length(half_width, step)
+    per_point = MAP_BYTES_PER_POINT + LAYER_BYTES_PER_POINT * n_layers
+    check_memory(phi_key, phi_value, n_phi * PHI_BYTES * copies,
+                 f"{n_phi:,} orientation samples" + (f" in each of {copies} threads"
+                                                      if copies > 1 else "") + " need")
+    need = map_bytes(n, n_phi, n_layers)
+    what = f"one design's map is {n:,} x {n:,} grid points x {per_point} bytes"
+    if copies > 1:
+        what += f" = {format_bytes(need)}, and {copies} threads map at once: they need"
+    else:
+        what += ": it needs"
+    check_memory(key, step if value is None else value, need * copies, what)
+    return need
 
 
 def grid_axis(center: float, half_width: float, step: float) -> np.ndarray:
@@ -14,17 +73,13 @@ def grid_axis(center: float, half_width: float, step: float) -> np.ndarray:
 
     A tolerance of 1e-9 steps keeps the last point when rounding would drop it.
     """
-    check_step("step", step)
-    n = math.floor(2.0 * half_width / step + 1e-9) + 1
+    n = axis_length(half_width, step)
     return center - half_width + step * np.arange(n)
 
 
 def phi_samples(phi_min: float, phi_max: float, phi_step: float) -> np.ndarray:
     """Orientations ``phi_min + k phi_step`` while <= phi_max (radians; 1e-9-step tolerance)."""
-    check_step("phi_step", phi_step)
-    if phi_max < phi_min:
-        raise ValueError(f"phi_min ({phi_min}) must not exceed phi_max ({phi_max})")
-    n = math.floor((phi_max - phi_min) / phi_step + 1e-9) + 1
+    n = phi_count(phi_min, phi_max, phi_step)
     return phi_min + phi_step * np.arange(n)
 
 

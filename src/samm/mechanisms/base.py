@@ -206,6 +206,11 @@ class NamedSpace:
     enumerate : callable
         ``enumerate(mechanism, options) -> (names, columns)``: the variables it sets, in order,
         and one ndarray of values (table units) per variable, one entry per design.
+    count : callable or None
+        ``count(mechanism, options) -> (about, at_most)``: the number of designs (an estimate)
+        and an upper bound of it, computed without enumerating, so that a space too large is
+        refused before it is built; None: the space is small by construction (it is
+        enumerated to count it).
     """
 
     name: str
@@ -213,6 +218,7 @@ class NamedSpace:
     options: tuple[SpaceOption, ...]
     sets: tuple[str, ...]
     enumerate: Callable[[Any, Mapping[str, float]], tuple[tuple[str, ...], list[np.ndarray]]]
+    count: Callable[[Any, Mapping[str, float]], tuple[int, int]] | None = None
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from ..mechanisms import _dispatch as _kernels
 from ..workspaces import N_COLUMNS, _characterize_kernel, _label_kernel
 from ..workspaces.layers import _layer_summary_kernel
 
-__all__ = ["sweep_chunk"]
+__all__ = ["grid_half_widths", "sweep_chunk"]
 
 
 @jit(parallel=True)
@@ -124,3 +124,11 @@ def sweep_chunk(kind, params, step, phis, threshold, layer_ids, reduces, layer_a
                 for c in range(summary.shape[1]):
                     rows[d, i, N_COLUMNS + c] = summary[j, c]
         counts[d] = k
+
+
+@jit
+def grid_half_widths(kind, params, out):
+    """The handle grid's half-width of each design (rows of ``params``) into ``out``: what
+    :meth:`grid_half_width` of each design's mechanism gives (the work estimate's input)."""
+    for d in range(params.shape[0]):
+        out[d] = _kernels.grid(kind, params[d])[2]

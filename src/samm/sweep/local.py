@@ -19,6 +19,7 @@ from ..designs import DesignSpace, design_space
 from ..io.run import SUMMARY
 from ..io.store import RunDirectoryError, RunStore
 from ..workspaces.characteristics import Units
+from .budget import check_work
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
 from .progress import Progress
 
@@ -104,6 +105,7 @@ def run_sweep(
     from .dask import dask_client
 
     space = design_space(study)
+    check_work(study, space, threads=threads, chunk_size=chunk_size, final=False)
     # Connect first: an unreachable scheduler must not leave a new, empty run behind.
     with dask_client(scheduler, workers) as client:
         store = open_run(study, out, space, resume=resume, chunk_size=chunk_size,

@@ -64,13 +64,27 @@ KEY_GROUPS = (
 )
 
 
+def _thesis_axes(mech, options: Mapping[str, float]) -> tuple[int, int]:
+    """The number of Q positions and of R grid points per axis of the thesis's space."""
+    q_step, r_step = options["q_step"], options["r_step"]
+    half = 2 * mech.d_max + mech.h1
+    return (math.floor((2 * mech.d_max + mech.h2) / q_step + 1e-9) + 1,
+            math.floor(2 * half / r_step + 1e-9) + 1)
+
+
+def _thesis_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
+    """(about, at most) designs: R is kept within a disc inscribed in its square grid."""
+    n_q, n_r = _thesis_axes(mech, options)
+    return max(1, round(n_q * math.pi / 4 * n_r * n_r)), n_q * n_r * n_r
+
+
 def _thesis(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
     """Q on the x-axis, R on a square grid within reach (method.md §2.1)."""
     q_step, r_step = options["q_step"], options["r_step"]
-    qs = _clean(np.arange(math.floor((2 * mech.d_max + mech.h2) / q_step + 1e-9) + 1) * q_step,
-                q_step)
+    n_q, n_r = _thesis_axes(mech, options)
+    qs = _clean(np.arange(n_q) * q_step, q_step)
     half = 2 * mech.d_max + mech.h1
-    rs = _clean(-half + r_step * np.arange(math.floor(2 * half / r_step + 1e-9) + 1), r_step)
+    rs = _clean(-half + r_step * np.arange(n_r), r_step)
     rx, ry = np.meshgrid(rs, rs, indexing="xy")  # R row by row: y outer, x inner
     keep = np.hypot(rx, ry) <= 2 * mech.d_max + mech.h1 + 1e-9
     r_pts = np.column_stack([rx[keep], ry[keep]])
@@ -86,4 +100,5 @@ THESIS_SPACE = NamedSpace(
              SpaceOption("r_step", 2.2, LENGTH, "R step (square grid)")),
     sets=("base_q_x", "base_q_y", "base_r_x", "base_r_y"),
     enumerate=_thesis,
+    count=_thesis_count,
 )
