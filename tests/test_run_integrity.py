@@ -109,8 +109,10 @@ def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, dam
     assert store.pending() == list(store.redone)
     code = main(["optimize", "--preset", PRESET, "--out", str(run), "--resume",
                  "--chunk-size", str(CHUNK), "--no-progress", "--no-report"])
-    capsys.readouterr()
+    err = capsys.readouterr().err
     assert code == 0
+    assert (f"warning: the part(s) of chunk(s) {store.redone[0]} in {run} did not match the"
+            " manifest (damaged or replaced) and were computed again") in err
     after = _bytes_of_parts(run)
     redone = f"chunk-{store.redone[0]:06d}.parquet"
     assert after == _bytes_of_parts(fresh)  # the damaged part written again, the same bytes
@@ -119,7 +121,9 @@ def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, dam
         assert _table(run / name).equals(_table(fresh / name)), name
     ids = _table(run / "candidates.parquet").column("design_id").to_numpy()
     assert np.array_equal(np.unique(ids), np.arange(9))
-    assert json.loads((run / "summary.json").read_text())["resumed_chunks"] == 4
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["resumed_chunks"] == 4
+    assert summary["redone_chunks"] == list(store.redone)
 
 
 def test_an_edited_study_in_the_manifest_is_refused(run):
@@ -158,6 +162,7 @@ def test_a_normal_resume_of_a_finished_run_rewrites_no_part(fresh, run):
     assert store.pending() == []
     result = _run(_study(), run, resume=True)
     assert result.summary["resumed_chunks"] == 5
+    assert result.summary["redone_chunks"] == []
     assert _bytes_of_parts(run) == before
     assert _table(run / "smart.parquet").equals(_table(fresh / "smart.parquet"))
 

@@ -586,6 +586,10 @@ def _run_optimize(args) -> int:
     summary = {**result.summary, "run_directory": str(out)}
     for warning in summary.get("warnings", []):
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
+    if summary.get("redone_chunks"):
+        shown = ", ".join(map(str, summary["redone_chunks"]))
+        print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
+              " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
     c, t = summary["counts"], summary["timings"]
     lines = [f"{study.name}: {c['designs']} designs -> {c['workspaces']} candidate workspaces"
              f" -> {c['post_threshold']} after thresholds -> {c['pareto']} Pareto-optimal"

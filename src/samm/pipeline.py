@@ -359,6 +359,7 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         "sweep_step": study.workspace.h_step,
         "final_step": study.workspace.final_h_step,
         "resumed_chunks": sweep.resumed_chunks,
+        "redone_chunks": list(sweep.redone_chunks),
         "smart": [_summary_row(smart, i, space.mechanism_class.key_variables())
                   for i in range(len(kept))],
         "reference": _reference_summary(study),

@@ -45,6 +45,9 @@ class SweepResult:
         ``sweep_s`` (mapping, characterization and writing of every chunk run in this call).
     resumed_chunks : int
         Chunks already finished when this call started.
+    redone_chunks : tuple of int
+        Chunks whose part failed verification on resume (damaged, truncated or replaced) and
+        were computed again (:attr:`samm.io.store.RunStore.redone`).
     """
 
     path: Path
@@ -53,6 +56,7 @@ class SweepResult:
     n_workspaces: int
     timings: dict = field(default_factory=dict)
     resumed_chunks: int = 0
+    redone_chunks: tuple[int, ...] = ()
 
 
 def run_sweep(
@@ -120,6 +124,7 @@ def run_sweep(
                 "threads": numba.get_num_threads(),
                 "chunks": store.n_chunks,
                 "resumed_chunks": result.resumed_chunks,
+                "redone_chunks": list(result.redone_chunks),
             })
     return result
 
@@ -219,5 +224,6 @@ def _finish(store: RunStore, study, space: DesignSpace, bar, t0: float, compile_
     bar.close()
     n_ws = pq.ParquetFile(candidates).metadata.num_rows
     return SweepResult(store.path, candidates, len(space), n_ws,
-                       {"compile_s": compile_s, "sweep_s": sweep_s}, resumed)
+                       {"compile_s": compile_s, "sweep_s": sweep_s}, resumed,
+                       tuple(store.redone))
 
