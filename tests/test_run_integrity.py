@@ -216,3 +216,42 @@ def test_a_change_outside_selection_is_still_a_different_study(run, capsys):
     assert "different study (differs in: workspace, selection)" in err
     assert _bytes_of_parts(run) == before
     assert (run / "manifest.json").read_bytes() == manifest
+
+
+def test_a_run_whose_selection_failed_is_fixed_by_resuming_with_a_changed_selection(
+        tmp_path, monkeypatch):
+    import samm.pipeline as pipeline
+
+    broken = _study("selection.k=4", 'selection.method="farthest_point"')
+    fixed = _study("selection.k=3", 'selection.method="farthest_point"')
+    expected = tmp_path / "expected"
+    _run(fixed, expected)
+
+    real = pipeline.select_sets
+
+    def failing(*args, **kwargs):
+        raise ValueError("the selection failed after the sweep")
+
+    out = tmp_path / "run"
+    monkeypatch.setattr(pipeline, "select_sets", failing)
+    with pytest.raises(ValueError, match="failed after the sweep"):
+        _run(broken, out)
+    monkeypatch.setattr(pipeline, "select_sets", real)
+    assert (out / "candidates.parquet").is_file()  # the sweep is done ...
+    assert not (out / "summary.json").exists()     # ... the selection is not
+    before = _bytes_of_parts(out)
+    result = _run(fixed, out, resume=True)          # not "a different study"
+    assert result.summary["resumed_chunks"] == 5
+    assert _bytes_of_parts(out) == before
+    for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
+        assert _table(out / name).equals(_table(expected / name)), name
+
+
+def test_an_epsilon_that_would_overflow_the_boxes_is_refused_at_load():
+    from samm.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"^selection\.eps = 1e-310: must be at least 1e-300"):
+        _study('selection.method="epsilon_box"', "selection.eps=1e-310")
+    with pytest.raises(ConfigError, match=r"^selection\.eps = \[0\.1, 1e-320, 0\.1, 0\.1\]: "):
+        _study('selection.method="epsilon_box"', "selection.eps=[0.1, 1e-320, 0.1, 0.1]")
+    assert _study('selection.method="epsilon_box"', "selection.eps=1e-300")

@@ -46,6 +46,7 @@ CANDIDATES: tuple[str, ...] = ("all", "best_per_design")
 """Which candidate workspaces enter the selection: all, or each design's largest only."""
 
 _PER_OBJECTIVE = ("delta_t", "delta_r", "eps")
+_MIN_EPS = 1e-300  # normalized objectives lie in [0, 1]: 1 / eps stays finite
 
 
 def characteristic_names() -> tuple[str, ...]:
@@ -298,6 +299,11 @@ def _parse(table: Mapping[str, Any]) -> dict[str, Any]:
     normalize = table.get("normalize", default["normalize"])
     if not isinstance(normalize, bool):
         raise ConfigError("selection.normalize", normalize, "must be true or false")
+    eps = out["eps"] if isinstance(out["eps"], tuple) else (out["eps"],)
+    if any(e < _MIN_EPS for e in eps):  # else the ε-box numbers overflow after the sweep
+        raise ConfigError("selection.eps", _listed(table.get("eps", default["eps"])),
+                          f"must be at least {_MIN_EPS:g} (smaller boxes overflow the box"
+                          " numbers)")
     out["normalize"] = normalize
 
     k = table.get("k", default["k"])
