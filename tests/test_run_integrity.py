@@ -255,3 +255,25 @@ def test_an_epsilon_that_would_overflow_the_boxes_is_refused_at_load():
     with pytest.raises(ConfigError, match=r"^selection\.eps = \[0\.1, 1e-320, 0\.1, 0\.1\]: "):
         _study('selection.method="epsilon_box"', "selection.eps=[0.1, 1e-320, 0.1, 0.1]")
     assert _study('selection.method="epsilon_box"', "selection.eps=1e-300")
+
+
+def test_the_store_accepts_a_study_differing_only_in_the_allowed_keys(run):
+    old = _study().to_dict()
+    new = _study("selection.k=3").to_dict()
+    with pytest.raises(RunDirectoryError, match=r"different study \(differs in: selection\)"):
+        RunStore.open(run, study=new)
+    manifest = (run / "manifest.json").read_bytes()
+    store = RunStore.open(run, study=new, may_differ_in=("selection",))
+    assert (run / "manifest.json").read_bytes() == manifest  # nothing written before the lock
+    assert store.study == old
+    with store.lock():
+        assert store.study == new
+    m = _manifest(run)
+    assert m["study"] == new
+    from samm.io.store import study_hash
+
+    assert m["study_hash"] == study_hash(new)
+    assert m["finished"] == [0, 1, 2, 3, 4]
+    with pytest.raises(RunDirectoryError, match=r"differs in: workspace"):
+        RunStore.open(run, study={**new, "workspace": {**new["workspace"], "h_step": 0.5}},
+                      may_differ_in=("selection",))
