@@ -128,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
     p.add_argument("--plot", metavar="FILE", help="draw the map, workspaces and device (PNG, SVG)")
+    _add_allow_large(p)
     p.set_defaults(run=_run_evaluate)
 
     p = command("map", "draw a fixed-phi manipulability map",
@@ -142,13 +143,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--layer", metavar="NAME",
                    help="draw this extra map layer (e.g. conditioning) instead of det J, and"
                         " report its min, max and number of points where it is defined")
+    _add_allow_large(p)
     p.set_defaults(run=_run_map)
 
     p = command("optimize", "run a whole study: sweep, select, rank",
                 "Run a study (method.md §2): every design of [design] is mapped at"
                 " workspace.h_step and its workspaces characterized, one row per workspace"
                 " streamed chunk by chunk to DIR/candidates.parquet (DIR/manifest.json lets an"
-                " interrupted run continue with --resume); then [selection]: thresholds,"
+                " interrupted run continue with --resume; a damaged or replaced part is"
+                " computed again); then [selection]: thresholds,"
                 " Pareto filter (DIR/pareto.parquet), smart Pareto filter, re-mapping of the"
                 " kept designs at workspace.final_h_step and trade-off ranks"
                 " (DIR/smart.parquet); DIR/summary.json holds counts, timings and the grid"
@@ -157,11 +160,15 @@ def build_parser() -> argparse.ArgumentParser:
                 " Prints the ranked designs (--json: the summary), and the counts of the"
                 " study's declared reference (e.g. the thesis's) beside its own; a threshold"
                 " that removes no candidate is warned about on stderr. With no --out the run"
-                " goes to ./results/NAME-TIMESTAMP/.")
+                " goes to ./results/NAME-TIMESTAMP/. To select again with other settings,"
+                " run --out DIR --resume with the changed [selection] (e.g. --set"
+                " selection.k=5): the sweep is not repeated.")
     _add_study_args(p)
     p.add_argument("--out", metavar="DIR", help="run directory (new, or the one to resume)")
     p.add_argument("--resume", action="store_true",
-                   help="continue the interrupted run in --out (same study required)")
+                   help="continue the interrupted run in --out (same study required, but"
+                        " for [selection]: a study that changes only [selection] re-selects"
+                        " the run's candidates, without sweeping again)")
     p.add_argument("--threads", type=int, metavar="N", help="compute threads (default: all cores)")
     p.add_argument("--chunk-size", type=int, metavar="N", default=None,
                    help="designs per chunk, the unit of resumption and of a Dask task"
@@ -181,6 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
                         " DIR/convergence/ and report the overlap of the two kept sets"
                         " (default STEP: workspace.final_h_step, or half workspace.h_step"
                         " when the two are equal)")
+    _add_allow_large(p)
     p.set_defaults(run=_run_optimize)
 
     p = sub.add_parser(
@@ -234,6 +242,14 @@ def _version() -> str:
         return version("samm")
     except PackageNotFoundError:  # running from a source tree
         return "unknown"
+
+
+def _add_allow_large(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--allow-large", action="store_true",
+                   help="lift the memory limit: without it, a map, design space or sweep"
+                        " estimated to need more than 2 GiB (or SAMM_MEMORY_LIMIT) is refused"
+                        " before anything is allocated, with the estimate and the key to"
+                        " change (SAMM_ALLOW_LARGE=1 does the same)")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -490,11 +506,26 @@ def _workspace_table(rows: list[dict], units, layers=()) -> list[str]:
     return lines
 
 
+def _check_map(study, step: float, args, default_key: str, *, n_phi: int | None = None,
+               n_layers: int = 0) -> None:
+    """Refuse a map beyond the memory limit before computing it, naming --step or the key."""
+    from .maps import check_map_size, phi_count
+
+    ws = study.workspace
+    if n_phi is None:
+        n_phi = phi_count(ws.phi_min, ws.phi_max, ws.phi_step)
+    if isinstance(step, int | float) and math.isfinite(step) and step > 0:
+        check_map_size(study.mechanism.grid_half_width(), step, n_phi, n_layers,
+                       key="--step" if args.step is not None else default_key,
+                       phi_key="workspace.phi_step", phi_value=math.degrees(ws.phi_step))
+
+
 def _run_evaluate(args) -> int:
     from .evaluation import evaluate
 
     study = _study(args)
     step = _step(args, study.workspace.h_step)
+    _check_map(study, step, args, "workspace.h_step", n_layers=len(study.workspace.layers))
     plot = _plot_path(args)
     ev = evaluate(study.mechanism, study.workspace, step=step)
     units = _units(study)
@@ -524,6 +555,7 @@ def _run_map(args) -> int:
 
     study = _study(args)
     step = _step(args, study.workspace.final_h_step)
+    _check_map(study, step, args, "workspace.final_h_step", n_phi=1)
     if not math.isfinite(args.phi):
         raise UsageError("samm map: error: --phi must be finite")
     plot = _plot_path(args)
@@ -615,6 +647,10 @@ def _run_optimize(args) -> int:
     summary = {**result.summary, "run_directory": str(out)}
     for warning in summary.get("warnings", []):
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
+    if summary.get("redone_chunks"):
+        shown = ", ".join(map(str, summary["redone_chunks"]))
+        print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
+              " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
     c, t = summary["counts"], summary["timings"]
     lines = [f"{study.name}: {c['designs']} designs -> {c['workspaces']} candidate workspaces"
              f" -> {c['post_threshold']} after thresholds -> {c['pareto']} Pareto-optimal"
@@ -765,6 +801,16 @@ def _run_preset_show(args) -> int:
     return 0
 
 
+def _run_command(args) -> int:
+    """Run the parsed command; with ``--allow-large``, without the memory limit."""
+    if getattr(args, "allow_large", False):
+        from ._checks import allowing_large
+
+        with allowing_large():
+            return args.run(args)
+    return args.run(args)
+
+
 # ----------------------------------------------------------------------------------------------
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``samm`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
@@ -778,7 +824,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             # a command with sub-actions given none, e.g. 'samm preset'
             raise UsageError(f"samm {args.command}: error: choose an action"
                              f" (see 'samm {args.command} --help')")
-        return args.run(args)
+        return _run_command(args)
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE

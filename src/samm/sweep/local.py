@@ -19,10 +19,15 @@ from ..designs import DesignSpace, design_space
 from ..io.run import SUMMARY
 from ..io.store import RunDirectoryError, RunStore
 from ..workspaces.characteristics import Units
+from .budget import check_work
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
 from .progress import Progress
 
-__all__ = ["SweepResult", "open_run", "run_sweep", "sweep_into"]
+__all__ = ["SWEEP_INDEPENDENT", "SweepResult", "open_run", "run_sweep", "sweep_into"]
+
+SWEEP_INDEPENDENT: tuple[str, ...] = ("selection",)
+"""The study's top-level tables that do not change the candidate table: a run resumed with a
+study that differs only in them is the same sweep (the selection is run again)."""
 
 @dataclass
 class SweepResult:
@@ -40,6 +45,9 @@ class SweepResult:
         ``sweep_s`` (mapping, characterization and writing of every chunk run in this call).
     resumed_chunks : int
         Chunks already finished when this call started.
+    redone_chunks : tuple of int
+        Chunks whose part failed verification on resume (damaged, truncated or replaced) and
+        were computed again (:attr:`samm.io.store.RunStore.redone`).
     """
 
     path: Path
@@ -48,6 +56,7 @@ class SweepResult:
     n_workspaces: int
     timings: dict = field(default_factory=dict)
     resumed_chunks: int = 0
+    redone_chunks: tuple[int, ...] = ()
 
 
 def run_sweep(
@@ -100,6 +109,7 @@ def run_sweep(
     from .dask import dask_client
 
     space = design_space(study)
+    check_work(study, space, threads=threads, chunk_size=chunk_size, final=False)
     # Connect first: an unreachable scheduler must not leave a new, empty run behind.
     with dask_client(scheduler, workers) as client:
         store = open_run(study, out, space, resume=resume, chunk_size=chunk_size,
@@ -114,6 +124,7 @@ def run_sweep(
                 "threads": numba.get_num_threads(),
                 "chunks": store.n_chunks,
                 "resumed_chunks": result.resumed_chunks,
+                "redone_chunks": list(result.redone_chunks),
             })
     return result
 
@@ -121,6 +132,10 @@ def run_sweep(
 def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool = False,
              chunk_size: int = DEFAULT_CHUNK_SIZE, threads: int | None = None) -> RunStore:
     """Create (or, with ``resume``, open) the run directory of a study; set the thread count.
+
+    Resuming accepts the study the run was created with, or one that differs from it only in
+    its ``[selection]`` table (:data:`SWEEP_INDEPENDENT`), which is then recorded in the run's
+    manifest: the candidate table does not depend on the selection.
 
     Raises
     ------
@@ -144,7 +159,9 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
     if resume:
         if not (out / "manifest.json").exists():
             raise RunDirectoryError(out, "holds no run to resume (no manifest.json)")
-        return RunStore.open(out, study=study_dict)
+        # The sweep's identity is the study without its [selection]: a changed selection
+        # re-selects a run's candidates without sweeping again.
+        return RunStore.open(out, study=study_dict, may_differ_in=SWEEP_INDEPENDENT)
     return RunStore.create(out, study=study_dict, n_designs=len(space), chunk_size=chunk_size,
                            columns=candidate_columns(space.base, study.workspace.layers))
 
@@ -207,5 +224,6 @@ def _finish(store: RunStore, study, space: DesignSpace, bar, t0: float, compile_
     bar.close()
     n_ws = pq.ParquetFile(candidates).metadata.num_rows
     return SweepResult(store.path, candidates, len(space), n_ws,
-                       {"compile_s": compile_s, "sweep_s": sweep_s}, resumed)
+                       {"compile_s": compile_s, "sweep_s": sweep_s}, resumed,
+                       tuple(store.redone))
 
