@@ -310,6 +310,38 @@ def test_sigint_to_a_real_optimize_exits_130_without_a_traceback(tmp_path):
     assert err.strip().splitlines()[-1] == "samm: interrupted"
 
 
+@pytest.mark.slow
+def test_sigint_while_the_kernels_compile_still_exits_130_quietly(tmp_path):
+    """A Ctrl-C during Numba's compilation (no disk cache: it compiles for many seconds) is
+    raised inside the compiler's callbacks, where Python drops it; the CLI's guard still ends
+    the command, quietly, with 130."""
+    import time
+
+    env = {**os.environ, "PYTHONPATH": SRC, "SAMM_JIT_CACHE": "0"}
+    # (before the guard, `samm optimize` ran on to rc 0 after a Ctrl-C in this window)
+    p = subprocess.Popen([sys.executable, "-m", "samm", "optimize", "--out", str(tmp_path / "r"),
+                          "--no-report", "--no-progress", "--set", "workspace.h_step=1.0"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         cwd=tmp_path)
+    try:
+        time.sleep(3.0)  # imported, main() running, compiling (an uncached compile takes longer)
+        if p.poll() is not None:
+            pytest.skip(f"the command ended before the signal ({p.returncode}): compiled fast")
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        _out, err = p.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 130, err
+    assert "Traceback" not in err, err
+    assert "Exception ignored" not in err, err
+    assert err.strip().splitlines()[-1] == "samm: interrupted"
+    assert took < 20, took
+
+
 def test_fk_with_huge_lengths_says_out_of_range(capsys):
     mech = load_study().mechanism  # the thesis's design: long equal legs assemble
     with pytest.raises(ValueError, match="out of range"):

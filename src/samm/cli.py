@@ -812,8 +812,71 @@ def _run_command(args) -> int:
 
 
 # ----------------------------------------------------------------------------------------------
+_INTERRUPT_GRACE_S = 3.0
+
+
+def _force_exit_after_interrupt() -> None:  # pragma: no cover - ends the process
+    """Exit with 130 if a Ctrl-C's KeyboardInterrupt did not end the command in time.
+
+    Python reports, and drops, an exception raised in a callback from C code; Numba's compiler
+    runs such callbacks, so a Ctrl-C during the first compilation would otherwise be lost. Every
+    file samm writes is atomic and every run resumable, so ending the process here loses nothing.
+    """
+    import os
+    import time
+
+    time.sleep(_INTERRUPT_GRACE_S)
+    sys.stderr.write("samm: interrupted\n")
+    sys.stderr.flush()
+    os._exit(EXIT_INTERRUPTED)
+
+
+def _interrupt_guard():
+    """A SIGINT handler for the duration of a command: the usual KeyboardInterrupt, and, should
+    that be swallowed, an exit with status 130 a few seconds later (see
+    :func:`_force_exit_after_interrupt`). Returns the handler it replaced (None when this is not
+    the main thread, where signal handlers cannot be set)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    fired = threading.Event()
+
+    def on_sigint(signum, frame):
+        if not fired.is_set():
+            fired.set()
+            threading.Thread(target=_force_exit_after_interrupt, name="samm-interrupt",
+                             daemon=True).start()
+        raise KeyboardInterrupt
+
+    return signal.signal(signal.SIGINT, on_sigint)
+
+
+def _quiet_interrupts(unraisable, *, _report=sys.unraisablehook) -> None:
+    """``sys.unraisablehook`` during a command: a KeyboardInterrupt that Python could not raise
+    (inside a C callback) prints nothing; the interrupt guard ends the command."""
+    if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _report(unraisable)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``samm`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
+    import signal
+
+    previous = _interrupt_guard()
+    hook = sys.unraisablehook
+    if previous is not None:
+        sys.unraisablehook = _quiet_interrupts
+    try:
+        return _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+            sys.unraisablehook = hook
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
