@@ -61,7 +61,7 @@ def test_layer_entries_come_from_the_layer_registry():
         layer = LAYERS[c.layer]
         assert c.name == f"{c.layer}_{c.statistic}"
         assert c.dtype == c.table_dtype == "float64"
-        assert c.dimension == Dimension(length=layer.dimension)
+        assert c.dimension == Dimension(length=layer.dimension, force=layer.force)
         assert layer.label in c.label
         assert c.label.startswith(c.statistic)
         assert layer.symbol in c.symbol
@@ -77,7 +77,7 @@ def test_layer_entries_come_from_the_layer_registry():
     # the layer summaries are not Workspaces fields nor kernel rows
     assert not set(layer_columns(extra_layers())) & set(COLUMNS)
     with pytest.raises(ConfigError, match="unknown layer"):
-        layer_columns(["force"])
+        layer_columns(["stiffness"])
 
 
 def test_layers_in_a_table_are_those_with_every_summary_column():
@@ -149,7 +149,7 @@ def test_settings_refuse_summaries_of_layers_the_study_lacks(table, key, overrid
         load_study(overrides=[*SMALL, override])
     assert str(study.value) == str(info.value)
     with pytest.raises(ConfigError, match="unknown layer"):
-        SelectionSettings.from_table(table, layers=["force"])
+        SelectionSettings.from_table(table, layers=["stiffness"])
     load_study(overrides=[*LAYERED, override])  # with the layer, the same table loads
 
 
@@ -385,7 +385,7 @@ def test_map_command_draws_a_layer_and_reports_its_range(tmp_path, capsys):
 
 def test_map_command_refuses_an_unknown_layer(tmp_path, capsys):
     assert main(["map", "--layer", "det_j", "--plot", str(tmp_path / "x.png")]) == 2
-    assert "--layer det_j: unknown layer (known: conditioning)" in capsys.readouterr().err
+    assert "--layer det_j: unknown layer (known: conditioning, force)" in capsys.readouterr().err
 
 
 def test_plot_fixed_phi_map_refuses_a_layer_the_map_lacks():

@@ -96,7 +96,7 @@ def one_rpr3():
 
 def test_registry_has_the_primary_layer_first_and_conditioning():
     assert next(iter(registry.LAYERS)) == registry.PRIMARY == "det_j"
-    assert registry.extra_layers() == ("conditioning",)
+    assert registry.extra_layers() == ("conditioning", "force")  # force: test_force.py
     det_j, cond = registry.LAYERS["det_j"], registry.LAYERS["conditioning"]
     assert (det_j.layer_id, det_j.reduce, det_j.dimension) == (ids.DET_J, "mean", None)
     assert (cond.layer_id, cond.reduce, cond.dimension) == (ids.CONDITIONING, "min", 0)
@@ -372,7 +372,7 @@ def test_map_layers_are_read_only_and_named():
     np.testing.assert_array_equal(back.layers["conditioning"], m.layers["conditioning"])
     assert list(back.layers) == ["conditioning"]
     with pytest.raises(KeyError, match="carries: det_j, conditioning"):
-        m.layer("force")
+        m.layer("stiffness")
     with pytest.raises(ValueError, match="shape"):
         maps.ManipulabilityMap(m.values, m.xs, m.ys, m.step, m.phis, m.threshold,
                                {"conditioning": m.values[:-1]})
@@ -380,8 +380,8 @@ def test_map_layers_are_read_only_and_named():
 
 def test_map_layer_arguments_are_validated():
     mech = one_rpr3()
-    with pytest.raises(ConfigError, match="unknown layer 'force'"):
-        maps.phi_range_map(mech, step=1.0, layers=["force"])
+    with pytest.raises(ConfigError, match="unknown layer 'stiffness'"):
+        maps.phi_range_map(mech, step=1.0, layers=["stiffness"])
     with pytest.raises(ConfigError, match="primary layer"):
         maps.phi_range_map(mech, step=1.0, layers=["det_j"])
     with pytest.raises(ConfigError, match="twice"):
@@ -462,7 +462,7 @@ def test_characterize_layers_validates_its_input():
     with pytest.raises(ValueError, match="shape"):
         characterize_layers({"conditioning": np.ones((2, 4))}, labels, ws)
     with pytest.raises(ConfigError, match="unknown layer"):
-        characterize_layers({"force": np.ones((1, 4))}, labels, ws)
+        characterize_layers({"stiffness": np.ones((1, 4))}, labels, ws)
     with pytest.raises(ValueError, match="labels"):
         characterize_layers({"conditioning": np.ones((1, 4))}, labels.astype(float), ws)
     empty = characterize(np.zeros((3, 3)), step=1.0)
@@ -476,7 +476,8 @@ def test_layer_characteristics_for_a_registry():
     assert LAYER_STATISTICS == ("min", "mean")
     for c in chars:
         assert c.dtype == "float64"
-        assert c.dimension == Dimension.of_layer(registry.LAYERS[c.layer].dimension)
+        assert c.dimension == Dimension.of_layer(registry.LAYERS[c.layer].dimension,
+                                                 registry.LAYERS[c.layer].force)
         assert registry.LAYERS[c.layer].dimension == 0
         assert c.name.endswith(f"_{c.statistic}")
         assert c.symbol
@@ -512,7 +513,8 @@ def test_study_layers_round_trip_and_stay_out_of_plain_studies(tmp_path):
 
 
 @pytest.mark.parametrize(("override", "match"), [
-    ('workspace.layers=["force"]', r"workspace\.layers = \['force'\]: unknown layer 'force'"),
+    ('workspace.layers=["stiffness"]', r"workspace\.layers = \['stiffness'\]: unknown layer"
+                                       " 'stiffness'"),
     ('workspace.layers=["det_j"]', r"workspace\.layers = .*primary layer"),
     ('workspace.layers=["conditioning", "conditioning"]', r"workspace\.layers = .*twice"),
     ('workspace.layers="conditioning"', r"workspace\.layers = 'conditioning': must be a list"),
@@ -529,7 +531,7 @@ def test_bad_workspace_layers_name_the_key(override, match):
 
 def test_settings_built_in_python_are_validated_too():
     with pytest.raises(ConfigError, match=r"workspace\.layers"):
-        WorkspaceSettings(layers=("force",))
+        WorkspaceSettings(layers=("stiffness",))
     with pytest.raises(ConfigError, match=r"workspace\.characteristic_length"):
         WorkspaceSettings(characteristic_length=0.0)
     assert WorkspaceSettings(layers=["conditioning"]).layers == ("conditioning",)

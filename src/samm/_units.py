@@ -70,3 +70,23 @@ def power_unit(unit: str, power: int) -> str:
     if power == 1:
         return unit
     return f"{unit}{_SUPERSCRIPTS.get(power, f'^{power}')}"
+
+
+FORCE_UNIT = "N"
+"""The unit of forces: actuator limits are in N (prismatic) or N times the study's length unit
+(revolute), so that forces come out in N and moments in N times the length unit."""
+
+
+def force_unit(unit: str, length_power: int, force_power: int) -> str:
+    """The unit of a quantity of dimension force^force_power length^length_power.
+
+    Examples
+    --------
+    >>> force_unit("mm", 0, 1), force_unit("in", 1, 1), force_unit("m", 2, 0)
+    ('N', 'N·in', 'm²')
+    """
+    length = power_unit(unit, length_power)
+    if force_power == 0:
+        return length
+    force = power_unit(FORCE_UNIT, force_power)
+    return f"{force}·{length}" if length else force

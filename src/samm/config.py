@@ -90,6 +90,10 @@ class WorkspaceSettings:
         The length L dividing the 3-RPR Jacobian's phi column for the ``conditioning`` layer,
         in the study's length unit; None: the mechanism's default
         (:func:`samm.mechanisms.rpr3.characteristic_length`).
+    actuator_limit : float or None
+        The limit |tau_i| <= actuator_limit of every actuator for the ``force`` and ``torque``
+        layers (N for prismatic, N times the length unit for revolute actuators); None: 1, the
+        force per unit actuator effort.
     """
 
     h_step: float = 1.76
@@ -100,6 +104,7 @@ class WorkspaceSettings:
     threshold: float = 0.1
     layers: tuple[str, ...] = ()
     characteristic_length: float | None = None
+    actuator_limit: float | None = None
 
     def __post_init__(self):
         # Checked here too, so that a WorkspaceSettings built in Python is as valid as one read
@@ -125,8 +130,10 @@ class WorkspaceSettings:
             object.__setattr__(self, key, value)
 
     def layer_options(self) -> dict[str, float | None]:
-        """The options of the layers (:attr:`samm.maps.layers.Layer.options`), by name."""
-        return {key: getattr(self, key) for key in layer_option_names()}
+        """The layer options (:attr:`samm.maps.layers.Layer.options`) this study sets, by name
+        (an option not set takes its layer's default)."""
+        return {key: getattr(self, key) for key in layer_option_names()
+                if getattr(self, key) is not None}
 
     _DEGREES = ("phi_min", "phi_max", "phi_step")
 
@@ -134,7 +141,7 @@ class WorkspaceSettings:
     def from_table(cls, table: Mapping[str, object]) -> WorkspaceSettings:
         """Validate a ``[workspace]`` table (angles in degrees)."""
         known = ("h_step", "final_h_step", "phi_min", "phi_max", "phi_step", "threshold",
-                 "layers", "characteristic_length")
+                 "layers", "characteristic_length", "actuator_limit")
         _check_keys("workspace", table, known)
         kw: dict[str, Any] = {}
         for key in ("h_step", "final_h_step", "phi_step"):
@@ -160,6 +167,9 @@ class WorkspaceSettings:
         if "characteristic_length" in table:
             kw["characteristic_length"] = positive_number("workspace.characteristic_length",
                                                           table["characteristic_length"])
+        if "actuator_limit" in table:
+            kw["actuator_limit"] = positive_number("workspace.actuator_limit",
+                                                   table["actuator_limit"])
         phi_min = kw.get("phi_min", cls.phi_min)
         phi_max = kw.get("phi_max", cls.phi_max)
         if phi_min > phi_max:
@@ -182,6 +192,9 @@ class WorkspaceSettings:
             **({"layers": list(self.layers)} if self.layers else {}),
             **({"characteristic_length": self.characteristic_length}
                if self.characteristic_length is not None else {}),
+            # Only when set, like the layers, so that existing runs keep their hash.
+            **({"actuator_limit": self.actuator_limit}
+               if self.actuator_limit is not None else {}),
         }
 
 

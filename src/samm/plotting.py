@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._units import DEFAULT_UNIT, power_unit
+from ._units import DEFAULT_UNIT, force_unit, power_unit
 from .io.atomic import atomic_write
 from .maps.layers import LAYERS
 
@@ -166,7 +166,7 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
         lo, hi = float(np.nanmin(lv)), float(np.nanmax(lv))
         cs = ax.contourf(fmap.xs, fmap.ys, lv, levels=np.linspace(lo, hi if hi > lo else lo + 1,
                                                                   21), cmap="viridis")
-        lu = power_unit(unit, LAYERS[layer].dimension)
+        lu = force_unit(unit, LAYERS[layer].dimension, LAYERS[layer].force)
         fig.colorbar(cs, ax=ax, label=LAYERS[layer].label + (f" ({lu})" if lu else ""),
                      shrink=0.85)
     elif finite.any():

@@ -31,6 +31,14 @@ conditioning
     study's length unit; default: the rms distance from the handle to the plate joints, see
     :func:`samm.mechanisms.rpr3.characteristic_length`). kappa then depends on L: a choice, not
     a property of the device [3]_.
+force
+    The isotropic force: the largest force magnitude the actuators, each within +-limit (option
+    ``actuator_limit``, N for prismatic, N times the study's length unit for revolute
+    actuators; default 1: the force per unit actuator effort), render in every direction with
+    zero moment [4]_; in N. Reduced by the minimum over phi: the force guaranteed over the
+    whole orientation range. With ``tau = J^-T w`` (samm's ``qdot = J xdot``), it is
+    ``min_i limit / ||row i of J^-T, force columns||``
+    (:func:`samm.mechanisms.statics.isotropic_force`, the NumPy reference).
 
 References
 ----------
@@ -40,13 +48,17 @@ References
    §4.9 (kinetostatic performance indices, the characteristic length).
 .. [3] J.-P. Merlet, "Jacobian, manipulability, condition number, and accuracy of parallel
    robots", Journal of Mechanical Design 128(1), 199-206, 2006.
+.. [4] P. Chiacchio, Y. Bouffard-Vercelli and F. Pierrot, "Force polytope and force ellipsoid
+   for redundant manipulators", Journal of Robotic Systems 14(8), 613-620, 1997.
 
 Examples
 --------
 >>> LAYERS["conditioning"].reduce, LAYERS["conditioning"].dimension
 ('min', 0)
 >>> extra_layers()
-('conditioning',)
+('conditioning', 'force')
+>>> LAYERS["force"].force, LAYERS["force"].dimension
+(1, 0)
 """
 
 from __future__ import annotations
@@ -59,7 +71,7 @@ import numpy as np
 
 from .._checks import positive_number
 from ..errors import ConfigError
-from ..mechanisms._layer_ids import CONDITIONING, DET_J, N_LAYER_ARGS
+from ..mechanisms._layer_ids import CONDITIONING, DET_J, FORCE, N_LAYER_ARGS
 from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 
 __all__ = ["LAYERS", "PRIMARY", "REDUCTIONS", "Layer", "check_layer_names",
@@ -95,6 +107,9 @@ class Layer:
     options : tuple of str
         The ``[workspace]`` keys it reads, in the order its kernels receive them (0 in a
         kernel's argument row means "not given: the mechanism's default").
+    force : int
+        The power of force (N) in its unit, times the length unit to :attr:`dimension`
+        (0: none; the ``force`` layer: 1, with dimension 0, in N).
     """
 
     name: str
@@ -105,6 +120,7 @@ class Layer:
     label: str
     doc: str
     options: tuple[str, ...] = ()
+    force: int = 0
 
     def __post_init__(self):
         if self.reduce not in REDUCTIONS:
@@ -122,6 +138,10 @@ LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
           "sigma_min / sigma_max of the unit-consistent Jacobian, in [0, 1] (1: isotropic); "
           "the worst over the orientation range.",
           options=("characteristic_length",)),
+    Layer("force", FORCE, "min", 0, "F_iso", "isotropic force",
+          "the largest force available in every direction with zero moment, the actuators within"
+          " +-actuator_limit; the worst over the orientation range.",
+          options=("actuator_limit",), force=1),
 )})
 """Every layer, by name; ``det_j`` first."""
 

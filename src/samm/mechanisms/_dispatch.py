@@ -52,7 +52,7 @@ import numpy as np
 
 from .._jit import jit
 from ._ids import RPR3, SERIAL2R
-from ._layer_ids import CONDITIONING, DET_J
+from ._layer_ids import CONDITIONING, DET_J, FORCE
 from .rpr3 import _kernels as _rpr3
 from .serial2r import _kernels as _serial2r
 
@@ -139,12 +139,16 @@ def layer_prepare(kind, layer, params, args, consts):
             return _rpr3.layer_det_j_prepare(params, args, consts)
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning_prepare(params, args, consts)
+        if layer == FORCE:
+            return _rpr3.layer_force_prepare(params, args, consts)
         return False
     if kind == SERIAL2R:
         if layer == DET_J:
             return _serial2r.layer_det_j_prepare(params, args, consts)
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning_prepare(params, args, consts)
+        if layer == FORCE:
+            return _serial2r.layer_force_prepare(params, args, consts)
         return False
     return False
 
@@ -156,11 +160,15 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
             return _rpr3.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == FORCE:
+            return _rpr3.layer_force(params, table, consts, j, x, y, phi)
         return math.nan
     if kind == SERIAL2R:
         if layer == DET_J:
             return _serial2r.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == FORCE:
+            return _serial2r.layer_force(params, table, consts, j, x, y, phi)
         return math.nan
     return math.nan

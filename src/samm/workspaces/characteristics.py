@@ -40,7 +40,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from .._units import DEFAULT_UNIT, power_unit
+from .._units import DEFAULT_UNIT, force_unit, power_unit
 from ..maps.layers import LAYERS, check_layer_names, extra_layers
 
 # The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
@@ -83,6 +83,8 @@ class Dimension:
         Power of the mechanism's det J (itself length^``det_j_length_power``).
     count : bool
         A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
+    force : int
+        Power of force (N, :data:`samm._units.FORCE_UNIT`): a force layer's summaries.
 
     A map layer states its dimension as a plain length power
     (:attr:`samm.maps.layers.Layer.dimension`); :meth:`of_layer` turns it into one.
@@ -91,6 +93,7 @@ class Dimension:
     length: int = 0
     det_j: int = 0
     count: bool = False
+    force: int = 0
 
     def length_power(self, det_j_length_power: int) -> int:
         """The total power of the length unit, given the mechanism's det J dimension."""
@@ -100,19 +103,22 @@ class Dimension:
         """The unit string: 'pts' for a count, '' when dimensionless, e.g. 'in²' otherwise."""
         if self.count:
             return "pts"
-        return power_unit(length_unit, self.length_power(det_j_length_power))
+        return force_unit(length_unit, self.length_power(det_j_length_power), self.force)
 
     @classmethod
-    def of_layer(cls, power: int) -> Dimension:
+    def of_layer(cls, power: int, force: int = 0) -> Dimension:
         """The dimension of a map layer whose unit is the study's length unit to ``power``
-        (:attr:`samm.maps.layers.Layer.dimension`)."""
-        return cls(length=int(power))
+        (:attr:`samm.maps.layers.Layer.dimension`), times force (N) to ``force``
+        (:attr:`samm.maps.layers.Layer.force`)."""
+        return cls(length=int(power), force=int(force))
 
     def describe(self) -> str:
         """The dimension in words, e.g. 'length^2', 'det J', 'count', 'dimensionless'."""
         if self.count:
             return "count"
         parts = []
+        if self.force:
+            parts.append("force" if self.force == 1 else f"force^{self.force}")
         if self.length:
             parts.append("length" if self.length == 1 else f"length^{self.length}")
         if self.det_j:
@@ -331,7 +337,7 @@ LAYER_STATISTICS: tuple[str, ...] = ("min", "mean")
 def _layer_entries(name: str) -> tuple[Characteristic, ...]:
     layer = LAYERS[name]
     return layer_summaries(
-        name, quantity=layer.label, dimension=Dimension.of_layer(layer.dimension),
+        name, quantity=layer.label, dimension=Dimension.of_layer(layer.dimension, layer.force),
         stats=LAYER_STATISTICS,
         symbols={s: f"{s} {layer.symbol}" for s in LAYER_STATISTICS},
         shorts={s: f"{layer.symbol} {s}"[:9] for s in LAYER_STATISTICS},

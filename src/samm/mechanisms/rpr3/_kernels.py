@@ -679,3 +679,59 @@ def layer_conditioning(params, table, consts, k, x, y, phi):
     m3 = (c0 * l3y - c1 * l3x) * inv_l / n3
     return inverse_condition_3x3(l1x / n1, l1y / n1, m1, l2x / n2, l2y / n2, m2,
                                  l3x / n3, l3y / n3, m3)
+
+
+@jit
+def layer_force_prepare(params, args, consts):
+    """``consts[0]`` = the actuator force limit: ``args[0]`` when positive, else 1 (the force per
+    unit actuator force)."""
+    consts[0] = args[0] if args[0] > 0.0 else 1.0
+    return True
+
+
+@jit
+def layer_force(params, table, consts, k, x, y, phi):
+    """The isotropic force at (x, y, phis[k]): the largest |f| the legs (each within +-limit,
+    ``consts[0]``) render in every direction with zero moment about H.
+
+    Leg forces tau = J^-T (f, 0) (``qdot = J xdot``); row i of J^-T is the cross product of the
+    other two rows of J divided by det J, so the isotropic force is
+    ``limit |det J| / max_i |(r_j x r_k)_xy|``. 0 at a singularity; NaN where a leg has zero
+    length.
+    """
+    a0 = table[0, k]
+    a1 = table[1, k]
+    b0 = table[2, k]
+    b1 = table[3, k]
+    c0 = table[4, k]
+    c1 = table[5, k]
+    l1x = x + a0 - params[P_X]
+    l1y = y + a1 - params[P_Y]
+    l2x = x + b0 - params[Q_X]
+    l2y = y + b1 - params[Q_Y]
+    l3x = x + c0 - params[R_X]
+    l3y = y + c1 - params[R_Y]
+    n1 = math.sqrt(l1x * l1x + l1y * l1y)
+    n2 = math.sqrt(l2x * l2x + l2y * l2y)
+    n3 = math.sqrt(l3x * l3x + l3y * l3y)
+    if n1 == 0.0 or n2 == 0.0 or n3 == 0.0:
+        return math.nan
+    u1x = l1x / n1
+    u1y = l1y / n1
+    u2x = l2x / n2
+    u2y = l2y / n2
+    u3x = l3x / n3
+    u3y = l3y / n3
+    m1 = (a0 * l1y - a1 * l1x) / n1
+    m2 = (b0 * l2y - b1 * l2x) / n2
+    m3 = (c0 * l3y - c1 * l3x) / n3
+    det = abs(det3(u1x, u1y, m1, u2x, u2y, m2, u3x, u3y, m3))
+    # (x, y) components of r2 x r3, r3 x r1, r1 x r2.
+    g1 = math.hypot(u2y * m3 - m2 * u3y, m2 * u3x - u2x * m3)
+    g2 = math.hypot(u3y * m1 - m3 * u1y, m3 * u1x - u3x * m1)
+    g3 = math.hypot(u1y * m2 - m1 * u2y, m1 * u2x - u1x * m2)
+    g = max(g1, max(g2, g3))
+    if g == 0.0:
+        return math.nan
+    return consts[0] * det / g
+

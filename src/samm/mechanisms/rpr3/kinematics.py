@@ -42,6 +42,7 @@ __all__ = [
     "handle_wrench",
     "inverse_condition_number",
     "inverse_kinematics",
+    "isotropic_capability",
     "jacobian",
     "manipulability",
     "plate_joints",
@@ -249,6 +250,47 @@ def inverse_condition_number(mech: Rpr3, pose, *, length: float | None = None) -
     j = jacobian(mech, pose) * np.array([1.0, 1.0, 1.0 / float(length)])
     s = np.linalg.svd(j, compute_uv=False)
     return s[..., -1] / s[..., 0]
+
+
+def isotropic_capability(mech: Rpr3, pose, which: str = "force") -> np.ndarray:
+    """The isotropic force or torque per unit leg force at each pose (NumPy reference of the
+    ``force`` and ``torque`` layer kernels).
+
+    With leg forces ``tau = J^-T w`` and every leg within +-1: ``force``, the largest |f|
+    available in every direction with zero moment, ``1 / max_i ||(J^-T)[i, :2]||``; ``torque``,
+    the largest |m| with zero force, ``1 / max_i |(J^-T)[i, 2]|``. Row i of J^-T is the cross
+    product of the other two rows of J over det J, so both are 0 at a singularity.
+
+    Parameters
+    ----------
+    mech : Rpr3
+    pose : array_like of shape (..., 3)
+    which : {"force", "torque"}
+
+    Returns
+    -------
+    ndarray of shape (...)
+        NaN where a leg has zero length.
+
+    Examples
+    --------
+    >>> mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    >>> isotropic_capability(mech, [5.0, 3.0, 0.6]).round(4)
+    np.float64(1.4788)
+    """
+    _require(mech, "isotropic_capability")
+    if which not in ("force", "torque"):
+        raise ValueError(f'which must be "force" or "torque", got {which!r}')
+    j = jacobian(mech, pose)
+    adj = np.stack([np.cross(j[..., 1, :], j[..., 2, :]), np.cross(j[..., 2, :], j[..., 0, :]),
+                    np.cross(j[..., 0, :], j[..., 1, :])], axis=-2)  # (J^-T) det J
+    det = np.abs(np.linalg.det(np.where(np.isfinite(j), j, 0.0)))
+    if which == "force":
+        g = np.linalg.norm(adj[..., :2], axis=-1).max(axis=-1)
+    else:
+        g = np.abs(adj[..., 2]).max(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(g > 0, det / g, np.nan)
 
 
 def _singular_tolerance(j: np.ndarray) -> float:

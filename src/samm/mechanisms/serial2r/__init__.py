@@ -161,7 +161,8 @@ class Serial2R(MechanismBase):
                    ) -> np.ndarray:
         """Plain NumPy per-pose value of map layer ``name`` (:mod:`samm.maps.layers`) at the
         tip positions ``poses[..., :2]`` (phi ignored; NaN out of reach): the reference of the
-        layer kernels. No layer of the arm takes options."""
+        layer kernels. ``force`` reads ``actuator_limit`` (the joint torque limit; None: 1):
+        with ``tau = J^T f`` it is ``limit / max_i ||column i of J||``."""
         theta = inverse_kinematics(self, np.asarray(poses, dtype=np.float64)[..., :2])
         ok = np.all(np.isfinite(theta), axis=-1)
         theta = np.where(ok[..., None], theta, 0.0)
@@ -169,6 +170,10 @@ class Serial2R(MechanismBase):
             value = manipulability(self, theta)
         elif name == "conditioning":
             value = inverse_condition_number(self, theta)
+        elif name == "force":
+            limit = (options or {}).get("actuator_limit") or 1.0
+            col = np.linalg.norm(jacobian(self, theta), axis=-2)
+            value = limit / np.max(col, axis=-1)
         else:
             raise ValueError(f"layer {name!r}: the serial 2R arm has no such layer")
         return np.where(ok, value, np.nan)

@@ -96,3 +96,27 @@ def layer_conditioning(params, table, consts, k, x, y, phi):
         return math.nan
     s = params[2] * math.sqrt(1.0 - c * c)
     return inverse_condition_2x2(-a2 * s, -a2 * s, a1 + a2 * c, a2 * c)
+
+
+@jit
+def layer_force_prepare(params, args, consts):
+    """``consts[0]`` = the joint torque limit: ``args[0]`` when positive, else 1."""
+    consts[0] = args[0] if args[0] > 0.0 else 1.0
+    return True
+
+
+@jit
+def layer_force(params, table, consts, k, x, y, phi):
+    """The isotropic tip force at (x, y): the largest |f| the joints (each within +-limit,
+    ``consts[0]``) hold in every direction; NaN out of reach.
+
+    ``tau = J^T f``: tau_i is f dotted with column i of J, whose norms are |p| = hypot(x, y)
+    (theta1 turns the whole arm about the base) and a2, so the isotropic force is
+    ``limit / max(|p|, a2)``.
+    """
+    a1 = params[0]
+    a2 = params[1]
+    c = (x * x + y * y - a1 * a1 - a2 * a2) / (2.0 * a1 * a2)
+    if c < -1.0 or c > 1.0:
+        return math.nan
+    return consts[0] / max(math.hypot(x, y), a2)

@@ -1,0 +1,174 @@
+"""Force capability from actuator limits, for any mechanism with statics (plain NumPy).
+
+A mechanism's statics give the actuator efforts ``tau = M w`` that render a handle wrench ``w``
+(its ``forces_for_wrench``: ``M = J^-T`` in samm's ``qdot = J xdot`` convention, e.g. the
+3-RPR; ``M = J^T`` for the serial arm, whose J maps the other way). With every actuator within
+``lo_i <= tau_i <= hi_i`` (``lo_i < 0 < hi_i``) the available wrenches form a polytope; this
+module gives, at one pose:
+
+- :func:`isotropic_force`: the largest |f| available in every direction with zero moment, the
+  radius of the largest disc about 0 in the force polytope,
+  ``min_i min(hi_i, -lo_i) / ||M[i, force]||`` [1]_;
+- :func:`isotropic_torque`: the largest |m| available in either sense with zero force
+  (3-DOF mechanisms);
+- :func:`max_force_along`: the largest force along one direction (zero moment);
+- :func:`force_polygon`: the vertices of the zero-moment force polytope, counter-clockwise.
+
+Actuator limits (:func:`actuator_limits`) are one number for every actuator, one per actuator,
+or one ``[min, max]`` pair per actuator, in N for a prismatic and in N times the length unit for
+a revolute actuator; forces then come out in N and moments in N times the length unit.
+
+The compiled per-pose kernels of the ``force`` map layer (:mod:`samm.maps.layers`) compute
+:func:`isotropic_force` for one limit shared by every actuator; this module, built on each
+mechanism's own statics, is their independent reference.
+
+References
+----------
+.. [1] P. Chiacchio, Y. Bouffard-Vercelli and F. Pierrot, "Force polytope and force ellipsoid
+   for redundant manipulators", Journal of Robotic Systems 14(8), 613-620, 1997.
+
+Examples
+--------
+>>> import math
+>>> from samm.mechanisms.serial2r import Serial2R
+>>> arm = Serial2R(a1=math.sqrt(2.0), a2=1.0)
+>>> tip = arm.fk([0.0, math.radians(135.0)]).poses[0]
+>>> round(isotropic_force(arm, tip, 5.0), 12)
+5.0
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["actuator_limits", "effort_matrix", "force_polygon", "isotropic_force",
+           "isotropic_torque", "max_force_along"]
+
+
+def actuator_limits(limit, n: int, key: str = "actuators.limit"
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Validate actuator limits for ``n`` actuators; returns ``(lo, hi)``, each of shape (n,).
+
+    Parameters
+    ----------
+    limit : float, sequence of n floats, or sequence of n [min, max] pairs
+        One symmetric limit for all, one per actuator, or an explicit range per actuator.
+    n : int
+    key : str
+        The name errors give.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``key``: not numbers, the wrong count, a limit not > 0, or a pair not
+        ``min < 0 < max``.
+
+    Examples
+    --------
+    >>> actuator_limits(2.0, 2)
+    (array([-2., -2.]), array([2., 2.]))
+    >>> actuator_limits([[-1, 3], [-2, 2]], 2)
+    (array([-1., -2.]), array([3., 2.]))
+    """
+    try:
+        a = np.asarray(limit, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ConfigError(key, limit, "must be a number, a list of numbers or a list of"
+                          " [min, max] pairs") from None
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.ndim == 1:
+        if a.shape != (n,):
+            raise ConfigError(key, limit, f"must give {n} limits (one per actuator)")
+        if not (np.all(np.isfinite(a)) and np.all(a > 0)):
+            raise ConfigError(key, limit, "every limit must be a finite number > 0")
+        return -a, a.copy()
+    if a.shape != (n, 2):
+        raise ConfigError(key, limit, f"must be a number, {n} numbers or {n} [min, max] pairs")
+    if not (np.all(np.isfinite(a)) and np.all(a[:, 0] < 0) and np.all(a[:, 1] > 0)):
+        raise ConfigError(key, limit, "every [min, max] pair must have min < 0 < max")
+    return a[:, 0].copy(), a[:, 1].copy()
+
+
+def effort_matrix(mech, pose) -> np.ndarray:
+    """``M`` with actuator efforts ``tau = M w`` for handle wrenches ``w``, shape
+    (n_actuators, n_wrench), column k being ``mech.forces_for_wrench(pose, e_k)``.
+
+    Raises
+    ------
+    SingularPoseError
+        Where the mechanism's statics cannot render every wrench (a parallel singularity).
+    """
+    n = len(mech.wrench)
+    return np.stack([np.asarray(mech.forces_for_wrench(pose, e), dtype=np.float64)
+                     for e in np.eye(n)], axis=-1)
+
+
+def _split(mech, pose, limit):
+    m = effort_matrix(mech, pose)
+    lo, hi = actuator_limits(limit, m.shape[0])
+    return m, lo, hi
+
+
+def isotropic_force(mech, pose, limit=1.0) -> float:
+    """The largest force magnitude available in every direction with zero moment at ``pose``:
+    ``min_i min(hi_i, -lo_i) / ||M[i, :2]||`` (N for limits in N / N·length)."""
+    m, lo, hi = _split(mech, pose, limit)
+    norms = np.linalg.norm(m[:, :2], axis=1)
+    with np.errstate(divide="ignore"):
+        return float(np.min(np.minimum(hi, -lo) / norms))
+
+
+def isotropic_torque(mech, pose, limit=1.0) -> float:
+    """The largest moment magnitude about the handle available in either sense with zero force,
+    ``min_i min(hi_i, -lo_i) / |M[i, 2]|``.
+
+    Raises
+    ------
+    ValueError
+        For a mechanism whose wrench has no moment (fewer than 3 components).
+    """
+    if len(mech.wrench) < 3:
+        raise ValueError(f"{type(mech).__name__}: its handle wrench has no moment")
+    m, lo, hi = _split(mech, pose, limit)
+    with np.errstate(divide="ignore"):
+        return float(np.min(np.minimum(hi, -lo) / np.abs(m[:, 2])))
+
+
+def max_force_along(mech, pose, direction, limit=1.0) -> float:
+    """The largest t >= 0 such that the force ``t u`` (``u`` = ``direction`` normalized, zero
+    moment) keeps every actuator within its limits."""
+    u = np.asarray(direction, dtype=np.float64)
+    if u.shape != (2,) or not np.all(np.isfinite(u)) or not np.hypot(*u) > 0:
+        raise ValueError(f"direction must be a nonzero (fx, fy); got {direction!r}")
+    u = u / np.hypot(*u)
+    m, lo, hi = _split(mech, pose, limit)
+    a = m[:, :2] @ u
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(a > 0, hi / a, np.where(a < 0, lo / a, np.inf))
+    return float(np.min(t))
+
+
+def force_polygon(mech, pose, limit=1.0) -> np.ndarray:
+    """The vertices (k, 2) of the zero-moment force polytope ``{f : lo <= M[:, :2] f <= hi}``,
+    counter-clockwise from the first vertex at or after angle 0: every intersection of two
+    constraint lines that satisfies all constraints."""
+    m, lo, hi = _split(mech, pose, limit)
+    a = np.concatenate([m[:, :2], -m[:, :2]])
+    b = np.concatenate([hi, -lo])
+    pts = []
+    for i in range(len(a)):
+        for j in range(i + 1, len(a)):
+            mat = np.stack([a[i], a[j]])
+            if abs(np.linalg.det(mat)) < 1e-12 * max(1.0, np.abs(mat).max()) ** 2:
+                continue
+            p = np.linalg.solve(mat, [b[i], b[j]])
+            if np.all(a @ p <= b + 1e-9 * np.maximum(1.0, np.abs(b))):
+                pts.append(p)
+    if not pts:
+        return np.zeros((0, 2))
+    pts = np.unique(np.round(np.array(pts), 12), axis=0)
+    ang = np.mod(np.arctan2(pts[:, 1], pts[:, 0]), 2 * np.pi)
+    return pts[np.argsort(ang)]
