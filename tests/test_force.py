@@ -11,6 +11,7 @@ samples.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numba
@@ -302,3 +303,67 @@ def test_evaluate_with_the_force_layer_scales_with_the_limit():
     assert np.all(f1["force_mean"] >= f1["force_min"])
     # the worst guaranteed force over the workspaces is the smallest value of the map
     assert f5["force_min"].min() == np.nanmin(ev.map.layer("force"))
+
+
+# --------------------------------------------------------------------------------------------
+# The command line
+# --------------------------------------------------------------------------------------------
+RPR3_SET = ["--set", "mechanism.base_q=[2.2,0]", "--set", "mechanism.base_r=[2.2,2.2]"]
+
+
+def test_force_command_json_matches_the_statics(capsys):
+    from samm.cli import main
+
+    assert main(["force", "--pose", "2", "1", "30", *RPR3_SET, "--set",
+                 "workspace.actuator_limit=10", "--direction", "1", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    mech, pose = rpr3(), [2.0, 1.0, math.radians(30)]
+    assert out["actuator_limit"] == 10
+    assert out["isotropic_force"] == pytest.approx(statics.isotropic_force(mech, pose, 10.0),
+                                                   rel=1e-12)
+    assert out["isotropic_torque"] == pytest.approx(statics.isotropic_torque(mech, pose, 10.0),
+                                                    rel=1e-12)
+    assert out["max_force"] == pytest.approx(
+        lp_max_force(mech, pose, (1.0, 0.0), np.full(3, -10.0), np.full(3, 10.0)), rel=1e-7)
+    np.testing.assert_allclose(out["polytope_vertices"],
+                               statics.force_polygon(mech, pose, 10.0), rtol=1e-12)
+    # the kernel of the force layer gives the same number
+    assert force_kernel(mech, np.array([pose]), 10.0)[0] == pytest.approx(
+        out["isotropic_force"], rel=1e-12)
+
+
+def test_force_command_for_the_serial_arm_and_its_errors(capsys):
+    from samm.cli import main
+
+    a2 = 1.0
+    tip = fk2r(Serial2R(a1=math.sqrt(2), a2=a2), np.array([0.4, math.radians(135)]))
+    arm = ["--preset", "serial2r-demo", "--set", f"mechanism.a1={math.sqrt(2)!r}", "--set",
+           "mechanism.a2=1.0", "--set", "workspace.actuator_limit=3"]
+    assert main(["force", *arm, "--pose", repr(float(tip[0])), repr(float(tip[1])), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["isotropic_force"] == pytest.approx(3.0 / a2, rel=1e-12)
+    assert "isotropic_torque" not in out  # the arm's wrench has no moment
+    assert len(out["polytope_vertices"]) == 4
+    assert main(["force", *arm, "--pose", "1", "1"]) == 0
+    assert capsys.readouterr().out.splitlines()[3].startswith("isotropic force")
+    assert main(["force", *arm, "--pose", "1", "1", "--direction", "0", "0"]) == 2
+    assert "--direction must be a nonzero" in capsys.readouterr().err
+    assert main(["force", *arm, "--pose", "9", "9"]) == 1
+    assert "out of the arm's reach" in capsys.readouterr().err
+
+
+def test_map_command_draws_the_force_layer(tmp_path, capsys):
+    from samm.cli import main
+
+    plot = tmp_path / "force.png"
+    assert main(["map", "--layer", "force", "--phi", "30", "--step", "0.8", *RPR3_SET, "--set",
+                 "workspace.actuator_limit=5", "--plot", str(plot), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert plot.stat().st_size > 0
+    ref = maps._fixed_phi_map_reference(rpr3(), math.radians(30.0), step=0.8, layers=["force"],
+                                        layer_options={"actuator_limit": 5.0})
+    lv = ref.layers["force"]
+    defined = np.isfinite(lv)
+    assert payload["layer"]["name"] == "force"
+    assert payload["layer"]["usable_points"] == int(defined.sum())
+    assert payload["layer"]["max"] == pytest.approx(lv[defined].max(), rel=1e-9)

@@ -70,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
             "singularity avoidance and manipulability maximization (Harris 2010).\n\n"
             "  a whole study:  optimize (sweep, select, rank, report), report, explore\n"
             "  one design:     evaluate (workspaces), map (det J at one angle)\n"
-            "  kinematics:     ik, fk (every assembly mode), jacobian (and statics)\n"
+            "  kinematics:     ik, fk (every assembly mode), jacobian (and statics), force\n"
             "  study files:    preset list | preset show NAME"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -118,6 +118,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wanted handle wrench (3-RPR: FX FY M, the moment about H; 2R arm:"
                         " FX FY): print the actuator forces or torques rendering it")
     p.set_defaults(run=_run_jacobian)
+
+    p = command("force", "force capability at a pose from the actuator limits",
+                "Force capability at a pose: with every actuator within +-limit"
+                " (workspace.actuator_limit; N for prismatic, N times the length unit for"
+                " revolute actuators; 1 when not set), the isotropic force (the largest force"
+                " available in every direction with zero moment, N), the isotropic torque"
+                " (3-RPR: the largest moment with zero force), the largest force along"
+                " --direction, and the vertices of the zero-moment force polygon.")
+    _add_study_args(p)
+    _add_pose_arg(p)
+    p.add_argument("--direction", nargs=2, metavar=("FX", "FY"),
+                   help="a force direction: print the largest force along it")
+    p.set_defaults(run=_run_force)
 
     p = command("evaluate", "map one design and characterize its workspaces",
                 "Evaluate one design (method.md §2.2-2.4): its manipulability map over the"
@@ -452,6 +465,38 @@ def _run_jacobian(args) -> int:
         payload["forces"] = [float(v) for v in tau]
         lines.append("actuator forces for the wrench: "
                      + ", ".join(f"f{i + 1}={v:.9g}" for i, v in enumerate(tau)))
+    _emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def _run_force(args) -> int:
+    from .mechanisms import statics
+
+    given = _numbers(args, [("pose", "--pose"), ("direction", "--direction")])
+    study = _study(args)
+    mech = study.mechanism
+    pose = _pose_radians(args, mech, given["pose"])
+    limit = study.workspace.actuator_limit or 1.0
+    iso = statics.isotropic_force(mech, pose, limit)
+    poly = statics.force_polygon(mech, pose, limit)
+    payload: dict = {"pose": _pose_json(mech, pose), "actuator_limit": limit,
+                     "isotropic_force": iso, "polytope_vertices": poly.tolist()}
+    lines = [_header(study), f"pose {_pose_text(mech, pose)}",
+             f"actuator limit +-{limit:g} (workspace.actuator_limit)",
+             f"isotropic force {iso:.9g} N"]
+    if len(mech.wrench) >= 3:
+        payload["isotropic_torque"] = statics.isotropic_torque(mech, pose, limit)
+        lines.append(f"isotropic torque {payload['isotropic_torque']:.9g} N·{study.unit}")
+    if given["direction"] is not None:
+        u = given["direction"]
+        if not (all(map(math.isfinite, u)) and math.hypot(*u) > 0):
+            raise UsageError(f"samm {args.command}: error: --direction must be a nonzero,"
+                             f" finite FX FY, got {u}")
+        payload["direction"] = u
+        payload["max_force"] = statics.max_force_along(mech, pose, u, limit)
+        lines.append(f"largest force along ({u[0]:g}, {u[1]:g}): {payload['max_force']:.9g} N")
+    lines.append("force polygon (zero moment), N:")
+    lines += [f"  ({fx:12.6f}, {fy:12.6f})" for fx, fy in poly]
     _emit(args, payload, "\n".join(lines))
     return 0
 
