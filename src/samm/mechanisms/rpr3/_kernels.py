@@ -694,10 +694,12 @@ def layer_force(params, table, consts, k, x, y, phi):
     """The isotropic force at (x, y, phis[k]): the largest |f| the legs (each within +-limit,
     ``consts[0]``) render in every direction with zero moment about H.
 
-    Leg forces tau = J^-T (f, 0) (``qdot = J xdot``); row i of J^-T is the cross product of the
-    other two rows of J divided by det J, so the isotropic force is
-    ``limit |det J| / max_i |(r_j x r_k)_xy|``. 0 at a singularity; NaN where a leg has zero
-    length.
+    Leg forces tau = J^-T (f, 0) (``qdot = J xdot``). Row i of J is ``L_i / n_i`` with
+    ``L_i = (l_ix, l_iy, a_i x l_i)`` (leg vector l_i of length n_i, plate joint offset a_i),
+    and row i of J^-T is the cross product of the other two rows of J over det J, so the
+    isotropic force is ``limit min_i |det J| / ||(r_j x r_k)_xy||
+    = limit |det L| / max_i (n_i ||(L_j x L_k)_xy||)``: one square root per pose. 0 at a
+    singularity; NaN where a leg has zero length.
     """
     a0 = table[0, k]
     a1 = table[1, k]
@@ -711,27 +713,23 @@ def layer_force(params, table, consts, k, x, y, phi):
     l2y = y + b1 - params[Q_Y]
     l3x = x + c0 - params[R_X]
     l3y = y + c1 - params[R_Y]
-    n1 = math.sqrt(l1x * l1x + l1y * l1y)
-    n2 = math.sqrt(l2x * l2x + l2y * l2y)
-    n3 = math.sqrt(l3x * l3x + l3y * l3y)
-    if n1 == 0.0 or n2 == 0.0 or n3 == 0.0:
+    s1 = l1x * l1x + l1y * l1y
+    s2 = l2x * l2x + l2y * l2y
+    s3 = l3x * l3x + l3y * l3y
+    if s1 == 0.0 or s2 == 0.0 or s3 == 0.0:
         return math.nan
-    u1x = l1x / n1
-    u1y = l1y / n1
-    u2x = l2x / n2
-    u2y = l2y / n2
-    u3x = l3x / n3
-    u3y = l3y / n3
-    m1 = (a0 * l1y - a1 * l1x) / n1
-    m2 = (b0 * l2y - b1 * l2x) / n2
-    m3 = (c0 * l3y - c1 * l3x) / n3
-    det = abs(det3(u1x, u1y, m1, u2x, u2y, m2, u3x, u3y, m3))
-    # (x, y) components of r2 x r3, r3 x r1, r1 x r2.
-    g1 = math.hypot(u2y * m3 - m2 * u3y, m2 * u3x - u2x * m3)
-    g2 = math.hypot(u3y * m1 - m3 * u1y, m3 * u1x - u3x * m1)
-    g3 = math.hypot(u1y * m2 - m1 * u2y, m1 * u2x - u1x * m2)
-    g = max(g1, max(g2, g3))
+    m1 = a0 * l1y - a1 * l1x
+    m2 = b0 * l2y - b1 * l2x
+    m3 = c0 * l3y - c1 * l3x
+    det = abs(det3(l1x, l1y, m1, l2x, l2y, m2, l3x, l3y, m3))
+    # (x, y) components of L2 x L3, L3 x L1, L1 x L2, squared, times n_i^2.
+    e1 = l2y * m3 - m2 * l3y
+    f1 = m2 * l3x - l2x * m3
+    e2 = l3y * m1 - m3 * l1y
+    f2 = m3 * l1x - l3x * m1
+    e3 = l1y * m2 - m1 * l2y
+    f3 = m1 * l2x - l1x * m2
+    g = max(s1 * (e1 * e1 + f1 * f1), max(s2 * (e2 * e2 + f2 * f2), s3 * (e3 * e3 + f3 * f3)))
     if g == 0.0:
         return math.nan
-    return consts[0] * det / g
-
+    return consts[0] * det / math.sqrt(g)

@@ -119,4 +119,4 @@ def layer_force(params, table, consts, k, x, y, phi):
     c = (x * x + y * y - a1 * a1 - a2 * a2) / (2.0 * a1 * a2)
     if c < -1.0 or c > 1.0:
         return math.nan
-    return consts[0] / max(math.hypot(x, y), a2)
+    return consts[0] / max(math.sqrt(x * x + y * y), a2)
