@@ -367,3 +367,30 @@ def test_map_command_draws_the_force_layer(tmp_path, capsys):
     assert payload["layer"]["name"] == "force"
     assert payload["layer"]["usable_points"] == int(defined.sum())
     assert payload["layer"]["max"] == pytest.approx(lv[defined].max(), rel=1e-9)
+
+
+def test_sweep_with_the_force_layer_equals_per_design_evaluation():
+    from samm.designs import design_space
+    from samm.sweep import candidate_columns, sweep_designs
+
+    small = ["workspace.h_step=1.0", "design.q_step=5.5", "design.r_step=5.5"]
+    study = load_study(overrides=[*small, 'workspace.layers=["conditioning", "force"]',
+                                  "workspace.actuator_limit=7"])
+    plain = load_study(overrides=small)
+    space = design_space(study)
+    rows = sweep_designs(space, 0, len(space), study.workspace)
+    base = sweep_designs(space, 0, len(space), plain.workspace)
+    assert list(rows) == candidate_columns(layers=["conditioning", "force"])
+    for name, col in base.items():  # the det J characteristics stay bit for bit the same
+        np.testing.assert_array_equal(rows[name], col, err_msg=name)
+    checked = 0
+    for d in range(len(space)):
+        ev = evaluate(space.mechanism(d), study.workspace, step=study.workspace.h_step)
+        sel = rows["design_id"] == d
+        for name in ("force_min", "force_mean"):
+            np.testing.assert_array_equal(rows[name][sel], ev.layer_characteristics[name],
+                                          err_msg=f"design {d}: {name}")
+        checked += sel.sum()
+    assert checked == len(rows["design_id"]) > 50
+    assert np.all(rows["force_min"] > 0)
+    assert np.all(rows["force_min"] <= rows["force_mean"])
