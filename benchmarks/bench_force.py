@@ -37,9 +37,9 @@ def _layer_loop(kind, layer, params, consts, table, xy, nphi, out):
 
 def per_pose(mech, name, xy, phis, limit):
     """Seconds per pose of the layer's kernel (the design's table and constants prepared once,
-    as in a map) and of its NumPy reference, and whether they agree where both are finite."""
+    as in a map) and of its NumPy reference, and whether they agree at usable poses."""
     out = np.empty(xy.shape[0])
-    args = np.array([limit, 0.0])
+    args = np.array([limit if name == "force" else 0.0, 0.0])
     consts = np.zeros(ids.N_LAYER_ARGS)
     layer = registry.LAYERS[name].layer_id
     assert _dispatch.layer_prepare(mech.kernel_id, layer, mech.params, args, consts)
@@ -54,7 +54,8 @@ def per_pose(mech, name, xy, phis, limit):
     opts = {"actuator_limit": limit} if name == "force" else {}
     t_ref = best_of(lambda: mech.pose_layer(name, poses, opts), 3) / xy.shape[0]
     ref = mech.pose_layer(name, poses, opts)
-    ok = np.isfinite(ref) & np.isfinite(out)
+    # compared where a map evaluates layers: |det J| >= 0.1 (the thesis's threshold T)
+    ok = np.isfinite(ref) & np.isfinite(out) & (np.abs(mech.pose_layer("det_j", poses)) >= 0.1)
     same = np.allclose(out[ok], ref[ok], rtol=1e-9, atol=1e-12 * np.nanmax(np.abs(ref)))
     return t, t_ref, same
 
@@ -83,7 +84,7 @@ def main() -> int:
             if name == "force":
                 line += f"   target <= 100 ns  {verdict(t, POSE_TARGET_S)}"
             print(line)
-            if not same and name == "force":
+            if not same:
                 failures.append(f"{mech.type} {name}: kernel != reference")
 
     # ---- the sweep with and without the layer ---------------------------------------------
