@@ -25,11 +25,15 @@ EXAMPLES = {
     "rpr3": ({"type": "rpr3", "base_q": [10.0, 0.0], "base_r": [5.0, 8.0], "beta": 70.0,
               "alpha": 20.0}, [5.0, 3.0, math.radians(30.0)]),
     "serial2r": ({"type": "serial2r", "a1": 2.0, "a2": 1.2, "elbow": "down"}, [1.5, 1.0]),
+    "fivebar": ({"type": "fivebar", "d": 0.04, "l1": 0.07, "l2": 0.08, "L1": 0.09, "L2": 0.1,
+                 "working_mode": "-+"}, [0.03, 0.11]),
 }
 
 
 OTHERS = {"rpr3": {"type": "rpr3", "base_q": [3.0, 1.0], "base_r": [2.0, 4.0]},
-          "serial2r": {"type": "serial2r", "a1": 0.7, "a2": 0.4}}
+          "serial2r": {"type": "serial2r", "a1": 0.7, "a2": 0.4},
+          "fivebar": {"type": "fivebar", "d": 0.0, "l1": 1.0, "l2": 1.0, "L1": 2.0, "L2": 2.0,
+                      "assembly_mode": "-", "min_transmission": 0.2}}
 
 
 def _designs():
@@ -258,9 +262,9 @@ def test_registry_lookups():
     assert mechanisms.mechanism_class("rpr3") is Rpr3
     assert mechanisms.mechanism_class(Serial2R) is Serial2R
     assert mechanisms.mechanism_class(Serial2R(a1=1.0, a2=1.0)) is Serial2R
-    with pytest.raises(ConfigError, match=r"type = 'fivebar': unknown mechanism \(known: rpr3,"
-                                          r" serial2r\)"):
-        mechanisms.mechanism_class("fivebar")
+    with pytest.raises(ConfigError, match=r"type = 'delta': unknown mechanism \(known: rpr3,"
+                                          r" serial2r, fivebar\)"):
+        mechanisms.mechanism_class("delta")
     with pytest.raises(ConfigError, match="unknown mechanism"):
         mechanisms.mechanism_class(["rpr3"])
     assert type(mechanisms.mechanism_from_table({"base_q": [1, 0], "base_r": [1, 1]})) is Rpr3

@@ -51,15 +51,16 @@ import math
 import numpy as np
 
 from .._jit import jit
-from ._ids import RPR3, SERIAL2R
+from ._ids import FIVEBAR, RPR3, SERIAL2R
 from ._layer_ids import CONDITIONING, DET_J
+from .fivebar import _kernels as _fivebar
 from .rpr3 import _kernels as _rpr3
 from .serial2r import _kernels as _serial2r
 
-__all__ = ["KERNELS", "KERNEL_IDS", "RPR3", "SERIAL2R", "box", "check_kernel_id", "grid",
+__all__ = ["FIVEBAR", "KERNELS", "KERNEL_IDS", "RPR3", "SERIAL2R", "box", "check_kernel_id", "grid",
            "layer_point", "layer_prepare", "omega_all", "point", "prepare", "reject", "span"]
 
-KERNEL_IDS = (RPR3, SERIAL2R)  # each has a branch in every switch below
+KERNEL_IDS = (RPR3, SERIAL2R, FIVEBAR)  # each has a branch in every switch below
 KERNELS = ("prepare", "reject", "span", "point", "omega_all", "box", "grid")
 
 
@@ -75,6 +76,8 @@ def prepare(kind, params, phis):
         return _rpr3.map_prepare(params, phis)
     if kind == SERIAL2R:
         return _serial2r.map_prepare(params, phis)
+    if kind == FIVEBAR:
+        return _fivebar.map_prepare(params, phis)
     return np.zeros((phis.shape[0], 1))
 
 
@@ -84,6 +87,8 @@ def reject(kind, params, table, x, y):
         return _rpr3.map_reject(params, table, x, y)
     if kind == SERIAL2R:
         return _serial2r.map_reject(params, table, x, y)
+    if kind == FIVEBAR:
+        return _fivebar.map_reject(params, table, x, y)
     return True
 
 
@@ -93,6 +98,8 @@ def span(kind, params, table, y):
         return _rpr3.map_span(params, table, y)
     if kind == SERIAL2R:
         return _serial2r.map_span(params, table, y)
+    if kind == FIVEBAR:
+        return _fivebar.map_span(params, table, y)
     return 1.0, 0.0
 
 
@@ -102,6 +109,8 @@ def point(kind, params, table, j, x, y, phi):
         return _rpr3.map_point(params, table, j, x, y, phi)
     if kind == SERIAL2R:
         return _serial2r.map_point(params, table, j, x, y, phi)
+    if kind == FIVEBAR:
+        return _fivebar.map_point(params, table, j, x, y, phi)
     return False, 0.0
 
 
@@ -111,6 +120,8 @@ def box(kind, params):
         return _rpr3.map_box(params)
     if kind == SERIAL2R:
         return _serial2r.map_box(params)
+    if kind == FIVEBAR:
+        return _fivebar.map_box(params)
     return 0.0, -1.0, 0.0, -1.0
 
 
@@ -120,6 +131,8 @@ def grid(kind, params):
         return _rpr3.map_grid(params)
     if kind == SERIAL2R:
         return _serial2r.map_grid(params)
+    if kind == FIVEBAR:
+        return _fivebar.map_grid(params)
     return 0.0, 0.0, 0.0
 
 
@@ -129,6 +142,8 @@ def omega_all(kind, params, table, k0, n, x, y, out):
         return _rpr3.map_omega_all(params, table, k0, n, x, y, out)
     if kind == SERIAL2R:
         return _serial2r.map_omega_all(params, table, k0, n, x, y, out)
+    if kind == FIVEBAR:
+        return _fivebar.map_omega_all(params, table, k0, n, x, y, out)
     return False
 
 
@@ -146,6 +161,12 @@ def layer_prepare(kind, layer, params, args, consts):
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning_prepare(params, args, consts)
         return False
+    if kind == FIVEBAR:
+        if layer == DET_J:
+            return _fivebar.layer_det_j_prepare(params, args, consts)
+        if layer == CONDITIONING:
+            return _fivebar.layer_conditioning_prepare(params, args, consts)
+        return False
     return False
 
 
@@ -162,5 +183,11 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
             return _serial2r.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
+        return math.nan
+    if kind == FIVEBAR:
+        if layer == DET_J:
+            return _fivebar.layer_det_j(params, table, consts, j, x, y, phi)
+        if layer == CONDITIONING:
+            return _fivebar.layer_conditioning(params, table, consts, j, x, y, phi)
         return math.nan
     return math.nan

@@ -2,3 +2,4 @@
 
 RPR3 = 0
 SERIAL2R = 1
+FIVEBAR = 2

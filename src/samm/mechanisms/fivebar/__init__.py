@@ -1,0 +1,456 @@
+"""The five-bar pantograph: two base motors, two legs meeting at the handle (2 DOF).
+
+Frame (the one of Haply's pantograph software, so numbers compare directly [1]_): the motors'
+axes are at ``O1 = (0, 0)`` and ``O2 = (d, 0)``; the motor angles ``q1``, ``q2`` are measured
+counterclockwise from +x; the proximal links ``l1``, ``l2`` end at the elbows
+``A_i = O_i + l_i (cos q_i, sin q_i)``; the distal links ``L1``, ``L2`` join the elbows to the
+handle ``P = (x, y)``, so ``|P - A_i| = L_i``.
+
+Implicit model. Differentiating the two loop constraints ``|P - A_i|^2 = L_i^2`` gives
+``A xdot = B qdot`` with ``u_i = P - A_i`` and::
+
+    A = [[u1x, u1y], [u2x, u2y]]                          det A = u1 x u2
+    B = diag(b1, b2),  b_i = (A_i - O_i) x (P - A_i)       det B = b1 b2
+
+(``x`` the planar cross product). ``b_i = 0`` when leg i is straight or folded: a type-1
+(serial) singularity, where the handle loses a direction of motion. ``det A = 0`` when the
+distal links are aligned: a type-2 (parallel) singularity, where the motors lose control of a
+direction of the handle. Away from both, ``J = dx/dq = A^-1 B`` and
+
+    det J = det B / det A
+
+is the manipulability the maps use: the handle area swept per unit area of motor angles
+(length² per rad²), the analogue of the thesis's omega. It tends to 0 at a type-1 singularity
+and to infinity at a type-2 one. Statics: ``tau = J^T f`` for a handle force ``f``.
+
+Modes. Each leg reaches a handle location with its elbow on either side of the line ``O_i P``:
+the *working mode* is the pair of signs ``(sign b1, sign b2)``, written ``"-+"`` (the default:
+the left elbow out to the left, the right one out to the right, for a handle above the base),
+``"+-"``, ``"++"`` or ``"--"``. For given motor angles the handle lies on either side of the
+line ``A1 A2``: the *assembly mode* is ``sign det A`` (``"+"``, the default, is the handle
+above the elbows in the default working mode). A design uses one working and one assembly
+mode; the maps count a location usable only where that pair reaches it, with
+``sign(det A) |det A| >= min_transmission L1 L2`` (the sine of the angle between the distal
+links, dimensionless: the type-2 margin); the workspace threshold T on ``|det J|`` then keeps
+the map away from the type-1 singularities, where ``det J -> 0``.
+
+Design variables ``d``, ``l1``, ``l2``, ``L1``, ``L2`` (design space ``"grid"``). The
+functions below check that they are given a :class:`FiveBar`
+(:class:`~samm.errors.MechanismTypeError` otherwise).
+
+References
+----------
+.. [1] Haply Robotics, ``UnityHAPI``, ``Assets/Plugins/Haptics/Mechanisms/Pantagraph.cs``
+   (github.com/HaplyHaptics/UnityHAPI, commit aba052b): bases at (0, 0) and (d, 0), angles
+   counterclockwise from +x, the handle taken as the upper circle intersection.
+.. [2] G. Campion, Q. Wang and V. Hayward, "The Pantograph Mk-II: a haptic instrument",
+   IROS 2005 (the implicit model of the five-bar).
+
+Examples
+--------
+>>> bar = FiveBar(d=0.038, l1=0.07, l2=0.07, L1=0.09, L2=0.09)
+>>> q = bar.ik([0.019, 0.1])
+>>> np.allclose(bar.fk(q).poses[0], [0.019, 0.1])
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import ClassVar
+
+import numpy as np
+
+from ..._checks import finite_number, positive_number
+from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
+from .._ids import FIVEBAR
+from ..base import (
+    LENGTH,
+    Actuator,
+    Coordinate,
+    DesignVariable,
+    Drawing,
+    MechanismBase,
+    Solutions,
+    TableKey,
+    VariableGroup,
+    require_instance,
+)
+
+__all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "FiveBar", "forward_kinematics",
+           "implicit_jacobians", "inverse_kinematics", "jacobian", "manipulability"]
+
+WORKING_MODES = ("-+", "+-", "++", "--")
+ASSEMBLY_MODES = ("+", "-")
+_KEYS = ("type", "d", "l1", "l2", "L1", "L2", "working_mode", "assembly_mode",
+         "min_transmission")
+_LENGTHS = ("d", "l1", "l2", "L1", "L2")
+
+
+def _require(bar, what: str) -> None:
+    require_instance(bar, FiveBar, what, "a five-bar pantograph (samm.mechanisms.fivebar.FiveBar)")
+
+
+def _signs(mode: str) -> tuple[float, float]:
+    return (1.0 if mode[0] == "+" else -1.0, 1.0 if mode[1] == "+" else -1.0)
+
+
+def _as_point(pose) -> np.ndarray:
+    p = np.asarray(pose, dtype=np.float64)
+    if p.shape != (2,):
+        raise ValueError(f"pose must have shape (2,) as (x, y); got shape {p.shape}")
+    return p
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+@dataclass(frozen=True, kw_only=True)
+class FiveBar(MechanismBase):
+    """Geometry of a five-bar pantograph (frame and modes: see the module docstring).
+
+    Parameters
+    ----------
+    d : float
+        Distance between the motors' axes (>= 0; 0 puts both motors on one axis).
+    l1, l2 : float
+        Proximal links (> 0), motor to elbow.
+    L1, L2 : float
+        Distal links (> 0), elbow to handle.
+    working_mode : {"-+", "+-", "++", "--"}, default "-+"
+        The signs of (b1, b2), each leg's elbow side.
+    assembly_mode : {"+", "-"}, default "+"
+        The sign of det A.
+    min_transmission : float, default 0.1
+        The least ``|sin|`` of the angle between the distal links where the maps count a
+        location usable (the type-2 margin), in [0, 1).
+    """
+
+    d: float
+    l1: float
+    l2: float
+    L1: float
+    L2: float
+    working_mode: str = "-+"
+    assembly_mode: str = "+"
+    min_transmission: float = 0.1
+    type: str = field(default="fivebar", init=False, repr=False)
+    det_j_length_power: ClassVar[int] = 2
+    """det J = det B / det A is a length² (per rad²)."""
+
+    variables = (DesignVariable("d", LENGTH, "d", "distance between the motors", "d", None, 0),
+                 DesignVariable("l1", LENGTH, "l1", "proximal link 1", "l1", None, 1),
+                 DesignVariable("l2", LENGTH, "l2", "proximal link 2", "l2", None, 2),
+                 DesignVariable("L1", LENGTH, "L1", "distal link 1", "L1", None, 3),
+                 DesignVariable("L2", LENGTH, "L2", "distal link 2", "L2", None, 4))
+    table_keys = (TableKey("type", "choice", "type"),
+                  TableKey("d", LENGTH, "distance between the motors, d"),
+                  TableKey("l1", LENGTH, "proximal link 1, l1"),
+                  TableKey("l2", LENGTH, "proximal link 2, l2"),
+                  TableKey("L1", LENGTH, "distal link 1, L1"),
+                  TableKey("L2", LENGTH, "distal link 2, L2"),
+                  TableKey("working_mode", "choice", "working mode (signs of b1, b2)"),
+                  TableKey("assembly_mode", "choice", "assembly mode (sign of det A)"),
+                  TableKey("min_transmission", "dimensionless",
+                           "type-2 margin, least |sin| between the distal links"))
+    key_groups = (VariableGroup("d", ("d",), "distance between the motors"),
+                  VariableGroup("l", ("l1", "l2"), "proximal links"),
+                  VariableGroup("L", ("L1", "L2"), "distal links"))
+    default_space = "grid"
+    pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH))
+    actuators = (Actuator("q1", "revolute"), Actuator("q2", "revolute"))
+    wrench = (Coordinate("fx", "force"), Coordinate("fy", "force"))
+    jacobian_doc = "xdot = J qdot, J = A^-1 B; columns per radian"
+    jacobian_units = "columns: d(x, y)/dq1, d(x, y)/dq2 per radian"
+
+    def __post_init__(self):
+        for key in ("l1", "l2", "L1", "L2"):
+            object.__setattr__(self, key, positive_number(key, getattr(self, key)))
+        d = finite_number("d", self.d)
+        if d < 0:
+            raise ConfigError("d", self.d, "must be >= 0")
+        object.__setattr__(self, "d", d)
+        if self.working_mode not in WORKING_MODES:
+            raise ConfigError("working_mode", self.working_mode,
+                              f"must be one of {', '.join(map(repr, WORKING_MODES))}")
+        if self.assembly_mode not in ASSEMBLY_MODES:
+            raise ConfigError("assembly_mode", self.assembly_mode, 'must be "+" or "-"')
+        t = finite_number("min_transmission", self.min_transmission)
+        if not 0.0 <= t < 1.0:
+            raise ConfigError("min_transmission", self.min_transmission, "must lie in [0, 1)")
+        object.__setattr__(self, "min_transmission", t)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, object]) -> FiveBar:
+        """Build a pantograph from a ``[mechanism]`` table with ``type = "fivebar"``."""
+        for key in table:
+            if key not in _KEYS:
+                raise ConfigError(key, table[key], f"unknown key (known keys: {', '.join(_KEYS)})")
+        for key in _LENGTHS:
+            if key not in table:
+                raise ConfigError(key, None, "is required")
+        return cls(**{k: v for k, v in table.items() if k != "type"})
+
+    def to_table(self) -> dict[str, object]:
+        """The pantograph as a ``[mechanism]`` table."""
+        return {"type": "fivebar", "d": self.d, "l1": self.l1, "l2": self.l2, "L1": self.L1,
+                "L2": self.L2, "working_mode": self.working_mode,
+                "assembly_mode": self.assembly_mode, "min_transmission": self.min_transmission}
+
+    @cached_property
+    def params(self) -> np.ndarray:
+        """Kernel parameters: (d, l1, l2, L1, L2, s1, s2, sa, min_transmission)."""
+        s1, s2 = _signs(self.working_mode)
+        sa = 1.0 if self.assembly_mode == "+" else -1.0
+        p = np.array([self.d, self.l1, self.l2, self.L1, self.L2, s1, s2, sa,
+                      self.min_transmission])
+        p.flags.writeable = False
+        return p
+
+    def _box(self) -> tuple[float, float, float, float]:
+        ra, rb = self.l1 + self.L1, self.l2 + self.L2
+        h = min(ra, rb)
+        return max(-ra, self.d - rb), min(ra, self.d + rb), -h, h
+
+    def grid_center(self) -> tuple[float, float]:
+        """The middle of the region both legs reach, on the base line."""
+        x0, x1, _, _ = self._box()
+        return (0.5 * (x0 + x1), 0.0) if x1 >= x0 else (0.5 * self.d, 0.0)
+
+    def grid_half_width(self) -> float:
+        """Half the larger side of the box both legs reach."""
+        x0, x1, _, y1 = self._box()
+        return max(0.5 * (x1 - x0), y1) if x1 >= x0 else 0.0
+
+    @property
+    def kernel_id(self) -> int:
+        """Index of this mechanism's map kernels in :mod:`samm.mechanisms._dispatch`."""
+        return FIVEBAR
+
+    def _usable(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(usable, q) at handle points (..., 2) in the design's modes (NumPy)."""
+        q = inverse_kinematics(self, points, self.working_mode)
+        ok = np.all(np.isfinite(q), axis=-1)
+        q0 = np.where(ok[..., None], q, 0.0)
+        a, _ = implicit_jacobians(self, np.where(ok[..., None], points, 0.0), q0)
+        det_a = np.linalg.det(a)
+        sa = 1.0 if self.assembly_mode == "+" else -1.0
+        ok &= (sa * det_a > 0) & (sa * det_a >= self.min_transmission * self.L1 * self.L2)
+        return ok, q0
+
+    def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
+        """Plain NumPy pointwise kernel: (usable, det J) at poses (..., >= 2); phi ignored."""
+        pts = np.asarray(poses, dtype=np.float64)[..., :2]
+        ok, q = self._usable(pts)
+        w = manipulability(self, np.where(ok[..., None], pts, 0.0), q)
+        return ok, np.where(ok, w, 0.0)
+
+    def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
+                   ) -> np.ndarray:
+        """Plain NumPy per-pose value of map layer ``name`` at the handle locations
+        ``poses[..., :2]`` (NaN where not usable): the reference of the layer kernels."""
+        pts = np.asarray(poses, dtype=np.float64)[..., :2]
+        ok, q = self._usable(pts)
+        p0 = np.where(ok[..., None], pts, 0.0)
+        j = jacobian(self, p0, np.where(ok[..., None], q, 0.3))
+        if name == "det_j":
+            value = np.linalg.det(j)
+        elif name == "conditioning":
+            s = np.linalg.svd(j, compute_uv=False)
+            value = s[..., -1] / s[..., 0]
+        else:
+            raise ValueError(f"layer {name!r}: the five-bar pantograph has no such layer")
+        return np.where(ok, value, np.nan)
+
+    def drawing(self, pose) -> Drawing:
+        """Motors, legs and handle at the point ``pose[:2]`` (the design's working mode)."""
+        p = np.asarray(pose, dtype=np.float64)[:2]
+        q = inverse_kinematics(self, p, self.working_mode)
+        e = _elbows(self, q)
+        o = np.array([[0.0, 0.0], [self.d, 0.0]])
+        return Drawing(bases=o, links=[np.array([o[0], e[0]]), np.array([e[0], p]),
+                                       np.array([o[1], e[1]]), np.array([e[1], p])],
+                       body=np.zeros((0, 2)), handle=p.copy(), label="legs",
+                       base_labels=("O1", "O2"))
+
+    @classmethod
+    def invalid(cls, params: np.ndarray) -> np.ndarray:
+        """Packed designs that are not a valid pantograph (a link not positive, d < 0)."""
+        p = np.asarray(params, dtype=np.float64)
+        with np.errstate(invalid="ignore"):
+            return super().invalid(p) | (p[:, 0] < 0) | np.any(p[:, 1:5] <= 0, axis=1)
+
+    def describe(self, unit: str = "") -> str:
+        """``d=0.038, l=(0.07, 0.07), L=(0.09, 0.09) m, modes -+/+``."""
+        u = f" {unit}" if unit else ""
+        return (f"d={self.d:g}, l=({self.l1:g}, {self.l2:g}), L=({self.L1:g}, {self.L2:g}){u},"
+                f" modes {self.working_mode}/{self.assembly_mode}")
+
+    # -- kinematics ------------------------------------------------------------------------
+    def _q(self, pose) -> np.ndarray:
+        p = _as_point(pose)
+        q = inverse_kinematics(self, p, self.working_mode)
+        if not np.all(np.isfinite(q)):
+            raise UnreachablePoseError(
+                f"point ({p[0]:g}, {p[1]:g}) is out of the pantograph's reach (leg i reaches"
+                " distances from its motor in [|l_i - L_i|, l_i + L_i])")
+        return q
+
+    def ik(self, pose) -> np.ndarray:
+        """Motor angles (q1, q2) reaching (x, y) in the design's working mode; NaN if out of
+        reach."""
+        return inverse_kinematics(self, _as_point(pose), self.working_mode)
+
+    def actuators_within_limits(self, values) -> np.ndarray:
+        """The motors have no limits: True for every finite angle."""
+        return np.isfinite(np.asarray(values, dtype=np.float64))
+
+    def fk(self, values) -> Solutions:
+        """Both assembly modes of motor angles (q1, q2) (0, 1 or 2 handle points), each with
+        its det J; the design's assembly mode first."""
+        q = np.asarray(values, dtype=np.float64)
+        if q.shape != (2,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"motor angles must be 2 finite values; got {q.tolist()}")
+        pts = forward_kinematics(self, q)
+        keep = np.all(np.isfinite(pts), axis=-1)
+        pts = pts[keep]
+        if self.assembly_mode == "-":
+            pts = pts[::-1]
+        det = np.array([manipulability(self, p, q) for p in pts]).reshape(-1)
+        return Solutions(pts.reshape(-1, 2), det)
+
+    def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
+        """The handle point of motor angles nearest ``previous_pose``; status 1 (and the
+        previous pose) where the legs cannot be assembled."""
+        sol = self.fk(values)
+        prev = _as_point(np.asarray(previous_pose, dtype=np.float64)[:2])
+        if len(sol) == 0:
+            return prev.copy(), 1
+        k = int(np.argmin(np.linalg.norm(sol.poses - prev, axis=1)))
+        return sol.poses[k], 0
+
+    def jacobian_at(self, pose) -> np.ndarray:
+        """J = dx/dq = A^-1 B at the point (x, y), in the design's working mode."""
+        p = _as_point(pose)
+        return jacobian(self, p, self._q(p))
+
+    def det_j_at(self, pose) -> float:
+        """det J = det B / det A at the point (x, y), in the design's working mode."""
+        p = _as_point(pose)
+        return float(manipulability(self, p, self._q(p)))
+
+    def _checked_jacobian(self, pose) -> np.ndarray:
+        p = _as_point(pose)
+        q = self._q(p)
+        a, b = implicit_jacobians(self, p, q)
+        det_a, det_b = float(np.linalg.det(a)), float(np.linalg.det(b))
+        scale = (self.L1 * self.L2) * max(self.l1, self.l2, self.L1, self.L2) ** 2
+        if not abs(det_b) > 1e-12 * scale:
+            raise SingularPoseError(
+                f"point ({p[0]:g}, {p[1]:g}) is a type-1 singularity (det B = {det_b:.3g}: a leg"
+                " is straight or folded): the torques cannot balance every handle force there")
+        if not abs(det_a) > 1e-12 * self.L1 * self.L2:
+            raise SingularPoseError(
+                f"point ({p[0]:g}, {p[1]:g}) is a type-2 singularity (det A = {det_a:.3g}: the"
+                " distal links are aligned)")
+        return np.linalg.solve(a, b)
+
+    def wrench_from_forces(self, pose, forces) -> np.ndarray:
+        """The handle force ``f = J^-T tau`` that motor torques ``tau`` hold in balance."""
+        j = self._checked_jacobian(pose)
+        tau = np.asarray(forces, dtype=np.float64)
+        if tau.shape != (2,):
+            raise ValueError(f"torques must have shape (2,); got shape {tau.shape}")
+        return np.linalg.solve(j.T, tau)
+
+    def forces_for_wrench(self, pose, wrench) -> np.ndarray:
+        """The motor torques ``tau = J^T f`` that render the handle force ``f = (fx, fy)``."""
+        j = self.jacobian_at(pose)
+        f = np.asarray(wrench, dtype=np.float64)
+        if f.shape != (2,):
+            raise ValueError(f"force must have shape (2,); got shape {f.shape}")
+        return j.T @ f
+
+
+def _elbows(bar: FiveBar, q) -> np.ndarray:
+    """Elbows A1, A2 of motor angles q (..., 2) -> (..., 2, 2)."""
+    q = np.asarray(q, dtype=np.float64)
+    a1 = np.stack([bar.l1 * np.cos(q[..., 0]), bar.l1 * np.sin(q[..., 0])], axis=-1)
+    a2 = np.stack([bar.d + bar.l2 * np.cos(q[..., 1]), bar.l2 * np.sin(q[..., 1])], axis=-1)
+    return np.stack([a1, a2], axis=-2)
+
+
+def inverse_kinematics(bar: FiveBar, point, working_mode: str | None = None) -> np.ndarray:
+    """Motor angles (..., 2) placing the handle at ``point`` (..., 2) in ``working_mode``
+    (default: the design's); NaN where a leg cannot reach. Angles in (-pi, pi]."""
+    _require(bar, "inverse_kinematics")
+    mode = bar.working_mode if working_mode is None else working_mode
+    if mode not in WORKING_MODES:
+        raise ConfigError("working_mode", mode,
+                          f"must be one of {', '.join(map(repr, WORKING_MODES))}")
+    s = _signs(mode)
+    p = np.asarray(point, dtype=np.float64)
+    out = []
+    for ox, lp, ld, si in ((0.0, bar.l1, bar.L1, s[0]), (bar.d, bar.l2, bar.L2, s[1])):
+        px, py = p[..., 0] - ox, p[..., 1]
+        r = np.hypot(px, py)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = (lp * lp + r * r - ld * ld) / (2.0 * lp * r)
+            gamma = np.arccos(c)  # NaN out of reach
+        # b_i = l r sin(beta - q): working mode s puts the elbow at q = beta - s gamma
+        q = np.arctan2(py, px) - si * gamma
+        out.append(np.arctan2(np.sin(q), np.cos(q)))
+    return np.stack(out, axis=-1)
+
+
+def forward_kinematics(bar: FiveBar, q) -> np.ndarray:
+    """Both handle points of motor angles ``q`` (..., 2) -> (..., 2, 2): index 0 with det A > 0
+    (assembly mode "+"), 1 with det A < 0; NaN where the legs cannot be assembled."""
+    _require(bar, "forward_kinematics")
+    e = _elbows(bar, q)
+    a1, a2 = e[..., 0, :], e[..., 1, :]
+    v = a2 - a1
+    dist = np.hypot(v[..., 0], v[..., 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        along = (bar.L1**2 - bar.L2**2 + dist**2) / (2.0 * dist)
+        h = np.sqrt(bar.L1**2 - along**2)  # NaN where the circles do not meet
+        ux, uy = v[..., 0] / dist, v[..., 1] / dist
+    mid = a1 + along[..., None] * np.stack([ux, uy], axis=-1)
+    normal = np.stack([-uy, ux], axis=-1)
+    # det A = (P - A1) x (P - A2) = (A2 - A1) x (P - A1) ... > 0 with P on the left of A1->A2
+    plus = mid + h[..., None] * normal
+    minus = mid - h[..., None] * normal
+    return np.stack([plus, minus], axis=-2)
+
+
+def implicit_jacobians(bar: FiveBar, point, q) -> tuple[np.ndarray, np.ndarray]:
+    """A and B of the implicit model ``A xdot = B qdot`` at handle ``point`` (..., 2) and motor
+    angles ``q`` (..., 2): each ndarray of shape (..., 2, 2), B diagonal."""
+    _require(bar, "implicit_jacobians")
+    p = np.asarray(point, dtype=np.float64)
+    e = _elbows(bar, q)
+    o = np.array([[0.0, 0.0], [bar.d, 0.0]])
+    u = p[..., None, :] - e  # u_i = P - A_i
+    b = _cross(e - o, u)  # b_i = (A_i - O_i) x (P - A_i)
+    bm = np.zeros((*b.shape[:-1], 2, 2))
+    bm[..., 0, 0] = b[..., 0]
+    bm[..., 1, 1] = b[..., 1]
+    return u, bm
+
+
+def jacobian(bar: FiveBar, point, q) -> np.ndarray:
+    """J = dx/dq = A^-1 B (..., 2, 2) at handle ``point`` and motor angles ``q``."""
+    _require(bar, "jacobian")
+    a, b = implicit_jacobians(bar, point, q)
+    return np.linalg.solve(a, b)
+
+
+def manipulability(bar: FiveBar, point, q) -> np.ndarray:
+    """det J = det B / det A at handle ``point`` (..., 2) and motor angles ``q`` (..., 2)."""
+    _require(bar, "manipulability")
+    a, b = implicit_jacobians(bar, point, q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return b[..., 0, 0] * b[..., 1, 1] / _cross(a[..., 0, :], a[..., 1, :])
