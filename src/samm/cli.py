@@ -99,7 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
                 " 2R arm: joint angles in degrees, one pose), with its det J. Actuator limits"
                 " are reported, not applied.")
     _add_study_args(p)
-    p.add_argument("--lengths", "--joints", dest="actuators", nargs="+", required=True,
+    p.add_argument("--lengths", "--joints", "--actuators", dest="actuators", nargs="+",
+                   required=True,
                    metavar="V", help="actuator values, one per actuator (lengths of prismatic"
                                      " actuators, angles in degrees of revolute ones)")
     p.set_defaults(run=_run_fk)
@@ -402,7 +403,9 @@ def _run_fk(args) -> int:
         sol = mech.fk(q)
     except ValueError as exc:  # lengths out of range, or an architecturally singular design
         raise UsageError(f"samm fk: error: {exc}") from None
-    solutions = [{**_pose_json(mech, p), "det_j": float(w)}
+    modes = getattr(mech, "solution_modes", None)  # a mechanism's mode names, if it has them
+    solutions = [{**_pose_json(mech, p), "det_j": float(w),
+                  **(modes(q, p) if modes is not None else {})}
                  for p, w in zip(sol.poses, sol.det_j, strict=True)]
     inside = bool(np.all(mech.actuators_within_limits(q)))
     payload = {_actuators_key(mech): list(values), "within_limits": inside,
@@ -417,7 +420,8 @@ def _run_fk(args) -> int:
         heads = [f"{c.name} (deg)" if c.dimension == "angle" else c.name for c in mech.pose]
         lines.append(f"  {'#':>2}  " + " ".join(f"{h:>12}" for h in [*heads, "det J"]))
         for i, s in enumerate(solutions, 1):
-            lines.append(f"  {i:>2}  " + " ".join(f"{v:12.6f}" for v in s.values()))
+            lines.append(f"  {i:>2}  " + " ".join(
+                f"{v:12.6f}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()))
     _emit(args, payload, "\n".join(lines))
     return 0
 

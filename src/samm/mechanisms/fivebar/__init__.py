@@ -322,6 +322,14 @@ class FiveBar(MechanismBase):
         det = np.array([manipulability(self, p, q) for p in pts]).reshape(-1)
         return Solutions(pts.reshape(-1, 2), det)
 
+    def solution_modes(self, values, pose) -> dict[str, str]:
+        """The working and assembly modes of the handle point ``pose`` at motor angles
+        ``values`` (for the command line's FK output)."""
+        p = _as_point(np.asarray(pose, dtype=np.float64)[:2])
+        a, b = implicit_jacobians(self, p, np.asarray(values, dtype=np.float64))
+        w = "".join("+" if b[i, i] > 0 else "-" for i in range(2))
+        return {"working_mode": w, "assembly_mode": "+" if np.linalg.det(a) > 0 else "-"}
+
     def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
         """The handle point of motor angles nearest ``previous_pose``; status 1 (and the
         previous pose) where the legs cannot be assembled."""
