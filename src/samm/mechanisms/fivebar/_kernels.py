@@ -57,10 +57,16 @@ def _pose(params, x, y):
 
 @jit
 def map_reject(params, table, x, y):
-    r1 = math.hypot(x, y)
-    r2 = math.hypot(x - params[0], y)
-    return (r1 > params[1] + params[3] or r1 < abs(params[1] - params[3])
-            or r2 > params[2] + params[4] or r2 < abs(params[2] - params[4]))
+    """Out of a leg's annulus |l - L| <= r <= l + L (squared distances: no square root)."""
+    y2 = y * y
+    s1 = x * x + y2
+    u = x - params[0]
+    s2 = u * u + y2
+    o1 = params[1] + params[3]
+    i1 = params[1] - params[3]
+    o2 = params[2] + params[4]
+    i2 = params[2] - params[4]
+    return s1 > o1 * o1 or s1 < i1 * i1 or s2 > o2 * o2 or s2 < i2 * i2
 
 
 @jit
