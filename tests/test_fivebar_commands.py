@@ -132,3 +132,16 @@ def test_explore_the_pantograph_run(run_dir):
     assert png.status_code == 200
     assert png.content.startswith(b"\x89PNG")
     assert math.isfinite(design["variables"]["d"])
+
+
+@pytest.mark.slow
+def test_the_dask_path_gives_the_serial_rows(tmp_path):
+    pytest.importorskip("distributed")
+    from samm.sweep import run_sweep
+
+    study = load_study(preset="haply-2diy")
+    serial = run_sweep(study, tmp_path / "serial", chunk_size=8, progress=False)
+    dask = run_sweep(study, tmp_path / "dask", chunk_size=8, progress=False, workers=2)
+    table = pq.read_table(dask.candidates)
+    assert table.num_rows == 27
+    assert table.equals(pq.read_table(serial.candidates))
