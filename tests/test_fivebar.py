@@ -328,3 +328,22 @@ def test_phi_range_map_matches_the_reference():
     iy = int(np.argmin(np.abs(fast.ys - 0.1)))
     x, y = fast.xs[ix], fast.ys[iy]
     assert fast.values[iy, ix] == pytest.approx(bar.det_j_at([x, y]), rel=1e-9)
+
+
+def test_the_symmetric_design_space():
+    from samm.config import load_study
+    from samm.designs import design_space
+
+    study = load_study(preset="haply-2diy", overrides=[
+        "design.space='symmetric'", "design.vary={}", "design.d_max=0.02", "design.l_step=0.015",
+        "design.L_min=0.07", "design.L_max=0.08"])
+    space = design_space(study)
+    assert space.names == ("d", "l1", "l2", "L1", "L2")
+    rows = {tuple(r) for r in space.values.tolist()}
+    expected = {(d, lp, lp, ld, ld) for d in (0.0, 0.01, 0.02) for lp in (0.04, 0.055, 0.07)
+                for ld in (0.07, 0.08)}
+    assert rows == expected
+    assert len(space) == 18
+    bar = space.mechanism(5)
+    assert bar.l1 == bar.l2
+    assert bar.L1 == bar.L2

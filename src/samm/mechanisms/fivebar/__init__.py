@@ -34,7 +34,8 @@ mode; the maps count a location usable only where that pair reaches it, with
 links, dimensionless: the type-2 margin); the workspace threshold T on ``|det J|`` then keeps
 the map away from the type-1 singularities, where ``det J -> 0``.
 
-Design variables ``d``, ``l1``, ``l2``, ``L1``, ``L2`` (design space ``"grid"``). The
+Design variables ``d``, ``l1``, ``l2``, ``L1``, ``L2``: design space ``"grid"`` (any of them
+varied independently: asymmetric designs) or ``"symmetric"`` (``l1 = l2``, ``L1 = L2``). The
 functions below check that they are given a :class:`FiveBar`
 (:class:`~samm.errors.MechanismTypeError` otherwise).
 
@@ -73,13 +74,16 @@ from ..base import (
     DesignVariable,
     Drawing,
     MechanismBase,
+    NamedSpace,
     Solutions,
+    SpaceOption,
     TableKey,
     VariableGroup,
+    clean_grid,
     require_instance,
 )
 
-__all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "FiveBar", "forward_kinematics",
+__all__ = ["ASSEMBLY_MODES", "SYMMETRIC_SPACE", "WORKING_MODES", "FiveBar", "forward_kinematics",
            "implicit_jacobians", "inverse_kinematics", "jacobian", "manipulability"]
 
 WORKING_MODES = ("-+", "+-", "++", "--")
@@ -87,6 +91,45 @@ ASSEMBLY_MODES = ("+", "-")
 _KEYS = ("type", "d", "l1", "l2", "L1", "L2", "working_mode", "assembly_mode",
          "min_transmission")
 _LENGTHS = ("d", "l1", "l2", "L1", "L2")
+
+
+def _axis(lo: float, hi: float, step: float) -> np.ndarray:
+    n = max(0, int(np.floor((hi - lo) / step + 1e-9))) + 1
+    return clean_grid(lo + step * np.arange(n), step)
+
+
+def _symmetric_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
+    return [_axis(0.0, options["d_max"], options["d_step"]),
+            _axis(options["l_min"], options["l_max"], options["l_step"]),
+            _axis(options["L_min"], options["L_max"], options["L_step"])]
+
+
+def _symmetric_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
+    n = int(np.prod([len(a) for a in _symmetric_axes(mech, options)]))
+    return n, n
+
+
+def _symmetric(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
+    """d from 0 to d_max, l1 = l2 = l and L1 = L2 = L on their grids (d outer, L inner)."""
+    d, lp, ld = (g.ravel() for g in np.meshgrid(*_symmetric_axes(mech, options), indexing="ij"))
+    return ("d", "l1", "l2", "L1", "L2"), [d, lp, lp.copy(), ld, ld.copy()]
+
+
+SYMMETRIC_SPACE = NamedSpace(
+    name="symmetric",
+    doc="symmetric pantographs: d in [0, d_max], l1 = l2 = l and L1 = L2 = L on grids",
+    options=(SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
+             SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
+             SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
+             SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
+             SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
+             SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
+             SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
+             SpaceOption("L_step", 0.01, LENGTH, "distal link step")),
+    sets=("d", "l1", "l2", "L1", "L2"),
+    enumerate=_symmetric,
+    count=_symmetric_count,
+)
 
 
 def _require(bar, what: str) -> None:
@@ -159,6 +202,7 @@ class FiveBar(MechanismBase):
     key_groups = (VariableGroup("d", ("d",), "distance between the motors"),
                   VariableGroup("l", ("l1", "l2"), "proximal links"),
                   VariableGroup("L", ("L1", "L2"), "distal links"))
+    spaces = (SYMMETRIC_SPACE,)
     default_space = "grid"
     pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH))
     actuators = (Actuator("q1", "revolute"), Actuator("q2", "revolute"))
