@@ -26,6 +26,7 @@ from samm.evaluation import evaluate
 from samm.maps import layers as registry
 from samm.mechanisms import _dispatch, statics
 from samm.mechanisms import _layer_ids as ids
+from samm.mechanisms.fivebar import FiveBar
 from samm.mechanisms.rpr3 import Rpr3, plate_joints
 from samm.mechanisms.serial2r import Serial2R
 from samm.mechanisms.serial2r import forward_kinematics as fk2r
@@ -70,6 +71,11 @@ def poses_of(mech, rng, n):
             theta = [rng.uniform(-np.pi, np.pi), rng.uniform(0.2, np.pi - 0.2)]
             out.append([*fk2r(mech, np.array(theta)), 0.0])
             continue
+        if isinstance(mech, FiveBar):  # usable in its modes (det J finite there)
+            xy = rng.uniform([-0.06, -0.02], [0.08, 0.13])
+            if np.isfinite(mech.pose_layer("det_j", xy[None])[0]):
+                out.append([*xy, 0.0])
+            continue
         pose = np.array([*rng.uniform(-4, 6, 2), rng.uniform(-np.pi, np.pi)])
         ok, w = mech.reachable_manipulability(pose)
         if ok and abs(w) > 1e-2:
@@ -80,7 +86,8 @@ def poses_of(mech, rng, n):
 def mechanisms():
     return [rpr3(), Rpr3(base_q=(7.0, 1.0), base_r=(3.0, 6.0), h1=1.5, h2=2.5, beta=1.1,
                          d_min=1.0, d_max=12.0),
-            Serial2R(a1=2.0, a2=1.5), Serial2R(a1=1.0, a2=1.0, elbow="down")]
+            Serial2R(a1=2.0, a2=1.5), Serial2R(a1=1.0, a2=1.0, elbow="down"),
+            load_study(preset="haply-2diy").mechanism]  # the five-bar of the Haply 2DIY
 
 
 def wrench_matrix(mech, pose):
@@ -106,7 +113,7 @@ def lp_max_force(mech, pose, u, lo, hi):
 # --------------------------------------------------------------------------------------------
 # Per pose: kernels, references, the LP
 # --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("mi", range(4))
+@pytest.mark.parametrize("mi", range(5))
 def test_force_kernel_matches_both_numpy_references(mi):
     mech = mechanisms()[mi]
     rng = np.random.default_rng(40 + mi)
@@ -120,7 +127,7 @@ def test_force_kernel_matches_both_numpy_references(mi):
         assert np.all(got > 0)
 
 
-@pytest.mark.parametrize("mi", range(4))
+@pytest.mark.parametrize("mi", range(5))
 def test_isotropic_force_and_per_direction_maximum_agree_with_an_lp(mi):
     mech = mechanisms()[mi]
     rng = np.random.default_rng(80 + mi)
@@ -187,7 +194,7 @@ def test_isotropic_serial_arm_gives_limit_over_a2():
                 np.full(4, math.sqrt(2) * limit / a2), rel=1e-12)
 
 
-@pytest.mark.parametrize("mi", range(4))
+@pytest.mark.parametrize("mi", range(5))
 def test_statics_obey_virtual_work(mi):
     """tau . qdot = w . xdot, qdot by central differences of the inverse kinematics."""
     mech = mechanisms()[mi]
@@ -199,7 +206,7 @@ def test_statics_obey_virtual_work(mi):
         np.testing.assert_allclose(mech.forces_for_wrench(pose, w), tau, rtol=1e-9, atol=1e-12)
         for _ in range(3):
             xdot = rng.normal(size=len(mech.wrench))
-            h = 1e-6
+            h = 1e-6 * min(1.0, mech.grid_half_width())  # a step small against the device
             qdot = (np.asarray(mech.ik(pose + h * xdot))
                     - np.asarray(mech.ik(pose - h * xdot))) / (2 * h)
             assert tau @ qdot == pytest.approx(w @ xdot, rel=1e-6, abs=1e-8)
