@@ -326,7 +326,10 @@ def _pose_radians(args, mech, values: list[float]) -> list[float]:
 
 
 def _pose_json(mech, pose) -> dict[str, float]:
-    return {c.name: math.degrees(float(v)) if c.dimension == "angle" else float(v)
+    """The pose for JSON: angles in degrees, tidied (30.0, not 29.999999999999996)."""
+    from ._units import tidy_degrees
+
+    return {c.name: tidy_degrees(float(v)) if c.dimension == "angle" else float(v)
             for c, v in zip(mech.pose, pose, strict=True)}
 
 
