@@ -25,8 +25,10 @@ Each mechanism supplies five kernels, registered below under its ``kernel_id``:
     The square of handle locations a design's map covers (its ``grid_center()`` and
     ``grid_half_width()``), for the sweep, where every design has its own.
 
-and, for each map layer (:mod:`samm.maps.layers`; ids in :mod:`samm.mechanisms._layer_ids`),
-two more, reached through :func:`layer_prepare` and :func:`layer_point`:
+and, for each extra map layer (:mod:`samm.maps.layers`; ids in
+:mod:`samm.mechanisms._layer_ids`), two more, reached through :func:`layer_prepare` and
+:func:`layer_point` (the primary layer, det J, is the mechanism's ``point`` kernel itself: it
+needs no kernels of its own):
 
 ``layer_<name>_prepare(params, args, consts) -> bool``
     Per-design constants of the layer into ``consts`` (length ``N_LAYER_ARGS``), from its
@@ -149,25 +151,21 @@ def omega_all(kind, params, table, k0, n, x, y, out):
 
 @jit(inline="always")
 def layer_prepare(kind, layer, params, args, consts):
+    if layer == DET_J:  # the map's own kernel: no constants, for every mechanism with kernels
+        return kind in KERNEL_IDS
     if kind == RPR3:
-        if layer == DET_J:
-            return _rpr3.layer_det_j_prepare(params, args, consts)
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning_prepare(params, args, consts)
         if layer == FORCE:
             return _rpr3.layer_force_prepare(params, args, consts)
         return False
     if kind == SERIAL2R:
-        if layer == DET_J:
-            return _serial2r.layer_det_j_prepare(params, args, consts)
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning_prepare(params, args, consts)
         if layer == FORCE:
             return _serial2r.layer_force_prepare(params, args, consts)
         return False
     if kind == FIVEBAR:
-        if layer == DET_J:
-            return _fivebar.layer_det_j_prepare(params, args, consts)
         if layer == CONDITIONING:
             return _fivebar.layer_conditioning_prepare(params, args, consts)
         if layer == FORCE:
@@ -178,25 +176,21 @@ def layer_prepare(kind, layer, params, args, consts):
 
 @jit(inline="always")
 def layer_point(kind, layer, params, table, consts, j, x, y, phi):
+    if layer == DET_J:  # det J at a usable pose: the mechanism's own point kernel
+        return point(kind, params, table, j, x, y, phi)[1] if kind in KERNEL_IDS else math.nan
     if kind == RPR3:
-        if layer == DET_J:
-            return _rpr3.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
         if layer == FORCE:
             return _rpr3.layer_force(params, table, consts, j, x, y, phi)
         return math.nan
     if kind == SERIAL2R:
-        if layer == DET_J:
-            return _serial2r.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
         if layer == FORCE:
             return _serial2r.layer_force(params, table, consts, j, x, y, phi)
         return math.nan
     if kind == FIVEBAR:
-        if layer == DET_J:
-            return _fivebar.layer_det_j(params, table, consts, j, x, y, phi)
         if layer == CONDITIONING:
             return _fivebar.layer_conditioning(params, table, consts, j, x, y, phi)
         if layer == FORCE:

@@ -629,18 +629,6 @@ def characteristic_length(params):
 
 
 @jit
-def layer_det_j_prepare(params, args, consts):
-    """det J needs no per-design constants."""
-    return True
-
-
-@jit
-def layer_det_j(params, table, consts, k, x, y, phi):
-    """det J at (x, y, phis[k]) (the map's primary layer; see :func:`map_point`)."""
-    return map_point(params, table, k, x, y, phi)[1]
-
-
-@jit
 def layer_conditioning_prepare(params, args, consts):
     """``consts[0] = 1 / L``: L is ``args[0]`` when positive, else :func:`characteristic_length`."""
     length = args[0] if args[0] > 0.0 else characteristic_length(params)

@@ -65,18 +65,6 @@ def map_omega_all(params, table, k0, n, x, y, out):
 
 # Layer kernels (the contract is in samm.mechanisms._dispatch; the layers in samm.maps.layers).
 @jit
-def layer_det_j_prepare(params, args, consts):
-    """det J needs no per-design constants."""
-    return True
-
-
-@jit
-def layer_det_j(params, table, consts, k, x, y, phi):
-    """det J = a1 a2 sin(theta2) at the tip position (x, y) (see :func:`map_point`)."""
-    return map_point(params, table, k, x, y, phi)[1]
-
-
-@jit
 def layer_conditioning_prepare(params, args, consts):
     """J = d(x, y)/d(theta) has one unit (length) in both columns: no characteristic length."""
     return True
