@@ -648,6 +648,12 @@ def _run_map(args) -> int:
     return 0
 
 
+def _funnel(counts: dict) -> str:
+    """The selection's stages from a summary's counts: ``N candidate workspaces -> ...``."""
+    return (f"{counts['workspaces']} candidate workspaces -> {counts['post_threshold']} after"
+            f" thresholds -> {counts['pareto']} Pareto-optimal -> {counts['smart']} kept")
+
+
 def _run_optimize(args) -> int:
     from datetime import datetime
     from pathlib import Path
@@ -704,18 +710,15 @@ def _run_optimize(args) -> int:
         print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
               " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
     c, t = summary["counts"], summary["timings"]
-    lines = [f"{study.name}: {c['designs']} designs -> {c['workspaces']} candidate workspaces"
-             f" -> {c['post_threshold']} after thresholds -> {c['pareto']} Pareto-optimal"
-             f" -> {c['smart']} kept ({summary['selection']['method']})",
+    lines = [f"{study.name}: {c['designs']} designs -> {_funnel(c)}"
+             f" ({summary['selection']['method']})",
              f"time: sweep {t['sweep_s']:.3f} s, selection {t['selection_s']:.3f} s,"
              f" final re-mapping {t['final_s']:.3f} s, total {t['total_s']:.3f} s"
              f" (+ {t['compile_s']:.2f} s compile/load)"]
     ref = summary.get("reference")
     if ref:
         rc = ref["counts"]
-        lines.append(f"{ref['label']}, as published: {rc['designs']} designs ->"
-                     f" {rc['workspaces']} candidate workspaces -> {rc['post_threshold']} after"
-                     f" thresholds -> {rc['pareto']} Pareto-optimal -> {rc['smart']} kept"
+        lines.append(f"{ref['label']}, as published: {rc['designs']} designs -> {_funnel(rc)}"
                      f" (sweep step {ref['sweep_step']:g}, final {ref['final_step']:g})")
         if ref.get("study_differs_in"):
             lines.append(f"  this study differs from the {ref['preset']} preset, the reference's"
@@ -801,8 +804,7 @@ def _convergence_lines(conv: dict) -> list[str]:
     if second:
         c = second["counts"]
         lines.append(f"second sweep at step {second['step']:g} ({second['run']}/):"
-                     f" {c['workspaces']} candidate workspaces -> {c['post_threshold']} after"
-                     f" thresholds -> {c['pareto']} Pareto-optimal -> {c['smart']} kept;"
+                     f" {_funnel(c)};"
                      f" overlap with this sweep (Jaccard of design ids): kept"
                      f" {second['kept_jaccard']:.2f}, Pareto {second['pareto_jaccard']:.2f}")
     return lines
