@@ -136,7 +136,7 @@ def test_a_search_with_the_rectangle_is_measured_against_a_grid_baseline(tmp_pat
         'design.strategy="nsga2"', "design.population=20", "design.evaluations=40", rect])
     a = run_study(study, tmp_path / "a", progress=False, baseline=plain.path)
     b = run_study(study, tmp_path / "b", progress=False, baseline=swept.path)
-    sa, sb = a.summary["search"], b.summary["search"]
+    sa, sb = a.summary.to_json()["search"], b.summary.to_json()["search"]
     # a baseline swept without the rectangle gets its scales by re-mapping: the same summary
     assert sa["baseline"]["hypervolume"] == sb["baseline"]["hypervolume"]
     assert sa["reference"] == sb["reference"]

@@ -190,13 +190,13 @@ def test_the_cli_prints_the_convergence_and_the_reference(capsys, tmp_path):
 def test_a_second_sweep_reports_the_overlap_of_the_kept_sets(tmp_path):
     study = load_study(overrides=UNSTABLE)
     result = run_study(study, tmp_path / "run", progress=False, convergence_step=0.8)
-    second = result.summary["convergence"]["second_sweep"]
+    second = result.summary.to_json()["convergence"]["second_sweep"]
     assert second["step"] == 0.8
     assert second["run"] == "convergence"
     # the same study swept at 0.8 on its own: the same kept and Pareto sets
     alone = run_study(load_study(overrides=[*UNSTABLE, "workspace.h_step=0.8"]),
                       tmp_path / "alone", progress=False)
-    assert second["counts"] == alone.summary["counts"]
+    assert second["counts"] == alone.summary.to_json()["counts"]
     kept_b = set(_columns(tmp_path / "alone" / "smart.parquet")["design_id"].tolist())
     assert set(_columns(tmp_path / "run" / "convergence" / "smart.parquet")["design_id"]
                .tolist()) == kept_b
@@ -218,8 +218,8 @@ def test_a_second_sweep_reports_the_overlap_of_the_kept_sets(tmp_path):
     # resuming the finished run with the second sweep reuses both sweeps
     again = run_study(study, tmp_path / "run", resume=True, progress=False,
                       convergence_step=0.8)
-    assert again.summary["convergence"]["second_sweep"]["kept_both"] == second["kept_both"]
-    assert again.summary["resumed_chunks"] > 0
+    assert again.summary.to_json()["convergence"]["second_sweep"]["kept_both"] == second["kept_both"]
+    assert again.summary.to_json()["resumed_chunks"] > 0
 
 
 def test_the_second_step_must_differ_and_be_positive(tmp_path, capsys):

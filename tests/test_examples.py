@@ -44,10 +44,10 @@ def test_desktop_study_example_matches_the_cli(tmp_path):
     # the same study run here directly gives the same funnel and ranking
     result = run_study(load_study(EXAMPLES / "desktop-mm.toml"), tmp_path / "direct",
                        progress=False)
-    c = result.summary["counts"]
+    c = result.summary.to_json()["counts"]
     assert (f"{c['designs']} designs -> {c['workspaces']} workspaces -> {c['post_threshold']}"
             f" after thresholds -> {c['pareto']} Pareto-optimal -> {c['smart']} kept") in out
-    top = result.summary["smart"][0]
+    top = result.summary.to_json()["smart"][0]
     assert f"rank 1: design {top['design_id']}, area {top['final_area']:.0f} mm²" in out
     # the thesis's device scaled to mm keeps the thesis study's counts up to the Pareto front
     assert (c["designs"], c["workspaces"], c["post_threshold"], c["pareto"]) == (

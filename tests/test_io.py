@@ -194,7 +194,7 @@ def test_finished_run_reads_a_real_run(run_dir):
     run = FinishedRun(run_dir)
     assert run.path == run_dir
     assert run.manifest == json.loads((run_dir / "manifest.json").read_text())
-    assert run.summary == json.loads((run_dir / "summary.json").read_text())
+    assert run.summary.to_json() == json.loads((run_dir / "summary.json").read_text())
     assert run.study_tables == load_study(overrides=SMALL).to_dict()
     assert set(TABLES) == {"candidates", "pareto", "smart"}
     for name, file in TABLES.items():
@@ -204,7 +204,7 @@ def test_finished_run_reads_a_real_run(run_dir):
         assert list(got) == table.column_names
         for column in table.column_names:
             np.testing.assert_array_equal(got[column], table.column(column).to_numpy())
-    assert run.summary["counts"]["pareto"] == len(run.table("pareto")["design_id"])
+    assert run.summary.to_json()["counts"]["pareto"] == len(run.table("pareto")["design_id"])
     # column selection: what the table lacks is left out, unless it is required
     some = run.table("candidates", ["area", "design_id", "no_such_column"])
     assert set(some) == {"area", "design_id"}
@@ -307,7 +307,7 @@ def test_a_damaged_table_is_named_when_read(copy):
         run.table("pareto")
     with pytest.raises(RunDirectoryError, match=r"pareto\.parquet does not read"):
         run.column_names("pareto")
-    assert len(run.table("smart")["rank"]) == run.summary["counts"]["smart"]
+    assert len(run.table("smart")["rank"]) == run.summary.to_json()["counts"]["smart"]
 
 
 def test_not_a_directory(tmp_path):
@@ -341,7 +341,7 @@ def test_report_and_explorer_read_through_the_same_reader(copy):
 
     data = load_run(copy)
     assert data.settings == data.study.selection_settings
-    assert data.selection == data.settings.to_table() == data.summary["selection"]
+    assert data.selection == data.settings.to_table() == data.summary.to_json()["selection"]
     (copy / "smart.parquet").unlink()
     with pytest.raises(RunDirectoryError) as from_report:
         load_run(copy)

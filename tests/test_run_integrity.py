@@ -161,8 +161,8 @@ def test_a_normal_resume_of_a_finished_run_rewrites_no_part(fresh, run):
     assert store.redone == ()
     assert store.pending() == []
     result = _run(_study(), run, resume=True)
-    assert result.summary["resumed_chunks"] == 5
-    assert result.summary["redone_chunks"] == []
+    assert result.summary.to_json()["resumed_chunks"] == 5
+    assert result.summary.to_json()["redone_chunks"] == []
     assert _bytes_of_parts(run) == before
     assert _table(run / "smart.parquet").equals(_table(fresh / "smart.parquet"))
 
@@ -241,7 +241,7 @@ def test_a_run_whose_selection_failed_is_fixed_by_resuming_with_a_changed_select
     assert not (out / "summary.json").exists()     # ... the selection is not
     before = _bytes_of_parts(out)
     result = _run(fixed, out, resume=True)          # not "a different study"
-    assert result.summary["resumed_chunks"] == 5
+    assert result.summary.to_json()["resumed_chunks"] == 5
     assert _bytes_of_parts(out) == before
     for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
         assert _table(out / name).equals(_table(expected / name)), name

@@ -206,14 +206,14 @@ def test_every_evaluated_design_is_in_the_space_and_the_table(small_run):
     manifest = json.loads((small_run.path / "manifest.json").read_text())
     assert (manifest["n_designs"], manifest["chunk_size"], manifest["finished"]) == \
         (60, 20, [0, 1, 2])
-    s = small_run.summary["search"]
+    s = small_run.summary.to_json()["search"]
     assert s["generations"] == 3
     assert len(s["hypervolume"]) == 3
     assert np.all(np.diff(s["hypervolume"]) >= 0)  # the front only grows
-    assert small_run.summary["counts"]["designs"] == 60
+    assert small_run.summary.to_json()["counts"]["designs"] == 60
     # the selection ran on the search's table as on a sweep's
-    assert small_run.summary["counts"]["workspaces"] == t.num_rows
-    assert len(small_run.smart["design_id"]) == small_run.summary["counts"]["smart"] > 0
+    assert small_run.summary.to_json()["counts"]["workspaces"] == t.num_rows
+    assert len(small_run.smart["design_id"]) == small_run.summary.to_json()["counts"]["smart"] > 0
 
 
 def test_the_same_seed_gives_the_same_table_and_another_seed_another(small_run, tmp_path):
@@ -251,9 +251,9 @@ def test_a_search_interrupted_after_a_generation_resumes_to_the_same_table(small
     manifest = json.loads((tmp_path / "run" / "manifest.json").read_text())
     assert manifest["finished"] == [0, 1]
     resumed = run_study(study, tmp_path / "run", resume=True, progress=False)
-    assert resumed.summary["resumed_chunks"] == 2
+    assert resumed.summary.to_json()["resumed_chunks"] == 2
     assert table_of(resumed.path).equals(table_of(small_run.path))
-    assert resumed.summary["search"]["hypervolume"] == small_run.summary["search"]["hypervolume"]
+    assert resumed.summary.to_json()["search"]["hypervolume"] == small_run.summary.to_json()["search"]["hypervolume"]
 
 
 def test_a_search_run_is_not_resumed_with_another_selection(small_run, tmp_path):
@@ -308,7 +308,7 @@ def test_a_search_killed_by_sigkill_resumes_to_the_table_of_an_uninterrupted_run
     assert not (out / "candidates.parquet").exists()
     study = load_study(preset="harris2010", overrides=overrides)
     resumed = run_study(study, out, resume=True, progress=False)
-    assert resumed.summary["resumed_chunks"] == len(finished)
+    assert resumed.summary.to_json()["resumed_chunks"] == len(finished)
     whole = run_study(study, tmp_path / "whole", progress=False)
     assert table_of(out).equals(table_of(whole.path))
     assert pq.read_table(out / "smart.parquet").equals(pq.read_table(whole.path / "smart.parquet"))
@@ -318,12 +318,12 @@ def test_the_hypervolume_is_measured_against_a_grid_baseline(small_run, tmp_path
     grid = load_study(preset="harris2010", overrides=["design.q_step=4.4", "design.r_step=8.8"])
     g = run_study(grid, tmp_path / "grid", progress=False)
     r = run_study(small_study(), tmp_path / "search", progress=False, baseline=g.path)
-    b = r.summary["search"]["baseline"]
-    assert r.summary["search"]["reference"]["set"] == "baseline"
+    b = r.summary.to_json()["search"]["baseline"]
+    assert r.summary.to_json()["search"]["reference"]["set"] == "baseline"
     assert b["hypervolume"] > 0
     assert len(b["ratio"]) == 3
     assert b["ratio"] == pytest.approx([v / b["hypervolume"]
-                                        for v in r.summary["search"]["hypervolume"]])
+                                        for v in r.summary.to_json()["search"]["hypervolume"]])
     reached = [i for i, v in enumerate(b["ratio"]) if v >= 1]
     assert b["evaluations_to_reach"] == ((reached[0] + 1) * 20 if reached else None)
     # the grid's own front measured the same way is exactly the baseline's value
@@ -351,12 +351,12 @@ def test_the_grid_filters_designs_that_break_a_designer_constraint(tmp_path):
                     for k in "pqr"], axis=1)
     d = np.min([np.hypot(*(pts[:, i] - pts[:, j]).T) for i, j in ((0, 1), (0, 2), (1, 2))],
                axis=0)
-    c = spaced.summary["counts"]
-    assert c["designs"] == free.summary["counts"]["designs"]
-    assert c["workspaces"] == free.summary["counts"]["workspaces"]
+    c = spaced.summary.to_json()["counts"]
+    assert c["designs"] == free.summary.to_json()["counts"]["designs"]
+    assert c["workspaces"] == free.summary.to_json()["counts"]["workspaces"]
     assert c["within_constraints"] == int(np.count_nonzero(d >= 3.0)) < c["workspaces"]
-    assert "within_constraints" not in free.summary["counts"]
-    for r in spaced.summary["smart"]:
+    assert "within_constraints" not in free.summary.to_json()["counts"]
+    for r in spaced.summary.to_json()["smart"]:
         p = [(0.0, 0.0), (r["base_q_x"], r["base_q_y"]), (r["base_r_x"], r["base_r_y"])]
         assert min(math.dist(a, b) for a, b in itertools.combinations(p, 2)) >= 3.0
 
@@ -371,7 +371,7 @@ def test_the_search_maps_only_designs_within_the_designer_constraints(tmp_path):
     assert t.num_rows > 0
     assert d.min() >= 4.0
     assert d.max() <= 20.0
-    assert r.summary["search"]["constraint_names"] == ["space", "min_base_spacing",
+    assert r.summary.to_json()["search"]["constraint_names"] == ["space", "min_base_spacing",
                                                        "max_base_span", "thresholds"]
 
 
@@ -408,7 +408,7 @@ def test_the_report_and_the_explorer_show_the_search_designs(small_run):
         assert table["base_q"] == [cols["base_q_x"][r], cols["base_q_y"][r]]
         assert table["base_r"] == [cols["base_r_x"][r], cols["base_r_y"][r]]
     html = write_report(small_run.path, figures=False).read_text()
-    top = small_run.summary["smart"][0]
+    top = small_run.summary.to_json()["smart"][0]
     # the top design as the search evaluated it, not the grid's design of the same id
     assert (f"Design {top['design_id']}: Q = ({top['base_q_x']:.4g}, 0),"
             f" R = ({top['base_r_x']:.4g}, {top['base_r_y']:.4g}) in") in html
@@ -450,8 +450,8 @@ def test_a_prescribed_workspace_disc_bounds_the_inscribed_radius(tmp_path):
     r = np.hypot(cols["base_r_x"], cols["base_r_y"])
     qr = np.hypot(cols["base_q_x"] - cols["base_r_x"], cols["base_q_y"] - cols["base_r_y"])
     want = (cols["inscribed_radius"] >= 1.5) & (np.minimum(np.minimum(q, r), qr) >= 1.0)
-    assert disc.summary["counts"]["within_constraints"] == int(np.count_nonzero(want))
-    assert all(row["final_area"] > 0 for row in disc.summary["smart"])
+    assert disc.summary.to_json()["counts"]["within_constraints"] == int(np.count_nonzero(want))
+    assert all(row["final_area"] > 0 for row in disc.summary.to_json()["smart"])
     kept = pq.read_table(disc.path / "smart.parquet").column("inscribed_radius").to_numpy()
     assert len(kept) > 0
     assert np.all(kept >= 1.5)
@@ -500,7 +500,7 @@ def test_the_explorer_applies_the_designer_constraints_as_optimize_does(tmp_path
     explorer = ExplorerRun(r.path)
     sets = explorer.select(study.selection_settings)
     cols = explorer.columns
-    assert len(sets["post"]) == r.summary["counts"]["post_threshold"]
-    assert len(sets["pareto"]) == r.summary["counts"]["pareto"]
+    assert len(sets["post"]) == r.summary.to_json()["counts"]["post_threshold"]
+    assert len(sets["pareto"]) == r.summary.to_json()["counts"]["pareto"]
     assert sorted(int(cols["design_id"][i]) for i in sets["smart"]) == \
-        sorted(row["design_id"] for row in r.summary["smart"])
+        sorted(row["design_id"] for row in r.summary.to_json()["smart"])

@@ -94,7 +94,7 @@ def small_run(tmp_path_factory):
 
 
 def test_the_same_seed_gives_the_same_table_and_another_seed_another(small_run, tmp_path):
-    assert small_run.summary["search"]["strategy"] == "nsga3"
+    assert small_run.summary.to_json()["search"]["strategy"] == "nsga3"
     again = run_study(small_study(), tmp_path / "again", progress=False)
     assert table_of(again.path).equals(table_of(small_run.path))
     other = run_study(small_study("design.seed=2"), tmp_path / "other", progress=False)
@@ -134,7 +134,7 @@ def test_nsga3_maps_only_designs_within_the_constraints_and_counts_the_feasible(
                         {"min_base_spacing": 1.0})["min_base_spacing"]
     assert np.all(g <= 0)  # a design breaking the spacing is not mapped
     assert len(used) < 60  # and some were not
-    s = run.summary["search"]
+    s = run.summary.to_json()["search"]
     assert s["constraint_names"] == ["space", "min_base_spacing", "thresholds"]
     assert s["feasible_per_generation"] == _feasible_per_generation(
         study, cols, 20, 3, cols["workspace_rect_scale"] >= 1.0)

@@ -35,7 +35,7 @@ def runs(tmp_path_factory):
 def test_kept_designs_get_their_final_uniqueness(runs):
     plain, _, study = runs
     u = plain.smart["final_uniqueness"]
-    assert len(u) == plain.summary["counts"]["smart"] > 0
+    assert len(u) == plain.summary.to_json()["counts"]["smart"] > 0
     space = design_space(study)
     stride = uniqueness_stride(study)
     assert stride == 2
@@ -60,7 +60,7 @@ def test_kept_designs_get_their_final_uniqueness(runs):
 def test_a_uniqueness_threshold_is_checked_on_the_final_workspaces(runs):
     plain, gated, _ = runs
     # the sweep's selection does not see it: the same counts and kept designs
-    assert gated.summary["counts"] == plain.summary["counts"]
+    assert gated.summary.to_json()["counts"] == plain.summary.to_json()["counts"]
     np.testing.assert_array_equal(np.sort(gated.smart["design_id"]),
                                   np.sort(plain.smart["design_id"]))
     expect = (plain.smart["passes_thresholds_at_final"]
@@ -69,7 +69,7 @@ def test_a_uniqueness_threshold_is_checked_on_the_final_workspaces(runs):
     got = np.array([gated.smart["passes_thresholds_at_final"][order[int(d)]]
                     for d in plain.smart["design_id"]])
     np.testing.assert_array_equal(got, expect)
-    assert gated.summary["selection"]["thresholds"]["uniqueness"] == {"min": 1.0}
+    assert gated.summary.to_json()["selection"]["thresholds"]["uniqueness"] == {"min": 1.0}
 
 
 def test_uniqueness_is_a_threshold_not_an_objective():

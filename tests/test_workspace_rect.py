@@ -104,7 +104,7 @@ def test_the_grid_keeps_exactly_the_candidates_holding_the_rectangle(tmp_path):
     want = np.array([_fits(study, space.mechanism(int(d)), {k: v[i] for k, v in cols.items()},
                            RECT) for i, d in enumerate(cols["design_id"])])
     assert 0 < want.sum() < len(want)  # the constraint bites, and some candidates pass it
-    assert run.summary["counts"]["within_constraints"] == int(want.sum())
+    assert run.summary.to_json()["counts"]["within_constraints"] == int(want.sum())
     scales = rectangle_scales(space, study.workspace, cols, RECT)
     assert np.array_equal(scales >= 1.0, want)
     smart = _rows(run.path / "smart.parquet")
@@ -147,5 +147,5 @@ def test_a_search_treats_the_rectangle_as_a_constraint(tmp_path):
     ok = fits & passing & np.isfinite(cols["area"])
     per_gen = [len(np.unique(cols["design_id"][ok & (cols["design_id"] // 20 == g)]))
                for g in range(2)]
-    assert run.summary["search"]["feasible_per_generation"] == per_gen
-    assert tuple(run.summary["search"]["constraints"]["workspace_rect"]) == RECT
+    assert run.summary.to_json()["search"]["feasible_per_generation"] == per_gen
+    assert tuple(run.summary.to_json()["search"]["constraints"]["workspace_rect"]) == RECT

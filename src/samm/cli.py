@@ -1184,13 +1184,14 @@ def _save_map(fmap, path, study, layer: str | None) -> None:
     atomic_write_bytes(path, ("\n".join(lines) + "\n").encode("utf-8"))
 
 
-def _funnel(counts: dict) -> str:
-    """The selection's stages from a summary's counts: ``N candidate workspaces -> ...``."""
-    within = (f" -> {counts['within_constraints']} within the design constraints"
-              if "within_constraints" in counts else "")
-    return (f"{counts['workspaces']} candidate workspaces{within} ->"
-            f" {counts['post_threshold']} after thresholds -> {counts['pareto']} Pareto-optimal"
-            f" -> {counts['smart']} kept")
+def _funnel(counts) -> str:
+    """The selection's stages from a summary's counts (:class:`samm.io.summary.Counts`):
+    ``N candidate workspaces -> ...``."""
+    within = (f" -> {counts.within_constraints} within the design constraints"
+              if counts.within_constraints is not None else "")
+    return (f"{counts.workspaces} candidate workspaces{within} ->"
+            f" {counts.post_threshold} after thresholds -> {counts.pareto} Pareto-optimal"
+            f" -> {counts.smart} kept")
 
 
 def _run_optimize(args) -> int:
@@ -1249,38 +1250,39 @@ def _run_optimize(args) -> int:
             raise
         # e.g. a full disk seen by the Parquet writer, which names no file: name the run
         raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from None
-    summary = {**result.summary, "run_directory": str(out)}
-    for warning in summary.get("warnings", []):
+    s = result.summary
+    summary = {**s.to_json(), "run_directory": str(out)}
+    for warning in s.warnings:
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
-    if summary.get("redone_chunks"):
-        shown = ", ".join(map(str, summary["redone_chunks"]))
+    if s.redone_chunks:
+        shown = ", ".join(map(str, s.redone_chunks))
         print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
               " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
-    c, t = summary["counts"], summary["timings"]
-    lines = [f"{study.name}: {c['designs']} designs -> {_funnel(c)}"
-             f" ({summary['selection']['method']})",
-             f"time: sweep {t['sweep_s']:.3f} s, selection {t['selection_s']:.3f} s,"
-             f" final re-mapping {t['final_s']:.3f} s, total {t['total_s']:.3f} s"
-             f" (+ {t['compile_s']:.2f} s compile/load)"]
-    ref = summary.get("reference")
+    c, t = s.counts, s.timings
+    lines = [f"{study.name}: {c.designs} designs -> {_funnel(c)}"
+             f" ({s.selection['method']})",
+             f"time: sweep {t.sweep_s:.3f} s, selection {t.selection_s:.3f} s,"
+             f" final re-mapping {t.final_s:.3f} s, total {t.total_s:.3f} s"
+             f" (+ {t.compile_s:.2f} s compile/load)"]
+    ref = s.reference
     if ref:
-        rc = ref["counts"]
-        lines.append(f"{ref['label']}, as published: {rc['designs']} designs -> {_funnel(rc)}"
-                     f" (sweep step {ref['sweep_step']:g}, final {ref['final_step']:g})")
-        if ref.get("study_differs_in"):
-            lines.append(f"  this study differs from the {ref['preset']} preset, the reference's"
-                         f" own study, in: {', '.join(ref['study_differs_in'])}")
-    lines.extend(_convergence_lines(summary["convergence"]))
-    lines.extend(_search_lines(summary.get("search")))
-    if summary["resumed_chunks"]:
-        lines.append(f"resumed: {summary['resumed_chunks']} chunk(s) were already done")
-    if summary["smart"]:
+        rc = ref.counts
+        lines.append(f"{ref.label}, as published: {rc.designs} designs -> {_funnel(rc)}"
+                     f" (sweep step {ref.sweep_step:g}, final {ref.final_step:g})")
+        if ref.study_differs_in:
+            lines.append(f"  this study differs from the {ref.preset} preset, the reference's"
+                         f" own study, in: {', '.join(ref.study_differs_in)}")
+    lines.extend(_convergence_lines(s.convergence))
+    lines.extend(_search_lines(s.search))
+    if s.resumed_chunks:
+        lines.append(f"resumed: {s.resumed_chunks} chunk(s) were already done")
+    if s.smart:
         units = _units(study)
         describe = type(study.mechanism).describe_row
         from .workspaces.characteristics import layer_columns
 
         extra = [c for c in layer_columns(study.workspace.layers)
-                 if f"final_{c}" in summary["smart"][0]]
+                 if f"final_{c}" in s.smart[0]]
         h = {k: units.header(k) for k in ("area", "compactness", "mean", "std", *extra)}
         w = {k: max(len(v), n)
              for (k, v), n in zip(h.items(), (8, 8, 7, 7, *(7,) * len(extra)), strict=True)}
@@ -1288,12 +1290,12 @@ def _run_optimize(args) -> int:
         vh = [_variable_header(v, study.unit) for v in varied]
         vw = [max(len(x), 7) for x in vh]
         values = _smart_variables(result.smart, varied)
-        lines.append(f"ranked designs (final step {summary['final_step']:g} {study.unit}):")
+        lines.append(f"ranked designs (final step {s.final_step:g} {study.unit}):")
         lines.append(f"  {'rank':>4} {'score':>6} {'design':>6} "
                      + " ".join(f"{h[k]:>{w[k]}}" for k in h)
                      + "".join(f" {x:>{n}}" for x, n in zip(vh, vw, strict=True))
                      + "  design")
-        for r in summary["smart"]:
+        for r in s.smart:
             var = values.get((r["design_id"], r["workspace"]), {})
             lines.append(f"  {r['rank']:>4} {r['score']:6.3f} {r['design_id']:>6}"
                          f" {r['final_area']:{w['area']}.3f}"
@@ -1330,22 +1332,25 @@ def _search_options(args, study) -> dict:
     return {"baseline": baseline}
 
 
-def _search_lines(search: dict | None) -> list[str]:
-    """The lines of a search (NSGA-II) in the optimize summary."""
+def _search_lines(search) -> list[str]:
+    """The lines of a search (:class:`samm.io.summary.SearchSummary`; None for a grid run) in
+    the optimize summary."""
+    from .optimizers import strategy_name
+
     if not search:
         return []
-    lines = [f"search: NSGA-II, {search['evaluations']} evaluations in {search['generations']}"
-             f" generations of {search['population']} (seed {search['seed']}),"
-             f" {sum(search['feasible_per_generation'])} feasible designs"]
-    hv = search.get("hypervolume")
+    lines = [f"search: {strategy_name(search.strategy)}, {search.evaluations} evaluations in"
+             f" {search.generations} generations of {search.population} (seed {search.seed}),"
+             f" {sum(search.feasible_per_generation)} feasible designs"]
+    hv = search.hypervolume
     if hv:
         text = (f"  hypervolume of the front: {hv[0]:.4g} after generation 1, {hv[-1]:.4g} at"
                 " the end")
-        b = search.get("baseline")
+        b = search.baseline
         if b:
-            reach = b["evaluations_to_reach"]
-            text += (f"; grid baseline {b['hypervolume']:.4g} (ratio at the end"
-                     f" {b['ratio'][-1]:.3f}, reached after "
+            reach = b.evaluations_to_reach
+            text += (f"; grid baseline {b.hypervolume:.4g} (ratio at the end"
+                     f" {b.ratio[-1]:.3f}, reached after "
                      + (f"{reach} evaluations)" if reach else "never)"))
         lines.append(text)
     return lines
@@ -1399,35 +1404,36 @@ def _convergence_step(value: str | None, study) -> float | None:
     return step
 
 
-def _convergence_lines(conv: dict) -> list[str]:
-    """The grid-convergence lines of the optimize summary."""
-    n = conv["kept"]
+def _convergence_lines(conv) -> list[str]:
+    """The grid-convergence lines of the optimize summary
+    (:class:`samm.io.summary.ConvergenceSummary`)."""
+    n = conv.kept if conv else 0
     if not n:
         return []
-    lines = [f"grid convergence (sweep step {conv['sweep_step']:g} -> final"
-             f" {conv['final_step']:g}): {conv['still_pareto']} of {n} kept designs still"
+    lines = [f"grid convergence (sweep step {conv.sweep_step:g} -> final"
+             f" {conv.final_step:g}): {conv.still_pareto} of {n} kept designs still"
              f" Pareto-optimal among the kept at the final step (stability"
-             f" {conv['stability']:.2f})"
-             + (f", {conv['vanished']} vanished" if conv["vanished"] else "")
-             + (f", {conv['failing_thresholds']} fail the thresholds there"
-                if conv["failing_thresholds"] else "")]
-    moves = [f"{name} {c['median']:.1%} (max {c['max']:.1%})"
-             for name, c in conv["abs_relative_change"].items() if c["median"] is not None]
+             f" {conv.stability:.2f})"
+             + (f", {conv.vanished} vanished" if conv.vanished else "")
+             + (f", {conv.failing_thresholds} fail the thresholds there"
+                if conv.failing_thresholds else "")]
+    moves = [f"{name} {c.median:.1%} (max {c.max:.1%})"
+             for name, c in conv.abs_relative_change.items() if c.median is not None]
     if moves:
         lines.append("  median |relative change|: " + ", ".join(moves))
-    unstable = [d for d in conv["designs"] if not d["pareto_at_final"]]
-    for d in unstable:
-        what = ("its workspace vanished at the final step" if d["vanished_at_final"] else
+    for d in conv.designs:
+        if d.pareto_at_final:
+            continue
+        what = ("its workspace vanished at the final step" if d.vanished_at_final else
                 "dominated at the final step by design(s) "
-                + ", ".join(str(b) for b in d["dominated_by"]))
-        lines.append(f"  design {d['design_id']} (workspace {d['workspace']}): {what}")
-    second = conv.get("second_sweep")
+                + ", ".join(str(b) for b in d.dominated_by))
+        lines.append(f"  design {d.design_id} (workspace {d.workspace}): {what}")
+    second = conv.second_sweep
     if second:
-        c = second["counts"]
-        lines.append(f"second sweep at step {second['step']:g} ({second['run']}/):"
-                     f" {_funnel(c)};"
+        lines.append(f"second sweep at step {second.step:g} ({second.run}/):"
+                     f" {_funnel(second.counts)};"
                      f" overlap with this sweep (Jaccard of design ids): kept"
-                     f" {second['kept_jaccard']:.2f}, Pareto {second['pareto_jaccard']:.2f}")
+                     f" {second.kept_jaccard:.2f}, Pareto {second.pareto_jaccard:.2f}")
     return lines
 
 

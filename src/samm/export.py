@@ -46,7 +46,6 @@ from .errors import SammError, SingularPoseError, UnreachablePoseError
 from .io.atomic import atomic_write_bytes
 from .io.jsonio import dumps
 from .io.run import FinishedRun
-from .io.store import RunDirectoryError
 from .mechanisms.base import ANGLE, LENGTH
 
 __all__ = ["DXF_EXTRA", "DrawingView", "ExportError", "ExportResult", "design_sheet",
@@ -298,14 +297,10 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
     """
     from .config import study_from_tables
     from .designs import design_space
-    from .errors import ConfigError
     from .evaluation import evaluate
 
     run = FinishedRun(run_dir)
-    try:
-        study = study_from_tables(run.study_tables)
-    except ConfigError as exc:
-        raise RunDirectoryError(run.path, f"the run's study does not load: {exc}") from None
+    study = run.study(study_from_tables)
     space = design_space(study)
     if isinstance(design_id, bool) or not isinstance(design_id, int | np.integer) \
             or not 0 <= int(design_id) < len(space):

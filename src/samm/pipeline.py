@@ -50,7 +50,21 @@ from .designs import design_space
 from .errors import NotAvailableError
 from .evaluation import evaluate
 from .io.atomic import atomic_write
-from .io.run import SUMMARY, TABLES
+from .io.layout import CONVERGENCE, MANIFEST, SUMMARY, TABLES, RunLayout
+from .io.summary import (
+    ConvergenceDesign,
+    ConvergenceSummary,
+    Counts,
+    ReferenceSummary,
+    RunSummary,
+    SearchBaseline,
+    SearchReference,
+    SearchSummary,
+    SecondSweep,
+    Spread,
+    Timings,
+    Uniqueness,
+)
 from .references import reference
 from .selection import SelectionSettings, select_sets, tradeoff_scores
 from .selection.convergence import grid_convergence, jaccard
@@ -72,14 +86,14 @@ class StudyResult:
     ----------
     path : Path
         The run directory.
-    summary : dict
-        The content of ``summary.json``.
+    summary : RunSummary
+        What ``summary.json`` holds (:meth:`RunSummary.to_json` is its content).
     smart : dict of str to ndarray
         The ranked, re-mapped set (the columns of ``smart.parquet``).
     """
 
     path: Path
-    summary: dict
+    summary: RunSummary
     smart: dict
 
 
@@ -324,8 +338,8 @@ def _open_search(study, out: Path, search, *, resume: bool, threads: int | None)
                          f" got {threads!r}")
     numba.set_num_threads(threads)
     if resume:
-        if not (out / "manifest.json").exists():
-            raise RunDirectoryError(out, "holds no run to resume (no manifest.json)")
+        if not RunLayout(out).manifest.exists():
+            raise RunDirectoryError(out, f"holds no run to resume (no {MANIFEST})")
         return RunStore.open(out, study=study.to_dict())
     return RunStore.create(out, study=study.to_dict(), n_designs=search.evaluations,
                            chunk_size=search.population,
@@ -351,10 +365,12 @@ def _run_search(study, out: Path, search, *, resume, threads, progress, client, 
         result = _select_and_rank(store, run.space, study, run.sweep, t_start)
         table = _read_columns(run.sweep.candidates)
         _with_rectangle_scales(table, run.space, study)
-        result.summary["search"] = search_summary(table, goals, search, run.feasible,
-                                                  base_columns, baseline)
-        result.summary["timings"]["total_s"] = time.perf_counter() - t_start
-        store.write_json(SUMMARY, result.summary)
+        summary = result.summary.replace(
+            search=search_summary(table, goals, search, run.feasible, base_columns, baseline),
+            timings=dataclasses.replace(result.summary.timings,
+                                        total_s=time.perf_counter() - t_start))
+        result = dataclasses.replace(result, summary=summary)
+        store.write_json(SUMMARY, summary.to_json())
     return result
 
 
@@ -398,13 +414,12 @@ def _baseline_rectangle_scales(columns: dict, baseline: Path, study) -> None:
     ``workspace_rect``: the baseline's own column when it was swept with the same rectangle,
     else computed from its designs' maps re-made with the baseline's own ``[workspace]``
     (:func:`samm.optimizers.rectangle_scales`: the same values)."""
-    import json
-
     from .config import study_from_tables
+    from .io.store import read_manifest
     from .optimizers import RECT_SCALE, rectangle_scales, run_design_space
 
     rect = study.search.constraints["workspace_rect"]
-    base = study_from_tables(json.loads((baseline / "manifest.json").read_text())["study"])
+    base = study_from_tables(read_manifest(baseline)["study"])
     if RECT_SCALE in columns and base.workspace.rectangle == rect:
         return
     columns[RECT_SCALE] = rectangle_scales(run_design_space(base, columns), base.workspace,
@@ -412,7 +427,7 @@ def _baseline_rectangle_scales(columns: dict, baseline: Path, study) -> None:
 
 
 def search_summary(columns: dict, goals, search, feasible, base_columns=None,
-                   baseline=None) -> dict:
+                   baseline=None) -> SearchSummary:
     """The ``search`` entry of summary.json: the settings, the feasible designs and the
     hypervolume of the front per generation (:mod:`samm.optimizers.quality`), against the
     grid baseline's front when there is one."""
@@ -425,43 +440,40 @@ def search_summary(columns: dict, goals, search, feasible, base_columns=None,
 
     ref_set = (candidate_objectives(base_columns, goals) if base_columns is not None
                else candidate_objectives(columns, goals))
-    out = {
-        "strategy": search.strategy,
-        "evaluations": search.evaluations,
-        "population": search.population,
-        "generations": search.generations,
-        "seed": search.seed,
-        "bounds": {k: list(v) for k, v in search.bounds.items()},
-        "constraints": dict(search.constraints),
-        "constraint_names": list(search.constraint_names()),
-        "objectives": [f"{n}:{d}" for n, d in goals.objectives],
-        "feasible_per_generation": list(feasible),
-        "hypervolume": None,
-        "reference": None,
-        "baseline": None,
-    }
+    out = SearchSummary(
+        strategy=search.strategy,
+        evaluations=search.evaluations,
+        population=search.population,
+        generations=search.generations,
+        seed=search.seed,
+        bounds={k: tuple(v) for k, v in search.bounds.items()},
+        constraints=dict(search.constraints),
+        constraint_names=tuple(search.constraint_names()),
+        objectives=tuple(f"{n}:{d}" for n, d in goals.objectives),
+        feasible_per_generation=tuple(feasible),
+    )
     if len(ref_set) == 0:
         return out
     ideal, nadir = normalizer(ref_set)
     hv = hypervolume_by_generation(columns, goals, search.population, search.generations,
                                    ideal, nadir)
-    out["hypervolume"] = hv
-    out["reference"] = {"set": "baseline" if base_columns is not None else "search",
-                        "ideal": ideal.tolist(), "nadir": nadir.tolist(),
-                        "note": "objectives in minimize form, normalized to (f - ideal) /"
-                                " (nadir - ideal); reference point (1, ..., 1)"}
+    reference = SearchReference(
+        reference_set="baseline" if base_columns is not None else "search",
+        ideal=tuple(ideal.tolist()), nadir=tuple(nadir.tolist()),
+        note="objectives in minimize form, normalized to (f - ideal) / (nadir - ideal);"
+             " reference point (1, ..., 1)")
+    base = None
     if base_columns is not None:
         grid_hv = hypervolume(ref_set, ideal, nadir)
         reached = [i for i, v in enumerate(hv) if v >= grid_hv]
-        out["baseline"] = {
-            "run": str(baseline),
-            "workspaces": len(base_columns["design_id"]),
-            "hypervolume": grid_hv,
-            "ratio": [v / grid_hv if grid_hv > 0 else None for v in hv],
-            "evaluations_to_reach": ((reached[0] + 1) * search.population if reached
-                                     else None),
-        }
-    return out
+        base = SearchBaseline(
+            run=str(baseline),
+            workspaces=len(base_columns["design_id"]),
+            hypervolume=grid_hv,
+            ratio=tuple(v / grid_hv if grid_hv > 0 else None for v in hv),
+            evaluations_to_reach=((reached[0] + 1) * search.population if reached else None),
+        )
+    return dataclasses.replace(out, hypervolume=tuple(hv), reference=reference, baseline=base)
 
 
 def _corners(study, search):
@@ -482,15 +494,20 @@ def _run(study, out: Path, space, *, resume, t_start, convergence_step, chunk_si
         result = _select_and_rank(store, space, study, sweep, t_start)
         if convergence_step is not None:
             t0 = time.perf_counter()
-            second_dir = out / "convergence"
+            second_dir = out / CONVERGENCE
             second = _run(_at_sweep_step(study, convergence_step), second_dir, space,
-                          resume=resume and (second_dir / "manifest.json").exists(),
+                          resume=resume and RunLayout(second_dir).manifest.exists(),
                           t_start=t0, convergence_step=None, chunk_size=chunk_size,
                           threads=threads, progress=progress, client=client)
-            result.summary["convergence"]["second_sweep"] = _second_sweep(result, second)
-            result.summary["timings"]["convergence_s"] = time.perf_counter() - t0
-            result.summary["timings"]["total_s"] = time.perf_counter() - t_start
-        store.write_json(SUMMARY, result.summary)
+            summary = result.summary
+            summary = summary.replace(
+                convergence=dataclasses.replace(summary.convergence,
+                                                second_sweep=_second_sweep(result, second)),
+                timings=dataclasses.replace(summary.timings,
+                                            convergence_s=time.perf_counter() - t0,
+                                            total_s=time.perf_counter() - t_start))
+            result = dataclasses.replace(result, summary=summary)
+        store.write_json(SUMMARY, result.summary.to_json())
     return result
 
 
@@ -500,7 +517,7 @@ def _at_sweep_step(study, step: float):
                                                                     h_step=float(step)))
 
 
-def _second_sweep(first: StudyResult, second: StudyResult) -> dict:
+def _second_sweep(first: StudyResult, second: StudyResult) -> SecondSweep:
     """How the kept set of a sweep at a second step compares with the first's."""
     import pyarrow.parquet as pq
 
@@ -511,17 +528,17 @@ def _second_sweep(first: StudyResult, second: StudyResult) -> dict:
     kept_b = {int(d) for d in second.smart["design_id"]}
     front_a = ids(first.path / TABLES["pareto"])
     front_b = ids(second.path / TABLES["pareto"])
-    return {
-        "step": second.summary["sweep_step"],
-        "run": second.path.name,
-        "counts": second.summary["counts"],
-        "stability": second.summary["convergence"]["stability"],
-        "kept_jaccard": jaccard(kept_a, kept_b),
-        "pareto_jaccard": jaccard(front_a, front_b),
-        "kept_both": sorted(kept_a & kept_b),
-        "kept_only_first": sorted(kept_a - kept_b),
-        "kept_only_second": sorted(kept_b - kept_a),
-    }
+    return SecondSweep(
+        step=second.summary.sweep_step,
+        run=second.path.name,
+        counts=second.summary.counts,
+        stability=second.summary.convergence.stability,
+        kept_jaccard=jaccard(kept_a, kept_b),
+        pareto_jaccard=jaccard(front_a, front_b),
+        kept_both=tuple(sorted(kept_a & kept_b)),
+        kept_only_first=tuple(sorted(kept_a - kept_b)),
+        kept_only_second=tuple(sorted(kept_b - kept_a)),
+    )
 
 
 def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
@@ -589,52 +606,52 @@ def _select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
 
     _write_table(out / TABLES["pareto"], table.take(pa.array(front, type=pa.int64())), units)
     _write_table(out / TABLES["smart"], pa.table(smart), units)
-    summary = {
-        "study": study.name,
-        "unit": study.unit,
-        "counts": {
-            "designs": sweep.n_designs,
-            "workspaces": sweep.n_workspaces,
-            **({"within_constraints": table.num_rows} if constraints else {}),
-            "post_threshold": len(post),
-            "pareto": len(front),
-            "smart": len(kept),
-        },
-        "timings": {
-            "sweep_s": sweep.timings["sweep_s"],
-            "selection_s": selection_s,
-            "final_s": final_s,
-            "uniqueness_s": uniqueness_s,
-            "total_s": time.perf_counter() - t_start,
-            "compile_s": sweep.timings["compile_s"],
-        },
-        "selection": settings.to_table(),
-        "warnings": list(warnings.values()),
-        "idle_thresholds": list(warnings),
-        "sweep_step": study.workspace.h_step,
-        "final_step": study.workspace.final_h_step,
-        "resumed_chunks": sweep.resumed_chunks,
-        "redone_chunks": list(sweep.redone_chunks),
-        "smart": [_summary_row(smart, i, space.mechanism_class.key_variables(),
-                               layer_columns(study.workspace.layers))
-                  for i in range(len(kept))],
-        "uniqueness": _uniqueness_summary(smart),
-        "reference": _reference_summary(study),
-        "convergence": _convergence_summary(conv, columns, kept, order, objectives, study),
-    }
+    summary = RunSummary(
+        study=study.name,
+        unit=study.unit,
+        counts=Counts(
+            designs=int(sweep.n_designs),
+            workspaces=int(sweep.n_workspaces),
+            within_constraints=table.num_rows if constraints else None,
+            post_threshold=len(post),
+            pareto=len(front),
+            smart=len(kept),
+        ),
+        timings=Timings(
+            sweep_s=sweep.timings["sweep_s"],
+            selection_s=selection_s,
+            final_s=final_s,
+            uniqueness_s=uniqueness_s,
+            total_s=time.perf_counter() - t_start,
+            compile_s=sweep.timings["compile_s"],
+        ),
+        selection=settings.to_table(),
+        warnings=tuple(warnings.values()),
+        idle_thresholds=tuple(warnings),
+        sweep_step=study.workspace.h_step,
+        final_step=study.workspace.final_h_step,
+        resumed_chunks=int(sweep.resumed_chunks),
+        redone_chunks=tuple(int(i) for i in sweep.redone_chunks),
+        smart=tuple(_summary_row(smart, i, space.mechanism_class.key_variables(),
+                                 layer_columns(study.workspace.layers))
+                    for i in range(len(kept))),
+        uniqueness=_uniqueness_summary(smart),
+        reference=_reference_summary(study),
+        convergence=_convergence_summary(conv, columns, kept, order, objectives, study),
+    )
     return StudyResult(out, summary, smart)
 
 
-def _uniqueness_summary(smart: dict) -> dict:
+def _uniqueness_summary(smart: dict) -> Uniqueness:
     """Which kept designs' final workspaces are not uniqueness domains (ids in rank order)."""
     u = np.asarray(smart["final_uniqueness"], dtype=np.float64)
     checked = np.isfinite(u)
     bad = checked & (u < 1.0)
-    return {"checked": int(checked.sum()),
-            "not_domains": [int(d) for d in np.asarray(smart["design_id"])[bad]]}
+    return Uniqueness(checked=int(checked.sum()),
+                      not_domains=tuple(int(d) for d in np.asarray(smart["design_id"])[bad]))
 
 
-def _reference_summary(study) -> dict | None:
+def _reference_summary(study) -> ReferenceSummary | None:
     """The declared reference (:mod:`samm.references`), with ``study_differs_in``: the keys in
     which this study differs from the reference's own preset (empty: it is that study)."""
     if study.reference is None:
@@ -642,10 +659,9 @@ def _reference_summary(study) -> dict | None:
     from .config import differing_keys, load_study
 
     ref = reference(study.reference)
-    out = ref.to_dict()
-    out["study_differs_in"] = (differing_keys(study, load_study(preset=ref.preset))
-                               if ref.preset else None)
-    return out
+    differs = differing_keys(study, load_study(preset=ref.preset)) if ref.preset else None
+    return dataclasses.replace(ReferenceSummary.from_json(ref.to_dict()),
+                               study_differs_in=None if differs is None else tuple(differs))
 
 
 def _finite(value) -> float | None:
@@ -654,7 +670,8 @@ def _finite(value) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, study) -> dict:
+def _convergence_summary(conv: dict, columns: dict, kept, order, objectives,
+                         study) -> ConvergenceSummary:
     """The ``convergence`` entry of summary.json (designs, and who dominates them, in rank
     order)."""
     designs = []
@@ -662,34 +679,33 @@ def _convergence_summary(conv: dict, columns: dict, kept, order, objectives, stu
     position = np.empty(len(order), dtype=np.int64)
     position[order] = np.arange(len(order))
     for i in order:
-        designs.append({
-            "design_id": int(ids[i]),
-            "workspace": int(columns["workspace"][kept[i]]),
-            "pareto_at_final": bool(conv["pareto"][i]),
-            "vanished_at_final": bool(conv["vanished"][i]),
-            "dominated_by": [int(ids[j]) for j in sorted(conv["dominated_by"][i],
-                                                         key=lambda j: position[j])],
-            "passes_thresholds_at_final": bool(conv["passes_thresholds"][i]),
-            "change": {o.name: _finite(conv["change"][o.name][i]) for o in objectives},
-        })
+        designs.append(ConvergenceDesign(
+            design_id=int(ids[i]),
+            workspace=int(columns["workspace"][kept[i]]),
+            pareto_at_final=bool(conv["pareto"][i]),
+            vanished_at_final=bool(conv["vanished"][i]),
+            dominated_by=tuple(int(ids[j]) for j in sorted(conv["dominated_by"][i],
+                                                           key=lambda j: position[j])),
+            passes_thresholds_at_final=bool(conv["passes_thresholds"][i]),
+            change={o.name: _finite(conv["change"][o.name][i]) for o in objectives},
+        ))
     change = {}
     for o in objectives:
         v = np.abs(conv["change"][o.name])
         v = v[np.isfinite(v)]
-        change[o.name] = ({"median": float(np.median(v)), "max": float(v.max())} if len(v)
-                          else {"median": None, "max": None})
-    n = len(kept)
-    return {
-        "sweep_step": study.workspace.h_step,
-        "final_step": study.workspace.final_h_step,
-        "kept": n,
-        "still_pareto": int(np.count_nonzero(conv["pareto"])),
-        "stability": conv["stability"],
-        "vanished": int(np.count_nonzero(conv["vanished"])),
-        "failing_thresholds": int(np.count_nonzero(~conv["passes_thresholds"])),
-        "abs_relative_change": change,
-        "designs": designs,
-    }
+        change[o.name] = (Spread(float(np.median(v)), float(v.max())) if len(v)
+                          else Spread(None, None))
+    return ConvergenceSummary(
+        sweep_step=study.workspace.h_step,
+        final_step=study.workspace.final_h_step,
+        kept=len(kept),
+        still_pareto=int(np.count_nonzero(conv["pareto"])),
+        stability=conv["stability"],
+        vanished=int(np.count_nonzero(conv["vanished"])),
+        failing_thresholds=int(np.count_nonzero(~conv["passes_thresholds"])),
+        abs_relative_change=change,
+        designs=tuple(designs),
+    )
 
 
 def _summary_row(smart: dict, i: int, key_variables: tuple[str, ...],

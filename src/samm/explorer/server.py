@@ -51,6 +51,7 @@ import numpy as np
 from .._checks import finite_number
 from ..errors import ConfigError, SammError
 from ..io.jsonio import dumps_bytes
+from ..io.layout import CANDIDATES
 from ..io.names import safe_name
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
@@ -203,10 +204,7 @@ class ExplorerRun:
         self.path = run.path
         self.manifest = run.manifest
         self.summary = run.summary
-        try:
-            self.study = study_from_tables(run.study_tables)
-        except ConfigError as exc:
-            raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
+        self.study = run.study(study_from_tables)
         self.defaults: SelectionSettings = self.study.selection_settings
 
         # The study's extra map layers: their summaries are characteristics of this run too.
@@ -221,7 +219,7 @@ class ExplorerRun:
         self.n = len(self.columns["design_id"])
         ids = self.columns["design_id"]
         if self.n and (ids.min() < 0 or ids.max() >= len(self.space)):
-            raise RunDirectoryError(self.path, "candidates.parquet holds design ids outside the"
+            raise RunDirectoryError(self.path, f"{CANDIDATES} holds design ids outside the"
                                                " run's design space")
         from ..optimizers import rows_within_constraints
 
@@ -449,7 +447,7 @@ class ExplorerRun:
             "name": self.study.name,
             "description": self.study.description,
             "run_directory": str(self.path),
-            "summary": {k: v for k, v in self.summary.items() if k != "smart"},
+            "summary": {k: v for k, v in self.summary.to_json().items() if k != "smart"},
             "study": self.study.to_dict(),
             "defaults": self.default_request(),
             "unit": self.study.unit,

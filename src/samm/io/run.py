@@ -32,17 +32,16 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import SammError
+from .._units import DEFAULT_UNIT
+from ..errors import ConfigError, SammError
 from .jsonio import loads
-from .store import _CANDIDATES, _MANIFEST, RunDirectoryError, RunStore, _arrow, study_hash
+from .layout import MANIFEST, SUMMARY, TABLES, RunLayout
+from .store import RunDirectoryError, _arrow, read_manifest
+from .summary import RunSummary, SummaryError
 
 __all__ = ["SUMMARY", "TABLES", "FinishedRun"]
 
-SUMMARY = "summary.json"
-"""The study's summary in a run directory."""
-TABLES = {"candidates": _CANDIDATES, "pareto": "pareto.parquet", "smart": "smart.parquet"}
-"""The tables of a finished run, by name: their file names in the run directory."""
-_FILES = (_MANIFEST, SUMMARY, *TABLES.values())
+_FILES = (MANIFEST, SUMMARY, *TABLES.values())
 _SELECTION_FILES = {SUMMARY, TABLES["pareto"], TABLES["smart"]}
 
 
@@ -57,9 +56,11 @@ class FinishedRun:
     Attributes
     ----------
     path : pathlib.Path
+    layout : RunLayout
+        The paths of the run's files.
     manifest : dict
         ``manifest.json``: its sweep is finished and its study matches its hash.
-    summary : dict
+    summary : RunSummary
         ``summary.json``: it holds the counts of every stage, the selection's included.
 
     Raises
@@ -67,17 +68,19 @@ class FinishedRun:
     RunDirectoryError
         ``path`` does not exist or is not a directory; a file of a finished run is missing
         (the message names them); ``manifest.json`` or ``summary.json`` is not valid JSON or
-        not what a finished run holds; the sweep is not finished.
+        not what a finished run holds (the message names the key); the manifest's format is
+        another samm's (the message names both versions); the sweep is not finished.
     """
 
     def __init__(self, path: str | os.PathLike[str]):
         self.path = path = Path(path)
+        self.layout = RunLayout(path)
         if not path.is_dir():
             what = "is not a directory" if path.exists() else "does not exist"
             raise RunDirectoryError(path, f"{what}; give the run directory of a finished"
                                           " 'samm optimize'")
         missing = [name for name in _FILES if not (path / name).is_file()]
-        if _MANIFEST in missing:
+        if MANIFEST in missing:
             raise RunDirectoryError(path, f"is not a finished samm run (no {', '.join(missing)});"
                                           " run 'samm optimize --out DIR' to the end first")
         self.manifest = self._manifest()
@@ -89,12 +92,12 @@ class FinishedRun:
                                               " --resume --out DIR' to select")
             raise RunDirectoryError(path, f"is not a finished samm run (no {', '.join(missing)});"
                                           " run 'samm optimize --out DIR' to the end first")
-        self.summary = self._json(SUMMARY)
-        counts = self.summary.get("counts") if isinstance(self.summary, dict) else None
-        if not isinstance(counts, dict) or "pareto" not in counts:
+        try:
+            self.summary = RunSummary.from_json(self._json(SUMMARY))
+        except SummaryError as exc:
             raise RunDirectoryError(path, f"{SUMMARY} is not the summary of a finished study"
-                                          " (it has no Pareto count); run 'samm optimize'"
-                                          " into the directory")
+                                          f" ({exc}); run 'samm optimize' into the"
+                                          " directory") from None
 
     def _json(self, name: str) -> Any:
         try:
@@ -105,14 +108,10 @@ class FinishedRun:
             raise RunDirectoryError(self.path, f"{name} is not valid JSON ({exc})") from None
 
     def _manifest(self) -> dict[str, Any]:
-        manifest = self._json(_MANIFEST)
-        RunStore._check_manifest(self.path, manifest)
-        if study_hash(manifest["study"]) != manifest["study_hash"]:
-            raise RunDirectoryError(self.path, f"{_MANIFEST}: its study does not match its"
-                                               " study_hash")
+        manifest = read_manifest(self.path)
         n_done, n_chunks = len(manifest["finished"]), manifest["n_chunks"]
         if n_done != n_chunks:
-            raise RunDirectoryError(self.path, f"the sweep is not finished ({_MANIFEST} lists"
+            raise RunDirectoryError(self.path, f"the sweep is not finished ({MANIFEST} lists"
                                                f" {n_done} of {n_chunks} chunks finished);"
                                                " resume it with 'samm optimize --resume --out"
                                                " DIR'")
@@ -124,11 +123,34 @@ class FinishedRun:
         """The resolved study, as tables (``samm.config.study_from_tables`` reads them)."""
         return self.manifest["study"]
 
+    @property
+    def unit(self) -> str:
+        """The study's length unit, as the run stored it (inches for a run that states none)."""
+        unit = self.summary.unit or self.study_tables.get("unit")
+        return unit if isinstance(unit, str) else DEFAULT_UNIT
+
+    def study(self, from_tables):
+        """The run's study, rebuilt from the manifest.
+
+        Parameters
+        ----------
+        from_tables : callable
+            :func:`samm.config.study_from_tables` (passed in: this layer does not import the
+            configuration's).
+
+        Raises
+        ------
+        RunDirectoryError
+            The study does not load (the message says why).
+        """
+        try:
+            return from_tables(self.study_tables)
+        except ConfigError as exc:
+            raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
+
     def table_path(self, name: str) -> Path:
         """The file of table ``name`` (one of :data:`TABLES`)."""
-        if name not in TABLES:
-            raise ValueError(f"no table {name!r} in a run; tables are {', '.join(TABLES)}")
-        return self.path / TABLES[name]
+        return self.layout.table(name)
 
     def column_names(self, name: str) -> tuple[str, ...]:
         """The columns of table ``name``, in order (read from the file's footer only)."""

@@ -65,24 +65,31 @@ from .atomic import atomic_write as _atomic_write
 from .atomic import atomic_write_bytes
 from .atomic import fsync_dir as _fsync_dir
 from .jsonio import atomic_write_json, jsonable
+from .layout import CANDIDATES, LOCK, MANIFEST, PARTS, part_name
 
 if TYPE_CHECKING:  # pragma: no cover
     import pyarrow
 
 __all__ = [
     "FORMAT",
+    "FORMAT_VERSION",
     "RunDirectoryError",
     "RunStore",
     "atomic_write_bytes",
     "atomic_write_json",
+    "format_version",
+    "read_manifest",
     "study_hash",
 ]
 
-FORMAT = "samm-run/1"
-_MANIFEST = "manifest.json"
-_PARTS = "parts"
-_CANDIDATES = "candidates.parquet"
-_LOCK = ".lock"
+FORMAT_VERSION = 1
+"""The version of the run directory's format this samm writes and reads."""
+FORMAT = f"samm-run/{FORMAT_VERSION}"
+"""The manifest's ``format``: ``samm-run/`` and :data:`FORMAT_VERSION`."""
+_MANIFEST = MANIFEST
+_PARTS = PARTS
+_CANDIDATES = CANDIDATES
+_LOCK = LOCK
 _MANIFEST_KEYS = ("format", "study", "study_hash", "n_designs", "chunk_size", "n_chunks",
                   "columns", "finished", "created", "updated")
 _PART_KEYS = ("sha256", "bytes", "rows", "design_ids")  # of each entry of the optional "parts"
@@ -130,6 +137,49 @@ def study_hash(study: Mapping[str, Any]) -> str:
     """
     text = json.dumps(study, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def format_version(value: object) -> int | None:
+    """The version number of a manifest's ``format`` (``"samm-run/1"`` -> 1), or None if it
+    is not a samm run's format.
+
+    Examples
+    --------
+    >>> format_version("samm-run/2"), format_version("other/1"), format_version(None)
+    (2, None, None)
+    """
+    prefix = "samm-run/"
+    if not isinstance(value, str) or not value.startswith(prefix):
+        return None
+    number = value[len(prefix):]
+    return int(number) if number.isdigit() and number.isascii() else None
+
+
+def read_manifest(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The checked manifest of the run directory ``path`` (finished or not).
+
+    Raises
+    ------
+    RunDirectoryError
+        ``path`` holds no manifest, or one that does not read, is not strict JSON, is another
+        samm's format (the message names both versions), lacks a key or holds a bad value, or
+        whose study does not match its hash.
+    """
+    from .jsonio import loads
+
+    path = Path(path)
+    try:
+        manifest = loads((path / _MANIFEST).read_bytes())
+    except FileNotFoundError:
+        raise RunDirectoryError(path, f"holds no samm run (no {_MANIFEST})") from None
+    except OSError as exc:
+        raise RunDirectoryError(path, f"{_MANIFEST} does not read: {exc}") from None
+    except ValueError as exc:  # JSONDecodeError, bad UTF-8, NaN
+        raise RunDirectoryError(path, f"{_MANIFEST} is not valid JSON ({exc})") from None
+    RunStore._check_manifest(path, manifest)
+    if study_hash(manifest["study"]) != manifest["study_hash"]:
+        raise RunDirectoryError(path, f"{_MANIFEST}: its study does not match its study_hash")
+    return manifest
 
 
 # --------------------------------------------------------------------------------------------------
@@ -485,8 +535,14 @@ class RunStore:
 
         if not isinstance(m, dict):
             raise bad("is not a JSON object")
-        if m.get("format") != FORMAT:
-            raise bad(f"has format {m.get('format')!r}; this samm reads {FORMAT!r}")
+        version = format_version(m.get("format"))
+        if version is None:
+            raise bad(f"has format {m.get('format')!r}, not a samm run's; this samm reads"
+                      f" {FORMAT!r}")
+        if version != FORMAT_VERSION:
+            newer = ("was written by a newer samm; upgrade samm to read it"
+                     if version > FORMAT_VERSION else "was written by an older samm")
+            raise bad(f"has format {m.get('format')!r} ({newer}); this samm reads {FORMAT!r}")
         absent = [k for k in _MANIFEST_KEYS if k not in m]
         if absent:
             raise bad(f"lacks {', '.join(absent)}")
@@ -580,7 +636,7 @@ class RunStore:
 
     def part_path(self, i: int) -> Path:
         """Return the path of chunk ``i``'s Parquet part (which may not exist yet)."""
-        return self.path / _PARTS / f"chunk-{self._check_index(i):06d}.parquet"
+        return self.path / _PARTS / part_name(self._check_index(i))
 
     def __repr__(self) -> str:
         return (f"RunStore({str(self.path)!r}, {len(self.finished)}/{self.n_chunks} chunks "

@@ -27,11 +27,18 @@ from .constraints import (
 from .nsga2 import Goals, SearchRun, search_into
 from .quality import hypervolume, hypervolume_by_generation
 from .runs import run_design_space
-from .settings import CONSTRAINT_KEYS, SEARCH_KEYS, STRATEGIES, SearchSettings
+from .settings import (
+    CONSTRAINT_KEYS,
+    SEARCH_KEYS,
+    STRATEGIES,
+    STRATEGY_NAMES,
+    SearchSettings,
+    strategy_name,
+)
 
 __all__ = ["CONSTRAINT_KEYS", "RECT_COLUMNS", "RECT_SCALE", "SEARCH_KEYS", "STRATEGIES",
-           "Goals", "SearchRun",
+           "STRATEGY_NAMES", "Goals", "SearchRun",
            "SearchSettings", "base_violations", "design_objectives", "designer_mask",
            "hypervolume", "hypervolume_by_generation", "rectangle_scales",
            "rows_within_constraints",
-           "run_design_space", "search_into"]
+           "run_design_space", "search_into", "strategy_name"]

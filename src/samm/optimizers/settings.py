@@ -48,15 +48,20 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
 from .._checks import finite_number, positive_number
 from ..errors import ConfigError
 
-__all__ = ["CONSTRAINT_KEYS", "SEARCHES", "SEARCH_KEYS", "STRATEGIES", "SearchSettings"]
+__all__ = ["CONSTRAINT_KEYS", "SEARCHES", "SEARCH_KEYS", "STRATEGIES", "STRATEGY_NAMES",
+           "SearchSettings", "strategy_name"]
 
-STRATEGIES = ("grid", "nsga2", "nsga3")
+STRATEGY_NAMES = MappingProxyType({"grid": "grid", "nsga2": "NSGA-II", "nsga3": "NSGA-III"})
+"""Every strategy of ``design.strategy``, by key: its name in the CLI's lines, the report and
+the figures. The one place that names them."""
+STRATEGIES = tuple(STRATEGY_NAMES)
 SEARCHES = STRATEGIES[1:]
 """The strategies that search (all but the grid)."""
 SEARCH_KEYS = ("strategy", "evaluations", "population", "seed", "bounds", "constraints")
@@ -66,6 +71,18 @@ CONSTRAINT_KEYS = ("min_base_spacing", "max_base_span", "workspace_disc", "works
 _BASE_KEYS = ("min_base_spacing", "max_base_span")
 _NSGA2_ONLY = ("evaluations", "population", "seed", "bounds")
 _DEFAULTS = {"evaluations": 3000, "population": 100, "seed": 1}
+
+
+def strategy_name(key: str) -> str:
+    """The name of strategy ``key`` (``"nsga3"`` -> ``"NSGA-III"``); an unknown key (a run of
+    another samm) as it is.
+
+    Examples
+    --------
+    >>> strategy_name("nsga2"), strategy_name("nsga3"), strategy_name("grid")
+    ('NSGA-II', 'NSGA-III', 'grid')
+    """
+    return STRATEGY_NAMES.get(key, str(key))
 
 
 def _integer(key: str, value: object, minimum: int) -> int:

@@ -56,11 +56,12 @@ from pathlib import Path
 import numpy as np
 
 from ..io.jsonio import atomic_write_json, loads
+from ..io.layout import FIGURE_MANIFEST, REPORT
+from ..io.layout import FIGURES as _FIGURES
 from ._data import RunData, empty_reason, load_run
 
 __all__ = ["RunData", "empty_reason", "load_run", "main", "shared_scale_of", "write_report"]
 
-_FIGURES = "figures"
 
 
 def _version() -> str:
@@ -166,15 +167,15 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         ref = reference_of(run)
         # first the cheapest figure: it loads the fonts, which a forked worker then inherits
         drawn = save("counts", "counts", "bar chart of the counts at each stage",
-                     fg.counts_figure, STAGES, run.counts, ref and ref["counts"],
-                     ref and f"{ref['label']}, as published")
+                     fg.counts_figure, STAGES, run.counts.to_json(),
+                     ref and ref.counts.to_json(), ref and f"{ref.label}, as published")
         runner.submit([t for t in tasks
                        if not reuse.fresh(t.name, task_keys[t.name], t.force_name)],
                       warm=not drawn)
-        if (run.summary.get("search") or {}).get("hypervolume"):
+        if run.summary.search is not None and run.summary.search.hypervolume:
             save("search", "search",
                  "line chart of the hypervolume of the search's front per generation",
-                 fg.search_figure, run.summary["search"])
+                 fg.search_figure, run.summary.search)
         ranks = [f"#{int(r)}" for r in smart.get("rank", [])]
         x_name = "area" if any(n == "area" for n, _ in objectives) else objectives[0][0]
         threshold = run.selection.get("thresholds", {}).get(x_name)
@@ -304,7 +305,6 @@ def _code_stamp() -> str:
     return _STAMP[0]
 
 
-FIGURE_MANIFEST = ".samm-figures.json"
 _FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*\.(png|svg)$")
 
 
@@ -327,8 +327,8 @@ def _n_kept(run_dir: Path) -> int:
     from ..io.store import RunDirectoryError
 
     try:
-        return int(FinishedRun(run_dir).summary["counts"]["smart"])
-    except (RunDirectoryError, KeyError, TypeError, ValueError):
+        return FinishedRun(run_dir).summary.counts.smart
+    except RunDirectoryError:
         return 0
 
 
@@ -375,7 +375,7 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
     if figures and importlib.util.find_spec("matplotlib") is None:
         raise SammError("the report's figures need matplotlib (pip install 'samm[plot]');"
                         " write it without them with figures=False (samm report --no-figures)")
-    for name, want_dir in ((_FIGURES, True), ("report.html", False)):
+    for name, want_dir in ((_FIGURES, True), (REPORT, False)):
         target = Path(run_dir) / name
         if target.exists() and target.is_dir() != want_dir:
             what = "a directory" if want_dir else "a file"
@@ -406,7 +406,7 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
         space = run_design_space(run.study, run.smart)
         figs, phi_deg = {}, None
     page = render(run, figs, space_names=space.names, phi_deg=phi_deg, version=_version())
-    path = run.path / "report.html"
+    path = run.path / REPORT
     atomic_write_bytes(path, page.encode("utf-8"))
     return path
 

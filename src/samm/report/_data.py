@@ -18,8 +18,10 @@ import numpy as np
 
 from .._units import DEFAULT_UNIT
 from ..errors import ConfigError
+from ..io.layout import SMART, SUMMARY
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
+from ..io.summary import Counts, ReferenceSummary, RunSummary
 from ..selection import SelectionSettings, candidate_mask
 from ..workspaces.characteristics import Units, layers_in
 
@@ -48,7 +50,8 @@ class RunData:
     Attributes
     ----------
     path : Path
-    manifest, summary : dict
+    manifest : dict
+    summary : RunSummary
     study : Study
         Rebuilt from the manifest (:func:`samm.config.study_from_tables`).
     candidates, pareto, smart : dict of str to ndarray
@@ -57,21 +60,20 @@ class RunData:
 
     path: Path
     manifest: dict
-    summary: dict
+    summary: RunSummary
     study: object
     candidates: dict
     pareto: dict
     smart: dict
 
     @property
-    def counts(self) -> dict:
-        return self.summary.get("counts", {})
+    def counts(self) -> Counts:
+        return self.summary.counts
 
     @cached_property
     def settings(self) -> SelectionSettings:
         """The selection settings the run used (``summary.json``'s, validated)."""
-        return SelectionSettings.from_table(self.summary.get("selection", {}),
-                                            layers=self.layers)
+        return SelectionSettings.from_table(self.summary.selection, layers=self.layers)
 
     @property
     def layers(self) -> tuple[str, ...]:
@@ -90,7 +92,7 @@ class RunData:
     @property
     def unit(self) -> str:
         """The study's length unit, as the run stored it (inches for a run that states none)."""
-        unit = self.summary.get("unit") or getattr(self.study, "unit", None)
+        unit = self.summary.unit or getattr(self.study, "unit", None)
         return unit if isinstance(unit, str) else DEFAULT_UNIT
 
     @property
@@ -102,7 +104,7 @@ class RunData:
     @property
     def warnings(self) -> list[str]:
         """What the run warned about (a threshold that removes no candidate, ...)."""
-        return [w for w in self.summary.get("warnings", []) if isinstance(w, str)]
+        return list(self.summary.warnings)
 
     @property
     def n_smart(self) -> int:
@@ -128,15 +130,12 @@ def load_run(run_dir) -> RunData:
     from ..config import study_from_tables
 
     run = FinishedRun(run_dir)
+    study = run.study(study_from_tables)
     try:
-        study = study_from_tables(run.study_tables)
-    except ConfigError as exc:
-        raise RunDirectoryError(run.path, f"the run's study does not load: {exc}") from None
-    try:
-        settings = SelectionSettings.from_table(run.summary.get("selection", {}),
+        settings = SelectionSettings.from_table(run.summary.selection,
                                                 layers=study.workspace.layers)
     except ConfigError as exc:
-        raise RunDirectoryError(run.path, f"summary.json: its selection settings do not load:"
+        raise RunDirectoryError(run.path, f"{SUMMARY}: its selection settings do not load:"
                                           f" {exc}") from None
     wanted = [*_PLOT_COLUMNS, *settings.objective_names, *(t.name for t in settings.thresholds)]
     candidates = run.table("candidates", wanted)
@@ -145,21 +144,21 @@ def load_run(run_dir) -> RunData:
     needed = [*_SMART_COLUMNS, *(f"final_{n}" for n in settings.objective_names)]
     missing = [c for c in dict.fromkeys(needed) if c not in smart]
     if missing:
-        raise RunDirectoryError(run.path, f"smart.parquet is damaged: it lacks the column(s)"
+        raise RunDirectoryError(run.path, f"{SMART} is damaged: it lacks the column(s)"
                                           f" {', '.join(missing)}")
     return RunData(run.path, run.manifest, run.summary, study, candidates, pareto, smart)
 
 
-def reference_of(run: RunData) -> dict | None:
-    """The published study the run's study declares as its reference (as
-    :meth:`samm.references.Reference.to_dict` gives it), or None: compare with nothing."""
+def reference_of(run: RunData) -> ReferenceSummary | None:
+    """The published study the run's study declares as its reference (the summary's, or for a
+    run of an older samm :meth:`samm.references.Reference.to_dict`), or None: compare with
+    nothing."""
     from ..references import REFERENCES
 
-    ref = run.summary.get("reference")
-    if isinstance(ref, dict) and "counts" in ref:
-        return ref
+    if run.summary.reference is not None:
+        return run.summary.reference
     name = getattr(run.study, "reference", None)
-    return REFERENCES[name].to_dict() if name in REFERENCES else None
+    return ReferenceSummary.from_json(REFERENCES[name].to_dict()) if name in REFERENCES else None
 
 
 def threshold_mask(columns: dict, selection: SelectionSettings | dict) -> np.ndarray:
@@ -199,15 +198,15 @@ def empty_reason(run: RunData) -> str | None:
     unit = run.unit
     if run.n_smart and len(run.usable_smart()):
         return None
-    n_designs, n_ws = c.get("designs", 0), c.get("workspaces", 0)
+    n_designs, n_ws = c.designs, c.workspaces
     if n_designs == 0:
         return "The design space is empty: there was no design to try."
     if n_ws == 0:
         return (f"The sweep emptied the set: none of the {n_designs:,} designs has a usable"
-                f" workspace at the sweep step ({fmt_step(run.summary.get('sweep_step'))}"
+                f" workspace at the sweep step ({fmt_step(run.summary.sweep_step)}"
                 f" {unit}). Every handle location failed the leg limits, the ill-conditioning"
                 " threshold |det J| ≥ T or the one-sign condition over the orientation range.")
-    if c.get("post_threshold", 0) == 0:
+    if c.post_threshold == 0:
         rule = describe_thresholds(sel, run.units) or "no threshold"
         extra = (" (only the best workspace of each design is a candidate)"
                  if sel["candidates"] == "best_per_design" else "")
@@ -221,13 +220,13 @@ def empty_reason(run: RunData) -> str | None:
                     f" {np.nanmax(v):.4g}{u}.")
         return (f"The thresholds emptied the set: none of the {n_ws:,} candidate workspaces"
                 f"{extra} passed {rule}.{best}")
-    if c.get("pareto", 0) == 0:
+    if c.pareto == 0:
         return "The Pareto filter emptied the set (no non-dominated candidate)."
-    if c.get("smart", 0) == 0:
+    if c.smart == 0:
         return (f"The reduction ({sel['method']}) emptied the set: it kept none of"
-                f" the {c['pareto']:,} Pareto-optimal candidates.")
-    return (f"The final re-mapping emptied the set: the workspaces of all {c['smart']} kept"
-            f" designs vanished at the final step ({fmt_step(run.summary.get('final_step'))}"
+                f" the {c.pareto:,} Pareto-optimal candidates.")
+    return (f"The final re-mapping emptied the set: the workspaces of all {c.smart} kept"
+            f" designs vanished at the final step ({fmt_step(run.summary.final_step)}"
             f" {unit}).")
 
 

@@ -138,17 +138,20 @@ def counts_figure(stages, ours: dict, thesis: dict | None = None,
     return fig
 
 
-def search_figure(search: dict):
-    """The hypervolume of a search's front after each generation (summary.json's ``search``),
-    with the grid baseline's when there is one."""
-    hv = np.asarray(search["hypervolume"], dtype=float)
-    x = (np.arange(hv.size) + 1) * int(search["population"])
+def search_figure(search):
+    """The hypervolume of a search's front after each generation (summary.json's ``search``,
+    a :class:`samm.io.summary.SearchSummary`), with the grid baseline's when there is one."""
+    from ..optimizers import strategy_name
+
+    hv = np.asarray(search.hypervolume, dtype=float)
+    x = (np.arange(hv.size) + 1) * int(search.population)
     fig = _figure(6.4, 3.0)
     ax = fig.add_subplot()
-    ax.plot(x, hv, marker="o", ms=3, color=PARETO_COLOR, label="NSGA-II front")
-    b = search.get("baseline")
+    ax.plot(x, hv, marker="o", ms=3, color=PARETO_COLOR,
+            label=f"{strategy_name(search.strategy)} front")
+    b = search.baseline
     if b:
-        ax.axhline(b["hypervolume"], color=THESIS_COLOR, ls="--", label="grid baseline's front")
+        ax.axhline(b.hypervolume, color=THESIS_COLOR, ls="--", label="grid baseline's front")
     ax.set_xlabel("evaluations")
     ax.set_ylabel("hypervolume (normalized)")
     ax.set_title("Search convergence: hypervolume of the front")

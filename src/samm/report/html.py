@@ -15,7 +15,10 @@ from html import escape
 
 import numpy as np
 
+from ..io.layout import FIGURES
+from ..io.summary import ReferenceSummary, SearchSummary
 from ..mechanisms.base import VariableGroup
+from ..optimizers import strategy_name
 from ..workspaces.characteristics import by_name, layer_columns
 from ._data import STAGES, RunData, describe_thresholds, empty_reason, reference_of
 from ._format import FORCE_POINT, fmt, fmt_int
@@ -45,8 +48,8 @@ class FigureFile:
 
     def img(self, caption: str = "", *, cls: str = "") -> str:
         data = base64.b64encode(self.png).decode("ascii")
-        links = (f'<a href="figures/{escape(self.svg_name)}">SVG</a> · '
-                 f'<a href="figures/{escape(self.png_name)}">PNG</a>')
+        links = (f'<a href="{FIGURES}/{escape(self.svg_name)}">SVG</a> · '
+                 f'<a href="{FIGURES}/{escape(self.png_name)}">PNG</a>')
         cap = f"<figcaption>{caption} <span class=\"files\">{links}</span></figcaption>"
         c = f' class="{cls}"' if cls else ""
         return (f"<figure{c}><img src=\"data:image/png;base64,{data}\" alt=\"{escape(self.alt)}\""
@@ -251,16 +254,16 @@ def _settings(run: RunData, unit: str, space_names) -> str:
     ]
     design = dict(st.design)
     space = design.get("space", cls.default_space)
-    drows = [("space", _e(space)), ("designs", _e(fmt_int(run.counts.get("designs", 0))))]
+    drows = [("space", _e(space)), ("designs", _e(fmt_int(run.counts.designs)))]
     named = cls.named_space(space)
-    search = run.summary.get("search")
+    search = run.summary.search
     if search:  # a search replaces the named space's grid by its bounds
         named = None
         drows = [("strategy", _search_name(search)),
-                 ("designs evaluated", _e(fmt_int(search["evaluations"]))),
-                 ("population, seed", f"{fmt_int(search['population'])}, {_e(search['seed'])}"),
+                 ("designs evaluated", _e(fmt_int(search.evaluations))),
+                 ("population, seed", f"{fmt_int(search.population)}, {_e(search.seed)}"),
                  *((f"bounds of {_e(k)}", f"[{_e(fmt(lo))}, {_e(fmt(hi))}]")
-                   for k, (lo, hi) in search["bounds"].items())]
+                   for k, (lo, hi) in search.bounds.items())]
     for k, v in design.get("constraints", {}).items():
         drows.append((f"constraint {_e(k)}", f"{_e(fmt(v))} {_e(unit)}"))
     for o in named.options if named is not None else ():
@@ -273,7 +276,7 @@ def _settings(run: RunData, unit: str, space_names) -> str:
         ("candidates", _e(sel["candidates"])),
         ("thresholds", _e(describe_thresholds(sel, units) or "none")
          + "".join(f' <span class="note">({_e(n)}: removes no candidate)</span>'
-                   for n in run.summary.get("idle_thresholds", []))),
+                   for n in run.summary.idle_thresholds)),
         ("objectives", _e(", ".join(f"{n} ({'max' if d == 'max' else 'min'})"
                                     for n, d in run.objectives))),
         ("reduction", _e(sel["method"])),
@@ -300,57 +303,57 @@ def _settings(run: RunData, unit: str, space_names) -> str:
             + "</div>" + _kv(srows, caption="Selection") + "</div></section>")
 
 
-def _cf(ref: dict | None, key: str) -> str:
+def _cf(ref: ReferenceSummary | None, key: str) -> str:
     """A pointer to where the reference tabulates ``key``, or "" without a reference."""
-    where = (ref or {}).get("tables", {}).get(key)
-    return f" (cf. the {_e(ref.get('kind', 'reference'))}'s {_e(where)})" if where else ""
+    where = ref.tables.get(key) if ref else None
+    return f" (cf. the {_e(ref.kind or 'reference')}'s {_e(where)})" if where else ""
 
 
 def _counts(run: RunData, figs: dict, reason: str | None) -> str:
     c = run.counts
-    t = run.summary.get("timings", {})
+    t = run.summary.timings
     ref = reference_of(run)
-    rc = ref["counts"] if ref else {}
+    rc = ref.counts if ref else None
     boxes = []
     for i, (key, label) in enumerate(STAGES):
-        n = int(c.get(key, 0))
+        n = int(getattr(c, key))
         cls = "stage zero" if n == 0 else "stage"
-        theirs = (f"<i>{_e(ref.get('kind', ref['name']))}: {fmt_int(rc.get(key, 0))}</i>"
+        theirs = (f"<i>{_e(ref.kind or ref.name)}: {fmt_int(getattr(rc, key))}</i>"
                   if ref else "")
         boxes.append(f'<div class="{cls}"><b>{fmt_int(n)}</b><span>{_e(label)}</span>'
                      f"{theirs}</div>")
         if i < len(STAGES) - 1:
             boxes.append('<div class="arrow">→</div>')
-    heads = ["stage", "this run", *([_e(ref["label"])] if ref else [])]
+    heads = ["stage", "this run", *([_e(ref.label)] if ref else [])]
     num, hcls = ((1, 2), {2: "thesis"}) if ref else ((1,), {})
-    rows = [(_e(label), fmt_int(c.get(key, 0)), *([fmt_int(rc.get(key, 0))] if ref else []))
+    rows = [(_e(label), fmt_int(getattr(c, key)), *([fmt_int(getattr(rc, key))] if ref else []))
             for key, label in STAGES]
     counts_table = _table(heads, rows, num=num, header_cls=hcls)
-    ref_total = [f"<b>{_seconds(ref['total_s'])}</b>"] if ref else []
+    ref_total = [f"<b>{_seconds(ref.total_s)}</b>"] if ref else []
     blank = [""] if ref else []
     trows = [
-        ("sweep (map and characterize every design)", _seconds(t.get("sweep_s")), *blank),
-        ("selection (thresholds, Pareto, reduction)", _seconds(t.get("selection_s")), *blank),
-        ("final re-mapping of the kept designs", _seconds(t.get("final_s")), *blank),
-        *([("second sweep (--convergence)", _seconds(t["convergence_s"]), *blank)]
-          if "convergence_s" in t else []),
-        ("total", f"<b>{_seconds(t.get('total_s'))}</b>", *ref_total),
-        ("compilation / cache load (before the clock)", _seconds(t.get("compile_s")), *blank),
+        ("sweep (map and characterize every design)", _seconds(t.sweep_s), *blank),
+        ("selection (thresholds, Pareto, reduction)", _seconds(t.selection_s), *blank),
+        ("final re-mapping of the kept designs", _seconds(t.final_s), *blank),
+        *([("second sweep (--convergence)", _seconds(t.convergence_s), *blank)]
+          if t.convergence_s is not None else []),
+        ("total", f"<b>{_seconds(t.total_s)}</b>", *ref_total),
+        ("compilation / cache load (before the clock)", _seconds(t.compile_s), *blank),
     ]
     time_table = _table(heads, trows, num=num, header_cls=hcls)
     steps = _table(
         ["handle step", *heads[1:]],
-        [("sweep", _e(fmt(run.summary.get("sweep_step"), 4)),
-          *([_e(fmt(ref["sweep_step"], 4))] if ref else [])),
-         ("final", _e(fmt(run.summary.get("final_step"), 4)),
-          *([_e(fmt(ref["final_step"], 4))] if ref else []))],
+        [("sweep", _e(fmt(run.summary.sweep_step, 4)),
+          *([_e(fmt(ref.sweep_step, 4))] if ref else [])),
+         ("final", _e(fmt(run.summary.final_step, 4)),
+          *([_e(fmt(ref.final_step, 4))] if ref else []))],
         num=num, header_cls=hcls)
     speed = ""
-    total = t.get("total_s")
+    total = t.total_s
     if ref and isinstance(total, int | float) and total > 0:
         speed = (f"<p class=\"note\">The whole study took {_seconds(total)} here;"
-                 f" {_e(ref['label'])} reports {_seconds(ref['total_s'])}"
-                 f" ({_e(ref['machine'])}), about {ref['total_s'] / total:,.0f}"
+                 f" {_e(ref.label)} reports {_seconds(ref.total_s)}"
+                 f" ({_e(ref.machine)}), about {ref.total_s / total:,.0f}"
                  " times longer, on other hardware.</p>")
     empty = (f'<div class="callout empty" id="empty-reason"><h3>No design to show</h3>'
              f"<p>{_e(reason)}</p></div>") if reason else ""
@@ -358,20 +361,20 @@ def _counts(run: RunData, figs: dict, reason: str | None) -> str:
                " (log scale)." if ref else "Candidates left at each stage (log scale).")
     fig = figs["counts"].img(caption, cls="narrow") if "counts" in figs else ""
     if ref:
-        notes = "".join(f"<li>{_e(n)}</li>" for n in ref.get("notes", []))
-        differs = ref.get("study_differs_in")
+        notes = "".join(f"<li>{_e(n)}</li>" for n in ref.notes)
+        differs = ref.study_differs_in
         if differs:
-            same = (f' <b id="reference-differs">This study differs from the {_e(ref["preset"])}'
+            same = (f' <b id="reference-differs">This study differs from the {_e(ref.preset)}'
                     " preset, the reference's own study, in "
                     + ", ".join(f"<code>{_e(k)}</code>" for k in differs)
                     + ": its counts are not the reference's study's.</b>")
         elif differs is not None:
-            same = f" This study is the reference's own study (preset {_e(ref['preset'])})."
+            same = f" This study is the reference's own study (preset {_e(ref.preset)})."
         else:
             same = ""
-        about = (f'<p class="note" id="reference-note">The study declares <b>{_e(ref["name"])}'
-                 f"</b> as its reference: the {_e(ref['label'])} column is what"
-                 f" {_e(ref['citation'])} reports for its own run (docs/method.md §2.6).{same}"
+        about = (f'<p class="note" id="reference-note">The study declares <b>{_e(ref.name)}'
+                 f"</b> as its reference: the {_e(ref.label)} column is what"
+                 f" {_e(ref.citation)} reports for its own run (docs/method.md §2.6).{same}"
                  f'</p><ul class="note">{notes}</ul>')
     else:
         about = ('<p class="note" id="reference-note">The study declares no reference'
@@ -385,27 +388,27 @@ def _counts(run: RunData, figs: dict, reason: str | None) -> str:
             f"{about}{fig}{_search(run, figs)}</section>")
 
 
-def _search_name(search: dict) -> str:
+def _search_name(search: SearchSummary) -> str:
     """The search's algorithm, named (summary.json's ``search.strategy``)."""
-    return {"nsga3": "NSGA-III (pymoo)"}.get(search.get("strategy"), "NSGA-II (pymoo)")
+    return f"{strategy_name(search.strategy)} (pymoo)"
 
 
 def _search(run: RunData, figs: dict) -> str:
-    """A search's paragraph and its convergence plot (design.strategy = "nsga2")."""
-    s = run.summary.get("search")
+    """A search's paragraph and its convergence plot (design.strategy = "nsga2" or "nsga3")."""
+    s = run.summary.search
     if not s:
         return ""
     text = (f'<h3 id="search">The search</h3><p>{_search_name(s)} evaluated'
-            f" {fmt_int(s['evaluations'])} designs in {fmt_int(s['generations'])} generations of"
-            f" {fmt_int(s['population'])} (seed {_e(s['seed'])}) over "
+            f" {fmt_int(s.evaluations)} designs in {fmt_int(s.generations)} generations of"
+            f" {fmt_int(s.population)} (seed {_e(s.seed)}) over "
             + ", ".join(f"<code>{_e(k)}</code> in [{_e(fmt(lo))}, {_e(fmt(hi))}]"
-                        for k, (lo, hi) in s["bounds"].items())
-            + "; constraints: " + _e(", ".join(s["constraint_names"])) + ".")
-    b = s.get("baseline")
-    if b and s.get("hypervolume"):
-        reach = b["evaluations_to_reach"]
-        text += (f" Its front's hypervolume ends at {b['ratio'][-1]:.3f} times the grid"
-                 f" baseline's ({_e(b['run'])})"
+                        for k, (lo, hi) in s.bounds.items())
+            + "; constraints: " + _e(", ".join(s.constraint_names)) + ".")
+    b = s.baseline
+    if b and s.hypervolume:
+        reach = b.evaluations_to_reach
+        text += (f" Its front's hypervolume ends at {b.ratio[-1]:.3f} times the grid"
+                 f" baseline's ({_e(b.run)})"
                  + (f", which it passed after {fmt_int(reach)} evaluations." if reach else
                     ", which it did not reach."))
     text += "</p>"
@@ -470,7 +473,7 @@ def _designs(run: RunData, figs: dict, unit: str, reason: str | None) -> str:
     ref = reference_of(run)
     cf44, cf48 = _cf(ref, "surfaces"), _cf(ref, "devices")
     intro = ("<p>Each kept design re-mapped at the final handle step"
-             f" ({_e(fmt(run.summary.get('final_step'), 4))} {_e(unit)}), best rank first:"
+             f" ({_e(fmt(run.summary.final_step, 4))} {_e(unit)}), best rank first:"
              " (a) its workspace in the plane with its manipulability |det J| as a heat map"
              " (the best point marked +, the design's other workspaces outlined in grey) and"
              f" (b) as a surface{cf44}; (c) the device — its base joints,"
@@ -587,24 +590,24 @@ def _characteristics(run: RunData, figs: dict, unit: str, space_names=()) -> str
         if "ranking" in figs else ""
     ref = reference_of(run)
     areas = ""
-    if ref and ref.get("tables", {}).get("areas"):
-        areas = (f" The physical areas are λ·s² {u}²; the {_e(ref.get('kind', 'reference'))}'s"
-                 f" {_e(ref['tables']['areas'])}"
-                 f" converts points to {_e(ref['unit'])}² inconsistently with its own"
-                 f" {_e(fmt(ref['final_step']))} grid (a point of which covers"
-                 f" {_e(fmt(ref['final_step'] ** 2))} {_e(ref['unit'])}²): compare the point"
+    if ref and ref.tables.get("areas"):
+        areas = (f" The physical areas are λ·s² {u}²; the {_e(ref.kind or 'reference')}'s"
+                 f" {_e(ref.tables['areas'])}"
+                 f" converts points to {_e(ref.unit)}² inconsistently with its own"
+                 f" {_e(fmt(ref.final_step))} grid (a point of which covers"
+                 f" {_e(fmt(ref.final_step ** 2))} {_e(ref.unit)}²): compare the point"
                  " counts λ with its"
-                 f" {_e(ref['tables'].get('final', 'tables'))}, not its in² figures.")
+                 f" {_e(ref.tables.get('final', 'tables'))}, not its in² figures.")
     return (head + f"<h3>Design variables{_cf(ref, 'bases')}</h3>"
             f'<p class="note">The variables that name each design ({_e(dims_note)}).</p>'
             f"{variables}"
             f"<h3>At the final step{_cf(ref, 'final')}</h3>"
             f'<p class="note" id="final-step-note">Re-mapped at the final handle step'
-            f" {_e(fmt(run.summary.get('final_step'), 4))} {u}: these values rank the designs."
+            f" {_e(fmt(run.summary.final_step, 4))} {u}: these values rank the designs."
             f"{areas}</p>{char_table('final_')}"
             "<h3>At the sweep step</h3>"
             f'<p class="note">As found by the sweep, at handle step'
-            f" {_e(fmt(run.summary.get('sweep_step'), 4))} {u}: these values chose the designs."
+            f" {_e(fmt(run.summary.sweep_step, 4))} {u}: these values chose the designs."
             f"</p>{char_table('')}"
             f"<h3>Ratio to the best, trade-off score and rank{_cf(ref, 'scores')}</h3>"
             '<p class="note">For each characteristic, the ratio to the best value in the kept'
@@ -633,14 +636,14 @@ def _pct(v) -> str:
 
 def _convergence(run: RunData) -> str:
     head = '<section id="convergence"><h2>7. Grid convergence</h2>'
-    conv = run.summary.get("convergence")
+    conv = run.summary.convergence
     if not conv:
         return (head + '<p class="note">This run\'s summary.json holds no convergence figures'
                 " (it was written by an older samm).</p></section>")
-    sweep, final = fmt(conv["sweep_step"], 4), fmt(conv["final_step"], 4)
-    n = conv["kept"]
-    second = conv.get("second_sweep")
-    same_step = conv["sweep_step"] == conv["final_step"]
+    sweep, final = fmt(conv.sweep_step, 4), fmt(conv.final_step, 4)
+    n = conv.kept
+    second = conv.second_sweep
+    same_step = conv.sweep_step == conv.final_step
     parts = [head]
     if not n:
         parts.append('<p class="note">No kept design: nothing to compare.</p>')
@@ -656,55 +659,55 @@ def _convergence(run: RunData) -> str:
         parts.append(
             f'<p id="convergence-figure">The designs were chosen at the sweep step {_e(sweep)}'
             f" and ranked re-mapped at the final step {_e(final)}. At the final step"
-            f" <b>{conv['still_pareto']} of {n}</b> kept designs are still Pareto-optimal among"
-            f" the kept designs: stability <b>{conv['stability']:.2f}</b>"
-            + (f"; {conv['vanished']} vanished" if conv["vanished"] else "")
-            + (f"; {conv['failing_thresholds']} no longer pass the thresholds"
-               if conv["failing_thresholds"] else "")
+            f" <b>{conv.still_pareto} of {n}</b> kept designs are still Pareto-optimal among"
+            f" the kept designs: stability <b>{conv.stability:.2f}</b>"
+            + (f"; {conv.vanished} vanished" if conv.vanished else "")
+            + (f"; {conv.failing_thresholds} no longer pass the thresholds"
+               if conv.failing_thresholds else "")
             + ". A design that is dominated there would not have been kept had the sweep run"
             " at the final step.</p>")
     if n and not same_step:
-        objectives = list(conv["abs_relative_change"])
+        objectives = list(conv.abs_relative_change)
         ids = {int(d): int(r) for d, r in zip(run.smart.get("design_id", []),
                                               run.smart.get("rank", []), strict=True)}
         rows = []
-        for d in conv["designs"]:
-            if d.get("vanished_at_final"):
+        for d in conv.designs:
+            if d.vanished_at_final:
                 status = "no: its workspace vanished"
-            elif d["pareto_at_final"]:
+            elif d.pareto_at_final:
                 status = "yes"
             else:
-                status = "no: dominated by design " + ", ".join(_e(b) for b in d["dominated_by"])
-            rows.append([_e(ids.get(d["design_id"], "–")), _e(d["design_id"]), _e(d["workspace"]),
-                         status, "yes" if d["passes_thresholds_at_final"] else "no",
-                         *(_pct(np.nan if d["change"][o] is None else d["change"][o])
+                status = "no: dominated by design " + ", ".join(_e(b) for b in d.dominated_by)
+            rows.append([_e(ids.get(d.design_id, "–")), _e(d.design_id), _e(d.workspace),
+                         status, "yes" if d.passes_thresholds_at_final else "no",
+                         *(_pct(np.nan if d.change[o] is None else d.change[o])
                            for o in objectives)])
-        cls = lambda k: "" if conv["designs"][k]["pareto_at_final"] else "unstable"  # noqa: E731
+        cls = lambda k: "" if conv.designs[k].pareto_at_final else "unstable"  # noqa: E731
         parts.append(_table(
             ["rank", "design", "workspace", "Pareto-optimal among the kept at the final step",
              "passes the thresholds there", *(f"Δ {_e(o)}" for o in objectives)],
             rows, num=(0, 1, 2, *range(5, 5 + len(objectives))), cls="wide", row_cls=cls))
-        moves = ", ".join(f"{_e(o)} {c['median']:.1%} (max {c['max']:.1%})"
-                          for o, c in conv["abs_relative_change"].items()
-                          if c["median"] is not None)
+        moves = ", ".join(f"{_e(o)} {c.median:.1%} (max {c.max:.1%})"
+                          for o, c in conv.abs_relative_change.items()
+                          if c.median is not None)
         parts.append(
             '<p class="note">Δ: the relative change of each objective from the sweep step to'
             " the final step (final − sweep)/|sweep|; counts of points are compared as"
             f" physical quantities (λ·s², ρ·s). Median |Δ| over the kept designs: {moves}.</p>")
     if second:
-        c = second["counts"]
-        only_a = ", ".join(_e(d) for d in second["kept_only_first"]) or "none"
-        only_b = ", ".join(_e(d) for d in second["kept_only_second"]) or "none"
-        both = ", ".join(_e(d) for d in second["kept_both"]) or "none"
+        c = second.counts
+        only_a = ", ".join(_e(d) for d in second.kept_only_first) or "none"
+        only_b = ", ".join(_e(d) for d in second.kept_only_second) or "none"
+        both = ", ".join(_e(d) for d in second.kept_both) or "none"
         parts.append(
-            f'<h3 id="second-sweep">A second sweep at step {_e(fmt(second["step"], 4))}</h3>'
-            f"<p>The same study swept at {_e(fmt(second['step'], 4))} (its run directory:"
-            f" <code>{_e(second['run'])}/</code>): {fmt_int(c['workspaces'])} candidate"
-            f" workspaces → {fmt_int(c['post_threshold'])} after the thresholds →"
-            f" {fmt_int(c['pareto'])} Pareto-optimal → {fmt_int(c['smart'])} kept. Overlap with"
+            f'<h3 id="second-sweep">A second sweep at step {_e(fmt(second.step, 4))}</h3>'
+            f"<p>The same study swept at {_e(fmt(second.step, 4))} (its run directory:"
+            f" <code>{_e(second.run)}/</code>): {fmt_int(c.workspaces)} candidate"
+            f" workspaces → {fmt_int(c.post_threshold)} after the thresholds →"
+            f" {fmt_int(c.pareto)} Pareto-optimal → {fmt_int(c.smart)} kept. Overlap with"
             " this run (Jaccard index of design ids, 1 = the same designs): kept sets"
-            f" <b>{second['kept_jaccard']:.2f}</b>, Pareto sets"
-            f" <b>{second['pareto_jaccard']:.2f}</b>.</p>"
+            f" <b>{second.kept_jaccard:.2f}</b>, Pareto sets"
+            f" <b>{second.pareto_jaccard:.2f}</b>.</p>"
             + _table(["", "designs"], [("kept by both", both), ("kept only here", only_a),
                                        ("kept only by the second sweep", only_b)]))
     return "".join(parts) + "</section>"

@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..designs import DesignSpace, design_space
-from ..io.run import SUMMARY
+from ..io.layout import MANIFEST, SUMMARY, RunLayout
 from ..io.store import RunDirectoryError, RunStore
+from ..io.summary import SweepSummary
 from ..workspaces.characteristics import Units
 from .budget import check_work
 from .engine import DEFAULT_CHUNK_SIZE, candidate_columns, sweep_designs
@@ -117,15 +118,11 @@ def run_sweep(
         with store.lock():
             result = sweep_into(store, space, study, progress=progress, on_chunk=on_chunk,
                                 client=client)
-            store.write_json(SUMMARY, {
-                "study": study.name,
-                "counts": {"designs": result.n_designs, "workspaces": result.n_workspaces},
-                "timings": result.timings,
-                "threads": numba.get_num_threads(),
-                "chunks": store.n_chunks,
-                "resumed_chunks": result.resumed_chunks,
-                "redone_chunks": list(result.redone_chunks),
-            })
+            store.write_json(SUMMARY, SweepSummary(
+                study=study.name, designs=result.n_designs, workspaces=result.n_workspaces,
+                timings=result.timings, threads=numba.get_num_threads(),
+                chunks=store.n_chunks, resumed_chunks=result.resumed_chunks,
+                redone_chunks=tuple(result.redone_chunks)).to_json())
     return result
 
 
@@ -157,8 +154,8 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
     out = Path(out)
     study_dict = study.to_dict()
     if resume:
-        if not (out / "manifest.json").exists():
-            raise RunDirectoryError(out, "holds no run to resume (no manifest.json)")
+        if not RunLayout(out).manifest.exists():
+            raise RunDirectoryError(out, f"holds no run to resume (no {MANIFEST})")
         # The sweep's identity is the study without its [selection]: a changed selection
         # re-selects a run's candidates without sweeping again.
         return RunStore.open(out, study=study_dict, may_differ_in=SWEEP_INDEPENDENT)
