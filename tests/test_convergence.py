@@ -218,7 +218,7 @@ def test_a_second_sweep_reports_the_overlap_of_the_kept_sets(tmp_path):
     # resuming the finished run with the second sweep reuses both sweeps
     again = run_study(study, tmp_path / "run", resume=True, progress=False,
                       convergence_step=0.8)
-    assert again.summary.to_json()["convergence"]["second_sweep"]["kept_both"] == second["kept_both"]
+    assert list(again.summary.convergence.second_sweep.kept_both) == second["kept_both"]
     assert again.summary.to_json()["resumed_chunks"] > 0
 
 

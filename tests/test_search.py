@@ -253,7 +253,7 @@ def test_a_search_interrupted_after_a_generation_resumes_to_the_same_table(small
     resumed = run_study(study, tmp_path / "run", resume=True, progress=False)
     assert resumed.summary.to_json()["resumed_chunks"] == 2
     assert table_of(resumed.path).equals(table_of(small_run.path))
-    assert resumed.summary.to_json()["search"]["hypervolume"] == small_run.summary.to_json()["search"]["hypervolume"]
+    assert resumed.summary.search.hypervolume == small_run.summary.search.hypervolume
 
 
 def test_a_search_run_is_not_resumed_with_another_selection(small_run, tmp_path):
