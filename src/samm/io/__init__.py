@@ -3,6 +3,8 @@
 
 - :mod:`.atomic`: :func:`~.atomic.atomic_write`, the one way samm writes a file;
 - :mod:`.jsonio`: strict JSON (NaN and infinity as ``null``), written and read;
+- :mod:`.layout`: the names of a run directory's files (:class:`~.layout.RunLayout`);
+- :mod:`.summary`: :class:`~.summary.RunSummary`, ``summary.json`` typed;
 - :mod:`.store`: :class:`~.store.RunStore`, a run directory being written chunk by chunk;
 - :mod:`.run`: :class:`~.run.FinishedRun`, a finished run directory, read;
 - :mod:`.names`: :func:`~.names.safe_name`, a study name made safe for a file name.
