@@ -770,8 +770,8 @@ def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = 
     toc = "".join(f'<li><a href="#{sid}">{_e(title)}</a></li>' for sid, title in SECTIONS)
     now = datetime.now().strftime("%Y-%m-%d %H:%M")
     c = run.counts
-    subtitle = (f"{fmt_int(c.get('designs', 0))} designs → {fmt_int(c.get('workspaces', 0))}"
-                f" candidate workspaces → {fmt_int(c.get('smart', 0))} kept")
+    subtitle = (f"{fmt_int(c.designs)} designs → {fmt_int(c.workspaces)}"
+                f" candidate workspaces → {fmt_int(c.smart)} kept")
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
