@@ -546,13 +546,14 @@ class RunSummary:
             ``data`` is not a finished study's summary: the message names the key and value.
         """
         r = _Reader(data, "")
+        counts = Counts.from_json(r.get("counts", _dict))  # first: a sweep's summary says so
         uniq = r.get("uniqueness", _dict, None)
         ref = r.get("reference", _dict, None)
         conv = r.get("convergence", _dict, None)
         search = r.get("search", _dict, None)
         return cls(
             study=r.get("study", _str), unit=r.get("unit", _str, None),
-            counts=Counts.from_json(r.get("counts", _dict)),
+            counts=counts,
             timings=Timings.from_json(r.get("timings", _dict)),
             selection=dict(r.get("selection", _dict)),
             warnings=tuple(r.get("warnings", _list(_str), [])),
