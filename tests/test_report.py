@@ -253,10 +253,13 @@ def test_without_figures(empty_run, tmp_path):
     ],
 )
 def test_empty_reason_names_the_stage(counts, final_area, words):
+    from samm.io.summary import Counts, RunSummary, Timings
     from samm.report._data import RunData
 
-    summary = {"counts": counts, "selection": {"thresholds": {"area": {"min": 5.0}}},
-               "sweep_step": 0.5, "final_step": 0.3}
+    summary = RunSummary(study="t", unit=None, counts=Counts(**counts),
+                         timings=Timings(0.0, 0.0, 0.0, 0.0, 0.0),
+                         selection={"thresholds": {"area": {"min": 5.0}}},
+                         sweep_step=0.5, final_step=0.3)
     smart = {"design_id": np.arange(len(final_area)), "final_area": np.array(final_area)}
     run = RunData(None, {}, summary, None, {"design_id": np.arange(0)}, {}, smart)
     reason = empty_reason(run)
