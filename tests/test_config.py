@@ -142,4 +142,4 @@ def test_the_readme_study_file_is_valid(tmp_path):
     path.write_text(block)
     study = load_study(path)
     assert study.name == "my-device"
-    assert study.selection["weights"] == {"compactness": 2.0}
+    assert study.selection.weights_by_name == {"compactness": 2.0}

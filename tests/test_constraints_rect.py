@@ -77,7 +77,7 @@ def test_the_study_sets_the_sweep_rectangle_from_its_constraint():
     plain = load_study(preset="harris2010")
     assert plain.workspace.rectangle is None
     # a Study built in Python gets it from its design too, and loses it with the constraint
-    again = dataclasses.replace(study, design={**study.design, "constraints": {}})
+    again = dataclasses.replace(study, design={**study.design.to_table(), "constraints": {}})
     assert again.workspace.rectangle is None
     assert dataclasses.replace(plain, design=study.design).workspace.rectangle == RECT
     assert candidate_columns(study.mechanism, (), study.workspace.rectangle)[-1] == RECT_SCALE

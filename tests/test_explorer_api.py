@@ -316,7 +316,7 @@ def test_export_is_a_study_that_evaluate_and_fk_accept(client, tmp_path, capsys)
     study = load_study(path)
     space = design_space(load_study(overrides=SMALL))
     assert study.mechanism.to_table() == space.table(d)
-    assert study.design == {}
+    assert study.design.to_table() == {}
     assert "[design]" not in r.text
     capsys.readouterr()
     assert main(["evaluate", str(path), "--json", "--step", "0.8"]) == 0

@@ -3,7 +3,7 @@
 Lower layers never import higher ones::
 
     L0 errors, _checks, _units, _jit  ->  L1 io, mechanisms  ->  L2 maps  ->  L3 workspaces  ->
-    L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 config  ->
+    L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 study, config  ->
     L8 evaluation, pipeline, compare  ->  L9 plotting, report, explorer, cli, the package root,
     __main__
 
@@ -38,7 +38,7 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
     ("designs",),                                           # L4
     ("sweep", "optimizers"),                                # L5
     ("selection",),                                         # L6
-    ("config",),                                            # L7
+    ("study", "config"),                                    # L7
     ("evaluation", "pipeline", "compare"),                  # L8
     ("plotting", "report", "export", "explorer", "cli", ROOT, "__main__"),  # L9
 )

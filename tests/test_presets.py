@@ -64,7 +64,7 @@ def test_the_default_preset_is_the_thesis_study_as_it_ran_it():
     assert study.reference == "harris2010"
     assert study.workspace.h_step == 1.76
     assert study.workspace.final_h_step == 0.3
-    s = study.selection
+    s = study.selection.given_table()  # the preset's [selection] table, as written
     assert s["objectives"] == ["area_points:max", "compactness:min", "mean:max", "std:min"]
     assert s["normalize"] is False
     assert (s["delta_t"], s["delta_r"]) == (0.0245, 10.0)
@@ -79,12 +79,13 @@ def test_the_refined_preset_differs_where_it_says_and_declares_no_reference(tmp_
     assert refined.mechanism == thesis.mechanism
     assert refined.design == thesis.design
     assert refined.workspace.h_step == refined.workspace.final_h_step == 0.3
-    s = refined.selection
+    s = refined.selection.given_table()  # the preset's [selection] table, as written
     assert s["normalize"] is True
     assert s["objectives"] == ["area:max", "compactness:min", "mean:max", "std:min"]
     assert s["delta_t"] == [0.0245, 0.1, 0.0245, 0.0245]
     assert s["delta_r"] == 0.5
-    assert s["thresholds"] == thesis.selection["thresholds"]
+    assert s["thresholds"] == thesis.selection.given_table()["thresholds"]
+    assert refined.selection.thresholds == thesis.selection.thresholds
     for words in ("0.30", "normalized", "Δr = 0.5", "harris2010"):
         assert words in refined.description
     for study in (thesis, refined):  # both round-trip through a study file

@@ -291,14 +291,16 @@ def _imported_modules(path: Path) -> set[str]:
 
 
 def test_config_and_the_sweep_do_not_import_each_other():
-    config = _imported_modules(SRC / "config.py")
-    assert not any(m == "samm.sweep" or m.startswith("samm.sweep.") for m in config), config
-    assert "samm.selection.SelectionSettings" in config  # config validates with selection
+    study = set().union(*(_imported_modules(p) for p in sorted((SRC / "study").glob("*.py"))),
+                        _imported_modules(SRC / "config.py"))
+    assert not any(m == "samm.sweep" or m.startswith("samm.sweep.") for m in study), study
+    model = _imported_modules(SRC / "study" / "model.py")
+    assert "samm.selection.SelectionSettings" in model  # the study validates with selection
     for path in sorted((SRC / "sweep").glob("*.py")):
         imports = _imported_modules(path)
-        assert not any(m == "samm.config" or m.startswith("samm.config.") for m in imports), \
+        assert not any(m.startswith(("samm.config", "samm.study")) for m in imports), \
             (path.name, imports)
     for path in sorted((SRC / "selection").glob("*.py")):  # selection sits below config
         imports = _imported_modules(path)
-        assert not any(m.startswith(("samm.config", "samm.sweep", "samm.pipeline"))
+        assert not any(m.startswith(("samm.config", "samm.study", "samm.sweep", "samm.pipeline"))
                        for m in imports), (path.name, imports)

@@ -13,7 +13,6 @@ Examples
 2
 """
 
-from .config import Study, WorkspaceSettings, load_study
 from .errors import ConfigError, SammError, SingularPoseError
 from .mechanisms.rpr3 import (
     Rpr3,
@@ -27,6 +26,7 @@ from .mechanisms.rpr3 import (
     manipulability,
     track,
 )
+from .study import Study, WorkspaceSettings, load_study
 
 __version__ = "0.1.0"
 

@@ -61,7 +61,11 @@ def _add_pose_arg(p: argparse.ArgumentParser, required: bool = True) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``samm`` and its commands."""
+    """The argument parser of ``samm`` and its commands (the defaults are the library's)."""
+    from .explorer.server import DEFAULT_HOST, DEFAULT_PORT
+    from .maps.aspects import DEFAULT_PHI_RANGE_DEGREES, DEFAULT_PHI_STEP_DEGREES
+    from .maps.cusps import DEFAULT_LENGTHS_PER_LEG
+
     parser = _Parser(
         prog="samm",
         description=(
@@ -165,13 +169,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle step of the pose grid (default: the reachable box's larger"
                         " side / 40)")
-    p.add_argument("--phi-step", type=float, default=5.0, metavar="DEG",
-                   help="orientation step in degrees (default 5)")
-    p.add_argument("--phi-range", type=float, nargs=2, default=(-180.0, 180.0),
+    p.add_argument("--phi-step", type=float, default=DEFAULT_PHI_STEP_DEGREES, metavar="DEG",
+                   help=f"orientation step in degrees (default {DEFAULT_PHI_STEP_DEGREES:g})")
+    p.add_argument("--phi-range", type=float, nargs=2, default=DEFAULT_PHI_RANGE_DEGREES,
                    metavar=("MIN", "MAX"),
-                   help="orientation range in degrees (default -180 180: the whole circle)")
-    p.add_argument("--lengths-per-leg", type=int, default=10, metavar="N",
-                   help="leg-length samples per leg of the cusp check (default 10)")
+                   help="orientation range in degrees (default"
+                        f" {' '.join(f'{v:g}' for v in DEFAULT_PHI_RANGE_DEGREES)}: the whole"
+                        " circle)")
+    p.add_argument("--lengths-per-leg", type=int, default=DEFAULT_LENGTHS_PER_LEG, metavar="N",
+                   help="leg-length samples per leg of the cusp check (default"
+                        f" {DEFAULT_LENGTHS_PER_LEG})")
     p.add_argument("--plot", metavar="FILE", help="draw the aspects (PNG, SVG)")
     p.set_defaults(run=_run_aspects)
 
@@ -254,11 +261,12 @@ def build_parser() -> argparse.ArgumentParser:
                     " one as a study file. Prints the URL. Needs samm[explore] (fastapi,"
                     " uvicorn).")
     p.add_argument("run_dir", metavar="DIR", help="a finished run directory")
-    p.add_argument("--host", default="127.0.0.1",
-                   help="address to listen on (default 127.0.0.1, this machine only; any other"
-                        " address is reachable from the network and is served with a warning)")
-    p.add_argument("--port", type=int, default=8765,
-                   help="port to listen on (default 8765; 0: any free port)")
+    p.add_argument("--host", default=DEFAULT_HOST,
+                   help=f"address to listen on (default {DEFAULT_HOST}, this machine only; any"
+                        " other address is reachable from the network and is served with a"
+                        " warning)")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT,
+                   help=f"port to listen on (default {DEFAULT_PORT}; 0: any free port)")
     p.add_argument("--allow-host", dest="allow_hosts", action="append", default=[],
                    metavar="NAME",
                    help="also answer requests whose Host header is NAME (repeatable; the"
@@ -370,7 +378,7 @@ def _add_allow_large(p: argparse.ArgumentParser) -> None:
 
 # ----------------------------------------------------------------------------------------------
 def _study(args):
-    from .config import load_study
+    from .study import load_study
 
     return load_study(args.study, preset=args.preset, overrides=args.overrides)
 
@@ -667,7 +675,7 @@ def _run_force(args) -> int:
     study = _study(args)
     mech = study.mechanism
     pose = _pose_radians(args, mech, given["pose"])
-    from .config import actuator_bounds
+    from .study import actuator_bounds
 
     # joint-side limits: [actuators] pairs (times their transmissions), else the one number
     limit = actuator_bounds(study)
@@ -911,7 +919,7 @@ def _run_compare(args) -> int:
 
 
 def _study_of_preset(name: str, overrides):
-    from .config import load_study
+    from .study import load_study
 
     return load_study(preset=name, overrides=overrides)
 
@@ -1197,7 +1205,7 @@ def _run_optimize(args) -> int:
     from datetime import datetime
     from pathlib import Path
 
-    from .pipeline import run_study
+    from .pipeline import check_run_options, run_study
     from .sweep import DEFAULT_CHUNK_SIZE
 
     study = _study(args)
@@ -1213,7 +1221,12 @@ def _run_optimize(args) -> int:
     if args.threads is not None and args.threads > numba.config.NUMBA_NUM_THREADS:
         raise UsageError(f"samm optimize: error: --threads {args.threads}: this machine runs at"
                          f" most {numba.config.NUMBA_NUM_THREADS}")
-    second = _convergence_step(args.convergence, study)
+    try:  # the library's one check of both, before anything is created
+        second = check_run_options(study, convergence_step=args.convergence,
+                                   baseline=args.baseline)
+    except ConfigError as exc:
+        flag = {"convergence_step": "--convergence", "baseline": "--baseline"}[exc.key]
+        raise UsageError(f"samm optimize: error: {flag} {exc.value}: {exc.reason}") from None
     if args.out:
         out = Path(args.out)
         if out.exists() and not out.is_dir():
@@ -1243,7 +1256,7 @@ def _run_optimize(args) -> int:
                            chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
                            threads=args.threads, progress=args.progress,
                            scheduler=args.scheduler, workers=args.workers,
-                           convergence_step=second, **_search_options(args, study))
+                           convergence_step=second, baseline=args.baseline)
     except OSError as exc:
         if exc.filename is not None:
             raise
@@ -1315,21 +1328,6 @@ def _run_optimize(args) -> int:
     return 0
 
 
-def _search_options(args, study) -> dict:
-    """``baseline=`` for a search; --baseline and --convergence checked against the strategy."""
-    baseline = getattr(args, "baseline", None)
-    if study.search.strategy == "grid":
-        if baseline is not None:
-            raise UsageError(f"samm optimize: error: --baseline {baseline}: needs"
-                             ' design.strategy = "nsga2" or "nsga3" (a search to compare with'
-                             ' the grid)')
-        return {}
-    if args.convergence is not None:
-        raise UsageError("samm optimize: error: --convergence: a grid study's check; not with"
-                         f' design.strategy = "{study.search.strategy}"')
-    return {"baseline": baseline}
-
-
 def _search_lines(search: dict | None) -> list[str]:
     """The lines of a search (NSGA-II) in the optimize summary."""
     if not search:
@@ -1354,12 +1352,9 @@ def _search_lines(search: dict | None) -> list[str]:
 def _varied_variables(study) -> list:
     """The design variables the study's design space varies (a named space's, then
     ``[design.vary]``'s), in the design space's order."""
-    from .designs import validate_design_table
-
     cls = type(study.mechanism)
-    table = validate_design_table(study.design, cls)
-    named = cls.named_space(table["space"])
-    names = [*(named.sets if named is not None else ()), *table["vary"]]
+    named = cls.named_space(study.design.space)
+    names = [*(named.sets if named is not None else ()), *study.design.vary]
     return [cls.variable(n) for n in dict.fromkeys(names)]
 
 
@@ -1377,26 +1372,6 @@ def _smart_variables(smart: dict, varied) -> dict:
         out[(int(ids[i]), int(smart["workspace"][i]))] = {
             v.name: float(smart[v.name][i]) for v in varied if v.name in smart}
     return out
-
-
-def _convergence_step(value: str | None, study) -> float | None:
-    """The second sweep step of ``--convergence [STEP]`` (None without the flag)."""
-    if value is None:
-        return None
-    ws = study.workspace
-    if value == "auto":
-        return ws.final_h_step if ws.final_h_step != ws.h_step else ws.h_step / 2
-    try:
-        step = float(value)
-    except ValueError:
-        step = math.nan
-    if not (math.isfinite(step) and step > 0):
-        raise UsageError(f"samm optimize: error: --convergence {value}: must be a positive"
-                         " handle step")
-    if step == ws.h_step:
-        raise UsageError(f"samm optimize: error: --convergence {value}: equals the sweep step"
-                         " (workspace.h_step); nothing to compare")
-    return step
 
 
 def _convergence_lines(conv: dict) -> list[str]:
@@ -1469,14 +1444,14 @@ def _run_explore(args) -> int:
 
 
 def _run_preset_list(args) -> int:
-    from .config import preset_names
+    from .study import preset_names
 
     print("\n".join(preset_names()))
     return 0
 
 
 def _run_preset_show(args) -> int:
-    from .config import preset_text
+    from .study import preset_text
 
     sys.stdout.write(preset_text(args.name))
     return 0

@@ -18,7 +18,7 @@ so T is each study's; area and the dexterity figures compare across mechanisms.
 
 Examples
 --------
->>> from samm.config import load_study
+>>> from samm.study import load_study
 >>> a = load_study(preset="serial2r-demo", overrides=["workspace.final_h_step=0.3"])
 >>> b = load_study(preset="serial2r-demo", overrides=["mechanism.a2=1.5",
 ...                                                   "workspace.final_h_step=0.3"])
@@ -36,10 +36,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ._units import tidy_degrees
-from .config import Study, load_study, preset_names
 from .errors import ConfigError
 from .evaluation import Evaluation, evaluate
 from .maps.dexterity import default_characteristic_length
+from .study import Study, load_study, preset_names
 from .workspaces.characteristics import Units
 
 __all__ = ["COLUMNS", "ComparedStudy", "Comparison", "compare", "resolve_study"]

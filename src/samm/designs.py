@@ -19,7 +19,7 @@ invalid are an error naming the design and the key.
 
 Examples
 --------
->>> from samm.config import load_study
+>>> from samm.study import load_study
 >>> space = design_space(load_study(preset="serial2r-demo"))
 >>> len(space), space.names
 (9, ('a1', 'a2'))
@@ -29,24 +29,24 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._checks import check_memory, finite_number, positive_number
 from .errors import ConfigError
-from .mechanisms import mechanism_class, mechanism_from_table
+from .mechanisms import mechanism_from_table
 from .mechanisms.base import clean_grid as _clean
+from .workspaces.rectangle import rectangle_pair
 
-__all__ = ["DesignSpace", "design_count", "design_space", "design_table_bytes",
-           "validate_design_table"]
+__all__ = ["CONSTRAINT_KEYS", "SEARCHES", "SEARCH_KEYS", "STRATEGIES", "DesignSettings",
+           "DesignSpace", "SearchSettings", "design_count", "design_space", "design_table_bytes"]
 
 _MAX_DESIGNS = 50_000_000
 _CHECK_BLOCK = 1 << 16
-# The search keys of [design] (samm.optimizers.settings validates them; a higher layer).
-_SEARCH_KEYS = ("strategy", "evaluations", "population", "seed", "bounds", "constraints")
 _RANGE_FORM = "must be {start = ..., stop = ..., step = ...} or a list of values"
 
 
@@ -92,41 +92,21 @@ def _choices(names: tuple[str, ...]) -> str:
     return f"must be one of {', '.join(quoted)}"
 
 
-def validate_design_table(table: Mapping[str, object], mechanism) -> dict:
-    """Check a ``[design]`` table; return it normalized (errors name ``design.KEY``).
-
-    Parameters
-    ----------
-    table : mapping
-        The ``[design]`` table as read.
-    mechanism : str, mechanism class or design
-        Whose design space it is (its ``type`` will do).
-
-    Returns
-    -------
-    dict
-        ``space``, the named space's options (defaults filled in), any other space's options
-        given (validated, unused) and ``vary``.
-    """
-    cls = mechanism_class(mechanism)
+def _grid_part(table: Mapping[str, object], cls) -> tuple[str, dict, dict]:
+    """The design space's keys of a ``[design]`` table: ``space``, the named space's options
+    (defaults filled in; any other space's options given are validated, unused) and ``vary``."""
     option_keys = [o.name for s in cls.spaces for o in s.options]
-    known = ("space", *option_keys, "vary")
-    for key in table:
-        if key not in known and key not in _SEARCH_KEYS:
-            raise ConfigError(f"design.{key}", table[key],
-                              f"unknown key (known keys: {', '.join(known)}); the keys of"
-                              f" a search: {', '.join(_SEARCH_KEYS)}")
     space = table.get("space", cls.default_space)
     if not isinstance(space, str) or space not in cls.space_names():
         raise ConfigError("design.space", space, _choices(cls.space_names()))
     named = cls.named_space(space)
-    out: dict = {"space": space}
+    options: dict = {}
     if named is not None:
         for o in named.options:
-            out[o.name] = positive_number(f"design.{o.name}", table.get(o.name, o.default))
+            options[o.name] = positive_number(f"design.{o.name}", table.get(o.name, o.default))
     for key in option_keys:  # another space's options: checked, then ignored
-        if key in table and key not in out:
-            out[key] = positive_number(f"design.{key}", table[key])
+        if key in table and key not in options:
+            options[key] = positive_number(f"design.{key}", table[key])
     vary = table.get("vary", {})
     if not isinstance(vary, Mapping):
         raise ConfigError("design.vary", vary, "must be a table of variable = range")
@@ -141,7 +121,272 @@ def validate_design_table(table: Mapping[str, object], mechanism) -> dict:
         _range_length(f"design.vary.{key}", spec)
     if named is None and not vary and "space" in table and table.get("strategy") in (None, "grid"):
         raise ConfigError("design.vary", {}, 'space = "grid" needs at least one variable')
-    out["vary"] = {k: (list(v) if isinstance(v, list) else dict(v)) for k, v in vary.items()}
+    return space, options, {k: (list(v) if isinstance(v, list) else dict(v))
+                            for k, v in vary.items()}
+
+
+@dataclass(frozen=True)
+class DesignSettings:
+    """The validated ``[design]`` table of a study: its design space and its search.
+
+    The one place that knows the keys of ``[design]``: :meth:`from_table` checks each of them
+    once (errors name ``design.KEY`` and the value), the design space's keys (``space``, the
+    named spaces' options, ``[design.vary]``: the module docstring) and the search's
+    (:class:`SearchSettings`).
+
+    Attributes
+    ----------
+    table : dict
+        The table as given (what :meth:`to_table` writes back, so that a study file and its
+        hash round trip).
+    space : str
+        The design space's name (a mechanism's named space, or ``"grid"``).
+    options : dict of str to float
+        The named space's options (defaults filled in), and any other space's options given.
+    vary : dict
+        ``[design.vary]``: variable -> range table or list of values, as given.
+    search : SearchSettings
+        The search keys (``strategy`` ``"grid"`` unless the table asks for a search).
+    mechanism : object
+        The mechanism (a design) the table was validated for; not compared.
+
+    Examples
+    --------
+    >>> from samm.mechanisms import mechanism_from_table
+    >>> arm = mechanism_from_table({"type": "serial2r", "a1": 1.0, "a2": 1.0})
+    >>> d = DesignSettings.from_table({"vary": {"a1": [1.0, 2.0]}}, arm)
+    >>> d.space, d.vary, d.search.strategy
+    ('grid', {'a1': [1.0, 2.0]}, 'grid')
+    >>> DesignSettings.from_table({"vary": {"a1": []}}, arm)
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: design.vary.a1 = []: is an empty list of values
+    """
+
+    table: dict
+    space: str
+    options: dict
+    vary: dict
+    search: SearchSettings
+    mechanism: object = field(default=None, compare=False, repr=False)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, object], mechanism) -> DesignSettings:
+        """Validate a ``[design]`` table for ``mechanism`` (a design: its class's spaces and
+        variables, its own search space and base joints).
+
+        Raises
+        ------
+        ConfigError
+            Naming ``design.KEY`` and the value of the first problem found.
+        """
+        if not isinstance(table, Mapping):
+            raise ConfigError("design", table, "must be a table (a dict)")
+        mech_cls = type(mechanism)
+        option_keys = [o.name for s in mech_cls.spaces for o in s.options]
+        known = ("space", *option_keys, "vary")
+        for key in table:
+            if key not in known and key not in SEARCH_KEYS:
+                raise ConfigError(f"design.{key}", table[key],
+                                  f"unknown key (known keys: {', '.join(known)}); the keys of"
+                                  f" a search: {', '.join(SEARCH_KEYS)}")
+        space, options, vary = _grid_part(table, mech_cls)
+        search = _search_part(table, mechanism, space, vary)
+        return cls(table=copy.deepcopy(dict(table)), space=space, options=options, vary=vary,
+                   search=search, mechanism=mechanism)
+
+    def to_table(self) -> dict:
+        """The table as given (a copy)."""
+        return copy.deepcopy(self.table)
+
+    def space_options(self) -> dict[str, float]:
+        """The options of the named space (``{}`` for the grid), by name."""
+        named = type(self.mechanism).named_space(self.space)
+        return {} if named is None else {o.name: self.options[o.name] for o in named.options}
+
+
+# ----------------------------------------------------------------------------------------------
+# The search keys of [design] (samm.optimizers runs the search)
+# ----------------------------------------------------------------------------------------------
+STRATEGIES = ("grid", "nsga2", "nsga3")
+SEARCHES = STRATEGIES[1:]
+"""The strategies that search (all but the grid)."""
+SEARCH_KEYS = ("strategy", "evaluations", "population", "seed", "bounds", "constraints")
+"""The keys of ``[design]`` that set the search (:class:`SearchSettings`)."""
+CONSTRAINT_KEYS = ("min_base_spacing", "max_base_span", "workspace_disc", "workspace_rect")
+_BASE_KEYS = ("min_base_spacing", "max_base_span")
+_NSGA2_ONLY = ("evaluations", "population", "seed", "bounds")
+_DEFAULTS = {"evaluations": 3000, "population": 100, "seed": 1}
+
+
+def _integer(key: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise ConfigError(key, value, "must be an integer")
+    if value < minimum:
+        raise ConfigError(key, value, f"must be at least {minimum}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """The search settings of a study (:mod:`samm.optimizers.settings` describes the keys).
+
+    Attributes
+    ----------
+    strategy : {"grid", "nsga2", "nsga3"}
+    evaluations, population, seed : int
+    bounds : dict of str to (float, float)
+        The searched variables and their bounds, in order (NSGA-II; empty for the grid).
+    space_constraint : bool
+        Whether the mechanism's own search space adds its shape constraint (the 3-RPR's disc
+        for R); False when ``design.bounds`` is given.
+    constraints : dict of str to float or (float, float)
+        The designer's constraints that are set (``workspace_rect``: a ``(W, H)`` pair).
+    """
+
+    strategy: str = "grid"
+    evaluations: int = _DEFAULTS["evaluations"]
+    population: int = _DEFAULTS["population"]
+    seed: int = _DEFAULTS["seed"]
+    bounds: dict = field(default_factory=dict)
+    space_constraint: bool = False
+    constraints: dict = field(default_factory=dict)
+
+    @property
+    def generations(self) -> int:
+        """Generations of NSGA-II: ``evaluations / population``."""
+        return self.evaluations // self.population
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """The searched design variables, in order."""
+        return tuple(self.bounds)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, object], mechanism) -> SearchSettings:
+        """The search of a ``[design]`` table for ``mechanism`` (a design):
+        :meth:`DesignSettings.from_table`'s ``search``, the whole table validated.
+
+        Raises
+        ------
+        ConfigError
+            Naming ``design.KEY`` and the value.
+        """
+        return DesignSettings.from_table(table, mechanism).search
+
+    def constraint_names(self) -> tuple[str, ...]:
+        """The design-level constraints of a search, in the order of its G columns: the
+        search space's shape (``space``), then the designer's on the base joints, then
+        ``thresholds`` (which ``workspace_disc`` and ``workspace_rect`` join: they are bounds
+        on a candidate's ``inscribed_radius`` and rectangle scale)."""
+        return (*(("space",) if self.space_constraint else ()),
+                *(k for k in self.constraints if k in _BASE_KEYS), "thresholds")
+
+
+def _search_part(table: Mapping[str, object], mechanism, space: str,
+                 vary: Mapping[str, object]) -> SearchSettings:
+    """The search keys of a ``[design]`` table whose design space (``space``, ``vary``) is
+    validated."""
+    strategy = table.get("strategy", "grid")
+    if strategy not in STRATEGIES:
+        raise ConfigError("design.strategy", strategy,
+                          f"must be {' or '.join(repr(s) for s in STRATEGIES)}")
+    constraints = _constraints(table.get("constraints", {}), mechanism)
+    if strategy == "grid":
+        for key in _NSGA2_ONLY:
+            if key in table:
+                raise ConfigError(f"design.{key}", table[key],
+                                  'is a key of the search: set design.strategy = "nsga2"'
+                                  ' (or "nsga3")')
+        return SearchSettings(constraints=constraints)
+    population = _integer("design.population", table.get("population",
+                                                          _DEFAULTS["population"]), 4)
+    evaluations = _integer("design.evaluations", table.get("evaluations",
+                                                           _DEFAULTS["evaluations"]),
+                           population)
+    if evaluations % population:
+        raise ConfigError("design.evaluations", evaluations,
+                          f"must be a multiple of design.population ({population})")
+    seed = _integer("design.seed", table.get("seed", _DEFAULTS["seed"]), 0)
+    if "bounds" in table:
+        bounds, shaped = _bounds(table["bounds"], mechanism), False
+    else:
+        bounds, shaped = _implied_bounds(space, vary, mechanism)
+    return SearchSettings(strategy=strategy, evaluations=evaluations, population=population,
+                          seed=seed, bounds=bounds, space_constraint=shaped,
+                          constraints=constraints)
+
+
+def _implied_bounds(space: str, vary: Mapping[str, object], mechanism) -> tuple[dict, bool]:
+    """The bounds a search takes without ``design.bounds``: the mechanism's own search space
+    when the study's space is one of its named spaces, and the span of each ``[design.vary]``
+    range (``start``..``stop``, or a list's least and greatest value; validated already)."""
+    bounds: dict[str, tuple[float, float]] = {}
+    shaped = False
+    if space != "grid":
+        search_space = mechanism.search_space()
+        if search_space is not None:
+            bounds = {k: (float(lo), float(hi)) for k, (lo, hi) in search_space.bounds.items()}
+            shaped = search_space.constraint is not None
+    for name, spec in vary.items():
+        if isinstance(spec, list):
+            lo, hi = float(min(spec)), float(max(spec))
+        else:
+            lo, hi = float(spec["start"]), float(spec["stop"])
+        if not lo < hi:
+            raise ConfigError(f"design.vary.{name}", spec, "a search needs a range with lo < hi")
+        bounds[name] = (lo, hi)
+    if not bounds:
+        raise ConfigError("design.bounds", None,
+                          f"mechanism {mechanism.type} has no default search space and"
+                          " [design.vary] has no range: give design.bounds ="
+                          " {variable = [lo, hi], ...}")
+    return bounds, shaped
+
+
+def _bounds(spec: object, mechanism) -> dict[str, tuple[float, float]]:
+    if not isinstance(spec, Mapping) or not spec:
+        raise ConfigError("design.bounds", spec,
+                          "must be a table of variable = [lo, hi] (at least one)")
+    names = mechanism.variable_names()
+    out = {}
+    for name, pair in spec.items():
+        key = f"design.bounds.{name}"
+        if name not in names:
+            raise ConfigError(key, pair, f"unknown design variable of {mechanism.type}"
+                                         f" (known: {', '.join(names)})")
+        if not isinstance(pair, list | tuple) or len(pair) != 2:
+            raise ConfigError(key, pair, "must be [lo, hi]")
+        lo, hi = finite_number(key, pair[0]), finite_number(key, pair[1])
+        if not lo < hi:
+            raise ConfigError(key, list(pair), "must have lo < hi")
+        out[name] = (lo, hi)
+    return out
+
+
+def _constraints(spec: object, mechanism) -> dict[str, float]:
+    if not isinstance(spec, Mapping):
+        raise ConfigError("design.constraints", spec, "must be a table")
+    out = {}
+    for key, value in spec.items():
+        if key not in CONSTRAINT_KEYS:
+            raise ConfigError(f"design.constraints.{key}", value,
+                              f"unknown constraint (known: {', '.join(CONSTRAINT_KEYS)})")
+        if key == "workspace_rect":
+            out[key] = rectangle_pair(value, "design.constraints.workspace_rect")
+            continue
+        v = positive_number(f"design.constraints.{key}", value)
+        points = type(mechanism).base_points(np.asarray(mechanism.params)[None, :])
+        if key in _BASE_KEYS and (points is None or points.shape[1] < 2):
+            raise ConfigError(f"design.constraints.{key}", value,
+                              f"mechanism {mechanism.type} has no pair of base joints to"
+                              " constrain")
+        out[key] = v
+    if ("min_base_spacing" in out and "max_base_span" in out
+            and out["min_base_spacing"] > out["max_base_span"]):
+        raise ConfigError("design.constraints.min_base_spacing", out["min_base_spacing"],
+                          f"exceeds design.constraints.max_base_span ({out['max_base_span']:g}):"
+                          " no design can satisfy both")
     return out
 
 
@@ -209,17 +454,16 @@ def design_count(study) -> tuple[int, int]:
     ConfigError
         For a bad ``[design]`` table.
     """
-    cls = type(study.mechanism)
-    table = validate_design_table(study.design, cls)
-    named = cls.named_space(table["space"])
+    design = study.design
+    named = type(study.mechanism).named_space(design.space)
     about = at_most = 1
     if named is not None:
-        options = {o.name: table[o.name] for o in named.options}
+        options = design.space_options()
         if named.count is not None:
             about, at_most = named.count(study.mechanism, options)
         else:  # a space with no count: enumerate it (its own business to stay small)
             about = at_most = len(named.enumerate(study.mechanism, options)[1][0])
-    n_vary = math.prod(_range_length(f"design.vary.{k}", v) for k, v in table["vary"].items())
+    n_vary = math.prod(_range_length(f"design.vary.{k}", v) for k, v in design.vary.items())
     return about * n_vary, at_most * n_vary
 
 
@@ -243,32 +487,30 @@ def design_space(study) -> DesignSpace:
         design whose geometry is invalid.
     """
     mech = study.mechanism
-    cls = type(mech)
-    table = validate_design_table(study.design, cls)
+    design = study.design
     about, at_most = design_count(study)
     if about > _MAX_DESIGNS:
-        raise ConfigError("design", dict(study.design),
+        raise ConfigError("design", design.to_table(),
                           f"the design space has {'about ' if about != at_most else ''}"
                           f"{about:,} designs (limit {_MAX_DESIGNS:,})")
-    named = cls.named_space(table["space"])
-    n_names = (len(named.sets) if named is not None else 0) + len(table["vary"])
-    check_memory("design", dict(study.design), design_table_bytes(at_most, n_names),
+    named = type(mech).named_space(design.space)
+    n_names = (len(named.sets) if named is not None else 0) + len(design.vary)
+    check_memory("design", design.to_table(), design_table_bytes(at_most, n_names),
                  f"the design space has {'about ' if about != at_most else ''}{about:,}"
                  f" designs of {max(1, n_names)} variables: its table needs")
     names: list[str] = []
     columns: list[np.ndarray] = []
     if named is not None:
-        set_names, set_columns = named.enumerate(mech, {o.name: table[o.name]
-                                                        for o in named.options})
+        set_names, set_columns = named.enumerate(mech, design.space_options())
         names += list(set_names)
         columns += [np.asarray(c, dtype=np.float64) for c in set_columns]
-    vary = {k: _range_values(f"design.vary.{k}", v) for k, v in table["vary"].items()}
+    vary = {k: _range_values(f"design.vary.{k}", v) for k, v in design.vary.items()}
     n_base = len(columns[0]) if columns else 1
     n_total = n_base * math.prod(len(v) for v in vary.values())
     if n_total == 0:
-        raise ConfigError("design", dict(study.design), "the design space is empty")
+        raise ConfigError("design", design.to_table(), "the design space is empty")
     if n_total > _MAX_DESIGNS:
-        raise ConfigError("design", dict(study.design),
+        raise ConfigError("design", design.to_table(),
                           f"the design space has {n_total:,} designs (limit {_MAX_DESIGNS:,})")
     if vary:
         # The Cartesian product, last variable fastest (itertools.product's order), in arrays.

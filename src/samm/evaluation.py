@@ -2,7 +2,7 @@
 
 Examples
 --------
->>> from samm.config import load_study
+>>> from samm.study import load_study
 >>> study = load_study(preset="serial2r-demo", overrides=["workspace.h_step=0.3"])
 >>> ev = evaluate(study.mechanism, study.workspace)
 >>> len(ev.workspaces) >= 1, int(ev.workspaces.area_points[0]) > 0
@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 
 from ._units import tidy_degrees
-from .config import WorkspaceSettings
 from .maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
 from .workspaces import Workspaces, characterize, label
 from .workspaces.layers import characterize_layers
+from .workspaces.settings import WorkspaceSettings
 
 __all__ = ["Evaluation", "evaluate"]
 

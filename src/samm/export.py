@@ -296,10 +296,10 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
     ExportError
         ``design_id`` is not a design of the run, or has no workspace at the final step.
     """
-    from .config import study_from_tables
     from .designs import design_space
     from .errors import ConfigError
     from .evaluation import evaluate
+    from .study import study_from_tables
 
     run = FinishedRun(run_dir)
     try:

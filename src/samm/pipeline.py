@@ -47,7 +47,7 @@ import numpy as np
 
 from ._units import UNIT_NAMES
 from .designs import design_space
-from .errors import NotAvailableError
+from .errors import ConfigError, NotAvailableError
 from .evaluation import evaluate
 from .io.atomic import atomic_write
 from .io.run import SUMMARY, TABLES
@@ -60,8 +60,8 @@ from .workspaces.characteristics import KEPT_NAMES, Units, layers_in
 from .workspaces.layers import layer_columns
 from .workspaces.uniqueness import workspace_uniqueness
 
-__all__ = ["StudyResult", "idle_thresholds", "run_study", "select_sets", "selection_settings",
-           "threshold_warnings"]
+__all__ = ["StudyResult", "check_run_options", "idle_thresholds", "run_study", "select_sets",
+           "selection_settings", "threshold_warnings"]
 
 
 @dataclass
@@ -84,8 +84,73 @@ class StudyResult:
 
 
 def selection_settings(study) -> SelectionSettings:
-    """The study's ``[selection]`` table, validated, with its defaults filled in."""
-    return SelectionSettings.from_table(study.selection, layers=study.workspace.layers)
+    """The study's ``[selection]`` table, validated, with its defaults filled in: its
+    :attr:`~samm.study.Study.selection`."""
+    return study.selection
+
+
+def check_run_options(study, *, convergence_step: float | str | None = None,
+                      baseline: str | os.PathLike | None = None) -> float | None:
+    """Check :func:`run_study`'s ``convergence_step`` and ``baseline`` against the study.
+
+    The one check of both, made by :func:`run_study` and by ``samm optimize`` before it
+    creates anything.
+
+    Parameters
+    ----------
+    study : Study
+    convergence_step : float, str or None
+        The handle step of a second sweep: a positive number (or its text) other than
+        ``workspace.h_step``; ``"auto"``: ``workspace.final_h_step``, or half the sweep step
+        when the two are equal. Only for a grid study.
+    baseline : path-like or None
+        A grid run for a search to be measured against; only with ``design.strategy =
+        "nsga2"`` or ``"nsga3"``.
+
+    Returns
+    -------
+    float or None
+        The second sweep step (None: no second sweep).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``convergence_step`` or ``baseline`` and the value.
+
+    Examples
+    --------
+    >>> from samm.study import load_study
+    >>> check_run_options(load_study(), convergence_step="auto")  # the final step
+    0.3
+    >>> check_run_options(load_study(), convergence_step=0)
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: convergence_step = 0: must be a positive handle step
+    """
+    ws = study.workspace
+    step = None
+    if convergence_step == "auto":
+        step = ws.final_h_step if ws.final_h_step != ws.h_step else ws.h_step / 2
+    elif convergence_step is not None:
+        try:
+            step = (math.nan if isinstance(convergence_step, bool)
+                    else float(convergence_step))
+        except (TypeError, ValueError):
+            step = math.nan
+        if not (math.isfinite(step) and step > 0):
+            raise ConfigError("convergence_step", convergence_step,
+                              "must be a positive handle step")
+        if step == ws.h_step:
+            raise ConfigError("convergence_step", convergence_step, "equals the sweep step"
+                              " (workspace.h_step); nothing to compare")
+    if study.search.strategy == "grid":
+        if baseline is not None:
+            raise ConfigError("baseline", str(baseline), 'needs design.strategy = "nsga2" or'
+                              ' "nsga3" (a search to compare with the grid)')
+    elif convergence_step is not None:
+        raise ConfigError("convergence_step", convergence_step, "a grid study's check; not"
+                          f' with design.strategy = "{study.search.strategy}"')
+    return step
 
 
 def idle_thresholds(columns: dict, settings: SelectionSettings | dict) -> list[str]:
@@ -225,11 +290,11 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
     ----------
     study, out, resume, chunk_size, threads, progress, scheduler, workers
         As :func:`samm.sweep.run_sweep` takes them.
-    convergence_step : float, optional
+    convergence_step : float or "auto", optional
         Also run the study with its sweep at this handle step, into ``out/convergence/``, and
         report the overlap of the two kept sets in ``summary["convergence"]["second_sweep"]``.
         It must differ from ``study.workspace.h_step``. Not with ``design.strategy =
-        "nsga2"``.
+        "nsga2"``. Checked, and ``"auto"`` resolved, by :func:`check_run_options`.
     baseline : path-like, optional
         With ``design.strategy = "nsga2"``: a finished grid run of the same objectives whose
         front the search's hypervolume is measured against (``summary["search"]``).
@@ -240,39 +305,26 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
 
     Raises
     ------
-    ValueError
-        If ``convergence_step`` is not a positive number or equals the sweep step.
     ConfigError
-        If the sweep, the final re-mapping (or the convergence sweep) would need more memory
-        than :func:`samm._checks.memory_limit` allows (:func:`samm.sweep.budget.check_work`):
+        If ``convergence_step`` or ``baseline`` does not fit the study
+        (:func:`check_run_options`; a ConfigError is a ValueError), or if the sweep, the final
+        re-mapping (or the convergence sweep) would need more memory than
+        :func:`samm._checks.memory_limit` allows (:func:`samm.sweep.budget.check_work`):
         refused before the run directory is created.
     """
     from .sweep.dask import dask_client
 
-    if convergence_step is not None:
-        if not (isinstance(convergence_step, int | float) and math.isfinite(convergence_step)
-                and convergence_step > 0):
-            raise ValueError(f"convergence_step = {convergence_step!r}: must be a positive"
-                             " number")
-        if convergence_step == study.workspace.h_step:
-            raise ValueError(f"convergence_step = {convergence_step!r}: equals the sweep step"
-                             " (workspace.h_step); nothing to compare")
+    convergence_step = check_run_options(study, convergence_step=convergence_step,
+                                         baseline=baseline)
     t_start = time.perf_counter()
     search = study.search
     if search.strategy != "grid":
-        if convergence_step is not None:
-            raise ValueError(f"convergence_step = {convergence_step!r}: a second sweep step is"
-                             f' a grid study\'s check; not with design.strategy ='
-                             f' "{search.strategy}"')
         check_work(study, _corners(study, search), threads=threads,
                    chunk_size=search.population)
         with dask_client(scheduler, workers) as client:
             return _run_search(study, Path(out), search, resume=resume, threads=threads,
                                progress=progress, client=client, baseline=baseline,
                                t_start=t_start)
-    if baseline is not None:
-        raise ValueError(f"baseline = {str(baseline)!r}: a search's reference; the study's"
-                         ' design.strategy is "grid"')
     # Bound the work before anything is allocated or created (the final step included: a
     # study must not fail after its whole sweep).
     space = design_space(study)
@@ -400,8 +452,8 @@ def _baseline_rectangle_scales(columns: dict, baseline: Path, study) -> None:
     (:func:`samm.optimizers.rectangle_scales`: the same values)."""
     import json
 
-    from .config import study_from_tables
     from .optimizers import RECT_SCALE, rectangle_scales, run_design_space
+    from .study import study_from_tables
 
     rect = study.search.constraints["workspace_rect"]
     base = study_from_tables(json.loads((baseline / "manifest.json").read_text())["study"])
@@ -639,7 +691,7 @@ def _reference_summary(study) -> dict | None:
     which this study differs from the reference's own preset (empty: it is that study)."""
     if study.reference is None:
         return None
-    from .config import differing_keys, load_study
+    from .study import differing_keys, load_study
 
     ref = reference(study.reference)
     out = ref.to_dict()

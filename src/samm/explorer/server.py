@@ -62,6 +62,7 @@ __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "allowed_hosts_for"
            "serve", "serve_background"]
 
 DEFAULT_PORT = 8765
+DEFAULT_HOST = "127.0.0.1"  # this machine only
 _log = logging.getLogger("samm.explorer")
 _ASSETS = {"index.html": "text/html; charset=utf-8",
            "app.js": "text/javascript; charset=utf-8",
@@ -196,8 +197,8 @@ class ExplorerRun:
     """
 
     def __init__(self, path):
-        from ..config import study_from_tables
         from ..optimizers.runs import run_design_space
+        from ..study import study_from_tables
 
         run = FinishedRun(path)
         self.path = run.path
@@ -207,7 +208,7 @@ class ExplorerRun:
             self.study = study_from_tables(run.study_tables)
         except ConfigError as exc:
             raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
-        self.defaults: SelectionSettings = self.study.selection_settings
+        self.defaults: SelectionSettings = self.study.selection
 
         # The study's extra map layers: their summaries are characteristics of this run too.
         self.layers = tuple(self.study.workspace.layers)
@@ -561,7 +562,7 @@ class ExplorerRun:
     def study_toml(self, i: int, selection: SelectionSettings | None = None) -> str:
         """Design ``i`` as a study file (TOML) that ``samm evaluate FILE`` reads; with
         ``selection``, carrying those selection settings (the explorer's, as tuned)."""
-        from ..config import study_from_tables, study_to_toml
+        from ..study import study_from_tables, study_to_toml
 
         tables = self.study_tables(i, selection)
         study_from_tables(tables)  # it must read back
@@ -832,7 +833,7 @@ def _server(run_dir, host: str, port: int, allowed_hosts: Sequence[str] = ()):
     return uvicorn.Server(config), sock, loopback
 
 
-def serve(run_dir, host: str = "127.0.0.1", port: int = DEFAULT_PORT,
+def serve(run_dir, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
           open_browser: bool = False, allowed_hosts: Sequence[str] = ()) -> None:
     """Serve the explorer of ``run_dir`` until interrupted (what ``samm explore`` runs).
 

@@ -121,7 +121,7 @@ class FinishedRun:
     # ------------------------------------------------------------------------------- content
     @property
     def study_tables(self) -> dict[str, Any]:
-        """The resolved study, as tables (``samm.config.study_from_tables`` reads them)."""
+        """The resolved study, as tables (``samm.study.study_from_tables`` reads them)."""
         return self.manifest["study"]
 
     def table_path(self, name: str) -> Path:

@@ -26,7 +26,7 @@ References
 
 Examples
 --------
->>> from samm.config import load_study
+>>> from samm.study import load_study
 >>> mech = load_study().mechanism  # the default preset's design (any mechanism will do)
 >>> m = phi_range_map(mech, step=0.3)
 >>> m.values.shape, len(m.phis)

@@ -30,10 +30,14 @@ from .._jit import jit
 from ..mechanisms import _dispatch as _mech
 from ._grid import check_step
 
-__all__ = ["Aspects", "aspects"]
+__all__ = ["DEFAULT_PHI_RANGE_DEGREES", "DEFAULT_PHI_STEP_DEGREES", "Aspects", "aspects"]
 
 _FULL = 2.0 * math.pi
-_PHI_STEP = math.radians(5.0)
+DEFAULT_PHI_STEP_DEGREES = 5.0
+"""The orientation step of :func:`aspects`' pose grid by default, degrees."""
+DEFAULT_PHI_RANGE_DEGREES = (-180.0, 180.0)
+"""The orientation range of :func:`aspects`' pose grid by default, degrees: the whole circle."""
+_PHI_STEP = math.radians(DEFAULT_PHI_STEP_DEGREES)
 
 
 @dataclass(frozen=True, eq=False)

@@ -33,7 +33,10 @@ import numpy as np
 from ..errors import NotAvailableError
 from .aspects import _PHI_STEP, Aspects, _threshold, aspects, poses_ok, shortest_path
 
-__all__ = ["CuspCheck", "cusp_check"]
+__all__ = ["DEFAULT_LENGTHS_PER_LEG", "CuspCheck", "cusp_check"]
+
+DEFAULT_LENGTHS_PER_LEG = 10
+"""Samples per actuator of :func:`cusp_check` by default."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +126,7 @@ def _path_ok(mech, points: np.ndarray, sign: int, threshold: float) -> bool:
     return poses_ok(mech, points, sign, threshold)
 
 
-def cusp_check(mech, *, n_lengths: int = 10, asp: Aspects | None = None,
+def cusp_check(mech, *, n_lengths: int = DEFAULT_LENGTHS_PER_LEG, asp: Aspects | None = None,
                step: float | None = None, phi_step: float = _PHI_STEP, substeps: int = 8,
                max_pairs: int = 20) -> CuspCheck:
     """Whether a design can change assembly mode without a singularity, within its joint

@@ -48,7 +48,8 @@ force
     ``min_i limit / ||row i of J^-T, force columns||``
     (:func:`samm.mechanisms.statics.isotropic_force`, the NumPy reference). ``actuator_limit``
     may give one limit per actuator (its symmetric part min(max, -min) for a [min, max] pair,
-    times the actuator's transmission ratio: see :class:`samm.config.ActuatorSettings`).
+    times the actuator's transmission ratio: see
+    :class:`samm.workspaces.settings.ActuatorSettings`).
 torque
     The isotropic torque: the largest moment about the handle the actuators render in either
     sense with zero force, ``min_i limit_i / |(J^-T)[i, 2]|`` (3-DOF mechanisms only; N times
@@ -251,7 +252,7 @@ workspace."""
 MOMENT_LAYERS: Mapping[str, Layer] = MappingProxyType(
     {n: layer for n, layer in MORE_LAYERS.items() if layer.needs_moment})
 """The layers of the mechanisms whose handle wrench has a moment (``torque``); a study of
-another mechanism cannot ask for them (:mod:`samm.config` says so)."""
+another mechanism cannot ask for them (:mod:`samm.study` says so)."""
 
 ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS})
 """:data:`LAYERS` and :data:`MORE_LAYERS`: every name a study may give."""

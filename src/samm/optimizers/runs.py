@@ -7,7 +7,6 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..designs import DesignSpace, design_space
-from .settings import SearchSettings
 
 __all__ = ["run_design_space"]
 
@@ -30,7 +29,7 @@ def run_design_space(study, columns: Mapping[str, np.ndarray] | None = None) -> 
         variables, rebuilt from ``columns``: a design with no row there is NaN (it has no
         workspace to show).
     """
-    search = SearchSettings.from_table(study.design, study.mechanism)
+    search = study.search
     if search.strategy == "grid":
         return design_space(study)
     names = search.variables

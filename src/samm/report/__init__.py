@@ -106,8 +106,8 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     here meanwhile. A figure whose files an earlier report of this run wrote from the same
     inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
-    from ..config import actuator_bounds
     from ..evaluation import evaluate
+    from ..study import actuator_bounds
     from . import figures as fg
     from ._data import STAGES, reference_of
     from ._render import DesignTask, save_figure_files

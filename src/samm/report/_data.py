@@ -50,7 +50,7 @@ class RunData:
     path : Path
     manifest, summary : dict
     study : Study
-        Rebuilt from the manifest (:func:`samm.config.study_from_tables`).
+        Rebuilt from the manifest (:func:`samm.study.study_from_tables`).
     candidates, pareto, smart : dict of str to ndarray
         Columns of the tables (``candidates`` holds only the columns the report needs).
     """
@@ -125,7 +125,7 @@ def load_run(run_dir) -> RunData:
         that does not read (:class:`samm.io.run.FinishedRun`), or its study or selection
         settings do not load.
     """
-    from ..config import study_from_tables
+    from ..study import study_from_tables
 
     run = FinishedRun(run_dir)
     try:

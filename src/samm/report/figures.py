@@ -809,7 +809,7 @@ def force_point(ev, j: int) -> np.ndarray:
 def force_polygon_at(ev, j: int, limit=1.0) -> ForcePolygon:
     """The force polygon of ``ev.mechanism`` at :func:`force_point` of workspace ``j``, for
     the actuator limits ``limit`` (as :func:`samm.mechanisms.statics.force_polygon` takes
-    them: :func:`samm.config.actuator_bounds` of the study)."""
+    them: :func:`samm.study.actuator_bounds` of the study)."""
     from ..errors import SammError
     from ..mechanisms import statics
 

@@ -249,7 +249,7 @@ def _settings(run: RunData, unit: str, space_names) -> str:
         ("ill-conditioning threshold T",
          f"|det J| ≥ {_e(fmt(ws['threshold']))} {_e(units.det_j)}"),
     ]
-    design = dict(st.design)
+    design = st.design.to_table()
     space = design.get("space", cls.default_space)
     drows = [("space", _e(space)), ("designs", _e(fmt_int(run.counts.get("designs", 0))))]
     named = cls.named_space(space)

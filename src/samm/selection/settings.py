@@ -1,7 +1,7 @@
 """The ``[selection]`` table: its schema, defaults and validation, in one frozen class.
 
 :class:`SelectionSettings` is the one place that knows the keys of a study's ``[selection]``
-table, their defaults and their rules. The study loader (:mod:`samm.config`), the study runner
+table, their defaults and their rules. The study loader (:mod:`samm.study`), the study runner
 (:mod:`samm.pipeline`), the report (which reads the settings back from ``summary.json``) and the
 explorer (which validates every ``/api/select`` request with it) all go through it, so the same
 bad value gives the same message everywhere.
@@ -25,8 +25,9 @@ samm.errors.ConfigError: selection.k = 0: must be a positive integer
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from .._checks import finite_number
@@ -136,6 +137,12 @@ class SelectionSettings:
         How many designs farthest-point sampling keeps, >= 1 (default 8).
     weights : tuple of (str, float)
         Trade-off weights of some objectives, >= 0; the others weigh 1.
+    given : dict or None
+        The table :meth:`from_table` read (None when built directly): what
+        :meth:`given_table` writes back, so that a study file and its hash round trip. Not
+        compared, and not copied by :func:`dataclasses.replace`.
+    layers : tuple of str or None
+        The layers :meth:`from_table` checked the names against (None: any); not compared.
     """
 
     candidates: str = "all"
@@ -148,6 +155,8 @@ class SelectionSettings:
     eps: float | tuple[float, ...] = 0.05
     k: int = 8
     weights: tuple[tuple[str, float], ...] = ()
+    given: dict | None = field(default=None, init=False, compare=False, repr=False)
+    layers: tuple[str, ...] | None = field(default=None, init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name, value in _parse(self.to_table()).items():
@@ -183,7 +192,13 @@ class SelectionSettings:
         layers = None if layers is None else tuple(check_layer_names(layers, "workspace.layers"))
         for name, value in _parse({} if table is None else table, layers).items():
             object.__setattr__(out, name, value)
+        object.__setattr__(out, "given", copy.deepcopy(dict(table or {})))
+        object.__setattr__(out, "layers", layers)
         return out
+
+    def given_table(self) -> dict[str, Any]:
+        """The table as given to :meth:`from_table` (a copy), else the full :meth:`to_table`."""
+        return copy.deepcopy(self.given) if self.given is not None else self.to_table()
 
     def to_table(self) -> dict[str, Any]:
         """The settings as a full ``[selection]`` table (every key; lists, not tuples).
@@ -272,7 +287,7 @@ def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> d
         if key not in KEYS:
             raise ConfigError(f"selection.{key}", table[key],
                               f"unknown key (known keys: {', '.join(KEYS)})")
-    default = {f.name: f.default for f in fields(SelectionSettings)}
+    default = {f.name: f.default for f in fields(SelectionSettings) if f.init}
     names = characteristic_names(extra_layers() if layers is None else layers)
     out: dict[str, Any] = {}
 

@@ -1,7 +1,7 @@
 """The sweep on a Dask cluster: an existing one (``--scheduler``) or a local one (``--workers``).
 
 Chunks of designs run as tasks (:func:`chunk_task`) that take the study itself (a frozen,
-picklable :class:`samm.config.Study`; this module never imports :mod:`samm.config`); the client
+picklable :class:`samm.study.Study`; this module never imports :mod:`samm.study`); the client
 writes each result as it arrives. Dask itself is imported only when asked for:
 ``import samm`` never imports it.
 """
@@ -75,7 +75,7 @@ _SPACES: dict[str, DesignSpace] = {}
 def chunk_task(study, start: int, stop: int) -> dict[str, np.ndarray]:
     """Rows of designs ``start:stop`` of a study: a Dask task.
 
-    Workers receive the study itself (a frozen :class:`samm.config.Study`, pickled), never
+    Workers receive the study itself (a frozen :class:`samm.study.Study`, pickled), never
     closures over the client's state; each worker process builds the design space once per
     study (keyed by the study's hash) and keeps it.
     """

@@ -501,7 +501,7 @@ class Units:
 
     @classmethod
     def of_study(cls, study) -> Units:
-        """The units of a :class:`samm.config.Study` (its ``unit`` and its mechanism)."""
+        """The units of a :class:`samm.study.Study` (its ``unit`` and its mechanism)."""
         return cls(study.unit, study.mechanism.det_j_length_power)
 
     @property

@@ -220,7 +220,7 @@ def workspace_uniqueness(mech, the_map, labels, *, which=None, max_witnesses: in
 
     Examples
     --------
-    >>> from samm.config import load_study
+    >>> from samm.study import load_study
     >>> from samm.evaluation import evaluate
     >>> study = load_study(preset="harris2010")
     >>> ev = evaluate(study.mechanism, study.workspace)

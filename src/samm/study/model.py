@@ -1,0 +1,253 @@
+"""The resolved study: a frozen :class:`Study` of frozen settings, one per table.
+
+A study file has top-level ``name``, ``description``, ``unit`` and, optionally, ``reference`` (a
+published study to compare with, :mod:`samm.references`) and the tables ``[mechanism]``,
+``[workspace]``, ``[actuators]`` (the actuators' effort limits, for the force layers:
+:class:`samm.workspaces.settings.ActuatorSettings`), ``[design]`` and ``[selection]``. ``unit``
+is the study's length unit, one of ``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every
+length of the study is in it — the mechanism's, the handle steps, the design steps, the
+threshold T on det J (a length for the 3-RPR) and the thresholds on lengths and areas — and
+every label says it. Angles are in degrees in the file. Every error names the key and the value
+(:class:`samm.errors.ConfigError`).
+
+Each table is validated once, by the settings class of the stage that owns it:
+:class:`~samm.workspaces.settings.WorkspaceSettings` and
+:class:`~samm.workspaces.settings.ActuatorSettings` (the workspace stage),
+:class:`~samm.designs.DesignSettings` (the design space and the search) and
+:class:`~samm.selection.SelectionSettings`; :class:`Study` holds them, and checks what spans
+two tables (the actuators against the mechanism, the layers a selection names, the torque
+layer's moment, the sweep's rectangle from the design's constraint).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from .._units import DEFAULT_UNIT, check_unit
+from ..designs import DesignSettings, SearchSettings
+from ..errors import ConfigError
+from ..references import reference_names
+from ..selection import SelectionSettings
+from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
+
+__all__ = ["Study", "actuator_bounds", "differing_keys"]
+
+_SECTIONS = ("mechanism", "workspace", "actuators", "design", "selection")
+_SCALARS = ("name", "description", "unit", "reference")
+_TOP_KEYS = (*_SCALARS, *_SECTIONS)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Study:
+    """A resolved, validated study.
+
+    Attributes
+    ----------
+    name : str
+    description : str
+    unit : str
+        The study's length unit (one of ``in``, ``mm``, ``cm``, ``m``): every length, the
+        threshold T and area thresholds are in it, and every label states it.
+    reference : str or None
+        The published study this one is compared with (a name of
+        :func:`samm.references.reference_names`), or None: compared with nothing.
+    mechanism : object
+        The mechanism's geometry: a registered mechanism class's instance
+        (:mod:`samm.mechanisms`).
+    workspace : WorkspaceSettings
+    design : DesignSettings
+        The ``[design]`` table, validated for the mechanism (a table given here is validated
+        into one: :meth:`DesignSettings.from_table <samm.designs.DesignSettings.from_table>`);
+        it keeps the table as given, so that the study file and its hash round trip.
+    selection : SelectionSettings
+        The ``[selection]`` table, validated knowing ``workspace.layers`` (an objective or
+        threshold may name their summaries, ``conditioning_min``, ...; a table given here is
+        validated into one); it keeps the table as given, like ``design``.
+    search : SearchSettings
+        ``design.search``, the search keys of ``[design]`` (``strategy`` ``"grid"`` unless the
+        study asks for a search); set from ``design``, not an argument.
+    actuators : ActuatorSettings or None
+        The ``[actuators]`` table (None: not given, the force layers take
+        ``workspace.actuator_limit`` or 1). When given, ``workspace.actuator_limit`` is set
+        from it (its per-actuator symmetric limits, :meth:`ActuatorSettings.symmetric`).
+    """
+
+    name: str
+    description: str = ""
+    unit: str = DEFAULT_UNIT
+    reference: str | None = None
+    mechanism: Any
+    workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
+    design: DesignSettings = field(default_factory=dict)
+    selection: SelectionSettings = field(default_factory=dict)
+    actuators: ActuatorSettings | None = None
+    search: SearchSettings = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        # What study_from_tables checks of a file, checked of a Study built in Python as well.
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ConfigError("name", self.name, "must be a non-empty string")
+        if not isinstance(self.description, str):
+            raise ConfigError("description", self.description, "must be a string")
+        object.__setattr__(self, "unit", check_unit("unit", self.unit))
+        if self.reference is not None:
+            object.__setattr__(self, "reference", _reference(self.reference))
+        if not isinstance(self.workspace, WorkspaceSettings):
+            raise ConfigError("workspace", self.workspace, "must be a WorkspaceSettings")
+        if not (hasattr(self.mechanism, "to_table") and hasattr(self.mechanism, "type")):
+            raise ConfigError("mechanism", self.mechanism,
+                              "must be a mechanism's geometry (e.g. samm.Rpr3)")
+        for key in ("design", "selection"):
+            value = getattr(self, key)
+            if not isinstance(value, Mapping | (DesignSettings if key == "design"
+                                                 else SelectionSettings)):
+                raise ConfigError(key, value, "must be a table (a dict)")
+        _check_study_actuators(self)
+        object.__setattr__(self, "design", _design(self.design, self.mechanism))
+        object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
+        object.__setattr__(self, "search", self.design.search)
+        _check_study_layers(self)
+        _set_sweep_rectangle(self)
+
+    @property
+    def selection_settings(self) -> SelectionSettings:
+        """Deprecated: :attr:`selection` itself (a :class:`samm.selection.SelectionSettings`)."""
+        return self.selection
+
+    def to_dict(self) -> dict[str, object]:
+        """The study as nested tables, ready for TOML or JSON (angles in degrees).
+
+        ``reference`` appears only when the study declares one.
+        """
+        head = {"name": self.name, "description": self.description, "unit": self.unit}
+        if self.reference is not None:
+            head["reference"] = self.reference
+        workspace = self.workspace.to_table()
+        if self.actuators is not None:  # the limits are the [actuators] table's, not an alias
+            workspace.pop("actuator_limit", None)
+        return {
+            **head,
+            "mechanism": self.mechanism.to_table(),
+            "workspace": workspace,
+            # only when given, so that a study without it keeps its table (and run hash)
+            **({"actuators": self.actuators.to_table()} if self.actuators is not None else {}),
+            "design": self.design.to_table(),
+            "selection": self.selection.given_table(),
+        }
+
+
+
+def _design(value: DesignSettings | Mapping, mechanism) -> DesignSettings:
+    """``design`` validated for ``mechanism``: settings validated for it kept as they are, a
+    table (or settings of another mechanism) validated, once."""
+    if isinstance(value, DesignSettings):
+        if value.mechanism is mechanism or value.mechanism == mechanism:
+            return value
+        value = value.table
+    return DesignSettings.from_table(value, mechanism)
+
+
+def _selection(value: SelectionSettings | Mapping, layers: tuple[str, ...]) -> SelectionSettings:
+    """``selection`` validated knowing the study's ``layers``: settings validated for them kept
+    as they are, a table (or other settings) validated, once."""
+    if isinstance(value, SelectionSettings):
+        if value.layers == tuple(layers):
+            return value
+        value = value.given_table()
+    return SelectionSettings.from_table(value, layers=layers)
+
+
+def _check_study_actuators(study) -> None:
+    """A Study's ``actuators`` fit its mechanism and set ``workspace.actuator_limit``."""
+    from dataclasses import replace
+
+    act = study.actuators
+    if act is None:
+        return
+    if not isinstance(act, ActuatorSettings):
+        raise ConfigError("actuators", act, "must be an ActuatorSettings")
+    n = len(study.mechanism.actuators)
+    if act.n != n:
+        raise ConfigError("actuators.limit", act.limit, f"is for {act.n} actuators; the"
+                          f" {study.mechanism.type} has {n}")
+    sym = act.symmetric()
+    value = sym[0] if len(set(sym)) == 1 else sym  # one shared limit stays one number
+    if study.workspace.actuator_limit != value:
+        object.__setattr__(study, "workspace", replace(study.workspace, actuator_limit=value))
+
+
+def _check_study_layers(study) -> None:
+    """The ``torque`` layer and a required torque need a handle wrench with a moment."""
+    if len(study.mechanism.wrench) < 3 and study.workspace.required_torque is not None:
+        raise ConfigError("workspace.required_torque", study.workspace.required_torque,
+                          f"the {study.mechanism.type} has no moment at the handle")
+    if "torque" in study.workspace.layers and len(study.mechanism.wrench) < 3:
+        raise ConfigError("workspace.layers", list(study.workspace.layers),
+                          f"the torque layer needs a moment at the handle; the"
+                          f" {study.mechanism.type}'s wrench is"
+                          f" ({', '.join(c.name for c in study.mechanism.wrench)})")
+
+
+def actuator_bounds(study) -> list[list[float]] | float:
+    """The statics' ``limit`` of a study: its actuators' joint-side ``[min, max]`` pairs, else
+    ``workspace.actuator_limit`` (a number or one per actuator), else 1."""
+    if study.actuators is not None:
+        return study.actuators.pairs()
+    limit = study.workspace.actuator_limit
+    if limit is None:
+        return 1.0
+    return list(limit) if isinstance(limit, tuple) else limit
+
+
+
+def _set_sweep_rectangle(study: Study) -> None:
+    """``workspace.rectangle`` from ``design.constraints.workspace_rect`` (None without it), so
+    that the sweep computes the rectangle scale only when the study asks for it."""
+    rect = study.search.constraints.get("workspace_rect")
+    if study.workspace.rectangle != rect:
+        object.__setattr__(study, "workspace",
+                           dataclasses.replace(study.workspace, rectangle=rect))
+
+
+
+
+def _reference(value: object) -> str | None:
+    """Validate ``reference``: a known reference's name, or ``""`` (none)."""
+    known = reference_names()
+    if not isinstance(value, str) or (value and value not in known):
+        raise ConfigError("reference", value, f"unknown reference (known: {', '.join(known)};"
+                                              ' "" for none)')
+    return value or None
+
+
+def differing_keys(study: Study, other: Study) -> list[str]:
+    """The dotted keys (``workspace.h_step``) whose values differ between two studies, in the
+    order of ``study``'s tables, then ``other``'s; ``name`` and ``description`` are ignored.
+
+    Examples
+    --------
+    >>> from samm.study import load_study
+    >>> differing_keys(load_study(overrides=["workspace.h_step=0.3", "name='x'"]), load_study())
+    ['workspace.h_step']
+    """
+    def flat(data: Mapping[str, Any]) -> dict[str, object]:
+        out = {}
+        for key, value in data.items():
+            if key in ("name", "description"):
+                continue
+            if key in _SECTIONS and isinstance(value, Mapping):
+                out.update({f"{key}.{k}": v for k, v in value.items()})
+            else:
+                out[key] = value
+        return out
+
+    a, b = flat(study.to_dict()), flat(other.to_dict())
+    keys = [*a, *(k for k in b if k not in a)]
+    return [k for k in keys if a.get(k, _MISSING) != b.get(k, _MISSING)]
+
+
+_MISSING = object()
+
