@@ -143,3 +143,37 @@ def test_the_readme_study_file_is_valid(tmp_path):
     study = load_study(path)
     assert study.name == "my-device"
     assert study.selection["weights"] == {"compactness": 2.0}
+
+
+# ------------------------------------------------------------------ writing TOML (tomli-w)
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_TEXT = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=40)
+_FIDDLY = st.sampled_from(['a\nb', 'say "hi"', 'back\\slash', "tab\tand\x00\x1f\x7f",
+                           "α β γ ☃ 𝔘", "'''", '"""', "\r\n", "[section]", "key = 1"])
+
+
+@given(name=st.one_of(_TEXT, _FIDDLY).filter(str.strip), description=st.one_of(_TEXT, _FIDDLY),
+       h1=st.floats(0.5, 5.0), alpha=st.floats(-179.0, 179.0), threshold=st.floats(1e-9, 1.0))
+def test_study_to_toml_round_trips_any_text_and_number(name, description, h1, alpha,
+                                                        threshold):
+    tables = tomllib.loads(preset_text("harris2010"))
+    tables["name"], tables["description"] = name, description
+    tables["mechanism"]["h1"], tables["mechanism"]["alpha"] = h1, alpha
+    tables["workspace"]["threshold"] = threshold
+    study = study_from_tables(tables)
+    text = study_to_toml(study)
+    back = study_from_tables(tomllib.loads(text))
+    assert back.name == name
+    assert back.description == description
+    assert back.to_dict() == study.to_dict()
+    assert back.mechanism == study.mechanism  # every float exactly (repr round-trips)
+
+
+def test_study_to_toml_keeps_the_table_order():
+    text = study_to_toml(load_study(preset="harris2010"))
+    heads = [line for line in text.splitlines() if line.startswith("[")]
+    assert heads[:3] == ["[mechanism]", "[workspace]", "[design]"]
+    assert text.splitlines()[0].startswith("name = ")
+    assert tomllib.loads(text) == tomllib.loads(study_to_toml(tomllib.loads(text)))

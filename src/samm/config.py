@@ -775,39 +775,32 @@ _MISSING = object()
 # ----------------------------------------------------------------------------------------------
 # Writing
 # ----------------------------------------------------------------------------------------------
-def _toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else _toml_value(key)
-
-
-def _toml_value(value: object) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, Mapping):
-        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items()) \
-            + " }" if value else "{}"
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
-
-
 def study_to_toml(study: Study | Mapping[str, Any]) -> str:
-    """A study (or nested tables) as TOML text that :func:`load_study` reads back unchanged."""
+    """A study (or nested tables) as TOML text that :func:`load_study` reads back unchanged.
+
+    Written by ``tomli_w`` (strings escaped as TOML wants them: newlines, quotes, backslashes,
+    control characters): the top-level keys first (name, description, unit, reference), then
+    the sections in the order mechanism, workspace, actuators, design, selection; a nested
+    table (``[design.vary]``) after its section's own keys.
+    """
+    import tomli_w
+
     data = study.to_dict() if isinstance(study, Study) else study
-    lines = []
-    for key in _SCALARS:
-        if key in data:
-            lines.append(f"{key} = {_toml_value(data[key])}")
+    doc: dict[str, Any] = {key: data[key] for key in _SCALARS if key in data}
     for section in _SECTIONS:
         table = data.get(section)
-        if table is None:
-            continue
-        lines.append("")
-        lines.append(f"[{section}]")
-        lines.extend(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items())
-    return "\n".join(lines) + "\n"
+        if table is not None:
+            doc[section] = _plain(table)
+    try:
+        return tomli_w.dumps(doc)
+    except TypeError as exc:
+        raise TypeError(f"cannot write the study to TOML: {exc}") from None
+
+
+def _plain(value: object) -> object:
+    """``value`` with tuples as lists and mappings as dicts (what ``tomli_w`` writes)."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
