@@ -144,3 +144,99 @@ def test_import_samm_pulls_in_no_plotting_web_or_distributed_library():
             " 'pyarrow') if m in sys.modules]; "
             "assert not heavy, heavy")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+# ------------------------------------------------- the mechanism's own actuator rule (ik -> fk)
+ROUND_TRIPS = [("harris2010", ["1.1", "4", "30"]), ("haply-2diy", ["0.01", "0.08"]),
+               ("rrr3-demo", ["0.3", "0.2", "10"]), ("prr3-demo", ["0", "0", "0"]),
+               ("serial2r-demo", ["1.5", "1"])]
+
+
+def _ik_then_fk(argv_of, preset, pose):
+    """``samm ik --json`` of a pose, its actuator values fed back to ``samm fk --json``."""
+    ik = json.loads(argv_of("ik", "--preset", preset, "--pose", *pose, "--json"))
+    key = next(k for k in ("lengths", "angles", "values") if k in ik)
+    flag = {"lengths": "--lengths", "angles": "--joints", "values": "--actuators"}[key]
+    values = [repr(v) for v in ik[key]]
+    fk = json.loads(argv_of("fk", "--preset", preset, flag, *values, "--json"))
+    return ik, values, fk
+
+
+def _found(ik, fk) -> bool:
+    want = ik["pose"]
+    return any(all(math.isclose(s[k], v, rel_tol=1e-7, abs_tol=1e-7) for k, v in want.items())
+               for s in fk["solutions"])
+
+
+@pytest.mark.parametrize(("preset", "pose"), ROUND_TRIPS)
+def test_fk_takes_back_what_ik_gives_for_every_mechanism(capsys, preset, pose):
+    def argv_of(*argv):
+        code, out, err = run(capsys, *argv)
+        assert code == 0, err
+        return out
+
+    ik, values, fk = _ik_then_fk(argv_of, preset, pose)
+    assert ik["reachable"]
+    assert _found(ik, fk), (values, fk["solutions"])
+
+
+def test_prr3_signed_sliders_round_trip_on_the_command_line():
+    def argv_of(*argv):
+        p = subprocess.run([sys.executable, "-m", "samm", *argv], capture_output=True,
+                           text=True, timeout=300, check=False)
+        assert p.returncode == 0, p.stderr
+        return p.stdout
+
+    ik, _, fk = _ik_then_fk(argv_of, "prr3-demo", ["0", "0", "0"])
+    assert all(v < 0 for v in ik["lengths"])  # the sliders sit below zero: -4.6058 each
+    assert math.isclose(ik["lengths"][0], -4.6058, abs_tol=1e-4)
+    assert _found(ik, fk)
+
+
+def test_a_leg_length_must_be_positive_and_names_the_leg(capsys):
+    code, _, err = run(capsys, "fk", "--lengths", "6", "-0.5", "6")
+    assert code == 2
+    assert err.strip() == ("samm fk: error: --lengths must be positive (a leg length), got"
+                           " d2 = -0.5")
+
+
+# ------------------------------------------------------- negative numbers with exponents
+@pytest.mark.parametrize(("text", "value"), [("-9.8e-05", -9.8e-05), ("-1e-3", -1e-3),
+                                             ("-.5", -0.5), ("-2E+1", -20.0), ("-2.", -2.0),
+                                             ("-3", -3.0)])
+def test_negative_numbers_with_exponents_are_values(capsys, text, value):
+    code, out, err = run(capsys, "ik", "--pose", text, "5", "30", "--json")
+    assert code == 0, err
+    assert json.loads(out)["pose"]["x"] == value
+    code, out, err = run(capsys, "jacobian", "--pose", "1", "5", "30", "--wrench", "1", text,
+                         "0", "--json")
+    assert code == 0, err
+    assert json.loads(out)["wrench"]["fy"] == value
+    code, out, err = run(capsys, "force", "--pose", "1", "5", "30", "--direction", text, "1",
+                         "--json")
+    assert code == 0, err
+    assert json.loads(out)["direction"] == [value, 1.0]
+
+
+def test_negative_actuator_values_and_angles(capsys):
+    code, out, err = run(capsys, "fk", "--preset", "serial2r-demo", "--joints", "-3.7e+01",
+                         "-1.5E1", "--json")
+    assert code == 0, err
+    assert json.loads(out)["angles"] == [-37.0, -15.0]
+    from samm.cli import build_parser
+
+    args = build_parser().parse_args(["map", "--phi", "-1e1", "--plot", "m.png"])
+    assert args.phi == -10.0
+    args = build_parser().parse_args(["aspects", "--phi-range", "-1.8E2", "-.5e2"])
+    assert list(args.phi_range) == [-180.0, -50.0]
+
+
+@pytest.mark.parametrize("argv", [["ik", "--pose", "-x1", "5", "30"],
+                                  ["jacobian", "--pose", "1", "5", "30", "--wrench", "-x1"],
+                                  ["ik", "--pose", "1", "-1e", "30"]])
+def test_a_bad_negative_value_is_one_line_naming_the_option(capsys, argv):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1
+    assert "--pose" in err or "--wrench" in err

@@ -13,9 +13,17 @@ import numpy as np
 import pytest
 
 from samm import mechanisms
-from samm.errors import ConfigError, MechanismTypeError, NotAvailableError
+from samm.errors import ActuatorValueError, ConfigError, MechanismTypeError, NotAvailableError
 from samm.mechanisms import _dispatch
-from samm.mechanisms.base import KINEMATICS, MechanismBase, Solutions, protocol_problems
+from samm.mechanisms.base import (
+    ACTUATOR_DOMAINS,
+    CAPABILITIES,
+    KINEMATICS,
+    Actuator,
+    MechanismBase,
+    Solutions,
+    protocol_problems,
+)
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.serial2r import Serial2R
 
@@ -306,3 +314,121 @@ def test_descriptions():
     assert "β = 1°" in text
     assert "h1 = 1 in" in text
     assert text.count(" = ") == 13
+
+
+# ------------------------------------------------- capabilities, actuator domains, orientation
+def _use(mech, pose, capability):
+    """Exercise ``capability`` of ``mech`` at ``pose``; returns something to check."""
+    q = np.asarray(mech.ik(pose)) if capability != "ik" else None
+    if capability == "ik":
+        return mech.ik(pose)
+    if capability == "limits":
+        return mech.actuators_within_limits(q)
+    if capability == "fk":
+        return mech.fk(q)
+    if capability == "tracking":
+        return mech.track_pose(q, pose)
+    if capability == "jacobian":
+        return mech.jacobian_at(pose), mech.det_j_at(pose)
+    if capability == "statics":
+        return mech.forces_for_wrench(pose, mech.wrench_from_forces(pose, np.ones(q.size)))
+    if capability == "modes":
+        return mech.solution_modes(q, pose)
+    if capability == "characteristic_length":
+        return mech.default_characteristic_length()
+    if capability == "assembly_check":
+        return mech.assembly_possible(q[None, :])
+    if capability == "cusps":
+        from samm.maps.cusps import _limits
+
+        return _limits(mech)
+    raise AssertionError(capability)
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+@pytest.mark.parametrize("capability", sorted(CAPABILITIES))
+def test_each_declared_capability_works_and_each_other_one_says_so(mech, pose, capability):
+    if capability in mech.capabilities:
+        assert mech.offers(capability)
+        out = _use(mech, pose, capability)
+        if capability == "modes":
+            assert out
+            assert all(isinstance(v, str) for v in out.values())
+        elif capability == "characteristic_length":
+            assert math.isfinite(out)
+            assert out > 0
+        elif capability == "fk":
+            assert len(out) >= 1
+        elif capability == "tracking":
+            np.testing.assert_allclose(out[0], pose, atol=1e-9)
+        else:
+            arrays = out if isinstance(out, tuple) else (out,)
+            assert all(np.all(np.isfinite(np.asarray(a, dtype=np.float64))) for a in arrays)
+    else:
+        assert not mech.offers(capability)
+        with pytest.raises(NotAvailableError, match=f"not available for mechanism {mech.type}"):
+            _use(mech, pose, capability)
+
+
+def test_capabilities_are_declared_not_probed():
+    with pytest.raises(ValueError, match="unknown capability"):
+        Rpr3.offers("teleport")
+
+    @dataclass(frozen=True, kw_only=True)
+    class Quiet(Serial2R):
+        """Implements solution_modes without declaring it."""
+
+        def solution_modes(self, values, pose):
+            return {"elbow": "up"}
+
+    assert any("does not declare 'modes'" in p for p in protocol_problems(Quiet))
+
+    @dataclass(frozen=True, kw_only=True)
+    class Boastful(Serial2R):
+        capabilities = Serial2R.capabilities | {"modes"}
+
+    assert any("declares modes but does not implement solution_modes" in p
+               for p in protocol_problems(Boastful))
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_actuator_values_are_checked_with_each_actuator_domain(mech, pose):
+    q = mech.ik(pose)
+    np.testing.assert_array_equal(mech.check_actuators(q), q)
+    for i, a in enumerate(mech.actuators):
+        assert a.domain in ACTUATOR_DOMAINS[a.kind]
+        bad = q.copy()
+        bad[i] = math.nan
+        with pytest.raises(ActuatorValueError, match=f"^actuator {a.name} = nan: must be finite"):
+            mech.check_actuators(bad)
+        bad[i] = -abs(q[i]) - 1.0
+        if a.domain == "positive":
+            with pytest.raises(ActuatorValueError, match=f"^actuator {a.name} = -"):
+                mech.check_actuators(bad)
+        else:
+            assert mech.check_actuators(bad)[i] == bad[i]
+    with pytest.raises(ValueError, match=f"takes {len(q)} actuator values"):
+        mech.check_actuators([*q, 1.0])
+
+
+def test_the_domains_of_the_built_in_actuators():
+    domains = {kind: {a.domain for a in cls.actuators}
+               for kind, cls in mechanisms.registered_mechanisms().items()}
+    assert domains == {"rpr3": {"positive"}, "prr3": {"signed"}, "rrr3": {"angle"},
+                       "fivebar": {"angle"}, "serial2r": {"angle"}}
+    with pytest.raises(ValueError, match="domain 'signed' is not one of angle"):
+        Actuator("q", "revolute", "signed")
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_orientation_and_pose_labels(mech, pose):
+    three = len(mech.pose) == 3
+    assert mech.has_orientation is three
+    assert mech.orientation_index() == (2 if three else None)
+    label = mech.pose_label([1.25, -2.5, math.radians(30.0)], unit="in")
+    if three:
+        assert mech.orientation(pose) == pose[2]
+        assert label == "(1.25, -2.5) in, φ = 30°"
+    else:
+        assert mech.orientation(pose) is None
+        assert label == "(1.25, -2.5) in"

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ConfigError, NotAvailableError, SammError
+from .errors import ActuatorValueError, ConfigError, NotAvailableError, SammError
 from .io.jsonio import dumps
 from .io.names import safe_name
 
@@ -28,7 +29,20 @@ class UsageError(Exception):
     """A bad command line; printed as one line, exit status 2."""
 
 
+# What argparse takes for a value rather than an option: a word starting with "-" then a digit,
+# or "-." then a digit (-2, -2., -.5, -9.8e-05, -2E+1; argparse's own pattern knows only -N and
+# -N.N, so `--pose -9.8e-05 5 30` failed). A malformed one (-1e) is then a value, refused by
+# the option's own check with its name ("argument --pose: invalid float value: '-1e'").
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # set before any option is added, so argparse's _has_negative_number_optionals stays
+        # empty (no option looks like a number) and every such word is a value
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message: str):  # one line instead of argparse's usage block
         raise UsageError(f"{self.prog}: error: {message} (see '{self.prog} --help')")
 
@@ -584,19 +598,20 @@ def _run_fk(args) -> int:
     flag = _actuators_flag(mech)
     _count(args, flag, values, [a.name for a in mech.actuators],
            f"the actuators of {mech.type}")
-    for a, v in zip(mech.actuators, values, strict=True):
-        if not math.isfinite(v) or (not _revolute(a) and v <= 0):
-            need = "finite" if _revolute(a) else "positive and finite"
-            raise UsageError(f"samm fk: error: {flag} must be {need}")
+    try:  # each actuator's own domain: legs positive, sliders signed, angles any finite
+        mech.check_actuators(values)
+    except ActuatorValueError as exc:
+        raise UsageError(f"samm fk: error: {flag} {exc.reason}, got {exc.actuator} ="
+                         f" {exc.value:g}") from None
     q = [math.radians(v) if _revolute(a) else v
          for a, v in zip(mech.actuators, values, strict=True)]
     try:
         sol = mech.fk(q)
     except ValueError as exc:  # lengths out of range, or an architecturally singular design
         raise UsageError(f"samm fk: error: {exc}") from None
-    modes = getattr(mech, "solution_modes", None)  # a mechanism's mode names, if it has them
+    modes = mech.offers("modes")  # a mechanism's mode names, if it has them
     solutions = [{**_pose_json(mech, p), "det_j": float(w),
-                  **(modes(q, p) if modes is not None else {})}
+                  **(mech.solution_modes(q, p) if modes else {})}
                  for p, w in zip(sol.poses, sol.det_j, strict=True)]
     inside = bool(np.all(mech.actuators_within_limits(q)))
     payload = {_actuators_key(mech): list(values), "within_limits": inside,

@@ -6,8 +6,8 @@ Every error about user input names the offending key and value, so that a messag
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "MechanismTypeError", "NotAvailableError", "SammError",
-           "SingularPoseError", "UnreachablePoseError"]
+__all__ = ["ActuatorValueError", "ConfigError", "MechanismTypeError", "NotAvailableError",
+           "SammError", "SingularPoseError", "UnreachablePoseError"]
 
 
 class SammError(Exception):
@@ -61,3 +61,14 @@ class MechanismTypeError(SammError, TypeError):
 
 class UnreachablePoseError(SammError, ValueError):
     """A computation needs a pose the mechanism can reach (e.g. a Jacobian) and got another."""
+
+
+class ActuatorValueError(SammError, ValueError):
+    """An actuator value outside its actuator's domain (a leg length that is not positive, a
+    value that is not finite). ``actuator`` names the actuator, ``value`` is the value."""
+
+    def __init__(self, actuator: str, value: object, reason: str):
+        self.actuator = actuator
+        self.value = value
+        self.reason = reason
+        super().__init__(f"actuator {actuator} = {value!r}: {reason}")

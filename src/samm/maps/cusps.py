@@ -98,12 +98,13 @@ class CuspCheck:
                 "aspect": self.aspect, "n_aspects": self.n_aspects, "seconds": self.seconds}
 
 
-def _limits(mech) -> tuple[float, float]:
-    lo, hi = getattr(mech, "d_min", None), getattr(mech, "d_max", None)
-    if lo is None or hi is None:
-        raise NotAvailableError(f"the cusp check needs actuator limits d_min, d_max: not"
-                                f" available for mechanism {mech.type}")
-    return float(lo), float(hi)
+def _limits(mech) -> tuple[np.ndarray, np.ndarray]:
+    """Each actuator's range ``(lo, hi)``, of a mechanism that declares the cusp check."""
+    rng = mech.actuator_range() if mech.offers("cusps") else None
+    if rng is None:
+        raise NotAvailableError(f"the cusp check needs the actuator limits: not available for"
+                                f" mechanism {mech.type}")
+    return np.asarray(rng[0], dtype=np.float64), np.asarray(rng[1], dtype=np.float64)
 
 
 def _unwrap(points: np.ndarray) -> np.ndarray:
@@ -132,10 +133,10 @@ def cusp_check(mech, *, n_lengths: int = 10, asp: Aspects | None = None,
     Parameters
     ----------
     mech : Mechanism
-        A design with an FK (:meth:`fk_batch`), map kernels and actuator limits ``d_min``,
-        ``d_max`` (the 3-RPR).
+        A design that declares the ``"cusps"`` capability: an FK (:meth:`fk_batch`), map
+        kernels and an actuator range (:meth:`actuator_range`; the 3-RPR's ``[d_min, d_max]``).
     n_lengths : int, default 10
-        Samples per actuator over ``[d_min, d_max]`` (``n_lengths**3`` FK solves).
+        Samples per actuator over its range (``n_lengths**3`` FK solves for three).
     asp : Aspects, optional
         The design's aspects (computed over the whole circle at ``step``, ``phi_step`` when
         omitted, and only when there is a candidate).
@@ -168,11 +169,10 @@ def cusp_check(mech, *, n_lengths: int = 10, asp: Aspects | None = None,
         raise ValueError(f"n_lengths = {n_lengths!r}: must be an integer >= 2")
     lo, hi = _limits(mech)
     n_act = len(mech.actuators)
-    g = np.linspace(lo, hi, n_lengths)
-    lengths = np.stack(np.meshgrid(*([g] * n_act), indexing="ij"), -1).reshape(-1, n_act)
-    possible = getattr(mech, "assembly_possible", None)
-    rows = np.flatnonzero(possible(lengths)) if possible is not None else \
-        np.arange(lengths.shape[0])
+    grids = [np.linspace(lo[i], hi[i], n_lengths) for i in range(n_act)]
+    lengths = np.stack(np.meshgrid(*grids, indexing="ij"), -1).reshape(-1, n_act)
+    rows = np.flatnonzero(mech.assembly_possible(lengths)) if mech.offers("assembly_check") \
+        else np.arange(lengths.shape[0])
     poses, det_j, _count = mech.fk_batch(lengths[rows])
     lengths = lengths[rows]
     thr = _threshold(mech, None)

@@ -48,11 +48,10 @@ def default_characteristic_length(mech) -> float:
     ValueError
         If the mechanism's Jacobian has one unit (the 2R arm, the five-bar): L plays no part.
     """
-    method = getattr(mech, "default_characteristic_length", None)
-    if method is None:
+    if not mech.offers("characteristic_length"):
         raise ValueError(f"mechanism {mech.type!r}: its Jacobian has one unit, so it has no"
                          " characteristic length (a 3-DOF mechanism has one: rpr3, rrr3, prr3)")
-    return float(method())
+    return float(mech.default_characteristic_length())
 
 
 def workspace_poses(fmap, mask) -> np.ndarray:

@@ -18,7 +18,11 @@ Study file and design variables
     ``invalid()`` (a vectorized validity check of packed designs), ``describe()`` (a one-line
     header) and ``describe_row()`` (a design from its candidate-table row).
 Kinematics (*methods*; each raises :class:`~samm.errors.NotAvailableError` unless overridden)
-    ``pose`` and ``actuators`` name the coordinates (:class:`Coordinate`, :class:`Actuator`),
+    ``pose`` and ``actuators`` name the coordinates (:class:`Coordinate`, :class:`Actuator`;
+    each actuator declares its ``domain``, which ``check_actuators()`` applies; the pose has an
+    orientation when one coordinate is an angle: ``orientation_index()``, ``has_orientation``,
+    ``orientation()``, ``pose_label()``); ``capabilities`` declares what a mechanism offers
+    (:data:`CAPABILITIES`: an undeclared one raises NotAvailableError),
     ``wrench`` the handle wrench's components, ``jacobian_doc`` and ``jacobian_units`` the
     Jacobian's convention and the units of its columns;
     ``ik()``, ``actuators_within_limits()``, ``fk()`` (every solution, with its det J),
@@ -50,10 +54,13 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import MechanismTypeError, NotAvailableError
+from ..errors import ActuatorValueError, MechanismTypeError, NotAvailableError
 
 __all__ = [
+    "ACTUATOR_DOMAINS",
     "ANGLE",
+    "CAPABILITIES",
+    "CAPABILITY_METHODS",
     "DIMENSIONLESS",
     "DIMENSIONS",
     "LENGTH",
@@ -78,6 +85,20 @@ ANGLE = "angle"
 DIMENSIONLESS = "dimensionless"
 DIMENSIONS = (LENGTH, ANGLE, DIMENSIONLESS)
 _ACTUATOR_KINDS = {"prismatic": LENGTH, "revolute": ANGLE}
+# The values an actuator takes: "positive" (a leg length: > 0), "signed" (a slider position
+# along its rail: any finite real), "angle" (a joint angle: any finite real, radians in the
+# Python API, degrees on the command line).
+ACTUATOR_DOMAINS = {"prismatic": ("positive", "signed"), "revolute": ("angle",)}
+# What a mechanism may offer beyond its maps (``capabilities``): inverse kinematics ("ik"),
+# actuator limits ("limits"), every forward-kinematics solution ("fk"), tracking FK
+# ("tracking"), the Jacobian and det J ("jacobian"), statics both ways ("statics", which the
+# force layers and `samm force` need), a name for each FK solution's mode ("modes":
+# solution_modes()), a characteristic length for the conditioning layer
+# ("characteristic_length": default_characteristic_length()), a test of which actuator values
+# can be assembled ("assembly_check": assembly_possible()) and the cusp check over the actuator
+# range ("cusps": samm.maps.cusps).
+CAPABILITIES = frozenset({"ik", "limits", "fk", "tracking", "jacobian", "statics", "modes",
+                          "characteristic_length", "assembly_check", "cusps"})
 
 
 def _check_dimension(owner: str, dimension: str) -> None:
@@ -244,6 +265,9 @@ class SearchSpace:
     doc: str = ""
 
 
+_SYMBOLS = {"phi": "φ", "theta": "θ"}
+
+
 @dataclass(frozen=True)
 class Coordinate:
     """A named coordinate of a pose or a wrench, with its dimension (``"force"``, ...)."""
@@ -251,23 +275,57 @@ class Coordinate:
     name: str
     dimension: str
 
+    @property
+    def symbol(self) -> str:
+        """Its label in figures: ``φ`` for ``phi``, the name otherwise."""
+        return _SYMBOLS.get(self.name, self.name)
+
 
 @dataclass(frozen=True)
 class Actuator:
-    """An actuated joint: its name (``"d1"``) and kind (``"prismatic"`` or ``"revolute"``)."""
+    """An actuated joint: its name (``"d1"``), kind (``"prismatic"`` or ``"revolute"``) and
+    domain, the values it takes (:data:`ACTUATOR_DOMAINS`): ``"positive"`` (a leg length, the
+    default of a prismatic actuator), ``"signed"`` (a slider position, any finite real) or
+    ``"angle"`` (a revolute joint's, any finite angle)."""
 
     name: str
     kind: str
+    domain: str = ""
 
     def __post_init__(self):
         if self.kind not in _ACTUATOR_KINDS:
             raise ValueError(f"actuator {self.name}: kind {self.kind!r} is not prismatic or"
                              " revolute")
+        if not self.domain:
+            object.__setattr__(self, "domain", ACTUATOR_DOMAINS[self.kind][0])
+        if self.domain not in ACTUATOR_DOMAINS[self.kind]:
+            raise ValueError(f"actuator {self.name}: domain {self.domain!r} is not one of"
+                             f" {', '.join(ACTUATOR_DOMAINS[self.kind])} (a {self.kind}"
+                             " actuator)")
 
     @property
     def dimension(self) -> str:
         """``"length"`` for a prismatic actuator, ``"angle"`` for a revolute one."""
         return _ACTUATOR_KINDS[self.kind]
+
+    def check(self, value: object) -> float:
+        """``value`` as a float when it lies in the domain.
+
+        Raises
+        ------
+        ActuatorValueError
+            Naming the actuator and the value: not a finite number, or a leg length that is
+            not positive.
+        """
+        try:
+            v = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise ActuatorValueError(self.name, value, "must be a number") from None
+        if not math.isfinite(v):
+            raise ActuatorValueError(self.name, v, "must be finite")
+        if self.domain == "positive" and v <= 0.0:
+            raise ActuatorValueError(self.name, v, "must be positive (a leg length)")
+        return v
 
 
 @dataclass(frozen=True)
@@ -361,6 +419,9 @@ class MechanismBase:
     # in these share the other legs' work in the sweep (the "shared legs" kernels of
     # samm.mechanisms._dispatch); empty: each design is mapped alone.
     late_variables: ClassVar[tuple[str, ...]] = ()
+    # What it offers (a subset of CAPABILITIES); a kinematics method of a capability it does
+    # not declare raises NotAvailableError. The base declares nothing.
+    capabilities: ClassVar[frozenset[str]] = frozenset()
 
     # -- design variables ------------------------------------------------------------------
     @classmethod
@@ -491,9 +552,94 @@ class MechanismBase:
         text = ", ".join(parts)
         return f"{text} {unit}" if all_lengths and unit else text
 
+    # -- pose and actuator values ----------------------------------------------------------
+    @classmethod
+    def orientation_index(cls) -> int | None:
+        """The index of the pose's orientation (its angle coordinate: the 3-RPR's phi), or
+        None for a pose of position only (the five-bar's and the 2R arm's ``(x, y)``)."""
+        return next((i for i, c in enumerate(cls.pose) if c.dimension == ANGLE), None)
+
+    @property
+    def has_orientation(self) -> bool:
+        """Whether the pose has an orientation coordinate (see :meth:`orientation_index`)."""
+        return self.orientation_index() is not None
+
+    def orientation(self, pose) -> float | None:
+        """The orientation (radians) of ``pose``, or None for a mechanism without one."""
+        i = self.orientation_index()
+        return None if i is None else float(pose[i])
+
+    def pose_label(self, pose, *, digits: int = 3, unit: str = "") -> str:
+        """A pose for a label: ``(1.2, 3.4), φ = 30°``, or ``(1.2, 3.4)`` without an
+        orientation (position in ``unit`` when given; angles in degrees).
+
+        Extra entries of ``pose`` beyond the mechanism's coordinates are ignored, so a
+        generic ``(x, y, angle)`` triple labels any mechanism.
+        """
+        coords = list(zip(self.pose, pose, strict=False))
+        where = [f"{float(v):.{digits}g}" for c, v in coords if c.dimension != ANGLE]
+        text = f"({', '.join(where)})" + (f" {unit}" if unit else "")
+        for c, v in coords:
+            if c.dimension == ANGLE:
+                text += f", {c.symbol} = {math.degrees(float(v)):.{digits}g}°"
+        return text
+
+    def check_actuators(self, values) -> np.ndarray:
+        """Actuator values as float64 when each lies in its actuator's domain.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One per actuator (``actuators``), angles in radians or degrees (an angle's domain
+            is every finite value, so the unit does not matter here).
+
+        Raises
+        ------
+        ActuatorValueError
+            Naming the first actuator whose value is outside its domain, and the value.
+        ValueError
+            For a count other than one per actuator.
+        """
+        values = list(np.ravel(np.asarray(values, dtype=object)))
+        if len(values) != len(self.actuators):
+            names = " ".join(a.name for a in self.actuators)
+            raise ValueError(f"mechanism {self.type} takes {len(self.actuators)} actuator"
+                             f" values ({names}), got {len(values)}")
+        return np.array([a.check(v) for a, v in zip(self.actuators, values, strict=True)],
+                        dtype=np.float64)
+
+    @classmethod
+    def offers(cls, capability: str) -> bool:
+        """Whether the mechanism declares ``capability`` (one of :data:`CAPABILITIES`)."""
+        if capability not in CAPABILITIES:
+            raise ValueError(f"unknown capability {capability!r} (known: "
+                             f"{', '.join(sorted(CAPABILITIES))})")
+        return capability in cls.capabilities
+
+    def require(self, capability: str, what: str) -> None:
+        """NotAvailableError (``what is not available for mechanism T``) unless the
+        mechanism declares ``capability``."""
+        if not self.offers(capability):
+            self._not_available(what)
+
     # -- kinematics: not available unless a mechanism says otherwise --------------------------
     def _not_available(self, what: str):
         raise NotAvailableError(f"{what} is not available for mechanism {self.type}")
+
+    def solution_modes(self, values, pose) -> dict[str, str]:
+        """Names of the mode of one FK solution (``{"elbows": "+-+"}``); capability
+        ``"modes"``."""
+        self._not_available("solution modes")
+
+    def default_characteristic_length(self) -> float:
+        """The conditioning layer's characteristic length when none is given; capability
+        ``"characteristic_length"``."""
+        self._not_available("a characteristic length (its Jacobian has one unit)")
+
+    def assembly_possible(self, values) -> np.ndarray:
+        """Which rows of actuator values (m, n_actuators) can be assembled, bool (m,);
+        capability ``"assembly_check"``."""
+        self._not_available("an assembly check")
 
     def ik(self, pose) -> np.ndarray:
         """Actuator values (radians for revolute ones) of a pose ``(len(pose),)``."""
@@ -563,6 +709,16 @@ _INSTANCE_MEMBERS = ("to_table", "params", "kernel_id", "grid_center", "grid_hal
                      "reachable_manipulability", "drawing", "describe")
 KINEMATICS = ("ik", "actuators_within_limits", "fk", "track_pose", "jacobian_at", "det_j_at",
               "wrench_from_forces", "forces_for_wrench")
+# The methods each capability stands for: a declared capability's are implemented (overridden),
+# an undeclared one's are not (the base's raise NotAvailableError).
+CAPABILITY_METHODS = {
+    "ik": ("ik",), "limits": ("actuators_within_limits",), "fk": ("fk",),
+    "tracking": ("track_pose",), "jacobian": ("jacobian_at", "det_j_at"),
+    "statics": ("wrench_from_forces", "forces_for_wrench"), "modes": ("solution_modes",),
+    "characteristic_length": ("default_characteristic_length",),
+    "assembly_check": ("assembly_possible",), "cusps": ("actuator_range",),
+}
+assert set(CAPABILITY_METHODS) == CAPABILITIES
 
 
 def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
@@ -595,7 +751,7 @@ def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
         for n in g.names:
             if n not in names:
                 problems.append(f"{cls.__name__}: key group {g.symbol} names unknown {n!r}")
-    for n in getattr(cls, "late_variables", ()):
+    for n in cls.late_variables:
         if n not in names:
             problems.append(f"{cls.__name__}: late variable {n!r} is not a design variable")
     if cls.default_space not in cls.space_names():
@@ -610,6 +766,17 @@ def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
         problems.append(f"{cls.__name__} names no pose coordinates")
     if not cls.actuators:
         problems.append(f"{cls.__name__} names no actuators")
+    unknown = set(cls.capabilities) - CAPABILITIES
+    if unknown:
+        problems.append(f"{cls.__name__} declares unknown capabilities {sorted(unknown)}")
+    for cap, methods in CAPABILITY_METHODS.items():
+        done = [getattr(cls, m) is not getattr(MechanismBase, m) for m in methods]
+        if cap in cls.capabilities and not all(done):
+            problems.append(f"{cls.__name__} declares {cap} but does not implement"
+                            f" {', '.join(m for m, d in zip(methods, done, strict=True) if not d)}")
+        elif cap not in cls.capabilities and any(done):
+            problems.append(f"{cls.__name__} implements {', '.join(methods)} but does not"
+                            f" declare {cap!r} in its capabilities")
     if kinematics:
         for name in KINEMATICS:
             if getattr(cls, name) is getattr(MechanismBase, name):

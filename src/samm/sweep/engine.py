@@ -124,7 +124,7 @@ _ONE_GROUP = np.array([0, 1], dtype=np.int64)  # starts of one group of one desi
 def _can_share(cls, kind: int) -> bool:
     """Whether mechanism ``cls`` (kernel id ``kind``) has late variables and the shared-legs
     kernels."""
-    return bool(getattr(cls, "late_variables", ())) and kind in SHARED_IDS
+    return bool(cls.late_variables) and kind in SHARED_IDS
 
 
 def share_groups(cls, kind: int, params: np.ndarray) -> np.ndarray | None:
@@ -151,7 +151,7 @@ def share_groups(cls, kind: int, params: np.ndarray) -> np.ndarray | None:
     ndarray of int64 or None
         ``starts``: group g is ``params[starts[g]:starts[g + 1]]``.
     """
-    late = tuple(getattr(cls, "late_variables", ()))
+    late = tuple(cls.late_variables)
     n = params.shape[0]
     if not _can_share(cls, kind) or n == 0:
         return None

@@ -349,6 +349,8 @@ class FiveBar(MechanismBase):
     type: str = field(default="fivebar", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 2
     """det J = det B / det A is a length² (per rad²)."""
+    capabilities: ClassVar[frozenset[str]] = frozenset({
+        "ik", "limits", "fk", "tracking", "jacobian", "statics", "modes"})
 
     variables = (DesignVariable("d", LENGTH, "d", "distance between the motors", "d", None, 0),
                  DesignVariable("l1", LENGTH, "l1", "proximal link 1", "l1", None, 1),

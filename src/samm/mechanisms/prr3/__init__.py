@@ -146,6 +146,8 @@ class Prr3(MechanismBase):
     type: str = field(default="prr3", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 1
     """det J = det A / det B is a length (per radian), like the 3-RPR's."""
+    capabilities: ClassVar[frozenset[str]] = frozenset({
+        "ik", "limits", "fk", "tracking", "jacobian", "statics", "modes", "characteristic_length"})
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the rails' base points",
@@ -177,8 +179,9 @@ class Prr3(MechanismBase):
     spaces = ()
     default_space = "grid"
     pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH), Coordinate("phi", ANGLE))
-    actuators = (Actuator("rho1", "prismatic"), Actuator("rho2", "prismatic"),
-                 Actuator("rho3", "prismatic"))
+    # signed slider positions along the rails (any finite real), not leg lengths
+    actuators = (Actuator("rho1", "prismatic", "signed"), Actuator("rho2", "prismatic", "signed"),
+                 Actuator("rho3", "prismatic", "signed"))
     wrench = (Coordinate("fx", "force"), Coordinate("fy", "force"), Coordinate("m", "moment"))
     jacobian_doc = "qdot = J xdot, J = B^-1 A; third column per radian"
     jacobian_units = "columns: d(rho_i)/dx, d(rho_i)/dy, d(rho_i)/dphi per radian"

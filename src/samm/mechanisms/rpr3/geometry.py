@@ -122,6 +122,8 @@ class Rpr3(MechanismBase):
     det_j_length_power = 1  # det J is a length: its rows are (u_i, r_i x u_i) (method.md §1)
     # Only leg 3 reads R: the thesis's 317 designs per Q share legs 1 and 2 in the sweep.
     late_variables = ("base_r_x", "base_r_y")
+    capabilities = frozenset({"ik", "limits", "fk", "tracking", "jacobian", "statics",
+                              "characteristic_length", "assembly_check", "cusps"})
     variables = VARIABLES
     table_keys = TABLE_KEYS
     key_groups = KEY_GROUPS

@@ -187,6 +187,8 @@ class Rrr3(MechanismBase):
     type: str = field(default="rrr3", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 2
     """det J = det B / det A is a length² (per rad³)."""
+    capabilities: ClassVar[frozenset[str]] = frozenset({
+        "ik", "limits", "fk", "tracking", "jacobian", "statics", "modes", "characteristic_length"})
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the motors' circle",

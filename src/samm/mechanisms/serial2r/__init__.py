@@ -92,6 +92,8 @@ class Serial2R(MechanismBase):
     type: str = field(default="serial2r", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 2
     """det J = a1·a2·sin(theta2) is a length²."""
+    capabilities: ClassVar[frozenset[str]] = frozenset({
+        "ik", "limits", "fk", "tracking", "jacobian", "statics"})
 
     # -- the mechanism protocol's data (samm.mechanisms.base) ------------------------------
     variables = (DesignVariable("a1", LENGTH, "a1", "first link", "a1", None, 0),
