@@ -185,3 +185,78 @@ def test_the_fixed_phi_legend_hides_no_base_joint():
     box = ax.get_legend().get_window_extent()
     for x, y in ax.transData.transform(bases):
         assert not (box.x0 - 6 <= x <= box.x1 + 6 and box.y0 - 6 <= y <= box.y1 + 6), (x, y)
+
+
+# ------------------------------------------- a mechanism without an orientation says no φ
+def _svg_text(fig) -> str:
+    """Every text of a figure: its SVG's text elements (text kept as text) and its artists'."""
+    import io
+    import re
+
+    import matplotlib as mpl
+    import matplotlib.pyplot as plt
+
+    buf = io.StringIO()
+    with mpl.rc_context({"svg.fonttype": "none"}):
+        fig.savefig(buf, format="svg")
+    texts = [t.get_text() for t in fig.findobj(mpl.text.Text)]
+    plt.close(fig)
+    svg = re.findall(r"<text\b[^>]*>(.*?)</text>", buf.getvalue(), flags=re.DOTALL)
+    assert svg  # the SVG holds its text as text
+    return " ".join([*svg, *texts])
+
+
+def _says_phi(text: str) -> bool:
+    """Whether ``text`` names the angle: φ, or the word phi (not inside "graphics")."""
+    import re
+
+    return "φ" in text or re.search(r"(?<![a-z])phi", text.lower()) is not None
+
+
+def _five_bar():
+    from samm.designs import design_space
+
+    study = load_study(preset="haply-2diy", overrides=['workspace.layers=["force"]'])
+    return evaluate(design_space(study).mechanism(1), study.workspace), study
+
+
+def test_the_five_bar_figures_say_nothing_of_phi():
+    from samm.report.figures import force_figure
+    from samm.workspaces.characteristics import Units
+
+    ev5, _ = _five_bar()
+    assert not ev5.mechanism.has_orientation
+    units = Units(length="m", det_j_length_power=2)
+    with style():
+        texts = {"design": _svg_text(design_figure(ev5, 0, units=units, title="five-bar")),
+                 "fixed": _svg_text(fixed_phi_figure(ev5.mechanism, 0.0, ev5.map.step,
+                                                     unit="m", title="five-bar",
+                                                     workspace=(ev5, 0))),
+                 "force": _svg_text(force_figure(ev5, 0, units=units, title="five-bar"))}
+    for name, text in texts.items():
+        assert not _says_phi(text), (name, text)
+    assert "(c) device at (" in texts["design"]
+
+
+def test_the_rpr3_figures_still_name_phi(ev):
+    with style():
+        text = _svg_text(design_figure(ev, 0, title="3-RPR"))
+    assert _says_phi(text)
+    assert "φ = " in text
+    assert "mean over the φ range" in text
+
+
+def test_the_five_bar_export_sheet_says_nothing_of_phi(tmp_path):
+    from samm.export import export_design
+    from samm.pipeline import run_study
+
+    study = load_study(preset="haply-2diy", overrides=[
+        "design.vary={d={start=0.01,stop=0.02,step=0.01},L1=[0.06,0.07]}"])
+    run_study(study, tmp_path / "run", progress=False)
+    result = export_design(tmp_path / "run", 0, tmp_path / "out", dxf=False)
+    assert set(result.files) >= {"json", "csv", "svg"}
+    for kind, path in result.files.items():
+        text = path.read_text("utf-8")
+        assert not _says_phi(text), (kind, text)
+    assert "phi_min" not in result.sheet["workspace"]
+    assert list(result.sheet["reference_pose"]) == ["x", "y"]

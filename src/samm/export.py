@@ -99,7 +99,7 @@ def _workspace_poses(ev, j: int, mech) -> np.ndarray:
     m = ev.map
     iy, ix = np.nonzero(ev.labels == (j + 1))
     xy = np.stack([m.xs[ix], m.ys[iy]], axis=-1)
-    if len(mech.pose) < 3:
+    if not mech.has_orientation:
         return xy
     n_phi = len(m.phis)
     poses = np.empty((len(xy) * n_phi, 3))
@@ -116,12 +116,12 @@ def _boundary_first(ev, j: int, mech, limit: int) -> np.ndarray:
     pad = np.pad(mask, 1)
     inner = pad[1:-1, 1:-1] & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
     edge = mask & ~inner
-    n_phi = len(m.phis) if len(mech.pose) >= 3 else 1
+    n_phi = len(m.phis) if mech.has_orientation else 1
 
     def poses(cells):
         iy, ix = np.nonzero(cells)
         xy = np.stack([m.xs[ix], m.ys[iy]], axis=-1)
-        if n_phi == 1 and len(mech.pose) < 3:
+        if not mech.has_orientation:
             return xy
         out = np.empty((len(xy) * n_phi, 3))
         out[:, :2] = np.repeat(xy, n_phi, axis=0)
@@ -264,7 +264,7 @@ def _joint_rows(mech, pose: np.ndarray) -> tuple[list[dict], list[dict]]:
 def _plate_frame(mech, pose, d) -> np.ndarray:
     """The body's vertices in the plate frame: the handle at the origin, the plate at phi 0."""
     pose = np.asarray(pose, dtype=np.float64)
-    phi = float(pose[2]) if len(mech.pose) >= 3 else 0.0
+    phi = mech.orientation(pose) or 0.0  # a body without an orientation: drawn as it is
     c, s = math.cos(-phi), math.sin(-phi)
     rel = np.asarray(d.body, dtype=np.float64) - np.asarray(d.handle, dtype=np.float64)
     return np.round(rel @ np.array([[c, s], [-s, c]]), 12) + 0.0
@@ -327,8 +327,8 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
     ws = ev.workspaces
     poses = _workspace_poses(ev, j, mech)
     phis = ev.map.phis
-    ref = np.array([ws.inscribed_x[j], ws.inscribed_y[j],
-                    0.5 * (phis[0] + phis[-1])])[:len(mech.pose)]
+    ref = np.array([ws.inscribed_x[j], ws.inscribed_y[j], 0.5 * (phis[0] + phis[-1])]
+                   if mech.has_orientation else [ws.inscribed_x[j], ws.inscribed_y[j]])
     bases, body = _joint_rows(mech, ref)
     from .workspaces.characteristics import Units
 
@@ -355,8 +355,9 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
             "sweep_workspace": int(smart_row["workspace"])},
         "workspace": {
             "index": j, "step": step, "unit": unit,
-            "phi_min": tidy_degrees(float(phis[0])), "phi_max": tidy_degrees(float(phis[-1])),
-            "phi_samples": len(phis), "locations": int(row["area_points"]),
+            **({"phi_min": tidy_degrees(float(phis[0])), "phi_max": tidy_degrees(float(phis[-1])),
+                "phi_samples": len(phis)} if mech.has_orientation else {}),
+            "locations": int(row["area_points"]),
             "poses": len(poses),
             "characteristics": {k: {"value": v, "unit": units.of(k)} for k, v in row.items()},
         },

@@ -94,7 +94,8 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     vmax = float(np.nanmax(np.abs(values))) if np.any(np.isfinite(values)) else 1.0
     im = ax.imshow(values, origin="lower", extent=ev.map.extent, cmap="RdBu", vmin=-vmax,
                    vmax=vmax, interpolation="nearest")
-    fig.colorbar(im, ax=ax, label=f"mean det J over the φ range ({unit_j})", shrink=0.85)
+    over = " over the φ range" if ev.mechanism.has_orientation else ""
+    fig.colorbar(im, ax=ax, label=f"mean det J{over} ({unit_j})", shrink=0.85)
     _outline_workspaces(ax, ev)
     pose = ev.pose_inside_largest()
     title = "no usable workspace"
@@ -187,8 +188,9 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
                        Patch(color="#b0b0b0", label="unreachable"),
                        Line2D([], [], ls="", marker="^", color="black", markerfacecolor="white",
                               label="base joints")], loc="upper right", fontsize=8)
-    ax.set_title(f"{'det J' if layer is None else layer} at"
-                 f" φ = {math.degrees(float(fmap.phis[0])):g}°", fontsize=10)
+    what = "det J" if layer is None else layer
+    ax.set_title(f"{what} at φ = {math.degrees(float(fmap.phis[0])):g}°"
+                 if mech.has_orientation else what, fontsize=10)
     ax.set_xlabel(f"x ({unit})")
     ax.set_ylabel(f"y ({unit})")
     ax.set_aspect("equal")

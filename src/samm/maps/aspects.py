@@ -173,7 +173,8 @@ def poses_ok(mech, poses, sign: int, threshold: float) -> bool:
     """Whether every pose (rows of ``poses``) is within the joint limits with det J of
     ``sign`` above ``threshold`` in magnitude (compiled; the mechanism's point kernel)."""
     poses = np.ascontiguousarray(poses, dtype=np.float64)
-    phis = poses[:, 2].copy() if poses.shape[1] > 2 else np.zeros(poses.shape[0])
+    k = mech.orientation_index()  # the kernels read it as column 2 of (x, y, phi)
+    phis = poses[:, k].copy() if k is not None else np.zeros(poses.shape[0])
     table = _mech.prepare(mech.kernel_id, mech.params, phis)
     return bool(_poses_ok(mech.kernel_id, mech.params, table, poses, float(sign),
                           float(threshold)))

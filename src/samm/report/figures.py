@@ -621,8 +621,10 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
         canvas.clear()
     fig, axa, axb, axc = canvas.fig, canvas.axa, canvas.axb, canvas.axc
     fig.suptitle(title, fontsize=11, fontweight="bold", x=0.01, y=0.975, ha="left")
-    pose = np.array([ws.inscribed_x[j], ws.inscribed_y[j], 0.5 * (m.phis[0] + m.phis[-1])])
+    pose = np.array([ws.inscribed_x[j], ws.inscribed_y[j], 0.5 * (m.phis[0] + m.phis[-1])]
+                    if mech.has_orientation else [ws.inscribed_x[j], ws.inscribed_y[j]])
     drawing = mech.drawing(pose)
+    over = ", mean over the φ range" if mech.has_orientation else ""
     bases = drawing.bases
 
     # (a) heat map of |det J| over the workspace, in the plane
@@ -636,7 +638,7 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
                     cmap="cividis", vmin=lo, vmax=hi, interpolation="nearest")
     cb = canvas.colorbar
     cb.update_normal(im)
-    cb.set_label(f"|det J| ({unit_j}), mean over the φ range"
+    cb.set_label(f"|det J| ({unit_j}){over}"
                  + ("" if scale is None else "; one scale for every kept design"))
     cb.locator = MaxNLocator(4)
     others = (values != 0)[box] & ~mask[box]
@@ -699,7 +701,7 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     axc.grid(False)
     axc.set_xlabel(f"x ({unit})")
     axc.set_ylabel(f"y ({unit})")
-    axc.set_title(f"(c) device at ({pose[0]:.3g}, {pose[1]:.3g}), φ = {math.degrees(pose[2]):.3g}°")
+    axc.set_title(f"(c) device at {mech.pose_label(pose)}")
     return fig
 
 
@@ -731,9 +733,9 @@ def fixed_phi_figure(mech, phi: float, step: float, *, unit: str = "in", title: 
         mask = ev.labels == ev.workspaces.label[j]
         _outline(ax, mask, ev.map.xs, ev.map.ys, ev.map.step, colors=C["orange"],
                  linewidths=1.8, zorder=5, merged=False)
-        handles.append(Line2D([], [], color=C["orange"], lw=1.8,
-                              label="chosen workspace (whole φ range)"))
-        labels.append("chosen workspace (whole φ range)")
+        chosen = "chosen workspace" + (" (whole φ range)" if mech.has_orientation else "")
+        handles.append(Line2D([], [], color=C["orange"], lw=1.8, label=chosen))
+        labels.append(chosen)
     # the legend in the corner that hides no base joint (each weighs as 50 cells) and least
     # of the map (plot_fixed_phi_map puts it upper right, where a base joint can be)
     from ..plotting import _any_pose
@@ -743,7 +745,8 @@ def fixed_phi_figure(mech, phi: float, step: float, *, unit: str = "in", title: 
     ax.legend(handles=handles, labels=labels, fontsize=8,
               loc=_free_corner(ax, [reach, *([bases] * 50)], size=(0.5, 0.3)))
     if title:
-        ax.set_title(f"{title}: det J at φ = {math.degrees(phi):.4g}°", fontsize=10)
+        at = f" at φ = {math.degrees(phi):.4g}°" if mech.has_orientation else ""
+        ax.set_title(f"{title}: det J{at}", fontsize=10)
     return fig
 
 
@@ -802,8 +805,9 @@ def force_point(ev, j: int) -> np.ndarray:
     mag = np.where(mask, np.abs(m.values), -np.inf)
     k = int(np.argmax(mag))
     iy, ix = divmod(k, mag.shape[1])
-    pose = np.array([m.xs[ix], m.ys[iy], 0.5 * (m.phis[0] + m.phis[-1])])
-    return pose[:len(ev.mechanism.pose)]  # (x, y) for a mechanism without an orientation
+    if not ev.mechanism.has_orientation:
+        return np.array([m.xs[ix], m.ys[iy]])
+    return np.array([m.xs[ix], m.ys[iy], 0.5 * (m.phis[0] + m.phis[-1])])
 
 
 def force_polygon_at(ev, j: int, limit=1.0) -> ForcePolygon:
@@ -835,7 +839,7 @@ def force_figure(ev, j: int, limit=1.0, *, units: Units | None = None, title: st
     from matplotlib.patches import Circle, Polygon
     from matplotlib.ticker import MaxNLocator
 
-    m, ws = ev.map, ev.workspaces
+    m, ws, mech = ev.map, ev.workspaces, ev.mechanism
     units = (Units(det_j_length_power=ev.mechanism.det_j_length_power) if units is None
              else units)
     unit = units.length
@@ -858,7 +862,8 @@ def force_figure(ev, j: int, limit=1.0, *, units: Units | None = None, title: st
     im = axa.imshow(force, origin="lower", extent=(xs[0] - h, xs[-1] + h, ys[0] - h, ys[-1] + h),
                     cmap="cividis", vmin=lo, vmax=hi, interpolation="nearest")
     cb = fig.colorbar(im, ax=axa, shrink=0.9, pad=0.02)
-    cb.set_label("isotropic force (N)" + (", min over the φ range" if len(m.phis) > 1 else ""))
+    cb.set_label("isotropic force (N)" + (", min over the φ range"
+                                          if len(m.phis) > 1 and mech.has_orientation else ""))
     cb.locator = MaxNLocator(4)
     _outline(axa, mask[box], xs, ys, m.step, colors="black", linewidths=1.2)
     axa.plot(poly.pose[0], poly.pose[1], "P", ms=9, mfc="white", mec="black", mew=0.8)
@@ -871,8 +876,7 @@ def force_figure(ev, j: int, limit=1.0, *, units: Units | None = None, title: st
     axa.set_title(f"(a) isotropic force: at least {worst} N")
 
     # (b) the force polygon at the point, with the isotropic-force circle
-    where = f"({poly.pose[0]:.3g}, {poly.pose[1]:.3g})" + (
-        f", φ = {math.degrees(poly.pose[2]):.3g}°" if len(poly.pose) > 2 else "")
+    where = mech.pose_label(poly.pose)
     if len(poly.vertices) >= 3:
         v = poly.vertices
         axb.add_patch(Polygon(v, closed=True, facecolor=C["sky"], alpha=0.35,
