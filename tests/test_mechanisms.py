@@ -432,3 +432,24 @@ def test_orientation_and_pose_labels(mech, pose):
     else:
         assert mech.orientation(pose) is None
         assert label == "(1.25, -2.5) in"
+
+
+@pytest.mark.parametrize(("mech", "pose"), _designs())
+def test_the_package_root_kinematics_take_any_mechanism(mech, pose):
+    import samm
+
+    q = samm.inverse_kinematics(mech, pose)
+    np.testing.assert_array_equal(q, mech.ik(pose))
+    sol = samm.forward_kinematics(mech, q)
+    assert isinstance(sol, Solutions)
+    assert np.min(np.linalg.norm(sol.poses - pose, axis=1)) < 1e-9
+    np.testing.assert_array_equal(samm.jacobian(mech, pose), mech.jacobian_at(pose))
+    wrench = samm.handle_wrench(mech, pose, np.ones(len(mech.actuators)))
+    np.testing.assert_allclose(samm.actuator_forces(mech, pose, wrench),
+                               np.ones(len(mech.actuators)), rtol=1e-9)
+    if isinstance(mech, Rpr3):  # the 3-RPR's own functions, the same results
+        from samm.mechanisms.rpr3 import forward_kinematics, inverse_kinematics, jacobian
+
+        np.testing.assert_array_equal(q, inverse_kinematics(mech, pose))
+        np.testing.assert_array_equal(sol.poses, forward_kinematics(mech, q).poses)
+        np.testing.assert_array_equal(samm.jacobian(mech, pose), jacobian(mech, pose))

@@ -15,18 +15,45 @@ Examples
 
 from .config import Study, WorkspaceSettings, load_study
 from .errors import ConfigError, SammError, SingularPoseError
-from .mechanisms.rpr3 import (
+from .mechanisms.rpr3 import (  # the 3-RPR's own: vectorized or allocation-free versions
     Rpr3,
     Tracker,
-    actuator_forces,
-    forward_kinematics,
     forward_kinematics_batch,
-    handle_wrench,
-    inverse_kinematics,
-    jacobian,
     manipulability,
     track,
 )
+
+
+# The kinematics of any registered mechanism: each calls the mechanism's protocol method (for
+# the 3-RPR the same functions as samm.mechanisms.rpr3's, so the same objects come back).
+def inverse_kinematics(mech, pose):
+    """Actuator values of a pose (radians for revolute actuators): ``mech.ik(pose)``."""
+    return mech.ik(pose)
+
+
+def forward_kinematics(mech, values):
+    """Every pose of actuator values, each with its det J (a
+    :class:`~samm.mechanisms.base.Solutions`): ``mech.fk(values)``."""
+    return mech.fk(values)
+
+
+def jacobian(mech, pose):
+    """The Jacobian at a pose, in the mechanism's convention (``mech.jacobian_doc``):
+    ``mech.jacobian_at(pose)``."""
+    return mech.jacobian_at(pose)
+
+
+def handle_wrench(mech, pose, forces):
+    """The handle wrench that actuator forces or torques produce:
+    ``mech.wrench_from_forces(pose, forces)``."""
+    return mech.wrench_from_forces(pose, forces)
+
+
+def actuator_forces(mech, pose, wrench):
+    """The actuator forces or torques that render a handle wrench:
+    ``mech.forces_for_wrench(pose, wrench)``."""
+    return mech.forces_for_wrench(pose, wrench)
+
 
 __version__ = "0.1.0"
 
