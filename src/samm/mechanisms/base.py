@@ -23,8 +23,9 @@ Kinematics (*methods*; each raises :class:`~samm.errors.NotAvailableError` unles
     Jacobian's convention and the units of its columns;
     ``ik()``, ``actuators_within_limits()``, ``fk()`` (every solution, with its det J),
     ``fk_batch()`` (the same for many rows; by default a loop over ``fk()``),
-    ``track_pose()``, ``jacobian_at()``, ``det_j_at()``, ``wrench_from_forces()`` and
-    ``forces_for_wrench()`` (statics both ways).
+    ``track_pose()``, ``jacobian_at()``, ``det_j_at()`` (det J in the mechanism's own
+    Jacobian convention), ``manipulability_at()`` (the manipulability omega the maps use, see
+    below), ``wrench_from_forces()`` and ``forces_for_wrench()`` (statics both ways).
 The map stage
     ``params``: a read-only float64 vector its kernels read; ``kernel_id``: the index of its
     Numba map kernels in :mod:`samm.mechanisms._dispatch`; ``grid_center()`` and
@@ -33,9 +34,20 @@ The map stage
     reference the tests and benchmarks compare the kernels with); *method*
     ``pose_layer(name, poses, options)``: a plain NumPy version of each map layer's per-pose
     kernel (:mod:`samm.maps.layers`), the reference of the layer kernels; ``drawing(pose)``:
-    points and segments to draw the device at a pose; ``det_j_length_power``: det J is a
-    length^this in the study's unit (1 for the 3-RPR, 2 for the serial 2R), for the units of
+    points and segments to draw the device at a pose; ``manipulability_doc``: what the
+    mapped per-pose quantity, the manipulability omega (the primary layer ``det_j``), is for
+    this mechanism; ``det_j_length_power``: omega is a length^this in the study's unit (1 for
+    the 3-RPR, the 3-RRR and the 3-PRR, 2 for the serial 2R and the five-bar), for the units of
     the det J characteristics and labels.
+
+The manipulability omega (method.md §2.11). Every mechanism writes its velocity constraints as
+``A xdot = B qdot`` (type-1 singularity: det B = 0; type-2: det A = 0), scales each row so that
+the translational part of A's row i is the unit direction of its distal link or leg, and maps
+``omega = det Â det B̂``: it vanishes at every singularity type the mechanism has and grows
+away from all of them (the 3-RPR's is the thesis's det J, the serial 2R's its det J), and its
+sign splits the workspaces (the aspects). ``det_j_at`` keeps each mechanism's own det J (the
+five-bar's and the 3-RRR's det B / det A, the 3-PRR's det A / det B), which is not omega where
+it is infinite at a singularity.
 
 The maps (:mod:`samm.maps`) and workspaces (:mod:`samm.workspaces`) never name a mechanism.
 Python API values are radians; tables, files, the command line and JSON use degrees.
@@ -356,7 +368,8 @@ class MechanismBase:
     wrench: ClassVar[tuple[Coordinate, ...]] = ()
     jacobian_doc: ClassVar[str] = ""
     jacobian_units: ClassVar[str] = ""
-    det_j_length_power: ClassVar[int]  # every mechanism sets it: det J is a length^this
+    manipulability_doc: ClassVar[str] = ""  # what omega, the mapped quantity, is (one line)
+    det_j_length_power: ClassVar[int]  # every mechanism sets it: omega is a length^this
     # Design variables only the last leg's kernels read (the 3-RPR's R): designs differing only
     # in these share the other legs' work in the sweep (the "shared legs" kernels of
     # samm.mechanisms._dispatch); empty: each design is mapped alone.
@@ -543,8 +556,13 @@ class MechanismBase:
         self._not_available("the Jacobian")
 
     def det_j_at(self, pose) -> float:
-        """det J at a pose (the manipulability the maps use)."""
+        """det J at a pose, in the mechanism's Jacobian convention (``jacobian_doc``)."""
         self._not_available("the Jacobian")
+
+    def manipulability_at(self, pose) -> float:
+        """The manipulability omega the maps use at a pose (``manipulability_doc``): zero at
+        every singularity, its sign the aspect (module docstring)."""
+        self._not_available("the manipulability")
 
     def wrench_from_forces(self, pose, forces) -> np.ndarray:
         """The handle wrench (``wrench`` components) that actuator forces/torques produce."""

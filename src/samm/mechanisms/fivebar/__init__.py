@@ -15,13 +15,18 @@ Implicit model. Differentiating the two loop constraints ``|P - A_i|^2 = L_i^2``
 (``x`` the planar cross product). ``b_i = 0`` when leg i is straight or folded: a type-1
 (serial) singularity, where the handle loses a direction of motion. ``det A = 0`` when the
 distal links are aligned: a type-2 (parallel) singularity, where the motors lose control of a
-direction of the handle. Away from both, ``J = dx/dq = A^-1 B`` and
+direction of the handle. Away from both, ``J = dx/dq = A^-1 B`` and ``det J = det B / det A``
+(:meth:`FiveBar.det_j_at`, the handle area swept per unit area of motor angles): 0 at a type-1
+singularity, infinite at a type-2 one.
 
-    det J = det B / det A
+The maps use the manipulability (method.md §2.11, :func:`omega`)::
 
-is the manipulability the maps use: the handle area swept per unit area of motor angles
-(length² per rad²), the analogue of the thesis's omega. It tends to 0 at a type-1 singularity
-and to infinity at a type-2 one. Statics: ``tau = J^T f`` for a handle force ``f``.
+    omega = det Â det B̂ = det A b1 b2 / (L1 L2)^2 = det J tau^2,   tau = det A / (L1 L2)
+
+(each constraint row divided by L_i, so that Â's rows are the unit distal directions; tau in
+[-1, 1] the transmission, the sine of the angle between the distal links): a length², 0 at
+both singularity types, bounded by l1 l2, with the sign of det J. Statics: ``tau = J^T f``
+for a handle force ``f``.
 
 Modes. Each leg reaches a handle location with its elbow on either side of the line ``O_i P``:
 the *working mode* is the pair of signs ``(sign b1, sign b2)``, written ``"-+"`` (the default:
@@ -31,8 +36,8 @@ line ``A1 A2``: the *assembly mode* is ``sign det A`` (``"+"``, the default, is 
 above the elbows in the default working mode). A design uses one working and one assembly
 mode; the maps count a location usable only where that pair reaches it, with
 ``sign(det A) |det A| >= min_transmission L1 L2`` (the sine of the angle between the distal
-links, dimensionless: the type-2 margin); the workspace threshold T on ``|det J|`` then keeps
-the map away from the type-1 singularities, where ``det J -> 0``.
+links, dimensionless: the type-2 margin); the workspace threshold T on ``|omega|`` then keeps
+the map away from both singularity types, where ``omega -> 0``.
 
 Joint limits (optional, all off by default): each motor's angle range ``q1_limits``,
 ``q2_limits`` (read modulo a full turn, so a range may cross +-180 degrees), and the passive
@@ -99,7 +104,7 @@ from ..base import (
 
 __all__ = ["ASSEMBLY_MODES", "BOUNDED_SPACE", "SYMMETRIC_SPACE", "WORKING_MODES", "FiveBar",
            "elbow_angles", "forward_kinematics", "implicit_jacobians", "in_angle_range",
-           "inverse_kinematics", "jacobian", "manipulability"]
+           "inverse_kinematics", "jacobian", "manipulability", "omega"]
 
 WORKING_MODES = ("-+", "+-", "++", "--")
 ASSEMBLY_MODES = ("+", "-")
@@ -348,7 +353,11 @@ class FiveBar(MechanismBase):
     handle_y_min: float | None = None
     type: str = field(default="fivebar", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 2
-    """det J = det B / det A is a length² (per rad²)."""
+    """omega = det A b1 b2 / (L1 L2)^2 is a length² (per rad²), as det J = det B / det A."""
+    manipulability_doc: ClassVar[str] = (
+        "omega = det Â det B̂ = det A b1 b2 / (L1 L2)^2 = det J (det A / (L1 L2))^2"
+        " (length²): det J times the squared transmission, 0 at both singularity types;"
+        " its sign is det J's")
 
     variables = (DesignVariable("d", LENGTH, "d", "distance between the motors", "d", None, 0),
                  DesignVariable("l1", LENGTH, "l1", "proximal link 1", "l1", None, 1),
@@ -503,10 +512,11 @@ class FiveBar(MechanismBase):
         return ok
 
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
-        """Plain NumPy pointwise kernel: (usable, det J) at poses (..., >= 2); phi ignored."""
+        """Plain NumPy pointwise kernel: (usable, omega) at poses (..., >= 2) (:func:`omega`);
+        phi ignored."""
         pts = np.asarray(poses, dtype=np.float64)[..., :2]
         ok, q = self._usable(pts)
-        w = manipulability(self, np.where(ok[..., None], pts, 0.0), q)
+        w = omega(self, np.where(ok[..., None], pts, 0.0), q)
         return ok, np.where(ok, w, 0.0)
 
     def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
@@ -517,8 +527,10 @@ class FiveBar(MechanismBase):
         ok, q = self._usable(pts)
         p0 = np.where(ok[..., None], pts, 0.0)
         j = jacobian(self, p0, np.where(ok[..., None], q, 0.3))
-        if name == "det_j":
-            value = np.linalg.det(j)
+        if name == "det_j":  # omega = det Â det B̂, each row of A and B divided by L_i
+            a, b = implicit_jacobians(self, p0, np.where(ok[..., None], q, 0.3))
+            scale = np.array([self.L1, self.L2])[:, None]
+            value = np.linalg.det(a / scale) * np.linalg.det(b / scale)
         elif name == "conditioning":
             s = np.linalg.svd(j, compute_uv=False)
             value = s[..., -1] / s[..., 0]
@@ -620,6 +632,12 @@ class FiveBar(MechanismBase):
         """det J = det B / det A at the point (x, y), in the design's working mode."""
         p = _as_point(pose)
         return float(manipulability(self, p, self._q(p)))
+
+    def manipulability_at(self, pose) -> float:
+        """The mapped manipulability omega = det A b1 b2 / (L1 L2)^2 (:func:`omega`) at the
+        point (x, y), in the design's working mode."""
+        p = _as_point(pose)
+        return float(omega(self, p, self._q(p)))
 
     def _checked_jacobian(self, pose) -> np.ndarray:
         p = _as_point(pose)
@@ -733,11 +751,22 @@ def jacobian(bar: FiveBar, point, q) -> np.ndarray:
 
 
 def manipulability(bar: FiveBar, point, q) -> np.ndarray:
-    """det J = det B / det A at handle ``point`` (..., 2) and motor angles ``q`` (..., 2)."""
+    """det J = det B / det A at handle ``point`` (..., 2) and motor angles ``q`` (..., 2):
+    infinite at a type-2 singularity (not what the maps use: :func:`omega`)."""
     _require(bar, "manipulability")
     a, b = implicit_jacobians(bar, point, q)
     with np.errstate(divide="ignore", invalid="ignore"):
         return b[..., 0, 0] * b[..., 1, 1] / _cross(a[..., 0, :], a[..., 1, :])
+
+
+def omega(bar: FiveBar, point, q) -> np.ndarray:
+    """The mapped manipulability ``omega = det A b1 b2 / (L1 L2)^2`` at handle ``point``
+    (..., 2) and motor angles ``q`` (..., 2): det J times the squared transmission
+    ``(det A / (L1 L2))^2``, 0 at both singularity types (method.md §2.11)."""
+    _require(bar, "omega")
+    a, b = implicit_jacobians(bar, point, q)
+    return (_cross(a[..., 0, :], a[..., 1, :]) * b[..., 0, 0] * b[..., 1, 1]
+            / (bar.L1 * bar.L2) ** 2)
 
 
 def _wrench_reference(mech, poses, options, usable=None):

@@ -147,10 +147,15 @@ def map_prepare(params, phis):
 
 @jit
 def map_point(params, table, k, x, y, phi):
+    """(usable, omega) at (x, y): the manipulability ``omega = det Â det B̂ = det A b1 b2 /
+    (L1 L2)^2`` (rows of A and B divided by L_i: Â's rows the unit distal directions), i.e.
+    det J (= b1 b2 / det A) times the squared transmission (det A / (L1 L2))^2; 0 at both
+    singularity types, the sign of det J (method.md §2.11)."""
     ok, _, _, _, _, b1, b2, det_a = _pose(params, x, y)
     if not ok:
         return False, 0.0
-    return True, b1 * b2 / det_a
+    ll = params[3] * params[4]
+    return True, b1 * b2 * det_a / (ll * ll)
 
 
 @jit

@@ -17,11 +17,19 @@ Implicit model. Differentiating ``|C_i - B_i|^2 = l^2`` gives ``A xdot = B qdot`
 ``det B = 0`` (a distal link perpendicular to its rail) is a type-1 singularity, ``det A = 0``
 (the distal links' lines concurrent or parallel) a type-2 one. samm takes the 3-RPR's
 convention for this mechanism with prismatic actuators: ``qdot = J xdot``, ``J = B^-1 A``, so
-``det J = det A / det B`` is a length, like the thesis's omega: 0 at a type-2 singularity
-(the workspace threshold T keeps the maps away), infinite at a type-1 one, which the maps keep
-away from with the type-1 margin ``|b_i| >= min_transmission l`` (the distal link at least
-acos(min_transmission) from perpendicular to its rail). Statics: ``w = J^T tau`` (the
-3-RPR's), ``tau = J^-T w`` for a handle wrench ``w = (f_x, f_y, m)``.
+``det J = det A / det B`` (:meth:`Prr3.det_j_at`) is a length: 0 at a type-2 singularity,
+infinite at a type-1 one. The maps use the manipulability (method.md §2.11, :func:`omega`)::
+
+    omega = det Â det B̂ = det A b_1 b_2 b_3 / l^6
+
+(each row of A and B divided by l: Â's rows ``(ŵ_i, o_i x ŵ_i)`` with unit distal
+directions ŵ_i, ``B̂_ii = ŵ_i . d_i`` the cosine of the distal link to its rail): a length,
+the thesis's det J of the 3-RPR the sliders leave when they are held, times the product of
+those cosines; 0 at both singularity types (the workspace threshold T keeps the maps away from
+both), with the sign of det J. The maps also keep the type-1 margin ``|b_i| >=
+min_transmission l`` (the distal link at least acos(min_transmission) from perpendicular to
+its rail). Statics: ``w = J^T tau`` (the 3-RPR's), ``tau = J^-T w`` for a handle wrench
+``w = (f_x, f_y, m)``.
 
 Modes. Each slider reaches its plate joint on either side along its rail: the *working mode*
 is the signs of ``(b_1, b_2, b_3)`` (8 of them, ``"+++"`` the default: every plate joint ahead
@@ -78,7 +86,7 @@ from . import _kernels as _k
 
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Prr3", "forward_kinematics",
            "forward_kinematics_batch", "implicit_jacobians", "inverse_condition_number",
-           "inverse_kinematics", "jacobian", "manipulability", "plate_joints", "rails",
+           "inverse_kinematics", "jacobian", "manipulability", "omega", "plate_joints", "rails",
            "sliders", "solution_modes", "track"]
 
 WORKING_MODES = tuple("".join(s) for s in product("+-", repeat=3))
@@ -145,7 +153,12 @@ class Prr3(MechanismBase):
     min_transmission: float = 0.1
     type: str = field(default="prr3", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 1
-    """det J = det A / det B is a length (per radian), like the 3-RPR's."""
+    """omega = det A b_1 b_2 b_3 / l^6 is a length, like the 3-RPR's (as is det J = det A /
+    det B)."""
+    manipulability_doc: ClassVar[str] = (
+        "omega = det Â det B̂ = det A b1 b2 b3 / l^6 (length): the det J of the 3-RPR left"
+        " when the sliders are held, times the product of the cosines of the distal links to"
+        " their rails; 0 at both singularity types, its sign det J's")
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the rails' base points",
@@ -264,10 +277,10 @@ class Prr3(MechanismBase):
         return ok, r0
 
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
-        """Plain NumPy pointwise kernel: (usable, det J) at poses (..., 3)."""
+        """Plain NumPy pointwise kernel: (usable, omega) at poses (..., 3) (:func:`omega`)."""
         x = _as_poses(poses)
         ok, rho = self._usable(x)
-        w = manipulability(self, np.where(ok[..., None], x, 0.0), rho)
+        w = omega(self, np.where(ok[..., None], x, 0.0), rho)
         return ok, np.where(ok, w, 0.0)
 
     def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
@@ -277,8 +290,9 @@ class Prr3(MechanismBase):
         ok, rho = self._usable(x)
         x0 = np.where(ok[..., None], x, 0.0)
         r0 = np.where(ok[..., None], rho, 0.0)
-        if name == "det_j":
-            value = manipulability(self, x0, r0)
+        if name == "det_j":  # omega = det Â det B̂, every row of A and B divided by l
+            a, b = implicit_jacobians(self, x0, r0)
+            value = np.linalg.det(a / self.l) * np.linalg.det(b / self.l)
         elif name == "conditioning":
             length = (options or {}).get("characteristic_length")
             value = np.full(ok.shape, np.nan)  # only where usable: elsewhere b_i may be 0
@@ -379,6 +393,12 @@ class Prr3(MechanismBase):
         x = _as_poses(pose).reshape(3)
         return float(manipulability(self, x, self._rho(x)))
 
+    def manipulability_at(self, pose) -> float:
+        """The mapped manipulability omega = det A b_1 b_2 b_3 / l^6 (:func:`omega`) at a
+        pose, in the design's working mode."""
+        x = _as_poses(pose).reshape(3)
+        return float(omega(self, x, self._rho(x)))
+
     def wrench_from_forces(self, pose, forces) -> np.ndarray:
         """The handle wrench ``w = J^T tau`` of slider forces ``tau``."""
         j = self.jacobian_at(pose)
@@ -469,11 +489,21 @@ def jacobian(mech: Prr3, pose, rho) -> np.ndarray:
 
 
 def manipulability(mech: Prr3, pose, rho) -> np.ndarray:
-    """det J = det A / det B."""
+    """det J = det A / det B: infinite at a type-1 singularity (not what the maps use:
+    :func:`omega`)."""
     _require(mech, "manipulability")
     a, b = implicit_jacobians(mech, pose, rho)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.linalg.det(a) / (b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2])
+
+
+def omega(mech: Prr3, pose, rho) -> np.ndarray:
+    """The mapped manipulability ``omega = det A b_1 b_2 b_3 / l^6`` (a length) at poses
+    (..., 3) with slider positions (..., 3): 0 at both singularity types (module docstring,
+    method.md §2.11)."""
+    _require(mech, "omega")
+    a, b = implicit_jacobians(mech, pose, rho)
+    return np.linalg.det(a) * b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2] / mech.l ** 6
 
 
 def inverse_condition_number(mech: Prr3, pose, rho, *, length: float | None = None

@@ -325,18 +325,22 @@ def map_grid(params):
 
 @jit
 def map_point(params, table, k, x, y, phi):
-    """(usable, det J = det A / det B) at pose (x, y, phis[k]): every slider within its stroke
-    in the working mode, the assembly mode, the type-1 margin."""
+    """(usable, omega) at pose (x, y, phis[k]): every slider within its stroke in the working
+    mode, the assembly mode, the type-1 margin. The manipulability ``omega = det Â det B̂ =
+    det A b_1 b_2 b_3 / l^6`` (each row of A and B divided by l: Â's rows ``(ŵ_i, o_i x
+    ŵ_i)`` with unit distal directions, ``B̂_ii = ŵ_i . d_i``), a length, 0 at both
+    singularity types (method.md §2.11)."""
     r = _pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
               table[4, k], table[5, k])
     if not _usable(params, r):
         return False, 0.0
-    return True, r[1] / r[2]
+    l3 = params[L] * params[L] * params[L]
+    return True, r[1] * r[2] / (l3 * l3)
 
 
 @jit
 def map_omega_all(params, table, k0, n, x, y, out):
-    """det J at (x, y, phis[k]) into ``out[k]`` for k0 <= k < n; whether all were usable."""
+    """omega at (x, y, phis[k]) into ``out[k]`` for k0 <= k < n; whether all were usable."""
     good = True
     for k in range(k0, n):
         ok, w = map_point(params, table, k, x, y, 0.0)

@@ -120,6 +120,10 @@ class Rpr3(MechanismBase):
 
     # -- the mechanism protocol's data (samm.mechanisms.base) ------------------------------
     det_j_length_power = 1  # det J is a length: its rows are (u_i, r_i x u_i) (method.md §1)
+    manipulability_doc = ("omega = det J, the thesis's (qdot = J xdot, rows (u_i, (r_i x u_i)_z)"
+                          " with unit leg directions u_i; B = I): a length, 0 at the type-2"
+                          " singularities (the only ones with prismatic legs and no stroke"
+                          " end); its sign the assembly mode")
     # Only leg 3 reads R: the thesis's 317 designs per Q share legs 1 and 2 in the sweep.
     late_variables = ("base_r_x", "base_r_y")
     variables = VARIABLES
@@ -386,6 +390,10 @@ class Rpr3(MechanismBase):
     def det_j_at(self, pose) -> float:
         """det J at a pose; see :func:`manipulability`."""
         return float(_kinematics().manipulability(self, pose))
+
+    def manipulability_at(self, pose) -> float:
+        """The mapped manipulability omega: the thesis's det J (:meth:`det_j_at`) itself."""
+        return self.det_j_at(pose)
 
     def wrench_from_forces(self, pose, forces) -> np.ndarray:
         """The handle wrench J^T tau of leg forces; see :func:`handle_wrench`."""

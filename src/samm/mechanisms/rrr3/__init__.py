@@ -21,9 +21,18 @@ with ``w_i = C_i - B_i``, ``o_i = C_i - P`` and the planar cross product ``x``::
 loses a direction of motion; ``det A = 0`` (the three distal links' lines concurrent or
 parallel) a type-2 (parallel) singularity, where the motors lose control of the plate [2]_.
 Away from both, ``J = dx/dq = A^-1 B`` (columns per radian; its phi row is dimensionless) and
-``det J = det B / det A`` (a length², per rad³) is the manipulability the maps use, as for the
-five-bar: it tends to 0 at a type-1 singularity and to infinity at a type-2 one. Statics:
-``tau = J^T w`` for a handle wrench ``w = (f_x, f_y, m)``, m about P.
+``det J = det B / det A`` (a length², per rad³; :meth:`Rrr3.det_j_at`): 0 at a type-1
+singularity, infinite at a type-2 one. The maps use the manipulability (method.md §2.11,
+:func:`omega`)::
+
+    omega = det Â det B̂ = det A b_1 b_2 b_3 / (l1^3 l2^6)
+
+(each row of A and B divided by l2, so that Â's rows are ``(ŵ_i, o_i x ŵ_i)`` with unit
+distal directions ŵ_i, and B̂ by l1 too, ``B̂_ii = b_i / (l1 l2) = sin`` of the elbow angle
+between the proximal and the distal link): a length, the thesis's det J of the 3-RPR the
+motors leave when they are held (legs l2 from the elbows) times the product of the elbow
+sines, 0 at both singularity types, with the sign of det J. Statics: ``tau = J^T w`` for a
+handle wrench ``w = (f_x, f_y, m)``, m about P.
 
 Modes. Each leg reaches its plate joint with the elbow on either side of the line A_i C_i: the
 *working mode* is the triple of signs of ``(b_1, b_2, b_3)``, written ``"+++"`` (the default),
@@ -34,8 +43,8 @@ ways (the elbows fixed, it is a 3-RPR with legs l2 [3]_); the *assembly mode* th
 mode: the maps count a pose usable only where its legs reach in that working mode, with
 ``sa det A >= min_transmission l2^3 R_p`` (the type-2 margin, dimensionless: det A with unit
 distal directions and the moment column in units of R_p, at most 2 sqrt(2) by Hadamard's
-bound), and the workspace threshold T on ``|det J|`` keeps them away from the type-1
-singularities. Motor limits (optional, off by default): each motor's angle range
+bound), and the workspace threshold T on ``|omega|`` keeps them away from both singularity
+types. Motor limits (optional, off by default): each motor's angle range
 ``q1_limits``, ``q2_limits``, ``q3_limits`` (radians here, degrees in a study file; read modulo a
 full turn, so a range may cross +-180 degrees, as the five-bar's); the maps then count a pose
 only where every motor angle lies in its range.
@@ -104,7 +113,7 @@ from . import _kernels as _k
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Rrr3", "base_joints",
            "elbows", "forward_kinematics", "forward_kinematics_batch", "implicit_jacobians",
            "inverse_condition_number", "inverse_kinematics", "jacobian", "manipulability",
-           "plate_joints", "solution_modes", "track"]
+           "omega", "plate_joints", "solution_modes", "track"]
 
 WORKING_MODES = tuple("".join(s) for s in product("+-", repeat=3))
 ASSEMBLY_MODES = ("+", "-")
@@ -185,8 +194,13 @@ class Rrr3(MechanismBase):
     q2_limits: tuple[float, float] | None = None
     q3_limits: tuple[float, float] | None = None
     type: str = field(default="rrr3", init=False, repr=False)
-    det_j_length_power: ClassVar[int] = 2
-    """det J = det B / det A is a length² (per rad³)."""
+    det_j_length_power: ClassVar[int] = 1
+    """omega = det A b_1 b_2 b_3 / (l1^3 l2^6) is a length, like the 3-RPR's (det J = det B /
+    det A, :meth:`det_j_at`, is a length² per rad³)."""
+    manipulability_doc: ClassVar[str] = (
+        "omega = det Â det B̂ = det A b1 b2 b3 / (l1^3 l2^6) (length): the det J of the 3-RPR"
+        " left when the motors are held, times the product of the elbow sines; 0 at both"
+        " singularity types, its sign det J's")
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the motors' circle",
@@ -311,10 +325,10 @@ class Rrr3(MechanismBase):
         return ok, q0
 
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
-        """Plain NumPy pointwise kernel: (usable, det J) at poses (..., 3)."""
+        """Plain NumPy pointwise kernel: (usable, omega) at poses (..., 3) (:func:`omega`)."""
         x = _as_poses(poses)
         ok, q = self._usable(x)
-        w = manipulability(self, np.where(ok[..., None], x, 0.0), q)
+        w = omega(self, np.where(ok[..., None], x, 0.0), q)
         return ok, np.where(ok, w, 0.0)
 
     def pose_layer(self, name: str, poses, options: Mapping[str, object] | None = None
@@ -327,8 +341,9 @@ class Rrr3(MechanismBase):
         x = _as_poses(poses)
         ok, q = self._usable(x)
         x0 = np.where(ok[..., None], x, 0.0)
-        if name == "det_j":
-            value = manipulability(self, x0, q)
+        if name == "det_j":  # omega = det Â det B̂: rows divided by l2, B̂ by l1 too
+            a, b = implicit_jacobians(self, x0, q)
+            value = np.linalg.det(a / self.l2) * np.linalg.det(b / (self.l1 * self.l2))
         elif name == "conditioning":
             length = (options or {}).get("characteristic_length")
             value = inverse_condition_number(self, x0, q, length=length)
@@ -423,6 +438,12 @@ class Rrr3(MechanismBase):
         """det J = det B / det A at a pose, in the design's working mode."""
         x = _as_poses(pose).reshape(3)
         return float(manipulability(self, x, self._q(x)))
+
+    def manipulability_at(self, pose) -> float:
+        """The mapped manipulability omega = det A b_1 b_2 b_3 / (l1^3 l2^6) (:func:`omega`)
+        at a pose, in the design's working mode."""
+        x = _as_poses(pose).reshape(3)
+        return float(omega(self, x, self._q(x)))
 
     def _check_type2(self, x, a) -> None:
         det_a = float(np.linalg.det(a))
@@ -525,11 +546,22 @@ def jacobian(mech: Rrr3, pose, q) -> np.ndarray:
 
 
 def manipulability(mech: Rrr3, pose, q) -> np.ndarray:
-    """det J = det B / det A at poses (..., 3) with motor angles (..., 3)."""
+    """det J = det B / det A at poses (..., 3) with motor angles (..., 3): infinite at a
+    type-2 singularity (not what the maps use: :func:`omega`)."""
     _require(mech, "manipulability")
     a, b = implicit_jacobians(mech, pose, q)
     with np.errstate(divide="ignore", invalid="ignore"):
         return b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2] / np.linalg.det(a)
+
+
+def omega(mech: Rrr3, pose, q) -> np.ndarray:
+    """The mapped manipulability ``omega = det A b_1 b_2 b_3 / (l1^3 l2^6)`` (a length) at
+    poses (..., 3) with motor angles (..., 3): 0 at both singularity types (module
+    docstring, method.md §2.11)."""
+    _require(mech, "omega")
+    a, b = implicit_jacobians(mech, pose, q)
+    return (np.linalg.det(a) * b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2]
+            / (mech.l1 ** 3 * mech.l2 ** 6))
 
 
 def inverse_condition_number(mech: Rrr3, pose, q, *, length: float | None = None

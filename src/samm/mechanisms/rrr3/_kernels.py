@@ -113,28 +113,31 @@ def _scaled_leg(vx, vy, c, f, s):
 
 
 @jit(inline="always")
-def _det_j_constants(params):
-    """:func:`_det_j`'s per-design constants, read once (a loop that stores into an array
+def _omega_constants(params):
+    """:func:`_omega`'s per-design constants, read once (a loop that stores into an array
     would reload them from ``params`` at every pose, and not vectorize): (R_b, l1^2 - l2^2,
-    4 l1^2, t l2^3 R_p, s_1, s_2, s_3, s_A)."""
+    4 l1^2, t l2^3 R_p, 1 / (64 l1^3 l2^6), s_1, s_2, s_3, s_A)."""
     l1 = params[L1]
     l2 = params[L2]
     return (params[RB], l1 * l1 - l2 * l2, 4.0 * l1 * l1, params[T2] * l2 ** 3 * params[RP],
-            params[S1], params[S2], params[S3], params[SA])
+            1.0 / (64.0 * l1 ** 3 * l2 ** 6), params[S1], params[S2], params[S3], params[SA])
 
 
 @jit(inline="always")
-def _det_j(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
-    """(usable but for the motor limits, det J = det B / det A) at handle (x, y) with plate
-    offsets o_i, with one division and no branch (so that a loop of it vectorizes).
+def _omega(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
+    """(usable but for the motor limits, omega) at handle (x, y) with plate offsets o_i, with
+    one division and no branch (so that a loop of it vectorizes).
 
-    Each row of A is linear in its w_i, so with the rows scaled by 2|v_i|^2
-    (:func:`_scaled_leg`) det A = det Â / (8 r_1 r_2 r_3), r_i = |v_i|^2, and det B =
-    g_1 g_2 g_3 / 8: det J = g_1 g_2 g_3 r_1 r_2 r_3 / det Â, and the assembly mode with the
-    type-2 margin, s_A det A >= t l2^3 R_p (and > 0), reads s_A det Â >= 8 r_1 r_2 r_3 t l2^3
-    R_p (and > 0).
+    The manipulability (method.md §2.11) is ``omega = det Â det B̂`` with each row of A and B
+    divided by l2 (Â's rows ``(ŵ_i, o_i x ŵ_i)``, ŵ_i the unit distal directions) and B̂ by
+    l1 too (``B̂_ii = b_i / (l1 l2) = sin`` of the elbow angle): ``omega = det A b_1 b_2 b_3 /
+    (l1^3 l2^6)``, a length, 0 at both singularity types. Each row of A is linear in its w_i,
+    so with the rows scaled by 2|v_i|^2 (:func:`_scaled_leg`) det A = det Ã / (8 r_1 r_2 r_3),
+    r_i = |v_i|^2, and b_1 b_2 b_3 = g_1 g_2 g_3 / 8: omega = det Ã g_1 g_2 g_3 / (64 l1^3
+    l2^6 r_1 r_2 r_3), and the assembly mode with the type-2 margin, s_A det A >= t l2^3 R_p
+    (and > 0), reads s_A det Ã >= 8 r_1 r_2 r_3 t l2^3 R_p (and > 0).
     """
-    rb, c, f, margin, s1, s2, s3, sa = consts
+    rb, c, f, margin, k, s1, s2, s3, sa = consts
     ok1, w1x, w1y, g1, r1 = _scaled_leg(x + o1x - rb * CA[0], y + o1y - rb * SNA[0], c, f, s1)
     ok2, w2x, w2y, g2, r2 = _scaled_leg(x + o2x - rb * CA[1], y + o2y - rb * SNA[1], c, f, s2)
     ok3, w3x, w3y, g3, r3 = _scaled_leg(x + o3x - rb * CA[2], y + o3y - rb * SNA[2], c, f, s3)
@@ -144,7 +147,7 @@ def _det_j(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     v = sa * det_a
     lim = 8.0 * rrr * margin
     ok = ok1 & ok2 & ok3 & (v > 0.0) & (v >= lim)
-    return ok, g1 * g2 * g3 * rrr / det_a
+    return ok, det_a * (g1 * g2 * g3) * k / rrr
 
 
 @jit
@@ -159,10 +162,10 @@ def plate_offsets(params, phi):
 
 
 @jit(inline="always")
-def _usable_det_j(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
-    """(usable, det J) at handle (x, y) with plate offsets o_i: :func:`_det_j`, then, for a
+def _usable_omega(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
+    """(usable, omega) at handle (x, y) with plate offsets o_i: :func:`_omega`, then, for a
     design with motor limits, every motor's angle within its range."""
-    ok, w = _det_j(_det_j_constants(params), x, y, o1x, o1y, o2x, o2y, o3x, o3y)
+    ok, w = _omega(_omega_constants(params), x, y, o1x, o1y, o2x, o2y, o3x, o3y)
     if not ok:
         return False, 0.0
     if params[MOTOR_LIMITED] != 0.0 and not _motors_ok(
@@ -174,11 +177,11 @@ def _usable_det_j(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
 
 @jit
 def det_j_point(params, x, y, phi):
-    """(ok, det J = det B / det A) at pose (x, y, phi) in the design's modes (:func:`_det_j`);
-    ok is False where a leg cannot reach, the pose is not in the assembly mode beyond the
-    type-2 margin or a motor is beyond its limits."""
+    """(ok, omega) at pose (x, y, phi) in the design's modes (:func:`_omega`: the mapped
+    manipulability, the ``det_j`` layer); ok is False where a leg cannot reach, the pose is
+    not in the assembly mode beyond the type-2 margin or a motor is beyond its limits."""
     o1x, o1y, o2x, o2y, o3x, o3y = plate_offsets(params, phi)
-    return _usable_det_j(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y)
+    return _usable_omega(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y)
 
 
 # --------------------------------------------------------------------------------------------
@@ -358,17 +361,17 @@ def map_grid(params):
 
 @jit
 def map_point(params, table, k, x, y, phi):
-    """(usable, det J) at pose (x, y, phis[k]): every leg reaches in its working mode, the
+    """(usable, omega) at pose (x, y, phis[k]): every leg reaches in its working mode, the
     pose is in the design's assembly mode beyond the type-2 margin and every motor within its
-    limits; det J = det B / det A (:func:`_det_j`)."""
-    return _usable_det_j(params, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
+    limits; omega = det A b_1 b_2 b_3 / (l1^3 l2^6) (:func:`_omega`)."""
+    return _usable_omega(params, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
                          table[4, k], table[5, k])
 
 
 @jit
 def map_omega_all(params, table, k0, n, x, y, out):
-    """det J at (x, y, phis[k]) into ``out[k]`` for k0 <= k < n, with no early exit and no
-    branch (the loop vectorizes; :func:`map_point`'s arithmetic, :func:`_det_j`, so both give
+    """omega at (x, y, phis[k]) into ``out[k]`` for k0 <= k < n, with no early exit and no
+    branch (the loop vectorizes; :func:`map_point`'s arithmetic, :func:`_omega`, so both give
     the same bits where usable); whether every pose was usable. With motor limits, the poses
     go through :func:`map_point` one by one (the limits need each motor's angle)."""
     if params[MOTOR_LIMITED] != 0.0:
@@ -378,10 +381,10 @@ def map_omega_all(params, table, k0, n, x, y, out):
             out[k] = w
             every &= ok
         return every
-    consts = _det_j_constants(params)
+    consts = _omega_constants(params)
     bad = 0
     for k in range(k0, n):
-        ok, w = _det_j(consts, x, y, table[0, k], table[1, k], table[2, k],
+        ok, w = _omega(consts, x, y, table[0, k], table[1, k], table[2, k],
                        table[3, k], table[4, k], table[5, k])
         bad += not ok
         out[k] = w

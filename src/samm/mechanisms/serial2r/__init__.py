@@ -92,6 +92,9 @@ class Serial2R(MechanismBase):
     type: str = field(default="serial2r", init=False, repr=False)
     det_j_length_power: ClassVar[int] = 2
     """det J = a1·a2·sin(theta2) is a length²."""
+    manipulability_doc: ClassVar[str] = (
+        "omega = det J = a1 a2 sin(theta2) (length²; A = I, B = J): 0 at the arm's only"
+        " singularity, the arm straight or folded; its sign the elbow branch")
 
     # -- the mechanism protocol's data (samm.mechanisms.base) ------------------------------
     variables = (DesignVariable("a1", LENGTH, "a1", "first link", "a1", None, 0),
@@ -239,6 +242,10 @@ class Serial2R(MechanismBase):
     def det_j_at(self, pose) -> float:
         """det J = a1 a2 sin(theta2) at the point (x, y), on the arm's elbow branch."""
         return float(manipulability(self, self._theta(pose)))
+
+    def manipulability_at(self, pose) -> float:
+        """The mapped manipulability omega: det J (:meth:`det_j_at`) itself."""
+        return self.det_j_at(pose)
 
     def wrench_from_forces(self, pose, forces) -> np.ndarray:
         """The tip force ``f = J^-T tau`` that joint torques ``tau`` hold in balance."""
