@@ -323,11 +323,15 @@ def test_phi_range_map_matches_the_reference():
     assert np.count_nonzero(fast.values) > 200
     np.testing.assert_array_equal(fast.values != 0, ref.values != 0)
     np.testing.assert_allclose(fast.values, ref.values, rtol=1e-9, atol=1e-7 * 0.07 * 0.07)
-    # the device's working region above the motors is in the map, with its det J
+    # the device's working region above the motors is in the map, with its omega (method.md
+    # §2.11): det J times the squared transmission det A / (L1 L2)
     ix = int(np.argmin(np.abs(fast.xs - 0.02)))
     iy = int(np.argmin(np.abs(fast.ys - 0.1)))
     x, y = fast.xs[ix], fast.ys[iy]
-    assert fast.values[iy, ix] == pytest.approx(bar.det_j_at([x, y]), rel=1e-9)
+    assert fast.values[iy, ix] == pytest.approx(bar.manipulability_at([x, y]), rel=1e-9)
+    a, _ = implicit_jacobians(bar, [x, y], bar.ik([x, y]))
+    tau = np.linalg.det(a) / (bar.L1 * bar.L2)
+    assert fast.values[iy, ix] == pytest.approx(bar.det_j_at([x, y]) * tau ** 2, rel=1e-9)
 
 
 def test_the_symmetric_design_space():

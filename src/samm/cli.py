@@ -624,11 +624,13 @@ def _run_jacobian(args) -> int:
     pose = _pose_radians(args, mech, given["pose"])
     j = np.asarray(mech.jacobian_at(pose))
     w = mech.det_j_at(pose)
+    omega = mech.manipulability_at(pose)  # the mapped manipulability (method.md §2.11)
     payload: dict = {"pose": _pose_json(mech, pose), "jacobian": j.tolist(), "det_j": w,
-                     "jacobian_units": mech.jacobian_units}
+                     "manipulability": omega, "jacobian_units": mech.jacobian_units}
     lines = [_header(study), f"pose {_pose_text(mech, pose)}", f"J ({mech.jacobian_doc}):"]
     lines += ["  [" + "  ".join(f"{v:10.6f}" for v in row) + "]" for row in j]
     lines.append(f"det J = {w:.9g}")
+    lines.append(f"manipulability omega = {omega:.9g} ({mech.manipulability_doc})")
     try:
         reached, inside, note = _limits_note(mech, pose)
     except NotAvailableError:  # a mechanism without inverse kinematics or limits

@@ -5,7 +5,8 @@ orientations at each handle location (the mean, or the minimum for a quantity th
 guaranteed over the whole range), and the workspace characterization summarizes each reduced
 layer over each workspace (:mod:`samm.workspaces.layers`).
 
-``det_j``, the primary layer, is the thesis's manipulability omega = det J: it alone decides
+``det_j``, the primary layer, is the manipulability omega (the thesis's det J for the 3-RPR;
+one convention for every mechanism, method.md §2.11): it alone decides
 which locations are usable (method.md §2.2) and its mean is the map's ``values``, from which
 every characteristic of :class:`samm.workspaces.Workspaces` follows. Extra layers are
 evaluated only at usable locations and only when asked for (``[workspace] layers``); a map or a
@@ -20,7 +21,17 @@ signature changes: a layer's options (study keys) reach its kernels as one row o
 Layers
 ------
 det_j
-    omega = det J (3-RPR: a length; 2R arm: a length squared), mean over phi.
+    The manipulability omega = det Â det B̂ (method.md §2.11): with the velocity constraints
+    A xdot = B qdot, each row scaled so that the translational part of A's row i is the unit
+    direction of distal link (leg) i; 0 at every singularity type, growing away from all of
+    them, its sign the aspect; mean over phi. Per mechanism (its ``manipulability_doc``,
+    ``manipulability_at``): the 3-RPR's is the thesis's det J (a length); the serial 2R's its
+    det J = a1 a2 sin(theta2) (a length squared); the five-bar's det A b1 b2 / (L1 L2)^2, its
+    det J = det B / det A times the squared transmission (a length squared); the 3-RRR's
+    det A b1 b2 b3 / (l1^3 l2^6) and the 3-PRR's det A b1 b2 b3 / l^6 (lengths). The layer id
+    and the candidate table's columns keep the name ``det_j``; a mechanism's ``det_j_at``
+    keeps its own det J, which for the five-bar, the 3-RRR and the 3-PRR is infinite at one
+    singularity type and is not what is mapped.
 conditioning
     The inverse condition number 1/kappa = sigma_min / sigma_max of J, in [0, 1]: 1 where the
     handle moves (and resists) equally well in every direction (isotropic), 0 at a singularity;
@@ -154,8 +165,8 @@ class Layer:
         How its per-pose values reduce over the orientations at one handle location.
     dimension : int or None
         Its unit as a power of the study's length unit (0: dimensionless); None where it
-        depends on the mechanism (det J: a length for the 3-RPR, a length squared for the 2R
-        arm).
+        depends on the mechanism (omega: a length for the 3-RPR, the 3-RRR and the 3-PRR, a
+        length squared for the 2R arm and the five-bar: ``det_j_length_power``).
     symbol : str
         A short symbol for tables and axes.
     label : str
@@ -208,9 +219,9 @@ class Layer:
 
 
 LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
-    Layer(PRIMARY, DET_J, "mean", None, "ω", "manipulability (det J)",
-          "The thesis's manipulability omega = det J; decides usability (|omega| >= T, one sign "
-          "over the orientation range)."),
+    Layer(PRIMARY, DET_J, "mean", None, "ω", "manipulability ω",
+          "The manipulability omega = det Â det B̂ (the 3-RPR's: the thesis's det J), 0 at every"
+          " singularity; decides usability (|omega| >= T, one sign over the orientation range)."),
     Layer("conditioning", CONDITIONING, "min", 0, "1/κ", "inverse condition number (1/κ)",
           "sigma_min / sigma_max of the unit-consistent Jacobian, in [0, 1] (1: isotropic); "
           "the worst over the orientation range.",
