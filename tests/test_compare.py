@@ -28,7 +28,7 @@ from samm.mechanisms.rpr3 import Rpr3
 
 STEP = 0.6
 PHI = ["workspace.phi_min=-14.9", "workspace.phi_max=15.1"]
-PRESETS = {"harris2010": (0.1, "in"), "rrr3-demo": (2.0, "in²"), "prr3-demo": (0.1, "in")}
+PRESETS = {"harris2010": (0.1, "in"), "rrr3-demo": (0.1, "in"), "prr3-demo": (0.1, "in")}
 PLATE = 2.0 / math.sqrt(3.0)  # the rms distance from the centroid to an equilateral plate's
 # corners of side 2 in: each corner is at the circumradius 2/sqrt(3)
 

@@ -25,7 +25,7 @@ SETTINGS = {  # a coarse map of each, with several orientations
     "rpr3": {"h_step": 0.6, "phi_min": math.radians(0.1), "phi_max": math.radians(30.1),
              "phi_step": math.radians(5.0), "threshold": 0.1},
     "rrr3": {"h_step": 0.6, "phi_min": math.radians(-10.0), "phi_max": math.radians(10.0),
-             "phi_step": math.radians(5.0), "threshold": 2.0},
+             "phi_step": math.radians(5.0), "threshold": 0.1},  # omega, a length (rrr3-demo's T)
 }
 
 
