@@ -11,9 +11,21 @@ Examples
 >>> mech = samm.Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
 >>> len(samm.forward_kinematics(mech, [6.0, 6.0, 6.0]))
 2
+
+The same functions take every registered mechanism (``samm.registered_mechanisms()``):
+
+>>> arm = samm.Serial2R(a1=2.0, a2=1.5)
+>>> round(float(samm.manipulability_at(arm, [1.5, 1.0])), 6) == round(
+...     float(arm.det_j_at([1.5, 1.0])), 6)
+True
+>>> sorted(samm.registered_mechanisms())
+['fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
 """
 
 from .errors import ConfigError, SammError, SingularPoseError
+from .mechanisms import mechanism_from_table, registered_mechanisms
+from .mechanisms.fivebar import FiveBar
+from .mechanisms.prr3 import Prr3
 from .mechanisms.rpr3 import (  # the 3-RPR's own: vectorized or allocation-free versions
     Rpr3,
     Tracker,
@@ -21,6 +33,8 @@ from .mechanisms.rpr3 import (  # the 3-RPR's own: vectorized or allocation-free
     manipulability,
     track,
 )
+from .mechanisms.rrr3 import Rrr3
+from .mechanisms.serial2r import Serial2R
 from .study import Study, WorkspaceSettings, load_study
 
 
@@ -49,6 +63,12 @@ def handle_wrench(mech, pose, forces):
     return mech.wrench_from_forces(pose, forces)
 
 
+def manipulability_at(mech, pose):
+    """The manipulability omega the maps use at a pose (method.md §2.11; the thesis's det J
+    for the 3-RPR): ``mech.manipulability_at(pose)``."""
+    return mech.manipulability_at(pose)
+
+
 def actuator_forces(mech, pose, wrench):
     """The actuator forces or torques that render a handle wrench:
     ``mech.forces_for_wrench(pose, wrench)``."""
@@ -59,8 +79,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError",
+    "FiveBar",
+    "Prr3",
     "Rpr3",
+    "Rrr3",
     "SammError",
+    "Serial2R",
     "SingularPoseError",
     "Study",
     "Tracker",
@@ -74,5 +98,8 @@ __all__ = [
     "jacobian",
     "load_study",
     "manipulability",
+    "manipulability_at",
+    "mechanism_from_table",
+    "registered_mechanisms",
     "track",
 ]
