@@ -24,11 +24,11 @@ from pathlib import Path
 from _common import best_of, machine, verdict
 from samm.config import actuator_bounds, load_study
 from samm.evaluation import evaluate
-from samm.optimizers.runs import run_design_space
 from samm.pipeline import run_study
 from samm.report import _matching_workspace, load_run, write_report
 from samm.report._render import save_figure_files
 from samm.report.figures import design_figure, force_figure, style
+from samm.runs import run_design_space
 
 FORCE = ['workspace.layers=["force"]', "actuators.limit=5"]
 TARGET_RATIO = 1.0

@@ -4,8 +4,8 @@ Lower layers never import higher ones::
 
     L0 errors, _checks, _units, _jit  ->  L1 io, mechanisms  ->  L2 maps  ->  L3 workspaces  ->
     L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 study, config  ->
-    L8 evaluation, pipeline, compare  ->  L9 plotting, report, explorer, cli, the package root,
-    __main__
+    L8 evaluation, runs, pipeline, compare  ->  L9 plotting, report, explorer, cli, the package
+    root, __main__
 
 Every module under ``src/samm`` is parsed with :mod:`ast` (nothing is imported). A module's layer
 is the layer of its top-level part (``samm.sweep.engine`` -> ``sweep``); imports between modules of
@@ -39,15 +39,19 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
     ("sweep", "optimizers"),                                # L5
     ("selection",),                                         # L6
     ("study", "config"),                                    # L7
-    ("evaluation", "pipeline", "compare"),                  # L8
+    ("evaluation", "runs", "pipeline", "compare"),          # L8: pipeline, a shim of runs
     ("plotting", "report", "export", "explorer", "cli", ROOT, "__main__"),  # L9
 )
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 
 # (importing module, imported module) -> why it is there. Function-level imports only; each is
-# to be removed by the work named in its reason, and then removed from this table. Empty: the
-# config <-> sweep cycle is gone (the sweep takes a Study object and never imports config).
-KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {}
+# to be removed by the work named in its reason, and then removed from this table. The config
+# <-> sweep cycle is gone (the sweep takes a Study object and never imports config).
+KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {
+    ("samm.optimizers", "samm.runs.space"):
+        "the deprecated samm.optimizers.run_design_space (module __getattr__): the function"
+        " moved to samm.runs; remove once no caller imports it from samm.optimizers",
+}
 
 
 @dataclass(frozen=True)

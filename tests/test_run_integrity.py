@@ -220,23 +220,23 @@ def test_a_change_outside_selection_is_still_a_different_study(run, capsys):
 
 def test_a_run_whose_selection_failed_is_fixed_by_resuming_with_a_changed_selection(
         tmp_path, monkeypatch):
-    import samm.pipeline as pipeline
+    import samm.runs.finish as finish  # where run_study's selection calls select_sets
 
     broken = _study("selection.k=4", 'selection.method="farthest_point"')
     fixed = _study("selection.k=3", 'selection.method="farthest_point"')
     expected = tmp_path / "expected"
     _run(fixed, expected)
 
-    real = pipeline.select_sets
+    real = finish.select_sets
 
     def failing(*args, **kwargs):
         raise ValueError("the selection failed after the sweep")
 
     out = tmp_path / "run"
-    monkeypatch.setattr(pipeline, "select_sets", failing)
+    monkeypatch.setattr(finish, "select_sets", failing)
     with pytest.raises(ValueError, match="failed after the sweep"):
         _run(broken, out)
-    monkeypatch.setattr(pipeline, "select_sets", real)
+    monkeypatch.setattr(finish, "select_sets", real)
     assert (out / "candidates.parquet").is_file()  # the sweep is done ...
     assert not (out / "summary.json").exists()     # ... the selection is not
     before = _bytes_of_parts(out)

@@ -1206,7 +1206,7 @@ def _run_optimize(args) -> int:
     from datetime import datetime
     from pathlib import Path
 
-    from .pipeline import check_run_options, run_study
+    from .runs import check_run_options, run_study
     from .sweep import DEFAULT_CHUNK_SIZE
 
     study = _study(args)

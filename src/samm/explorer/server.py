@@ -198,7 +198,7 @@ class ExplorerRun:
     """
 
     def __init__(self, path):
-        from ..optimizers.runs import run_design_space
+        from ..runs import run_design_space
         from ..study import study_from_tables
 
         run = FinishedRun(path)

@@ -9,8 +9,10 @@ the candidate table, so selection, the report and the explorer work unchanged.
 - :mod:`.constraints`: the designer's constraints and a design's objectives and threshold
   violation (pymoo's G <= 0);
 - :mod:`.nsga2`: NSGA-II (pymoo), generation by generation into the run store, resumable;
-- :mod:`.quality`: hypervolume of the front per generation;
-- :mod:`.runs`: the design space of a finished run (the grid's, or a search's designs).
+- :mod:`.quality`: hypervolume of the front per generation.
+
+The design space of a finished run (``run_design_space``) moved to :mod:`samm.runs`; it is
+still importable from here (deprecated), imported on first use.
 
 pymoo is an optional dependency (``pip install 'samm[search]'``), imported only in functions.
 """
@@ -26,7 +28,6 @@ from .constraints import (
 )
 from .nsga2 import Goals, SearchRun, search_into
 from .quality import hypervolume, hypervolume_by_generation
-from .runs import run_design_space
 from .settings import (
     CONSTRAINT_KEYS,
     SEARCH_KEYS,
@@ -40,5 +41,14 @@ __all__ = ["CONSTRAINT_KEYS", "RECT_COLUMNS", "RECT_SCALE", "SEARCH_KEYS", "STRA
            "STRATEGY_NAMES", "Goals", "SearchRun",
            "SearchSettings", "base_violations", "design_objectives", "designer_mask",
            "hypervolume", "hypervolume_by_generation", "rectangle_scales",
-           "rows_within_constraints",
-           "run_design_space", "search_into", "strategy_name"]
+           "rows_within_constraints", "search_into", "strategy_name"]
+
+
+def __getattr__(name: str):
+    """``run_design_space``, deprecated here: it moved to :mod:`samm.runs` (a higher layer),
+    so it is imported on first use, not at load time."""
+    if name == "run_design_space":
+        from ..runs.space import run_design_space
+
+        return run_design_space
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -368,7 +368,7 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
 
     from ..errors import SammError
     from ..io.atomic import atomic_write_bytes
-    from ..optimizers.runs import run_design_space
+    from ..runs import run_design_space
     from ._render import TaskRunner, default_workers
     from .html import render
 

@@ -1,0 +1,114 @@
+"""After the sweep (or the search): the designer's constraints → the selection (thresholds →
+Pareto → reduced set) → the final re-mapping → the trade-off ranks and grid convergence → the
+``pareto`` and ``smart`` tables and the run's :class:`~samm.io.summary.RunSummary`."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..io.layout import TABLES
+from ..io.summary import Counts, Timings
+from ..selection import select_sets, tradeoff_scores
+from ..selection.convergence import grid_convergence
+from ..workspaces.characteristics import Units
+from .convergence import convergence_summary
+from .options import StudyResult, selection_settings
+from .remap import final_characteristics
+from .summary import run_summary
+from .tables import write_table
+from .thresholds import sweep_settings, threshold_warnings
+
+__all__ = ["select_and_rank"]
+
+
+def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
+    """Select, re-map and rank the candidates of the finished ``sweep`` of ``study`` (over the
+    designs ``space``) in the run ``store``; write its ``pareto`` and ``smart`` tables. The
+    summary is returned, not written (the caller adds its own entries)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = store.path
+    settings = selection_settings(study)
+    t0 = time.perf_counter()
+    table = pq.read_table(sweep.candidates)
+    constraints = study.search.constraints
+    if constraints:  # the designer's constraints: a stage before the thresholds
+        from ..optimizers import RECT_COLUMNS, RECT_SCALE, rows_within_constraints
+
+        keep = rows_within_constraints(
+            space, {k: table.column(k).to_numpy()
+                    for k in ("inscribed_radius", *RECT_COLUMNS, RECT_SCALE)
+                    if k in table.column_names},
+            constraints, workspace=study.workspace)
+        table = table.take(pa.array(np.flatnonzero(keep), type=pa.int64()))
+    columns = {name: table.column(name).to_numpy() for name in table.column_names}
+    post, front, kept, objectives = select_sets(columns, sweep_settings(settings))
+    selection_s = time.perf_counter() - t0
+    units = Units.of_study(study)
+    warnings = threshold_warnings(columns, sweep_settings(settings), units)
+
+    t0 = time.perf_counter()
+    final, uniqueness_s = final_characteristics(space, study, columns, kept)
+    final_s = time.perf_counter() - t0
+
+    smart = {name: columns[name][kept] for name in table.column_names}
+    smart.update(final)
+    usable = np.isfinite(final["final_area"])
+    ratios = {f"ratio_{o.name}": np.full(len(kept), np.nan) for o in objectives}
+    score = np.full(len(kept), np.nan)
+    rank = np.zeros(len(kept), dtype=np.int64)
+    if usable.any():
+        fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
+        r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
+        for o in objectives:
+            ratios[f"ratio_{o.name}"][usable] = r[o.name]
+        score[usable] = s
+        rank[usable] = k
+    # Candidates whose workspace vanished at the final step rank after all the others.
+    lost = np.flatnonzero(~usable)
+    rank[lost] = usable.sum() + 1 + np.arange(len(lost))
+    smart.update(ratios)
+    smart["score"] = score
+    smart["rank"] = rank
+    conv = grid_convergence(
+        {o.name: columns[o.name][kept] for o in objectives}
+        | {k: columns[k][kept] if k in columns else final[f"final_{k}"]
+           for k in settings.bounds()},
+        {o.name: final[f"final_{o.name}"] for o in objectives}
+        | {k: final[f"final_{k}"] for k in settings.bounds()},
+        objectives, sweep_step=study.workspace.h_step, final_step=study.workspace.final_h_step,
+        thresholds=settings.bounds(),
+    )
+    smart["pareto_at_final"] = conv["pareto"]
+    smart["passes_thresholds_at_final"] = conv["passes_thresholds"]
+    for o in objectives:
+        smart[f"change_{o.name}"] = conv["change"][o.name]
+    order = np.argsort(rank, kind="stable")
+    smart = {k: np.asarray(v)[order] for k, v in smart.items()}
+
+    write_table(out / TABLES["pareto"], table.take(pa.array(front, type=pa.int64())), units)
+    write_table(out / TABLES["smart"], pa.table(smart), units)
+    counts = Counts(
+        designs=int(sweep.n_designs),
+        workspaces=int(sweep.n_workspaces),
+        within_constraints=table.num_rows if constraints else None,
+        post_threshold=len(post),
+        pareto=len(front),
+        smart=len(kept),
+    )
+    timings = Timings(
+        sweep_s=sweep.timings["sweep_s"],
+        selection_s=selection_s,
+        final_s=final_s,
+        uniqueness_s=uniqueness_s,
+        total_s=time.perf_counter() - t_start,
+        compile_s=sweep.timings["compile_s"],
+    )
+    summary = run_summary(
+        study, space, sweep, counts=counts, timings=timings, settings=settings,
+        warnings=warnings, smart=smart,
+        convergence=convergence_summary(conv, columns, kept, order, objectives, study))
+    return StudyResult(out, summary, smart)

@@ -1,0 +1,104 @@
+"""What a study run takes and gives: :func:`check_run_options`, the study's selection settings
+and :class:`StudyResult`."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..io.summary import RunSummary
+from ..selection import SelectionSettings
+
+__all__ = ["StudyResult", "check_run_options", "selection_settings"]
+
+
+@dataclass
+class StudyResult:
+    """What a study produced.
+
+    Attributes
+    ----------
+    path : Path
+        The run directory.
+    summary : RunSummary
+        What ``summary.json`` holds (:meth:`RunSummary.to_json` is its content).
+    smart : dict of str to ndarray
+        The ranked, re-mapped set (the columns of ``smart.parquet``).
+    """
+
+    path: Path
+    summary: RunSummary
+    smart: dict
+
+
+def selection_settings(study) -> SelectionSettings:
+    """The study's ``[selection]`` table, validated, with its defaults filled in: its
+    :attr:`~samm.study.Study.selection`."""
+    return study.selection
+
+
+def check_run_options(study, *, convergence_step: float | str | None = None,
+                      baseline: str | os.PathLike | None = None) -> float | None:
+    """Check :func:`run_study`'s ``convergence_step`` and ``baseline`` against the study.
+
+    The one check of both, made by :func:`run_study` and by ``samm optimize`` before it
+    creates anything.
+
+    Parameters
+    ----------
+    study : Study
+    convergence_step : float, str or None
+        The handle step of a second sweep: a positive number (or its text) other than
+        ``workspace.h_step``; ``"auto"``: ``workspace.final_h_step``, or half the sweep step
+        when the two are equal. Only for a grid study.
+    baseline : path-like or None
+        A grid run for a search to be measured against; only with ``design.strategy =
+        "nsga2"`` or ``"nsga3"``.
+
+    Returns
+    -------
+    float or None
+        The second sweep step (None: no second sweep).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``convergence_step`` or ``baseline`` and the value.
+
+    Examples
+    --------
+    >>> from samm.study import load_study
+    >>> check_run_options(load_study(), convergence_step="auto")  # the final step
+    0.3
+    >>> check_run_options(load_study(), convergence_step=0)
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: convergence_step = 0: must be a positive handle step
+    """
+    ws = study.workspace
+    step = None
+    if convergence_step == "auto":
+        step = ws.final_h_step if ws.final_h_step != ws.h_step else ws.h_step / 2
+    elif convergence_step is not None:
+        try:
+            step = (math.nan if isinstance(convergence_step, bool)
+                    else float(convergence_step))
+        except (TypeError, ValueError):
+            step = math.nan
+        if not (math.isfinite(step) and step > 0):
+            raise ConfigError("convergence_step", convergence_step,
+                              "must be a positive handle step")
+        if step == ws.h_step:
+            raise ConfigError("convergence_step", convergence_step, "equals the sweep step"
+                              " (workspace.h_step); nothing to compare")
+    if study.search.strategy == "grid":
+        if baseline is not None:
+            raise ConfigError("baseline", str(baseline), 'needs design.strategy = "nsga2" or'
+                              ' "nsga3" (a search to compare with the grid)')
+    elif convergence_step is not None:
+        raise ConfigError("convergence_step", convergence_step, "a grid study's check; not"
+                          f' with design.strategy = "{study.search.strategy}"')
+    return step
