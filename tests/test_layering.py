@@ -47,11 +47,7 @@ LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for par
 # (importing module, imported module) -> why it is there. Function-level imports only; each is
 # to be removed by the work named in its reason, and then removed from this table. The config
 # <-> sweep cycle is gone (the sweep takes a Study object and never imports config).
-KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {
-    ("samm.optimizers", "samm.runs.space"):
-        "the deprecated samm.optimizers.run_design_space (module __getattr__): the function"
-        " moved to samm.runs; remove once no caller imports it from samm.optimizers",
-}
+KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {}
 
 
 @dataclass(frozen=True)

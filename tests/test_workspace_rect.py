@@ -14,8 +14,9 @@ import pytest
 from samm.config import load_study, study_from_tables
 from samm.errors import ConfigError
 from samm.evaluation import evaluate
-from samm.optimizers import RECT_SCALE, rectangle_scales, run_design_space
+from samm.optimizers import RECT_SCALE, rectangle_scales
 from samm.pipeline import run_study, search_goals
+from samm.runs import run_design_space
 from samm.workspaces._reference import _rectangle_scale_reference
 from samm.workspaces.rectangle import rectangle_scale
 

@@ -11,9 +11,6 @@ the candidate table, so selection, the report and the explorer work unchanged.
 - :mod:`.nsga2`: NSGA-II (pymoo), generation by generation into the run store, resumable;
 - :mod:`.quality`: hypervolume of the front per generation.
 
-The design space of a finished run (``run_design_space``) moved to :mod:`samm.runs`; it is
-still importable from here (deprecated), imported on first use.
-
 pymoo is an optional dependency (``pip install 'samm[search]'``), imported only in functions.
 """
 
@@ -43,12 +40,3 @@ __all__ = ["CONSTRAINT_KEYS", "RECT_COLUMNS", "RECT_SCALE", "SEARCH_KEYS", "STRA
            "hypervolume", "hypervolume_by_generation", "rectangle_scales",
            "rows_within_constraints", "search_into", "strategy_name"]
 
-
-def __getattr__(name: str):
-    """``run_design_space``, deprecated here: it moved to :mod:`samm.runs` (a higher layer),
-    so it is imported on first use, not at load time."""
-    if name == "run_design_space":
-        from ..runs.space import run_design_space
-
-        return run_design_space
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
