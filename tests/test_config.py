@@ -168,7 +168,11 @@ def test_study_to_toml_round_trips_any_text_and_number(name, description, h1, al
     assert back.name == name
     assert back.description == description
     assert back.to_dict() == study.to_dict()
-    assert back.mechanism == study.mechanism  # every float exactly (repr round-trips)
+    assert study_to_toml(back) == text  # a fixed point: the text round-trips exactly
+    assert back.mechanism.h1 == study.mechanism.h1  # a length: every float exactly (repr)
+    # an angle is stored in degrees and held in radians: degrees -> radians -> degrees is
+    # exact in the file (above), radians may differ in the last bit
+    assert back.mechanism.alpha == pytest.approx(study.mechanism.alpha, rel=4e-16, abs=0)
 
 
 def test_study_to_toml_keeps_the_table_order():
