@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from _common import machine
+from samm.analysis.evaluation import evaluate
 from samm.config import load_study
 from samm.designs import design_space
-from samm.evaluation import evaluate
 from samm.pipeline import run_study, select_sets, selection_settings
 from samm.selection.convergence import jaccard
 

@@ -1,6 +1,6 @@
 """Benchmark: cusp check of one design, uniqueness of the kept designs in a study (issue 19).
 
-Targets: the cusp check of one design (``samm.maps.cusps.cusp_check``: the same-sign test over
+Targets: the cusp check of one design (``samm.analysis.cusps.cusp_check``: the same-sign test over
 10^3 leg-length samples, the aspects grid, the path confirmation) <= 50 ms; checking every kept
 design of the harris2010 study (``final_uniqueness``, poses at the sweep's spacing on the final
 map) adds <= 20 % to the study's total time. Also printed: the parts of the cusp check, and the
@@ -21,13 +21,13 @@ from pathlib import Path
 import numpy as np
 
 from _common import best_of, machine, verdict
+from samm.analysis.aspects import aspects
+from samm.analysis.cusps import cusp_check
+from samm.analysis.evaluation import evaluate
+from samm.analysis.uniqueness import workspace_uniqueness
 from samm.config import load_study
 from samm.designs import design_space
-from samm.evaluation import evaluate
-from samm.maps.aspects import aspects
-from samm.maps.cusps import cusp_check
 from samm.pipeline import run_study, uniqueness_stride
-from samm.workspaces.uniqueness import workspace_uniqueness
 
 CUSP_TARGET_S = 0.050
 STUDY_OVERHEAD_TARGET = 0.20

@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from _common import best_of, machine, verdict
+from samm.analysis.evaluation import evaluate
 from samm.config import actuator_bounds, load_study
-from samm.evaluation import evaluate
 from samm.pipeline import run_study
 from samm.report import _matching_workspace, load_run, write_report
 from samm.report._render import save_figure_files

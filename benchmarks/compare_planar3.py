@@ -13,7 +13,7 @@ family's optimum (the presets' own studies find those).
 det J has a different dimension per mechanism (3-RPR and 3-PRR: a length; 3-RRR: a length²),
 so each threshold T is its preset's; area and the dexterity figures are comparable across them.
 
-The table is :func:`samm.compare.compare`'s (``samm compare harris2010 rrr3-demo prr3-demo
+The table is :func:`samm.analysis.compare.compare`'s (``samm compare harris2010 rrr3-demo prr3-demo
 --set workspace.phi_min=-14.9 --set workspace.phi_max=15.1 --step 0.3`` prints the same);
 this script adds the time it took.
 
@@ -25,7 +25,7 @@ from __future__ import annotations
 import sys
 import time
 
-from samm.compare import compare, resolve_study
+from samm.analysis.compare import compare, resolve_study
 
 PRESETS = {"3-RPR": "harris2010", "3-RRR": "rrr3-demo", "3-PRR": "prr3-demo"}
 # one orientation range for all three (the 3-RRR and 3-PRR presets' own; harris2010's is 0-90)

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from samm.config import load_study
-from samm.evaluation import evaluate
+from samm.analysis.evaluation import evaluate
 from samm.pipeline import run_study
 
 study = load_study(Path(__file__).with_name("desktop-mm.toml"))

@@ -1,4 +1,4 @@
-"""Aspects (samm.maps.aspects) and the cusp check (samm.maps.cusps) of the 3-RPR."""
+"""Aspects (samm.analysis.aspects) and the cusp check (samm.analysis.cusps) of the 3-RPR."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from samm.analysis.aspects import _aspects_reference, aspects, shortest_path
+from samm.analysis.cusps import cusp_check
 from samm.errors import NotAvailableError
-from samm.maps.aspects import _aspects_reference, aspects, shortest_path
-from samm.maps.cusps import cusp_check
 from samm.mechanisms.rpr3 import (
     Rpr3,
     forward_kinematics,

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from samm.analysis.aspects import aspects
 from samm.cli import main
-from samm.maps.aspects import aspects
 from samm.mechanisms.rpr3 import Rpr3
 
 

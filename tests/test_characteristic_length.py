@@ -1,7 +1,7 @@
 """The best characteristic length (issue 18): Angeles's L, the one minimizing the condition
 number of the Jacobian with its rotation part scaled by L, at a pose and over a workspace (the
 L maximizing the global conditioning index), for the 3-RPR, 3-RRR and 3-PRR; its API
-(``samm.maps.dexterity``) against a brute-force search over L and the closed-form isotropic
+(``samm.analysis.dexterity``) against a brute-force search over L and the closed-form isotropic
 length of the symmetric designs, and the ``samm conditioning`` command."""
 
 from __future__ import annotations
@@ -13,15 +13,15 @@ import numpy as np
 import pytest
 
 from _isotropy import isotropic_length
-from samm.cli import main
-from samm.config import load_study
-from samm.evaluation import evaluate
-from samm.maps.dexterity import (
+from samm.analysis.dexterity import (
     best_characteristic_length,
     default_characteristic_length,
     global_conditioning_index,
     workspace_poses,
 )
+from samm.analysis.evaluation import evaluate
+from samm.cli import main
+from samm.config import load_study
 from samm.mechanisms.fivebar import FiveBar
 from samm.mechanisms.prr3 import Prr3
 from samm.mechanisms.rpr3 import Rpr3

@@ -123,7 +123,7 @@ def test_the_candidate_table_follows_the_registry():
         assert cols[c.name].dtype == np.dtype(c.table_dtype), c.name
     # the sweep's rows are the one-design characterization's, by name
     d = int(cols["design_id"][0])
-    from samm.evaluation import evaluate
+    from samm.analysis.evaluation import evaluate
 
     ws = evaluate(space.mechanism(d), study.workspace).workspaces
     rows = np.flatnonzero(cols["design_id"] == d)

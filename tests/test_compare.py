@@ -1,6 +1,8 @@
-"""Studies side by side (issue 18 item 4): :func:`samm.compare.compare` and ``samm compare``.
+"""Studies side by side (issue 18 item 4): :func:`samm.analysis.compare.compare` and
+``samm compare``.
 
-The table's values are checked against a direct :func:`samm.evaluation.evaluate` of each study
+The table's values are checked against a direct :func:`samm.analysis.evaluation.evaluate` of
+each study
 with settings built here (not by the comparison), and the dexterity figures against the
 mechanisms' NumPy 1/kappa references over the largest workspace's poses; the characteristic
 length against the thesis plate's rms joint distance, 2/sqrt(3) in, by hand."""
@@ -16,13 +18,13 @@ import re
 import numpy as np
 import pytest
 
+from samm.analysis.compare import compare, resolve_study
+from samm.analysis.dexterity import workspace_poses
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.compare import compare, resolve_study
 from samm.config import WorkspaceSettings, load_study, preset_text
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.io.jsonio import loads
-from samm.maps.dexterity import workspace_poses
 from samm.mechanisms import prr3, rrr3
 from samm.mechanisms.rpr3 import Rpr3
 

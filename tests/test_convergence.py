@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from samm import selection as sel
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import differing_keys, load_study
 from samm.designs import design_space
-from samm.evaluation import evaluate
 from samm.pipeline import run_study
 from samm.report import write_report
 from samm.selection.convergence import (

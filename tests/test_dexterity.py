@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from samm import maps
+from samm.analysis.dexterity import best_characteristic_length, global_conditioning_index
+from samm.analysis.evaluation import evaluate
 from samm.config import WorkspaceSettings
-from samm.evaluation import evaluate
-from samm.maps.dexterity import best_characteristic_length, global_conditioning_index
 from samm.maps.layers import LAYERS
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.rrr3 import Rrr3

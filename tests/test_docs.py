@@ -68,7 +68,7 @@ def test_the_site_builds_strict_and_offline(tmp_path):
     assert done.returncode == 0, done.stderr
     api = (site / "api.html").read_text(encoding="utf-8")
     for name in ("samm.mechanisms.rpr3.inverse_kinematics", "samm.config.load_study",
-                 "samm.evaluation.evaluate", "samm.pipeline.run_study",
+                 "samm.analysis.evaluation.evaluate", "samm.pipeline.run_study",
                  "samm.io.run.FinishedRun.to_pandas"):
         assert f'id="{name}"' in api, name
     assert "usage: samm optimize" in (site / "cli.html").read_text(encoding="utf-8")

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import load_study
-from samm.evaluation import evaluate
 from samm.maps import _phi_range_map_reference
 from samm.mechanisms.serial2r import Serial2R
 from samm.workspaces import characterize

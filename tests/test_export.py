@@ -18,10 +18,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import load_study, study_from_tables
 from samm.designs import design_space
-from samm.evaluation import evaluate
 from samm.export import ExportError, design_sheet, drawing_views, export_design, write_dxf
 from samm.io.run import FinishedRun
 from samm.pipeline import run_study

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from samm import maps
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import load_study
 from samm.designs import design_count, design_space
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.mechanisms import _dispatch
 from samm.mechanisms.fivebar import FiveBar, _kernels
 

@@ -43,9 +43,9 @@ def test_the_design_figure_surface_has_regular_faces():
     # the overflow; every face of the figure's surface must be a full, finite quad
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from samm.analysis.evaluation import evaluate
     from samm.config import load_study
     from samm.designs import design_space
-    from samm.evaluation import evaluate
     from samm.report.figures import design_figure, style
     from samm.workspaces.characteristics import Units
 

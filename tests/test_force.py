@@ -20,9 +20,9 @@ import pytest
 from scipy.optimize import linprog
 
 from samm import maps
+from samm.analysis.evaluation import evaluate
 from samm.config import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.maps import layers as registry
 from samm.mechanisms import _dispatch, statics
 from samm.mechanisms import _layer_ids as ids

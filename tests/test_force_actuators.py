@@ -299,8 +299,8 @@ def test_p05_is_a_threshold_and_an_objective():
 
 @pytest.mark.slow
 def test_p05_in_the_sweep_equals_per_design_evaluation():
+    from samm.analysis.evaluation import evaluate
     from samm.designs import design_space
-    from samm.evaluation import evaluate
     from samm.sweep import candidate_columns, sweep_designs
 
     study = load_study(overrides=P05_STUDY)
@@ -437,7 +437,7 @@ def test_wrench_margin_kernel_reference_and_lp(mi):
 
 
 def test_wrench_area_is_the_feasible_part_of_each_workspace():
-    from samm.evaluation import evaluate
+    from samm.analysis.evaluation import evaluate
 
     base = ["mechanism.base_q=[2.2,0]", "mechanism.base_r=[2.2,2.2]", "actuators.limit=10",
             'workspace.layers=["force", "wrench"]', "workspace.required_force=1.5",

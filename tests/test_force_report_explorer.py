@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
+from samm.analysis.evaluation import evaluate
 from samm.config import actuator_bounds, load_study
-from samm.evaluation import evaluate
 from samm.mechanisms import statics
 
 pytest.importorskip("matplotlib")

@@ -401,7 +401,7 @@ def test_plot_fixed_phi_map_refuses_a_layer_the_map_lacks():
 
 
 def test_explorer_design_cards_carry_the_layer_summaries(run):
-    from samm.evaluation import evaluate
+    from samm.analysis.evaluation import evaluate
 
     client = _client(run)
     smart = _columns(run / "smart.parquet")

@@ -17,10 +17,10 @@ import pytest
 
 from _designs import random_design
 from samm import maps
+from samm.analysis.evaluation import evaluate
 from samm.config import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.designs import design_space
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.maps import layers as registry
 from samm.mechanisms import MECHANISM_TYPES, _dispatch
 from samm.mechanisms import _layer_ids as ids

@@ -339,7 +339,7 @@ def _use(mech, pose, capability):
     if capability == "assembly_check":
         return mech.assembly_possible(q[None, :])
     if capability == "cusps":
-        from samm.maps.cusps import _limits
+        from samm.analysis.cusps import _limits
 
         return _limits(mech)
     raise AssertionError(capability)

@@ -10,10 +10,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import load_study
 from samm.designs import design_space
-from samm.evaluation import evaluate
 
 # The objectives and normalization these tests check are pinned here, not taken from the preset.
 SMALL = ["--set", "workspace.h_step=0.8", "--set", "workspace.final_h_step=0.4",

@@ -36,7 +36,7 @@ import pytest
 
 from _isotropy import isotropic_length as _isotropic_length
 from samm import maps
-from samm.maps.dexterity import best_characteristic_length
+from samm.analysis.dexterity import best_characteristic_length
 from samm.mechanisms.prr3 import Prr3
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.rrr3 import Rrr3

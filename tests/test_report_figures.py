@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from _tools import chromium, require_or_skip
+from samm.analysis.evaluation import evaluate
 from samm.config import load_study
-from samm.evaluation import evaluate
 
 pytest.importorskip("matplotlib")
 

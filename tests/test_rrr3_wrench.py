@@ -134,8 +134,8 @@ def test_map_command_draws_the_torque_layer(capsys, tmp_path):
 @pytest.mark.slow
 def test_a_sweep_with_torque_and_wrench_equals_per_design_evaluation(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
+    from samm.analysis.evaluation import evaluate
     from samm.designs import design_space
-    from samm.evaluation import evaluate
 
     sets = ['workspace.layers=["torque", "wrench"]', "workspace.required_force=0.2",
             "workspace.required_torque=0.05", "actuators.limit=[2, 1, 3]",

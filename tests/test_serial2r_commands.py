@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 
 from samm import selection as sel
+from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.config import load_study
 from samm.designs import design_space
-from samm.evaluation import evaluate
 from samm.maps import fixed_phi_map
 from samm.mechanisms.serial2r import (
     Serial2R,

@@ -1,7 +1,8 @@
 """The design sweep (samm.sweep, `samm optimize`): rows, files, resume, refusals, memory.
 
 The sweep's rows are checked design by design against an independent evaluation of each design
-(samm.evaluation.evaluate: its own map over its own grid, labelled and characterized); the run
+(samm.analysis.evaluation.evaluate: its own map over its own grid, labelled and characterized);
+the run
 directory is exercised through the real command line in subprocesses, killed with SIGKILL.
 """
 
@@ -26,10 +27,10 @@ pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
 from _tools import without_first_run_notice  # noqa: E402
+from samm.analysis.evaluation import evaluate  # noqa: E402
 from samm.cli import main  # noqa: E402
 from samm.config import load_study  # noqa: E402
 from samm.designs import design_space  # noqa: E402
-from samm.evaluation import evaluate  # noqa: E402
 from samm.mechanisms.rpr3 import RPR3_VARIABLES  # noqa: E402
 from samm.sweep import CHARACTERISTICS, candidate_columns, run_sweep, sweep_designs  # noqa: E402
 from samm.sweep import engine as sweep  # noqa: E402

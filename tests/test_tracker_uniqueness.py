@@ -8,9 +8,10 @@ import warnings
 import numpy as np
 import pytest
 
+from samm.analysis.cusps import cusp_check
+from samm.analysis.evaluation import evaluate
+from samm.analysis.uniqueness import workspace_uniqueness
 from samm.config import WorkspaceSettings
-from samm.evaluation import evaluate
-from samm.maps.cusps import cusp_check
 from samm.mechanisms.rpr3 import (
     TRACK_OK,
     NonUniqueWorkspaceWarning,
@@ -18,7 +19,6 @@ from samm.mechanisms.rpr3 import (
     Tracker,
     inverse_kinematics,
 )
-from samm.workspaces.uniqueness import workspace_uniqueness
 
 CUSPIDAL = Rpr3(base_q=(1.5, 0.0), base_r=(-8.25, -14.45), h1=6.94, h2=7.52, beta=1.64, e=0.5,
                 alpha=0.3, d_min=1.0, d_max=12.0)

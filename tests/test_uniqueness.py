@@ -1,4 +1,4 @@
-"""Uniqueness domains (samm.workspaces.uniqueness): the compiled check against its NumPy
+"""Uniqueness domains (samm.analysis.uniqueness): the compiled check against its NumPy
 reference on an independent scanning FK (brute force), witnesses checked by inverse kinematics."""
 
 from __future__ import annotations
@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
+from samm.analysis.evaluation import evaluate
+from samm.analysis.uniqueness import _uniqueness_reference, workspace_uniqueness
 from samm.config import WorkspaceSettings
 from samm.errors import NotAvailableError
-from samm.evaluation import evaluate
 from samm.mechanisms.base import MechanismBase
 from samm.mechanisms.rpr3 import Rpr3, forward_kinematics, inverse_kinematics, manipulability
 from samm.mechanisms.rpr3._reference import fk_reference
 from samm.mechanisms.serial2r import Serial2R
-from samm.workspaces.uniqueness import _uniqueness_reference, workspace_uniqueness
 
 # A 3-RPR found by a random search over plates and bases (this test suite's own design): over
 # phi 105.3..135.3 deg its largest workspace holds poses with the same leg lengths.

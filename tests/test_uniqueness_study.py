@@ -8,14 +8,14 @@ import json
 import numpy as np
 import pytest
 
+from samm.analysis.evaluation import evaluate
+from samm.analysis.uniqueness import workspace_uniqueness
 from samm.config import load_study
 from samm.designs import design_space
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.pipeline import run_study, uniqueness_stride
 from samm.report.html import _uniqueness_section
 from samm.workspaces.characteristics import Units, by_name
-from samm.workspaces.uniqueness import workspace_uniqueness
 
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
          "design.r_step=4.4", "selection.thresholds={area={min=4.0}}"]

@@ -282,8 +282,8 @@ def test_the_figures_of_the_mm_study_are_labelled_in_mm(inch_and_mm):
     pytest.importorskip("matplotlib")
     from matplotlib.text import Text
 
+    from samm.analysis.evaluation import evaluate
     from samm.designs import design_space
-    from samm.evaluation import evaluate
     from samm.maps import fixed_phi_map
     from samm.plotting import plot_evaluation, plot_fixed_phi_map
     from samm.report import figures as fg

@@ -11,9 +11,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from samm.analysis.evaluation import evaluate
 from samm.config import load_study, study_from_tables
 from samm.errors import ConfigError
-from samm.evaluation import evaluate
 from samm.optimizers import RECT_SCALE, rectangle_scales
 from samm.pipeline import run_study, search_goals
 from samm.runs import run_design_space

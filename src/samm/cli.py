@@ -76,9 +76,9 @@ def _add_pose_arg(p: argparse.ArgumentParser, required: bool = True) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``samm`` and its commands (the defaults are the library's)."""
+    from .analysis.aspects import DEFAULT_PHI_RANGE_DEGREES, DEFAULT_PHI_STEP_DEGREES
+    from .analysis.cusps import DEFAULT_LENGTHS_PER_LEG
     from .explorer.server import DEFAULT_HOST, DEFAULT_PORT
-    from .maps.aspects import DEFAULT_PHI_RANGE_DEGREES, DEFAULT_PHI_STEP_DEGREES
-    from .maps.cusps import DEFAULT_LENGTHS_PER_LEG
 
     parser = _Parser(
         prog="samm",
@@ -745,7 +745,7 @@ def _add_conditioning_parser(command) -> None:
 
 
 def _run_conditioning(args) -> int:
-    from .maps.dexterity import (
+    from .analysis.dexterity import (
         best_characteristic_length,
         default_characteristic_length,
         global_conditioning_index,
@@ -780,7 +780,7 @@ def _run_conditioning(args) -> int:
         what = "1/kappa"
         lines.append(f"pose {_pose_text(mech, pose)}")
     else:
-        from .evaluation import evaluate
+        from .analysis.evaluation import evaluate
 
         step = _step(args, study.workspace.h_step)
         _check_map(study, step, args, "workspace.h_step")
@@ -901,7 +901,7 @@ def _compare_table(cmp) -> list[str]:
 
 
 def _run_compare(args) -> int:
-    from .compare import compare, resolve_study
+    from .analysis.compare import compare, resolve_study
 
     specs = [*args.studies, *args.presets]
     if len(specs) < 2:
@@ -1006,7 +1006,7 @@ def _check_map(study, step: float, args, default_key: str, *, n_phi: int | None 
 
 
 def _run_evaluate(args) -> int:
-    from .evaluation import evaluate
+    from .analysis.evaluation import evaluate
 
     study = _study(args)
     step = _step(args, study.workspace.h_step)
@@ -1036,8 +1036,8 @@ def _run_evaluate(args) -> int:
 
 
 def _run_aspects(args) -> int:
-    from .maps.aspects import aspects
-    from .maps.cusps import cusp_check
+    from .analysis.aspects import aspects
+    from .analysis.cusps import cusp_check
 
     study = _study(args)
     mech = study.mechanism

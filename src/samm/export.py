@@ -295,8 +295,8 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
     ExportError
         ``design_id`` is not a design of the run, or has no workspace at the final step.
     """
+    from .analysis.evaluation import evaluate
     from .designs import design_space
-    from .evaluation import evaluate
     from .study import study_from_tables
 
     run = FinishedRun(run_dir)

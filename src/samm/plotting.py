@@ -76,7 +76,7 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     Parameters
     ----------
     ev : Evaluation
-        From :func:`samm.evaluation.evaluate`.
+        From :func:`samm.analysis.evaluation.evaluate`.
     path : path-like, optional
         Where to save (PNG, SVG, PDF… from the suffix).
     unit : str
@@ -201,9 +201,9 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
 
 def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNIT,
                  max_aspects: int = 8, cusp=None):
-    """Draw the aspects of one design (:func:`samm.maps.aspects.aspects`): each aspect's cells
+    """Draw the aspects of one design (:func:`samm.analysis.aspects.aspects`): each aspect's cells
     projected on the handle plane (x, y) and on (x, phi), largest first, with the confirmed
-    non-singular assembly-mode change of ``cusp`` (a :class:`samm.maps.cusps.CuspCheck`) when
+    non-singular assembly-mode change of ``cusp`` (a :class:`samm.analysis.cusps.CuspCheck`) when
     one was found. Returns the figure (saved to ``path`` when given)."""
     fig = _figure(11.0, 5.0)
     ax_xy, ax_xp = fig.subplots(1, 2)

@@ -500,7 +500,7 @@ class ExplorerRun:
 
     def evaluation(self, i: int):
         """The design re-mapped at the final step (cached)."""
-        from ..evaluation import evaluate
+        from ..analysis.evaluation import evaluate
 
         return self._evaluations.get(i, lambda: evaluate(
             self.space.mechanism(i), self.study.workspace,

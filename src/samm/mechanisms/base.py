@@ -108,7 +108,7 @@ ACTUATOR_DOMAINS = {"prismatic": ("positive", "signed"), "revolute": ("angle",)}
 # solution_modes()), a characteristic length for the conditioning layer
 # ("characteristic_length": default_characteristic_length()), a test of which actuator values
 # can be assembled ("assembly_check": assembly_possible()) and the cusp check over the actuator
-# range ("cusps": samm.maps.cusps).
+# range ("cusps": samm.analysis.cusps).
 CAPABILITIES = frozenset({"ik", "limits", "fk", "tracking", "jacobian", "statics", "modes",
                           "characteristic_length", "assembly_check", "cusps"})
 

@@ -107,7 +107,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     here meanwhile. A figure whose files an earlier report of this run wrote from the same
     inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
-    from ..evaluation import evaluate
+    from ..analysis.evaluation import evaluate
     from ..study import actuator_bounds
     from . import figures as fg
     from ._data import STAGES, reference_of

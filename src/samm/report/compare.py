@@ -1,9 +1,10 @@
 """The comparison page of ``samm compare --out DIR``: ``compare.html`` and ``compare.csv``.
 
 One self-contained page (no script, no network, no other file): the side-by-side table of a
-:class:`samm.compare.Comparison`, its notes, and one figure per study side by side — det J of
-the study's design at the middle of its orientation range with its largest workspace outlined
-(:func:`samm.report.figures.fixed_phi_figure`), embedded as a base64 PNG.
+:class:`samm.analysis.compare.Comparison`, its notes, and one figure per study side by
+side — the manipulability of the study's design at the middle of its orientation range with
+its largest workspace outlined (:func:`samm.report.figures.fixed_phi_figure`), embedded as a
+base64 PNG.
 """
 
 from __future__ import annotations

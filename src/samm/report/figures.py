@@ -594,7 +594,7 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     Parameters
     ----------
     ev : Evaluation
-        The design re-mapped (:func:`samm.evaluation.evaluate`).
+        The design re-mapped (:func:`samm.analysis.evaluation.evaluate`).
     j : int
         Which workspace of ``ev.workspaces``.
     units : Units, optional

@@ -13,12 +13,12 @@ import time
 
 import numpy as np
 
+from ..analysis.evaluation import evaluate
+from ..analysis.uniqueness import workspace_uniqueness
 from ..errors import NotAvailableError
-from ..evaluation import evaluate
 from ..sweep import CHARACTERISTICS
 from ..workspaces.characteristics import KEPT_NAMES
 from ..workspaces.layers import layer_columns
-from ..workspaces.uniqueness import workspace_uniqueness
 
 __all__ = ["final_characteristics", "uniqueness_stride"]
 

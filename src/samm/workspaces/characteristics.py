@@ -445,7 +445,7 @@ KEPT_CHARACTERISTICS: tuple[Characteristic, ...] = (
         "uniqueness", "float64", DIMENSIONLESS, "", "uniqueness (fraction of unique poses)",
         "unique",
         "The fraction of the workspace's usable poses whose actuator values have no other"
-        " assembly mode in the same workspace (samm.workspaces.uniqueness): 1 for a uniqueness"
+        " assembly mode in the same workspace (samm.analysis.uniqueness): 1 for a uniqueness"
         " domain. Computed for the kept designs, on their final workspaces.",
         in_table=False),
 )

@@ -566,7 +566,7 @@ class Tracker:
 
     uniqueness : Uniqueness, optional
         The uniqueness check of the workspace the tracker runs in
-        (:func:`samm.workspaces.uniqueness.workspace_uniqueness` with ``which=[label]``): the
+        (:func:`samm.analysis.uniqueness.workspace_uniqueness` with ``which=[label]``): the
         tracker then reports whether that workspace is a uniqueness domain
         (:attr:`unique_domain`, :attr:`witnesses`) and warns (:class:`NonUniqueWorkspaceWarning`)
         when it is not.
@@ -583,7 +583,7 @@ class Tracker:
     cannot tell them apart from d: from a pose near p it returns p, from a pose near q it
     returns q, both with ``TRACK_OK`` (no status flags it, since no singularity lies between
     them). It follows the motion by continuity: along a non-singular assembly-mode change (a
-    singularity-free path from p to q, :func:`samm.maps.cusps.cusp_check`) sampled finely
+    singularity-free path from p to q, :func:`samm.analysis.cusps.cusp_check`) sampled finely
     enough it reports ``TRACK_OK`` at every step and ends at q, although the lengths at the
     end equal those at the start. What is lost is the pose after a restart or a missed
     stretch of samples: starting again from p where the device is at q (or a stretch too

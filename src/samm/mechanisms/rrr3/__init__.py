@@ -54,7 +54,7 @@ plate's centre at the base's centre and every leg in one working mode the design
 under a turn of 120 degrees, and ``1/kappa`` of the Jacobian with its rotation part scaled by
 L is ``min(rho, 1/rho)``, ``rho = L / (sqrt(2) d)``, d the distance from P to a distal link's
 line: kappa = 1 at ``L = sqrt(2) d``, the best characteristic length of that pose
-(:func:`samm.maps.dexterity.best_characteristic_length`, ``samm conditioning``).
+(:func:`samm.analysis.dexterity.best_characteristic_length`, ``samm conditioning``).
 
 Design variables ``base_radius``, ``plate_radius``, ``l1``, ``l2`` (the generic ``"grid"``
 design space). The functions below check that they are given an :class:`Rrr3`

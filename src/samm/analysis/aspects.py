@@ -27,8 +27,8 @@ import numpy as np
 from numba import prange
 
 from .._jit import jit
+from ..maps._grid import check_step
 from ..mechanisms import _dispatch as _mech
-from ._grid import check_step
 
 __all__ = ["DEFAULT_PHI_RANGE_DEGREES", "DEFAULT_PHI_STEP_DEGREES", "Aspects", "aspects"]
 

@@ -221,7 +221,7 @@ def workspace_uniqueness(mech, the_map, labels, *, which=None, max_witnesses: in
     Examples
     --------
     >>> from samm.study import load_study
-    >>> from samm.evaluation import evaluate
+    >>> from samm.analysis.evaluation import evaluate
     >>> study = load_study(preset="harris2010")
     >>> ev = evaluate(study.mechanism, study.workspace)
     >>> u = workspace_uniqueness(ev.mechanism, ev.map, ev.labels)

@@ -6,7 +6,7 @@ and ``samm evaluate`` use) with its own ``[workspace]`` settings (orientation ra
 T), at its ``workspace.final_h_step`` or one shared step, with the ``conditioning`` and
 ``dexterity`` layers (method.md §2.9). The characteristic length L of those layers is one
 shared ``length`` when given, otherwise each study's ``workspace.characteristic_length`` and,
-without it, its mechanism's default (:func:`samm.maps.dexterity.default_characteristic_length`;
+without it, its mechanism's default (:func:`samm.analysis.dexterity.default_characteristic_length`;
 the rms distance from the handle to the plate joints, the same for the three planar 3-DOF
 mechanisms on one plate). The studies must share one length unit.
 
@@ -35,12 +35,12 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ._units import tidy_degrees
-from .errors import ConfigError
+from .._units import tidy_degrees
+from ..errors import ConfigError
+from ..study import Study, load_study, preset_names
+from ..workspaces.characteristics import Units
+from .dexterity import default_characteristic_length
 from .evaluation import Evaluation, evaluate
-from .maps.dexterity import default_characteristic_length
-from .study import Study, load_study, preset_names
-from .workspaces.characteristics import Units
 
 __all__ = ["COLUMNS", "ComparedStudy", "Comparison", "compare", "resolve_study"]
 
@@ -205,7 +205,7 @@ def compare(studies: Sequence[Study], *, length: float | None = None,
     ConfigError
         Fewer than two studies (``studies``), studies in different units (``unit``, naming
         each study's), a ``length`` or ``step`` that is not a positive finite number, or a map
-        beyond the memory limit (see :func:`samm.evaluation.evaluate`). Raised before any
+        beyond the memory limit (see :func:`samm.analysis.evaluation.evaluate`). Raised before any
         design is mapped, except the memory limit of a later study.
     """
     studies = tuple(studies)

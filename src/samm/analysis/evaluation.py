@@ -17,11 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from ._units import tidy_degrees
-from .maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
-from .workspaces import Workspaces, characterize, label
-from .workspaces.layers import characterize_layers
-from .workspaces.settings import WorkspaceSettings
+from .._units import tidy_degrees
+from ..maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
+from ..workspaces import Workspaces, characterize, label
+from ..workspaces.layers import characterize_layers
+from ..workspaces.settings import WorkspaceSettings
 
 __all__ = ["Evaluation", "evaluate"]
 

@@ -12,7 +12,7 @@ and the actuator values do not tell them apart even away from the singularities.
    det J); a sample with two modes of the same det J sign, each with ``|det J|`` above the
    aspects' threshold, is a *candidate*;
 2. *confirmation*: both modes of a candidate are located in the aspects of the design
-   (:func:`samm.maps.aspects.aspects`, within the joint limits); when they lie in one aspect, a
+   (:func:`samm.analysis.aspects.aspects`, within the joint limits); when they lie in one aspect, a
    shortest path of grid cells joins them, and the polyline mode -> cells -> mode is checked
    densely (``substeps`` points per segment, angles unwrapped along it): every point within the
    joint limits, det J of the modes' sign and ``|det J|`` above the threshold. A path that
@@ -144,7 +144,7 @@ def cusp_check(mech, *, n_lengths: int = DEFAULT_LENGTHS_PER_LEG, asp: Aspects |
         The design's aspects (computed over the whole circle at ``step``, ``phi_step`` when
         omitted, and only when there is a candidate).
     step, phi_step : float, optional
-        The aspects' grid (see :func:`samm.maps.aspects.aspects`).
+        The aspects' grid (see :func:`samm.analysis.aspects.aspects`).
     substeps : int, default 8
         Points checked per segment of a path.
     max_pairs : int, default 20
