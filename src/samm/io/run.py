@@ -13,7 +13,7 @@ it, holds (see :mod:`samm.io.store` for the files the sweep writes):
 
 :class:`FinishedRun` checks all of that when it opens a directory, and reads the tables only
 when asked, and only the columns asked for. Anything missing or damaged is a
-:class:`~samm.io.store.RunDirectoryError` naming the directory and the file.
+:class:`~samm.io.errors.RunDirectoryError` naming the directory and the file.
 
 Examples
 --------
@@ -21,7 +21,7 @@ Examples
 >>> FinishedRun(tempfile.mkdtemp())  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-samm.io.store.RunDirectoryError: ...: is not a finished samm run (no manifest.json, ...
+samm.io.errors.RunDirectoryError: ...: is not a finished samm run (no manifest.json, ...
 """
 
 from __future__ import annotations
@@ -34,9 +34,11 @@ import numpy as np
 
 from .._units import DEFAULT_UNIT
 from ..errors import ConfigError, SammError
+from .errors import RunDirectoryError
 from .jsonio import loads
 from .layout import MANIFEST, SUMMARY, TABLES, RunLayout
-from .store import RunDirectoryError, _arrow, read_manifest
+from .manifest import read_manifest
+from .parts import _arrow
 from .summary import RunSummary, SummaryError
 
 __all__ = ["SUMMARY", "TABLES", "FinishedRun"]

@@ -35,6 +35,12 @@ lists it, so a process killed at any moment leaves a run that :meth:`RunStore.op
 Leftover temporary files are removed. JSON is strict (:mod:`samm.io.jsonio`: NaN as ``null``).
 A finished run is read with :class:`samm.io.run.FinishedRun`.
 
+The pieces live beside this module: :mod:`.manifest` (the manifest's format, checks and the
+study's hash), :mod:`.lock` (the lock and the leftover temporary files), :mod:`.parts` (the
+Parquet parts: a chunk's table, verification, :meth:`RunStore.finalize`) and :mod:`.errors`
+(:class:`RunDirectoryError`); this module keeps :class:`RunStore` and re-exports their public
+names.
+
 pyarrow (``pip install samm[io]``) is imported only when a Parquet file is read or written.
 
 Examples
@@ -46,26 +52,36 @@ Examples
 from __future__ import annotations
 
 import contextlib
-import errno
 import hashlib
 import json
 import os
 import threading
 from collections.abc import Iterator, Mapping
-from datetime import UTC, datetime
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from ..errors import SammError
 from .atomic import TEMP_NAME as _TMP_RE
-from .atomic import TEMP_NAME_PID as _TMP_PID_RE
 from .atomic import atomic_write as _atomic_write
 from .atomic import atomic_write_bytes
 from .atomic import fsync_dir as _fsync_dir
+from .errors import RunDirectoryError
 from .jsonio import atomic_write_json, jsonable
 from .layout import CANDIDATES, LOCK, MANIFEST, PARTS, part_name
+from .lock import acquire_lock, release_lock
+from .lock import remove_leftovers as _remove_leftovers
+from .manifest import (
+    FORMAT,
+    FORMAT_VERSION,
+    check_manifest,
+    format_version,
+    new_manifest,
+    read_manifest,
+    study_hash,
+)
+from .manifest import changed_keys as _differing_keys
+from .manifest import is_index as _is_index
+from .manifest import utc_now as _now
+from .parts import PartFiles, _arrow, _compression
 
 if TYPE_CHECKING:  # pragma: no cover
     import pyarrow
@@ -82,184 +98,10 @@ __all__ = [
     "study_hash",
 ]
 
-FORMAT_VERSION = 1
-"""The version of the run directory's format this samm writes and reads."""
-FORMAT = f"samm-run/{FORMAT_VERSION}"
-"""The manifest's ``format``: ``samm-run/`` and :data:`FORMAT_VERSION`."""
 _MANIFEST = MANIFEST
 _PARTS = PARTS
 _CANDIDATES = CANDIDATES
 _LOCK = LOCK
-_MANIFEST_KEYS = ("format", "study", "study_hash", "n_designs", "chunk_size", "n_chunks",
-                  "columns", "finished", "created", "updated")
-_PART_KEYS = ("sha256", "bytes", "rows", "design_ids")  # of each entry of the optional "parts"
-
-
-class RunDirectoryError(SammError):
-    """A run directory cannot be created, opened, locked or finished as asked.
-
-    The message names the directory and the problem, and can be shown to a user as it is.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The run directory.
-    reason : str
-        What is wrong, phrased to follow the directory's name.
-    """
-
-    def __init__(self, path: str | os.PathLike[str], reason: str):
-        self.path = Path(path)
-        self.reason = reason
-        super().__init__(f"{self.path}: {reason}")
-
-
-def study_hash(study: Mapping[str, Any]) -> str:
-    """Return the SHA-256 hex digest of the canonical JSON of ``study``.
-
-    The canonical JSON is ``json.dumps(study, sort_keys=True, separators=(",", ":"))``, so the
-    order of keys does not matter, and a tuple hashes as the list with the same items.
-
-    Parameters
-    ----------
-    study : mapping
-        The resolved study, as plain JSON-compatible data.
-
-    Returns
-    -------
-    str
-        64 lowercase hexadecimal digits.
-
-    Examples
-    --------
-    >>> study_hash({"a": 1, "b": [1, 2]}) == study_hash({"b": (1, 2), "a": 1})
-    True
-    """
-    text = json.dumps(study, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def format_version(value: object) -> int | None:
-    """The version number of a manifest's ``format`` (``"samm-run/1"`` -> 1), or None if it
-    is not a samm run's format.
-
-    Examples
-    --------
-    >>> format_version("samm-run/2"), format_version("other/1"), format_version(None)
-    (2, None, None)
-    """
-    prefix = "samm-run/"
-    if not isinstance(value, str) or not value.startswith(prefix):
-        return None
-    number = value[len(prefix):]
-    return int(number) if number.isdigit() and number.isascii() else None
-
-
-def read_manifest(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The checked manifest of the run directory ``path`` (finished or not).
-
-    Raises
-    ------
-    RunDirectoryError
-        ``path`` holds no manifest, or one that does not read, is not strict JSON, is another
-        samm's format (the message names both versions), lacks a key or holds a bad value, or
-        whose study does not match its hash.
-    """
-    from .jsonio import loads
-
-    path = Path(path)
-    try:
-        manifest = loads((path / _MANIFEST).read_bytes())
-    except FileNotFoundError:
-        raise RunDirectoryError(path, f"holds no samm run (no {_MANIFEST})") from None
-    except OSError as exc:
-        raise RunDirectoryError(path, f"{_MANIFEST} does not read: {exc}") from None
-    except ValueError as exc:  # JSONDecodeError, bad UTF-8, NaN
-        raise RunDirectoryError(path, f"{_MANIFEST} is not valid JSON ({exc})") from None
-    RunStore._check_manifest(path, manifest)
-    if study_hash(manifest["study"]) != manifest["study_hash"]:
-        raise RunDirectoryError(path, f"{_MANIFEST}: its study does not match its study_hash")
-    return manifest
-
-
-# --------------------------------------------------------------------------------------------------
-# Helpers
-# --------------------------------------------------------------------------------------------------
-
-
-def _arrow():
-    """Import pyarrow and pyarrow.parquet, or say how to install them."""
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-    except ImportError as exc:  # pragma: no cover - pyarrow is installed for the tests
-        raise SammError("run directories need pyarrow; install it with "
-                        "'pip install samm[io]'") from exc
-    return pa, pq
-
-
-def _compression() -> str:
-    import pyarrow as pa
-
-    return "zstd" if pa.Codec.is_available("zstd") else "snappy"
-
-
-def _now() -> str:
-    return datetime.now(UTC).isoformat(timespec="seconds")
-
-
-def _pid_alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # pragma: no cover - someone else's live process
-        return True
-    except OSError:  # pragma: no cover
-        return True
-    return True
-
-
-def _remove_leftovers(directory: Path, *, keep_live: bool) -> list[Path]:
-    """Remove temporary files (``.*.tmp``) in ``directory``.
-
-    With ``keep_live``, keep those whose name carries the pid of a live process (a writer may be
-    using them); without, keep only this process's own.
-    """
-    removed = []
-    try:
-        entries = list(os.scandir(directory))
-    except FileNotFoundError:
-        return removed
-    for entry in entries:
-        if not _TMP_RE.match(entry.name) or not entry.is_file(follow_symlinks=False):
-            continue
-        m = _TMP_PID_RE.match(entry.name)
-        pid = int(m.group(1)) if m else None
-        if pid is not None and (pid == os.getpid() or (keep_live and _pid_alive(pid))):
-            continue
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(entry.path)
-            removed.append(Path(entry.path))
-    if removed:
-        _fsync_dir(directory)
-    return removed
-
-
-def _canonical(value: Any) -> str:
-    return json.dumps(jsonable(value), sort_keys=True, separators=(",", ":"))
-
-
-def _differing_keys(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
-    keys = list(old) + [k for k in new if k not in old]
-    return [str(k) for k in keys
-            if k not in old or k not in new or _canonical(old[k]) != _canonical(new[k])]
-
-
-def _is_index(value: object) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -267,7 +109,7 @@ def _is_index(value: object) -> bool:
 # --------------------------------------------------------------------------------------------------
 
 
-class RunStore:
+class RunStore(PartFiles):
     """A run directory: the candidate rows of a study's sweep, chunk by chunk.
 
     Make one with :meth:`create` (a new run) or :meth:`open` (resume an existing one), never
@@ -377,22 +219,8 @@ class RunStore:
         path.mkdir(parents=True, exist_ok=True)
         _remove_leftovers(path, keep_live=True)
 
-        n = int(n_designs)
-        size = int(chunk_size)
-        now = _now()
-        manifest = {
-            "format": FORMAT,
-            "study": jsonable(study),
-            "study_hash": digest,
-            "n_designs": n,
-            "chunk_size": size,
-            "n_chunks": -(-n // size),
-            "columns": cols,
-            "finished": [],
-            "created": now,
-            "updated": now,
-            "parts": {},
-        }
+        manifest = new_manifest(study, digest, n_designs=n_designs, chunk_size=chunk_size,
+                                columns=cols)
         text = json.dumps(manifest, indent=2, sort_keys=False, allow_nan=False) + "\n"
         try:
             # The manifest is the one durable step: a kill before it leaves an "empty" directory.
@@ -450,7 +278,7 @@ class RunStore:
             manifest = json.loads(raw)
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise RunDirectoryError(path, f"{_MANIFEST} is not valid JSON ({exc})") from None
-        cls._check_manifest(path, manifest)
+        check_manifest(path, manifest)
 
         if not isinstance(study, Mapping):
             raise TypeError(f"study must be a dict, got {type(study).__name__}")
@@ -484,89 +312,6 @@ class RunStore:
                                "finished": [i for i in manifest["finished"] if i not in bad]}
             store.redone = tuple(bad)
         return store
-
-    # ---------------------------------------------------------------------------- verification
-
-    def _part_problem(self, i: int, data: bytes | None = None) -> str | None:
-        """What is wrong with chunk ``i``'s part file (None: it is the part the manifest
-        recorded). ``data``: the file's bytes, if already read."""
-        path = self.part_path(i)
-        if data is None:
-            try:
-                data = path.read_bytes()
-            except OSError as exc:
-                return f"cannot be read ({exc.strerror or exc})"
-        entry = self._manifest.get("parts", {}).get(str(i))
-        if entry is not None:
-            if (hashlib.sha256(data).hexdigest() != entry["sha256"]
-                    or len(data) != entry["bytes"]):
-                return "does not match its checksum in manifest.json (damaged or replaced)"
-            return None
-        # No checksum (a manifest of an older samm): check the design ids against the chunk's
-        # range, which a part copied over another fails.
-        pa, pq = _arrow()
-        try:
-            table = pq.read_table(pa.BufferReader(data))
-        except (pa.ArrowException, OSError, ValueError) as exc:
-            return f"is not a readable Parquet file ({exc})"
-        return self._ids_problem(i, table)
-
-    def _ids_problem(self, i: int, table: Any) -> str | None:
-        """What is wrong with the design ids (and columns) of chunk ``i``'s table, or None."""
-        if list(table.column_names) != list(self.columns):
-            return "does not have the run's columns"
-        if "design_id" not in self.columns or table.num_rows == 0:
-            return None
-        try:
-            self._check_design_ids(i, table.column("design_id"))
-        except ValueError as exc:
-            return f"holds the wrong designs ({str(exc).removeprefix(f'chunk {i}: ')})"
-        return None
-
-    def _part_error(self, i: int, problem: str) -> RunDirectoryError:
-        return RunDirectoryError(self.path, f"part {self.part_path(i).relative_to(self.path)} of "
-                                            f"chunk {i} {problem}; resume the run (--resume) "
-                                            "to compute that chunk again")
-
-    @staticmethod
-    def _check_manifest(path: Path, m: Any) -> None:
-        def bad(reason: str) -> RunDirectoryError:
-            return RunDirectoryError(path, f"{_MANIFEST} {reason}")
-
-        if not isinstance(m, dict):
-            raise bad("is not a JSON object")
-        version = format_version(m.get("format"))
-        if version is None:
-            raise bad(f"has format {m.get('format')!r}, not a samm run's; this samm reads"
-                      f" {FORMAT!r}")
-        if version != FORMAT_VERSION:
-            newer = ("was written by a newer samm; upgrade samm to read it"
-                     if version > FORMAT_VERSION else "was written by an older samm")
-            raise bad(f"has format {m.get('format')!r} ({newer}); this samm reads {FORMAT!r}")
-        absent = [k for k in _MANIFEST_KEYS if k not in m]
-        if absent:
-            raise bad(f"lacks {', '.join(absent)}")
-        n, size, n_chunks = m["n_designs"], m["chunk_size"], m["n_chunks"]
-        if not (_is_index(n) and _is_index(size) and _is_index(n_chunks)) or n < 0 or size < 1:
-            raise bad("has invalid n_designs / chunk_size / n_chunks")
-        if n_chunks != -(-n // size):
-            raise bad(f"has n_chunks = {n_chunks}, but {n} designs in chunks of {size} make "
-                      f"{-(-n // size)}")
-        if not isinstance(m["study"], dict) or not isinstance(m["study_hash"], str):
-            raise bad("has an invalid study or study_hash")
-        cols = m["columns"]
-        if not isinstance(cols, list) or not cols or not all(isinstance(c, str) for c in cols):
-            raise bad("has invalid columns")
-        fin = m["finished"]
-        if (not isinstance(fin, list) or not all(_is_index(i) and 0 <= i < n_chunks for i in fin)
-                or fin != sorted(set(fin))):
-            raise bad("has an invalid list of finished chunks")
-        parts = m.get("parts", {})  # absent in the manifests of an older samm
-        if not isinstance(parts, dict) or not all(
-                isinstance(e, dict) and set(e) == set(_PART_KEYS)
-                and isinstance(e["sha256"], str) and _is_index(e["bytes"])
-                and _is_index(e["rows"]) for e in parts.values()):
-            raise bad("has an invalid table of parts")
 
     # ---------------------------------------------------------------------------- properties
 
@@ -662,25 +407,8 @@ class RunStore:
         RunDirectoryError
             Another process (or another ``lock()`` in this one) holds the lock.
         """
-        import fcntl
-
-        lock_path = self.path / _LOCK
-        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = acquire_lock(self.path)
         try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as exc:
-                if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
-                    raise
-                holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
-                if holder == str(os.getpid()):
-                    raise RunDirectoryError(self.path, "is already locked by this process "
-                                                       f"(pid {holder})") from None
-                raise RunDirectoryError(
-                    self.path, f"is in use by another samm process (pid {holder or 'unknown'}); "
-                               "wait for it to finish or stop it, then --resume") from None
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
             self._lock_fd = fd
             _remove_leftovers(self.path, keep_live=False)
             _remove_leftovers(self.path / _PARTS, keep_live=False)
@@ -695,64 +423,11 @@ class RunStore:
                 yield self
             finally:
                 self._lock_fd = None
-                with contextlib.suppress(OSError):
-                    os.ftruncate(fd, 0)
-                fcntl.flock(fd, fcntl.LOCK_UN)
+                release_lock(fd)
         finally:
             os.close(fd)
 
     # ---------------------------------------------------------------------------- writing
-
-    def _to_table(self, i: int, data: Any) -> pyarrow.Table:
-        pa, _ = _arrow()
-        expected = list(self.columns)
-        if isinstance(data, pa.Table):
-            names = list(data.column_names)
-        elif isinstance(data, Mapping):
-            names = list(data)
-        else:
-            raise TypeError(f"chunk {i}: table must be a dict of 1-D arrays or a pyarrow.Table, "
-                            f"got {type(data).__name__}")
-        if names != expected:
-            extra = [c for c in names if c not in expected]
-            lacking = [c for c in expected if c not in names]
-            detail = []
-            if lacking:
-                detail.append(f"missing {', '.join(lacking)}")
-            if extra:
-                detail.append(f"unexpected {', '.join(map(str, extra))}")
-            if not detail:
-                detail.append("wrong order")
-            raise ValueError(f"chunk {i}: columns {names} do not match the run's columns "
-                             f"{expected} ({'; '.join(detail)}) in {self.path}")
-        if isinstance(data, Mapping):
-            arrays = {}
-            for name in expected:
-                a = np.asarray(data[name])
-                if a.ndim != 1:
-                    raise ValueError(f"chunk {i}: column {name!r} has shape {a.shape}; each "
-                                     "column must be 1-D")
-                arrays[name] = a
-            lengths = {name: len(a) for name, a in arrays.items()}
-            if len(set(lengths.values())) > 1:
-                raise ValueError(f"chunk {i}: columns have different lengths {lengths}")
-            table = pa.table({name: pa.array(a) for name, a in arrays.items()})
-        else:
-            table = data
-        if "design_id" in expected and table.num_rows:
-            self._check_design_ids(i, table.column("design_id"))
-        return table
-
-    def _check_design_ids(self, i: int, column: Any) -> None:
-        start, stop = self.chunk_range(i)
-        if column.null_count:
-            raise ValueError(f"chunk {i}: design_id has missing values")
-        ids = np.asarray(column.to_numpy())
-        if ids.min() < start or ids.max() >= stop:
-            raise ValueError(f"chunk {i}: design_id must lie in [{start}, {stop}), got values "
-                             f"from {ids.min()} to {ids.max()}")
-        if np.any(np.diff(ids) < 0):
-            raise ValueError(f"chunk {i}: rows must be sorted by design_id")
 
     def write_chunk(self, i: int, table: Mapping[str, Any] | pyarrow.Table) -> None:
         """Write chunk ``i``'s rows, then record the chunk as finished.
@@ -829,125 +504,6 @@ class RunStore:
         return atomic_write_json(self.path / name, data)
 
     # ---------------------------------------------------------------------------- finishing
-
-    def finalize(self, metadata: Mapping[str, str] | None = None) -> Path:
-        """Concatenate all parts, in chunk order, into ``DIR/candidates.parquet``.
-
-        Parts are streamed one at a time, so memory stays bounded by the largest part. The
-        table's schema is that of the first part with rows (columns of zero-row parts are cast to
-        it); the file is written atomically. Calling it again rewrites the same table.
-
-        Parameters
-        ----------
-        metadata : mapping of str to str, optional
-            Key-value metadata of the table's schema (e.g. the study's unit).
-
-        Returns
-        -------
-        pathlib.Path
-            The path of ``candidates.parquet``.
-
-        Raises
-        ------
-        RunDirectoryError
-            Some chunks are not finished, or parts have incompatible column types.
-        """
-        pa, pq = _arrow()
-        with self._mutex:
-            pending = self.pending()
-            if pending:
-                first = ", ".join(map(str, pending[:5])) + (", …" if len(pending) > 5 else "")
-                raise RunDirectoryError(self.path, f"{len(pending)} of {self.n_chunks} chunks "
-                                                   f"are not finished ({first}); resume the "
-                                                   "run before finalizing")
-            paths = [self.part_path(i) for i in range(self.n_chunks)]
-            schema = None
-            for i in range(self.n_chunks):
-                meta = self._verified_part(i, metadata_only=True)
-                if schema is None or meta.num_rows > 0:
-                    schema = meta.schema.to_arrow_schema().remove_metadata()
-                if meta.num_rows > 0:
-                    break
-            if schema is None:  # no chunk at all
-                schema = pa.schema([(c, pa.null()) for c in self.columns])
-            if metadata:
-                schema = schema.with_metadata(dict(metadata))
-
-            def write(f: IO[bytes]) -> None:
-                with pq.ParquetWriter(f, schema, compression=_compression()) as writer:
-                    for i in range(len(paths)):
-                        part = self._verified_part(i)
-                        if part.num_rows == 0:
-                            continue
-                        if not part.schema.equals(schema, check_metadata=False):
-                            try:
-                                part = part.cast(schema)
-                            except (pa.ArrowInvalid, pa.ArrowNotImplementedError,
-                                    ValueError) as exc:
-                                raise RunDirectoryError(
-                                    self.path, f"chunk {i}'s columns ({part.schema.types}) do "
-                                               f"not fit those of the run ({schema.types}): "
-                                               f"{exc}") from None
-                        writer.write_table(part)
-                        del part
-
-            _atomic_write(self.candidates_path, write)
-            return self.candidates_path
-
-    def _verified_part(self, i: int, *, metadata_only: bool = False) -> Any:
-        """Chunk ``i``'s part, checked against the manifest: its table (or only its Parquet
-        metadata); a RunDirectoryError naming the part if it does not match."""
-        pa, pq = _arrow()
-        path = self.part_path(i)
-        try:
-            data = path.read_bytes()
-        except OSError as exc:
-            raise self._part_error(i, f"cannot be read ({exc.strerror or exc})") from None
-        problem = self._part_problem(i, data)
-        if problem is not None:
-            raise self._part_error(i, problem)
-        try:
-            if metadata_only:
-                return pq.read_metadata(pa.BufferReader(data))
-            table = pq.read_table(pa.BufferReader(data))
-        except (pa.ArrowException, OSError, ValueError) as exc:
-            raise self._part_error(i, f"is not a readable Parquet file ({exc})") from None
-        entry = self._manifest.get("parts", {}).get(str(i))
-        problem = self._ids_problem(i, table)
-        if problem is None and entry is not None and table.num_rows != entry["rows"]:
-            problem = f"has {table.num_rows} rows, the manifest records {entry['rows']}"
-        if problem is not None:
-            raise self._part_error(i, problem)
-        return table
-
-    def read_chunk(self, i: int) -> dict[str, np.ndarray]:
-        """The rows of finished chunk ``i``, verified against the manifest, as columns.
-
-        Raises
-        ------
-        RunDirectoryError
-            The chunk is not finished, or its part does not match the manifest.
-        """
-        i = self._check_index(i)
-        if i not in self._manifest["finished"]:
-            raise RunDirectoryError(self.path, f"chunk {i} is not finished")
-        table = self._verified_part(i)
-        return {name: table.column(name).to_numpy() for name in table.column_names}
-
-    def read_candidates(self) -> pyarrow.Table:
-        """Read ``DIR/candidates.parquet`` (written by :meth:`finalize`).
-
-        Raises
-        ------
-        RunDirectoryError
-            The run has not been finalized.
-        """
-        _, pq = _arrow()
-        path = self.candidates_path
-        if not path.is_file():
-            raise RunDirectoryError(self.path, f"has no {_CANDIDATES}; finish the run and call "
-                                               "finalize() first")
-        return pq.read_table(path)
 
 
 _PRIVATE = object()
