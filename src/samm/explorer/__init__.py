@@ -17,6 +17,13 @@ registry (:mod:`samm.workspaces.characteristics`) through ``/api/run``.
 
 FastAPI and uvicorn (``pip install samm[explore]``) are imported only by :func:`create_app` and
 :func:`serve`; the run-reading and selection parts (:class:`ExplorerRun`) need neither.
+
+- :mod:`.server`: the FastAPI app and its routes, and serving it (:func:`serve`);
+- :mod:`.state`: :class:`ExplorerRun`, the run read once and the answers computed on it;
+- :mod:`.request`: a ``/api/select`` body validated into selection settings;
+- :mod:`.exports`: a design's downloads (its study file, its engineering export as a zip);
+- :mod:`.guard`: what the server accepts and how it answers (:class:`ClientError`, the body
+  limit, the allowed Host names, the security headers).
 """
 
 from __future__ import annotations
