@@ -22,7 +22,7 @@ from samm.cli import main
 from samm.config import load_study, study_from_tables
 from samm.designs import design_space
 from samm.evaluation import evaluate
-from samm.export import ExportError, design_sheet, drawing_views, export_design, write_dxf
+from samm.exports import ExportError, design_sheet, drawing_views, export_design, write_dxf
 from samm.io.run import FinishedRun
 from samm.pipeline import run_study
 

@@ -40,7 +40,7 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
     ("selection",),                                         # L6
     ("study", "config"),                                    # L7
     ("evaluation", "pipeline", "compare"),                  # L8
-    ("plotting", "report", "export", "explorer", "cli", ROOT, "__main__"),  # L9
+    ("plotting", "report", "exports", "explorer", "cli", ROOT, "__main__"),  # L9
 )
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 

@@ -247,7 +247,7 @@ def test_the_rpr3_figures_still_name_phi(ev):
 
 
 def test_the_five_bar_export_sheet_says_nothing_of_phi(tmp_path):
-    from samm.export import export_design
+    from samm.exports import export_design
     from samm.pipeline import run_study
 
     study = load_study(preset="haply-2diy", overrides=[

@@ -341,7 +341,7 @@ def _add_export_parser(sub) -> None:
 def _run_export(args) -> int:
     from pathlib import Path
 
-    from .export import ExportError, export_design, require_ezdxf
+    from .exports import ExportError, export_design, require_ezdxf
     from .io.store import RunDirectoryError
 
     run_dir = Path(args.run_dir)

@@ -5,7 +5,7 @@ weights; the server recomputes the post-threshold, Pareto and reduced sets and t
 :mod:`samm.selection` (the same chain as ``samm optimize``) on the run's candidate table, and
 renders each design's map with :func:`samm.plotting.plot_evaluation`. A chosen design can be
 exported as a study file that ``samm evaluate`` and ``samm fk`` read (carrying the selection
-as tuned in the page) or as its engineering drawing (:mod:`samm.export`), the ranked reduced
+as tuned in the page) or as its engineering drawing (:mod:`samm.exports`), the ranked reduced
 set as CSV.
 
 The page (``static/``: plain JS drawing SVG, nothing fetched from elsewhere) plots any two

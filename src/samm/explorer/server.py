@@ -575,13 +575,13 @@ class ExplorerRun:
         return f"{safe_name(self.study.name)}-design-{i}.toml"
 
     def export_zip(self, i: int) -> bytes:
-        """Design ``i``'s engineering export (:func:`samm.export.export_files`: the design
+        """Design ``i``'s engineering export (:func:`samm.exports.export_files`: the design
         sheet as JSON and CSV, the drawing as SVG and, with ezdxf installed, DXF) as one zip,
         built in memory: the browser saves it where the user says."""
         import importlib.util
         import zipfile
 
-        from ..export import ExportError, export_files
+        from ..exports import ExportError, export_files
 
         try:
             _, files = export_files(self.path, i,
