@@ -26,9 +26,10 @@ from samm.config import actuator_bounds, load_study
 from samm.evaluation import evaluate
 from samm.optimizers.runs import run_design_space
 from samm.pipeline import run_study
+from samm.plotting import design_figure, force_figure
 from samm.report import _matching_workspace, load_run, write_report
 from samm.report._render import save_figure_files
-from samm.report.figures import design_figure, force_figure, style
+from samm.report.figures import style
 
 FORCE = ['workspace.layers=["force"]', "actuators.limit=5"]
 TARGET_RATIO = 1.0

@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from samm.report.figures import surface_faces
+from samm.plotting import surface_faces
 
 
 def test_surface_faces_are_the_cells_with_three_or_four_corners():
@@ -46,7 +46,8 @@ def test_the_design_figure_surface_has_regular_faces():
     from samm.config import load_study
     from samm.designs import design_space
     from samm.evaluation import evaluate
-    from samm.report.figures import design_figure, style
+    from samm.plotting import design_figure
+    from samm.report.figures import style
     from samm.workspaces.characteristics import Units
 
     study = load_study(preset="haply-2diy")

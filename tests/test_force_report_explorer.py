@@ -20,13 +20,8 @@ from samm.mechanisms import statics
 
 pytest.importorskip("matplotlib")
 
-from samm.report.figures import (
-    force_figure,
-    force_point,
-    force_polygon_at,
-    inscribed_radius,
-    style,
-)
+from samm.plotting import force_figure, force_point, force_polygon_at, inscribed_radius
+from samm.report.figures import style
 
 # unequal, asymmetric limits: the polygon is not centrally symmetric
 LIMIT = [[-3.0, 5.0], [-4.0, 4.0], [-6.0, 2.0]]

@@ -14,13 +14,8 @@ from samm.evaluation import evaluate
 
 pytest.importorskip("matplotlib")
 
-from samm.report.figures import (
-    cell_outline,
-    design_figure,
-    fixed_phi_figure,
-    place_labels,
-    style,
-)
+from samm.plotting import cell_outline, design_figure, fixed_phi_figure
+from samm.report.figures import place_labels, style
 
 
 @pytest.fixture(scope="module")
@@ -173,7 +168,7 @@ def test_the_fixed_phi_legend_hides_no_base_joint():
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from samm.designs import design_space
-    from samm.plotting import _any_pose
+    from samm.plotting.device import _any_pose
 
     mech = design_space(load_study()).mechanism(4061)
     bases = mech.drawing(_any_pose(mech)).bases
@@ -221,7 +216,7 @@ def _five_bar():
 
 
 def test_the_five_bar_figures_say_nothing_of_phi():
-    from samm.report.figures import force_figure
+    from samm.plotting import force_figure
     from samm.workspaces.characteristics import Units
 
     ev5, _ = _five_bar()

@@ -205,6 +205,8 @@ def test_a_report_into_a_read_only_run_is_one_line(run_dir, tmp_path, capsys):
 
 @pytest.mark.slow
 def test_a_second_report_reuses_the_figures_it_would_draw_the_same(copy, monkeypatch):
+    from samm.plotting import design as plot_design
+    from samm.plotting import maps as plot_maps
     from samm.report import figures as fg
 
     write_report(copy, workers=0)
@@ -218,9 +220,10 @@ def test_a_second_report_reuses_the_figures_it_would_draw_the_same(copy, monkeyp
         raise AssertionError("drawn again")
 
     with monkeypatch.context() as m:  # the same run, the same code: nothing is drawn
-        for name in ("counts_figure", "pareto_figure", "ranking_figure", "fixed_phi_figure",
-                     "design_figure"):
-            m.setattr(fg, name, boom)
+        for module, name in ((fg, "counts_figure"), (fg, "pareto_figure"),
+                             (fg, "ranking_figure"), (plot_maps, "fixed_phi_figure"),
+                             (plot_design, "design_figure")):
+            m.setattr(module, name, boom)
         page = write_report(copy, workers=0).read_text("utf-8")
     assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns)
             for p in figures.glob("*.*g")} == first

@@ -12,8 +12,9 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
+from samm.plotting import cell_outline, merged_outline
 from samm.report._twin import TwinRenderer, render_png_svg
-from samm.report.figures import cell_outline, merged_outline, style
+from samm.report.figures import style
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -192,7 +193,7 @@ def test_a_design_drawn_on_a_used_canvas_is_the_one_drawn_on_a_new_figure():
     from samm.config import load_study
     from samm.designs import design_space
     from samm.evaluation import evaluate
-    from samm.report.figures import DesignCanvas, design_figure
+    from samm.plotting import DesignCanvas, design_figure
 
     study = load_study(overrides=["workspace.h_step=0.8"])
     space = design_space(study)

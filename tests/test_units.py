@@ -285,7 +285,7 @@ def test_the_figures_of_the_mm_study_are_labelled_in_mm(inch_and_mm):
     from samm.designs import design_space
     from samm.evaluation import evaluate
     from samm.maps import fixed_phi_map
-    from samm.plotting import plot_evaluation, plot_fixed_phi_map
+    from samm.plotting import design_figure, fixed_phi_figure, plot_evaluation, plot_fixed_phi_map
     from samm.report import figures as fg
 
     _, mm, _, _ = inch_and_mm
@@ -299,8 +299,8 @@ def test_the_figures_of_the_mm_study_are_labelled_in_mm(inch_and_mm):
     def figures(units):
         return [
             fg.pareto_figure(run.candidates, run.pareto, run.smart, run.objectives, units=units),
-            fg.design_figure(ev, 0, units=units),
-            fg.fixed_phi_figure(mech, 0.5, study.workspace.final_h_step, unit=units.length),
+            design_figure(ev, 0, units=units),
+            fixed_phi_figure(mech, 0.5, study.workspace.final_h_step, unit=units.length),
             plot_evaluation(ev, unit=units.length),
             plot_fixed_phi_map(fmap, mech, unit=units.length),
         ]

@@ -108,6 +108,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
     from ..evaluation import evaluate
+    from ..plotting.maps import fixed_phi_figure
     from ..study import actuator_bounds
     from . import figures as fg
     from ._data import STAGES, reference_of
@@ -193,7 +194,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
             row = {k: smart[k][top] for k in smart}
             j = _matching_workspace(cache[d].workspaces, row) if d in cache else None
             save("fixed-phi", f"fixed-phi-{d}", f"fixed-phi map of design {d}",
-                 fg.fixed_phi_figure, space.mechanism(d), phi, ws.final_h_step, unit=unit,
+                 fixed_phi_figure, space.mechanism(d), phi, ws.final_h_step, unit=unit,
                  title=f"Design {d} (rank {int(smart['rank'][top])})",
                  workspace=None if j is None else (cache[d], j))
     runner.finish()

@@ -6,22 +6,12 @@ import math
 
 import numpy as np
 
+from ..plotting._common import OKABE_ITO  # Okabe & Ito's colour-blind-safe palette
+
 __all__ = ["FORCE_POINT", "OKABE_ITO", "fmt", "fmt_int"]
 
 # The characteristics' labels and units are the registry's (samm.workspaces.characteristics:
 # Units.label, Units.of), for the run's unit.
-
-# Okabe & Ito's colour-blind-safe palette.
-OKABE_ITO = {
-    "black": "#000000",
-    "orange": "#E69F00",
-    "sky": "#56B4E9",
-    "green": "#009E73",
-    "yellow": "#F0E442",
-    "blue": "#0072B2",
-    "vermillion": "#D55E00",
-    "purple": "#CC79A7",
-}
 
 
 def fmt(value, digits: int = 4) -> str:
@@ -59,4 +49,4 @@ def fmt_int(value) -> str:
 FORCE_POINT = ("the workspace's location of largest |det J| (mean over the φ range; marked +),"
                " at mid orientation range")
 """Where the report draws a design's force polygon, in words (for captions): see
-:func:`samm.report.figures.force_point`."""
+:func:`samm.plotting.force_point`."""

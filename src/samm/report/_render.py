@@ -13,7 +13,7 @@ forked worker runs no Numba kernel (it only draws), so the caller's Numba thread
 matter to it. While the workers draw from the front of the list (each handed one task at a
 time, so that none waits in the pool's queue), this process draws its own figures and then the
 tasks no worker has been handed, from the back; it draws its design figures on one
-:class:`~samm.report.figures.DesignCanvas`, as each worker does. A worker that crashes
+:class:`~samm.plotting.DesignCanvas`, as each worker does. A worker that crashes
 breaks the pool; the figures it did not draw are then drawn here, so workers only ever make the
 report faster.
 """
@@ -69,7 +69,7 @@ def _save_twice(fig) -> tuple[bytes, bytes]:
 
 @dataclass(frozen=True)
 class DesignTask:
-    """One design figure to draw: :func:`samm.report.figures.design_figure` arguments."""
+    """One design figure to draw: :func:`samm.plotting.design_figure` arguments."""
 
     key: str
     name: str
@@ -83,7 +83,9 @@ class DesignTask:
     force_limit: object = None
 
     def draw(self, folder: Path) -> None:
-        from .figures import design_figure, force_figure, style
+        from ..plotting.design import design_figure
+        from ..plotting.force import force_figure
+        from .figures import style
 
         with style():
             fig = design_figure(self.ev, self.j, units=self.units, title=self.title,
@@ -99,10 +101,10 @@ _CANVAS: list = []  # this process's DesignCanvas: the design figures draw on it
 
 
 def _canvas():
-    """This process's :class:`~samm.report.figures.DesignCanvas` (made at its first use, in
+    """This process's :class:`~samm.plotting.DesignCanvas` (made at its first use, in
     the report's style; a forked worker that inherits one has its own copy)."""
     if not _CANVAS:
-        from .figures import DesignCanvas
+        from ..plotting.design import DesignCanvas
 
         _CANVAS.append(DesignCanvas())
     return _CANVAS[0]

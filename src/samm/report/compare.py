@@ -3,7 +3,7 @@
 One self-contained page (no script, no network, no other file): the side-by-side table of a
 :class:`samm.compare.Comparison`, its notes, and one figure per study side by side — det J of
 the study's design at the middle of its orientation range with its largest workspace outlined
-(:func:`samm.report.figures.fixed_phi_figure`), embedded as a base64 PNG.
+(:func:`samm.plotting.fixed_phi_figure`), embedded as a base64 PNG.
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ def _num(value, digits: int = 4) -> str:
 def comparison_figures(cmp) -> list[bytes]:
     """One PNG per study: det J of its design at the middle of its orientation range, its
     largest workspace (if any) outlined."""
-    from .figures import fixed_phi_figure, style
+    from ..plotting.maps import fixed_phi_figure
+    from .figures import style
 
     out = []
     for s in cmp.studies:

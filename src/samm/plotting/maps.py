@@ -1,52 +1,139 @@
-"""Figures of one design: its phi-range map with workspaces and device, and fixed-phi maps.
+"""Map and workspace figures of one design, and the outline geometry they draw.
 
-matplotlib is imported here only (never by ``import samm``); figures are built with
-:class:`matplotlib.figure.Figure`, so no GUI backend is touched. Colour maps are colour-blind
-safe (cividis for magnitudes, RdBu for signed values).
+- :func:`plot_evaluation` -- the phi-range map, workspaces outlined, the device in the largest;
+- :func:`plot_fixed_phi_map` -- a fixed-phi map as the thesis's Figures 2-5/2-7 (or an extra
+  layer of it);
+- :func:`fixed_phi_figure` -- the report's fixed-phi map of one design, its chosen workspace
+  outlined;
+- :func:`plot_aspects` -- a design's aspects projected on (x, y) and (x, phi);
+- :func:`cell_outline`, :func:`merged_outline` -- the boundary segments of masked grid cells.
 """
 
 from __future__ import annotations
 
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
-from ._units import DEFAULT_UNIT, force_unit, power_unit
-from .io.atomic import atomic_write
-from .maps.layers import ALL_LAYERS as LAYERS
+from .._units import force_unit, power_unit
+from ..maps.layers import ALL_LAYERS as LAYERS
+from ._common import _UNIT, OKABE_ITO, _figure, _free_corner, save_figure
+from .device import _any_pose, draw_device
 
-__all__ = ["draw_device", "plot_aspects", "plot_evaluation", "plot_fixed_phi_map", "save_figure"]
+__all__ = ["cell_outline", "fixed_phi_figure", "merged_outline", "plot_aspects",
+           "plot_evaluation", "plot_fixed_phi_map"]
 
-_UNIT = DEFAULT_UNIT  # the thesis's inches; the command line and the explorer pass the study's
-
-
-def _figure(width=6.4, height=5.6):
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=(width, height), layout="constrained")
+C = OKABE_ITO
 
 
-def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
-    """Save ``fig`` atomically (a temporary file renamed into place); format from the suffix."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fmt = path.suffix[1:].lower() or None
-    return atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
+def _cells(fmap, mask):
+    """Physical coordinates of the masked cells' centres."""
+    iy, ix = np.nonzero(mask)
+    return np.column_stack([fmap.xs[ix], fmap.ys[iy]])
 
 
-def draw_device(ax, drawing, *, color="black") -> None:
-    """Draw bases (triangles), links, the moving body and the handle on ``ax``."""
-    for link in drawing.links:
-        ax.plot(link[:, 0], link[:, 1], "-", color=color, lw=2.0, solid_capstyle="round")
-    if len(drawing.body):
-        body = np.vstack([drawing.body, drawing.body[:1]])
-        ax.fill(body[:, 0], body[:, 1], facecolor="#dddddd", edgecolor=color, lw=1.5, alpha=0.9)
-        ax.plot(drawing.body[:, 0], drawing.body[:, 1], "o", color=color, ms=4)
-    ax.plot(drawing.bases[:, 0], drawing.bases[:, 1], "^", color=color, ms=9,
-            markerfacecolor="white", markeredgewidth=1.5, label="base joints")
-    ax.plot(*drawing.handle, "*", color="#e69f00", ms=13, markeredgecolor=color, label="handle")
+def _box(mask, pad: int = 1):
+    iy, ix = np.nonzero(mask)
+    ny, nx = mask.shape
+    return (slice(max(iy.min() - pad, 0), min(iy.max() + pad + 1, ny)),
+            slice(max(ix.min() - pad, 0), min(ix.max() + pad + 1, nx)))
+
+
+def cell_outline(mask, xs, ys, step: float):
+    """Segments of the boundary of the masked cells (squares of side ``step`` on the grid).
+
+    Returns
+    -------
+    ndarray of shape (k, 2, 2)
+        Segments ``[[x0, y0], [x1, y1]]``, for a :class:`matplotlib.collections.LineCollection`.
+    """
+    m = np.pad(np.asarray(mask, dtype=bool), 1)
+    h = step / 2
+    x_edges = np.concatenate([[xs[0] - step], xs, [xs[-1] + step]])
+    y_edges = np.concatenate([[ys[0] - step], ys, [ys[-1] + step]])
+    iy, ix = np.nonzero(m[:, 1:] != m[:, :-1])  # between columns ix and ix + 1
+    x = x_edges[ix] + h
+    y = y_edges[iy]
+    vertical = np.stack([np.column_stack([x, y - h]), np.column_stack([x, y + h])], axis=1)
+    iy, ix = np.nonzero(m[1:, :] != m[:-1, :])  # between rows iy and iy + 1
+    x = x_edges[ix]
+    y = y_edges[iy] + h
+    horizontal = np.stack([np.column_stack([x - h, y]), np.column_stack([x + h, y])], axis=1)
+    return np.concatenate([vertical, horizontal])
+
+
+def _cells_patch(fmap, mask, **kw):
+    """One patch covering the masked cells (a square of side ``step`` per point)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    h = fmap.step / 2
+    c = _cells(fmap, mask)
+    corners = np.array([[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]])
+    verts = (c[:, None, :] + corners[None, :, :]).reshape(-1, 2)
+    codes = np.tile([MplPath.MOVETO, MplPath.LINETO, MplPath.LINETO, MplPath.LINETO,
+                     MplPath.CLOSEPOLY], len(c)).astype(MplPath.code_type)
+    return PathPatch(MplPath(verts, codes), **kw)
+
+
+def _runs(major, minor):
+    """Runs of consecutive ``minor`` indices at one ``major`` index, from pairs sorted by
+    (major, minor): (major, first minor, last minor) of each run."""
+    if not len(major):
+        return major, minor, minor
+    brk = np.flatnonzero((np.diff(major) != 0) | (np.diff(minor) != 1)) + 1
+    first = np.concatenate([[0], brk])
+    last = np.concatenate([brk - 1, [len(major) - 1]])
+    return major[first], minor[first], minor[last]
+
+
+def merged_outline(mask, xs, ys, step: float):
+    """The segments of :func:`cell_outline`, each straight run of them joined into one.
+
+    The same lines, far fewer of them: a workspace's outline is a few dozen segments rather
+    than hundreds, cheap to draw and to write as SVG.
+
+    Returns
+    -------
+    ndarray of shape (k, 2, 2)
+    """
+    m = np.pad(np.asarray(mask, dtype=bool), 1)
+    h = step / 2
+    x_edges = np.concatenate([[xs[0] - step], xs, [xs[-1] + step]])
+    y_edges = np.concatenate([[ys[0] - step], ys, [ys[-1] + step]])
+    ix, iy = np.nonzero((m[:, 1:] != m[:, :-1]).T)  # by column, then row
+    ix, iy0, iy1 = _runs(ix, iy)
+    x = x_edges[ix] + h
+    vertical = np.stack([np.column_stack([x, y_edges[iy0] - h]),
+                         np.column_stack([x, y_edges[iy1] + h])], axis=1)
+    iy, ix = np.nonzero(m[1:, :] != m[:-1, :])  # by row, then column
+    iy, ix0, ix1 = _runs(iy, ix)
+    y = y_edges[iy] + h
+    horizontal = np.stack([np.column_stack([x_edges[ix0] - h, y]),
+                           np.column_stack([x_edges[ix1] + h, y])], axis=1)
+    return np.concatenate([vertical, horizontal])
+
+
+def _outline(ax, mask, xs, ys, step, *, merged: bool = True, colors="black", linewidths=1.0,
+             zorder: float = 2) -> None:
+    """Outline the masked cells: one path of :func:`merged_outline`'s segments (added without
+    updating the data limits, which the caller sets), or, ``merged=False``, a
+    :class:`~matplotlib.collections.LineCollection` of :func:`cell_outline`'s."""
+    if not merged:
+        from matplotlib.collections import LineCollection
+
+        ax.add_collection(LineCollection(cell_outline(mask, xs, ys, step),
+                                         capstyle="projecting", colors=colors,
+                                         linewidths=linewidths, zorder=zorder))
+        return
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    seg = merged_outline(mask, xs, ys, step)
+    codes = np.tile([MplPath.MOVETO, MplPath.LINETO], len(seg)).astype(MplPath.code_type)
+    ax.add_artist(PathPatch(MplPath(seg.reshape(-1, 2), codes), fill=False, edgecolor=colors,
+                            linewidth=linewidths, capstyle="projecting", zorder=zorder))
 
 
 def _zoom(ax, fmap, mask, extra_points, *, margin=0.08):
@@ -120,11 +207,6 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     if path is not None:
         save_figure(fig, path)
     return fig
-
-
-def _any_pose(mech):
-    cx, cy = mech.grid_center()
-    return np.array([cx + 0.25 * mech.grid_half_width(), cy + 0.25 * mech.grid_half_width(), 0.0])
 
 
 def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
@@ -238,4 +320,43 @@ def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNI
     ax_xp.set_title("projected on (x, φ)")
     if path is not None:
         save_figure(fig, path)
+    return fig
+
+
+def fixed_phi_figure(mech, phi: float, step: float, *, unit: str = "in", title: str = "",
+                     workspace=None):
+    """det J of ``mech`` at plate angle ``phi`` (radians) over its handle grid at ``step``.
+
+    Drawn by :func:`plot_fixed_phi_map` (the style of ``samm map``). With
+    ``workspace = (ev, j)`` (the design's evaluation and the index of its chosen workspace)
+    that workspace, usable over the whole orientation range, is outlined.
+    """
+    from ..maps import fixed_phi_map
+
+    fmap = fixed_phi_map(mech, phi, step=step)
+    fig = plot_fixed_phi_map(fmap, mech, unit=unit)
+    ax = fig.axes[0]
+    old = ax.get_legend()
+    handles = list(old.legend_handles)
+    labels = [t.get_text() for t in old.get_texts()]
+    old.remove()
+    if workspace is not None:
+        from matplotlib.lines import Line2D
+
+        ev, j = workspace
+        mask = ev.labels == ev.workspaces.label[j]
+        _outline(ax, mask, ev.map.xs, ev.map.ys, ev.map.step, colors=C["orange"],
+                 linewidths=1.8, zorder=5, merged=False)
+        chosen = "chosen workspace" + (" (whole φ range)" if mech.has_orientation else "")
+        handles.append(Line2D([], [], color=C["orange"], lw=1.8, label=chosen))
+        labels.append(chosen)
+    # the legend in the corner that hides no base joint (each weighs as 50 cells) and least
+    # of the map (plot_fixed_phi_map puts it upper right, where a base joint can be)
+    bases = mech.drawing(_any_pose(mech)).bases
+    reach = _cells(fmap, np.isfinite(fmap.values))
+    ax.legend(handles=handles, labels=labels, fontsize=8,
+              loc=_free_corner(ax, [reach, *([bases] * 50)], size=(0.5, 0.3)))
+    if title:
+        at = f" at φ = {math.degrees(phi):.4g}°" if mech.has_orientation else ""
+        ax.set_title(f"{title}: det J{at}", fontsize=10)
     return fig
