@@ -4,7 +4,7 @@
 design card's buttons download: ``GET /api/design/{id}/study.toml`` (the run's study with
 ``[mechanism]`` = the design, and optionally the selection as tuned in the page: a file that
 ``samm evaluate`` and ``samm fk`` read) and ``GET /api/design/{id}/export.zip`` (the design
-sheet and drawing of :func:`samm.export.export_files`, zipped in memory), with their file
+sheet and drawing of :func:`samm.exports.export_files`, zipped in memory), with their file
 names.
 """
 
@@ -56,13 +56,13 @@ class DesignExports:
         return f"{safe_name(self.study.name)}-design-{i}.toml"
 
     def export_zip(self, i: int) -> bytes:
-        """Design ``i``'s engineering export (:func:`samm.export.export_files`: the design
+        """Design ``i``'s engineering export (:func:`samm.exports.export_files`: the design
         sheet as JSON and CSV, the drawing as SVG and, with ezdxf installed, DXF) as one zip,
         built in memory: the browser saves it where the user says."""
         import importlib.util
         import zipfile
 
-        from ..export import ExportError, export_files
+        from ..exports import ExportError, export_files
 
         try:
             _, files = export_files(self.path, i,

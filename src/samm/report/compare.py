@@ -3,7 +3,7 @@
 One self-contained page (no script, no network, no other file): the side-by-side table of a
 :class:`samm.analysis.compare.Comparison`, its notes, and one figure per study side by
 side — the manipulability of the study's design at the middle of its orientation range with
-its largest workspace outlined (:func:`samm.report.figures.fixed_phi_figure`), embedded as a
+its largest workspace outlined (:func:`samm.plotting.fixed_phi_figure`), embedded as a
 base64 PNG.
 """
 
@@ -43,7 +43,8 @@ def _num(value, digits: int = 4) -> str:
 def comparison_figures(cmp) -> list[bytes]:
     """One PNG per study: det J of its design at the middle of its orientation range, its
     largest workspace (if any) outlined."""
-    from .figures import fixed_phi_figure, style
+    from ..plotting.maps import fixed_phi_figure
+    from .figures import style
 
     out = []
     for s in cmp.studies:
