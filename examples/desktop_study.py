@@ -22,10 +22,10 @@ print(f"default design: {len(ev.workspaces)} workspace(s), largest"
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/desktop-mm")
 result = run_study(study, out, progress=False)
-counts = result.summary["counts"]
-print(f"{counts['designs']} designs -> {counts['workspaces']} workspaces ->"
-      f" {counts['post_threshold']} after thresholds -> {counts['pareto']} Pareto-optimal ->"
-      f" {counts['smart']} kept")
-for row in result.summary["smart"][:5]:
+counts = result.summary.counts  # a samm.io.summary.RunSummary: summary.json, typed
+print(f"{counts.designs} designs -> {counts.workspaces} workspaces ->"
+      f" {counts.post_threshold} after thresholds -> {counts.pareto} Pareto-optimal ->"
+      f" {counts.smart} kept")
+for row in result.summary.smart[:5]:
     print(f"  rank {row['rank']}: design {row['design_id']}, area {row['final_area']:.0f}"
           f" {study.unit}², score {row['score']:.3f}")

@@ -79,6 +79,12 @@ def test_the_five_bar_report_draws_its_figures(tmp_path):
     page = write_report(out, workers=0)
     text = page.read_text("utf-8")
     assert "distal link 1, L1" in text
+    # the device has no orientation: the page names no φ (no range, no fixed-φ map), and says
+    # what its map shows, the manipulability ω
+    body = text[text.index("<body"):]
+    assert "φ" not in body and "phi =" not in body
+    assert "Manipulability map of the top design" in body
+    assert "|ω| ≥" in body
     pngs = sorted((out / "figures").glob("*.png"))
     designs = [p for p in pngs if p.name.startswith("design")]
     assert designs, [p.name for p in pngs]

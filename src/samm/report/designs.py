@@ -198,15 +198,18 @@ def characteristics_section(run: RunData, figs: dict, unit: str, space_names=())
 
 
 def fixed_phi_section(run: RunData, figs: dict, unit: str, phi_deg: float | None) -> str:
-    head = '<section id="fixed-phi-map"><h2>6. Fixed-φ map of the top design</h2>'
+    oriented = run.study.mechanism.has_orientation
+    title = "Fixed-φ map of the top design" if oriented else "Manipulability map of the top design"
+    head = f'<section id="fixed-phi-map"><h2>6. {title}</h2>'
     if "fixed-phi" not in figs:
         why = ("no design was kept" if not len(run.usable_smart())
                else "figures were not drawn (written with figures off)")
         return head + f'<p class="note">No map: {_e(why)}.</p></section>'
+    at = f" at φ = {phi_deg:.4g}° (mid orientation range)" if oriented else ""
     return head + figs["fixed-phi"].img(
-        f"det J of the top-ranked design at φ = {phi_deg:.4g}° (mid orientation range) over"
-        " the handle grid at the final step (cf. the thesis's Figures 2-5 and 2-7): contours of"
-        " det J, the singular curve det J = 0 (bold) and the unreachable region (grey).",
+        f"The manipulability ω of the top-ranked design{at} over the handle grid at the final"
+        " step (cf. the thesis's Figures 2-5 and 2-7): contours of ω, the singular curve ω = 0"
+        " (bold) and the unreachable region (grey).",
         cls="narrow") + "</section>"
 
 

@@ -42,7 +42,10 @@ def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = 
     unit = run.unit
     reason = empty_reason(run)
     st = run.study
-    toc = "".join(f'<li><a href="#{sid}">{_e(title)}</a></li>' for sid, title in SECTIONS)
+    titles = dict(SECTIONS)
+    if not st.mechanism.has_orientation:  # no φ: the map is the device's one map
+        titles["fixed-phi-map"] = "Manipulability map of the top design"
+    toc = "".join(f'<li><a href="#{sid}">{_e(title)}</a></li>' for sid, title in titles.items())
     now = datetime.now().strftime("%Y-%m-%d %H:%M")
     c = run.counts
     subtitle = (f"{fmt_int(c.designs)} designs → {fmt_int(c.workspaces)}"

@@ -43,8 +43,10 @@ def settings_section(run: RunData, unit: str, space_names) -> str:
         ("orientation range φ", f"{_e(fmt(ws['phi_min']))}° to {_e(fmt(ws['phi_max']))}°"
                                 f" in steps of {_e(fmt(ws['phi_step']))}°"),
         ("ill-conditioning threshold T",
-         f"|det J| ≥ {_e(fmt(ws['threshold']))} {_e(units.det_j)}"),
+         f"|ω| ≥ {_e(fmt(ws['threshold']))} {_e(units.det_j)}"),
     ]
+    if not st.mechanism.has_orientation:  # the device has no orientation: no φ range
+        wrows.pop(2)
     design = st.design.to_table()
     space = design.get("space", cls.default_space)
     drows = [("space", _e(space)), ("designs", _e(fmt_int(run.counts.designs)))]
