@@ -35,9 +35,9 @@ def chromium() -> str | None:
 
 
 # The line `samm optimize`, `evaluate` and `map` print on stderr, first, before a cold compile
-# (samm.cli._first_run_notice; tests/test_first_run.py checks when it shows). A command started
-# while the on-disk kernel cache is cold (a fresh clone, an edited kernel, another process still
-# compiling) prints it ahead of what a test reads.
+# (samm.cli._common.first_run_notice; tests/test_first_run.py checks when it shows). A command
+# started while the on-disk kernel cache is cold (a fresh clone, an edited kernel, another process
+# still compiling) prints it ahead of what a test reads.
 FIRST_RUN_NOTICE = re.compile(r"samm: compiling kernels, first run only — about \d+ s \(later"
                               r" runs load them from the on-disk cache\)")
 

@@ -207,7 +207,8 @@ def test_nothing_else_lists_the_labels():
     labels = [c.label for c in CHARACTERISTICS
               if c.symbol or "|det J|" in c.label or c.name == "inscribed_radius"]
     assert "compactness ζ = ρ²/λ" in labels
-    for path in (SRC / "report" / "_format.py", SRC / "report" / "html.py", SRC / "cli.py",
+    for path in (SRC / "report" / "_format.py", SRC / "report" / "html.py",
+                 *sorted((SRC / "cli").glob("*.py")),
                  SRC / "explorer" / "static" / "app.js", SRC / "explorer" / "server.py"):
         text = path.read_text("utf-8")
         for label in labels:
@@ -215,3 +216,23 @@ def test_nothing_else_lists_the_labels():
     js = (SRC / "explorer" / "static" / "app.js").read_text("utf-8")
     assert not re.search(r"\b(LABELS|SHORT)\b", js)
     assert reg.__kernel_constants__ is True
+
+
+def test_the_printed_tables_take_their_columns_from_the_registry():
+    """samm evaluate's and samm optimize's tables: their columns, in registry order, with the
+    formats the registry gives (derived from the dtype where an entry states none)."""
+    from samm.workspaces.characteristics import table_columns
+
+    got = [(c.name, c.cell_format) for c in table_columns("workspaces", ["conditioning"])]
+    assert got == [("sign", "+d"), ("area_points", "d"), ("area", ".4g"),
+                   ("perimeter_points", "d"), ("compactness", ".4g"), ("mean", ".4g"),
+                   ("std", ".4g"), ("median", ".4g"), ("inscribed_radius", ".4g"),
+                   ("conditioning_min", ".4g"), ("conditioning_mean", ".4g")]
+    got = [(c.name, c.rank_cell_format) for c in table_columns("ranked", ["force"])]
+    assert got == [("area", "8.3f"), ("compactness", "8.3f"), ("mean", "7.4f"),
+                   ("std", "7.4f"), ("force_min", "7.4f"), ("force_mean", "7.4f"),
+                   ("force_p05", "7.4f")]
+    with pytest.raises(ValueError, match="table = 'nope'"):
+        table_columns("nope")
+    with pytest.raises(ValueError, match="tables = \\('nope',\\)"):
+        Characteristic("x", "float64", DIMENSIONLESS, "", "x", "x", "x", tables=("nope",))

@@ -12,7 +12,8 @@ import re
 import numpy as np
 import pytest
 
-from samm.cli import _varied_variables, main
+from samm.cli import main
+from samm.cli.tables import variable_header, varied_variables
 from samm.config import load_study
 from samm.maps import fixed_phi_map
 
@@ -108,16 +109,14 @@ def test_the_ranked_table_shows_every_varied_variable_with_units(tmp_path, capsy
 
 
 def test_the_varied_variables_of_the_thesis_space_and_a_grid():
-    names = [v.name for v in _varied_variables(load_study())]
+    names = [v.name for v in varied_variables(load_study())]
     assert names == ["base_q_x", "base_q_y", "base_r_x", "base_r_y"]
     study = load_study(overrides=['design.space="grid"',
                                   "design.vary={h1={start=1, stop=2, step=1},"
                                   " beta={start=50, stop=60, step=10}}"])
-    got = _varied_variables(study)
+    got = varied_variables(study)
     assert [v.name for v in got] == ["h1", "beta"]
-    from samm.cli import _variable_header
-
-    assert [_variable_header(v, "mm") for v in got] == ["h1 (mm)", "β (deg)"]
+    assert [variable_header(v, "mm") for v in got] == ["h1 (mm)", "β (deg)"]
 
 
 # --------------------------------------------------------------------- ik/jacobian limits

@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 
 from _tools import FIRST_RUN_NOTICE, without_first_run_notice
-from samm import _jit, cli
+from samm import _jit
+from samm.cli._common import first_run_notice
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 NOTICE = "compiling kernels, first run only"
@@ -49,23 +50,23 @@ def test_uncached_says_nothing_with_the_cache_off(tmp_path, monkeypatch):
     assert _jit.uncached([module.twice]) == []
 
 
-@pytest.mark.parametrize("command", sorted(cli._COLD_KERNELS))
-def test_notice_when_a_commands_kernels_are_cold(command, monkeypatch, capsys):
+@pytest.mark.parametrize("command", sorted(_jit.FIRST_CALLS))
+def test_notice_when_an_operations_kernels_are_cold(command, monkeypatch, capsys):
     monkeypatch.setattr(_jit, "uncached", lambda kernels: list(kernels))
-    cli._first_run_notice(argparse.Namespace(json=False), command)
+    first_run_notice(argparse.Namespace(json=False), command)
     out, err = capsys.readouterr()
     assert out == ""
-    seconds = sum(s for _, _, s in cli._COLD_KERNELS[command])
+    seconds = sum(s for _, _, s in _jit.FIRST_CALLS[command])
     assert err == (f"samm: {NOTICE} — about {seconds} s (later runs load them from the on-disk"
                    " cache)\n")
 
 
-@pytest.mark.parametrize("command", sorted(cli._COLD_KERNELS))
+@pytest.mark.parametrize("command", sorted(_jit.FIRST_CALLS))
 def test_the_tests_drop_exactly_the_notice_line(command, monkeypatch, capsys):
     """tests/_tools.without_first_run_notice, which the refusal tests read stderr through,
     matches the line the command line prints, and drops it only as the first line."""
     monkeypatch.setattr(_jit, "uncached", lambda kernels: list(kernels))
-    cli._first_run_notice(argparse.Namespace(json=False), command)
+    first_run_notice(argparse.Namespace(json=False), command)
     notice = capsys.readouterr().err
     assert FIRST_RUN_NOTICE.fullmatch(notice.removesuffix("\n"))
     error = "samm: error: --out run: in use by pid 12\n"
@@ -78,35 +79,35 @@ def test_the_tests_drop_exactly_the_notice_line(command, monkeypatch, capsys):
 
 
 def test_notice_counts_only_the_cold_kernels(monkeypatch, capsys):
-    entries = cli._COLD_KERNELS["optimize"]
+    entries = _jit.FIRST_CALLS["run_study"]
     second = getattr(importlib.import_module(entries[1][0]), entries[1][1])
     monkeypatch.setattr(_jit, "uncached", lambda kernels: [k for k in kernels if k is second])
-    cli._first_run_notice(argparse.Namespace(json=False), "optimize")
+    first_run_notice(argparse.Namespace(json=False), "run_study")
     assert f"about {entries[1][2]} s" in capsys.readouterr().err
 
 
 def test_alternative_kernels_are_cold_only_when_none_is_cached(monkeypatch, capsys):
     """The sweep calls sweep_groups or sweep_chunk depending on the study: one of them cached
     means the command has run before, and only both cold is a first run."""
-    module, names, seconds = cli._COLD_KERNELS["optimize"][0]
+    module, names, seconds = _jit.FIRST_CALLS["run_study"][0]
     alternatives = [getattr(importlib.import_module(module), n) for n in names.split("|")]
     assert len(alternatives) == 2
     for cold in (alternatives[:1], alternatives[1:]):
         monkeypatch.setattr(_jit, "uncached",
                             lambda kernels, cold=cold: [k for k in kernels if k in cold])
-        cli._first_run_notice(argparse.Namespace(json=False), "optimize")
+        first_run_notice(argparse.Namespace(json=False), "run_study")
         assert capsys.readouterr().err == ""
     monkeypatch.setattr(_jit, "uncached",
                         lambda kernels: [k for k in kernels if k in alternatives])
-    cli._first_run_notice(argparse.Namespace(json=False), "optimize")
+    first_run_notice(argparse.Namespace(json=False), "run_study")
     assert f"about {seconds} s" in capsys.readouterr().err
 
 
 def test_no_notice_when_warm_or_with_json(monkeypatch, capsys):
     monkeypatch.setattr(_jit, "uncached", lambda kernels: [])
-    cli._first_run_notice(argparse.Namespace(json=False), "optimize")
+    first_run_notice(argparse.Namespace(json=False), "run_study")
     monkeypatch.setattr(_jit, "uncached", lambda kernels: list(kernels))
-    cli._first_run_notice(argparse.Namespace(json=True), "optimize")
+    first_run_notice(argparse.Namespace(json=True), "run_study")
     assert capsys.readouterr() == ("", "")
 
 
@@ -123,3 +124,16 @@ def test_a_cold_evaluate_says_it_compiles_and_a_warm_one_does_not(tmp_path):
     assert NOTICE not in runs[1].stderr
     assert NOTICE not in runs[2].stderr
     assert json.loads(runs[2].stdout)["workspaces"]  # stdout stays strict JSON
+
+
+def test_the_command_line_names_only_known_operations():
+    """Every operation the commands ask about is one the library lists (a typo would raise
+    KeyError at the command's start), and an unknown one is refused with the known ones."""
+    import re
+
+    cli_dir = Path(SRC) / "samm" / "cli"
+    asked = {m for path in cli_dir.glob("*.py")
+             for m in re.findall(r'first_run_notice\(args, "(\w+)"\)', path.read_text("utf-8"))}
+    assert asked == set(_jit.FIRST_CALLS)
+    with pytest.raises(KeyError, match="unknown operation 'optimize' .*run_study"):
+        _jit.cold_start_seconds("optimize")

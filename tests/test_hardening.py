@@ -270,12 +270,12 @@ def test_disk_full_and_read_only_are_one_line_errors(options, says, tmp_path):
 
 # -- item 10: Ctrl-C, FK out of range, the smaller messages ------------------------------------
 def test_ctrl_c_is_a_quiet_130(monkeypatch, capsys):
-    import samm.cli as cli
+    import samm.cli.kinematics as kinematics
 
     def interrupted(args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_run_ik", interrupted)
+    monkeypatch.setattr(kinematics, "_run_ik", interrupted)
     code, _out, err = run(capsys, "ik", "--pose", "5", "4", "30")
     assert code == 130
     assert one_line_error(err) == "samm: interrupted"

@@ -151,13 +151,13 @@ def test_atomic_write_json(tmp_path):
 
 
 def test_the_cli_json_is_strict(capsys):
-    from samm.cli import _emit
+    from samm.cli._common import emit
 
-    _emit(argparse.Namespace(json=True), {"score": math.nan, "area": np.float64(2.0),
+    emit(argparse.Namespace(json=True), {"score": math.nan, "area": np.float64(2.0),
                                           "rows": np.array([np.inf, 1.0])}, "text")
     assert _strict(capsys.readouterr().out) == {"score": None, "area": 2.0,
                                                 "rows": [None, 1.0]}
-    _emit(argparse.Namespace(json=False), {}, "as text")
+    emit(argparse.Namespace(json=False), {}, "as text")
     assert capsys.readouterr().out == "as text\n"
 
 

@@ -4,7 +4,9 @@ Kernels are compiled lazily on first call (no eager signatures, nothing compiled
 in nopython mode, releasing the GIL, and cached on disk so a second process starts fast.
 Set ``SAMM_JIT_CACHE=0`` to turn the on-disk cache off (e.g. on a read-only install).
 :func:`uncached` tells, without compiling anything, which kernels a first call would compile
-(the command line says so before it starts: "compiling kernels, first run only").
+(the command line says so before it starts: "compiling kernels, first run only");
+:func:`cold_start_seconds` says how long the first call of a library operation
+(:data:`FIRST_CALLS`) would compile for.
 :func:`per_kind` makes a kernel that is compiled once per mechanism kind, only for the kinds
 a process uses, with the kind a compile-time constant.
 """
@@ -19,7 +21,8 @@ from pathlib import Path
 
 import numba
 
-__all__ = ["PerKind", "cache_enabled", "jit", "per_kind", "uncached"]
+__all__ = ["FIRST_CALLS", "PerKind", "cache_enabled", "cold_start_seconds", "jit", "per_kind",
+           "uncached"]
 
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 
@@ -166,3 +169,49 @@ def uncached(kernels) -> list:
         if not index:
             out.append(kernel)
     return out
+
+
+# The compiled entry points each library operation calls first, as (module, kernel, seconds):
+# about how many seconds a cold compile of each (with the kernels it calls) takes on a 2-core
+# machine, from Numba's compile events of a cold `samm optimize` of the 3-RPR (sweep_groups 20 s,
+# _phi_range_kernel 3 s, the selection's small kernels 2 s; each compiled for the study's
+# mechanism only, :func:`per_kind`); benchmarks/bench_coldstart.py --kernels times it all.
+# A name "a|b" stands for kernels the operation calls one of, depending on the study (the sweep's
+# shared-legs path or its per-design path): the entry is cold only when none of them is cached.
+# The modules are named, not imported: this module is below them all.
+FIRST_CALLS: dict[str, tuple[tuple[str, str, int], ...]] = {
+    "run_study": (("samm.sweep._kernels", "sweep_groups|sweep_chunk", 20),
+                  ("samm.maps._kernels", "_phi_range_kernel", 3),
+                  ("samm.selection._kernels", "_front_kernel", 2)),
+    "evaluate": (("samm.maps._kernels", "_phi_range_kernel", 3),
+                 ("samm.workspaces._kernels", "_characterize_kernel", 6)),
+    "fixed_phi_map": (("samm.maps._kernels", "_fixed_phi_kernel", 2),),
+}
+"""``operation -> ((module, kernel names, seconds), ...)``: the kernels a first call of
+``samm.pipeline.run_study``, ``samm.evaluation.evaluate`` or ``samm.maps.fixed_phi_map``
+compiles, and about how long each takes cold."""
+
+
+def cold_start_seconds(operation: str) -> int:
+    """About how many seconds a first call of ``operation`` (a key of :data:`FIRST_CALLS`)
+    would spend compiling kernels now: the sum over its entries with nothing cached (an
+    entry of alternatives counts only when none is cached); 0 when all are cached, or when
+    the cache is off (see :func:`uncached`).
+
+    Raises
+    ------
+    KeyError
+        For an operation not in :data:`FIRST_CALLS`, naming the known ones.
+    """
+    import importlib
+
+    try:
+        entries = FIRST_CALLS[operation]
+    except KeyError:
+        raise KeyError(f"unknown operation {operation!r} (known: {', '.join(FIRST_CALLS)})"
+                       ) from None
+    groups = [[getattr(importlib.import_module(m), name) for name in names.split("|")]
+              for m, names, _ in entries]
+    cold = {id(k) for k in uncached([k for group in groups for k in group])}
+    return sum(s for group, (_, _, s) in zip(groups, entries, strict=True)
+               if all(id(k) in cold for k in group))

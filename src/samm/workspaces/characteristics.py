@@ -63,6 +63,7 @@ __all__ = [
     "LENGTH",
     "MORE_LAYER_CHARACTERISTICS",
     "N_COLUMNS",
+    "TABLES",
     "TABLE_CHARACTERISTICS",
     "Characteristic",
     "Dimension",
@@ -74,6 +75,7 @@ __all__ = [
     "layer_kernel_width",
     "layer_summaries",
     "layers_in",
+    "table_columns",
 ]
 
 
@@ -139,6 +141,8 @@ COUNT = Dimension(count=True)
 DET_J = Dimension(det_j=1)
 
 _DTYPES = ("int8", "int32", "int64", "float64")
+TABLES = ("workspaces", "ranked")
+"""The printed tables a characteristic can be a column of (:attr:`Characteristic.tables`)."""
 
 
 @dataclass(frozen=True)
@@ -170,6 +174,16 @@ class Characteristic:
         None otherwise.
     statistic : str or None
         For a layer summary, which statistic (``"min"``, ``"mean"``, ...).
+    tables : tuple of str
+        The printed tables that show it as a column (:data:`TABLES`): ``"workspaces"``, the
+        table of one design's workspaces (``samm evaluate``); ``"ranked"``, the ranked designs
+        (``samm optimize``). A layer's summaries are in both (:func:`table_columns`).
+    format : str
+        Its cell's format spec in a table of significant digits (``"workspaces"``); '' (the
+        default) derives it from the dtype: ``d`` for integers, ``.4g`` for floats.
+    rank_format : str
+        Its cell's format spec, with the column's least width, in a table of fixed decimals
+        (``"ranked"``); '' derives it from the dtype: ``7d`` for integers, ``7.4f`` for floats.
     """
 
     name: str
@@ -182,6 +196,9 @@ class Characteristic:
     in_table: bool = True
     layer: str | None = None
     statistic: str | None = None
+    tables: tuple[str, ...] = ()
+    format: str = ""
+    rank_format: str = ""
 
     def __post_init__(self):
         if self.dtype not in _DTYPES:
@@ -190,6 +207,22 @@ class Characteristic:
         if len(self.short) > 9:
             raise ValueError(f"Characteristic {self.name!r}: short = {self.short!r}: at most 9"
                              " characters")
+        unknown = [t for t in self.tables if t not in TABLES]
+        if unknown:
+            raise ValueError(f"Characteristic {self.name!r}: tables = {self.tables!r}: "
+                             f"{unknown[0]!r} is not one of {', '.join(TABLES)}")
+
+    @property
+    def cell_format(self) -> str:
+        """The format spec of its cell in a table of significant digits: :attr:`format`, else
+        ``d`` for an integer, ``.4g`` for a float."""
+        return self.format or ("d" if self.is_integer else ".4g")
+
+    @property
+    def rank_cell_format(self) -> str:
+        """The format spec (with least width) of its cell in a ranked table: :attr:`rank_format`,
+        else ``7d`` for an integer, ``7.4f`` for a float."""
+        return self.rank_format or ("7d" if self.is_integer else "7.4f")
 
     @property
     def is_integer(self) -> bool:
@@ -235,7 +268,9 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
                     names: Mapping[str, str] | None = None,
                     symbols: Mapping[str, str] | None = None,
                     shorts: Mapping[str, str] | None = None,
-                    note: str = "") -> tuple[Characteristic, ...]:
+                    note: str = "",
+                    tables: Mapping[str, tuple[str, ...]] | None = None
+                    ) -> tuple[Characteristic, ...]:
     """The characteristics summarizing one per-pose map layer over a workspace's points.
 
     Parameters
@@ -253,6 +288,9 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
         Per statistic: its characteristic's name, symbol and short header.
     note : str, optional
         A sentence appended to every definition (what the layer is).
+    tables : mapping of str to tuple of str, optional
+        Per statistic: the printed tables that show it (:attr:`Characteristic.tables`);
+        default every one of :data:`TABLES`.
 
     Returns
     -------
@@ -267,6 +305,7 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
     ['inv_cond_min', 'inv_cond_mean']
     """
     names, symbols, shorts = dict(names or {}), dict(symbols or {}), dict(shorts or {})
+    tables = dict(tables or {})
     out = []
     for stat in stats:
         if stat not in _STATS:
@@ -278,15 +317,21 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
                                   short=shorts.get(stat, name[:9]),
                                   doc=" ".join(filter(None, (doc.format(q=f"``{quantity}``"),
                                                              note))),
-                                  layer=layer, statistic=stat))
+                                  layer=layer, statistic=stat,
+                                  tables=tuple(tables.get(stat, TABLES))))
     return tuple(out)
 
 
 # --------------------------------------------------------------------------------------------
 # The registry: the order is that of the Workspaces fields and of the kernel's rows.
 # --------------------------------------------------------------------------------------------
-def _c(name, dtype, dimension, symbol, label, short, doc, in_table=True):
-    return Characteristic(name, dtype, dimension, symbol, label, short, doc, in_table)
+def _c(name, dtype, dimension, symbol, label, short, doc, in_table=True, *, tables=(),
+       format="", rank_format=""):
+    return Characteristic(name, dtype, dimension, symbol, label, short, doc, in_table,
+                          tables=tables, format=format, rank_format=rank_format)
+
+
+_W = ("workspaces",)  # the table of one design's workspaces only
 
 
 _F = "float64"
@@ -295,20 +340,24 @@ CHARACTERISTICS: tuple[Characteristic, ...] = (
        "The workspace's label in the array returned by :func:`samm.workspaces.label` (1 to k).",
        in_table=False),
     _c("sign", "int8", DIMENSIONLESS, "", "sign", "sign",
-       "+1 for a workspace of positive values, -1 for one of negative values."),
+       "+1 for a workspace of positive values, -1 for one of negative values.", tables=_W,
+       format="+d"),
     _c("area_points", "int64", COUNT, "λ", "area λ", "area pts",
-       "Area λ: the number of its grid points."),
-    _c("area", _F, AREA, "λ·s²", "area λ·s²", "area", "Physical area λ·step²."),
+       "Area λ: the number of its grid points.", tables=_W),
+    _c("area", _F, AREA, "λ·s²", "area λ·s²", "area", "Physical area λ·step².", tables=TABLES,
+       rank_format="8.3f"),
     _c("perimeter_points", "int64", COUNT, "ρ", "perimeter ρ", "perim pts",
        "Perimeter ρ: the number of its points with at least one of their 4 neighbours outside"
        " the workspace (beyond the grid's edge, unusable, of the other sign or of another"
-       " workspace)."),
+       " workspace).", tables=_W),
     _c("compactness", _F, DIMENSIONLESS, "ζ", "compactness ζ = ρ²/λ", "compact",
-       "ζ = ρ²/λ (lower is rounder; a digital disc gives about 10)."),
+       "ζ = ρ²/λ (lower is rounder; a digital disc gives about 10).", tables=TABLES,
+       rank_format="8.3f"),
     *layer_summaries("det_j", quantity="|det J|", dimension=DET_J,
                      names={"mean": "mean", "std": "std", "median": "median"},
                      symbols={"mean": "ω̄", "std": "σ", "median": "ω̃"},
-                     shorts={"mean": "mean", "std": "std", "median": "median"}),
+                     shorts={"mean": "mean", "std": "std", "median": "median"},
+                     tables={"median": _W}),
     _c("centroid_x", _F, LENGTH, "x̄", "centroid x", "centr x",
        "Mean of the physical x coordinates of its points."),
     _c("centroid_y", _F, LENGTH, "ȳ", "centroid y", "centr y",
@@ -322,7 +371,7 @@ CHARACTERISTICS: tuple[Characteristic, ...] = (
        " workspace's cells (squares of side ``step`` centred on its points), to the grid's"
        " resolution: ``(d - 0.5)·step``, ``d`` being the largest distance, in grid units, from"
        " one of its points to the nearest grid point outside it (points beyond the grid's edge"
-       " are outside). A one-point workspace has radius ``0.5·step``."),
+       " are outside). A one-point workspace has radius ``0.5·step``.", tables=_W),
     _c("inscribed_x", _F, LENGTH, "", "inscribed disc x", "inscr x",
        "Physical x of the disc's centre: the first point, in row-major order, achieving ``d``."),
     _c("inscribed_y", _F, LENGTH, "", "inscribed disc y", "inscr y",
@@ -433,6 +482,24 @@ def layers_in(names: Iterable[str]) -> tuple[str, ...]:
     names = set(names)
     return tuple(n for n, entries in _LAYER_ENTRIES.items()
                  if all(c.name in names for c in entries))
+
+
+def table_columns(table: str, layers: Iterable[str] = ()) -> tuple[Characteristic, ...]:
+    """The columns of printed table ``table`` (one of :data:`TABLES`), in order: the
+    characteristics it shows (:attr:`Characteristic.tables`), then those of the summaries of
+    extra layers ``layers`` (a study's ``workspace.layers``) that it shows.
+
+    Examples
+    --------
+    >>> [c.name for c in table_columns("ranked", ["conditioning"])]
+    ['area', 'compactness', 'mean', 'std', 'conditioning_min', 'conditioning_mean']
+    >>> [c.cell_format for c in table_columns("workspaces")][:3]
+    ['+d', 'd', '.4g']
+    """
+    if table not in TABLES:
+        raise ValueError(f"table = {table!r}: must be one of {', '.join(TABLES)}")
+    return tuple(c for c in (*CHARACTERISTICS, *layer_characteristics(layers))
+                 if table in c.tables)
 
 
 # --------------------------------------------------------------------------------------------

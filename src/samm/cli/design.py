@@ -1,0 +1,292 @@
+"""The commands of one design's maps: ``evaluate`` (its workspaces), ``aspects`` (its
+singularity-free pose regions and the cusp check) and ``map`` (det J, or a layer, at one
+angle)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import NotAvailableError
+from ._common import (
+    UsageError,
+    check_map,
+    emit,
+    first_run_notice,
+    header,
+    plot_path,
+    step_of,
+    study_of,
+    units_of,
+)
+from .parser import add_allow_large, add_study_args, study_command
+from .tables import workspace_columns, workspace_table
+
+
+def add_parsers(sub) -> None:
+    """Add ``evaluate``, ``aspects`` and ``map`` to ``sub``."""
+    from ..maps.aspects import DEFAULT_PHI_RANGE_DEGREES, DEFAULT_PHI_STEP_DEGREES
+    from ..maps.cusps import DEFAULT_LENGTHS_PER_LEG
+
+    p = study_command(sub, "evaluate", "map one design and characterize its workspaces",
+                      "Evaluate one design (method.md §2.2-2.4): its manipulability map over"
+                      " the handle grid and the orientation range of [workspace], split into"
+                      " singularity-free workspaces, each characterized (area, perimeter,"
+                      " compactness, mean, std, median, inscribed disc, ...). Largest workspace"
+                      " first.")
+    add_study_args(p)
+    p.add_argument("--step", type=float, metavar="S",
+                   help="handle grid step (default: workspace.h_step)")
+    p.add_argument("--plot", metavar="FILE", help="draw the map, workspaces and device (PNG, SVG)")
+    add_allow_large(p)
+    p.set_defaults(run=_run_evaluate)
+
+    p = study_command(sub, "aspects", "singularity-free regions of one design and its cusp check",
+                      "The aspects of one design (method.md §3.2): the connected regions of"
+                      " poses (x, y, phi) within the joint limits where det J keeps one sign, on"
+                      " a pose grid (the reachable box at --step, phi over --phi-range at"
+                      " --phi-step; the whole circle wraps round), counted and characterized"
+                      " (cells, volume, bounding box, centroid, phi extent); and the cusp check"
+                      " (method.md §3.3): whether the design can change assembly mode without"
+                      " crossing a singularity within its leg limits (two FK solutions of one"
+                      " det J sign joined by a checked singularity-free path). Largest aspect"
+                      " first.")
+    add_study_args(p)
+    p.add_argument("--step", type=float, metavar="S",
+                   help="handle step of the pose grid (default: the reachable box's larger"
+                        " side / 40)")
+    p.add_argument("--phi-step", type=float, default=DEFAULT_PHI_STEP_DEGREES, metavar="DEG",
+                   help=f"orientation step in degrees (default {DEFAULT_PHI_STEP_DEGREES:g})")
+    p.add_argument("--phi-range", type=float, nargs=2, default=DEFAULT_PHI_RANGE_DEGREES,
+                   metavar=("MIN", "MAX"),
+                   help="orientation range in degrees (default"
+                        f" {' '.join(f'{v:g}' for v in DEFAULT_PHI_RANGE_DEGREES)}: the whole"
+                        " circle)")
+    p.add_argument("--lengths-per-leg", type=int, default=DEFAULT_LENGTHS_PER_LEG, metavar="N",
+                   help="leg-length samples per leg of the cusp check (default"
+                        f" {DEFAULT_LENGTHS_PER_LEG})")
+    p.add_argument("--plot", metavar="FILE", help="draw the aspects (PNG, SVG)")
+    p.set_defaults(run=_run_aspects)
+
+    p = study_command(sub, "map", "draw a fixed-phi manipulability map",
+                      "Draw det J over the handle grid at one plate angle (the thesis's Figures"
+                      " 2-5 and 2-7): contours of det J, the singular curve and the unreachable"
+                      " region.")
+    add_study_args(p)
+    p.add_argument("--phi", type=float, default=0.0, metavar="DEG",
+                   help="plate angle in degrees (default 0)")
+    p.add_argument("--step", type=float, metavar="S",
+                   help="handle grid step (default: workspace.final_h_step)")
+    p.add_argument("--plot", metavar="FILE", help="output figure (PNG, SVG)")
+    p.add_argument("--save", metavar="FILE",
+                   help="save the map's numbers: FILE.npy, the drawn quantity (det J, or --layer)"
+                        " as an array of shape (ny, nx), rows along y from the grid origin the"
+                        " JSON gives, NaN where unreachable; FILE.csv, one row per grid point:"
+                        " x, y (study unit), det J (and the layer)")
+    p.add_argument("--layer", metavar="NAME",
+                   help="draw this extra map layer (e.g. conditioning) instead of det J, and"
+                        " report its min, max and number of points where it is defined")
+    add_allow_large(p)
+    p.set_defaults(run=_run_map)
+
+
+def _run_evaluate(args) -> int:
+    from ..evaluation import evaluate
+
+    study = study_of(args)
+    step = step_of(args, study.workspace.h_step)
+    check_map(study, step, args, "workspace.h_step", n_layers=len(study.workspace.layers))
+    plot = plot_path(args)
+    first_run_notice(args, "evaluate")
+    ev = evaluate(study.mechanism, study.workspace, step=step)
+    units = units_of(study)
+    payload = {**ev.to_dict(), "unit": study.unit,
+               "units": units.column_units(workspace_columns(study.workspace.layers))}
+    m = payload["map"]
+    lines = [header(study),
+             f"map: {m['nx']} x {m['ny']} points at step {m['step']:g} {study.unit},"
+             f" {m['phi_samples']} orientations {m['phi_min']:g}..{m['phi_max']:g} deg,"
+             f" T = {m['threshold']:g} {units.det_j}; {m['usable_points']} usable points",
+             f"{len(payload['workspaces'])} workspace(s), largest first:"]
+    lines += workspace_table(payload["workspaces"], units, study.workspace.layers)
+    if plot is not None:
+        from ..plotting import plot_evaluation
+
+        plot_evaluation(ev, plot, unit=study.unit)
+        payload["plot"] = str(plot)
+        lines.append(f"figure written to {plot}")
+    emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def _run_aspects(args) -> int:
+    from ..maps.aspects import aspects
+    from ..maps.cusps import cusp_check
+
+    study = study_of(args)
+    mech = study.mechanism
+    step = step_of(args, None)
+    lo, hi = args.phi_range
+    if not (math.isfinite(args.phi_step) and args.phi_step > 0):
+        raise UsageError(f"samm aspects: error: --phi-step must be positive, got"
+                         f" {args.phi_step}")
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and hi - lo <= 360.0):
+        raise UsageError(f"samm aspects: error: --phi-range {lo:g} {hi:g}: must be finite,"
+                         " ordered and at most 360 degrees wide")
+    if args.lengths_per_leg < 2:
+        raise UsageError(f"samm aspects: error: --lengths-per-leg must be at least 2, got"
+                         f" {args.lengths_per_leg}")
+    plot = plot_path(args)
+    try:
+        asp = aspects(mech, step=step, phi_min=math.radians(lo), phi_max=math.radians(hi),
+                      phi_step=math.radians(args.phi_step))
+    except ValueError as exc:
+        raise UsageError(f"samm aspects: error: {exc}") from None
+    try:
+        cusp = cusp_check(mech, n_lengths=args.lengths_per_leg, asp=asp)
+        cusp_out = cusp.to_dict()
+    except NotAvailableError as exc:
+        cusp, cusp_out = None, {"cuspidal": None, "reason": str(exc)}
+    rows = asp.rows()
+    payload = {"design": mech.to_table(), "unit": study.unit,
+               "grid": {"step": asp.step, "nx": int(asp.xs.size), "ny": int(asp.ys.size),
+                        "n_phi": int(asp.phis.size),
+                        "phi_min": float(np.degrees(asp.phis[0])) if asp.phis.size else None,
+                        "phi_step": math.degrees(asp.phi_step), "periodic": asp.periodic,
+                        "threshold": asp.threshold},
+               "count": len(rows), "aspects": rows, "cusp": cusp_out}
+    lines = [header(study),
+             f"pose grid: {asp.xs.size} x {asp.ys.size} points at step {asp.step:g}"
+             f" {study.unit}, {asp.phis.size} orientations at {math.degrees(asp.phi_step):g}"
+             f" deg{' (the whole circle)' if asp.periodic else ''}",
+             f"{len(rows)} aspect(s), largest first:"]
+    for r in rows:
+        lines.append(f"  {r['label']:>3}  det J {'+' if r['sign'] > 0 else '-'}  {r['cells']:>7}"
+                     f" cells  x {r['x_min']:.3g}..{r['x_max']:.3g}  y {r['y_min']:.3g}.."
+                     f"{r['y_max']:.3g}  phi {r['phi_min']:.4g}..{r['phi_max']:.4g} deg"
+                     f"{'  (full turn)' if r['full_turn'] else ''}")
+    if cusp is None:
+        lines.append(f"cusp check: not available ({cusp_out['reason']})")
+    elif cusp.cuspidal:
+        lines.append(f"cuspidal within the leg limits: leg lengths"
+                     f" {', '.join(f'{v:.4g}' for v in cusp.lengths)} {study.unit} reach two"
+                     f" poses of aspect {cusp.aspect}, joined by a singularity-free path"
+                     f" ({cusp.candidates} of {cusp.samples} samples had two modes of one det J"
+                     " sign)")
+    else:
+        lines.append(f"not cuspidal at this resolution: {cusp.candidates} of {cusp.samples}"
+                     " leg-length samples had two modes of one det J sign, none joined by a"
+                     " singularity-free path")
+    if plot is not None:
+        from ..plotting import plot_aspects
+
+        plot_aspects(asp, plot, unit=study.unit, cusp=cusp)
+        payload["plot"] = str(plot)
+        lines.append(f"figure written to {plot}")
+    emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def _run_map(args) -> int:
+    from ..maps import fixed_phi_map
+    from ..plotting import plot_fixed_phi_map
+
+    if args.plot is None and args.save is None:
+        raise UsageError("samm map: error: the following arguments are required: --plot or"
+                         " --save (see 'samm map --help')")
+    save = _map_save_path(args)
+    study = study_of(args)
+    step = step_of(args, study.workspace.final_h_step)
+    check_map(study, step, args, "workspace.final_h_step", n_phi=1)
+    if not math.isfinite(args.phi):
+        raise UsageError("samm map: error: --phi must be finite")
+    plot = plot_path(args)
+    layer = getattr(args, "layer", None)
+    if layer is not None:
+        from ..maps.layers import ALL_LAYERS, extra_layers
+
+        if layer not in extra_layers(more=True):
+            raise UsageError(f"samm map: error: --layer {layer}: unknown layer (known:"
+                             f" {', '.join(extra_layers())}) (and:"
+                             f" {', '.join(extra_layers(more=True)[len(extra_layers()):])})")
+        if ALL_LAYERS[layer].needs_moment and len(study.mechanism.wrench) < 3:
+            raise UsageError(f"samm map: error: --layer {layer}: needs a moment at the handle;"
+                             f" the {study.mechanism.type}'s wrench has none")
+    first_run_notice(args, "fixed_phi_map")
+    fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step,
+                         layers=() if layer is None else (layer,),
+                         layer_options=None if layer is None
+                         else study.workspace.layer_options())
+    if plot is not None:
+        plot_fixed_phi_map(fmap, study.mechanism, plot, unit=study.unit, layer=layer)
+    if save is not None:
+        _save_map(fmap, save, study, layer)
+    v = fmap.values
+    reach = np.isfinite(v)
+    payload = {"design": study.mechanism.to_table(), "unit": study.unit, "phi": args.phi,
+               "step": step,
+               "points": int(v.size), "reachable_points": int(reach.sum()),
+               "positive_points": int((v > 0).sum()), "negative_points": int((v < 0).sum()),
+               "plot": str(plot)}
+    payload["plot"] = None if plot is None else str(plot)
+    payload["origin"] = list(fmap.origin)
+    payload["shape"] = list(v.shape)
+    payload["saved"] = None if save is None else str(save)
+    written = "; ".join([*([f"figure written to {plot}"] if plot else []),
+                         *([f"map saved to {save}"] if save else [])])
+    text = (f"det J at phi = {args.phi:g} deg: {payload['reachable_points']} of {v.size} points"
+            f" reachable ({payload['positive_points']} positive, {payload['negative_points']}"
+            f" negative); {written}")
+    if layer is not None:
+        lv = fmap.layers[layer]
+        defined = np.isfinite(lv)
+        payload["layer"] = {"name": layer, "usable_points": int(defined.sum()),
+                            "min": float(lv[defined].min()) if defined.any() else None,
+                            "max": float(lv[defined].max()) if defined.any() else None}
+        lo, hi = payload["layer"]["min"], payload["layer"]["max"]
+        text = (f"{layer} at phi = {args.phi:g} deg: defined at {int(defined.sum())} of"
+                f" {v.size} points"
+                + (f", from {lo:.4g} to {hi:.4g}" if defined.any() else "")
+                + f"; {written}")
+    emit(args, payload, text)
+    return 0
+
+
+def _map_save_path(args):
+    from pathlib import Path
+
+    if args.save is None:
+        return None
+    path = Path(args.save)
+    if path.suffix.lower() not in (".npy", ".csv"):
+        raise UsageError(f"samm map: error: --save {args.save}: use a .npy or .csv file name")
+    if path.parent and not path.parent.exists():
+        raise UsageError(f"samm map: error: --save {args.save}: folder {str(path.parent)!r}"
+                         " does not exist")
+    return path
+
+
+def _save_map(fmap, path, study, layer: str | None) -> None:
+    """Write the map's numbers to ``path`` (.npy: the drawn array; .csv: a row per point)."""
+    import io
+
+    from ..io.atomic import atomic_write_bytes
+
+    drawn = fmap.values if layer is None else fmap.layers[layer]
+    if path.suffix.lower() == ".npy":
+        buf = io.BytesIO()
+        np.save(buf, np.asarray(drawn, dtype=np.float64))
+        atomic_write_bytes(path, buf.getvalue())
+        return
+    unit_j = units_of(study).det_j
+    xx, yy = np.meshgrid(fmap.xs, fmap.ys)
+    cols = [xx.ravel(), yy.ravel(), np.asarray(fmap.values).ravel()]
+    head = [f"x ({study.unit})", f"y ({study.unit})", f"det_j ({unit_j})"]
+    if layer is not None:
+        cols.append(np.asarray(fmap.layers[layer]).ravel())
+        head.append(layer)
+    lines = [",".join(head)]
+    lines += [",".join("" if not math.isfinite(v) else repr(float(v)) for v in row)
+              for row in zip(*cols, strict=True)]
+    atomic_write_bytes(path, ("\n".join(lines) + "\n").encode("utf-8"))

@@ -1,0 +1,154 @@
+"""The argument parser of ``samm``: the top-level parser, the arguments commands share, and
+:func:`build_parser`, which each command module adds its commands to (``add_parsers``).
+
+Every help text that lists mechanisms reads the mechanism registry, so it lists them all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+from ._common import UsageError
+
+# What argparse takes for a value rather than an option: a word starting with "-" then a digit,
+# or "-." then a digit (-2, -2., -.5, -9.8e-05, -2E+1; argparse's own pattern knows only -N and
+# -N.N, so `--pose -9.8e-05 5 30` failed). A malformed one (-1e) is then a value, refused by
+# the option's own check with its name ("argument --pose: invalid float value: '-1e'").
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser that takes negative numbers (-9.8e-05) as values and reports a bad
+    command line as one line (:class:`UsageError`)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # set before any option is added, so argparse's _has_negative_number_optionals stays
+        # empty (no option looks like a number) and every such word is a value
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str):  # one line instead of argparse's usage block
+        raise UsageError(f"{self.prog}: error: {message} (see '{self.prog} --help')")
+
+
+STUDY_HELP = """\
+The mechanism comes from a study file (STUDY, TOML; its [mechanism] table) or a built-in preset
+(--preset NAME); with neither, the default preset harris2010 is used. Repeated
+--set section.key=VALUE overrides any value (VALUE in TOML syntax, e.g.
+--set workspace.h_step=0.3 --set workspace.phi_max=45). Lengths are in the study's unit
+(its top-level unit: in, mm, cm or m; --set unit=mm), angles in degrees."""
+
+
+# ----------------------------------------------------------------- the registry, in words
+def mechanism_types() -> tuple[str, ...]:
+    """The registered mechanism types, in registry order."""
+    from ..mechanisms import registered_mechanisms
+
+    return tuple(registered_mechanisms())
+
+
+def per_mechanism(text_of) -> str:
+    """``"rpr3, rrr3: X Y PHI; serial2r: X Y"``: ``text_of(cls)`` of each registered mechanism
+    class, the mechanisms of one text named together, in registry order."""
+    from ..mechanisms import registered_mechanisms
+
+    groups: dict[str, list[str]] = {}
+    for kind, cls in registered_mechanisms().items():
+        groups.setdefault(text_of(cls), []).append(kind)
+    return "; ".join(f"{', '.join(kinds)}: {text}" for text, kinds in groups.items())
+
+
+def pose_coordinates(cls) -> str:
+    """A mechanism's pose coordinates as ``X Y PHI``."""
+    return " ".join(c.name.upper() for c in cls.pose)
+
+
+def actuator_names(cls) -> str:
+    """A mechanism's actuators as ``d1 d2 d3`` (``q1 q2 (deg)`` for revolute ones)."""
+    names = " ".join(a.name for a in cls.actuators)
+    return f"{names} (deg)" if all(a.kind == "revolute" for a in cls.actuators) else names
+
+
+def wrench_components(cls) -> str:
+    """A mechanism's handle wrench as ``FX FY M``."""
+    return " ".join(c.name.upper() for c in cls.wrench)
+
+
+# ------------------------------------------------------------------------ shared arguments
+def add_study_args(p: argparse.ArgumentParser) -> None:
+    """STUDY, ``--preset``, ``--set`` and ``--json``."""
+    g = p.add_argument_group("study")
+    g.add_argument("study", nargs="?", metavar="STUDY", help="a study file (TOML)")
+    g.add_argument("--preset", metavar="NAME", help="a built-in preset (see 'samm preset list')")
+    g.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+        help="override one value of the study (repeatable; VALUE in TOML syntax)",
+    )
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON")
+
+
+def add_pose_arg(p: argparse.ArgumentParser, required: bool = True) -> None:
+    """``--pose``, one value per pose coordinate of the mechanism."""
+    p.add_argument(
+        "--pose", nargs="+", metavar="C", required=required,
+        help="handle pose, one value per pose coordinate of the mechanism, angles in degrees"
+             f" ({per_mechanism(pose_coordinates)})",
+    )
+
+
+def add_allow_large(p: argparse.ArgumentParser) -> None:
+    """``--allow-large``: lift the memory limit."""
+    p.add_argument("--allow-large", action="store_true",
+                   help="lift the memory limit: without it, a map, design space or sweep"
+                        " estimated to need more than 2 GiB (or SAMM_MEMORY_LIMIT) is refused"
+                        " before anything is allocated, with the estimate and the key to"
+                        " change (SAMM_ALLOW_LARGE=1 does the same)")
+
+
+def study_command(sub, name: str, summary: str, description: str) -> argparse.ArgumentParser:
+    """A command of one study: its description followed by how the study is given."""
+    return sub.add_parser(
+        name, help=summary, description=f"{description}\n\n{STUDY_HELP}",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+
+
+def version() -> str:
+    """samm's installed version ('unknown' in a source tree without metadata)."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed
+
+    try:
+        return installed("samm")
+    except PackageNotFoundError:  # running from a source tree
+        return "unknown"
+
+
+def _description() -> str:
+    return (
+        "samm: optimal kinematic design of haptic interfaces by singularity avoidance and\n"
+        "manipulability maximization (Harris 2010). Mechanisms (a study's mechanism.type):\n"
+        f"{', '.join(mechanism_types())}.\n\n"
+        "  a whole study:  optimize (sweep, select, rank, report), report, explore\n"
+        "  one design:     evaluate (workspaces), map (det J at one angle), aspects\n"
+        "  to build one:   export (design sheet, dimensioned SVG/DXF drawing)\n"
+        "  kinematics:     ik, fk (every assembly mode), jacobian (and statics), force,\n"
+        "                  conditioning (the best characteristic length)\n"
+        "  side by side:   compare (two or more studies' designs)\n"
+        "  study files:    preset list | preset show NAME"
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``samm`` and its commands (the defaults are the library's)."""
+    from . import compare, design, kinematics, study
+
+    parser = Parser(prog="samm", description=_description(),
+                    formatter_class=argparse.RawDescriptionHelpFormatter,
+                    epilog="Run 'samm COMMAND --help' for a command's options.")
+    parser.add_argument("--version", action="version", version=f"samm {version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    for module in (kinematics, compare, design, study):  # the order of 'samm --help'
+        module.add_parsers(sub)
+    return parser

@@ -1,0 +1,402 @@
+"""The commands of a whole study and its run directory: ``optimize`` (sweep, select, rank),
+``report``, ``explore``, ``export`` (one design's sheet and drawing) and ``preset``
+(list | show)."""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+
+from ..errors import ConfigError, SammError
+from ..io.names import safe_name
+from ._common import UsageError, emit, first_run_notice, study_of
+from .parser import Parser, add_allow_large, add_study_args, study_command
+from .tables import ranked_table
+
+
+def add_parsers(sub) -> None:
+    """Add ``optimize``, ``explore``, ``report``, ``export`` and ``preset`` to ``sub``."""
+    from ..explorer.server import DEFAULT_HOST, DEFAULT_PORT
+
+    command = functools.partial(study_command, sub)
+    p = command("optimize", "run a whole study: sweep, select, rank",
+                "Run a study (method.md §2): every design of [design] is mapped at"
+                " workspace.h_step and its workspaces characterized, one row per workspace"
+                " streamed chunk by chunk to DIR/candidates.parquet (DIR/manifest.json lets an"
+                " interrupted run continue with --resume; a damaged or replaced part is"
+                " computed again); then [selection]: thresholds,"
+                " Pareto filter (DIR/pareto.parquet), smart Pareto filter, re-mapping of the"
+                " kept designs at workspace.final_h_step and trade-off ranks"
+                " (DIR/smart.parquet); DIR/summary.json holds counts, timings and the grid"
+                " convergence of the kept set (are the kept designs still Pareto-optimal among"
+                " themselves at the final step, how far did their characteristics move)."
+                " Prints the ranked designs (--json: the summary), and the counts of the"
+                " study's declared reference (e.g. the thesis's) beside its own; a threshold"
+                " that removes no candidate is warned about on stderr. With no --out the run"
+                " goes to ./results/NAME-TIMESTAMP/. To select again with other settings,"
+                " run --out DIR --resume with the changed [selection] (e.g. --set"
+                " selection.k=5): the sweep is not repeated.")
+    add_study_args(p)
+    p.add_argument("--out", metavar="DIR", help="run directory (new, or the one to resume)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted run in --out (same study required, but"
+                        " for [selection]: a study that changes only [selection] re-selects"
+                        " the run's candidates, without sweeping again)")
+    p.add_argument("--threads", type=int, metavar="N", help="compute threads (default: all cores)")
+    p.add_argument("--chunk-size", type=int, metavar="N", default=None,
+                   help="designs per chunk, the unit of resumption and of a Dask task"
+                        " (default 8192; smaller chunks give a cluster more tasks, larger ones"
+                        " cost less per design)")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="show a progress line (default: on a terminal, not in CI)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the sweep's chunks on the Dask cluster at ADDRESS"
+                        " (e.g. tcp://host:8786); see docs/cluster.md")
+    g.add_argument("--workers", type=int, metavar="N",
+                   help="run the sweep on a local Dask cluster of N worker processes")
+    p.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
+                   help="write DIR/report.html and DIR/figures/ at the end (default: yes)")
+    p.add_argument("--convergence", nargs="?", const="auto", default=None, metavar="STEP",
+                   help="also sweep the study at a second handle step STEP into"
+                        " DIR/convergence/ and report the overlap of the two kept sets"
+                        " (default STEP: workspace.final_h_step, or half workspace.h_step"
+                        " when the two are equal)")
+    p.add_argument("--baseline", metavar="DIR",
+                   help='with design.strategy = "nsga2": a finished grid run (a DIR of'
+                        " samm optimize) whose front the search's hypervolume is measured"
+                        " against, per generation (summary.json's search)")
+    add_allow_large(p)
+    p.set_defaults(run=_run_optimize)
+
+    p = sub.add_parser(
+        "explore", help="browse a finished run in a local web app",
+        description="Serve the design explorer of a finished run (the DIR of 'samm optimize')"
+                    " on this machine: set thresholds, objectives, the reduction method and"
+                    " trade-off weights and see the Pareto and reduced sets and the ranking"
+                    " recomputed; hover and click designs for their maps, compare two, export"
+                    " one as a study file. Prints the URL. Needs samm[explore] (fastapi,"
+                    " uvicorn).")
+    p.add_argument("run_dir", metavar="DIR", help="a finished run directory")
+    p.add_argument("--host", default=DEFAULT_HOST,
+                   help=f"address to listen on (default {DEFAULT_HOST}, this machine only; any"
+                        " other address is reachable from the network and is served with a"
+                        " warning)")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT,
+                   help=f"port to listen on (default {DEFAULT_PORT}; 0: any free port)")
+    p.add_argument("--allow-host", dest="allow_hosts", action="append", default=[],
+                   metavar="NAME",
+                   help="also answer requests whose Host header is NAME (repeatable; the"
+                        " address listened on, this machine's names and the loopback names"
+                        " are always allowed; '*': any host, no check)")
+    p.add_argument("--open", action="store_true", help="open the app in the default browser")
+    p.set_defaults(run=_run_explore)
+
+    p = sub.add_parser("report", help="write the HTML report of a finished study",
+                       description="Write DIR/report.html (one self-contained page: figures"
+                       " embedded, no script, no network) and DIR/figures/ (each figure as PNG"
+                       " and SVG) for the run directory DIR of 'samm optimize'; print the"
+                       " page's path. Lengths are labelled in the study's unit, as the run"
+                       " stored it.")
+    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
+    p.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
+                   help="draw the figures (default: yes; needs matplotlib)")
+    p.add_argument("--shared-scale", action="store_true",
+                   help="draw every kept design's |det J| map on one colour scale")
+    p.set_defaults(run=_run_report)
+
+    _add_export_parser(sub)
+
+    p = sub.add_parser("preset", help="list the built-in presets or print one as a study file",
+                       description="Built-in presets: 'samm preset list' names them; 'samm preset"
+                       " show NAME' prints one as a study file to start from.")
+    psub = p.add_subparsers(dest="preset_command", metavar="ACTION", parser_class=Parser)
+    psub.add_parser("list", help="name the built-in presets").set_defaults(run=_run_preset_list)
+    ps = psub.add_parser("show", help="print a preset as a study file")
+    ps.add_argument("name", metavar="NAME", help="preset name")
+    ps.set_defaults(run=_run_preset_show)
+
+
+def _add_export_parser(sub) -> None:
+    p = sub.add_parser(
+        "export", help="export one design of a finished run: design sheet and drawing",
+        description="Write the engineering export of one design of the run directory DIR of"
+                    " 'samm optimize' into --out (default DIR/export-design-ID; refused when it"
+                    " holds files, unless --force): design-ID.json and .csv (the design sheet:"
+                    " joint coordinates, dimensions in the study's unit, the actuator ranges"
+                    " used over the design's workspace at the final step beside their limits,"
+                    " the actuator efforts per unit handle force over it), design-ID.svg and"
+                    " design-ID.dxf (a dimensioned drawing of the base and the plate; the DXF"
+                    " needs ezdxf: pip install 'samm[cad]').")
+    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
+    p.add_argument("--design", type=int, required=True, metavar="ID",
+                   help="the design id (as in the ranked table, the report or the explorer)")
+    p.add_argument("--out", metavar="OUT", help="the directory to write into")
+    p.add_argument("--force", action="store_true",
+                   help="write into --out even when it holds files")
+    p.add_argument("--dxf", action=argparse.BooleanOptionalAction, default=True,
+                   help="also write the DXF drawing (default: yes; needs ezdxf)")
+    p.add_argument("--json", action="store_true", help="print the design sheet as JSON")
+    p.set_defaults(run=_run_export)
+
+
+def _run_export(args) -> int:
+    from pathlib import Path
+
+    from ..export import ExportError, export_design, require_ezdxf
+    from ..io.store import RunDirectoryError
+
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        what = "is not a directory" if run_dir.exists() else "does not exist"
+        raise UsageError(f"samm export: error: {args.run_dir}: {what}")
+    out = Path(args.out) if args.out else run_dir / f"export-design-{args.design}"
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"samm export: error: --out {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not args.force:
+        raise UsageError(f"samm export: error: --out {out}: already holds files (--force to"
+                         " write into it)")
+    try:
+        if args.dxf:
+            require_ezdxf()
+        result = export_design(run_dir, args.design, out, force=args.force, dxf=args.dxf)
+    except (ExportError, RunDirectoryError) as exc:
+        raise UsageError(f"samm export: error: {exc}") from None
+    s = result.sheet
+    lines = [f"design {s['design_id']} of {s['study']} ({s['mechanism_type']}):"
+             f" {s['description']}"]
+    for a in s["actuators"]:
+        lim = ("" if a["limit_min"] is None else
+               f" (limits {a['limit_min']:.4g} to {a['limit_max']:.4g})")
+        lines.append(f"  {a['name']} used {a['used_min']:.4g} to {a['used_max']:.4g}"
+                     f" {a['unit']}{lim}")
+    lines += [f"wrote {p}" for p in result.files.values()]
+    emit(args, {**s, "files": {k: str(v) for k, v in result.files.items()}}, "\n".join(lines))
+    return 0
+
+
+def _funnel(counts) -> str:
+    """The selection's stages from a summary's counts (:class:`samm.io.summary.Counts`):
+    ``N candidate workspaces -> ...``."""
+    within = (f" -> {counts.within_constraints} within the design constraints"
+              if counts.within_constraints is not None else "")
+    return (f"{counts.workspaces} candidate workspaces{within} ->"
+            f" {counts.post_threshold} after thresholds -> {counts.pareto} Pareto-optimal"
+            f" -> {counts.smart} kept")
+
+
+def _run_optimize(args) -> int:
+    from datetime import datetime
+    from pathlib import Path
+
+    from ..pipeline import check_run_options, run_study
+    from ..sweep import DEFAULT_CHUNK_SIZE
+
+    study = study_of(args)
+    if args.resume and not args.out:
+        raise UsageError("samm optimize: error: --resume needs --out DIR (the run to continue)")
+    for name in ("threads", "chunk_size", "workers"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            flag = "--" + name.replace("_", "-")
+            raise UsageError(f"samm optimize: error: {flag} must be at least 1, got {value}")
+    import numba
+
+    if args.threads is not None and args.threads > numba.config.NUMBA_NUM_THREADS:
+        raise UsageError(f"samm optimize: error: --threads {args.threads}: this machine runs at"
+                         f" most {numba.config.NUMBA_NUM_THREADS}")
+    try:  # the library's one check of both, before anything is created
+        second = check_run_options(study, convergence_step=args.convergence,
+                                   baseline=args.baseline)
+    except ConfigError as exc:
+        flag = {"convergence_step": "--convergence", "baseline": "--baseline"}[exc.key]
+        raise UsageError(f"samm optimize: error: {flag} {exc.value}: {exc.reason}") from None
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: exists and is not a"
+                             " directory")
+        if not out.exists() and out.parent.exists() and not out.parent.is_dir():
+            raise UsageError(f"samm optimize: error: --out {args.out}: {str(out.parent)!r} is"
+                             " not a directory")
+        if args.resume and not out.exists():
+            raise UsageError(f"samm optimize: error: --out {args.out}: does not exist; --resume"
+                             " continues the run in an existing directory (drop --resume to"
+                             " start one there)")
+    else:
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+        slug = safe_name(study.name)
+        out = Path("results") / f"{slug}-{stamp}"
+        n = 2
+        while out.exists():  # two runs in the same second
+            out = Path("results") / f"{slug}-{stamp}-{n}"
+            n += 1
+    _require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
+    first_run_notice(args, "run_study")
+    try:
+        result = run_study(study, out, resume=args.resume,
+                           chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
+                           threads=args.threads, progress=args.progress,
+                           scheduler=args.scheduler, workers=args.workers,
+                           convergence_step=second, baseline=args.baseline)
+    except OSError as exc:
+        if exc.filename is not None:
+            raise
+        # e.g. a full disk seen by the Parquet writer, which names no file: name the run
+        raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from None
+    s = result.summary
+    summary = {**s.to_json(), "run_directory": str(out)}
+    for warning in s.warnings:
+        print(f"samm optimize: warning: {warning}", file=sys.stderr)
+    if s.redone_chunks:
+        shown = ", ".join(map(str, s.redone_chunks))
+        print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
+              " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
+    c, t = s.counts, s.timings
+    lines = [f"{study.name}: {c.designs} designs -> {_funnel(c)}"
+             f" ({s.selection['method']})",
+             f"time: sweep {t.sweep_s:.3f} s, selection {t.selection_s:.3f} s,"
+             f" final re-mapping {t.final_s:.3f} s, total {t.total_s:.3f} s"
+             f" (+ {t.compile_s:.2f} s compile/load)"]
+    ref = s.reference
+    if ref:
+        rc = ref.counts
+        lines.append(f"{ref.label}, as published: {rc.designs} designs -> {_funnel(rc)}"
+                     f" (sweep step {ref.sweep_step:g}, final {ref.final_step:g})")
+        if ref.study_differs_in:
+            lines.append(f"  this study differs from the {ref.preset} preset, the reference's"
+                         f" own study, in: {', '.join(ref.study_differs_in)}")
+    lines.extend(_convergence_lines(s.convergence))
+    lines.extend(_search_lines(s.search))
+    if s.resumed_chunks:
+        lines.append(f"resumed: {s.resumed_chunks} chunk(s) were already done")
+    if s.smart:
+        lines.append(f"ranked designs (final step {s.final_step:g} {study.unit}):")
+        lines += ranked_table(study, s.smart, result.smart)
+    else:
+        lines.append("no design passed the selection (see summary.json)")
+    lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")
+    if args.report:
+        from ..report import write_report
+
+        summary["report"] = str(write_report(out))
+        lines.append(f"report: {summary['report']}")
+    emit(args, summary, "\n".join(lines))
+    return 0
+
+
+def _require_pyarrow() -> None:
+    """Refuse ``optimize`` at once where pyarrow, which writes the run directory, is missing."""
+    import importlib.util
+
+    if importlib.util.find_spec("pyarrow") is None:
+        raise SammError("run directories need pyarrow; install it with 'pip install samm[io]'")
+
+
+def _search_lines(search) -> list[str]:
+    """The lines of a search (:class:`samm.io.summary.SearchSummary`; None for a grid run) in
+    the optimize summary."""
+    from ..optimizers import strategy_name
+
+    if not search:
+        return []
+    lines = [f"search: {strategy_name(search.strategy)}, {search.evaluations} evaluations in"
+             f" {search.generations} generations of {search.population} (seed {search.seed}),"
+             f" {sum(search.feasible_per_generation)} feasible designs"]
+    hv = search.hypervolume
+    if hv:
+        text = (f"  hypervolume of the front: {hv[0]:.4g} after generation 1, {hv[-1]:.4g} at"
+                " the end")
+        b = search.baseline
+        if b:
+            reach = b.evaluations_to_reach
+            text += (f"; grid baseline {b.hypervolume:.4g} (ratio at the end"
+                     f" {b.ratio[-1]:.3f}, reached after "
+                     + (f"{reach} evaluations)" if reach else "never)"))
+        lines.append(text)
+    return lines
+
+
+def _convergence_lines(conv) -> list[str]:
+    """The grid-convergence lines of the optimize summary
+    (:class:`samm.io.summary.ConvergenceSummary`)."""
+    n = conv.kept if conv else 0
+    if not n:
+        return []
+    lines = [f"grid convergence (sweep step {conv.sweep_step:g} -> final"
+             f" {conv.final_step:g}): {conv.still_pareto} of {n} kept designs still"
+             f" Pareto-optimal among the kept at the final step (stability"
+             f" {conv.stability:.2f})"
+             + (f", {conv.vanished} vanished" if conv.vanished else "")
+             + (f", {conv.failing_thresholds} fail the thresholds there"
+                if conv.failing_thresholds else "")]
+    moves = [f"{name} {c.median:.1%} (max {c.max:.1%})"
+             for name, c in conv.abs_relative_change.items() if c.median is not None]
+    if moves:
+        lines.append("  median |relative change|: " + ", ".join(moves))
+    for d in conv.designs:
+        if d.pareto_at_final:
+            continue
+        what = ("its workspace vanished at the final step" if d.vanished_at_final else
+                "dominated at the final step by design(s) "
+                + ", ".join(str(b) for b in d.dominated_by))
+        lines.append(f"  design {d.design_id} (workspace {d.workspace}): {what}")
+    second = conv.second_sweep
+    if second:
+        lines.append(f"second sweep at step {second.step:g} ({second.run}/):"
+                     f" {_funnel(second.counts)};"
+                     f" overlap with this sweep (Jaccard of design ids): kept"
+                     f" {second.kept_jaccard:.2f}, Pareto {second.pareto_jaccard:.2f}")
+    return lines
+
+
+def _run_report(args) -> int:
+    from pathlib import Path
+
+    from ..report import write_report
+
+    if not Path(args.run_dir).exists():
+        raise UsageError(f"samm report: error: {args.run_dir}: does not exist; give the run"
+                         " directory of a finished 'samm optimize'")
+
+    print(write_report(args.run_dir, figures=args.figures, shared_scale=args.shared_scale))
+    return 0
+
+
+def _run_explore(args) -> int:
+    import importlib.util
+
+    from ..io.store import RunDirectoryError
+
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"samm explore: error: --port must be from 0 to 65535, got {args.port}")
+    missing = [m for m in ("fastapi", "uvicorn") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise UsageError(f"samm explore: error: the explorer needs {' and '.join(missing)}"
+                         " (pip install 'samm[explore]')")
+    from ..explorer import serve
+
+    try:
+        serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open,
+              allowed_hosts=args.allow_hosts)
+    except RunDirectoryError as exc:
+        raise UsageError(f"samm explore: error: {exc}") from None
+    except OSError as exc:  # port in use, unknown host
+        raise UsageError(f"samm explore: error: cannot listen on {args.host}:{args.port}:"
+                         f" {exc.strerror or exc}") from None
+    return 0
+
+
+def _run_preset_list(args) -> int:
+    from ..study import preset_names
+
+    print("\n".join(preset_names()))
+    return 0
+
+
+def _run_preset_show(args) -> int:
+    from ..study import preset_text
+
+    sys.stdout.write(preset_text(args.name))
+    return 0
