@@ -135,5 +135,5 @@ def test_the_command_line_names_only_known_operations():
     asked = {m for path in cli_dir.glob("*.py")
              for m in re.findall(r'first_run_notice\(args, "(\w+)"\)', path.read_text("utf-8"))}
     assert asked == set(_jit.FIRST_CALLS)
-    with pytest.raises(KeyError, match="unknown operation 'optimize' .*run_study"):
+    with pytest.raises(KeyError, match=r"unknown operation 'optimize' .*run_study"):
         _jit.cold_start_seconds("optimize")
