@@ -82,7 +82,8 @@ def test_the_five_bar_report_draws_its_figures(tmp_path):
     # the device has no orientation: the page names no φ (no range, no fixed-φ map), and says
     # what its map shows, the manipulability ω
     body = text[text.index("<body"):]
-    assert "φ" not in body and "phi =" not in body
+    assert "φ" not in body
+    assert "phi =" not in body
     assert "Manipulability map of the top design" in body
     assert "|ω| ≥" in body
     pngs = sorted((out / "figures").glob("*.png"))
