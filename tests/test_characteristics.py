@@ -149,7 +149,7 @@ def test_units_of_the_3rpr_and_of_the_serial_arm():
     assert rpr3.of("base_q_x") == ""  # not a characteristic: no unit from here
     assert rpr3.label("area", "max") == "area λ·s² (mm²; higher is better)"
     assert rpr3.label("compactness", "min") == "compactness ζ = ρ²/λ (lower is better)"
-    assert Units("in").label("mean") == "mean |det J| (in)"
+    assert Units("in").label("mean") == "mean |ω| (in)"
     assert rpr3.header("area") == "area (mm²)"
     assert rpr3.header("area_points") == "area pts"
     assert Units.of_study(load_study()) == Units("in", 1)
@@ -188,7 +188,7 @@ def test_a_layer_is_a_few_registry_entries():
     assert entries[1].label == "mean 1/κ"
     # det J's own summaries are such entries, under their historical names
     assert [c.name for c in CHARACTERISTICS if c.dimension == DET_J] == ["mean", "std", "median"]
-    assert by_name("std").label == "std of |det J|"
+    assert by_name("std").label == "std of |ω|"
     with pytest.raises(ValueError, match="'mode' is not one of"):
         layer_summaries("x", quantity="x", dimension=DIMENSIONLESS, stats=("mode",))
 
@@ -205,7 +205,7 @@ def test_bad_entries_are_refused():
 def test_nothing_else_lists_the_labels():
     """The labels live in the registry only: not in the report, the CLI or the explorer's page."""
     labels = [c.label for c in CHARACTERISTICS
-              if c.symbol or "|det J|" in c.label or c.name == "inscribed_radius"]
+              if c.symbol or "|ω|" in c.label or c.name == "inscribed_radius"]
     assert "compactness ζ = ρ²/λ" in labels
     for path in (SRC / "report" / "_format.py", SRC / "report" / "html.py",
                  *sorted((SRC / "cli").glob("*.py")),

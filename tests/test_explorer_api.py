@@ -157,7 +157,7 @@ def test_the_run_sends_the_labels_and_units_of_the_characteristics(client):
     assert described["area_points"]["unit"] == "pts"
     assert described["compactness"]["label"] == "compactness ζ = ρ²/λ"
     assert described["compactness"]["unit"] == ""
-    assert described["mean"]["axis_label"] == "mean |det J| (in)"
+    assert described["mean"]["axis_label"] == "mean |ω| (in)"
     assert described["std"]["symbol"] == "σ"
     for name, c in described.items():
         assert c["name"] == name

@@ -289,7 +289,7 @@ def test_every_label_on_the_page_is_the_servers(browser, server):
     card.locator("table.small th", has_text="H-area").first.wait_for()
     text = page.locator("body").inner_text()
     for c in CHARACTERISTICS:
-        if c.symbol or "|det J|" in c.label:
+        if c.symbol or "|ω|" in c.label:
             assert c.label not in text, c.label
     context.close()
 

@@ -113,7 +113,7 @@ def test_the_fixed_phi_map_outlines_the_chosen_workspace(ev):
     np.testing.assert_allclose(np.array(got[0].get_segments()), want)
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "chosen workspace (whole φ range)" in labels
-    assert "singular curve (det J = 0)" in labels
+    assert "singular curve (ω = 0)" in labels
     assert math.isfinite(ev.workspaces.area[0])
 
 

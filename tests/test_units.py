@@ -264,8 +264,8 @@ def test_every_label_of_the_mm_study_is_in_mm(inch_and_mm, capsys):
     assert len(_inch_units(a_text)) > 30
     assert _inch_units(b_text) == []
     assert b_text.count("mm") >= len(_inch_units(a_text))
-    for words in ("lengths in mm", "|det J| ≥ 2.54 mm", "area ≥ 11,148 mm²",
-                  "mean |det J| (mm)", "inscribed radius (mm)"):
+    for words in ("lengths in mm", "|ω| ≥ 2.54 mm", "area ≥ 11,148 mm²",
+                  "mean |ω| (mm)", "inscribed radius (mm)"):
         assert words in b_text, words
     # the command line's headers
     assert main(["evaluate", str(study_file)]) == 0

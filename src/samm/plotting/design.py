@@ -150,7 +150,7 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
                     cmap="cividis", vmin=lo, vmax=hi, interpolation="nearest")
     cb = canvas.colorbar
     cb.update_normal(im)
-    cb.set_label(f"|det J| ({unit_j}){over}"
+    cb.set_label(f"|ω| ({unit_j}){over}"
                  + ("" if scale is None else "; one scale for every kept design"))
     cb.locator = MaxNLocator(4)
     others = (values != 0)[box] & ~mask[box]
@@ -183,9 +183,9 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
         axis.set_major_locator(MaxNLocator(3))
     axb.set_xlabel(f"x ({unit})", labelpad=-4)
     axb.set_ylabel(f"y ({unit})", labelpad=-4)
-    axb.set_zlabel(f"|det J| ({unit_j})", labelpad=-4)
+    axb.set_zlabel(f"|ω| ({unit_j})", labelpad=-4)
     axb.tick_params(labelsize=7, pad=-1)
-    axb.set_title(f"(b) |det J|: mean {ws.mean[j]:.3g}, std {ws.std[j]:.2g} {unit_j}")
+    axb.set_title(f"(b) |ω|: mean {ws.mean[j]:.3g}, std {ws.std[j]:.2g} {unit_j}")
     axb.title.set_y(1.0)  # mplot3d lowers a 3-D title to 0.92; at the top, as (a) and (c)'s
     axb.set_anchor("N")
 

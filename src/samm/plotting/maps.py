@@ -182,7 +182,7 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     im = ax.imshow(values, origin="lower", extent=ev.map.extent, cmap="RdBu", vmin=-vmax,
                    vmax=vmax, interpolation="nearest")
     over = " over the φ range" if ev.mechanism.has_orientation else ""
-    fig.colorbar(im, ax=ax, label=f"mean det J{over} ({unit_j})", shrink=0.85)
+    fig.colorbar(im, ax=ax, label=f"mean ω{over} ({unit_j})", shrink=0.85)
     _outline_workspaces(ax, ev)
     pose = ev.pose_inside_largest()
     title = "no usable workspace"
@@ -254,7 +254,7 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
                      shrink=0.85)
     elif finite.any():
         cs = ax.contourf(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 21), cmap="RdBu")
-        fig.colorbar(cs, ax=ax, label=f"det J ({unit_j})", shrink=0.85)
+        fig.colorbar(cs, ax=ax, label=f"ω ({unit_j})", shrink=0.85)
         ax.contour(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 11), colors="k",
                    linewidths=0.3)
     if finite.any() and np.nanmin(v) < 0 < np.nanmax(v):
@@ -266,11 +266,11 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    ax.legend(handles=[Line2D([], [], color="black", lw=2, label="singular curve (det J = 0)"),
+    ax.legend(handles=[Line2D([], [], color="black", lw=2, label="singular curve (ω = 0)"),
                        Patch(color="#b0b0b0", label="unreachable"),
                        Line2D([], [], ls="", marker="^", color="black", markerfacecolor="white",
                               label="base joints")], loc="upper right", fontsize=8)
-    what = "det J" if layer is None else layer
+    what = "ω" if layer is None else layer
     ax.set_title(f"{what} at φ = {math.degrees(float(fmap.phis[0])):g}°"
                  if mech.has_orientation else what, fontsize=10)
     ax.set_xlabel(f"x ({unit})")
@@ -297,7 +297,7 @@ def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNI
     for n, r in enumerate(rows[:max_aspects]):
         sel = lab == r["label"]
         c = colors[n % len(colors)]
-        name = f"aspect {r['label']} (det J {'+' if r['sign'] > 0 else '−'}, {r['cells']} cells)"
+        name = f"aspect {r['label']} (ω {'+' if r['sign'] > 0 else '−'}, {r['cells']} cells)"
         xy = np.unique(np.stack([ix[sel], iy[sel]], axis=-1), axis=0)
         ax_xy.scatter(asp.xs[xy[:, 0]], asp.ys[xy[:, 1]], s=6, color=c, alpha=0.35,
                       label=name, linewidths=0)

@@ -205,7 +205,7 @@ def empty_reason(run: RunData) -> str | None:
         return (f"The sweep emptied the set: none of the {n_designs:,} designs has a usable"
                 f" workspace at the sweep step ({fmt_step(run.summary.sweep_step)}"
                 f" {unit}). Every handle location failed the leg limits, the ill-conditioning"
-                " threshold |det J| ≥ T or the one-sign condition over the orientation range.")
+                " threshold |ω| ≥ T or the one-sign condition over the orientation range.")
     if c.post_threshold == 0:
         rule = describe_thresholds(sel, run.units) or "no threshold"
         extra = (" (only the best workspace of each design is a candidate)"

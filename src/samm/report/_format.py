@@ -46,7 +46,7 @@ def fmt_int(value) -> str:
         return "–"
     return f"{round(v):,}"
 
-FORCE_POINT = ("the workspace's location of largest |det J| (mean over the φ range; marked +),"
+FORCE_POINT = ("the workspace's location of largest |ω| (mean over the φ range; marked +),"
                " at mid orientation range")
 """Where the report draws a design's force polygon, in words (for captions): see
 :func:`samm.plotting.force_point`."""

@@ -91,7 +91,7 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
         items = []
         for r, png in zip(rows, figures, strict=True):
             data = base64.b64encode(png).decode("ascii")
-            caption = (f"{r['study']} ({r['mechanism']}): det J at mid orientation range,"
+            caption = (f"{r['study']} ({r['mechanism']}): ω at mid orientation range,"
                        " the largest workspace (usable over the whole range) outlined")
             items.append(f"<figure><img src=\"data:image/png;base64,{data}\""
                          f" alt=\"{escape(caption)}\"><figcaption>{escape(caption)}"
@@ -105,7 +105,7 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
             " and dexterity layers at the characteristic length L: the largest workspace's"
             " area, the worst inverse condition number 1/κ over it and the global"
             " conditioning index (GCI, the mean 1/κ; Gosselin &amp; Angeles 1991). T is each"
-            " study's threshold on |det J|, in det J's own dimension.</p>"
+            " study's threshold on |ω|, in ω's own dimension.</p>"
             + "".join(table) + notes + figs + "</body></html>\n")
 
 

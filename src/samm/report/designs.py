@@ -63,13 +63,13 @@ def designs_section(run: RunData, figs: dict, unit: str, reason: str | None) -> 
     cf44, cf48 = _cf(ref, "surfaces"), _cf(ref, "devices")
     intro = ("<p>Each kept design re-mapped at the final handle step"
              f" ({_e(fmt(run.summary.final_step, 4))} {_e(unit)}), best rank first:"
-             " (a) its workspace in the plane with its manipulability |det J| as a heat map"
+             " (a) its workspace in the plane with its manipulability |ω| as a heat map"
              " (the best point marked +, the design's other workspaces outlined in grey) and"
              f" (b) as a surface{cf44}; (c) the device — its base joints,"
              " links and handle — at the centre of the workspace's largest inscribed"
              f" disc, mid orientation range{cf48}."
              + (" With the force layer, a second figure: the isotropic force over the workspace"
-                " and the force polygon at its location of largest |det J|."
+                " and the force polygon at its location of largest |ω|."
                 if "force" in run.layers else "") + "</p>"
              f'<div class="chips">{chips}</div>')
     cards = []

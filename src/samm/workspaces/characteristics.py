@@ -14,10 +14,11 @@ in selection, tables, the report and the explorer, without an edit to this modul
 
 A characteristic's *dimension* is a power of the study's length unit (``unit`` of the study
 file: area is a length², a centroid a length, compactness dimensionless), a count of grid
-points, or a power of the mechanism's det J, whose own dimension the mechanism states as
-``det_j_length_power`` (a length for the 3-RPR, whose Jacobian rows are (u_i, r_i × u_i); a
-length² for the serial 2R arm, det J = a1·a2·sin θ2). :class:`Units` turns dimensions into unit
-strings and labels for one study.
+points, or a power of the mechanism's manipulability ω (the mapped quantity, method.md §2.11;
+the thesis's det J for the 3-RPR, hence the column names ``det_j``), whose own dimension the
+mechanism states as ``det_j_length_power`` (a length for the 3-RPR, 3-RRR and 3-PRR; a length²
+for the five-bar and the serial 2R arm, ω = det J = a1·a2·sin θ2). :class:`Units` turns
+dimensions into unit strings and labels for one study.
 
 Examples
 --------
@@ -27,7 +28,7 @@ Examples
 >>> units.of("area"), units.of("mean"), units.of("area_points"), units.of("compactness")
 ('mm²', 'mm', 'pts', '')
 >>> units.label("mean", "max")
-'mean |det J| (mm; higher is better)'
+'mean |ω| (mm; higher is better)'
 >>> COL.area, N_COLUMNS
 (3, 18)
 """
@@ -279,7 +280,7 @@ def layer_summaries(layer: str, *, quantity: str, dimension: Dimension,
         The layer's name (``"det_j"``, ``"inv_cond"``, …); the characteristics are named
         ``{layer}_{stat}`` unless ``names`` says otherwise.
     quantity : str
-        The summarized quantity in words, for labels (``"|det J|"``).
+        The summarized quantity in words, for labels (``"|ω|"``, the manipulability).
     dimension : Dimension
         The layer's dimension (every statistic of :data:`_STATS` keeps it).
     stats : iterable of str
@@ -353,7 +354,7 @@ CHARACTERISTICS: tuple[Characteristic, ...] = (
     _c("compactness", _F, DIMENSIONLESS, "ζ", "compactness ζ = ρ²/λ", "compact",
        "ζ = ρ²/λ (lower is rounder; a digital disc gives about 10).", tables=TABLES,
        rank_format="8.3f"),
-    *layer_summaries("det_j", quantity="|det J|", dimension=DET_J,
+    *layer_summaries("det_j", quantity="|ω|", dimension=DET_J,
                      names={"mean": "mean", "std": "std", "median": "median"},
                      symbols={"mean": "ω̄", "std": "σ", "median": "ω̃"},
                      shorts={"mean": "mean", "std": "std", "median": "median"},
@@ -590,7 +591,7 @@ class Units:
         return c.dimension.unit(self.length, self.det_j_length_power) if c is not None else ""
 
     def label(self, name: str, direction: str | None = None) -> str:
-        """An axis label with its unit, e.g. ``mean |det J| (in)``, and which way is better."""
+        """An axis label with its unit, e.g. ``mean |ω| (in)``, and which way is better."""
         c = _BY_NAME.get(name)
         label = c.label if c is not None else name
         parts = [u] if (u := self.of(name)) else []
