@@ -61,12 +61,32 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import ActuatorValueError, MechanismTypeError, NotAvailableError
+from ..errors import NotAvailableError
+from ._checks import CAPABILITY_METHODS, KINEMATICS, protocol_problems
+from ._protocol_types import (
+    ACTUATOR_DOMAINS,
+    ANGLE,
+    CAPABILITIES,
+    DIMENSIONLESS,
+    DIMENSIONS,
+    LENGTH,
+    Actuator,
+    Coordinate,
+    DesignVariable,
+    Drawing,
+    NamedSpace,
+    SearchSpace,
+    Solutions,
+    SpaceOption,
+    TableKey,
+    VariableGroup,
+    clean_grid,
+    require_instance,
+)
 
 __all__ = [
     "ACTUATOR_DOMAINS",
@@ -75,6 +95,7 @@ __all__ = [
     "CAPABILITY_METHODS",
     "DIMENSIONLESS",
     "DIMENSIONS",
+    "KINEMATICS",
     "LENGTH",
     "Actuator",
     "Coordinate",
@@ -90,323 +111,8 @@ __all__ = [
     "VariableGroup",
     "clean_grid",
     "protocol_problems",
+    "require_instance",
 ]
-
-LENGTH = "length"
-ANGLE = "angle"
-DIMENSIONLESS = "dimensionless"
-DIMENSIONS = (LENGTH, ANGLE, DIMENSIONLESS)
-_ACTUATOR_KINDS = {"prismatic": LENGTH, "revolute": ANGLE}
-# The values an actuator takes: "positive" (a leg length: > 0), "signed" (a slider position
-# along its rail: any finite real), "angle" (a joint angle: any finite real, radians in the
-# Python API, degrees on the command line).
-ACTUATOR_DOMAINS = {"prismatic": ("positive", "signed"), "revolute": ("angle",)}
-# What a mechanism may offer beyond its maps (``capabilities``): inverse kinematics ("ik"),
-# actuator limits ("limits"), every forward-kinematics solution ("fk"), tracking FK
-# ("tracking"), the Jacobian and det J ("jacobian"), statics both ways ("statics", which the
-# force layers and `samm force` need), a name for each FK solution's mode ("modes":
-# solution_modes()), a characteristic length for the conditioning layer
-# ("characteristic_length": default_characteristic_length()), a test of which actuator values
-# can be assembled ("assembly_check": assembly_possible()) and the cusp check over the actuator
-# range ("cusps": samm.maps.cusps).
-CAPABILITIES = frozenset({"ik", "limits", "fk", "tracking", "jacobian", "statics", "modes",
-                          "characteristic_length", "assembly_check", "cusps"})
-
-
-def _check_dimension(owner: str, dimension: str) -> None:
-    if dimension not in DIMENSIONS:
-        raise ValueError(f"{owner}: dimension {dimension!r} is not one of {', '.join(DIMENSIONS)}")
-
-
-def clean_grid(values: np.ndarray, step: float) -> np.ndarray:
-    """Round grid values to 12 significant digits of the step (2.2, not 2.199999999999992)."""
-    digits = max(0, 12 - math.floor(math.log10(step)))
-    return np.round(values, min(digits, 15))
-
-
-@dataclass(frozen=True)
-class DesignVariable:
-    """One scalar design variable: a column of the candidate table.
-
-    Attributes
-    ----------
-    name : str
-        The column name, also the key of ``[design.vary]`` (e.g. ``"base_x"``).
-    dimension : str
-        ``"length"``, ``"angle"`` (degrees in tables and files, radians in the kernels) or
-        ``"dimensionless"``.
-    symbol : str
-        A short label (``"B_x"``).
-    doc : str
-        What it is, in a few words (``"x of the base joint"``).
-    key : str
-        The ``[mechanism]`` table key it sets (``"base"``).
-    index : int or None
-        Which component of a point-valued key it is (0: x, 1: y); None for a scalar key.
-    param : int
-        Its index in the mechanism's kernel parameter vector ``params``.
-    """
-
-    name: str
-    dimension: str
-    symbol: str
-    doc: str
-    key: str
-    index: int | None = None
-    param: int = -1
-
-    def __post_init__(self):
-        _check_dimension(f"design variable {self.name}", self.dimension)
-
-    @property
-    def degrees(self) -> bool:
-        """Whether tables hold it in degrees (an angle)."""
-        return self.dimension == ANGLE
-
-
-@dataclass(frozen=True)
-class TableKey:
-    """One key of a mechanism's ``[mechanism]`` table.
-
-    Attributes
-    ----------
-    name : str
-    dimension : str
-        One of :data:`DIMENSIONS`, or ``"choice"`` for a string (``type``, ``elbow``); a
-        point-valued key (``[x, y]``) has the dimension of its coordinates.
-    label : str
-        What it is, for a reader (``"first link, a1"``).
-    """
-
-    name: str
-    dimension: str
-    label: str
-
-
-@dataclass(frozen=True)
-class VariableGroup:
-    """Design variables shown together, e.g. a base joint B = (base_x, base_y).
-
-    Attributes
-    ----------
-    symbol : str
-        Its label (``"Q"``).
-    names : tuple of str
-        Its design variables, in order.
-    doc : str
-        What it is (``"base joint Q"``).
-    axes : str
-        The components' names for a table header (``"x, y"``), empty for one variable.
-    """
-
-    symbol: str
-    names: tuple[str, ...]
-    doc: str = ""
-    axes: str = ""
-
-    def format(self, row: Mapping[str, object], fmt: Callable[[float], str] | None = None) -> str:
-        """The group's values in ``row``: ``2.2`` for one variable, ``(2.2, 0)`` for several."""
-        fmt = _g if fmt is None else fmt
-        values = [fmt(float(row[n])) for n in self.names]
-        return values[0] if len(values) == 1 else f"({', '.join(values)})"
-
-    @property
-    def header(self) -> str:
-        """A table header: ``Q (x, y)``, or the symbol alone."""
-        return f"{self.symbol} ({self.axes})" if self.axes else self.symbol
-
-
-@dataclass(frozen=True)
-class SpaceOption:
-    """A positive number of a named design space's ``[design]`` table (e.g. ``q_step``)."""
-
-    name: str
-    default: float
-    dimension: str
-    doc: str
-
-
-@dataclass(frozen=True)
-class NamedSpace:
-    """A mechanism's own design space (``[design] space = NAME``), beyond the generic grid.
-
-    Attributes
-    ----------
-    name : str
-    doc : str
-    options : tuple of SpaceOption
-        Its keys in the ``[design]`` table, each a positive number with a default.
-    sets : tuple of str
-        The design variables it sets (they cannot also be in ``[design.vary]``).
-    enumerate : callable
-        ``enumerate(mechanism, options) -> (names, columns)``: the variables it sets, in order,
-        and one ndarray of values (table units) per variable, one entry per design.
-    count : callable or None
-        ``count(mechanism, options) -> (about, at_most)``: the number of designs (an estimate)
-        and an upper bound of it, computed without enumerating, so that a space too large is
-        refused before it is built; None: the space is small by construction (it is
-        enumerated to count it).
-    """
-
-    name: str
-    doc: str
-    options: tuple[SpaceOption, ...]
-    sets: tuple[str, ...]
-    enumerate: Callable[[Any, Mapping[str, float]], tuple[tuple[str, ...], list[np.ndarray]]]
-    count: Callable[[Any, Mapping[str, float]], tuple[int, int]] | None = None
-
-
-@dataclass(frozen=True)
-class SearchSpace:
-    """A mechanism's default space for a continuous search (``[design] strategy = "nsga2"``).
-
-    Attributes
-    ----------
-    bounds : mapping of str to (float, float)
-        The searched design variables and their bounds (table units), in order.
-    constraint : callable or None
-        ``constraint(values) -> ndarray of shape (n,)``: a violation of the space's own shape
-        for each row of ``values`` (columns in the order of ``bounds``), feasible where <= 0
-        (pymoo's convention); None: the box is the whole space.
-    doc : str
-        What the space is (for the summary and the docs).
-    """
-
-    bounds: Mapping[str, tuple[float, float]]
-    constraint: Callable[[np.ndarray], np.ndarray] | None = None
-    doc: str = ""
-
-
-_SYMBOLS = {"phi": "φ", "theta": "θ"}
-
-
-@dataclass(frozen=True)
-class Coordinate:
-    """A named coordinate of a pose or a wrench, with its dimension (``"force"``, ...)."""
-
-    name: str
-    dimension: str
-
-    @property
-    def symbol(self) -> str:
-        """Its label in figures: ``φ`` for ``phi``, the name otherwise."""
-        return _SYMBOLS.get(self.name, self.name)
-
-
-@dataclass(frozen=True)
-class Actuator:
-    """An actuated joint: its name (``"d1"``), kind (``"prismatic"`` or ``"revolute"``) and
-    domain, the values it takes (:data:`ACTUATOR_DOMAINS`): ``"positive"`` (a leg length, the
-    default of a prismatic actuator), ``"signed"`` (a slider position, any finite real) or
-    ``"angle"`` (a revolute joint's, any finite angle)."""
-
-    name: str
-    kind: str
-    domain: str = ""
-
-    def __post_init__(self):
-        if self.kind not in _ACTUATOR_KINDS:
-            raise ValueError(f"actuator {self.name}: kind {self.kind!r} is not prismatic or"
-                             " revolute")
-        if not self.domain:
-            object.__setattr__(self, "domain", ACTUATOR_DOMAINS[self.kind][0])
-        if self.domain not in ACTUATOR_DOMAINS[self.kind]:
-            raise ValueError(f"actuator {self.name}: domain {self.domain!r} is not one of"
-                             f" {', '.join(ACTUATOR_DOMAINS[self.kind])} (a {self.kind}"
-                             " actuator)")
-
-    @property
-    def dimension(self) -> str:
-        """``"length"`` for a prismatic actuator, ``"angle"`` for a revolute one."""
-        return _ACTUATOR_KINDS[self.kind]
-
-    def check(self, value: object) -> float:
-        """``value`` as a float when it lies in the domain.
-
-        Raises
-        ------
-        ActuatorValueError
-            Naming the actuator and the value: not a finite number, or a leg length that is
-            not positive.
-        """
-        try:
-            v = float(value)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            raise ActuatorValueError(self.name, value, "must be a number") from None
-        if not math.isfinite(v):
-            raise ActuatorValueError(self.name, v, "must be finite")
-        if self.domain == "positive" and v <= 0.0:
-            raise ActuatorValueError(self.name, v, "must be positive (a leg length)")
-        return v
-
-
-@dataclass(frozen=True)
-class Solutions:
-    """Every pose (assembly mode) of one set of actuator values.
-
-    Attributes
-    ----------
-    poses : ndarray of shape (n, n_pose)
-        Poses (angles in radians, in (-pi, pi]); ``n`` may be 0 (cannot be assembled).
-    det_j : ndarray of shape (n,)
-        det J of each pose (its sign tells the assembly mode or elbow branch).
-    """
-
-    poses: np.ndarray
-    det_j: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.poses)
-
-
-@dataclass(frozen=True)
-class Drawing:
-    """What to draw of a device at one pose (physical coordinates).
-
-    Attributes
-    ----------
-    bases : ndarray of shape (n, 2)
-        Fixed joints (drawn as ground symbols).
-    links : list of ndarray of shape (2, 2)
-        Segments: legs or arm links.
-    body : ndarray of shape (m, 2)
-        A closed polygon for the moving body (the plate), possibly empty.
-    handle : ndarray of shape (2,)
-        The point the user holds.
-    label : str
-        What the links and body are, for a legend (``"legs and plate"``).
-    base_labels : tuple of str
-        A name per base joint (``("P", "Q", "R")``); empty: numbered.
-    body_labels : tuple of str
-        A name per vertex of ``body`` (``("A", "B", "C")``); empty: numbered.
-    """
-
-    bases: np.ndarray
-    links: list
-    body: np.ndarray
-    handle: np.ndarray
-    label: str = "links"
-    base_labels: tuple[str, ...] = ()
-    body_labels: tuple[str, ...] = ()
-
-
-def _g(v: float) -> str:
-    return f"{v:g}"
-
-
-def require_instance(obj, cls: type, what: str, expected: str) -> None:
-    """MechanismTypeError unless ``obj`` is a ``cls``: a mechanism's public functions call it
-    first, so another mechanism's parameters are never read by its kernels.
-
-    ``what`` names the function, ``expected`` the design it needs (``"a 3-RPR design
-    (samm.mechanisms.rpr3.Rpr3)"``).
-    """
-    if not isinstance(obj, cls):
-        kind = getattr(obj, "type", None)
-        got = f"a {type(obj).__name__}" + (f" (mechanism {kind})" if isinstance(kind, str)
-                                           else "")
-        raise MechanismTypeError(f"{what} needs {expected}, got {got}")
-
 
 class MechanismBase:
     """What every mechanism shares; a mechanism class derives from it (see module docstring).
@@ -717,89 +423,6 @@ class MechanismBase:
     def forces_for_wrench(self, pose, wrench) -> np.ndarray:
         """The actuator forces/torques that render a handle wrench."""
         self._not_available("statics")
-
-
-# Members a registered mechanism must have (checked by the registry and the tests).
-_CLASS_MEMBERS = ("type", "variables", "table_keys", "key_groups", "spaces", "default_space",
-                  "pose", "actuators", "wrench", "jacobian_doc", "jacobian_units",
-                  "from_table")
-_INSTANCE_MEMBERS = ("to_table", "params", "kernel_id", "grid_center", "grid_half_width",
-                     "reachable_manipulability", "drawing", "describe")
-KINEMATICS = ("ik", "actuators_within_limits", "fk", "track_pose", "jacobian_at", "det_j_at",
-              "wrench_from_forces", "forces_for_wrench")
-# The methods each capability stands for: a declared capability's are implemented (overridden),
-# an undeclared one's are not (the base's raise NotAvailableError).
-CAPABILITY_METHODS = {
-    "ik": ("ik",), "limits": ("actuators_within_limits",), "fk": ("fk",),
-    "tracking": ("track_pose",), "jacobian": ("jacobian_at", "det_j_at"),
-    "statics": ("wrench_from_forces", "forces_for_wrench"), "modes": ("solution_modes",),
-    "characteristic_length": ("default_characteristic_length",),
-    "assembly_check": ("assembly_possible",), "cusps": ("actuator_range",),
-}
-assert set(CAPABILITY_METHODS) == CAPABILITIES
-
-
-def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
-    """What ``cls`` lacks of the mechanism protocol (empty when nothing).
-
-    With ``kinematics``, also list the kinematics methods it does not implement.
-    """
-    problems = []
-    if not (isinstance(cls, type) and issubclass(cls, MechanismBase)):
-        return [f"{cls!r} does not derive from samm.mechanisms.base.MechanismBase"]
-    for name in (*_CLASS_MEMBERS, *_INSTANCE_MEMBERS):
-        if not hasattr(cls, name):
-            problems.append(f"{cls.__name__} has no {name}")
-    if problems:
-        return problems
-    if not isinstance(cls.type, str) or not cls.type:
-        problems.append(f"{cls.__name__}.type must be a non-empty string")
-    names = [v.name for v in cls.variables]
-    if not names:
-        problems.append(f"{cls.__name__} has no design variables")
-    if len(set(names)) != len(names):
-        problems.append(f"{cls.__name__} repeats a design variable name")
-    keys = {k.name for k in cls.table_keys}
-    for v in cls.variables:
-        if v.key not in keys:
-            problems.append(f"{cls.__name__}: variable {v.name} sets unknown key {v.key!r}")
-        if v.param < 0:
-            problems.append(f"{cls.__name__}: variable {v.name} has no kernel parameter")
-    for g in cls.key_groups:
-        for n in g.names:
-            if n not in names:
-                problems.append(f"{cls.__name__}: key group {g.symbol} names unknown {n!r}")
-    for n in cls.late_variables:
-        if n not in names:
-            problems.append(f"{cls.__name__}: late variable {n!r} is not a design variable")
-    if cls.default_space not in cls.space_names():
-        problems.append(f"{cls.__name__}: default_space {cls.default_space!r} is not a space")
-    for s in cls.spaces:
-        if s.name == "grid":
-            problems.append(f"{cls.__name__}: a named space may not be called grid")
-        for n in s.sets:
-            if n not in names:
-                problems.append(f"{cls.__name__}: space {s.name} sets unknown {n!r}")
-    if not cls.pose:
-        problems.append(f"{cls.__name__} names no pose coordinates")
-    if not cls.actuators:
-        problems.append(f"{cls.__name__} names no actuators")
-    unknown = set(cls.capabilities) - CAPABILITIES
-    if unknown:
-        problems.append(f"{cls.__name__} declares unknown capabilities {sorted(unknown)}")
-    for cap, methods in CAPABILITY_METHODS.items():
-        done = [getattr(cls, m) is not getattr(MechanismBase, m) for m in methods]
-        if cap in cls.capabilities and not all(done):
-            problems.append(f"{cls.__name__} declares {cap} but does not implement"
-                            f" {', '.join(m for m, d in zip(methods, done, strict=True) if not d)}")
-        elif cap not in cls.capabilities and any(done):
-            problems.append(f"{cls.__name__} implements {', '.join(methods)} but does not"
-                            f" declare {cap!r} in its capabilities")
-    if kinematics:
-        for name in KINEMATICS:
-            if getattr(cls, name) is getattr(MechanismBase, name):
-                problems.append(f"{cls.__name__} does not implement {name}")
-    return problems
 
 
 @runtime_checkable

@@ -86,6 +86,7 @@ import numpy as np
 from ..._checks import finite_number, positive_number
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import FIVEBAR
+from .._planar.limits import angle_pair, in_angle_range, motor_limits
 from ..base import (
     LENGTH,
     Actuator,
@@ -93,14 +94,12 @@ from ..base import (
     DesignVariable,
     Drawing,
     MechanismBase,
-    NamedSpace,
     Solutions,
-    SpaceOption,
     TableKey,
     VariableGroup,
-    clean_grid,
     require_instance,
 )
+from .space import BOUNDED_SPACE, SYMMETRIC_SPACE
 
 __all__ = ["ASSEMBLY_MODES", "BOUNDED_SPACE", "SYMMETRIC_SPACE", "WORKING_MODES", "FiveBar",
            "elbow_angles", "forward_kinematics", "implicit_jacobians", "in_angle_range",
@@ -111,93 +110,20 @@ ASSEMBLY_MODES = ("+", "-")
 _KEYS = ("type", "d", "l1", "l2", "L1", "L2", "working_mode", "assembly_mode",
          "min_transmission", "q1_limits", "q2_limits", "elbow_limits", "handle_y_min")
 _LIMIT_KEYS = ("q1_limits", "q2_limits", "elbow_limits")
-_TWO_PI = 2.0 * np.pi
 #: kernel parameter indices of the joint limits (see :attr:`FiveBar.params`)
 Q1_LO, Q1_WIDTH, Q2_LO, Q2_WIDTH, ELBOW_LIMITED, ELBOW_COS_LO, ELBOW_COS_HI = range(9, 16)
 Y_LIMITED, HANDLE_Y_MIN = 16, 17
 _LENGTHS = ("d", "l1", "l2", "L1", "L2")
 
 
-def _axis(lo: float, hi: float, step: float) -> np.ndarray:
-    n = max(0, int(np.floor((hi - lo) / step + 1e-9))) + 1
-    return clean_grid(lo + step * np.arange(n), step)
-
-
-def _symmetric_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
-    return [_axis(0.0, options["d_max"], options["d_step"]),
-            _axis(options["l_min"], options["l_max"], options["l_step"]),
-            _axis(options["L_min"], options["L_max"], options["L_step"])]
-
-
-def _symmetric_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    n = int(np.prod([len(a) for a in _symmetric_axes(mech, options)]))
-    return n, n
-
-
-def _symmetric(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
-    """d from 0 to d_max, l1 = l2 = l and L1 = L2 = L on their grids (d outer, L inner)."""
-    d, lp, ld = (g.ravel() for g in np.meshgrid(*_symmetric_axes(mech, options), indexing="ij"))
-    return ("d", "l1", "l2", "L1", "L2"), [d, lp, lp.copy(), ld, ld.copy()]
-
-
-SYMMETRIC_SPACE = NamedSpace(
-    name="symmetric",
-    doc="symmetric pantographs: d in [0, d_max], l1 = l2 = l and L1 = L2 = L on grids",
-    options=(SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
-             SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
-             SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
-             SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
-             SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
-             SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
-             SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
-             SpaceOption("L_step", 0.01, LENGTH, "distal link step")),
-    sets=("d", "l1", "l2", "L1", "L2"),
-    enumerate=_symmetric,
-    count=_symmetric_count,
-)
-
-
-def _angle_pair(key: str, value) -> tuple[float, float]:
-    """Two finite numbers ``[lo, hi]`` with ``lo < hi`` (ConfigError naming ``key`` otherwise)."""
-    try:
-        lo, hi = value
-    except (TypeError, ValueError):
-        raise ConfigError(key, value, "must be two angles [lo, hi]") from None
-    lo, hi = finite_number(key, lo), finite_number(key, hi)
-    if not lo < hi:
-        raise ConfigError(key, list(value), "needs lo < hi")
-    return lo, hi
-
-
-def _motor_limits(key: str, value) -> tuple[float, float] | None:
-    if value is None:
-        return None
-    lo, hi = _angle_pair(key, value)
-    if hi - lo > _TWO_PI + 1e-12:
-        raise ConfigError(key, [math.degrees(lo), math.degrees(hi)],
-                          "spans more than a full turn (hi - lo must be <= 360 degrees)")
-    return lo, hi
-
-
 def _elbow_limits(value) -> tuple[float, float] | None:
     if value is None:
         return None
-    lo, hi = _angle_pair("elbow_limits", value)
+    lo, hi = angle_pair("elbow_limits", value)
     if lo < 0.0 or hi > np.pi + 1e-12:
         raise ConfigError("elbow_limits", [math.degrees(lo), math.degrees(hi)],
                           "must lie within [0, 180] degrees (0: folded, 180: straight)")
     return lo, min(hi, np.pi)
-
-
-def in_angle_range(q, limits: tuple[float, float] | None) -> np.ndarray:
-    """Whether angles ``q`` (radians) lie in ``limits = (lo, hi)`` taken modulo a full turn
-    (``q`` in [lo, hi] up to a multiple of 2 pi); every finite angle when ``limits`` is None."""
-    q = np.asarray(q, dtype=np.float64)
-    if limits is None:
-        return np.isfinite(q)
-    lo, hi = limits
-    with np.errstate(invalid="ignore"):
-        return np.mod(q - lo, _TWO_PI) <= hi - lo
 
 
 def elbow_angles(bar: FiveBar, point, q) -> np.ndarray:
@@ -209,82 +135,6 @@ def elbow_angles(bar: FiveBar, point, q) -> np.ndarray:
     o = np.array([[0.0, 0.0], [bar.d, 0.0]])
     back, fore = o - e, p[..., None, :] - e
     return np.abs(np.arctan2(_cross(back, fore), np.sum(back * fore, axis=-1)))
-
-
-def _mirror_symmetric(mech) -> bool:
-    """Whether the reflection about x = d/2 (the legs swapped) maps the design's settings onto
-    themselves: working mode "-+" or "+-" (a reflection flips both signs and swaps them: "++"
-    becomes "--"), and motor limits mirrored (q2's range = pi minus q1's)."""
-    if mech.working_mode not in ("-+", "+-"):
-        return False
-    a, b = mech.q1_limits, mech.q2_limits
-    if a is None or b is None:
-        return a is None and b is None
-    return bool(np.allclose([np.pi - a[1], np.pi - a[0]], b, rtol=0, atol=1e-12))
-
-
-def _bounded_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
-    lp = _axis(options["l_min"], options["l_max"], options["l_step"])
-    ld = _axis(options["L_min"], options["L_max"], options["L_step"])
-    return [_axis(0.0, options["d_max"], options["d_step"]), lp, lp, ld, ld]
-
-
-def _bounded_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    """(the number of designs, the grid product: its upper bound), without enumerating the
-    five-variable product: for each (l1, l2), the (L1, L2) pairs within the rest of the total
-    are counted on the sorted sums of the L pairs."""
-    axes = _bounded_axes(mech, options)
-    at_most = int(np.prod([len(a) for a in axes]))
-    lp, ld = axes[1], axes[3]
-    if len(ld) ** 2 > 4_000_000 or len(lp) ** 2 > 4_000_000:  # too large to count: halve
-        return at_most // 2, at_most
-    a, b = np.meshgrid(ld, ld, indexing="ij")
-    every = np.sort((a + b).ravel())
-    ordered = np.sort((a + b)[a <= b])
-    l1, l2 = (g.ravel() for g in np.meshgrid(lp, lp, indexing="ij"))
-    rest = options["total_max"] * (1 + 1e-12) - (l1 + l2)
-    n_every = np.searchsorted(every, rest, side="right")
-    if _mirror_symmetric(mech):
-        n_ordered = np.searchsorted(ordered, rest, side="right")
-        n = int(np.sum(np.where(l1 < l2, n_every, 0)) + np.sum(np.where(l1 == l2, n_ordered, 0)))
-    else:
-        n = int(np.sum(n_every))
-    return n * len(axes[0]), at_most
-
-
-def _bounded(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
-    """d, l1, l2, L1, L2 each on its grid (asymmetric designs, d outer, L2 inner), keeping those
-    with l1 + l2 + L1 + L2 <= total_max and, of a design and its mirror image (the legs
-    swapped: the same workspace reflected about x = d/2), the one with (l1, L1) <= (l2, L2)
-    -- when the reflection keeps the design's modes and limits (:func:`_mirror_symmetric`)."""
-    cols = [g.ravel() for g in np.meshgrid(*_bounded_axes(mech, options), indexing="ij")]
-    _, l1, l2, L1, L2 = cols
-    total = l1 + l2 + L1 + L2
-    keep = total <= options["total_max"] * (1 + 1e-12)
-    if _mirror_symmetric(mech):
-        keep &= (l1 < l2) | ((l1 == l2) & (L1 <= L2))
-    return ("d", "l1", "l2", "L1", "L2"), [c[keep] for c in cols]
-
-
-BOUNDED_SPACE = NamedSpace(
-    name="bounded",
-    doc="asymmetric pantographs with bounded total link length: d in [0, d_max], l1, l2 and"
-        " L1, L2 on grids, l1 + l2 + L1 + L2 <= total_max, mirror images once (when the"
-        " modes and limits are mirror-symmetric)",
-    options=(SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
-             SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
-             SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
-             SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
-             SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
-             SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
-             SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
-             SpaceOption("L_step", 0.01, LENGTH, "distal link step"),
-             SpaceOption("total_max", 0.26, LENGTH,
-                         "largest total link length l1 + l2 + L1 + L2")),
-    sets=("d", "l1", "l2", "L1", "L2"),
-    enumerate=_bounded,
-    count=_bounded_count,
-)
 
 
 def _require(bar, what: str) -> None:
@@ -409,7 +259,7 @@ class FiveBar(MechanismBase):
             raise ConfigError("min_transmission", self.min_transmission, "must lie in [0, 1)")
         object.__setattr__(self, "min_transmission", t)
         for key in ("q1_limits", "q2_limits"):
-            object.__setattr__(self, key, _motor_limits(key, getattr(self, key)))
+            object.__setattr__(self, key, motor_limits(key, getattr(self, key)))
         object.__setattr__(self, "elbow_limits", _elbow_limits(self.elbow_limits))
         if self.handle_y_min is not None:
             object.__setattr__(self, "handle_y_min",
@@ -427,7 +277,7 @@ class FiveBar(MechanismBase):
         kwargs = {k: v for k, v in table.items() if k != "type"}
         for key in _LIMIT_KEYS:  # degrees in the table
             if key in kwargs:
-                value = _angle_pair(key, kwargs[key])
+                value = angle_pair(key, kwargs[key])
                 kwargs[key] = (math.radians(value[0]), math.radians(value[1]))
         return cls(**kwargs)
 

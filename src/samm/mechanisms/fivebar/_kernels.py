@@ -20,6 +20,7 @@ import numpy as np
 from ..._jit import jit
 from .._limits import wrench_consts2
 from .._linalg import inverse_condition_2x2
+from .._planar._kernels import motor_ok
 
 
 @jit
@@ -44,16 +45,6 @@ def _leg(x, y, ox, lp, ld, s):
 
 
 TWO_PI = 2.0 * math.pi
-
-
-@jit
-def _motor_ok(ax, ay, lo, width):
-    """Whether the motor angle atan2(ay, ax) lies in [lo, lo + width] modulo 2 pi."""
-    if width >= TWO_PI:
-        return True
-    t = math.atan2(ay, ax) - lo
-    t -= TWO_PI * math.floor(t / TWO_PI)
-    return t <= width
 
 
 @jit
@@ -83,8 +74,8 @@ def _pose(params, x, y):
     if params[7] * det_a <= 0.0 or params[7] * det_a < params[8] * params[3] * params[4]:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     e2x = a2x - params[0]
-    if not (_motor_ok(a1x, a1y, params[9], params[10])
-            and _motor_ok(e2x, a2y, params[11], params[12])):
+    if not (motor_ok(a1x, a1y, params[9], params[10])
+            and motor_ok(e2x, a2y, params[11], params[12])):
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if params[13] != 0.0 and not (_elbow_ok(params, a1x, a1y, u1x, u1y, params[1], params[3])
                                   and _elbow_ok(params, e2x, a2y, u2x, u2y, params[2],

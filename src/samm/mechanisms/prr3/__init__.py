@@ -68,6 +68,8 @@ from ..._checks import finite_number, positive_number
 from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import PRR3
+from .._planar.efforts import effort_layer
+from .._planar.hanging import hanging_plate_reference
 from ..base import (
     ANGLE,
     LENGTH,
@@ -81,7 +83,6 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from ..rrr3 import _effort_layer, _hanging_plate_reference  # issues 15, 18
 from . import _kernels as _k
 
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Prr3", "forward_kinematics",
@@ -308,7 +309,7 @@ class Prr3(MechanismBase):
         elif name in ("torque", "wrench"):  # issue 15: tau = J^-T w, efforts M = J^-T
             with np.errstate(divide="ignore", invalid="ignore"):
                 jit_ = np.linalg.inv(np.swapaxes(jacobian(self, x0, r0), -1, -2))
-            value = _effort_layer(jit_, name, options)
+            value = effort_layer(jit_, name, options)
         else:
             raise ValueError(f"layer {name!r}: the 3-PRR has no such layer")
         return np.where(ok, value, np.nan)
@@ -588,7 +589,7 @@ def track(mech: Prr3, rho, previous_pose, max_iter: int = 30) -> tuple[np.ndarra
 def _forward_kinematics_reference(mech: Prr3, rho) -> np.ndarray:
     """Plain NumPy reference of :func:`forward_kinematics`: every pose of slider positions
     ``rho`` (3,), rows (x, y, phi) sorted by phi (the 3-RRR's
-    :func:`samm.mechanisms.rrr3._hanging_plate_reference` on the sliders)."""
+    :func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the sliders)."""
     _require(mech, "_forward_kinematics_reference")
-    return _hanging_plate_reference(sliders(mech, np.asarray(rho, dtype=np.float64)),
+    return hanging_plate_reference(sliders(mech, np.asarray(rho, dtype=np.float64)),
                                     mech.plate_radius, mech.l)

@@ -19,17 +19,16 @@ import numpy as np
 from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
-from ..rpr3 import _kernels as _rpr3
-from ..rrr3 import _kernels as _rrr3
-from ..rrr3._kernels import CA, SNA
+from .._planar._kernels import CA, SNA, det3, torque_rows, wrench_prepare3, wrench_rows
+from ..rpr3 import hanging
 
 RB, RP, L, GAMMA, RHO_MIN, RHO_MAX, S1, S2, S3, SA, T1 = range(11)
 N_PARAMS = 11
 PARAMS = ("base_radius", "plate_radius", "l", "rail_angle", "rho_min", "rho_max", "s1", "s2",
           "s3", "sa", "min_transmission")
 _R3 = math.sqrt(3.0)
-MAX_SOLUTIONS = _rpr3.MAX_SOLUTIONS
-TRACK_INVALID_LENGTHS = _rpr3.TRACK_INVALID_LENGTHS
+MAX_SOLUTIONS = hanging.MAX_SOLUTIONS
+TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
 @jit(inline="always")
@@ -82,7 +81,7 @@ def _pose(params, table, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     m1 = o1x * w1y - o1y * w1x
     m2 = o2x * w2y - o2y * w2x
     m3 = o3x * w3y - o3y * w3x
-    det_a = _rpr3.det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3)
+    det_a = det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3)
     return (ok1 and ok2 and ok3, det_a, b1 * b2 * b3, w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3,
             b1, b2, b3)
 
@@ -109,7 +108,7 @@ def plate_offsets(params, phi):
 
 
 # Forward kinematics and tracking: the sliders given, B_i are fixed and the plate hangs from them
-# like a 3-RPR with every leg l (samm.mechanisms.rpr3._kernels.fk_all).
+# like a 3-RPR with every leg l (samm.mechanisms.rpr3.hanging.fk_all).
 @jit
 def rpr3_params(params, r1, r2, r3, out):
     """The equivalent 3-RPR's parameter vector (13) for slider positions rho into ``out``."""
@@ -142,7 +141,7 @@ def modes_at(params, r1, r2, r3, x, y, phi):
         w[3 * i + 1] = wy
         w[3 * i + 2] = o[2 * i] * wy - o[2 * i + 1] * wx
         b[i] = wx * dx + wy * dy
-    det_a = _rpr3.det3(w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8])
+    det_a = det3(w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8])
     return det_a, b[0], b[1], b[2]
 
 
@@ -152,7 +151,7 @@ def fk_all(params, r1, r2, r3, scratch, out_poses, out_det, out_modes):
     det J = det A / det B, and (sign det A, sign b_1, sign b_2, sign b_3); returns the count
     (-1 for a continuum)."""
     rpr3_params(params, r1, r2, r3, scratch)
-    n = _rpr3.fk_all(scratch, params[L], params[L], params[L], out_poses, out_det)
+    n = hanging.fk_all(scratch, params[L], params[L], params[L], out_poses, out_det)
     for i in range(max(n, 0)):
         det_a, b1, b2, b3 = modes_at(params, r1, r2, r3, out_poses[i, 0], out_poses[i, 1],
                                      out_poses[i, 2])
@@ -184,7 +183,7 @@ def track(params, rho, previous, out, max_iter):
         return TRACK_INVALID_LENGTHS
     scratch = np.empty(13)
     rpr3_params(params, rho[0], rho[1], rho[2], scratch)
-    return _rpr3.track(scratch, np.full(3, params[L]), previous, out, max_iter)
+    return hanging.track(scratch, np.full(3, params[L]), previous, out, max_iter)
 
 
 # Map kernels (the contract is in samm.mechanisms._dispatch).
@@ -418,26 +417,26 @@ def layer_torque_prepare(params, args, consts):
 @jit
 def layer_torque(params, table, consts, k, x, y, phi):
     """The isotropic torque ``min_i c_i / |(J^-T)[i, 2]|`` with ``tau = J^-T w = B A^-T w``
-    (:func:`samm.mechanisms.rrr3._kernels._torque_rows`); NaN where a leg cannot reach."""
+    (:func:`samm.mechanisms._planar._kernels.torque_rows`); NaN where a leg cannot reach."""
     r = _pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
               table[4, k], table[5, k])
     if not r[0]:
         return math.nan
-    return _rrr3._torque_rows(r, consts)
+    return torque_rows(r, consts)
 
 
 @jit
 def layer_wrench_prepare(params, args, consts):
     """The ``wrench`` layer's constants, as the 3-RPR's (limits, F, M)."""
-    return _rpr3.layer_wrench_prepare(params, args, consts)
+    return wrench_prepare3(params, args, consts)
 
 
 @jit
 def layer_wrench(params, table, consts, k, x, y, phi):
     """The wrench margin ``min_i c_i / (F ||(J^-T)[i, :2]|| + M |(J^-T)[i, 2]|)``
-    (:func:`samm.mechanisms.rrr3._kernels._wrench_rows`); NaN where a leg cannot reach."""
+    (:func:`samm.mechanisms._planar._kernels.wrench_rows`); NaN where a leg cannot reach."""
     r = _pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
               table[4, k], table[5, k])
     if not r[0]:
         return math.nan
-    return _rrr3._wrench_rows(r, consts)
+    return wrench_rows(r, consts)

@@ -15,6 +15,7 @@ from numba import prange
 from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
+from .._planar._kernels import det3, wrench_prepare3
 from .._roots import poly_roots
 
 # Layout of the packed parameter vector.
@@ -57,15 +58,6 @@ def ik_point(params, x, y, phi):
     d2 = math.hypot(bx - params[Q_X], by - params[Q_Y])
     d3 = math.hypot(cx - params[R_X], cy - params[R_Y])
     return d1, d2, d3
-
-
-@jit
-def det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
-    return (
-        a00 * (a11 * a22 - a12 * a21)
-        - a01 * (a10 * a22 - a12 * a20)
-        + a02 * (a10 * a21 - a11 * a20)
-    )
 
 
 @jit
@@ -817,15 +809,9 @@ def layer_torque_all(params, table, consts, n, x, y, out):
 def layer_wrench_prepare(params, args, consts):
     """Constants of the ``wrench`` layer: the legs' limits ``args[:3]`` (as
     :func:`layer_force_prepare` reads them) into ``consts[:3]``, the required force F and
-    torque M (``args[4]``, ``args[5]``, >= 0) into ``consts[4]``, ``consts[5]``."""
-    n = args.shape[0]
-    c1 = args[0] if args[0] > 0.0 else 1.0
-    consts[0] = c1
-    consts[1] = args[1] if n > 1 and args[1] > 0.0 else c1
-    consts[2] = args[2] if n > 2 and args[2] > 0.0 else c1
-    consts[4] = args[4] if n > 5 else 0.0
-    consts[5] = args[5] if n > 5 else 0.0
-    return True
+    torque M (``args[4]``, ``args[5]``, >= 0) into ``consts[4]``, ``consts[5]``
+    (:func:`samm.mechanisms._planar._kernels.wrench_prepare3`)."""
+    return wrench_prepare3(params, args, consts)
 
 
 @jit

@@ -94,6 +94,8 @@ from ..._checks import finite_number, positive_number
 from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import RRR3
+from .._planar.efforts import effort_layer
+from .._planar.limits import angle_pair, in_angle_range, motor_limits
 from ..base import (
     ANGLE,
     LENGTH,
@@ -107,7 +109,6 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from ..fivebar import _angle_pair, _motor_limits, in_angle_range
 from . import _kernels as _k
 
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Rrr3", "base_joints",
@@ -247,7 +248,7 @@ class Rrr3(MechanismBase):
             raise ConfigError("min_transmission", self.min_transmission, "must lie in [0, 1)")
         object.__setattr__(self, "min_transmission", t)
         for key in _LIMIT_KEYS:
-            object.__setattr__(self, key, _motor_limits(key, getattr(self, key)))
+            object.__setattr__(self, key, motor_limits(key, getattr(self, key)))
 
     # -- study-file form ------------------------------------------------------------------
     @classmethod
@@ -264,7 +265,7 @@ class Rrr3(MechanismBase):
         kwargs = {k: v for k, v in table.items() if k != "type"}
         for key in _LIMIT_KEYS:  # degrees in the table
             if key in kwargs:
-                lo, hi = _angle_pair(key, kwargs[key])
+                lo, hi = angle_pair(key, kwargs[key])
                 kwargs[key] = (math.radians(lo), math.radians(hi))
         return cls(**kwargs)
 
@@ -355,7 +356,7 @@ class Rrr3(MechanismBase):
             with np.errstate(divide="ignore"):
                 value = limit / np.max(np.linalg.norm(j[..., :2, :], axis=-2), axis=-1)
         elif name in ("torque", "wrench"):  # issue 15: tau = J^T w, efforts M = J^T
-            value = _effort_layer(np.swapaxes(jacobian(self, x0, q), -1, -2), name, options)
+            value = effort_layer(np.swapaxes(jacobian(self, x0, q), -1, -2), name, options)
         else:
             raise ValueError(f"layer {name!r}: the 3-RRR has no such layer")
         return np.where(ok, value, np.nan)
@@ -595,188 +596,11 @@ def solution_modes(mech: Rrr3, values, pose) -> dict[str, str]:
             "assembly_mode": "+" if np.linalg.det(a) > 0 else "-"}
 
 
-@dataclass(frozen=True)
-class BatchSolutions:
-    """Forward kinematics of many motor-angle triples.
-
-    Attributes
-    ----------
-    poses : ndarray of shape (m, 6, 3)
-        Row i holds ``count[i]`` poses, sorted by phi, then NaN.
-    det_j : ndarray of shape (m, 6)
-    modes : ndarray of shape (m, 6, 4)
-        (sign det A, sign b_1, sign b_2, sign b_3) of each pose.
-    count : ndarray of shape (m,)
-    """
-
-    poses: np.ndarray
-    det_j: np.ndarray
-    modes: np.ndarray
-    count: np.ndarray
-
-    def __getitem__(self, i: int) -> Solutions:
-        n = int(self.count[i])
-        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
-
-
-def _as_angles(q) -> np.ndarray:
-    q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 0 or q.shape[-1] != 3:
-        raise ValueError(f"motor angles must have shape (..., 3); got shape {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise ValueError("motor angles must be finite")
-    return q
-
-
-def forward_kinematics_batch(mech: Rrr3, q) -> BatchSolutions:
-    """Every assembly mode of each row of motor angles ``q`` (m, 3) (compiled)."""
-    _require(mech, "forward_kinematics_batch")
-    q = np.ascontiguousarray(_as_angles(q).reshape(-1, 3))
-    m = q.shape[0]
-    poses = np.full((m, _k.MAX_SOLUTIONS, 3), np.nan)
-    det = np.full((m, _k.MAX_SOLUTIONS), np.nan)
-    modes = np.zeros((m, _k.MAX_SOLUTIONS, 4))
-    count = np.zeros(m, dtype=np.int64)
-    _k.fk_all_batch(np.ascontiguousarray(mech.params), q, poses, det, modes, count)
-    if np.any(count < 0):
-        raise ValueError("these motor angles leave the plate a continuum of poses (an"
-                         " architecture singularity)")
-    return BatchSolutions(poses, det, modes, count)
-
-
-def forward_kinematics(mech: Rrr3, q) -> Solutions:
-    """Every real assembly mode of motor angles ``q`` (3,): up to six poses, sorted by phi,
-    each verified by inverse kinematics, with its det J (any working mode: each pose's is
-    :func:`solution_modes`)."""
-    _require(mech, "forward_kinematics")
-    q = _as_angles(q)
-    if q.shape != (3,):
-        raise ValueError(f"motor angles must have shape (3,); got shape {q.shape}")
-    return forward_kinematics_batch(mech, q[None])[0]
-
-
-def track(mech: Rrr3, q, previous_pose, max_iter: int = 30) -> tuple[np.ndarray, int]:
-    """The pose of motor angles ``q`` (3,) reached by Newton's method from ``previous_pose``
-    without changing the assembly mode (sign det A): (pose, status), status 0 on success
-    (:data:`samm.mechanisms.rpr3.TRACK_OK`; the 3-RPR's codes otherwise), the previous pose
-    on failure."""
-    _require(mech, "track")
-    qa = np.ascontiguousarray(np.asarray(q, dtype=np.float64).reshape(3))
-    prev = np.ascontiguousarray(_as_poses(previous_pose).reshape(3))
-    out = np.empty(3)
-    status = int(_k.track(np.ascontiguousarray(mech.params), qa, prev, out, int(max_iter)))
-    return out, status
-
-
-# ---- issue 15: the torque and wrench layers' NumPy reference (shared with the 3-PRR) --------
-def _limits3(limit) -> np.ndarray:
-    """The three actuators' limits as the layer kernels read them: one number for all, or one
-    per actuator with 0 (or a missing slot) meaning the first's; a first of 0 means 1."""
-    a = np.zeros(3)
-    v = np.atleast_1d(np.asarray(limit if limit is not None else 0.0, dtype=np.float64))[:3]
-    a[:len(v)] = v
-    if not a[0] > 0:
-        a[0] = 1.0
-    return np.where(a > 0, a, a[0])
-
-
-def _effort_layer(m: np.ndarray, name: str, options: Mapping[str, object] | None
-                  ) -> np.ndarray:
-    """Per-pose ``torque`` (``min_i c_i / |M[i, 2]|``) or ``wrench``
-    (``min_i c_i / (F ||M[i, :2]|| + T |M[i, 2]|)``) from the effort matrices ``m``
-    (..., 3, 3), ``tau = M w`` (:mod:`samm.mechanisms.statics`' notation)."""
-    opts = options or {}
-    c = _limits3(opts.get("actuator_limit"))
-    moment = np.abs(m[..., 2])
-    if name == "torque":
-        need = moment
-    else:
-        force = float(opts.get("required_force") or 0.0)
-        torque = float(opts.get("required_torque") or 0.0)
-        need = force * np.linalg.norm(m[..., :2], axis=-1) + torque * moment
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.min(c / need, axis=-1)
-
-
-# ---- issue 18: a plain NumPy reference of the forward kinematics (3-RRR and 3-PRR) ----------
-_FK_SAMPLES = 16  # f below is a trigonometric polynomial of degree <= 4: 16 samples are exact
-
-
-def _hanging_plate_reference(b, plate_radius: float, link: float) -> np.ndarray:
-    """Every pose (x, y, phi) of the plate hanging from the points ``b`` (3, 2) by three links
-    of length ``link``, plate joints ``C_i = P + R_p u(phi + a_i)``: plain NumPy, rows sorted by
-    phi (the reference of the compiled forward kinematics, by another elimination).
-
-    With ``c_i(phi) = R_p u(phi + a_i) - b_i`` the closures are ``|P + c_i|^2 = link^2``; the
-    differences of closures 2 and 3 from 1 are linear in P, ``M P = r``; Cramer's rule and
-    closure 1 leave ``f(phi) = |adj(M) r + det(M) c_1|^2 - link^2 det(M)^2 = 0``. Its Fourier
-    coefficients (an FFT of samples) give a polynomial in ``z = exp(i phi)`` whose roots on the
-    unit circle (``numpy.roots``) are the candidates, polished by Newton's method on the closures
-    (``numpy.linalg.solve``) and kept if every closure holds to 1e-9 of the link.
-    """
-    b = np.asarray(b, dtype=np.float64)
-    ang = np.array(ANGLES)
-
-    def parts(phi):
-        phi = np.atleast_1d(phi)
-        c = plate_radius * np.stack([np.cos(phi[:, None] + ang), np.sin(phi[:, None] + ang)],
-                                    axis=-1) - b
-        m = 2.0 * (c[:, 1:] - c[:, :1])  # (n, 2, 2): rows 2 (c_k - c_1)
-        r = np.sum(c[:, :1] ** 2, axis=-1) - np.sum(c[:, 1:] ** 2, axis=-1)  # (n, 2)
-        det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
-        adj_r = np.stack([m[:, 1, 1] * r[:, 0] - m[:, 0, 1] * r[:, 1],
-                          -m[:, 1, 0] * r[:, 0] + m[:, 0, 0] * r[:, 1]], axis=-1)
-        return c, det, adj_r
-
-    phis = 2.0 * np.pi * np.arange(_FK_SAMPLES) / _FK_SAMPLES
-    c, det, adj_r = parts(phis)
-    f = np.sum((adj_r + det[:, None] * c[:, 0]) ** 2, axis=-1) - link ** 2 * det ** 2
-    coef = np.fft.fft(f) / _FK_SAMPLES  # f(phi) = sum_m coef[m] exp(i m phi), |m| <= 4
-    scale = np.max(np.abs(coef))
-    if scale == 0.0:
-        return np.empty((0, 3))
-    deg = 4
-    while deg > 0 and abs(coef[deg]) <= 1e-12 * scale:
-        deg -= 1
-    # z^deg f = sum_{k=0}^{2 deg} coef[k - deg] z^k, numpy.roots wants the highest power first
-    poly = np.array([coef[(k - deg) % _FK_SAMPLES] for k in range(2 * deg, -1, -1)])
-    found: list[np.ndarray] = []
-    for z in np.roots(poly) if deg > 0 else []:
-        if abs(abs(z) - 1.0) > 1e-3:
-            continue
-        phi = float(np.angle(z))
-        _, d1, ar1 = parts(phi)
-        if abs(d1[0]) < 1e-9 * scale ** 0.25:  # det M (a length^2) ~ 0: P not determined
-            continue
-        x = np.array([*(ar1[0] / d1[0]), phi])
-        for _ in range(20):  # Newton on g_i = |P + c_i(phi)|^2 - link^2
-            ci, _, _ = parts(x[2])
-            v = x[:2] + ci[0]
-            dc = plate_radius * np.stack([-np.sin(x[2] + ang), np.cos(x[2] + ang)], axis=-1)
-            g = np.sum(v ** 2, axis=-1) - link ** 2
-            jac = np.column_stack([2.0 * v, 2.0 * np.sum(v * dc, axis=-1)])
-            try:
-                step = np.linalg.solve(jac, g)
-            except np.linalg.LinAlgError:
-                break
-            x = x - step
-            if np.max(np.abs(step)) <= 1e-15 * (1.0 + np.max(np.abs(x))):
-                break
-        x[2] = math.atan2(math.sin(x[2]), math.cos(x[2]))
-        ci, _, _ = parts(x[2])
-        if np.max(np.abs(np.linalg.norm(x[:2] + ci[0], axis=-1) - link)) > 1e-9 * link:
-            continue
-        if any(abs(math.remainder(x[2] - y[2], 2 * math.pi)) <= 1e-6
-               and np.sum(np.abs(x[:2] - y[:2])) <= 1e-6 * link for y in found):
-            continue
-        found.append(x)
-    out = np.array(found).reshape(-1, 3)
-    return out[np.argsort(out[:, 2])]
-
-
-def _forward_kinematics_reference(mech: Rrr3, q) -> np.ndarray:
-    """Plain NumPy reference of :func:`forward_kinematics`: every pose of motor angles ``q``
-    (3,), rows (x, y, phi) sorted by phi (:func:`_hanging_plate_reference` on the elbows)."""
-    _require(mech, "_forward_kinematics_reference")
-    return _hanging_plate_reference(elbows(mech, np.asarray(q, dtype=np.float64)),
-                                    mech.plate_radius, mech.l2)
+# the forward kinematics (every assembly mode, tracking, the NumPy reference) use Rrr3 above
+from .forward import (  # noqa: E402
+    BatchSolutions,
+    _forward_kinematics_reference,  # noqa: F401 (the tests use the reference)
+    forward_kinematics,
+    forward_kinematics_batch,
+    track,
+)

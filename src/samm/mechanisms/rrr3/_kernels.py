@@ -20,8 +20,8 @@ import numpy as np
 from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
-from ..fivebar._kernels import _motor_ok
-from ..rpr3 import _kernels as _rpr3
+from .._planar._kernels import CA, SNA, det3, motor_ok, torque_rows, wrench_prepare3, wrench_rows
+from ..rpr3 import hanging
 
 RB, RP, L1, L2, S1, S2, S3, SA, T2 = range(9)
 Q1_LO, Q1_WIDTH, Q2_LO, Q2_WIDTH, Q3_LO, Q3_WIDTH, MOTOR_LIMITED = range(9, 16)
@@ -30,16 +30,13 @@ PARAMS = ("base_radius", "plate_radius", "l1", "l2", "s1", "s2", "s3", "sa", "mi
           "q1_lo", "q1_width", "q2_lo", "q2_width", "q3_lo", "q3_width", "motor_limited")
 
 _R3 = math.sqrt(3.0)
-# cos and sin of the joints' angles a_i = 210, 330, 90 degrees (exact values).
-CA = (-0.5 * _R3, 0.5 * _R3, 0.0)
-SNA = (-0.5, -0.5, 1.0)
 
-MAX_SOLUTIONS = _rpr3.MAX_SOLUTIONS
-TRACK_OK = _rpr3.TRACK_OK
-TRACK_NO_CONVERGENCE = _rpr3.TRACK_NO_CONVERGENCE
-TRACK_MODE_CHANGE = _rpr3.TRACK_MODE_CHANGE
-TRACK_SINGULAR = _rpr3.TRACK_SINGULAR
-TRACK_INVALID_LENGTHS = _rpr3.TRACK_INVALID_LENGTHS
+MAX_SOLUTIONS = hanging.MAX_SOLUTIONS
+TRACK_OK = hanging.TRACK_OK
+TRACK_NO_CONVERGENCE = hanging.TRACK_NO_CONVERGENCE
+TRACK_MODE_CHANGE = hanging.TRACK_MODE_CHANGE
+TRACK_SINGULAR = hanging.TRACK_SINGULAR
+TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
 @jit(inline="always")
@@ -76,7 +73,7 @@ def _pose(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     m1 = o1x * w1y - o1y * w1x
     m2 = o2x * w2y - o2y * w2x
     m3 = o3x * w3y - o3y * w3x
-    det_a = _rpr3.det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3)
+    det_a = det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3)
     return (ok1 and ok2 and ok3, det_a, b1 * b2 * b3, w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3,
             b1, b2, b3)
 
@@ -86,11 +83,11 @@ def _motors_ok(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y, r):
     """Whether every motor angle of a pose's ``_pose`` result ``r`` lies in its range: the
     proximal link ``B_i - A_i = (C_i - A_i) - w_i`` of leg i, its angle modulo a full turn."""
     rb = params[RB]
-    return (_motor_ok(x + o1x - rb * CA[0] - r[3], y + o1y - rb * SNA[0] - r[4],
+    return (motor_ok(x + o1x - rb * CA[0] - r[3], y + o1y - rb * SNA[0] - r[4],
                       params[Q1_LO], params[Q1_WIDTH])
-            and _motor_ok(x + o2x - rb * CA[1] - r[6], y + o2y - rb * SNA[1] - r[7],
+            and motor_ok(x + o2x - rb * CA[1] - r[6], y + o2y - rb * SNA[1] - r[7],
                           params[Q2_LO], params[Q2_WIDTH])
-            and _motor_ok(x + o3x - rb * CA[2] - r[9], y + o3y - rb * SNA[2] - r[10],
+            and motor_ok(x + o3x - rb * CA[2] - r[9], y + o3y - rb * SNA[2] - r[10],
                           params[Q3_LO], params[Q3_WIDTH]))
 
 
@@ -141,7 +138,7 @@ def _omega(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     ok1, w1x, w1y, g1, r1 = _scaled_leg(x + o1x - rb * CA[0], y + o1y - rb * SNA[0], c, f, s1)
     ok2, w2x, w2y, g2, r2 = _scaled_leg(x + o2x - rb * CA[1], y + o2y - rb * SNA[1], c, f, s2)
     ok3, w3x, w3y, g3, r3 = _scaled_leg(x + o3x - rb * CA[2], y + o3y - rb * SNA[2], c, f, s3)
-    det_a = _rpr3.det3(w1x, w1y, o1x * w1y - o1y * w1x, w2x, w2y, o2x * w2y - o2y * w2x,
+    det_a = det3(w1x, w1y, o1x * w1y - o1y * w1x, w2x, w2y, o2x * w2y - o2y * w2x,
                        w3x, w3y, o3x * w3y - o3y * w3x)
     rrr = r1 * r2 * r3
     v = sa * det_a
@@ -188,7 +185,7 @@ def det_j_point(params, x, y, phi):
 # Forward kinematics and tracking: with the motor angles given, the elbows B_i are fixed and the
 # plate hangs from them by three links of length l2 -- a 3-RPR with base joints B_i and every
 # leg l2 long, whose plate is the thesis's (side sqrt(3) R_p, handle at the centroid). Its
-# polynomial forward kinematics (samm.mechanisms.rpr3._kernels.fk_all) gives every real
+# polynomial forward kinematics (samm.mechanisms.rpr3.hanging.fk_all) gives every real
 # assembly mode, each verified there by inverse kinematics.
 # --------------------------------------------------------------------------------------------
 @jit
@@ -229,7 +226,7 @@ def modes_at(params, q1, q2, q3, x, y, phi):
     w1x, w1y, m1, b1 = _leg_at(params, 0, q1, x, y, o1x, o1y)
     w2x, w2y, m2, b2 = _leg_at(params, 1, q2, x, y, o2x, o2y)
     w3x, w3y, m3, b3 = _leg_at(params, 2, q3, x, y, o3x, o3y)
-    return _rpr3.det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3), b1, b2, b3
+    return det3(w1x, w1y, m1, w2x, w2y, m2, w3x, w3y, m3), b1, b2, b3
 
 
 @jit
@@ -243,7 +240,7 @@ def fk_all(params, q1, q2, q3, scratch, out_poses, out_det, out_modes):
     """
     rpr3_params(params, q1, q2, q3, scratch)
     l2 = params[L2]
-    n = _rpr3.fk_all(scratch, l2, l2, l2, out_poses, out_det)
+    n = hanging.fk_all(scratch, l2, l2, l2, out_poses, out_det)
     for i in range(max(n, 0)):
         det_a, b1, b2, b3 = modes_at(params, q1, q2, q3, out_poses[i, 0], out_poses[i, 1],
                                      out_poses[i, 2])
@@ -270,7 +267,7 @@ def track(params, q, previous, out, max_iter):
     """Tracking forward kinematics: the pose of motor angles ``q`` (3,) nearest ``previous``.
 
     Newton's method on the three loop closures from ``previous`` (the equivalent 3-RPR's
-    :func:`samm.mechanisms.rpr3._kernels.track`); a change of the sign of det A (the assembly
+    :func:`samm.mechanisms.rpr3.hanging.track`); a change of the sign of det A (the assembly
     mode) is refused (``TRACK_MODE_CHANGE``), as are non-finite angles
     (``TRACK_INVALID_LENGTHS``). Writes the pose (or ``previous`` on failure) into ``out``.
     """
@@ -282,7 +279,7 @@ def track(params, q, previous, out, max_iter):
     scratch = np.empty(13)
     rpr3_params(params, q[0], q[1], q[2], scratch)
     lengths = np.full(3, params[L2])
-    return _rpr3.track(scratch, lengths, previous, out, max_iter)
+    return hanging.track(scratch, lengths, previous, out, max_iter)
 
 
 # --------------------------------------------------------------------------------------------
@@ -471,62 +468,6 @@ def layer_force(params, table, consts, k, x, y, phi):
 
 
 # ---- torque and wrench layers (issue 15) ------------------------------------------------------
-@jit(inline="always")
-def _torque_rows(r, consts):
-    """The isotropic torque of a pose's ``_pose`` result ``r`` (shared by the 3-RRR and the
-    3-PRR, whose ``_pose`` returns the same rows): with ``tau_i = b_i (adj A)[:, i] . w /
-    det A``, column i of adj A the cross product ``a_j x a_k``, the torque with zero force is
-    ``c_max |det A| / sqrt(max_i (c_max / c_i)^2 b_i^2 (a_j x a_k)_z^2)``; inf where no motor
-    feels a moment."""
-    w1x, w1y = r[3], r[4]
-    w2x, w2y = r[6], r[7]
-    w3x, w3y = r[9], r[10]
-    # z components of a2 x a3, a3 x a1, a1 x a2.
-    z1 = w2x * w3y - w2y * w3x
-    z2 = w3x * w1y - w3y * w1x
-    z3 = w1x * w2y - w1y * w2x
-    g = max(consts[1] * (r[12] * r[12] * (z1 * z1)),
-            consts[2] * (r[13] * r[13] * (z2 * z2)),
-            consts[3] * (r[14] * r[14] * (z3 * z3)))
-    if g == 0.0:
-        return math.inf
-    return consts[0] * abs(r[1]) / math.sqrt(g)
-
-
-@jit(inline="always")
-def _wrench_rows(r, consts):
-    """The wrench margin of a pose's ``_pose`` result ``r`` (constants of
-    :func:`layer_wrench_prepare`): ``|det A| min_i c_i / (|b_i| (F ||(a_j x a_k)_xy||
-    + M |(a_j x a_k)_z|))``, i.e. ``min_i c_i / (F ||(J^-T)[i, :2]|| + M |(J^-T)[i, 2]|)``
-    in :mod:`samm.mechanisms.statics`' notation; a motor needing nothing is skipped (inf when
-    F = M = 0)."""
-    w1x, w1y, m1 = r[3], r[4], r[5]
-    w2x, w2y, m2 = r[6], r[7], r[8]
-    w3x, w3y, m3 = r[9], r[10], r[11]
-    f = consts[4]
-    t = consts[5]
-    e1 = w2y * m3 - m2 * w3y
-    f1 = m2 * w3x - w2x * m3
-    z1 = w2x * w3y - w2y * w3x
-    e2 = w3y * m1 - m3 * w1y
-    f2 = m3 * w1x - w3x * m1
-    z2 = w3x * w1y - w3y * w1x
-    e3 = w1y * m2 - m1 * w2y
-    f3 = m1 * w2x - w1x * m2
-    z3 = w1x * w2y - w1y * w2x
-    d1 = abs(r[12]) * (f * math.sqrt(e1 * e1 + f1 * f1) + t * abs(z1))
-    d2 = abs(r[13]) * (f * math.sqrt(e2 * e2 + f2 * f2) + t * abs(z2))
-    d3 = abs(r[14]) * (f * math.sqrt(e3 * e3 + f3 * f3) + t * abs(z3))
-    best = math.inf
-    if d1 > 0.0:
-        best = min(best, consts[0] / d1)
-    if d2 > 0.0:
-        best = min(best, consts[1] / d2)
-    if d3 > 0.0:
-        best = min(best, consts[2] / d3)
-    return abs(r[1]) * best if best < math.inf else math.inf
-
-
 @jit
 def layer_torque_prepare(params, args, consts):
     """The ``torque`` layer's constants: :func:`layer_force_prepare`'s (the largest limit and
@@ -543,16 +484,16 @@ def layer_torque(params, table, consts, k, x, y, phi):
               table[5, k])
     if not r[0]:
         return math.nan
-    return _torque_rows(r, consts)
+    return torque_rows(r, consts)
 
 
 @jit
 def layer_wrench_prepare(params, args, consts):
     """The ``wrench`` layer's constants, as the 3-RPR's
-    (:func:`samm.mechanisms.rpr3._kernels.layer_wrench_prepare`): the motors' limits
+    (:func:`samm.mechanisms._planar._kernels.wrench_prepare3`): the motors' limits
     ``args[:3]`` into ``consts[:3]``, the required force F and torque M (``args[4]``,
     ``args[5]``) into ``consts[4]``, ``consts[5]``."""
-    return _rpr3.layer_wrench_prepare(params, args, consts)
+    return wrench_prepare3(params, args, consts)
 
 
 @jit
@@ -564,4 +505,4 @@ def layer_wrench(params, table, consts, k, x, y, phi):
               table[5, k])
     if not r[0]:
         return math.nan
-    return _wrench_rows(r, consts)
+    return wrench_rows(r, consts)

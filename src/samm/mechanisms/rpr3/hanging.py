@@ -1,0 +1,33 @@
+"""The hanging-plate solver: the 3-RPR's forward kinematics as a public kernel API.
+
+A plate hung from three points by three links of given lengths is a 3-RPR: the 3-RRR's plate
+hangs from its elbows by the distal links, the 3-PRR's from its sliders. Those mechanisms build
+the equivalent 3-RPR's packed parameter vector (:data:`PARAMS`, :data:`N_PARAMS` values: the
+three base points, then the plate's h1, h2, beta, e, alpha and the stroke [d_min, d_max]) and
+call these kernels, which are the 3-RPR's own (defined in its private kernel module, so the
+3-RPR's results are the same code, bit for bit):
+
+- :func:`fk_all` ``(params, d1, d2, d3, out_poses, out_det)``: every real assembly mode of leg
+  lengths (d1, d2, d3), at most :data:`MAX_SOLUTIONS`, by the polynomial in tan(phi / 2), each
+  verified by inverse kinematics; the number of poses, -1 for a continuum.
+- :func:`track` ``(params, lengths, previous, out, max_iter)``: the pose nearest ``previous``
+  by Newton's method, with a ``TRACK_*`` status.
+"""
+
+from __future__ import annotations
+
+from ._kernels import (
+    MAX_SOLUTIONS,
+    N_PARAMS,
+    PARAMS,
+    TRACK_INVALID_LENGTHS,
+    TRACK_MODE_CHANGE,
+    TRACK_NO_CONVERGENCE,
+    TRACK_OK,
+    TRACK_SINGULAR,
+    fk_all,
+    track,
+)
+
+__all__ = ["MAX_SOLUTIONS", "N_PARAMS", "PARAMS", "TRACK_INVALID_LENGTHS", "TRACK_MODE_CHANGE",
+           "TRACK_NO_CONVERGENCE", "TRACK_OK", "TRACK_SINGULAR", "fk_all", "track"]
