@@ -88,3 +88,13 @@ def test_the_check_catches_private_imports(monkeypatch):
     for source, bad in cases.items():
         monkeypatch.setattr(Path, "read_text", lambda self, source=source: source)
         assert bool(violations(fake, "rrr3")) is bad, source
+
+
+def test_the_shared_kernel_modules_are_in_the_cache_stamp():
+    """samm._jit invalidates the on-disk cache when a kernel module changes: the shared planar
+    kernels and the hanging-plate solver's names must be among the stamped modules."""
+    from samm import _jit
+
+    package = Path(_jit.__file__).resolve().parent
+    stamped = {p.relative_to(package).as_posix() for p in _jit._kernel_sources(package)}
+    assert {"mechanisms/_planar/_kernels.py", "mechanisms/rpr3/hanging.py"} <= stamped

@@ -29,5 +29,8 @@ from ._kernels import (
     track,
 )
 
+# in the kernel cache stamp (samm._jit): the 3-RRR's and 3-PRR's kernels read these names
+__kernel_constants__ = True
+
 __all__ = ["MAX_SOLUTIONS", "N_PARAMS", "PARAMS", "TRACK_INVALID_LENGTHS", "TRACK_MODE_CHANGE",
            "TRACK_NO_CONVERGENCE", "TRACK_OK", "TRACK_SINGULAR", "fk_all", "track"]
