@@ -38,7 +38,7 @@ TARGET_RATIO = 1.05
 
 CHILD = r"""
 import json, sys, tempfile, time
-from samm.config import load_study
+from samm.study import load_study
 from samm.sweep import run_sweep
 study = load_study(overrides=json.loads(sys.argv[1]))
 repeats = int(sys.argv[2])

@@ -15,8 +15,8 @@ from pathlib import Path
 import pyarrow.parquet as pq
 
 from _common import machine
-from samm.config import load_study
 from samm.designs import design_space
+from samm.study import load_study
 from samm.sweep import run_sweep
 
 

@@ -24,10 +24,10 @@ import numpy as np
 
 from _common import machine
 from samm.analysis.evaluation import evaluate
-from samm.config import load_study
 from samm.designs import design_space
-from samm.pipeline import run_study, select_sets, selection_settings
+from samm.runs import run_study, select_sets, selection_settings
 from samm.selection.convergence import jaccard
+from samm.study import load_study
 
 OBJECTIVES = ("area", "compactness", "mean", "std")
 

@@ -25,9 +25,9 @@ from samm.analysis.aspects import aspects
 from samm.analysis.cusps import cusp_check
 from samm.analysis.evaluation import evaluate
 from samm.analysis.uniqueness import workspace_uniqueness
-from samm.config import load_study
 from samm.designs import design_space
-from samm.pipeline import run_study, uniqueness_stride
+from samm.runs import run_study, uniqueness_stride
+from samm.study import load_study
 
 CUSP_TARGET_S = 0.050
 STUDY_OVERHEAD_TARGET = 0.20

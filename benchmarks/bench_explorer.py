@@ -115,8 +115,8 @@ def bench_run(name: str, run_dir: Path, rng: np.random.Generator) -> bool:
 
 
 def main() -> int:
-    from samm.config import load_study
-    from samm.pipeline import run_study
+    from samm.runs import run_study
+    from samm.study import load_study
 
     print(f"machine: {machine()}")
     rng = np.random.default_rng(20101213)

@@ -17,11 +17,11 @@ import time
 import numpy as np
 
 from _common import best_of, machine, verdict
-from samm.config import load_study
 from samm.designs import design_space
 from samm.maps import _phi_range_map_reference, phi_range_map
 from samm.mechanisms.fivebar import forward_kinematics, inverse_kinematics
 from samm.mechanisms.fivebar.tracking import Tracker, fk_modes, track_reference, track_sequence
+from samm.study import load_study
 from samm.sweep import sweep_designs
 
 

@@ -17,11 +17,11 @@ import numba
 import numpy as np
 
 from _common import best_of, machine, verdict
-from samm.config import load_study
 from samm.designs import design_space
 from samm.maps import layers as registry
 from samm.mechanisms import _dispatch
 from samm.mechanisms import _layer_ids as ids
+from samm.study import load_study
 from samm.sweep import sweep_designs
 
 POSE_TARGET_S = 100e-9

@@ -81,7 +81,7 @@ def _machine_lines():
 _COMPILE_SCRIPT = """
 import json, time
 import numpy as np
-from samm.config import load_study
+from samm.study import load_study
 from samm.mechanisms.rpr3 import _kernels as K
 from samm.mechanisms.rpr3 import forward_kinematics_batch, inverse_kinematics
 mech = load_study(preset="harris2010").mechanism
@@ -378,7 +378,7 @@ def main(argv=None) -> int:
     if args.no_jit_cache:
         os.environ["SAMM_JIT_CACHE"] = "0"
 
-    from samm.config import load_study
+    from samm.study import load_study
 
     print("samm kinematics benchmark")
     for line in _machine_lines():

@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 from _common import best_of, machine, verdict
-from samm.config import load_study
 from samm.maps import _phi_range_map_reference, phi_range_map
+from samm.study import load_study
 from samm.workspaces import characterize, label
 
 

@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 
 from _common import machine, verdict
-from samm.config import load_study
-from samm.pipeline import run_study
+from samm.runs import run_study
+from samm.study import load_study
 
 
 def _best_run(study, repeats: int = 3):

@@ -42,8 +42,8 @@ TARGET_S = 1.5
 CHILD = r"""
 import json, os, resource, shutil, sys, tempfile, time
 from pathlib import Path
-from samm.config import load_study
-from samm.pipeline import run_study
+from samm.study import load_study
+from samm.runs import run_study
 from samm.report import write_report
 
 def children_cpu():

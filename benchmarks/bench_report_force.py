@@ -23,13 +23,12 @@ from pathlib import Path
 
 from _common import best_of, machine, verdict
 from samm.analysis.evaluation import evaluate
-from samm.config import actuator_bounds, load_study
-from samm.pipeline import run_study
 from samm.plotting import design_figure, force_figure
 from samm.report import _matching_workspace, load_run, write_report
 from samm.report._render import save_figure_files
 from samm.report.figures import style
-from samm.runs import run_design_space
+from samm.runs import run_design_space, run_study
+from samm.study import actuator_bounds, load_study
 
 FORCE = ['workspace.layers=["force"]', "actuators.limit=5"]
 TARGET_RATIO = 1.0

@@ -19,7 +19,6 @@ import time
 import numpy as np
 
 from _common import best_of, machine, verdict
-from samm.config import load_study
 from samm.designs import design_space
 from samm.maps import _phi_range_map_reference, phi_range_map
 from samm.mechanisms.prr3 import _forward_kinematics_reference as fk_prr3_reference
@@ -30,6 +29,7 @@ from samm.mechanisms.rpr3 import inverse_kinematics as ik_rpr3
 from samm.mechanisms.rrr3 import _forward_kinematics_reference as fk_rrr3_reference
 from samm.mechanisms.rrr3 import forward_kinematics_batch as fk_rrr3
 from samm.mechanisms.rrr3 import inverse_kinematics as ik_rrr3
+from samm.study import load_study
 from samm.sweep import sweep_designs
 
 

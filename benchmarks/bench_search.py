@@ -38,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from _common import best_of, machine
-from samm.config import load_study
-from samm.pipeline import run_study, search_goals
+from samm.runs import run_study, search_goals
 from samm.selection import select_sets
+from samm.study import load_study
 
 
 def _best_area(run_dir: Path, study) -> tuple[float, float]:

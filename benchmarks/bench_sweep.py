@@ -57,7 +57,7 @@ INT_COLUMNS = ("design_id", "workspace", "sign", "area_points", "perimeter_point
 
 RSS_CHILD = """
 import json, resource, sys, tempfile, time
-from samm.config import load_study
+from samm.study import load_study
 from samm.designs import design_space
 from samm.sweep import run_sweep, sweep_designs
 study = load_study(overrides=json.loads(sys.argv[1]))
@@ -160,8 +160,8 @@ def floor_section(quick: bool, failures: list[str]) -> None:
     """The floor figures of issue 20 (see the module docstring)."""
     import numba
 
-    from samm.config import load_study
     from samm.designs import design_space
+    from samm.study import load_study
     from samm.sweep import sweep_designs
     from samm.sweep.engine import count_evaluations
 
@@ -242,9 +242,9 @@ def main() -> int:
     import numba
     import pyarrow.parquet as pq
 
-    from samm.config import load_study
     from samm.designs import design_space
     from samm.maps import _phi_range_map_reference, grid_axis, phi_samples
+    from samm.study import load_study
     from samm.sweep import candidate_columns, run_sweep, sweep_designs
     from samm.workspaces import _characterize_reference
 

@@ -9,9 +9,9 @@ Run: ``python examples/desktop_study.py [RUN_DIR]``.
 import sys
 from pathlib import Path
 
-from samm.config import load_study
+from samm.study import load_study
 from samm.analysis.evaluation import evaluate
-from samm.pipeline import run_study
+from samm.runs import run_study
 
 study = load_study(Path(__file__).with_name("desktop-mm.toml"))
 print(f"{study.name}: unit {study.unit}")

@@ -145,7 +145,7 @@ def test_innocenti_parenti_castelli_six_real_solutions():
 def test_cusp_check_needs_limits_and_valid_samples():
     with pytest.raises(ValueError, match="n_lengths"):
         cusp_check(HARRIS, n_lengths=1)
-    from samm.config import load_study
+    from samm.study import load_study
 
     arm = load_study(preset="serial2r-demo").mechanism
     with pytest.raises(NotAvailableError, match="actuator limits"):

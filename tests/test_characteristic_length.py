@@ -21,12 +21,12 @@ from samm.analysis.dexterity import (
 )
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.mechanisms.fivebar import FiveBar
 from samm.mechanisms.prr3 import Prr3
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.rrr3 import Rrr3
 from samm.mechanisms.serial2r import Serial2R
+from samm.study import load_study
 
 PLATE = 2.0 / math.sqrt(3.0)
 MECHS = {

@@ -15,10 +15,10 @@ from scipy import ndimage
 
 import samm
 from samm._jit import _kernel_sources
-from samm.config import load_study
 from samm.designs import design_space
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.serial2r import Serial2R
+from samm.study import load_study
 from samm.sweep import CHARACTERISTICS as TABLE_NAMES
 from samm.sweep import candidate_columns, sweep_designs
 from samm.workspaces import (

@@ -139,7 +139,7 @@ def test_console_script_runs():
 
 
 def test_import_samm_pulls_in_no_plotting_web_or_distributed_library():
-    code = ("import sys, samm, samm.cli, samm.pipeline, samm.sweep; "
+    code = ("import sys, samm, samm.cli, samm.runs, samm.sweep; "
             "heavy = [m for m in ('matplotlib', 'dask', 'distributed', 'fastapi', 'uvicorn',"
             " 'pyarrow') if m in sys.modules]; "
             "assert not heavy, heavy")

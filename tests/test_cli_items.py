@@ -14,8 +14,8 @@ import pytest
 
 from samm.cli import main
 from samm.cli.tables import variable_header, varied_variables
-from samm.config import load_study
 from samm.maps import fixed_phi_map
+from samm.study import load_study
 
 
 def run(capsys, *argv):

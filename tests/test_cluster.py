@@ -9,8 +9,8 @@ import signal
 import pyarrow.parquet as pq
 import pytest
 
-from samm.config import load_study
 from samm.errors import SammError
+from samm.study import load_study
 from samm.sweep import run_sweep
 
 distributed = pytest.importorskip("distributed")
@@ -100,7 +100,7 @@ def test_unreachable_scheduler_leaves_no_run_behind(study, tmp_path):
 
 def test_a_task_takes_the_study_itself(study):
     """The Dask task gets the pickled Study (the sweep never rebuilds it from tables through
-    samm.config) and builds the design space once per study."""
+    samm.study) and builds the design space once per study."""
     import pickle
 
     import numpy as np

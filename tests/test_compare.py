@@ -22,11 +22,11 @@ from samm.analysis.compare import compare, resolve_study
 from samm.analysis.dexterity import workspace_poses
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import WorkspaceSettings, load_study, preset_text
 from samm.errors import ConfigError
 from samm.io.jsonio import loads
 from samm.mechanisms import prr3, rrr3
 from samm.mechanisms.rpr3 import Rpr3
+from samm.study import WorkspaceSettings, load_study, preset_text
 
 STEP = 0.6
 PHI = ["workspace.phi_min=-14.9", "workspace.phi_max=15.1"]

@@ -7,14 +7,14 @@ import tomllib
 
 import pytest
 
-from samm.config import (
+from samm.errors import ConfigError
+from samm.study import (
     load_study,
     preset_names,
     preset_text,
     study_from_tables,
     study_to_toml,
 )
-from samm.errors import ConfigError
 
 
 def test_default_preset_is_the_thesis_geometry():

@@ -10,10 +10,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from samm.config import WorkspaceSettings, load_study
 from samm.designs import design_space
 from samm.errors import ConfigError
 from samm.optimizers import RECT_SCALE, rectangle_scales
+from samm.study import WorkspaceSettings, load_study
 from samm.sweep import candidate_columns, sweep_designs
 from samm.workspaces import label
 from samm.workspaces._reference import _rectangle_scale_reference
@@ -123,7 +123,7 @@ def _table(path):
 def test_a_search_with_the_rectangle_is_measured_against_a_grid_baseline(tmp_path):
     from samm.optimizers import hypervolume
     from samm.optimizers.quality import candidate_objectives, normalizer
-    from samm.pipeline import run_study, search_goals
+    from samm.runs import run_study, search_goals
 
     rect = "design.constraints={workspace_rect=[5.0, 3.0]}"  # bites after the thresholds
     plain = run_study(load_study(preset="harris2010", overrides=COARSE), tmp_path / "plain",

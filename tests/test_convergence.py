@@ -13,10 +13,9 @@ import pytest
 from samm import selection as sel
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import differing_keys, load_study
 from samm.designs import design_space
-from samm.pipeline import run_study
 from samm.report import write_report
+from samm.runs import run_study
 from samm.selection.convergence import (
     grid_convergence,
     jaccard,
@@ -24,6 +23,7 @@ from samm.selection.convergence import (
     relative_change,
     step_scaled,
 )
+from samm.study import differing_keys, load_study
 
 pq = pytest.importorskip("pyarrow.parquet")
 

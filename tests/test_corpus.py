@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from samm.config import load_study
 from samm.errors import ConfigError
+from samm.study import load_study
 
 CORPUS = Path(__file__).parent / "corpus"
 INDEX = json.loads((CORPUS / "index.json").read_text("utf-8"))
@@ -30,7 +30,7 @@ def explorer(tmp_path_factory):
     pytest.importorskip("fastapi")
     pytest.importorskip("httpx")
     from samm.explorer import create_app
-    from samm.pipeline import run_study
+    from samm.runs import run_study
 
     out = tmp_path_factory.mktemp("corpus") / "run"
     run_study(load_study(overrides=["workspace.h_step=0.8", "design.q_step=2.2",

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from samm.config import load_study
 from samm.designs import design_space
 from samm.errors import ConfigError
+from samm.study import load_study
 
 
 def test_thesis_enumeration_has_6657_designs():
@@ -69,7 +69,7 @@ def test_bad_design_spaces(override, fragment):
 
 
 def _arm_study(design=None):
-    from samm.config import study_from_tables
+    from samm.study import study_from_tables
 
     tables = {"mechanism": {"type": "serial2r", "a1": 2.0, "a2": 1.0}}
     if design is not None:
@@ -111,7 +111,7 @@ def test_a_grid_over_another_mechanism_variables():
     ],
 )
 def test_bad_design_spaces_of_another_mechanism(design, fragment):
-    from samm.config import study_from_tables
+    from samm.study import study_from_tables
 
     with pytest.raises(ConfigError) as info:
         design_space(study_from_tables({"mechanism": {"type": "serial2r", "a1": 2.0, "a2": 1.0},

@@ -14,10 +14,10 @@ import pytest
 from samm import maps
 from samm.analysis.dexterity import best_characteristic_length, global_conditioning_index
 from samm.analysis.evaluation import evaluate
-from samm.config import WorkspaceSettings
 from samm.maps.layers import LAYERS
 from samm.mechanisms.rpr3 import Rpr3
 from samm.mechanisms.rrr3 import Rrr3
+from samm.study import WorkspaceSettings
 
 RPR3 = Rpr3(base_q=(2.2, 0.0), base_r=(2.2, 2.2))
 RRR3 = Rrr3(base_radius=6.0, plate_radius=2.0 / math.sqrt(3.0), l1=4.0, l2=4.0)

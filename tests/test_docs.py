@@ -67,8 +67,8 @@ def test_the_site_builds_strict_and_offline(tmp_path):
                           capture_output=True, text=True, cwd=ROOT, timeout=600, check=False)
     assert done.returncode == 0, done.stderr
     api = (site / "api.html").read_text(encoding="utf-8")
-    for name in ("samm.mechanisms.rpr3.inverse_kinematics", "samm.config.load_study",
-                 "samm.analysis.evaluation.evaluate", "samm.pipeline.run_study",
+    for name in ("samm.mechanisms.rpr3.inverse_kinematics", "samm.study.load_study",
+                 "samm.analysis.evaluation.evaluate", "samm.runs.run_study",
                  "samm.io.run.FinishedRun.to_pandas"):
         assert f'id="{name}"' in api, name
     assert "usage: samm optimize" in (site / "cli.html").read_text(encoding="utf-8")

@@ -10,9 +10,9 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.maps import _phi_range_map_reference
 from samm.mechanisms.serial2r import Serial2R
+from samm.study import load_study
 from samm.workspaces import characterize
 
 ISSUE_ARGS = ["--preset", "harris2010", "--set", "mechanism.base_q=[2.2,0]",

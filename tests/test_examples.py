@@ -36,8 +36,8 @@ def test_kinematics_example(tmp_path):
 
 @pytest.mark.slow
 def test_desktop_study_example_matches_the_cli(tmp_path):
-    from samm.config import load_study
-    from samm.pipeline import run_study
+    from samm.runs import run_study
+    from samm.study import load_study
 
     out = _run("desktop_study.py", str(tmp_path / "run"), cwd=tmp_path)
     assert out.splitlines()[0] == "desktop-mm: unit mm"

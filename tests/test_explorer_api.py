@@ -14,12 +14,12 @@ import pytest
 
 from samm import selection as sel
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
 from samm.explorer import create_app
 from samm.explorer.server import ExplorerRun, _bind, _is_loopback, serve, serve_background
 from samm.io.store import RunDirectoryError
-from samm.pipeline import run_study
+from samm.runs import run_study
+from samm.study import load_study
 
 pytest.importorskip("fastapi", reason="the explorer needs fastapi (pip install samm[explore])")
 pytest.importorskip("httpx", reason="the API tests need httpx")
@@ -573,8 +573,8 @@ SAME_AS_CONFIG = [
 @pytest.mark.parametrize("table", SAME_AS_CONFIG,
                          ids=[f"same{i}" for i in range(len(SAME_AS_CONFIG))])
 def test_the_explorer_and_config_give_identical_errors(lenient, run_dir, table):
-    from samm.config import study_from_tables
     from samm.errors import ConfigError
+    from samm.study import study_from_tables
 
     tables = json.loads((run_dir / "manifest.json").read_text())["study"]
     with pytest.raises(ConfigError) as info:

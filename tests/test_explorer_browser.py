@@ -54,9 +54,9 @@ TIMEOUT_MS = 20_000
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    from samm.config import load_study
     from samm.explorer.server import serve_background
-    from samm.pipeline import run_study
+    from samm.runs import run_study
+    from samm.study import load_study
 
     out = tmp_path_factory.mktemp("explorer-browser") / "run"
     run_study(load_study(overrides=SMALL), out, progress=False)
@@ -726,9 +726,9 @@ def test_a_searchs_convergence_is_plotted(browser, server, page):
 
 
 def test_a_real_search_run_shows_its_hypervolume(browser, tmp_path):
-    from samm.config import load_study
     from samm.explorer.server import serve_background
-    from samm.pipeline import run_study
+    from samm.runs import run_study
+    from samm.study import load_study
 
     out = tmp_path / "search"
     run_study(load_study(overrides=['design.strategy="nsga2"', "design.population=20",

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-from samm.config import load_study
 from samm.explorer import create_app
 from samm.explorer.server import allowed_hosts_for, serve_background
-from samm.pipeline import run_study
+from samm.runs import run_study
+from samm.study import load_study
 
 pytest.importorskip("fastapi", reason="the explorer needs fastapi (pip install samm[explore])")
 httpx = pytest.importorskip("httpx", reason="the API tests need httpx")

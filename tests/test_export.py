@@ -20,11 +20,11 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study, study_from_tables
 from samm.designs import design_space
 from samm.exports import ExportError, design_sheet, drawing_views, export_design, write_dxf
 from samm.io.run import FinishedRun
-from samm.pipeline import run_study
+from samm.runs import run_study
+from samm.study import load_study, study_from_tables
 
 ezdxf = pytest.importorskip("ezdxf")
 

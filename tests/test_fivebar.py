@@ -335,8 +335,8 @@ def test_phi_range_map_matches_the_reference():
 
 
 def test_the_symmetric_design_space():
-    from samm.config import load_study
     from samm.designs import design_space
+    from samm.study import load_study
 
     study = load_study(preset="haply-2diy", overrides=[
         "design.space='symmetric'", "design.vary={}", "design.d_max=0.02", "design.l_step=0.015",

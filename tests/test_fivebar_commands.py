@@ -13,9 +13,9 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
 from samm.mechanisms.fivebar import FiveBar, forward_kinematics, inverse_kinematics, jacobian
+from samm.study import load_study
 from samm.sweep import candidate_columns
 
 pq = pytest.importorskip("pyarrow.parquet")

@@ -15,11 +15,11 @@ import pytest
 from samm import maps
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_count, design_space
 from samm.errors import ConfigError
 from samm.mechanisms import _dispatch
 from samm.mechanisms.fivebar import FiveBar, _kernels
+from samm.study import load_study
 
 pq = pytest.importorskip("pyarrow.parquet")
 

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 from samm import maps
-from samm.config import load_study
 from samm.errors import ConfigError
 from samm.mechanisms import _dispatch, mechanism_from_table
 from samm.mechanisms.fivebar import (
@@ -23,6 +22,7 @@ from samm.mechanisms.fivebar import (
     in_angle_range,
     inverse_kinematics,
 )
+from samm.study import load_study
 
 MODES = list(itertools.product(WORKING_MODES, ASSEMBLY_MODES))
 R = math.radians

@@ -44,10 +44,10 @@ def test_the_design_figure_surface_has_regular_faces():
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     from samm.analysis.evaluation import evaluate
-    from samm.config import load_study
     from samm.designs import design_space
     from samm.plotting import design_figure
     from samm.report.figures import style
+    from samm.study import load_study
     from samm.workspaces.characteristics import Units
 
     study = load_study(preset="haply-2diy")

@@ -21,7 +21,6 @@ from scipy.optimize import linprog
 
 from samm import maps
 from samm.analysis.evaluation import evaluate
-from samm.config import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.errors import ConfigError
 from samm.maps import layers as registry
 from samm.mechanisms import _dispatch, statics
@@ -30,6 +29,7 @@ from samm.mechanisms.fivebar import FiveBar
 from samm.mechanisms.rpr3 import Rpr3, plate_joints
 from samm.mechanisms.serial2r import Serial2R
 from samm.mechanisms.serial2r import forward_kinematics as fk2r
+from samm.study import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.workspaces.characteristics import Units, by_name
 
 

@@ -18,17 +18,17 @@ import pytest
 from scipy.optimize import linprog
 
 from samm import maps
-from samm.config import (
+from samm.errors import ConfigError
+from samm.maps import layers as registry
+from samm.mechanisms import _dispatch, statics
+from samm.mechanisms import _layer_ids as ids
+from samm.study import (
     ActuatorSettings,
     actuator_bounds,
     load_study,
     study_from_tables,
     study_to_toml,
 )
-from samm.errors import ConfigError
-from samm.maps import layers as registry
-from samm.mechanisms import _dispatch, statics
-from samm.mechanisms import _layer_ids as ids
 from samm.workspaces import characterize, label
 from samm.workspaces import layers as wl
 from samm.workspaces.characteristics import Units, by_name
@@ -110,7 +110,7 @@ def test_actuators_table_errors_name_the_key(overrides, match):
 
 
 def test_actuators_table_round_trips_and_stays_out_of_plain_studies(tmp_path):
-    from samm.config import Study
+    from samm.study import Study
 
     plain = load_study()
     assert "actuators" not in plain.to_dict()

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from samm.analysis.evaluation import evaluate
-from samm.config import actuator_bounds, load_study
 from samm.mechanisms import statics
+from samm.study import actuator_bounds, load_study
 
 pytest.importorskip("matplotlib")
 
@@ -247,7 +247,7 @@ def test_explorer_gives_the_force_columns_with_their_units(force_run):
 
 
 def test_explorer_of_a_plain_run_has_no_layer_columns(tmp_path):
-    from samm.pipeline import run_study
+    from samm.runs import run_study
 
     out = tmp_path / "plain"
     run_study(load_study(overrides=RUN[:5]), out, progress=False)

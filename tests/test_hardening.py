@@ -18,11 +18,11 @@ import pytest
 
 from _tools import without_first_run_notice
 from samm.cli import main, safe_name
-from samm.config import Study, WorkspaceSettings, load_study
 from samm.errors import ConfigError
 from samm.io.jsonio import loads
 from samm.mechanisms.rpr3 import AngleUnitWarning, Rpr3, forward_kinematics
 from samm.selection.tradeoff import tradeoff_scores
+from samm.study import Study, WorkspaceSettings, load_study
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 # A study small enough to run in about a second.

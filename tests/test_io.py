@@ -172,8 +172,8 @@ def test_the_explorer_json_is_strict():
 # ------------------------------------------------------------------------ the finished run
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    from samm.config import load_study
-    from samm.pipeline import run_study
+    from samm.runs import run_study
+    from samm.study import load_study
 
     out = tmp_path_factory.mktemp("io") / "run"
     run_study(load_study(overrides=SMALL), out, progress=False)
@@ -188,8 +188,8 @@ def copy(run_dir, tmp_path):
 
 
 def test_finished_run_reads_a_real_run(run_dir):
-    from samm.config import load_study
     from samm.io.run import TABLES, FinishedRun
+    from samm.study import load_study
 
     run = FinishedRun(run_dir)
     assert run.path == run_dir
@@ -324,8 +324,8 @@ def test_not_a_directory(tmp_path):
 
 
 def test_a_sweep_without_selection(tmp_path):
-    from samm.config import load_study
     from samm.io.run import FinishedRun
+    from samm.study import load_study
     from samm.sweep import run_sweep
 
     run_sweep(load_study(overrides=SMALL), tmp_path / "sweep", progress=False)

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
 from samm.errors import ConfigError
 from samm.maps.layers import LAYERS, extra_layers
 from samm.selection import Objective, SelectionSettings, Threshold, characteristic_names
+from samm.study import load_study
 from samm.sweep import candidate_columns
 from samm.workspaces import COLUMNS
 from samm.workspaces import layers as ws_layers
@@ -283,8 +283,8 @@ def test_report_tabulates_the_layer_summaries(run, tmp_path):
 
 
 def test_report_of_a_plain_run_has_no_layer_columns(tmp_path):
-    from samm.pipeline import run_study
     from samm.report import write_report
+    from samm.runs import run_study
 
     out = tmp_path / "plain"
     run_study(load_study(overrides=SMALL), out, progress=False)
@@ -339,7 +339,7 @@ def test_explorer_lists_and_selects_on_layer_summaries(run):
 
 
 def test_explorer_refuses_layer_summaries_a_plain_run_lacks(tmp_path):
-    from samm.pipeline import run_study
+    from samm.runs import run_study
 
     out = tmp_path / "plain"
     run_study(load_study(overrides=SMALL), out, progress=False)

@@ -18,7 +18,6 @@ import pytest
 from _designs import random_design
 from samm import maps
 from samm.analysis.evaluation import evaluate
-from samm.config import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.designs import design_space
 from samm.errors import ConfigError
 from samm.maps import layers as registry
@@ -39,6 +38,7 @@ from samm.mechanisms.serial2r import Serial2R
 from samm.mechanisms.serial2r import forward_kinematics as fk2r
 from samm.mechanisms.serial2r import inverse_condition_number as icn2r
 from samm.mechanisms.serial2r import jacobian as jacobian2r
+from samm.study import WorkspaceSettings, load_study, study_from_tables, study_to_toml
 from samm.sweep import candidate_columns, sweep_designs
 from samm.workspaces import characterize, label
 from samm.workspaces.characteristics import Dimension

@@ -115,8 +115,8 @@ def test_an_unknown_kernel_id_runs_no_mechanism():
 
 
 def test_the_sweep_refuses_an_unknown_kernel_id():
-    from samm.config import WorkspaceSettings
     from samm.designs import DesignSpace
+    from samm.study import WorkspaceSettings
     from samm.sweep import sweep_designs
 
     @dataclass(frozen=True, kw_only=True)

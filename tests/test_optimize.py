@@ -12,8 +12,8 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
+from samm.study import load_study
 
 # The objectives and normalization these tests check are pinned here, not taken from the preset.
 SMALL = ["--set", "workspace.h_step=0.8", "--set", "workspace.final_h_step=0.4",

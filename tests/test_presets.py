@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from samm import selection as sel
-from samm.config import load_study, preset_names, study_to_toml
-from samm.pipeline import run_study
 from samm.report import write_report
+from samm.runs import run_study
+from samm.study import load_study, preset_names, study_to_toml
 
 pq = pytest.importorskip("pyarrow.parquet")
 

@@ -301,8 +301,8 @@ def test_optimize_the_prr3_preset_end_to_end(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     from samm.analysis.evaluation import evaluate
     from samm.cli import main
-    from samm.config import load_study
     from samm.designs import design_space
+    from samm.study import load_study
 
     study = load_study(preset="prr3-demo")
     assert study.mechanism == Prr3(base_radius=5.0, plate_radius=1.1547005383792515, l=6.0,

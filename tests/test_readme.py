@@ -106,7 +106,7 @@ def test_the_readmes_python_blocks_run(tmp_path):
 
 
 def test_the_readmes_study_file_loads(tmp_path):
-    from samm.config import load_study
+    from samm.study import load_study
 
     tomls = [body for lang, body in blocks(README.read_text(encoding="utf-8"))
              if lang == "toml"]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from samm.config import load_study, study_from_tables, study_to_toml
 from samm.errors import ConfigError
 from samm.references import REFERENCES, reference, reference_names
+from samm.study import load_study, study_from_tables, study_to_toml
 
 
 def test_the_thesis_is_a_reference_with_its_published_counts():
@@ -55,7 +55,7 @@ def test_the_top_level_keys_of_an_override():
 
 
 def test_differing_keys_names_what_a_study_changed():
-    from samm.config import differing_keys
+    from samm.study import differing_keys
 
     base = load_study()
     assert differing_keys(base, load_study()) == []

@@ -14,11 +14,11 @@ import pyarrow.parquet as pq
 import pytest
 
 from _tools import chromium, require_or_skip
-from samm.config import load_study
 from samm.io.store import RunDirectoryError
-from samm.pipeline import run_study
 from samm.report import empty_reason, load_run, main, write_report
 from samm.report.html import SECTIONS
+from samm.runs import run_study
+from samm.study import load_study
 
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
          "design.r_step=4.4", "selection.thresholds={area={min=4.0}}"]

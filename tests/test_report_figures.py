@@ -10,7 +10,7 @@ import pytest
 
 from _tools import chromium, require_or_skip
 from samm.analysis.evaluation import evaluate
-from samm.config import load_study
+from samm.study import load_study
 
 pytest.importorskip("matplotlib")
 
@@ -129,8 +129,8 @@ def test_the_page_is_legible_when_printed(tmp_path):
     exe = chromium()
     if sync_playwright is None or exe is None:
         require_or_skip("needs Playwright and Chromium")
-    from samm.pipeline import run_study
     from samm.report import write_report
+    from samm.runs import run_study
 
     run = tmp_path / "run"
     run_study(load_study(overrides=["workspace.h_step=0.8", "workspace.final_h_step=0.4",
@@ -243,7 +243,7 @@ def test_the_rpr3_figures_still_name_phi(ev):
 
 def test_the_five_bar_export_sheet_says_nothing_of_phi(tmp_path):
     from samm.exports import export_design
-    from samm.pipeline import run_study
+    from samm.runs import run_study
 
     study = load_study(preset="haply-2diy", overrides=[
         "design.vary={d={start=0.01,stop=0.02,step=0.01},L1=[0.06,0.07]}"])

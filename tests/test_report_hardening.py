@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 
 from samm.cli import main
-from samm.config import load_study
-from samm.pipeline import run_study
 from samm.report import FIGURE_MANIFEST, write_report
+from samm.runs import run_study
+from samm.study import load_study
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",

@@ -191,9 +191,9 @@ def test_a_design_drawn_on_a_used_canvas_is_the_one_drawn_on_a_new_figure():
     """DesignCanvas: the figure of a design is the same bytes (PNG and SVG) whatever the
     canvas drew before -- the oracle is the design drawn alone on a new figure."""
     from samm.analysis.evaluation import evaluate
-    from samm.config import load_study
     from samm.designs import design_space
     from samm.plotting import DesignCanvas, design_figure
+    from samm.study import load_study
 
     study = load_study(overrides=["workspace.h_step=0.8"])
     space = design_space(study)

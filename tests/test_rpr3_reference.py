@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from _designs import random_design
-from samm.config import load_study
 from samm.mechanisms.rpr3 import (
     TRACK_OK,
     Rpr3,
@@ -25,6 +24,7 @@ from samm.mechanisms.rpr3 import (
     track,
 )
 from samm.mechanisms.rpr3 import _reference as ref
+from samm.study import load_study
 
 ATOL = 1e-8
 MIN_ABS_DET = 0.05

@@ -12,9 +12,9 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
 from samm.mechanisms.rrr3 import Rrr3, forward_kinematics, inverse_kinematics, jacobian
+from samm.study import load_study
 from samm.sweep import candidate_columns
 
 pq = pytest.importorskip("pyarrow.parquet")

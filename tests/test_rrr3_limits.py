@@ -142,8 +142,8 @@ def test_the_ik_command_reports_the_limits(tmp_path, capsys):
 
 def test_a_sweep_with_motor_limits_equals_per_design_evaluation():
     from samm.analysis.evaluation import evaluate
-    from samm.config import load_study
     from samm.designs import design_space
+    from samm.study import load_study
     from samm.sweep import sweep_designs
 
     # rrr3-demo's home motor angles are (-22.72, 97.28, -142.72) degrees: +-35 about them

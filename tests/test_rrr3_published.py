@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from samm.config import load_study
 from samm.mechanisms.rrr3 import base_joints, elbows, inverse_kinematics, plate_joints
+from samm.study import load_study
 
 # The source's numbers (its frame: origin at one base joint, the end effector at a plate joint).
 SOURCE_BASE = np.array([[0.6, math.sqrt(27) / 5], [0.0, 0.0], [1.2, 0.0]])

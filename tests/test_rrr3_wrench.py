@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from samm.cli import main
-from samm.config import load_study
 from samm.maps import layers as registry
 from samm.mechanisms import _dispatch
 from samm.mechanisms import statics as st
 from samm.mechanisms._layer_ids import N_LAYER_ARGS, TORQUE, WRENCH
 from samm.mechanisms.prr3 import Prr3
 from samm.mechanisms.rrr3 import Rrr3
+from samm.study import load_study
 
 LIMITS = [2.0, 0.5, 3.0]
 FORCE, MOMENT = 1.5, 0.4

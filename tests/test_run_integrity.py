@@ -14,10 +14,10 @@ pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
 from samm.cli import main  # noqa: E402
-from samm.config import load_study  # noqa: E402
 from samm.io.run import FinishedRun  # noqa: E402
 from samm.io.store import RunDirectoryError, RunStore  # noqa: E402
-from samm.pipeline import run_study  # noqa: E402
+from samm.runs import run_study  # noqa: E402
+from samm.study import load_study  # noqa: E402
 
 PRESET = "serial2r-demo"  # 9 designs
 CHUNK = 2                 # 5 chunks

@@ -20,7 +20,6 @@ import pyarrow.parquet as pq
 import pytest
 
 from samm.cli import main
-from samm.config import load_study, study_from_tables
 from samm.errors import ConfigError, SammError
 from samm.mechanisms import mechanism_from_table
 from samm.optimizers import (
@@ -28,9 +27,10 @@ from samm.optimizers import (
     design_objectives,
     hypervolume,
 )
-from samm.pipeline import run_study, search_goals
+from samm.runs import run_study, search_goals
 from samm.selection import apply_thresholds, objective_matrix
 from samm.selection.objectives import Objective
+from samm.study import load_study, study_from_tables
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 SMALL = ['design.strategy="nsga2"', "design.population=20", "design.evaluations=60"]
@@ -270,8 +270,8 @@ def test_a_search_run_is_not_resumed_with_another_selection(small_run, tmp_path)
 _KILLABLE = """
 import sys, time
 from samm.io.store import RunStore
-from samm.config import load_study, study_from_tables
-from samm.pipeline import run_study
+from samm.study import load_study, study_from_tables
+from samm.runs import run_study
 real = RunStore.write_chunk
 def slow(self, i, table):
     real(self, i, table)
@@ -482,7 +482,7 @@ def test_a_generation_pymoo_cannot_fill_is_topped_up_the_same_way_every_run(tmp_
 
 
 def test_a_search_study_round_trips_through_toml():
-    from samm.config import study_to_toml
+    from samm.study import study_to_toml
 
     study = small_study("design.bounds={base_q_x=[0, 10], base_r_y=[-5, 5]}",
                         "design.constraints={min_base_spacing=1.0, workspace_disc=2.0}")

@@ -12,12 +12,11 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from samm.config import load_study
 from samm.errors import ConfigError
 from samm.optimizers import base_violations
 from samm.optimizers.nsga3 import comp_by_cv_then_seeded_random, reference_directions
-from samm.pipeline import run_study, search_goals
-from samm.runs import run_design_space
+from samm.runs import run_design_space, run_study, search_goals
+from samm.study import load_study
 
 SMALL = ['design.strategy="nsga3"', "design.population=20", "design.evaluations=60"]
 

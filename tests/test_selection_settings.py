@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from samm.config import load_study, preset_text, study_from_tables
 from samm.errors import ConfigError
 from samm.selection import (
     DEFAULT_OBJECTIVES,
@@ -29,6 +28,7 @@ from samm.selection import (
     select_sets,
 )
 from samm.selection.settings import KEYS
+from samm.study import load_study, preset_text, study_from_tables
 from samm.workspaces import COLUMNS
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "samm"
@@ -298,9 +298,9 @@ def test_config_and_the_sweep_do_not_import_each_other():
     assert "samm.selection.SelectionSettings" in model  # the study validates with selection
     for path in sorted((SRC / "sweep").glob("*.py")):
         imports = _imported_modules(path)
-        assert not any(m.startswith(("samm.config", "samm.study")) for m in imports), \
+        assert not any(m.startswith(("samm.study", "samm.study")) for m in imports), \
             (path.name, imports)
     for path in sorted((SRC / "selection").glob("*.py")):  # selection sits below config
         imports = _imported_modules(path)
-        assert not any(m.startswith(("samm.config", "samm.study", "samm.sweep", "samm.pipeline"))
+        assert not any(m.startswith(("samm.study", "samm.study", "samm.sweep", "samm.runs"))
                        for m in imports), (path.name, imports)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from samm.config import study_from_tables
 from samm.errors import ConfigError
 from samm.mechanisms.serial2r import (
     Serial2R,
@@ -14,6 +13,7 @@ from samm.mechanisms.serial2r import (
     jacobian,
     manipulability,
 )
+from samm.study import study_from_tables
 
 
 def test_jacobian_matches_central_differences(rng):

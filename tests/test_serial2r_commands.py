@@ -20,7 +20,6 @@ import pytest
 from samm import selection as sel
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study
 from samm.designs import design_space
 from samm.maps import fixed_phi_map
 from samm.mechanisms.serial2r import (
@@ -30,6 +29,7 @@ from samm.mechanisms.serial2r import (
     jacobian,
     manipulability,
 )
+from samm.study import load_study
 from samm.sweep import candidate_columns
 
 pq = pytest.importorskip("pyarrow.parquet")

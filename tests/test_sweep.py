@@ -29,9 +29,9 @@ pq = pytest.importorskip("pyarrow.parquet")
 from _tools import without_first_run_notice  # noqa: E402
 from samm.analysis.evaluation import evaluate  # noqa: E402
 from samm.cli import main  # noqa: E402
-from samm.config import load_study  # noqa: E402
 from samm.designs import design_space  # noqa: E402
 from samm.mechanisms.rpr3 import RPR3_VARIABLES  # noqa: E402
+from samm.study import load_study  # noqa: E402
 from samm.sweep import CHARACTERISTICS, candidate_columns, run_sweep, sweep_designs  # noqa: E402
 from samm.sweep import engine as sweep  # noqa: E402
 
@@ -554,7 +554,7 @@ def test_usage_error_exit_status_of_the_console_script(tmp_path):
 # size when that is larger (Linux keeps the pre-exec image's peak), hiding the child's.
 MEMORY_CHILD = """
 import json, sys
-from samm.config import load_study
+from samm.study import load_study
 from samm.sweep import run_sweep
 study = load_study(overrides=json.loads(sys.argv[2]))
 r = run_sweep(study, sys.argv[1], chunk_size=512, progress=False)

@@ -14,7 +14,6 @@ import numba
 import numpy as np
 import pytest
 
-from samm.config import load_study
 from samm.designs import design_space
 from samm.maps import EARLY_CHECKS, check_order, phi_samples
 from samm.mechanisms import mechanism_class
@@ -22,6 +21,7 @@ from samm.mechanisms._dispatch import SHARED_IDS
 from samm.mechanisms._ids import RPR3
 from samm.mechanisms.base import protocol_problems
 from samm.mechanisms.rpr3 import _kernels as k
+from samm.study import load_study
 from samm.sweep import candidate_columns, sweep_designs
 from samm.sweep import engine as sweep
 

@@ -11,7 +11,6 @@ import pytest
 from samm.analysis.cusps import cusp_check
 from samm.analysis.evaluation import evaluate
 from samm.analysis.uniqueness import workspace_uniqueness
-from samm.config import WorkspaceSettings
 from samm.mechanisms.rpr3 import (
     TRACK_OK,
     NonUniqueWorkspaceWarning,
@@ -19,6 +18,7 @@ from samm.mechanisms.rpr3 import (
     Tracker,
     inverse_kinematics,
 )
+from samm.study import WorkspaceSettings
 
 CUSPIDAL = Rpr3(base_q=(1.5, 0.0), base_r=(-8.25, -14.45), h1=6.94, h2=7.52, beta=1.64, e=0.5,
                 alpha=0.3, d_min=1.0, d_max=12.0)

@@ -10,12 +10,12 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.analysis.uniqueness import _uniqueness_reference, workspace_uniqueness
-from samm.config import WorkspaceSettings
 from samm.errors import NotAvailableError
 from samm.mechanisms.base import MechanismBase
 from samm.mechanisms.rpr3 import Rpr3, forward_kinematics, inverse_kinematics, manipulability
 from samm.mechanisms.rpr3._reference import fk_reference
 from samm.mechanisms.serial2r import Serial2R
+from samm.study import WorkspaceSettings
 
 # A 3-RPR found by a random search over plates and bases (this test suite's own design): over
 # phi 105.3..135.3 deg its largest workspace holds poses with the same leg lengths.
@@ -106,7 +106,7 @@ def test_harris_default_workspaces_are_uniqueness_domains():
 
 def test_serial_arm_through_the_generic_fk_batch():
     """The 2R arm's FK is unique: the default fk_batch (a loop over fk) finds no witness."""
-    from samm.config import load_study
+    from samm.study import load_study
 
     study = load_study(preset="serial2r-demo", overrides=["workspace.h_step=0.3"])
     ev = evaluate(study.mechanism, study.workspace)

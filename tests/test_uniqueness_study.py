@@ -10,11 +10,11 @@ import pytest
 
 from samm.analysis.evaluation import evaluate
 from samm.analysis.uniqueness import workspace_uniqueness
-from samm.config import load_study
 from samm.designs import design_space
 from samm.errors import ConfigError
-from samm.pipeline import run_study, uniqueness_stride
 from samm.report.html import _uniqueness_section
+from samm.runs import run_study, uniqueness_stride
+from samm.study import load_study
 from samm.workspaces.characteristics import Units, by_name
 
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
@@ -73,7 +73,7 @@ def test_a_uniqueness_threshold_is_checked_on_the_final_workspaces(runs):
 
 
 def test_uniqueness_is_a_threshold_not_an_objective():
-    from samm.pipeline import selection_settings
+    from samm.runs import selection_settings
 
     with pytest.raises(ConfigError, match="unknown characteristic"):
         selection_settings(load_study(overrides=["selection.thresholds={unique={min=1.0}}"]))

@@ -16,10 +16,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from samm.cli import main
-from samm.config import load_study, preset_text, study_from_tables, study_to_toml
 from samm.errors import ConfigError
-from samm.pipeline import idle_thresholds, run_study
 from samm.report import load_run, write_report
+from samm.runs import idle_thresholds, run_study
+from samm.study import load_study, preset_text, study_from_tables, study_to_toml
 from samm.workspaces.characteristics import TABLE_CHARACTERISTICS, Units, by_name
 
 SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",

@@ -14,11 +14,11 @@ import pytest
 from samm._checks import DEFAULT_MEMORY_LIMIT, allowing_large, memory_limit
 from samm.analysis.evaluation import evaluate
 from samm.cli import main
-from samm.config import load_study, preset_names
 from samm.designs import design_count, design_space
 from samm.errors import ConfigError
 from samm.maps import fixed_phi_map, phi_range_map
-from samm.pipeline import run_study
+from samm.runs import run_study
+from samm.study import load_study, preset_names
 from samm.sweep import run_sweep
 from samm.sweep.budget import check_work, estimate_work, max_grid_half_width
 

@@ -12,11 +12,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from samm.analysis.evaluation import evaluate
-from samm.config import load_study, study_from_tables
 from samm.errors import ConfigError
 from samm.optimizers import RECT_SCALE, rectangle_scales
-from samm.pipeline import run_study, search_goals
-from samm.runs import run_design_space
+from samm.runs import run_design_space, run_study, search_goals
+from samm.study import load_study, study_from_tables
 from samm.workspaces._reference import _rectangle_scale_reference
 from samm.workspaces.rectangle import rectangle_scale
 
@@ -57,7 +56,7 @@ def test_a_bad_workspace_rect_is_refused_naming_it(value, key):
 
 
 def test_a_workspace_rect_study_round_trips_and_names_its_constraints():
-    from samm.config import study_to_toml
+    from samm.study import study_to_toml
 
     study = load_study(preset="harris2010", overrides=[
         'design.strategy="nsga2"', "design.population=20", "design.evaluations=60",

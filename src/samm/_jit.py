@@ -188,7 +188,7 @@ FIRST_CALLS: dict[str, tuple[tuple[str, str, int], ...]] = {
     "fixed_phi_map": (("samm.maps._kernels", "_fixed_phi_kernel", 2),),
 }
 """``operation -> ((module, kernel names, seconds), ...)``: the kernels a first call of
-``samm.pipeline.run_study``, ``samm.analysis.evaluation.evaluate`` or ``samm.maps.fixed_phi_map``
+``samm.runs.run_study``, ``samm.analysis.evaluation.evaluate`` or ``samm.maps.fixed_phi_map``
 compiles, and about how long each takes cold."""
 
 

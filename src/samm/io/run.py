@@ -1,6 +1,6 @@
 """Reading a finished run directory: the one reader the report and the explorer share.
 
-A study's run directory, once :func:`samm.pipeline.run_study` (``samm optimize``) has finished
+A study's run directory, once :func:`samm.runs.run_study` (``samm optimize``) has finished
 it, holds (see :mod:`samm.io.store` for the files the sweep writes):
 
 ``manifest.json``
@@ -137,7 +137,7 @@ class FinishedRun:
         Parameters
         ----------
         from_tables : callable
-            :func:`samm.config.study_from_tables` (passed in: this layer does not import the
+            :func:`samm.study.study_from_tables` (passed in: this layer does not import the
             configuration's).
 
         Raises

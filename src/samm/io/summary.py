@@ -1,6 +1,6 @@
 """``summary.json``, typed: :class:`RunSummary`, the one code that knows the file's keys.
 
-:func:`samm.pipeline.run_study` builds a :class:`RunSummary` and writes
+:func:`samm.runs.run_study` builds a :class:`RunSummary` and writes
 :meth:`RunSummary.to_json`; every reader (the CLI, the report, the explorer, the exports,
 :class:`samm.io.run.FinishedRun`) reads :meth:`RunSummary.from_json` and uses its attributes.
 The JSON is the one samm has always written (the same keys, in the same order, and the same

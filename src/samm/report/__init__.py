@@ -1,6 +1,6 @@
 """The study report: one HTML page, as the thesis's results chapter, from a run directory.
 
-:func:`write_report` reads what :func:`samm.pipeline.run_study` wrote in a run directory and
+:func:`write_report` reads what :func:`samm.runs.run_study` wrote in a run directory and
 writes ``DIR/report.html`` (atomically) and ``DIR/figures/`` (each figure as PNG and SVG). The
 page is self-contained: no script, no network, no external style sheet or font; the figures are
 embedded as PNG data URIs and link their files in ``figures/``. It shows
@@ -76,7 +76,7 @@ def _version() -> str:
 def _matching_workspace(ws, row: dict) -> int | None:
     """The workspace of a re-mapped design that the final characteristics came from.
 
-    As :mod:`samm.pipeline` picks it: same sign, centroid nearest the candidate's; its
+    As :mod:`samm.runs` picks it: same sign, centroid nearest the candidate's; its
     final centroid identifies it exactly.
     """
     sign = row.get("final_sign", row["sign"])
@@ -343,7 +343,7 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
     Parameters
     ----------
     run_dir : path-like
-        A run directory written by :func:`samm.pipeline.run_study` (``samm optimize``).
+        A run directory written by :func:`samm.runs.run_study` (``samm optimize``).
     figures : bool
         Draw the figures (matplotlib needed); without them the page has its tables only.
     workers : int, optional

@@ -1,6 +1,6 @@
 """Reading a finished study's run directory into what the report shows.
 
-The run directory is the one :func:`samm.pipeline.run_study` writes: ``manifest.json`` (the
+The run directory is the one :func:`samm.runs.run_study` writes: ``manifest.json`` (the
 resolved study), ``summary.json`` (counts, timings, selection settings, ranked rows),
 ``candidates.parquet``, ``pareto.parquet`` and ``smart.parquet``; it is read with
 :class:`samm.io.run.FinishedRun`, and its selection settings with

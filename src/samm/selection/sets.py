@@ -1,6 +1,6 @@
 """The selection as a study sets it: candidates → thresholds → Pareto front → reduced set.
 
-:func:`select_sets` is the one chain that ``samm optimize`` (:mod:`samm.pipeline`) and the
+:func:`select_sets` is the one chain that ``samm optimize`` (:mod:`samm.runs`) and the
 explorer (:mod:`samm.explorer`) both run, from a :class:`~.settings.SelectionSettings`.
 """
 

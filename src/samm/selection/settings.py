@@ -2,7 +2,7 @@
 
 :class:`SelectionSettings` is the one place that knows the keys of a study's ``[selection]``
 table, their defaults and their rules. The study loader (:mod:`samm.study`), the study runner
-(:mod:`samm.pipeline`), the report (which reads the settings back from ``summary.json``) and the
+(:mod:`samm.runs`), the report (which reads the settings back from ``summary.json``) and the
 explorer (which validates every ``/api/select`` request with it) all go through it, so the same
 bad value gives the same message everywhere.
 

@@ -506,7 +506,7 @@ def table_columns(table: str, layers: Iterable[str] = ()) -> tuple[Characteristi
 # --------------------------------------------------------------------------------------------
 # Characteristics of the kept designs only (computed after selection, on the final map): not
 # columns of the candidate table; a threshold on one is checked on the kept designs' final
-# workspaces (samm.pipeline), like the final re-check of the other thresholds.
+# workspaces (samm.runs), like the final re-check of the other thresholds.
 # --------------------------------------------------------------------------------------------
 KEPT_CHARACTERISTICS: tuple[Characteristic, ...] = (
     Characteristic(

@@ -803,7 +803,7 @@
 
   // ----------------------------------------------------------------------- convergence
   // A search's hypervolume of the front per generation (summary.json's "search", written by
-  // samm.pipeline.search_summary), when the run was a search that measured it.
+  // samm.runs.search_summary), when the run was a search that measured it.
   function renderConvergence() {
     const s = state.run.summary && state.run.summary.search;
     const hv = s && Array.isArray(s.hypervolume) ? s.hypervolume : null;
