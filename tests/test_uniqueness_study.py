@@ -12,7 +12,7 @@ from samm.analysis.evaluation import evaluate
 from samm.analysis.uniqueness import workspace_uniqueness
 from samm.designs import design_space
 from samm.errors import ConfigError
-from samm.report.html import _uniqueness_section
+from samm.report.stability import uniqueness_section as _uniqueness_section
 from samm.runs import run_study, uniqueness_stride
 from samm.study import load_study
 from samm.workspaces.characteristics import Units, by_name
