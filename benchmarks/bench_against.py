@@ -38,7 +38,10 @@ TARGET_RATIO = 1.05
 
 CHILD = r"""
 import json, sys, tempfile, time
-from samm.study import load_study
+try:
+    from samm.study import load_study
+except ImportError:  # a revision before samm.study
+    from samm.config import load_study  # 0.1.0's path
 from samm.sweep import run_sweep
 study = load_study(overrides=json.loads(sys.argv[1]))
 repeats = int(sys.argv[2])

@@ -385,8 +385,16 @@ def test_map_command_draws_a_layer_and_reports_its_range(tmp_path, capsys):
 
 def test_map_command_refuses_an_unknown_layer(tmp_path, capsys):
     assert main(["map", "--layer", "det_j", "--plot", str(tmp_path / "x.png")]) == 2
-    assert ("--layer det_j: unknown layer (known: conditioning, force, dexterity)"
+    # the library's check of a layer list (maps.layers.check_mechanism_layers), not a copy
+    assert ("--layer det_j: 'det_j' is the primary layer, always computed"
             in capsys.readouterr().err)
+    assert main(["map", "--layer", "stiffness", "--plot", str(tmp_path / "x.png")]) == 2
+    assert "--layer stiffness: unknown layer 'stiffness' (known: conditioning, force" in (
+        capsys.readouterr().err)
+    assert main(["map", "--preset", "haply-2diy", "--layer", "torque",
+                 "--plot", str(tmp_path / "x.png")]) == 2
+    assert ("--layer torque: the torque layer needs a moment at the handle; the fivebar's"
+            " wrench is (fx, fy)") in capsys.readouterr().err
 
 
 def test_plot_fixed_phi_map_refuses_a_layer_the_map_lacks():

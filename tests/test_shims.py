@@ -2,7 +2,8 @@
 
 ``samm.config`` (now :mod:`samm.study`) and ``samm.pipeline`` (now :mod:`samm.runs`) are kept
 for code written against 0.1.0; everything in samm itself, its tests, benchmarks, examples and
-docs imports the new paths (checked here too).
+docs imports the new paths (checked here too; a benchmark that runs an older revision too may
+fall back to the old path on a line that says "0.1.0's path").
 """
 
 from __future__ import annotations
@@ -28,7 +29,10 @@ def test_a_shim_re_exports_the_same_objects(old, new):
 
 
 def test_nothing_of_samm_imports_a_deprecated_path():
-    pattern = re.compile(r"\b(?:samm\.(?:config|pipeline)\b|from \.+(?:config|pipeline) import)")
+    # an import, an API-page directive (::: samm.x) or an attribute of the old path
+    pattern = re.compile(r"(?:from|import|:::)\s+samm\.(?:config|pipeline)\b"
+                         r"|\bsamm\.(?:config|pipeline)\.[A-Za-z_]"
+                         r"|from \.+(?:config|pipeline) import")
     shims = {ROOT / "src/samm/config.py", ROOT / "src/samm/pipeline.py"}
     offenders = []
     for folder in ("src", "tests", "benchmarks", "examples", "docs"):
@@ -37,6 +41,6 @@ def test_nothing_of_samm_imports_a_deprecated_path():
                     or "__pycache__" in path.parts):
                 continue
             for i, line in enumerate(path.read_text("utf-8").splitlines(), 1):
-                if pattern.search(line):
+                if pattern.search(line) and "0.1.0's path" not in line:
                     offenders.append(f"{path.relative_to(ROOT)}:{i}: {line.strip()}")
     assert offenders == []

@@ -27,10 +27,12 @@ import numpy as np
 from numba import prange
 
 from .._jit import jit
+from ..errors import ConfigError
 from ..maps._grid import check_step
 from ..mechanisms import _dispatch as _mech
 
-__all__ = ["DEFAULT_PHI_RANGE_DEGREES", "DEFAULT_PHI_STEP_DEGREES", "Aspects", "aspects"]
+__all__ = ["DEFAULT_PHI_RANGE_DEGREES", "DEFAULT_PHI_STEP_DEGREES", "Aspects", "aspects",
+           "check_options"]
 
 _FULL = 2.0 * math.pi
 DEFAULT_PHI_STEP_DEGREES = 5.0
@@ -300,6 +302,38 @@ def _bfs_path(labels, periodic, start, goal, prev, path):
         path[i] = path[n - 1 - i]
         path[n - 1 - i] = t
     return n
+
+
+def check_options(phi_step: float, phi_range, lengths_per_leg: int | None = None, *,
+                  keys=("phi_step", "phi_range", "lengths_per_leg")) -> tuple[float, float, float]:
+    """The options of ``samm aspects`` in degrees, checked once: ``(phi_min, phi_max,
+    phi_step)`` in radians for :func:`aspects` (and ``lengths_per_leg`` for
+    :func:`samm.analysis.cusps.cusp_check`, at least 2).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``keys`` (the command line passes its flags): a step that is not positive, a
+        range not finite, not ordered or wider than 360 degrees, fewer than 2 lengths per leg.
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in check_options(5.0, (-180.0, 180.0), 10)]
+    [-3.1416, 3.1416, 0.0873]
+    >>> check_options(0.0, (0.0, 90.0))
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: phi_step = 0.0: must be a positive step in degrees
+    """
+    if not (isinstance(phi_step, int | float) and math.isfinite(phi_step) and phi_step > 0):
+        raise ConfigError(keys[0], phi_step, "must be a positive step in degrees")
+    lo, hi = phi_range
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and hi - lo <= 360.0):
+        raise ConfigError(keys[1], [lo, hi], "must be finite, ordered and at most 360 degrees"
+                          " wide")
+    if lengths_per_leg is not None and lengths_per_leg < 2:
+        raise ConfigError(keys[2], lengths_per_leg, "must be at least 2")
+    return math.radians(lo), math.radians(hi), math.radians(phi_step)
 
 
 def _check_range(phi_min, phi_max, phi_step):

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ..errors import NotAvailableError
+from ..errors import ConfigError, NotAvailableError
 from ._common import (
     UsageError,
     check_map,
@@ -121,26 +121,21 @@ def _run_evaluate(args) -> int:
 
 
 def _run_aspects(args) -> int:
-    from ..analysis.aspects import aspects
+    from ..analysis.aspects import aspects, check_options
     from ..analysis.cusps import cusp_check
 
     study = study_of(args)
     mech = study.mechanism
     step = step_of(args, None)
-    lo, hi = args.phi_range
-    if not (math.isfinite(args.phi_step) and args.phi_step > 0):
-        raise UsageError(f"samm aspects: error: --phi-step must be positive, got"
-                         f" {args.phi_step}")
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and hi - lo <= 360.0):
-        raise UsageError(f"samm aspects: error: --phi-range {lo:g} {hi:g}: must be finite,"
-                         " ordered and at most 360 degrees wide")
-    if args.lengths_per_leg < 2:
-        raise UsageError(f"samm aspects: error: --lengths-per-leg must be at least 2, got"
-                         f" {args.lengths_per_leg}")
+    try:
+        phi_min, phi_max, phi_step = check_options(
+            args.phi_step, args.phi_range, args.lengths_per_leg,
+            keys=("--phi-step", "--phi-range", "--lengths-per-leg"))
+    except ConfigError as exc:
+        raise UsageError(f"samm aspects: error: {exc}") from None
     plot = plot_path(args)
     try:
-        asp = aspects(mech, step=step, phi_min=math.radians(lo), phi_max=math.radians(hi),
-                      phi_step=math.radians(args.phi_step))
+        asp = aspects(mech, step=step, phi_min=phi_min, phi_max=phi_max, phi_step=phi_step)
     except ValueError as exc:
         raise UsageError(f"samm aspects: error: {exc}") from None
     try:
@@ -204,15 +199,12 @@ def _run_map(args) -> int:
     plot = plot_path(args)
     layer = getattr(args, "layer", None)
     if layer is not None:
-        from ..maps.layers import ALL_LAYERS, extra_layers
+        from ..maps.layers import check_mechanism_layers
 
-        if layer not in extra_layers(more=True):
-            raise UsageError(f"samm map: error: --layer {layer}: unknown layer (known:"
-                             f" {', '.join(extra_layers())}) (and:"
-                             f" {', '.join(extra_layers(more=True)[len(extra_layers()):])})")
-        if ALL_LAYERS[layer].needs_moment and len(study.mechanism.wrench) < 3:
-            raise UsageError(f"samm map: error: --layer {layer}: needs a moment at the handle;"
-                             f" the {study.mechanism.type}'s wrench has none")
+        try:
+            check_mechanism_layers(study.mechanism, [layer], "--layer")
+        except ConfigError as exc:
+            raise UsageError(f"samm map: error: --layer {layer}: {exc.reason}") from None
     first_run_notice(args, "fixed_phi_map")
     fmap = fixed_phi_map(study.mechanism, math.radians(args.phi), step=step,
                          layers=() if layer is None else (layer,),

@@ -132,6 +132,7 @@ __all__ = [
     "Layer",
     "check_layer_names",
     "check_layer_options",
+    "check_mechanism_layers",
     "extra_layers",
     "get_layer",
     "layer_option_names",
@@ -317,6 +318,47 @@ def check_layer_names(names: Iterable[str], key: str = "layers") -> tuple[str, .
             raise ConfigError(key, names, f"names layer {name!r} twice")
         seen.append(name)
     return tuple(seen)
+
+
+def check_mechanism_layers(mechanism, names: Iterable[str], key: str = "layers",
+                           value: object = None) -> tuple[str, ...]:
+    """:func:`check_layer_names`, then that ``mechanism`` can map each: a layer that needs a
+    moment at the handle (``torque``) needs a handle wrench with one.
+
+    Parameters
+    ----------
+    mechanism
+        A mechanism (its ``wrench`` coordinates are read).
+    names : iterable of str
+    key : str
+        The key the errors name (``workspace.layers``, or a command-line flag).
+    value : object, optional
+        The value the errors show (default: the list of names).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`check_layer_names`, or for a moment layer the mechanism cannot map.
+
+    Examples
+    --------
+    >>> from samm.mechanisms.serial2r import Serial2R
+    >>> try:
+    ...     check_mechanism_layers(Serial2R(a1=1.0, a2=1.0), ["torque"])
+    ... except ValueError as exc:
+    ...     print(exc.reason)
+    the torque layer needs a moment at the handle; the serial2r's wrench is (fx, fy)
+    """
+    names = check_layer_names(names, key)
+    if any(c.dimension == "moment" for c in mechanism.wrench):
+        return names
+    for name in names:
+        if ALL_LAYERS[name].needs_moment:
+            raise ConfigError(key, list(names) if value is None else value,
+                              f"the {name} layer needs a moment at the handle; the"
+                              f" {mechanism.type}'s wrench is"
+                              f" ({', '.join(c.name for c in mechanism.wrench)})")
+    return names
 
 
 def layer_option_names() -> tuple[str, ...]:

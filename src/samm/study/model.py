@@ -29,6 +29,7 @@ from typing import Any
 from .._units import DEFAULT_UNIT, check_unit
 from ..designs import DesignSettings, SearchSettings
 from ..errors import ConfigError
+from ..maps.layers import check_mechanism_layers
 from ..references import reference_names
 from ..selection import SelectionSettings
 from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
@@ -184,11 +185,7 @@ def _check_study_layers(study) -> None:
     if len(study.mechanism.wrench) < 3 and study.workspace.required_torque is not None:
         raise ConfigError("workspace.required_torque", study.workspace.required_torque,
                           f"the {study.mechanism.type} has no moment at the handle")
-    if "torque" in study.workspace.layers and len(study.mechanism.wrench) < 3:
-        raise ConfigError("workspace.layers", list(study.workspace.layers),
-                          f"the torque layer needs a moment at the handle; the"
-                          f" {study.mechanism.type}'s wrench is"
-                          f" ({', '.join(c.name for c in study.mechanism.wrench)})")
+    check_mechanism_layers(study.mechanism, study.workspace.layers, "workspace.layers")
 
 
 def actuator_bounds(study) -> list[list[float]] | float:
