@@ -82,13 +82,14 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         run_study(study, Path(tmp) / "a", progress=False)
         res = run_study(study, Path(tmp) / "b", progress=False)
-    tm = res.summary["timings"]
+    summary = res.summary.to_json()
+    tm = summary["timings"]
     overhead = tm["uniqueness_s"] / (tm["total_s"] - tm["uniqueness_s"])
-    print(f"harris2010 study: counts {res.summary['counts']}; total {tm['total_s']:.2f} s, of"
-          f" which the uniqueness of the {res.summary['uniqueness']['checked']} kept designs"
+    print(f"harris2010 study: counts {summary['counts']}; total {tm['total_s']:.2f} s, of"
+          f" which the uniqueness of the {summary['uniqueness']['checked']} kept designs"
           f" {tm['uniqueness_s']:.2f} s: +{overhead:.1%} on the study without it; target <="
           f" {STUDY_OVERHEAD_TARGET:.0%}: {verdict(overhead, STUDY_OVERHEAD_TARGET)}")
-    print(f"  kept designs not uniqueness domains: {res.summary['uniqueness']['not_domains']}")
+    print(f"  kept designs not uniqueness domains: {summary['uniqueness']['not_domains']}")
 
     # Full resolution (every pose of the final map) against the study's stride, same designs.
     stride = uniqueness_stride(study)

@@ -42,8 +42,12 @@ TARGET_S = 1.5
 CHILD = r"""
 import json, os, resource, shutil, sys, tempfile, time
 from pathlib import Path
-from samm.study import load_study
-from samm.runs import run_study
+try:
+    from samm.study import load_study
+    from samm.runs import run_study
+except ImportError:  # a revision before samm.study and samm.runs
+    from samm.config import load_study  # 0.1.0's path
+    from samm.pipeline import run_study  # 0.1.0's path
 from samm.report import write_report
 
 def children_cpu():
@@ -61,10 +65,12 @@ extra = sys.argv[1] == "1"
 with tempfile.TemporaryDirectory(prefix="samm-bench-report-") as tmp:
     run = Path(tmp) / "harris2010"
     result = run_study(load_study(), run, progress=False)
-    out = {"counts": result.summary["counts"], "first": timed(lambda: write_report(run))}
+    summary = result.summary  # a RunSummary (a dict before it was typed)
+    summary = summary.to_json() if hasattr(summary, "to_json") else summary
+    out = {"counts": summary["counts"], "first": timed(lambda: write_report(run))}
     if extra:
         from samm.report._render import default_workers
-        out["workers"] = default_workers(result.summary["counts"]["smart"])
+        out["workers"] = default_workers(summary["counts"]["smart"])
         out["second"] = timed(lambda: write_report(run))
         figs = sorted((run / "figures").iterdir())
         out["files"] = [len(figs), sum(p.stat().st_size for p in figs),

@@ -47,7 +47,7 @@ def main() -> int:
         for name, overrides in (("plain", []), ("force", FORCE)):
             run = Path(tmp) / name
             result = run_study(load_study(overrides=overrides), run, progress=False)
-            c = result.summary["counts"]
+            c = result.summary.to_json()["counts"]
             write_report(run, workers=0)  # first call: warm up
             _, times[name] = _timed(lambda run=run: write_report(run, workers=0))
             n_figs = len(list((run / "figures").glob("*.png")))

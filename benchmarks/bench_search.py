@@ -108,12 +108,12 @@ def main(argv=None) -> int:
         t = time.perf_counter()
         g = run_study(grid, tmp / "grid", progress=False)
         grid_wall = time.perf_counter() - t
-        c = g.summary["counts"]
+        c = g.summary.to_json()["counts"]
         g_pts, g_area = _best_area(tmp / "grid", grid)
-        g_final = max(r["final_area"] for r in g.summary["smart"])
+        g_final = max(r["final_area"] for r in g.summary.to_json()["smart"])
         print(f"grid (harris2010): {c['designs']} designs -> {c['workspaces']} workspaces ->"
               f" {c['post_threshold']} after thresholds -> {c['pareto']} Pareto;"
-              f" wall {grid_wall:.2f} s (sweep {g.summary['timings']['sweep_s']:.2f} s);"
+              f" wall {grid_wall:.2f} s (sweep {g.summary.to_json()['timings']['sweep_s']:.2f} s);"
               f" best area {g_pts:.0f} points = {g_area:.2f} in²; best final area of the kept"
               f" set (re-mapped at {grid.workspace.final_h_step:g}) {g_final:.2f} in²")
         goals = search_goals(grid)
@@ -137,7 +137,7 @@ def main(argv=None) -> int:
                 t = time.perf_counter()
                 r = run_study(study, out, progress=False, baseline=tmp / "grid")
                 wall = time.perf_counter() - t
-                b = r.summary["search"]["baseline"]
+                b = r.summary.to_json()["search"]["baseline"]
                 at = 3000 // pop - 1
                 ratio = b["ratio"][at] if at < len(b["ratio"]) else float("nan")
                 reached = b["evaluations_to_reach"]
@@ -148,8 +148,8 @@ def main(argv=None) -> int:
                 shown = "never" if reached is None else f"{reached}"
                 print(f"{seed:>4} {shown:>17} {'<=1331':>7} {ratio:13.3f} {'>=1.05':>7}"
                       f" {pts:>8.0f} ({area:7.2f}) {g_pts:>6.0f} {wall:7.2f}"
-                      f" {r.summary['timings']['sweep_s']:8.2f} {b['ratio'][-1]:11.3f}"
-                      f" {max(x['final_area'] for x in r.summary['smart']):10.2f}"
+                      f" {r.summary.to_json()['timings']['sweep_s']:8.2f} {b['ratio'][-1]:11.3f}"
+                      f" {max(x['final_area'] for x in r.summary.to_json()['smart']):10.2f}"
                       f" (grid {g_final:.2f})")
             ok_reach = all(v is not None and v <= 0.2 * 6657 for v in reached_all)
             ok_ratio = all(np.isfinite(v) and v >= 1.05 for v in ratio_all)
