@@ -284,6 +284,32 @@ class Solutions:
 
 
 @dataclass(frozen=True)
+class BatchSolutions:
+    """Forward kinematics of many rows of actuator values (a compiled ``fk_batch``).
+
+    Attributes
+    ----------
+    poses : ndarray of shape (m, k, n_pose)
+        Row i holds ``count[i]`` poses, sorted by phi, then NaN.
+    det_j : ndarray of shape (m, k)
+    count : ndarray of shape (m,)
+        Number of real assembly modes (0 when the values cannot be assembled).
+    modes : ndarray of shape (m, k, n_signs) or None
+        The mode signs of each pose where the mechanism names them (the 3-RRR's and the
+        3-PRR's (sign det A, sign b_1, sign b_2, sign b_3)); None for the 3-RPR.
+    """
+
+    poses: np.ndarray
+    det_j: np.ndarray
+    count: np.ndarray
+    modes: np.ndarray | None = None
+
+    def __getitem__(self, i: int) -> Solutions:
+        n = int(self.count[i])
+        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
+
+
+@dataclass(frozen=True)
 class Drawing:
     """What to draw of a device at one pose (physical coordinates).
 

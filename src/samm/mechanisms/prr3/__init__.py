@@ -74,6 +74,7 @@ from ..base import (
     ANGLE,
     LENGTH,
     Actuator,
+    BatchSolutions,
     Coordinate,
     DesignVariable,
     Drawing,
@@ -533,21 +534,6 @@ def solution_modes(mech: Prr3, values, pose) -> dict[str, str]:
             "assembly_mode": "+" if np.linalg.det(a) > 0 else "-"}
 
 
-@dataclass(frozen=True)
-class BatchSolutions:
-    """Forward kinematics of many slider triples (see
-    :class:`samm.mechanisms.rrr3.BatchSolutions`)."""
-
-    poses: np.ndarray
-    det_j: np.ndarray
-    modes: np.ndarray
-    count: np.ndarray
-
-    def __getitem__(self, i: int) -> Solutions:
-        n = int(self.count[i])
-        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
-
-
 def forward_kinematics_batch(mech: Prr3, rho) -> BatchSolutions:
     """Every assembly mode of each row of slider positions ``rho`` (m, 3) (compiled)."""
     _require(mech, "forward_kinematics_batch")
@@ -563,7 +549,7 @@ def forward_kinematics_batch(mech: Prr3, rho) -> BatchSolutions:
     _k.fk_all_batch(np.ascontiguousarray(mech.params), r, poses, det, modes, count)
     if np.any(count < 0):
         raise ValueError("these slider positions leave the plate a continuum of poses")
-    return BatchSolutions(poses, det, modes, count)
+    return BatchSolutions(poses, det, count, modes)
 
 
 def forward_kinematics(mech: Prr3, rho) -> Solutions:

@@ -18,11 +18,10 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import Solutions, require_instance
+from ..base import BatchSolutions, Solutions, require_instance
 from . import _kernels as _k
 from .geometry import Rpr3
 
@@ -256,28 +255,6 @@ def inverse_condition_number(mech: Rpr3, pose, *, length: float | None = None) -
 # ----------------------------------------------------------------------------------------------
 # Forward kinematics.
 # ----------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class BatchSolutions:
-    """Forward kinematics of many length triples.
-
-    Attributes
-    ----------
-    poses : ndarray of shape (m, 6, 3)
-        Row i holds ``count[i]`` poses, sorted by phi, then NaN.
-    det_j : ndarray of shape (m, 6)
-    count : ndarray of shape (m,)
-        Number of real assembly modes (0 when the lengths cannot be assembled).
-    """
-
-    poses: np.ndarray
-    det_j: np.ndarray
-    count: np.ndarray
-
-    def __getitem__(self, i: int) -> Solutions:
-        n = int(self.count[i])
-        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
-
-
 def _as_lengths(lengths) -> np.ndarray:
     d = np.asarray(lengths, dtype=np.float64)
     if d.ndim == 0 or d.shape[-1] != 3:

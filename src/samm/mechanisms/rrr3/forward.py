@@ -7,40 +7,14 @@ Importable from :mod:`samm.mechanisms.rrr3`, which imports this module after def
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from .._planar.hanging import hanging_plate_reference
-from ..base import Solutions
+from ..base import BatchSolutions, Solutions
 from . import Rrr3, _as_poses, _require, elbows
 from . import _kernels as _k
 
 __all__ = ["BatchSolutions", "forward_kinematics", "forward_kinematics_batch", "track"]
-
-
-@dataclass(frozen=True)
-class BatchSolutions:
-    """Forward kinematics of many motor-angle triples.
-
-    Attributes
-    ----------
-    poses : ndarray of shape (m, 6, 3)
-        Row i holds ``count[i]`` poses, sorted by phi, then NaN.
-    det_j : ndarray of shape (m, 6)
-    modes : ndarray of shape (m, 6, 4)
-        (sign det A, sign b_1, sign b_2, sign b_3) of each pose.
-    count : ndarray of shape (m,)
-    """
-
-    poses: np.ndarray
-    det_j: np.ndarray
-    modes: np.ndarray
-    count: np.ndarray
-
-    def __getitem__(self, i: int) -> Solutions:
-        n = int(self.count[i])
-        return Solutions(self.poses[i, :n].copy(), self.det_j[i, :n].copy())
 
 
 def _as_angles(q) -> np.ndarray:
@@ -65,7 +39,7 @@ def forward_kinematics_batch(mech: Rrr3, q) -> BatchSolutions:
     if np.any(count < 0):
         raise ValueError("these motor angles leave the plate a continuum of poses (an"
                          " architecture singularity)")
-    return BatchSolutions(poses, det, modes, count)
+    return BatchSolutions(poses, det, count, modes)
 
 
 def forward_kinematics(mech: Rrr3, q) -> Solutions:
