@@ -44,7 +44,8 @@ def add_parsers(sub) -> None:
 
     p = study_command(sub, "aspects", "singularity-free regions of one design and its cusp check",
                       "The aspects of one design (method.md §3.2): the connected regions of"
-                      " poses (x, y, phi) within the joint limits where det J keeps one sign, on"
+                      " poses (x, y, phi) within the joint limits where the manipulability ω"
+                      " (method.md §2.11; its sign is det J's) keeps one sign, on"
                       " a pose grid (the reachable box at --step, phi over --phi-range at"
                       " --phi-step; the whole circle wraps round), counted and characterized"
                       " (cells, volume, bounding box, centroid, phi extent); and the cusp check"
@@ -70,8 +71,9 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=_run_aspects)
 
     p = study_command(sub, "map", "draw a fixed-phi manipulability map",
-                      "Draw det J over the handle grid at one plate angle (the thesis's Figures"
-                      " 2-5 and 2-7): contours of det J, the singular curve and the unreachable"
+                      "Draw the manipulability ω (method.md §2.11; the thesis's det J for the"
+                      " 3-RPR) over the handle grid at one plate angle (the thesis's Figures 2-5"
+                      " and 2-7): contours of ω, the singular curve ω = 0 and the unreachable"
                       " region.")
     add_study_args(p)
     p.add_argument("--phi", type=float, default=0.0, metavar="DEG",
@@ -80,12 +82,12 @@ def add_parsers(sub) -> None:
                    help="handle grid step (default: workspace.final_h_step)")
     p.add_argument("--plot", metavar="FILE", help="output figure (PNG, SVG)")
     p.add_argument("--save", metavar="FILE",
-                   help="save the map's numbers: FILE.npy, the drawn quantity (det J, or --layer)"
+                   help="save the map's numbers: FILE.npy, the drawn quantity (ω, or --layer)"
                         " as an array of shape (ny, nx), rows along y from the grid origin the"
                         " JSON gives, NaN where unreachable; FILE.csv, one row per grid point:"
-                        " x, y (study unit), det J (and the layer)")
+                        " x, y (study unit), ω (and the layer)")
     p.add_argument("--layer", metavar="NAME",
-                   help="draw this extra map layer (e.g. conditioning) instead of det J, and"
+                   help="draw this extra map layer (e.g. conditioning) instead of ω, and"
                         " report its min, max and number of points where it is defined")
     add_allow_large(p)
     p.set_defaults(run=_run_map)
@@ -227,7 +229,7 @@ def _run_map(args) -> int:
     payload["saved"] = None if save is None else str(save)
     written = "; ".join([*([f"figure written to {plot}"] if plot else []),
                          *([f"map saved to {save}"] if save else [])])
-    text = (f"det J at phi = {args.phi:g} deg: {payload['reachable_points']} of {v.size} points"
+    text = (f"ω at phi = {args.phi:g} deg: {payload['reachable_points']} of {v.size} points"
             f" reachable ({payload['positive_points']} positive, {payload['negative_points']}"
             f" negative); {written}")
     if layer is not None:

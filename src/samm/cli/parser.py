@@ -131,7 +131,7 @@ def _description() -> str:
         "manipulability maximization (Harris 2010). Mechanisms (a study's mechanism.type):\n"
         f"{', '.join(mechanism_types())}.\n\n"
         "  a whole study:  optimize (sweep, select, rank, report), report, explore\n"
-        "  one design:     evaluate (workspaces), map (det J at one angle), aspects\n"
+        "  one design:     evaluate (workspaces), map (ω at one angle), aspects\n"
         "  to build one:   export (design sheet, dimensioned SVG/DXF drawing)\n"
         "  kinematics:     ik, fk (every assembly mode), jacobian (and statics), force,\n"
         "                  conditioning (the best characteristic length)\n"
