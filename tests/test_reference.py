@@ -68,3 +68,14 @@ def test_differing_keys_names_what_a_study_changed():
     assert set(differing_keys(refined, base)) == {
         "reference", "workspace.h_step", "selection.objectives", "selection.delta_t",
         "selection.delta_r", "selection.normalize"}
+
+
+@pytest.mark.parametrize("preset", ["haply-2diy", "rrr3-demo", "prr3-demo", "serial2r-demo"])
+def test_the_thesis_is_a_reference_for_the_3rpr_only(preset):
+    # its counts mean nothing beside another mechanism's (they were printed beside them)
+    assert REFERENCES["harris2010"].mechanism == "rpr3"
+    with pytest.raises(ConfigError, match=r'^reference = .harris2010.: is a study of the rpr3'
+                                          r' \(thesis \(Harris 2010\)\); this study.s mechanism'):
+        load_study(preset=preset, overrides=['reference="harris2010"'])
+    assert load_study(preset=preset, overrides=['reference=""']).reference is None
+    assert load_study(preset="harris2010").reference == "harris2010"

@@ -63,6 +63,9 @@ class Reference:
         What a reader must know before comparing (each a sentence).
     preset : str or None
         The built-in preset that is its study, to tell a user how their study differs from it.
+    mechanism : str
+        The ``type`` of the mechanism it studies: only a study of that mechanism may declare it
+        (its counts mean nothing beside another mechanism's).
     """
 
     name: str
@@ -78,6 +81,7 @@ class Reference:
     tables: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     notes: tuple[str, ...] = ()
     preset: str | None = None
+    mechanism: str = "rpr3"
 
     def to_dict(self) -> dict:
         """The reference as JSON-ready data (for ``summary.json``)."""

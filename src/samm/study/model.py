@@ -30,7 +30,7 @@ from .._units import DEFAULT_UNIT, check_unit
 from ..designs import DesignSettings, SearchSettings
 from ..errors import ConfigError
 from ..maps.layers import check_mechanism_layers
-from ..references import reference_names
+from ..references import reference, reference_names
 from ..selection import SelectionSettings
 from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
 
@@ -111,6 +111,7 @@ class Study:
         object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
         object.__setattr__(self, "search", self.design.search)
         _check_study_layers(self)
+        _check_study_reference(self)
         _set_sweep_rectangle(self)
 
     @property
@@ -178,6 +179,18 @@ def _check_study_actuators(study) -> None:
     value = sym[0] if len(set(sym)) == 1 else sym  # one shared limit stays one number
     if study.workspace.actuator_limit != value:
         object.__setattr__(study, "workspace", replace(study.workspace, actuator_limit=value))
+
+
+def _check_study_reference(study) -> None:
+    """A published reference compares only with a study of the mechanism it studies."""
+    if study.reference is None:
+        return
+    ref = reference(study.reference)
+    if ref.mechanism != study.mechanism.type:
+        raise ConfigError("reference", study.reference,
+                          f"is a study of the {ref.mechanism} ({ref.label}); this study's"
+                          f" mechanism is the {study.mechanism.type}: its counts would mean"
+                          ' nothing here (reference = "" for none)')
 
 
 def _check_study_layers(study) -> None:
