@@ -504,3 +504,34 @@ def test_the_explorer_applies_the_designer_constraints_as_optimize_does(tmp_path
     assert len(sets["pareto"]) == r.summary.to_json()["counts"]["pareto"]
     assert sorted(int(cols["design_id"][i]) for i in sets["smart"]) == \
         sorted(row["design_id"] for row in r.summary.to_json()["smart"])
+
+
+def test_a_baseline_of_another_mechanism_unit_or_step_is_refused_before_anything(tmp_path,
+                                                                                 capsys):
+    # issue 30 item 6: the hypervolume ratio against a 3-RRR front, or in other units, or at
+    # another step (areas in points), measured nothing; now refused naming the baseline
+    from samm.cli import main
+
+    arm = run_study(load_study(preset="serial2r-demo"), tmp_path / "arm", progress=False)
+    grid = run_study(load_study(preset="harris2010", overrides=["design.q_step=4.4",
+                                                                  "design.r_step=8.8"]),
+                     tmp_path / "grid", progress=False)
+    study = small_study()
+    with pytest.raises(ConfigError, match="is a run of the serial2r; this study's mechanism is"
+                                          " the rpr3"):
+        run_study(study, tmp_path / "a", progress=False, baseline=arm.path)
+    with pytest.raises(ConfigError, match=r"was swept at workspace.h_step = 1.76; this study at"
+                                          r" 0.88"):
+        run_study(small_study("workspace.h_step=0.88"), tmp_path / "b", progress=False,
+                  baseline=grid.path)
+    mm = small_study('unit="mm"', "workspace.h_step=1.76")
+    with pytest.raises(ConfigError, match="is in in; this study is in mm"):
+        run_study(mm, tmp_path / "c", progress=False, baseline=grid.path)
+    assert not any((tmp_path / d).exists() for d in "abc")  # refused before anything is made
+    sets = [x for o in SMALL for x in ("--set", o)]
+    assert main(["optimize", "--preset", "harris2010", *sets, "--baseline", str(arm.path),
+                 "--out", str(tmp_path / "d"), "--no-report"]) == 2
+    err = capsys.readouterr().err
+    assert "--baseline" in err
+    assert "is a run of the serial2r" in err
+    assert not (tmp_path / "d").exists()

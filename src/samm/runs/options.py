@@ -56,7 +56,7 @@ def check_run_options(study, *, convergence_step: float | str | None = None,
         when the two are equal. Only for a grid study.
     baseline : path-like or None
         A grid run for a search to be measured against; only with ``design.strategy =
-        "nsga2"`` or ``"nsga3"``.
+        "nsga2"`` or ``"nsga3"``, and of the study's mechanism, unit and sweep step.
 
     Returns
     -------
@@ -67,6 +67,8 @@ def check_run_options(study, *, convergence_step: float | str | None = None,
     ------
     ConfigError
         Naming ``convergence_step`` or ``baseline`` and the value.
+    RunDirectoryError
+        If ``baseline`` holds no run (its manifest is missing or damaged).
 
     Examples
     --------
@@ -101,4 +103,29 @@ def check_run_options(study, *, convergence_step: float | str | None = None,
     elif convergence_step is not None:
         raise ConfigError("convergence_step", convergence_step, "a grid study's check; not"
                           f' with design.strategy = "{study.search.strategy}"')
+    if baseline is not None and study.search.strategy != "grid":
+        _check_baseline(study, baseline)
     return step
+
+
+def _check_baseline(study, baseline) -> None:
+    """A search's baseline is a grid run of the same mechanism, unit and sweep step (else its
+    front's hypervolume measures something else: another device, other lengths, other point
+    counts). A directory that holds no run is the store's RunDirectoryError (an I/O error)."""
+    from ..io.store import read_manifest
+    from ..study import study_from_tables
+
+    base = study_from_tables(read_manifest(baseline)["study"])
+    problems = []
+    if base.search.strategy != "grid":
+        problems.append(f'is a {base.search.strategy} search, not a grid run')
+    if base.mechanism.type != study.mechanism.type:
+        problems.append(f"is a run of the {base.mechanism.type}; this study's mechanism is the"
+                        f" {study.mechanism.type}")
+    if base.unit != study.unit:
+        problems.append(f"is in {base.unit}; this study is in {study.unit}")
+    if base.workspace.h_step != study.workspace.h_step:
+        problems.append(f"was swept at workspace.h_step = {base.workspace.h_step:g}; this study"
+                        f" at {study.workspace.h_step:g} (areas in points would not compare)")
+    if problems:
+        raise ConfigError("baseline", str(baseline), "; ".join(problems))
