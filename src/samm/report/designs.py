@@ -19,7 +19,8 @@ from .page import cf as _cf
 from .page import esc as _e
 from .page import table as _table
 
-__all__ = ["characteristics_section", "designs_section", "fixed_phi_section", "top_callout"]
+__all__ = ["characteristics_section", "designs_section", "fixed_phi_section",
+           "fixed_phi_title", "top_callout"]
 
 
 def _layer_names(run: RunData) -> list[str]:
@@ -197,10 +198,18 @@ def characteristics_section(run: RunData, figs: dict, unit: str, space_names=())
             f" designer, not a verdict.</p>{ratios}{fig}</section>")
 
 
+def fixed_phi_title(mechanism) -> str:
+    """The title of the top design's map section (and its entry in the contents): a fixed-φ
+    map where the device has an orientation, its one manipulability map where it has none."""
+    if mechanism.has_orientation:
+        return "Fixed-φ map of the top design"
+    return "Manipulability map of the top design"
+
+
 def fixed_phi_section(run: RunData, figs: dict, unit: str, phi_deg: float | None) -> str:
     oriented = run.study.mechanism.has_orientation
-    title = "Fixed-φ map of the top design" if oriented else "Manipulability map of the top design"
-    head = f'<section id="fixed-phi-map"><h2>6. {title}</h2>'
+    head = (f'<section id="fixed-phi-map"><h2>6. {_e(fixed_phi_title(run.study.mechanism))}'
+            "</h2>")
     if "fixed-phi" not in figs:
         why = ("no design was kept" if not len(run.usable_smart())
                else "figures were not drawn (written with figures off)")

@@ -16,7 +16,13 @@ from datetime import datetime
 
 from ._data import RunData, empty_reason
 from ._format import fmt_int
-from .designs import characteristics_section, designs_section, fixed_phi_section, top_callout
+from .designs import (
+    characteristics_section,
+    designs_section,
+    fixed_phi_section,
+    fixed_phi_title,
+    top_callout,
+)
 from .page import CSS, FigureFile
 from .page import esc as _e
 from .sections import counts_section, pareto_section, settings_section
@@ -30,7 +36,7 @@ SECTIONS = (
     ("pareto", "Pareto plots"),
     ("designs", "The kept designs"),
     ("characteristics", "Characteristics and ranks"),
-    ("fixed-phi-map", "Fixed-φ map of the top design"),
+    ("fixed-phi-map", "Map of the top design"),  # its title: designs.fixed_phi_title
     ("convergence", "Grid convergence"),
     ("uniqueness", "Uniqueness domains"),
 )
@@ -42,9 +48,7 @@ def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = 
     unit = run.unit
     reason = empty_reason(run)
     st = run.study
-    titles = dict(SECTIONS)
-    if not st.mechanism.has_orientation:  # no φ: the map is the device's one map
-        titles["fixed-phi-map"] = "Manipulability map of the top design"
+    titles = dict(SECTIONS) | {"fixed-phi-map": fixed_phi_title(st.mechanism)}
     toc = "".join(f'<li><a href="#{sid}">{_e(title)}</a></li>' for sid, title in titles.items())
     now = datetime.now().strftime("%Y-%m-%d %H:%M")
     c = run.counts
