@@ -8,8 +8,9 @@ import argparse
 import functools
 import sys
 
-from ..errors import ConfigError, SammError
+from ..errors import ConfigError
 from ..io.names import safe_name
+from ..io.parts import require_pyarrow
 from ._common import UsageError, emit, first_run_notice, study_of
 from .parser import Parser, add_allow_large, add_study_args, study_command
 from .tables import ranked_table
@@ -232,7 +233,7 @@ def _run_optimize(args) -> int:
         while out.exists():  # two runs in the same second
             out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
-    _require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
+    require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
     first_run_notice(args, "run_study")
     try:
         result = run_study(study, out, resume=args.resume,
@@ -285,13 +286,6 @@ def _run_optimize(args) -> int:
     emit(args, summary, "\n".join(lines))
     return 0
 
-
-def _require_pyarrow() -> None:
-    """Refuse ``optimize`` at once where pyarrow, which writes the run directory, is missing."""
-    import importlib.util
-
-    if importlib.util.find_spec("pyarrow") is None:
-        raise SammError("run directories need pyarrow; install it with 'pip install samm[io]'")
 
 
 def _search_lines(search) -> list[str]:

@@ -29,9 +29,22 @@ from .layout import CANDIDATES
 if TYPE_CHECKING:  # pragma: no cover
     import pyarrow
 
-__all__ = ["PartFiles"]
+__all__ = ["PartFiles", "require_pyarrow"]
 
 _CANDIDATES = CANDIDATES
+
+
+_NO_PYARROW = "run directories need pyarrow; install it with 'pip install samm[io]'"
+
+
+def require_pyarrow() -> None:
+    """Refuse at once (:class:`~samm.errors.SammError`) where pyarrow, which writes and reads
+    run directories, is not installed, without importing it (``samm optimize`` asks before it
+    compiles and sweeps)."""
+    import importlib.util
+
+    if importlib.util.find_spec("pyarrow") is None:
+        raise SammError(_NO_PYARROW)
 
 
 def _arrow():
@@ -40,8 +53,7 @@ def _arrow():
         import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError as exc:  # pragma: no cover - pyarrow is installed for the tests
-        raise SammError("run directories need pyarrow; install it with "
-                        "'pip install samm[io]'") from exc
+        raise SammError(_NO_PYARROW) from exc
     return pa, pq
 
 
