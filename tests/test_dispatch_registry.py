@@ -84,7 +84,7 @@ def test_each_mechanism_layer_branch_names_its_layers(kind, switch):
     # the layers every mechanism has, by their kernel ids (the primary layer and the aliases,
     # such as dexterity, are handled above the mechanisms' branches)
     wanted = {"CONDITIONING", "FORCE", "WRENCH"}
-    has_moment = any(c.dimension == "moment" for c in mech.wrench)
+    has_moment = len(mech.wrench) >= 3  # (fx, fy, m), as samm.mechanisms.statics reads it
     if has_moment:
         wanted |= {LAYER_NAMES[getattr(_layer_ids, n.upper())] for n in MOMENT_LAYERS}
     assert wanted <= named, (kind, switch, sorted(wanted - named))

@@ -350,7 +350,7 @@ def check_mechanism_layers(mechanism, names: Iterable[str], key: str = "layers",
     the torque layer needs a moment at the handle; the serial2r's wrench is (fx, fy)
     """
     names = check_layer_names(names, key)
-    if any(c.dimension == "moment" for c in mechanism.wrench):
+    if len(mechanism.wrench) >= 3:  # (fx, fy, m): a moment at the handle
         return names
     for name in names:
         if ALL_LAYERS[name].needs_moment:
