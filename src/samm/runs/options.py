@@ -108,14 +108,20 @@ def check_run_options(study, *, convergence_step: float | str | None = None,
     return step
 
 
+def baseline_study(baseline):
+    """The study of the run directory ``baseline``, from its checked manifest
+    (RunDirectoryError where it holds no run)."""
+    from ..io.store import read_manifest
+    from ..study import study_from_tables
+
+    return study_from_tables(read_manifest(baseline)["study"])
+
+
 def _check_baseline(study, baseline) -> None:
     """A search's baseline is a grid run of the same mechanism, unit and sweep step (else its
     front's hypervolume measures something else: another device, other lengths, other point
     counts). A directory that holds no run is the store's RunDirectoryError (an I/O error)."""
-    from ..io.store import read_manifest
-    from ..study import study_from_tables
-
-    base = study_from_tables(read_manifest(baseline)["study"])
+    base = baseline_study(baseline)
     problems = []
     if base.search.strategy != "grid":
         problems.append(f'is a {base.search.strategy} search, not a grid run')

@@ -13,7 +13,7 @@ import numpy as np
 from ..io.layout import MANIFEST, SUMMARY, TABLES, RunLayout
 from ..sweep.budget import check_work
 from .finish import select_and_rank
-from .options import StudyResult, selection_settings
+from .options import StudyResult, baseline_study, selection_settings
 from .space import run_design_space
 from .summary import search_summary
 from .tables import read_columns
@@ -138,12 +138,10 @@ def _baseline_rectangle_scales(columns: dict, baseline: Path, study) -> None:
     ``workspace_rect``: the baseline's own column when it was swept with the same rectangle,
     else computed from its designs' maps re-made with the baseline's own ``[workspace]``
     (:func:`samm.optimizers.rectangle_scales`: the same values)."""
-    from ..io.store import read_manifest
     from ..optimizers import RECT_SCALE, rectangle_scales
-    from ..study import study_from_tables
 
     rect = study.search.constraints["workspace_rect"]
-    base = study_from_tables(read_manifest(baseline)["study"])
+    base = baseline_study(baseline)
     if RECT_SCALE in columns and base.workspace.rectangle == rect:
         return
     columns[RECT_SCALE] = rectangle_scales(run_design_space(base, columns), base.workspace,
