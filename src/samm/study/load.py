@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .._units import DEFAULT_UNIT, check_unit
+from ..designs.build import BuildSettings
 from ..errors import ConfigError
 from ..mechanisms import mechanism_from_table
 from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
@@ -248,6 +249,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
             raise ConfigError("workspace.actuator_limit", workspace.actuator_limit,
                               "is a deprecated alias of [actuators] limit: give only the"
                               " [actuators] table")
+    build = BuildSettings.from_table(tables["build"]) if "build" in tables else None
     # [design] and [selection] are validated by the Study, once (DesignSettings and
     # SelectionSettings: each key by one function).
     return Study(
@@ -260,4 +262,5 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
         design=tables.get("design", {}),
         selection=tables.get("selection", {}),
         actuators=actuators,
+        build=build,
     )

@@ -3,7 +3,8 @@
 A study file has top-level ``name``, ``description``, ``unit`` and, optionally, ``reference`` (a
 published study to compare with, :mod:`samm.references`) and the tables ``[mechanism]``,
 ``[workspace]``, ``[actuators]`` (the actuators' effort limits, for the force layers:
-:class:`samm.workspaces.settings.ActuatorSettings`), ``[design]`` and ``[selection]``. ``unit``
+:class:`samm.workspaces.settings.ActuatorSettings`), ``[build]`` (a built device's joint and link
+sizes: :class:`samm.designs.build.BuildSettings`), ``[design]`` and ``[selection]``. ``unit``
 is the study's length unit, one of ``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every
 length of the study is in it — the mechanism's, the handle steps, the design steps, the
 threshold T on det J (a length for the 3-RPR) and the thresholds on lengths and areas — and
@@ -28,6 +29,7 @@ from typing import Any
 
 from .._units import DEFAULT_UNIT, check_unit
 from ..designs import DesignSettings, SearchSettings
+from ..designs.build import BuildSettings
 from ..errors import ConfigError
 from ..maps.layers import check_mechanism_layers
 from ..references import reference, reference_names
@@ -36,7 +38,7 @@ from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
 
 __all__ = ["Study", "actuator_bounds", "differing_keys"]
 
-_SECTIONS = ("mechanism", "workspace", "actuators", "design", "selection")
+_SECTIONS = ("mechanism", "workspace", "actuators", "build", "design", "selection")
 _SCALARS = ("name", "description", "unit", "reference")
 _TOP_KEYS = (*_SCALARS, *_SECTIONS)
 
@@ -74,6 +76,9 @@ class Study:
         The ``[actuators]`` table (None: not given, the force layers take
         ``workspace.actuator_limit`` or 1). When given, ``workspace.actuator_limit`` is set
         from it (its per-actuator symmetric limits, :meth:`ActuatorSettings.symmetric`).
+    build : BuildSettings or None
+        The ``[build]`` table (None: not given, the design is an exact linkage: joints are
+        points and links segments, as in the thesis).
     """
 
     name: str
@@ -85,6 +90,7 @@ class Study:
     design: DesignSettings = field(default_factory=dict)
     selection: SelectionSettings = field(default_factory=dict)
     actuators: ActuatorSettings | None = None
+    build: BuildSettings | None = None
     search: SearchSettings = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -107,6 +113,8 @@ class Study:
                                                  else SelectionSettings)):
                 raise ConfigError(key, value, "must be a table (a dict)")
         _check_study_actuators(self)
+        if self.build is not None and not isinstance(self.build, BuildSettings):
+            raise ConfigError("build", self.build, "must be a BuildSettings")
         object.__setattr__(self, "design", _design(self.design, self.mechanism))
         object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
         object.__setattr__(self, "search", self.design.search)
@@ -136,6 +144,7 @@ class Study:
             "workspace": workspace,
             # only when given, so that a study without it keeps its table (and run hash)
             **({"actuators": self.actuators.to_table()} if self.actuators is not None else {}),
+            **({"build": self.build.to_table()} if self.build is not None else {}),
             "design": self.design.to_table(),
             "selection": self.selection.given_table(),
         }
