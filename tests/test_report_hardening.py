@@ -4,6 +4,7 @@ temporary folder behind (real processes, really killed)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -16,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from samm.cli import main
-from samm.report import FIGURE_MANIFEST, write_report
+from samm.report import FIGURE_MANIFEST, FigureKeptWarning, write_report
 from samm.runs import run_study
 from samm.study import load_study
 
@@ -49,10 +50,12 @@ def test_the_report_removes_only_its_own_stale_figures(copy):
     manifest = json.loads((figures / FIGURE_MANIFEST).read_text("utf-8"))["figures"]
     assert "counts.png" in manifest
     assert not set(mine) & set(manifest)
-    # a figure an earlier report wrote and this one does not (e.g. a design no longer kept)
+    # a figure an earlier report wrote and this one does not (e.g. a design no longer kept),
+    # as that report wrote it (the manifest holds its SHA-256)
     (figures / "design-99-12345.png").write_bytes(b"old")
     (figures / FIGURE_MANIFEST).write_text(json.dumps(
-        {"figures": [*manifest, "design-99-12345.png", "../escape.png", "notes/../x.png"]}))
+        {"figures": [*manifest, "design-99-12345.png", "../escape.png", "notes/../x.png"],
+         "sha256": {"design-99-12345.png": hashlib.sha256(b"old").hexdigest()}}))
     (copy / "escape.png").write_bytes(b"outside")
     write_report(copy, workers=0)
     assert not (figures / "design-99-12345.png").exists()
@@ -60,6 +63,84 @@ def test_the_report_removes_only_its_own_stale_figures(copy):
     for name, data in mine.items():
         assert (figures / name).read_bytes() == data
     assert all((figures / n).is_file() for n in manifest)
+
+
+def _manifest(figures: Path) -> dict:
+    return json.loads((figures / FIGURE_MANIFEST).read_text("utf-8"))
+
+
+def test_an_edited_figure_that_is_no_longer_drawn_is_kept_and_named(copy):
+    """Issue 30, item 1: a figure samm wrote and the user edited is not deleted when the
+    report no longer draws it (a re-selection); it stays, no longer samm's, and a warning
+    names it."""
+    write_report(copy, workers=0)
+    figures = copy / "figures"
+    manifest = _manifest(figures)
+    assert set(manifest["sha256"]) == set(manifest["figures"])
+    design = sorted(n for n in manifest["figures"] if n.startswith("design-"))[0]
+    edited = (figures / design).read_bytes() + b"<!-- my annotations -->"
+    (figures / design).write_bytes(edited)
+    # the next report does not draw it (as after a re-selection that drops the design)
+    manifest["figures"].append("design-99-12345.svg")
+    (figures / "design-99-12345.svg").write_bytes(b"<svg>edited, never recorded</svg>")
+    os.replace(figures / design, figures / "design-99-12345.png")
+    manifest["sha256"]["design-99-12345.png"] = manifest["sha256"].pop(design)
+    manifest["figures"] = [n if n != design else "design-99-12345.png"
+                           for n in manifest["figures"]]
+    (figures / FIGURE_MANIFEST).write_text(json.dumps(manifest))
+    with pytest.warns(FigureKeptWarning) as record:
+        write_report(copy, workers=0)
+    assert sorted(str(w.message) for w in record) == [
+        f"{figures / n}: edited since samm drew it, and no longer in the report; kept"
+        for n in ("design-99-12345.png", "design-99-12345.svg")]
+    assert (figures / "design-99-12345.png").read_bytes() == edited
+    assert (figures / "design-99-12345.svg").read_bytes() == b"<svg>edited, never recorded</svg>"
+    after = _manifest(figures)
+    assert "design-99-12345.png" not in after["figures"]  # no longer samm's: never removed
+    assert "design-99-12345.png" not in after["sha256"]
+
+
+def test_an_edited_figure_drawn_again_is_moved_aside_first(copy):
+    write_report(copy, workers=0)
+    figures = copy / "figures"
+    svg = sorted(n for n in _manifest(figures)["figures"] if n.endswith(".svg")
+                 and n.startswith("design-"))[0]
+    drawn = (figures / svg).read_bytes()
+    (figures / svg).write_bytes(b"<svg>my version</svg>")
+    stem = svg[:-len(".svg")]
+    (figures / f"{stem}.edited.svg").write_bytes(b"an older edit")  # taken: the next name
+    with pytest.warns(FigureKeptWarning, match=f"moved to .*{stem}.edited-2.svg"):
+        write_report(copy, workers=0)
+    assert (figures / f"{stem}.edited-2.svg").read_bytes() == b"<svg>my version</svg>"
+    assert (figures / f"{stem}.edited.svg").read_bytes() == b"an older edit"
+    assert (figures / svg).read_bytes() == drawn  # drawn again, as samm draws it
+    # samm's own unedited files are drawn over or kept as before: nothing else moved
+    assert sorted(p.name for p in figures.glob("*.edited*")) == [f"{stem}.edited-2.svg",
+                                                                  f"{stem}.edited.svg"]
+
+
+def test_a_re_selection_through_the_cli_keeps_an_edited_figure(run_dir, tmp_path, capsys):
+    """The issue's own case: ``samm optimize --out RUN --resume`` with another selection,
+    after the user edited a kept design's figure."""
+    out = tmp_path / "run"
+    shutil.copytree(run_dir, out)
+    assert main(["report", str(out)]) == 0
+    figures = out / "figures"
+    names = sorted(n for n in _manifest(figures)["figures"] if n.startswith("design-")
+                   and n.endswith(".svg"))
+    assert len(names) >= 2
+    last = names[-1]
+    (figures / last).write_bytes(b"<svg>annotated</svg>")
+    capsys.readouterr()
+    args = ["optimize", "--out", str(out), "--resume", "--no-progress",
+            *(a for o in SMALL for a in ("--set", o)),
+            "--set", 'selection.method="farthest_point"', "--set", "selection.k=1"]
+    assert main(args) == 0, capsys.readouterr().err
+    err = capsys.readouterr().err
+    kept = [p for p in figures.iterdir() if p.read_bytes() == b"<svg>annotated</svg>"]
+    assert kept, "the edited figure was deleted"
+    assert f"samm: warning: {figures / last}" in err
+    assert ".py:" not in err  # samm's warning is one line, no source location
 
 
 def test_a_damaged_manifest_removes_nothing(copy):
@@ -229,12 +310,16 @@ def test_a_second_report_reuses_the_figures_it_would_draw_the_same(copy, monkeyp
             for p in figures.glob("*.*g")} == first
     assert page.count("data:image/png;base64,") >= len(design)
 
-    # a damaged file, or a figure with other inputs, is drawn again (the same bytes as before
-    # for the damaged one: reusing changes nothing)
+    # a damaged (or edited) file, or a figure with other inputs, is drawn again (the same bytes
+    # as before for the damaged one: reusing changes nothing); the damaged file is not samm's
+    # as written, so it is moved aside first, never lost (issue 30, item 1)
     (figures / design[0]).write_bytes(b"damaged")
     (figures / "counts.svg").unlink()
-    write_report(copy, workers=0, shared_scale=True)
+    with pytest.warns(FigureKeptWarning, match="edited since samm drew it; moved to"):
+        write_report(copy, workers=0, shared_scale=True)
     assert (figures / design[0]).read_bytes() != b"damaged"
+    aside = figures / design[0].replace(".png", ".edited.png")
+    assert aside.read_bytes() == b"damaged"
     assert (figures / "counts.svg").read_bytes() == first["counts.svg"][0]
     assert (figures / "pareto.png").stat().st_mtime_ns == first["pareto.png"][1]  # reused
     if len(design) > 1:  # one colour scale for several designs: their figures change

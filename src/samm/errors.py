@@ -7,11 +7,16 @@ Every error about user input names the offending key and value, so that a messag
 from __future__ import annotations
 
 __all__ = ["ActuatorValueError", "ConfigError", "MechanismTypeError", "NotAvailableError",
-           "SammError", "SingularPoseError", "UnreachablePoseError"]
+           "SammError", "SammWarning", "SingularPoseError", "UnreachablePoseError"]
 
 
 class SammError(Exception):
     """Base class of samm's own errors."""
+
+
+class SammWarning(UserWarning):
+    """Base class of the warnings samm gives on purpose, to be read by a user as they are:
+    the command line prints them as ``samm: warning: MESSAGE`` (no source line)."""
 
 
 class ConfigError(SammError, ValueError):

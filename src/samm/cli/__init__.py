@@ -24,7 +24,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-from ..errors import ConfigError, NotAvailableError, SammError
+from ..errors import ConfigError, NotAvailableError, SammError, SammWarning
 from ..io.names import safe_name
 from ._common import UsageError
 from .parser import build_parser
@@ -96,16 +96,33 @@ def _quiet_interrupts(unraisable, *, _report=sys.unraisablehook) -> None:
         _report(unraisable)
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None, *,
+                  _default=None) -> None:
+    """``warnings.showwarning`` during a command: samm's own warnings (:class:`SammWarning`)
+    as one line, ``samm: warning: MESSAGE``, without the source line; others as Python shows
+    them."""
+    if issubclass(category, SammWarning):
+        print(f"samm: warning: {message}", file=sys.stderr if file is None else file)
+    else:
+        _default(message, category, filename, lineno, file, line)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``samm`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
+    import functools
     import signal
+    import warnings
 
     previous = _interrupt_guard()
     hook = sys.unraisablehook
     if previous is not None:
         sys.unraisablehook = _quiet_interrupts
     try:
-        return _main(argv)
+        with warnings.catch_warnings():
+            warnings.showwarning = functools.partial(_show_warning,
+                                                     _default=warnings.showwarning)
+            warnings.simplefilter("default", SammWarning)  # a note to read, never an error
+            return _main(argv)
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)

@@ -33,6 +33,11 @@ A figure that an earlier report of the same run drew from the same inputs with t
 kept rather than drawn again (the manifest ``figures/.samm-figures.json`` records each figure's
 key and its files' SHA-256): writing the report again costs little more than the page.
 
+A figure file that is not as samm wrote it (its SHA-256 is not the manifest's: the user edited
+it) is never deleted nor drawn over: one the new report does not draw stays where it is, no
+longer samm's; one it draws again is first moved aside to ``NAME.edited.EXT`` (or
+``NAME.edited-2.EXT``, ...). Either way a :class:`FigureKeptWarning` names it.
+
 matplotlib is imported by this package only when figures are drawn (never by ``import samm``).
 
 Examples
@@ -55,12 +60,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import SammWarning
 from ..io.jsonio import atomic_write_json, loads
 from ..io.layout import FIGURE_MANIFEST, REPORT
 from ..io.layout import FIGURES as _FIGURES
 from ._data import RunData, empty_reason, load_run
 
-__all__ = ["RunData", "empty_reason", "load_run", "main", "shared_scale_of", "write_report"]
+__all__ = ["FigureKeptWarning", "RunData", "empty_reason", "load_run", "main",
+           "shared_scale_of", "write_report"]
+
+
+class FigureKeptWarning(SammWarning):
+    """A figure file the user edited (not as samm wrote it) that the report kept: left in
+    place, or moved aside before the figure was drawn again."""
 
 
 
@@ -156,6 +168,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         stamp = reuse.key(name, (inputs, kw))
         drawn = not reuse.fresh(name, stamp)
         if drawn:
+            reuse.move_edited(name)
             png = save_figure_files(draw(*inputs, **kw), folder, name)
         else:
             png = (folder / f"{name}.png").read_bytes()
@@ -170,9 +183,10 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         drawn = save("counts", "counts", "bar chart of the counts at each stage",
                      fg.counts_figure, STAGES, run.counts.to_json(),
                      ref and ref.counts.to_json(), ref and f"{ref.label}, as published")
-        runner.submit([t for t in tasks
-                       if not reuse.fresh(t.name, task_keys[t.name], t.force_name)],
-                      warm=not drawn)
+        redraw = [t for t in tasks if not reuse.fresh(t.name, task_keys[t.name], t.force_name)]
+        for t in redraw:
+            reuse.move_edited(t.name, t.force_name)
+        runner.submit(redraw, warm=not drawn)
         if run.summary.search is not None and run.summary.search.hypervolume:
             save("search", "search",
                  "line chart of the hypervolume of the search's front per generation",
@@ -209,11 +223,17 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
                 f"{t.force_name}.svg", f"{t.title}: isotropic force map, force polygon")
     names = {n for f in written.values() for n in (f.png_name, f.svg_name)}
     # Figures an earlier report of this run wrote (its manifest says which) and this one did
-    # not: removed. Any other file in the folder is the user's and is left alone.
+    # not: removed, unless the user edited them since (kept, no longer samm's). Any other file
+    # in the folder is the user's and is left alone.
     for name in sorted(_figure_manifest(folder) - names):
-        (folder / name).unlink(missing_ok=True)
-    atomic_write_json(folder / FIGURE_MANIFEST, {"figures": sorted(names), "drawn": reuse.drawn},
-                      durable=False)
+        if reuse.is_ours(name):
+            (folder / name).unlink(missing_ok=True)
+        elif (folder / name).exists():
+            reuse.warn(f"{folder / name}: edited since samm drew it, and no longer in the"
+                       " report; kept")
+    atomic_write_json(folder / FIGURE_MANIFEST,
+                      {"figures": sorted(names), "drawn": reuse.drawn,
+                       "sha256": reuse.hashes(names)}, durable=False)
     return written, phi_deg
 
 
@@ -232,10 +252,58 @@ class _Reuse:
         self.folder = folder
         self.drawn: dict[str, dict] = {}
         try:
-            old = loads((folder / FIGURE_MANIFEST).read_bytes()).get("drawn", {})
-        except (OSError, ValueError, AttributeError):
-            old = {}
+            manifest = loads((folder / FIGURE_MANIFEST).read_bytes())
+        except (OSError, ValueError):
+            manifest = {}
+        manifest = manifest if isinstance(manifest, dict) else {}
+        old = manifest.get("drawn", {})
         self._old = old if isinstance(old, dict) else {}
+        # What samm wrote, file -> SHA-256: the manifest's own table, else (a manifest of an
+        # older samm) the files of the figures it recorded.
+        written = manifest.get("sha256")
+        if not isinstance(written, dict):
+            written = {f: d for e in self._old.values() if isinstance(e, dict)
+                       and isinstance(e.get("files"), dict) for f, d in e["files"].items()}
+        self._written = {f: d for f, d in written.items()
+                         if isinstance(f, str) and isinstance(d, str)}
+
+    def _digest(self, name: str) -> str | None:
+        import hashlib
+
+        try:
+            return hashlib.sha256((self.folder / name).read_bytes()).hexdigest()
+        except OSError:
+            return None
+
+    def is_ours(self, name: str) -> bool:
+        """Whether figure file ``name`` is as samm wrote it (or gone): its SHA-256 is the one
+        the manifest recorded. A file without a record is not known to be samm's."""
+        digest = self._digest(name)
+        return digest is None or digest == self._written.get(name)
+
+    def warn(self, message: str) -> None:
+        import warnings
+
+        warnings.warn(FigureKeptWarning(message), stacklevel=4)
+
+    def move_edited(self, *stems: str) -> None:
+        """Before figures ``stems`` are drawn again: move each of their files that is not as
+        samm wrote it aside, to ``NAME.edited.EXT`` (the first free of ``.edited-2``, ...)."""
+        for f in self._files(*stems):
+            if f not in self._written or self.is_ours(f):
+                continue  # samm's own, gone, or never samm's: drawn over as before
+            stem, ext = f.rsplit(".", 1)
+            k = 1
+            while (self.folder / (aside := f"{stem}.edited{'' if k == 1 else f'-{k}'}.{ext}")
+                   ).exists():
+                k += 1
+            os.replace(self.folder / f, self.folder / aside)
+            self.warn(f"{self.folder / f}: edited since samm drew it; moved to"
+                      f" {self.folder / aside} before drawing it again")
+
+    def hashes(self, names) -> dict[str, str]:
+        """``{file: SHA-256}`` of the figure files ``names`` as now on disk."""
+        return {n: d for n in sorted(names) if (d := self._digest(n)) is not None}
 
     def key(self, name: str, inputs) -> str:
         import hashlib

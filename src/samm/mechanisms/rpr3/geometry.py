@@ -30,7 +30,7 @@ import numpy as np
 
 from ..._checks import finite_number
 from ..._units import tidy_degrees
-from ...errors import ConfigError
+from ...errors import ConfigError, SammWarning
 from .._ids import RPR3
 from ..base import ANGLE, LENGTH, Actuator, Coordinate, Drawing, MechanismBase, Solutions
 from . import _kernels as _k
@@ -55,7 +55,7 @@ def _kinematics():
     return kinematics
 
 
-class AngleUnitWarning(UserWarning):
+class AngleUnitWarning(SammWarning):
     """An angle given to :class:`Rpr3` beyond 2 pi radians: probably meant in degrees."""
 
 

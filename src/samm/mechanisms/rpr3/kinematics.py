@@ -21,6 +21,7 @@ import warnings
 
 import numpy as np
 
+from ...errors import SammWarning
 from ..base import BatchSolutions, Solutions, require_instance
 from . import _kernels as _k
 from .geometry import Rpr3
@@ -393,7 +394,7 @@ def track(mech: Rpr3, lengths, previous_pose, *, max_iter: int = 20) -> tuple[np
     return out, int(status)
 
 
-class NonUniqueWorkspaceWarning(UserWarning):
+class NonUniqueWorkspaceWarning(SammWarning):
     """A :class:`Tracker` runs in a workspace that is not a uniqueness domain."""
 
 
