@@ -28,14 +28,38 @@ _FACTORS = {"": 1, "b": 1, "k": 1e3, "kb": 1e3, "m": 1e6, "mb": 1e6, "g": 1e9, "
             "gi": 1024**3, "gib": 1024**3, "ti": 1024**4, "tib": 1024**4}
 
 
-def finite_number(key: str, value: object) -> float:
-    """``value`` as a float; ConfigError unless it is a finite real number (not a bool)."""
+MAX_MAGNITUDE = 1e15
+"""The largest magnitude a study's number may have: beyond any length, force or threshold a
+study can mean in any of its units, and small enough that the powers the kinematics take of it
+(a sixth power in the 3-RRR's manipulability) stay finite."""
+
+
+def finite_number(key: str, value: object, *, limit: float | None = MAX_MAGNITUDE) -> float:
+    """``value`` as a float; ConfigError unless it is a finite real number (not a bool) of
+    magnitude at most ``limit`` (:data:`MAX_MAGNITUDE`; None: any finite float, for a relative
+    weight); a 400-digit integer is refused, not overflowed.
+    """
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise ConfigError(key, value, "must be a number")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ConfigError(key, value, "must be finite")
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
+    if math.isnan(v) or (math.isinf(v) and not isinstance(value, int | np.integer)):
+        raise ConfigError(key, _shown(value), "must be finite")
+    if math.isinf(v):
+        raise ConfigError(key, _shown(value), "is too large (beyond a float)")
+    if limit is not None and abs(v) > limit:
+        raise ConfigError(key, _shown(value), f"is too large (at most {limit:g} in magnitude)")
     return v
+
+
+def _shown(value: object) -> object:
+    """A huge integer as its first digits and its length, not 400 digits in a message."""
+    if isinstance(value, int) and abs(value) >= 10**20:
+        text = str(abs(value))
+        return f"{'-' if value < 0 else ''}{text[:6]}...({len(text)} digits)"
+    return value
 
 
 def positive_number(key: str, value: object) -> float:
@@ -88,7 +112,14 @@ def allowing_large() -> Iterator[None]:
 
 
 def format_bytes(n: float) -> str:
-    """``n`` bytes for a message: ``14.4 GiB``, ``512 MiB``, ``3 kiB``, ``80 B``."""
+    """``n`` bytes for a message: ``14.4 GiB``, ``512 MiB``, ``3 kiB``, ``80 B`` (beyond a
+    float, ``more than 1e+308 B``)."""
+    try:
+        n = float(n)
+    except OverflowError:
+        n = math.inf
+    if not math.isfinite(n):
+        return "more than 1e+308 B"
     for unit, factor in (("TiB", 1024**4), ("GiB", 1024**3), ("MiB", 1024**2), ("kiB", 1024)):
         if n >= factor:
             return f"{n / factor:.3g} {unit}"

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
+from .._checks import check_memory
 from .._jit import jit
 from ..errors import ConfigError
 from ..maps._grid import check_step
@@ -358,12 +359,30 @@ def pose_grid(mech, *, step=None, phi_min=-math.pi, phi_max=math.pi,
     if step is None:
         step = max(x1 - x0, y1 - y0) / 40.0 or 1.0
     check_step("step", step)
+    oriented = len(mech.pose) >= 3
+    if oriented:
+        check_step("phi_step", phi_step)
+    # the grid's size bounded before anything is allocated (a float: 1e-300 steps overflow)
+    n_phi = 1.0
+    if oriented and math.isfinite(phi_min) and math.isfinite(phi_max):
+        n_phi = (_FULL if phi_max - phi_min >= _FULL - 1e-9 else phi_max - phi_min) \
+            / phi_step + 1
+    cells = ((x1 - x0) / step + 1) * ((y1 - y0) / step + 1)
+    check_memory("step", step, cells * ASPECT_BYTES_PER_CELL, "the aspects' pose grid needs")
+    check_memory("phi_step", phi_step, cells * n_phi * ASPECT_BYTES_PER_CELL,
+                 f"the aspects' pose grid of {cells:.3g} points at {n_phi:.3g} orientations"
+                 " needs")
     xs = x0 + step * np.arange(math.floor((x1 - x0) / step + 1e-9) + 1)
     ys = y0 + step * np.arange(math.floor((y1 - y0) / step + 1e-9) + 1)
-    if len(mech.pose) < 3:
+    if not oriented:
         return xs, ys, np.zeros(1), float(step), False
     periodic, phis = _check_range(phi_min, phi_max, phi_step)
     return xs, ys, phis, float(step), periodic
+
+
+ASPECT_BYTES_PER_CELL = 40
+"""Bytes the aspects (and the cusp check's paths) hold per cell of the pose grid: its sign,
+label, the labelling's and the path search's scratch."""
 
 
 def _threshold(mech, threshold):

@@ -30,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import NotAvailableError
+from .._checks import check_memory
+from ..errors import ConfigError, NotAvailableError
 from .aspects import _PHI_STEP, Aspects, _threshold, aspects, poses_ok, shortest_path
 
 __all__ = ["DEFAULT_LENGTHS_PER_LEG", "CuspCheck", "cusp_check"]
@@ -127,6 +128,30 @@ def _path_ok(mech, points: np.ndarray, sign: int, threshold: float) -> bool:
     return poses_ok(mech, points, sign, threshold)
 
 
+CUSP_BYTES_PER_SAMPLE = 256
+"""Bytes the cusp check holds per sample of the actuators' grid: its actuator values, every FK
+solution's pose and det J, and the temporaries of building them (measured: about 175 for the
+3-RPR at 150 samples per leg, peak RSS over the 10-per-leg run's; with room)."""
+
+
+def check_cusp_budget(mech, n_lengths: object, key: str = "n_lengths") -> None:
+    """Refuse ``n_lengths`` (samples per actuator of :func:`cusp_check`) that is not an integer
+    >= 2, or whose ``n_lengths ** n`` samples would need more memory than the work budget
+    (:func:`samm._checks.memory_limit`; ``--allow-large`` lifts it), before anything is
+    allocated.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``key`` and the value.
+    """
+    if isinstance(n_lengths, bool) or not isinstance(n_lengths, int) or n_lengths < 2:
+        raise ConfigError(key, n_lengths, "must be an integer >= 2")
+    samples = float(n_lengths) ** len(mech.actuators)
+    check_memory(key, n_lengths, samples * CUSP_BYTES_PER_SAMPLE,
+                 f"the cusp check's {samples:.3g} samples need")
+
+
 def cusp_check(mech, *, n_lengths: int = DEFAULT_LENGTHS_PER_LEG, asp: Aspects | None = None,
                step: float | None = None, phi_step: float = _PHI_STEP, substeps: int = 8,
                max_pairs: int = 20) -> CuspCheck:
@@ -168,8 +193,7 @@ def cusp_check(mech, *, n_lengths: int = DEFAULT_LENGTHS_PER_LEG, asp: Aspects |
     True
     """
     t0 = time.perf_counter()
-    if isinstance(n_lengths, bool) or not isinstance(n_lengths, int) or n_lengths < 2:
-        raise ValueError(f"n_lengths = {n_lengths!r}: must be an integer >= 2")
+    check_cusp_budget(mech, n_lengths)
     lo, hi = _limits(mech)
     n_act = len(mech.actuators)
     grids = [np.linspace(lo[i], hi[i], n_lengths) for i in range(n_act)]
@@ -196,7 +220,8 @@ def cusp_check(mech, *, n_lengths: int = DEFAULT_LENGTHS_PER_LEG, asp: Aspects |
         sign = np.where(pos[r_idx, m_idx], 1, -1)
         idx, inside = asp.cells(poses[r_idx, m_idx])
         lab = np.where(inside, asp.labels[idx[:, 0], idx[:, 1], idx[:, 2]], 0)
-        good = (lab > 0) & (asp.signs[np.maximum(lab, 1) - 1] == sign)
+        good = (lab > 0) & (asp.signs[np.maximum(lab, 1) - 1] == sign) if len(asp) else \
+            np.zeros(lab.shape, dtype=bool)  # no aspect at this grid: no pair to join
         # modes whose nearest cell is not in an aspect of their sign (next to a singularity
         # or a limit) are left out; per sample, sign and aspect, the two modes farthest from a
         # singularity make its pair, and the pairs go farthest from a singularity first

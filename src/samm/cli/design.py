@@ -68,6 +68,7 @@ def add_parsers(sub) -> None:
                    help="leg-length samples per leg of the cusp check (default"
                         f" {DEFAULT_LENGTHS_PER_LEG})")
     p.add_argument("--plot", metavar="FILE", help="draw the aspects (PNG, SVG)")
+    add_allow_large(p)
     p.set_defaults(run=_run_aspects)
 
     p = study_command(sub, "map", "draw a fixed-phi manipulability map",
@@ -124,20 +125,28 @@ def _run_evaluate(args) -> int:
 
 def _run_aspects(args) -> int:
     from ..analysis.aspects import aspects, check_options
-    from ..analysis.cusps import cusp_check
+    from ..analysis.cusps import check_cusp_budget, cusp_check
 
     study = study_of(args)
     mech = study.mechanism
     step = step_of(args, None)
+    flags = {"step": "--step", "phi_step": "--phi-step"}
     try:
         phi_min, phi_max, phi_step = check_options(
             args.phi_step, args.phi_range, args.lengths_per_leg,
             keys=("--phi-step", "--phi-range", "--lengths-per-leg"))
+        if mech.offers("cusps"):  # its budget before the aspects' work
+            check_cusp_budget(mech, args.lengths_per_leg, "--lengths-per-leg")
     except ConfigError as exc:
         raise UsageError(f"samm aspects: error: {exc}") from None
     plot = plot_path(args)
     try:
         asp = aspects(mech, step=step, phi_min=phi_min, phi_max=phi_max, phi_step=phi_step)
+    except ConfigError as exc:
+        if exc.key in flags:  # the library's keyword, said as the flag that set it
+            exc = ConfigError(flags[exc.key], exc.value if exc.key == "step"
+                              else args.phi_step, exc.reason)  # the flag's degrees
+        raise UsageError(f"samm aspects: error: {exc}") from None
     except ValueError as exc:
         raise UsageError(f"samm aspects: error: {exc}") from None
     try:

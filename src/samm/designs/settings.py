@@ -46,9 +46,12 @@ def _range_length(key: str, spec: object) -> int:
         step = positive_number(f"{key}.step", spec["step"])
         if stop < start:
             raise ConfigError(f"{key}.stop", stop, f"is below start ({start}): an empty range")
-        n = math.floor((stop - start) / step + 1e-9) + 1
+        span = (stop - start) / step  # beyond a float (a step of 1e-300): inf
+        n = math.floor(span + 1e-9) + 1 if math.isfinite(span) else math.inf
         if n > _MAX_DESIGNS:
-            raise ConfigError(f"{key}.step", step, f"gives {n:,} values from {start:g} to "
+            count = (f"{n:,}" if n < 1e18 else f"about {span:.3g}" if math.isfinite(n)
+                     else "more than 1e+308")
+            raise ConfigError(f"{key}.step", step, f"gives {count} values from {start:g} to "
                               f"{stop:g} (a design space holds at most {_MAX_DESIGNS:,} designs)")
         return n
     raise ConfigError(key, spec, _RANGE_FORM)

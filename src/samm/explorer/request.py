@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
-from .._checks import finite_number
+from .._checks import MAX_MAGNITUDE, finite_number
 from ..errors import ConfigError
 from ..selection import DEFAULT_SELECTION, SelectionSettings
 from .guard import invalid
@@ -26,7 +26,7 @@ MAX_K = 100_000
 
 def _item_number(value: object, key: str) -> float:
     """A number >= 0 given in an objective object (the explorer's own form of the settings)."""
-    v = finite_number(key, value)
+    v = finite_number(key, value, limit=None if key.endswith(".weight") else MAX_MAGNITUDE)
     if v < 0:
         raise ConfigError(key, value, "must be >= 0")
     return v

@@ -367,7 +367,7 @@ def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> d
     for name, w in weights.items():
         if name not in objective_names:
             raise ConfigError(f"selection.weights.{name}", w, "is not one of the objectives")
-        if finite_number(f"selection.weights.{name}", w) < 0:
+        if finite_number(f"selection.weights.{name}", w, limit=None) < 0:  # relative
             raise ConfigError(f"selection.weights.{name}", w, "must not be negative")
         parsed_weights.append((name, float(w)))
     if len(parsed_weights) == m and not any(w > 0 for _, w in parsed_weights):

@@ -65,7 +65,11 @@ _BARE_WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 def _parse_value(key: str, text: str) -> object:
     try:
         return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
+    except ValueError as exc:  # Python's limit on an integer's digits, beside TOML's errors
+        if not isinstance(exc, tomllib.TOMLDecodeError):
+            raise ConfigError(key, f"{text[:20]}... ({len(text)} characters)",
+                              "is not a number samm can read (an integer of more than 4300"
+                              " digits)") from None
         if _BARE_WORD.match(text.strip()):  # let `--set mechanism.elbow=down` mean the string
             return text.strip()
         raise ConfigError(key, text, "is not a valid TOML value (strings need quotes)") from None
@@ -102,7 +106,7 @@ def apply_override(tables: dict[str, Any], override: str) -> None:
 def _read_toml(text: str, source: str) -> dict[str, Any]:
     try:
         return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:  # TOML's errors, and Python's limit on an integer's digits
         raise ConfigError("", None, f"{source}: not valid TOML ({exc})") from None
 
 
