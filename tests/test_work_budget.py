@@ -239,3 +239,26 @@ def test_estimate_work_needs_no_sweep():
     assert est.designs == 9
     assert est.half_width == 3.5  # the longest arm: a1 + a2 = 2 + 1.5
     assert est.sweep_axis == math.floor(7.0 / 0.25 + 1e-9) + 1
+
+
+@pytest.mark.parametrize(("options", "says"), [
+    (["design.d_max=1000.0", "design.d_step=0.000001"],
+     r"the design space has 16,000,000,016 designs \(limit 50,000,000\)"),
+    (["design.d_max=1e15", "design.d_step=1e-300"],
+     r"the design space has more than 10\^30 designs"),
+])
+def test_a_named_space_is_counted_not_built(options, says):
+    """Issue 30, item 2: the five-bar's symmetric space is counted from its axes' lengths
+    (it used to build every axis first: 15.8 GB for d_step = 1e-6 over a metre)."""
+    overrides = ['design.space="symmetric"', "design.vary={}", *options]
+    _refused_without_allocating(lambda: design_space(load_study(preset="haply-2diy",
+                                                                overrides=overrides)),
+                                says)
+
+
+def test_an_inverted_named_space_range_is_refused():
+    """Issue 30, item 6: l_min above l_max was one value, silently."""
+    with pytest.raises(ConfigError, match=r"^design\.l_min = 0\.07: is above design\.l_max"
+                                          r" \(0\.04\): an empty range"):
+        load_study(preset="haply-2diy", overrides=['design.space="symmetric"', "design.vary={}",
+                                                   "design.l_min=0.07", "design.l_max=0.04"])

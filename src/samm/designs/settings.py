@@ -86,6 +86,11 @@ def _grid_part(table: Mapping[str, object], cls) -> tuple[str, dict, dict]:
     if named is not None:
         for o in named.options:
             options[o.name] = positive_number(f"design.{o.name}", table.get(o.name, o.default))
+        for key, lo in options.items():  # a range of the space: X_min <= X_max
+            hi = options.get(key[:-len("_min")] + "_max") if key.endswith("_min") else None
+            if hi is not None and lo > hi:
+                raise ConfigError(f"design.{key}", lo, f"is above design.{key[:-4]}_max"
+                                  f" ({hi:g}): an empty range")
     for key in option_keys:  # another space's options: checked, then ignored
         if key in table and key not in options:
             options[key] = positive_number(f"design.{key}", table[key])

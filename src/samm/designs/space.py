@@ -124,6 +124,14 @@ def design_table_bytes(n_designs: int, n_names: int) -> int:
     return int(n_designs) * max(1, int(n_names)) * 8 * 2
 
 
+def _count_text(n: int, about: bool = False) -> str:
+    """A count of designs for a message: ``16,000,000,016``, ``about 6,657``, or, past what
+    :func:`samm.mechanisms.base.grid_length` counts exactly, ``more than 10^30``."""
+    if n >= 10**30:
+        return "more than 10^30"
+    return f"{'about ' if about else ''}{n:,}"
+
+
 def design_space(study) -> DesignSpace:
     """Enumerate the designs of a study (see the module docstring).
 
@@ -142,12 +150,12 @@ def design_space(study) -> DesignSpace:
     about, at_most = design_count(study)
     if about > _MAX_DESIGNS:
         raise ConfigError("design", design.to_table(),
-                          f"the design space has {'about ' if about != at_most else ''}"
-                          f"{about:,} designs (limit {_MAX_DESIGNS:,})")
+                          f"the design space has {_count_text(about, about != at_most)}"
+                          f" designs (limit {_MAX_DESIGNS:,})")
     named = type(mech).named_space(design.space)
     n_names = (len(named.sets) if named is not None else 0) + len(design.vary)
     check_memory("design", design.to_table(), design_table_bytes(at_most, n_names),
-                 f"the design space has {'about ' if about != at_most else ''}{about:,}"
+                 f"the design space has {_count_text(about, about != at_most)}"
                  f" designs of {max(1, n_names)} variables: its table needs")
     names: list[str] = []
     columns: list[np.ndarray] = []
@@ -162,7 +170,8 @@ def design_space(study) -> DesignSpace:
         raise ConfigError("design", design.to_table(), "the design space is empty")
     if n_total > _MAX_DESIGNS:
         raise ConfigError("design", design.to_table(),
-                          f"the design space has {n_total:,} designs (limit {_MAX_DESIGNS:,})")
+                          f"the design space has {_count_text(n_total)} designs (limit"
+                          f" {_MAX_DESIGNS:,})")
     if vary:
         # The Cartesian product, last variable fastest (itertools.product's order), in arrays.
         grids = np.meshgrid(*vary.values(), indexing="ij")

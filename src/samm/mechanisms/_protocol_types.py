@@ -42,6 +42,16 @@ def _check_dimension(owner: str, dimension: str) -> None:
         raise ValueError(f"{owner}: dimension {dimension!r} is not one of {', '.join(DIMENSIONS)}")
 
 
+def grid_length(lo: float, hi: float, step: float) -> int:
+    """The number of grid values ``lo, lo + step, ...`` up to ``hi``, counted (nothing
+    allocated); at least 1. A span of more steps than a float holds (a step of 1e-300) counts
+    10**30: beyond any budget, still an integer to compare and to print."""
+    span = (hi - lo) / step
+    if not math.isfinite(span) or span > 1e30:
+        return 10**30
+    return max(0, math.floor(span + 1e-9)) + 1
+
+
 def clean_grid(values: np.ndarray, step: float) -> np.ndarray:
     """Round grid values to 12 significant digits of the step (2.2, not 2.199999999999992)."""
     digits = max(0, 12 - math.floor(math.log10(step)))

@@ -86,6 +86,7 @@ from ._protocol_types import (
     TableKey,
     VariableGroup,
     clean_grid,
+    grid_length,
     require_instance,
 )
 
@@ -112,6 +113,7 @@ __all__ = [
     "TableKey",
     "VariableGroup",
     "clean_grid",
+    "grid_length",
     "protocol_problems",
     "require_instance",
 ]

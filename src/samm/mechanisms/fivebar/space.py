@@ -4,28 +4,35 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 
-from ..base import LENGTH, NamedSpace, SpaceOption, clean_grid
+from ..base import LENGTH, NamedSpace, SpaceOption, clean_grid, grid_length
 
 __all__ = ["BOUNDED_SPACE", "SYMMETRIC_SPACE"]
 
 
 def _axis(lo: float, hi: float, step: float) -> np.ndarray:
-    n = max(0, int(np.floor((hi - lo) / step + 1e-9))) + 1
-    return clean_grid(lo + step * np.arange(n), step)
+    return clean_grid(lo + step * np.arange(grid_length(lo, hi, step)), step)
+
+
+def _axis_ranges(options: Mapping[str, float]) -> list[tuple[float, float, float]]:
+    """The (lo, hi, step) of d, l and L."""
+    return [(0.0, options["d_max"], options["d_step"]),
+            (options["l_min"], options["l_max"], options["l_step"]),
+            (options["L_min"], options["L_max"], options["L_step"])]
 
 
 def _symmetric_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
-    return [_axis(0.0, options["d_max"], options["d_step"]),
-            _axis(options["l_min"], options["l_max"], options["l_step"]),
-            _axis(options["L_min"], options["L_max"], options["L_step"])]
+    return [_axis(*r) for r in _axis_ranges(options)]
 
 
 def _symmetric_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    n = int(np.prod([len(a) for a in _symmetric_axes(mech, options)]))
+    """Counted from the axes' lengths: nothing allocated (a step of 1e-6 over a metre is a
+    count, not 15 GB of axes)."""
+    n = math.prod(grid_length(*r) for r in _axis_ranges(options))
     return n, n
 
 
@@ -74,11 +81,12 @@ def _bounded_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
     """(the number of designs, the grid product: its upper bound), without enumerating the
     five-variable product: for each (l1, l2), the (L1, L2) pairs within the rest of the total
     are counted on the sorted sums of the L pairs."""
-    axes = _bounded_axes(mech, options)
-    at_most = int(np.prod([len(a) for a in axes]))
-    lp, ld = axes[1], axes[3]
-    if len(ld) ** 2 > 4_000_000 or len(lp) ** 2 > 4_000_000:  # too large to count: halve
+    n_d, n_l, n_ld = (grid_length(*r) for r in _axis_ranges(options))
+    at_most = n_d * n_l * n_l * n_ld * n_ld
+    if n_ld ** 2 > 4_000_000 or n_l ** 2 > 4_000_000:  # too large to count: halve
         return at_most // 2, at_most
+    axes = _bounded_axes(mech, options)
+    lp, ld = axes[1], axes[3]
     a, b = np.meshgrid(ld, ld, indexing="ij")
     every = np.sort((a + b).ravel())
     ordered = np.sort((a + b)[a <= b])

@@ -26,6 +26,7 @@ from ..base import (
     SpaceOption,
     TableKey,
     VariableGroup,
+    grid_length,
 )
 from ..base import clean_grid as _clean
 from . import _kernels as _k
@@ -78,8 +79,8 @@ def _thesis_axes(mech, options: Mapping[str, float]) -> tuple[int, int]:
     """The number of Q positions and of R grid points per axis of the thesis's space."""
     q_step, r_step = options["q_step"], options["r_step"]
     half = 2 * mech.d_max + mech.h1
-    return (math.floor((2 * mech.d_max + mech.h2) / q_step + 1e-9) + 1,
-            math.floor(2 * half / r_step + 1e-9) + 1)
+    return (grid_length(0.0, 2 * mech.d_max + mech.h2, q_step),
+            grid_length(-half, half, r_step))
 
 
 def _thesis_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
