@@ -343,3 +343,63 @@ def test_files_name_the_design_and_declare_the_api():
     assert "malloc" not in source
     assert source.count("#include") == 2
     assert c_sources(study.mechanism, study="harris2010", design_id=7, unit="in") == files
+
+
+SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.2",
+         "design.r_step=4.4", "selection.thresholds={area={min=4.0}}"]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    from samm.runs import run_study
+
+    out = tmp_path_factory.mktemp("ccode-run") / "run"
+    run_study(load_study(overrides=SMALL), out, progress=False)
+    return out
+
+
+def test_samm_export_code_c_writes_the_top_designs_kinematics(cc, run_dir, tmp_path, capsys):
+    """``samm export RUN --design ID --code c``: both files, for the run's top design, whose
+    compiled IK and FK agree with that design (not the preset's) at its reference pose."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    from samm.cli import main
+    from samm.designs import design_space
+    from samm.io.run import FinishedRun
+    from samm.study import study_from_tables
+
+    smart = pq.read_table(run_dir / "smart.parquet").to_pydict()
+    top = int(smart["design_id"][int(np.argmin(smart["rank"]))])
+    out = tmp_path / "export"
+    assert main(["export", str(run_dir), "--design", str(top), "--out", str(out), "--no-dxf",
+                 "--code", "c", "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert {"c_header", "c_source"} <= set(payload["files"])
+    assert (out / C_HEADER).is_file()
+    assert (out / C_SOURCE).is_file()
+    header = (out / C_HEADER).read_text("ascii")
+    assert f"design {top} of study" in header
+    mech = design_space(study_from_tables(FinishedRun(run_dir).study_tables)).mechanism(top)
+    assert f"#define SAMM_R_X {literal(mech.base_r[0])}" in header
+    lib = tmp_path / "lib.so"
+    r = subprocess.run([cc, *CFLAGS, "-o", str(lib), str(out / C_SOURCE), "-lm"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    c = Lib(lib, 3, 3, 3)
+    ref = payload["reference_pose"]
+    pose = np.array([ref["x"], ref["y"], math.radians(ref["phi"])])
+    rc, q = c.ik(pose)
+    assert rc == OK
+    assert rel_err(q, mech.ik(pose)) <= RTOL
+    rc, back = c.fk(q, pose + np.array([0.01, -0.01, 0.01]))
+    assert rc == OK
+    assert rel_err(back, pose) <= RTOL
+
+
+def test_an_unknown_code_language_is_refused(run_dir, tmp_path):
+    from samm.exports import ExportError, export_design
+
+    with pytest.raises(ExportError, match="code = 'rust'"):
+        export_design(run_dir, 0, tmp_path / "x", dxf=False, code="rust")

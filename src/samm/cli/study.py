@@ -129,7 +129,9 @@ def _add_export_parser(sub) -> None:
                     " used over the design's workspace at the final step beside their limits,"
                     " the actuator efforts per unit handle force over it), design-ID.svg and"
                     " design-ID.dxf (a dimensioned drawing of the base and the plate; the DXF"
-                    " needs ezdxf: pip install 'samm[cad]').")
+                    " needs ezdxf: pip install 'samm[cad]'); with --code c also samm_design.h"
+                    " and samm_design.c, the design's kinematics as C99 for the device's"
+                    " firmware (samm_ik, samm_fk, samm_jacobian, samm_efforts).")
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--design", type=int, required=True, metavar="ID",
                    help="the design id (as in the ranked table, the report or the explorer)")
@@ -138,6 +140,9 @@ def _add_export_parser(sub) -> None:
                    help="write into --out even when it holds files")
     p.add_argument("--dxf", action=argparse.BooleanOptionalAction, default=True,
                    help="also write the DXF drawing (default: yes; needs ezdxf)")
+    p.add_argument("--code", choices=["c"], metavar="LANG",
+                   help="also write the design's kinematics as code: c (samm_design.h and"
+                        " samm_design.c, C99, no allocation, only <math.h>)")
     p.add_argument("--json", action="store_true", help="print the design sheet as JSON")
     p.set_defaults(run=_run_export)
 
@@ -161,7 +166,8 @@ def _run_export(args) -> int:
     try:
         if args.dxf:
             require_ezdxf()
-        result = export_design(run_dir, args.design, out, force=args.force, dxf=args.dxf)
+        result = export_design(run_dir, args.design, out, force=args.force, dxf=args.dxf,
+                               code=args.code)
     except (ExportError, RunDirectoryError) as exc:
         raise UsageError(f"samm export: error: {exc}") from None
     s = result.sheet

@@ -21,6 +21,8 @@ into a directory the caller names (refused when it holds files, unless ``force``
 ``design-ID.dxf``
     The same drawing as DXF (through ezdxf, ``pip install 'samm[cad]'``), with real
     dimension entities, in the study's unit (``$INSUNITS``).
+``samm_design.h`` and ``samm_design.c`` (with ``code="c"``)
+    The design's kinematics as C99 for a device's firmware (:mod:`~samm.exports.ccode`).
 
 Every file is written atomically (:mod:`samm.io.atomic`). The export is generic over the
 mechanism protocol (:mod:`samm.mechanisms.base`): the table keys and their dimensions, the
@@ -42,13 +44,14 @@ from pathlib import Path
 from ..io.atomic import atomic_write_bytes
 from ..io.jsonio import dumps
 from ._geometry import DrawingView, drawing_views
+from .ccode import CODE_LANGUAGES, c_sources
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
 from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
 from .svg import svg_drawing
 
 __all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "DrawingView", "ExportError", "ExportResult",
-           "design_sheet", "drawing_views", "dxf_bytes", "export_design", "export_files",
-           "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
+           "c_sources", "design_sheet", "drawing_views", "dxf_bytes", "export_design",
+           "export_files", "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
 
 
 @dataclass(frozen=True)
@@ -59,11 +62,19 @@ class ExportResult:
     files: dict[str, Path] = field(default_factory=dict)
 
 
+def _check_code(code) -> None:
+    if code is not None and code not in CODE_LANGUAGES:
+        raise ExportError(f"code = {code!r}: not a language samm writes (known:"
+                          f" {', '.join(CODE_LANGUAGES)})")
+
+
 def export_files(run_dir, design_id: int, *, dxf: bool = True,
-                 max_static_poses: int = MAX_STATIC_POSES) -> tuple[dict, dict]:
+                 max_static_poses: int = MAX_STATIC_POSES, code: str | None = None
+                 ) -> tuple[dict, dict]:
     """The export's files in memory: ``(sheet, {kind: (file name, bytes)})``, kinds ``json``,
-    ``csv``, ``svg`` and (with ``dxf``) ``dxf``; :func:`export_design` writes them, the
-    explorer sends them as one zip."""
+    ``csv``, ``svg``, (with ``dxf``) ``dxf`` and (with ``code="c"``) ``c_header`` and
+    ``c_source``; :func:`export_design` writes them, the explorer sends them as one zip."""
+    _check_code(code)
     if dxf:
         require_ezdxf()
     sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
@@ -74,11 +85,17 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
              "svg": (f"{stem}.svg", svg_drawing(sheet, views))}
     if dxf:
         files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, views))
+    if code == "c":
+        (h_name, h), (c_name, c) = c_sources(
+            mech, study=sheet["study"], design_id=sheet["design_id"], unit=sheet["unit"],
+            description=sheet["description"]).items()
+        files["c_header"], files["c_source"] = (h_name, h), (c_name, c)
     return sheet, files
 
 
 def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf: bool = True,
-                  max_static_poses: int = MAX_STATIC_POSES) -> ExportResult:
+                  max_static_poses: int = MAX_STATIC_POSES, code: str | None = None
+                  ) -> ExportResult:
     """Write the design sheet and drawing of one design of a finished run into ``out``.
 
     Parameters
@@ -96,6 +113,9 @@ def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf
         Also write the DXF drawing (needs ezdxf, ``samm[cad]``).
     max_static_poses : int
         At most this many poses go through the statics.
+    code : {None, "c"}
+        Also write the design's kinematics as code: ``"c"``, ``samm_design.h`` and
+        ``samm_design.c`` (:mod:`samm.exports.ccode`).
 
     Returns
     -------
@@ -106,10 +126,12 @@ def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf
     FileExistsError
         ``out`` holds files and ``force`` is false (nothing is written).
     ExportError
-        An unknown design, a design without a workspace, or ezdxf missing with ``dxf``.
+        An unknown design, a design without a workspace, ezdxf missing with ``dxf``, or an
+        unknown ``code``.
     RunDirectoryError
         ``run_dir`` is not a finished run.
     """
+    _check_code(code)
     if dxf:
         require_ezdxf()
     run_dir = Path(run_dir)
@@ -120,7 +142,7 @@ def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf
         raise FileExistsError(errno.EEXIST, "already holds files (use --force to write into"
                                             " it)", str(out))
     sheet, contents = export_files(run_dir, design_id, dxf=dxf,
-                                   max_static_poses=max_static_poses)
+                                   max_static_poses=max_static_poses, code=code)
     os.makedirs(out, exist_ok=True)
     files = {kind: atomic_write_bytes(out / name, data)
              for kind, (name, data) in contents.items()}
