@@ -45,6 +45,10 @@ HELPERS = r"""
 #define SAMM_TWO_PI 6.2831853071795862
 #define SAMM_PI_3 1.0471975511965976
 #define SAMM_PI_6 0.52359877559829882
+#define SAMM_COS_PI_3 0.50000000000000011
+#define SAMM_SIN_PI_3 0.8660254037844386
+#define SAMM_COS_PI_6 0.86602540378443871
+#define SAMM_SIN_PI_6 0.49999999999999994
 
 static int samm_finite(double v) { return isfinite(v) != 0; }
 
@@ -103,39 +107,49 @@ static int samm_angle_in(double q, double lo, double width)
 
 # The 3-RPR's tracking forward kinematics (samm.mechanisms.rpr3._kernels: plate_point, ik_point,
 # det_j_point, _closure, _newton, _relative_residual, track), on a packed 3-RPR parameter vector
-# p[13] = (P, Q, R, h1, h2, beta, e, alpha, d_min, d_max).
+# p[HP_N] = (P, Q, R, h1, h2, beta, e, alpha, d_min, d_max, cos alpha, sin alpha, cos beta,
+# sin beta): the sines and cosines of phi + alpha and phi + beta come from angle sums (two
+# trigonometric calls a Newton step instead of four; the same values to rounding).
 HANGING = r"""
 enum { HP_PX, HP_PY, HP_QX, HP_QY, HP_RX, HP_RY, HP_H1, HP_H2, HP_BETA, HP_E, HP_ALPHA,
-       HP_DMIN, HP_DMAX };
+       HP_DMIN, HP_DMAX, HP_CA, HP_SA, HP_CB, HP_SB, HP_N };
 enum { HP_OK, HP_NO_CONVERGENCE, HP_MODE_CHANGE, HP_SINGULAR, HP_INVALID };
 
-static void hp_plate(const double *p, double x, double y, double phi, double *j)
+/* Plate joints A, B, C (j[6]) at (x, y) with c = cos phi, s = sin phi; the angle sums
+   phi + alpha, phi + beta from the design's cos and sin of alpha and beta. */
+static void hp_plate_cs(const double *p, double x, double y, double c, double s, double *j)
 {
-    j[0] = x - p[HP_E] * cos(phi + p[HP_ALPHA]);
-    j[1] = y - p[HP_E] * sin(phi + p[HP_ALPHA]);
-    j[2] = j[0] + p[HP_H2] * cos(phi);
-    j[3] = j[1] + p[HP_H2] * sin(phi);
-    j[4] = j[0] + p[HP_H1] * cos(phi + p[HP_BETA]);
-    j[5] = j[1] + p[HP_H1] * sin(phi + p[HP_BETA]);
+    double ca = c * p[HP_CA] - s * p[HP_SA], sa = s * p[HP_CA] + c * p[HP_SA];
+    double cb = c * p[HP_CB] - s * p[HP_SB], sb = s * p[HP_CB] + c * p[HP_SB];
+    j[0] = x - p[HP_E] * ca;
+    j[1] = y - p[HP_E] * sa;
+    j[2] = j[0] + p[HP_H2] * c;
+    j[3] = j[1] + p[HP_H2] * s;
+    j[4] = j[0] + p[HP_H1] * cb;
+    j[5] = j[1] + p[HP_H1] * sb;
 }
 
-static void hp_ik(const double *p, double x, double y, double phi, double *d)
+static void hp_ik_cs(const double *p, double x, double y, double c, double s, double *d)
 {
-    double j[6];
-    hp_plate(p, x, y, phi, j);
-    d[0] = hypot(j[0] - p[HP_PX], j[1] - p[HP_PY]);
-    d[1] = hypot(j[2] - p[HP_QX], j[3] - p[HP_QY]);
-    d[2] = hypot(j[4] - p[HP_RX], j[5] - p[HP_RY]);
+    double j[6], v[6];
+    int i;
+    hp_plate_cs(p, x, y, c, s, j);
+    for (i = 0; i < 6; ++i) v[i] = j[i] - p[i];
+    d[0] = sqrt(v[0] * v[0] + v[1] * v[1]);
+    d[1] = sqrt(v[2] * v[2] + v[3] * v[3]);
+    d[2] = sqrt(v[4] * v[4] + v[5] * v[5]);
 }
 
-static double hp_det_j(const double *p, double x, double y, double phi)
+static double hp_det_j_cs(const double *p, double x, double y, double c, double s)
 {
     double j[6], u1x, u1y, u2x, u2y, u3x, u3y, n1, n2, n3, m1, m2, m3;
-    hp_plate(p, x, y, phi, j);
+    hp_plate_cs(p, x, y, c, s, j);
     u1x = j[0] - p[HP_PX]; u1y = j[1] - p[HP_PY];
     u2x = j[2] - p[HP_QX]; u2y = j[3] - p[HP_QY];
     u3x = j[4] - p[HP_RX]; u3y = j[5] - p[HP_RY];
-    n1 = hypot(u1x, u1y); n2 = hypot(u2x, u2y); n3 = hypot(u3x, u3y);
+    n1 = sqrt(u1x * u1x + u1y * u1y);
+    n2 = sqrt(u2x * u2x + u2y * u2y);
+    n3 = sqrt(u3x * u3x + u3y * u3y);
     if (n1 == 0.0 || n2 == 0.0 || n3 == 0.0) return NAN;
     m1 = (j[0] - x) * u1y - (j[1] - y) * u1x;
     m2 = (j[2] - x) * u2y - (j[3] - y) * u2x;
@@ -149,7 +163,8 @@ static void hp_closure(const double *p, const double *d, double ax, double ay, d
 {
     double qx = p[HP_QX] - p[HP_PX], qy = p[HP_QY] - p[HP_PY];
     double rx = p[HP_RX] - p[HP_PX], ry = p[HP_RY] - p[HP_PY];
-    double c = cos(phi), s = sin(phi), cb = cos(phi + p[HP_BETA]), sb = sin(phi + p[HP_BETA]);
+    double c = cos(phi), s = sin(phi);
+    double cb = c * p[HP_CB] - s * p[HP_SB], sb = s * p[HP_CB] + c * p[HP_SB];
     double w2x = ax + p[HP_H2] * c - qx, w2y = ay + p[HP_H2] * s - qy;
     double w3x = ax + p[HP_H1] * cb - rx, w3y = ay + p[HP_H1] * sb - ry;
     g[0] = ax * ax + ay * ay - d[0] * d[0];
@@ -180,10 +195,11 @@ static int hp_newton(const double *p, const double *d, double *ax, double *ay, d
     return samm_finite(*ax + *ay + *phi);
 }
 
-static double hp_residual(const double *p, const double *d, double x, double y, double phi)
+static double hp_residual(const double *p, const double *d, double x, double y, double c,
+                          double s)
 {
     double e[3], worst, big;
-    hp_ik(p, x, y, phi, e);
+    hp_ik_cs(p, x, y, c, s, e);
     worst = fmax(fmax(fabs(e[0] - d[0]), fabs(e[1] - d[1])), fabs(e[2] - d[2]));
     big = fmax(fmax(d[0], d[1]), d[2]);
     return worst / big;
@@ -194,7 +210,8 @@ static double hp_residual(const double *p, const double *d, double x, double y, 
 static int hp_track(const double *p, const double *d, const double *prev, double *out,
                     int max_iter)
 {
-    double x0 = prev[0], y0 = prev[1], phi0 = prev[2], scale, ax, ay, phi, x, y;
+    double x0 = prev[0], y0 = prev[1], phi0 = prev[2], scale, ax, ay, phi, x, y, c, s;
+    double c0 = cos(phi0), s0 = sin(phi0);
     int status = HP_OK;
     if (!(0.0 < d[0] && d[0] < INFINITY && 0.0 < d[1] && d[1] < INFINITY && 0.0 < d[2]
           && d[2] < INFINITY)) {
@@ -202,19 +219,21 @@ static int hp_track(const double *p, const double *d, const double *prev, double
         return HP_INVALID;
     }
     scale = d[0] + d[1] + d[2] + p[HP_H1] + p[HP_H2];
-    ax = x0 - p[HP_E] * cos(phi0 + p[HP_ALPHA]) - p[HP_PX];
-    ay = y0 - p[HP_E] * sin(phi0 + p[HP_ALPHA]) - p[HP_PY];
+    ax = x0 - p[HP_E] * (c0 * p[HP_CA] - s0 * p[HP_SA]) - p[HP_PX];
+    ay = y0 - p[HP_E] * (s0 * p[HP_CA] + c0 * p[HP_SA]) - p[HP_PY];
     phi = phi0;
     if (!hp_newton(p, d, &ax, &ay, &phi, max_iter, scale)) {
         status = HP_NO_CONVERGENCE;
     }
-    x = p[HP_PX] + ax + p[HP_E] * cos(phi + p[HP_ALPHA]);
-    y = p[HP_PY] + ay + p[HP_E] * sin(phi + p[HP_ALPHA]);
-    if (status == HP_OK && !(hp_residual(p, d, x, y, phi) <= 1e-9)) {
+    c = cos(phi);
+    s = sin(phi);
+    x = p[HP_PX] + ax + p[HP_E] * (c * p[HP_CA] - s * p[HP_SA]);
+    y = p[HP_PY] + ay + p[HP_E] * (s * p[HP_CA] + c * p[HP_SA]);
+    if (status == HP_OK && !(hp_residual(p, d, x, y, c, s) <= 1e-9)) {
         status = HP_NO_CONVERGENCE;
     }
     if (status == HP_OK) {
-        double w_new = hp_det_j(p, x, y, phi), w_old = hp_det_j(p, x0, y0, phi0);
+        double w_new = hp_det_j_cs(p, x, y, c, s), w_old = hp_det_j_cs(p, x0, y0, c0, s0);
         if (!(fabs(w_new) > 1e-12 * scale)) status = HP_SINGULAR;
         else if (w_new * w_old < 0.0) status = HP_MODE_CHANGE;
     }

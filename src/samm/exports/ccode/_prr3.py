@@ -116,7 +116,7 @@ int samm_fk(const double *q, const double *guess, double *pose)
     const double ty[3] = {SAMM_TA1_Y, SAMM_TA2_Y, SAMM_TA3_Y};
     const double tdx[3] = {SAMM_TD1_X, SAMM_TD2_X, SAMM_TD3_X};
     const double tdy[3] = {SAMM_TD1_Y, SAMM_TD2_Y, SAMM_TD3_Y};
-    double p[13], prev[3];
+    double p[HP_N], prev[3];
     int i, status;
     prev[0] = guess[0]; prev[1] = guess[1]; prev[2] = guess[2];
     if (!(samm_pose_finite(q) && samm_pose_finite(prev))) {
@@ -130,6 +130,8 @@ int samm_fk(const double *q, const double *guess, double *pose)
     }
     p[HP_H1] = SAMM_SQRT3_RP; p[HP_H2] = SAMM_SQRT3_RP; p[HP_BETA] = SAMM_PI_3;
     p[HP_E] = SAMM_PLATE_RADIUS; p[HP_ALPHA] = SAMM_PI_6;
+    p[HP_CA] = SAMM_COS_PI_6; p[HP_SA] = SAMM_SIN_PI_6;
+    p[HP_CB] = SAMM_COS_PI_3; p[HP_SB] = SAMM_SIN_PI_3;
     p[HP_DMIN] = 0.5 * SAMM_L; p[HP_DMAX] = 2.0 * SAMM_L;
     status = hp_track(p, d, prev, pose, 30);
     if (status != HP_OK) return hp_code(status);

@@ -3,6 +3,8 @@ continuation for forward kinematics, J^-T for the efforts (:mod:`samm.mechanisms
 
 from __future__ import annotations
 
+import math
+
 __all__ = ["DOC", "SOURCE", "constants"]
 
 
@@ -20,7 +22,11 @@ def constants(mech) -> list[tuple[str, float, str]]:
             ("SAMM_E", mech.e, "distance from A to the handle H"),
             ("SAMM_ALPHA", mech.alpha, "direction of AH from AB (rad)"),
             ("SAMM_D_MIN", mech.d_min, "leg stroke: shortest leg"),
-            ("SAMM_D_MAX", mech.d_max, "leg stroke: longest leg")]
+            ("SAMM_D_MAX", mech.d_max, "leg stroke: longest leg"),
+            ("SAMM_COS_ALPHA", math.cos(mech.alpha), ""),
+            ("SAMM_SIN_ALPHA", math.sin(mech.alpha), ""),
+            ("SAMM_COS_BETA", math.cos(mech.beta), ""),
+            ("SAMM_SIN_BETA", math.sin(mech.beta), "")]
 
 
 DOC = """\
@@ -32,9 +38,10 @@ tau = J^-T w (positive pushing a leg longer). samm_fk follows the guess's assemb
 (the sign of det J) by Newton's method, at most 20 iterations, as samm's Tracker."""
 
 SOURCE = r"""
-static const double samm_p[13] = {SAMM_P_X, SAMM_P_Y, SAMM_Q_X, SAMM_Q_Y, SAMM_R_X, SAMM_R_Y,
-                                  SAMM_H1, SAMM_H2, SAMM_BETA, SAMM_E, SAMM_ALPHA,
-                                  SAMM_D_MIN, SAMM_D_MAX};
+static const double samm_p[HP_N] = {SAMM_P_X, SAMM_P_Y, SAMM_Q_X, SAMM_Q_Y, SAMM_R_X,
+                                    SAMM_R_Y, SAMM_H1, SAMM_H2, SAMM_BETA, SAMM_E, SAMM_ALPHA,
+                                    SAMM_D_MIN, SAMM_D_MAX, SAMM_COS_ALPHA, SAMM_SIN_ALPHA,
+                                    SAMM_COS_BETA, SAMM_SIN_BETA};
 
 static int samm_stroke_ok(const double *d)
 {
@@ -50,7 +57,7 @@ int samm_ik(const double *pose, double *q)
         q[0] = q[1] = q[2] = NAN;
         return SAMM_ERR_INVALID;
     }
-    hp_ik(samm_p, pose[0], pose[1], pose[2], q);
+    hp_ik_cs(samm_p, pose[0], pose[1], cos(pose[2]), sin(pose[2]), q);
     return samm_stroke_ok(q) ? SAMM_OK : SAMM_ERR_LIMITS;
 }
 
@@ -77,7 +84,7 @@ int samm_jacobian(const double *pose, double *J)
         for (i = 0; i < 9; ++i) J[i] = NAN;
         return SAMM_ERR_INVALID;
     }
-    hp_plate(samm_p, pose[0], pose[1], pose[2], j);
+    hp_plate_cs(samm_p, pose[0], pose[1], cos(pose[2]), sin(pose[2]), j);
     for (i = 0; i < 3; ++i) {
         double lx = j[2 * i] - b[2 * i], ly = j[2 * i + 1] - b[2 * i + 1];
         r = sqrt(lx * lx + ly * ly);

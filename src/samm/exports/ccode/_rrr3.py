@@ -115,7 +115,7 @@ int samm_ik(const double *pose, double *q)
 int samm_fk(const double *q, const double *guess, double *pose)
 {
     const double d[3] = {SAMM_l2, SAMM_l2, SAMM_l2};
-    double p[13], prev[3];
+    double p[HP_N], prev[3];
     int i, status;
     prev[0] = guess[0]; prev[1] = guess[1]; prev[2] = guess[2];
     if (!(samm_finite(q[0]) && samm_finite(q[1]) && samm_finite(q[2])
@@ -134,6 +134,8 @@ int samm_fk(const double *q, const double *guess, double *pose)
     }
     p[HP_H1] = SAMM_SQRT3_RP; p[HP_H2] = SAMM_SQRT3_RP; p[HP_BETA] = SAMM_PI_3;
     p[HP_E] = SAMM_PLATE_RADIUS; p[HP_ALPHA] = SAMM_PI_6;
+    p[HP_CA] = SAMM_COS_PI_6; p[HP_SA] = SAMM_SIN_PI_6;
+    p[HP_CB] = SAMM_COS_PI_3; p[HP_SB] = SAMM_SIN_PI_3;
     p[HP_DMIN] = 0.5 * SAMM_l2; p[HP_DMAX] = 2.0 * SAMM_l2;
     status = hp_track(p, d, prev, pose, 30);
     if (status != HP_OK) return hp_code(status);
