@@ -15,6 +15,7 @@ nav:
   - The method: method.md
   - API reference: api.md
   - Command-line reference: cli.md
+  - Device firmware (C code): integration.md
   - Cluster use: cluster.md
   - Architecture: architecture.md
   - Reliability: reliability.md
