@@ -262,3 +262,26 @@ def test_an_inverted_named_space_range_is_refused():
                                           r" \(0\.04\): an empty range"):
         load_study(preset="haply-2diy", overrides=['design.space="symmetric"', "design.vary={}",
                                                    "design.l_min=0.07", "design.l_max=0.04"])
+
+
+def test_a_search_beyond_the_design_limit_is_refused_at_load():
+    """Issue 30, item 4: 1e11 evaluations was a 2.18 TiB traceback after the run directory
+    was made."""
+    with pytest.raises(ConfigError, match=r"^design\.evaluations = 100000000000: a search"
+                                          r" evaluates at most 50,000,000 designs"):
+        load_study(overrides=['design.strategy="nsga2"', "design.evaluations=100000000000",
+                              "design.population=10"])
+
+
+def test_a_search_over_the_budget_leaves_no_run_directory(tmp_path, capsys):
+    from samm.cli import main
+
+    out = tmp_path / "run"
+    args = ["optimize", "--out", str(out), "--no-report", "--set", 'design.strategy="nsga2"',
+            "--set", "design.evaluations=40000000", "--set", "design.population=10"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("samm: error: design.evaluations = 40000000: the search's tables of"
+                          " 40,000,000 designs need"), err
+    assert "--allow-large" in err
+    assert not out.exists()

@@ -310,6 +310,10 @@ def _search_part(table: Mapping[str, object], mechanism, space: str,
     if evaluations % population:
         raise ConfigError("design.evaluations", evaluations,
                           f"must be a multiple of design.population ({population})")
+    if evaluations > _MAX_DESIGNS:
+        raise ConfigError("design.evaluations", evaluations,
+                          f"a search evaluates at most {_MAX_DESIGNS:,} designs (as a design"
+                          " space holds)")
     seed = _integer("design.seed", table.get("seed", _DEFAULTS["seed"]), 0)
     if "bounds" in table:
         bounds, shaped = _bounds(table["bounds"], mechanism), False

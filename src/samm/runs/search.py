@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.layout import MANIFEST, SUMMARY, TABLES, RunLayout
-from ..sweep.budget import check_work
+from ..sweep.budget import check_search_work, check_work
 from .finish import select_and_rank
 from .options import StudyResult, baseline_study, selection_settings
 from .space import run_design_space
@@ -29,6 +29,7 @@ def run_search(study, out: Path, *, resume, threads, progress, scheduler, worker
     search = study.search
     check_work(study, _corners(study, search), threads=threads,
                chunk_size=search.population)
+    check_search_work(study)  # before the run directory is made
     with dask_client(scheduler, workers) as client:
         return _run_search(study, Path(out), search, resume=resume, threads=threads,
                            progress=progress, client=client, baseline=baseline,

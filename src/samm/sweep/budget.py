@@ -29,7 +29,8 @@ from ..maps._grid import PHI_BYTES, axis_length, check_map_size, map_bytes, phi_
 from ..workspaces.characteristics import N_COLUMNS, layer_kernel_width
 from .engine import _CAPACITY, DEFAULT_CHUNK_SIZE
 
-__all__ = ["WorkEstimate", "check_work", "estimate_work", "max_grid_half_width"]
+__all__ = ["WorkEstimate", "check_search_work", "check_work", "estimate_work",
+           "max_grid_half_width"]
 
 _BLOCK = 1 << 16
 
@@ -175,3 +176,23 @@ def check_work(study, space: DesignSpace | None = None, *, threads: int | None =
                        key="workspace.final_h_step", phi_key="workspace.phi_step",
                        phi_value=phi_deg)
     return est
+
+
+def check_search_work(study) -> int:
+    """Refuse a search (``design.strategy`` ``"nsga2"`` or ``"nsga3"``) whose tables would need
+    more memory than :func:`samm._checks.memory_limit`, before its run directory is created:
+    the values of its ``design.evaluations`` designs (and their copy) and, read back at its
+    end, a candidate row per design. Returns the estimate in bytes.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``design.evaluations``, with the estimate and the limit.
+    """
+    search = study.search
+    width = N_COLUMNS + layer_kernel_width(study.workspace.layers)
+    need = (design_table_bytes(search.evaluations, len(search.bounds))
+            + search.evaluations * width * 8)
+    check_memory("design.evaluations", search.evaluations, need,
+                 f"the search's tables of {search.evaluations:,} designs need")
+    return need
