@@ -535,3 +535,18 @@ def test_a_baseline_of_another_mechanism_unit_or_step_is_refused_before_anything
     assert "--baseline" in err
     assert "is a run of the serial2r" in err
     assert not (tmp_path / "d").exists()
+
+
+def test_a_bound_whose_end_is_not_a_design_is_refused():
+    """Issue 30, item 6: ``h1 = [-5, -1]`` searched negative plates without a word, while
+    ``mechanism.h1 = -1`` is refused."""
+    from samm.errors import ConfigError
+    from samm.study import load_study
+
+    with pytest.raises(ConfigError, match=r"^design\.bounds\.h1 = \[-5\.0, -1\.0\]: its end -5"
+                                          r" is not a design: h1 = -5\.0: must be positive"):
+        load_study(overrides=['design.strategy="nsga2"', "design.bounds={h1=[-5, -1]}"])
+    with pytest.raises(ConfigError, match=r"its end 0 is not a design"):
+        load_study(overrides=['design.strategy="nsga2"', "design.bounds={h1=[0, 3]}"])
+    assert load_study(overrides=['design.strategy="nsga2"', "design.bounds={h1=[0.5, 3]}"]
+                      ).search.bounds["h1"] == (0.5, 3.0)

@@ -367,8 +367,24 @@ def _bounds(spec: object, mechanism) -> dict[str, tuple[float, float]]:
         lo, hi = finite_number(key, pair[0]), finite_number(key, pair[1])
         if not lo < hi:
             raise ConfigError(key, list(pair), "must have lo < hi")
+        _check_bound_ends(key, name, (lo, hi), mechanism)
         out[name] = (lo, hi)
     return out
+
+
+def _check_bound_ends(key: str, name: str, pair: tuple[float, float], mechanism) -> None:
+    """Each end of a search bound, the study's design otherwise, is a design the mechanism
+    accepts (``h1 = [-5, -1]`` would search negative plates: refused, as ``mechanism.h1 = -1``
+    is)."""
+    from .space import DesignSpace
+
+    for end in pair:
+        try:
+            DesignSpace((name,), np.array([[end]]), mechanism).mechanism(0)
+        except ConfigError as exc:
+            inner = exc.key.split("(", 1)[-1].rstrip(")")
+            raise ConfigError(key, list(pair), f"its end {end:g} is not a design: {inner} ="
+                              f" {exc.value!r}: {exc.reason}") from None
 
 
 def _constraints(spec: object, mechanism) -> dict[str, float]:
