@@ -57,7 +57,8 @@ class DesignExports:
 
     def export_zip(self, i: int) -> bytes:
         """Design ``i``'s engineering export (:func:`samm.exports.export_files`: the design
-        sheet as JSON and CSV, the drawing as SVG and, with ezdxf installed, DXF) as one zip,
+        sheet as JSON and CSV, the drawing as SVG and, with ezdxf installed, DXF, the parts
+        list and hole table as CSV and JSON) as one zip,
         built in memory: the browser saves it where the user says."""
         import importlib.util
         import zipfile

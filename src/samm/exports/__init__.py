@@ -21,6 +21,12 @@ into a directory the caller names (refused when it holds files, unless ``force``
 ``design-ID.dxf``
     The same drawing as DXF (through ezdxf, ``pip install 'samm[cad]'``), with real
     dimension entities, in the study's unit (``$INSUNITS``).
+``design-ID-parts.csv``, ``design-ID-holes.csv`` and ``design-ID-parts.json``
+    The parts (:mod:`~samm.exports.parts`): the base plate's hole pattern from the base frame's
+    origin, the moving plate's holes and handle point in the plate frame, each link or leg
+    (its length between hole centres, a prismatic leg's or a rail's stroke), identical parts
+    counted once with a quantity, every hole at the study's ``[build] joint_diameter`` when
+    it is given.
 
 Every file is written atomically (:mod:`samm.io.atomic`). The export is generic over the
 mechanism protocol (:mod:`samm.mechanisms.base`): the table keys and their dimensions, the
@@ -43,11 +49,13 @@ from ..io.atomic import atomic_write_bytes
 from ..io.jsonio import dumps
 from ._geometry import DrawingView, drawing_views
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
+from .parts import Hole, Part, design_parts, holes_csv, parts_csv, parts_json
 from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
 from .svg import svg_drawing
 
 __all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "DrawingView", "ExportError", "ExportResult",
-           "design_sheet", "drawing_views", "dxf_bytes", "export_design", "export_files",
+           "Hole", "Part", "design_parts", "design_sheet", "drawing_views", "dxf_bytes",
+           "export_design", "export_files", "holes_csv", "parts_csv", "parts_json",
            "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
 
 
@@ -62,8 +70,8 @@ class ExportResult:
 def export_files(run_dir, design_id: int, *, dxf: bool = True,
                  max_static_poses: int = MAX_STATIC_POSES) -> tuple[dict, dict]:
     """The export's files in memory: ``(sheet, {kind: (file name, bytes)})``, kinds ``json``,
-    ``csv``, ``svg`` and (with ``dxf``) ``dxf``; :func:`export_design` writes them, the
-    explorer sends them as one zip."""
+    ``csv``, ``svg``, (with ``dxf``) ``dxf``, and the parts ``parts_csv``, ``holes_csv`` and
+    ``parts_json``; :func:`export_design` writes them, the explorer sends them as one zip."""
     if dxf:
         require_ezdxf()
     sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
@@ -74,7 +82,20 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
              "svg": (f"{stem}.svg", svg_drawing(sheet, views))}
     if dxf:
         files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, views))
+    build = _study_build(run_dir)
+    parts = design_parts(sheet, mech, build)
+    files["parts_csv"] = (f"{stem}-parts.csv", parts_csv(parts))
+    files["holes_csv"] = (f"{stem}-holes.csv", holes_csv(parts))
+    files["parts_json"] = (f"{stem}-parts.json", parts_json(sheet, parts, build))
     return sheet, files
+
+
+def _study_build(run_dir):
+    """The run's study's ``[build]`` table (None when it has none)."""
+    from ..io.run import FinishedRun
+    from ..study import study_from_tables
+
+    return FinishedRun(run_dir).study(study_from_tables).build
 
 
 def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf: bool = True,
