@@ -327,6 +327,31 @@ def test_export_is_a_study_that_evaluate_and_fk_accept(client, tmp_path, capsys)
     assert "solutions" in json.loads(capsys.readouterr().out)
 
 
+def test_the_export_zip_holds_the_parts(client, run_dir):
+    """The zip carries the parts list, the hole table and the parts JSON: the parts of the
+    design's sheet (samm.exports.parts), in the run's unit."""
+    import csv
+    import io
+    import zipfile
+
+    from samm.exports import design_parts, design_sheet
+
+    d = _select(client, {})["ranking"][0]["design_id"]
+    r = client.get(f"/api/design/{d}/export.zip")
+    assert r.status_code == 200, r.text
+    z = zipfile.ZipFile(io.BytesIO(r.content))
+    stem = f"design-{d}"
+    assert {f"{stem}-parts.csv", f"{stem}-holes.csv", f"{stem}-parts.json"} <= set(z.namelist())
+    sheet, mech, _ = design_sheet(run_dir, d)
+    doc = json.loads(z.read(f"{stem}-parts.json"))
+    assert doc["parts"] == [p.to_dict() for p in design_parts(sheet, mech)]
+    assert doc["joint_diameter"] is None  # the run's study has no [build] table
+    rows = list(csv.DictReader(io.StringIO(z.read(f"{stem}-parts.csv").decode("utf-8"))))
+    assert [(row["part"], int(row["quantity"])) for row in rows] == [
+        ("base plate", 1), ("moving plate", 1), ("leg", 3)]
+    assert {row["unit"] for row in rows} == {"in"}
+
+
 # ------------------------------------------------------------------------------- bad input
 BAD_BODIES = [
     ("{", 400), ("{'a': 1}", 400), ("[1, 2]", 422), ('"text"', 422), ("42", 422),
