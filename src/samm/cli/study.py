@@ -129,7 +129,10 @@ def _add_export_parser(sub) -> None:
                     " used over the design's workspace at the final step beside their limits,"
                     " the actuator efforts per unit handle force over it), design-ID.svg and"
                     " design-ID.dxf (a dimensioned drawing of the base and the plate; the DXF"
-                    " needs ezdxf: pip install 'samm[cad]').")
+                    " needs ezdxf: pip install 'samm[cad]'), design-ID-parts.csv,"
+                    " design-ID-holes.csv and design-ID-parts.json (the parts: plates with"
+                    " their hole patterns, links and legs with their lengths and strokes,"
+                    " quantities; holes at the study's [build] joint_diameter when given).")
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--design", type=int, required=True, metavar="ID",
                    help="the design id (as in the ranked table, the report or the explorer)")

@@ -51,6 +51,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..io.jsonio import dumps
+from ..mechanisms.base import ANGLE
 
 __all__ = ["PARTS_FORMAT", "Hole", "Part", "design_parts", "holes_csv", "parts_csv",
            "parts_json"]
@@ -159,7 +160,7 @@ class _Tidy:
         finite = [abs(float(v)) for v in values if v is not None and math.isfinite(float(v))]
         scale = max(finite, default=0.0) or 1.0
         self.decimals = DIGITS - 1 - math.floor(math.log10(scale))
-        self.tol = 10.0 ** -(self.decimals - 3)  # coincident: within 1e-9 of the size
+        self.tol = 10.0 ** -(self.decimals - 3)  # coincident: within 1e-9..1e-8 of the size
 
     def __call__(self, v):
         if v is None:
@@ -446,7 +447,7 @@ def _generic(b: _Builder, sheet: dict, mech) -> None:
         pts, kinds = _plate_points(sheet)
         b.plate("moving plate", "the moving body: its joints and the handle H", pts,
                 PLATE_DATUM, kinds)
-    pose = np.array([math.radians(v) if c.dimension == "angle" else v
+    pose = np.array([math.radians(v) if c.dimension == ANGLE else v
                      for c, v in zip(mech.pose, sheet["reference_pose"].values(), strict=True)])
     for k, seg in enumerate(mech.drawing(pose).links):
         seg = np.asarray(seg, dtype=np.float64)
