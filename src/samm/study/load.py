@@ -24,7 +24,7 @@ from .._units import DEFAULT_UNIT, check_unit
 from ..designs.build import BuildSettings
 from ..errors import ConfigError
 from ..mechanisms import mechanism_from_table
-from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
+from ..workspaces.settings import ActuatorSettings, LinkSettings, WorkspaceSettings
 from .model import _SCALARS, _SECTIONS, _TOP_KEYS, Study, _reference
 
 __all__ = ["DEFAULT_PRESET", "apply_override", "load_study", "preset_names", "preset_text",
@@ -250,6 +250,7 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
                               "is a deprecated alias of [actuators] limit: give only the"
                               " [actuators] table")
     build = BuildSettings.from_table(tables["build"]) if "build" in tables else None
+    links = LinkSettings.from_table(tables["links"]) if "links" in tables else None
     # [design] and [selection] are validated by the Study, once (DesignSettings and
     # SelectionSettings: each key by one function).
     return Study(
@@ -263,4 +264,5 @@ def study_from_tables(tables: Mapping[str, Any], *, default_name: str = "study")
         selection=tables.get("selection", {}),
         actuators=actuators,
         build=build,
+        links=links,
     )

@@ -2,8 +2,10 @@
 
 A study file has top-level ``name``, ``description``, ``unit`` and, optionally, ``reference`` (a
 published study to compare with, :mod:`samm.references`) and the tables ``[mechanism]``,
-``[workspace]``, ``[actuators]`` (the actuators' effort limits, for the force layers:
-:class:`samm.workspaces.settings.ActuatorSettings`), ``[build]`` (a built device's joint and link
+``[workspace]``, ``[actuators]`` (the actuators' effort limits, for the force layers, and their
+encoders, rotors and current steps: :class:`samm.workspaces.settings.ActuatorSettings`),
+``[links]`` (the links' masses, for the apparent mass at the handle:
+:class:`samm.workspaces.settings.LinkSettings`), ``[build]`` (a built device's joint and link
 sizes: :class:`samm.designs.build.BuildSettings`), ``[design]`` and ``[selection]``. ``unit``
 is the study's length unit, one of ``in``, ``mm``, ``cm``, ``m`` (``in`` when absent): every
 length of the study is in it — the mechanism's, the handle steps, the design steps, the
@@ -34,11 +36,11 @@ from ..errors import ConfigError
 from ..maps.layers import check_mechanism_layers
 from ..references import reference, reference_names
 from ..selection import SelectionSettings
-from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
+from ..workspaces.settings import ActuatorSettings, LinkSettings, WorkspaceSettings
 
 __all__ = ["Study", "actuator_bounds", "differing_keys"]
 
-_SECTIONS = ("mechanism", "workspace", "actuators", "build", "design", "selection")
+_SECTIONS = ("mechanism", "workspace", "actuators", "links", "build", "design", "selection")
 _SCALARS = ("name", "description", "unit", "reference")
 _TOP_KEYS = (*_SCALARS, *_SECTIONS)
 
@@ -76,6 +78,9 @@ class Study:
         The ``[actuators]`` table (None: not given, the force layers take
         ``workspace.actuator_limit`` or 1). When given, ``workspace.actuator_limit`` is set
         from it (its per-actuator symmetric limits, :meth:`ActuatorSettings.symmetric`).
+    links : LinkSettings or None
+        The ``[links]`` table (the links' masses, for the apparent mass at the handle; None:
+        not given, massless links).
     build : BuildSettings or None
         The ``[build]`` table (None: not given, the design is an exact linkage: joints are
         points and links segments, as in the thesis).
@@ -91,6 +96,7 @@ class Study:
     selection: SelectionSettings = field(default_factory=dict)
     actuators: ActuatorSettings | None = None
     build: BuildSettings | None = None
+    links: LinkSettings | None = None
     search: SearchSettings = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -113,6 +119,8 @@ class Study:
                                                  else SelectionSettings)):
                 raise ConfigError(key, value, "must be a table (a dict)")
         _check_study_actuators(self)
+        if self.links is not None and not isinstance(self.links, LinkSettings):
+            raise ConfigError("links", self.links, "must be a LinkSettings")
         if self.build is not None and not isinstance(self.build, BuildSettings):
             raise ConfigError("build", self.build, "must be a BuildSettings")
         object.__setattr__(self, "design", _design(self.design, self.mechanism))
@@ -144,6 +152,7 @@ class Study:
             "workspace": workspace,
             # only when given, so that a study without it keeps its table (and run hash)
             **({"actuators": self.actuators.to_table()} if self.actuators is not None else {}),
+            **({"links": self.links.to_table()} if self.links is not None else {}),
             **({"build": self.build.to_table()} if self.build is not None else {}),
             "design": self.design.to_table(),
             "selection": self.selection.given_table(),

@@ -16,8 +16,8 @@ def study_to_toml(study: Study | Mapping[str, Any]) -> str:
 
     Written by ``tomli_w`` (strings escaped as TOML wants them: newlines, quotes, backslashes,
     control characters): the top-level keys first (name, description, unit, reference), then
-    the sections in the order mechanism, workspace, actuators, build, design, selection; a nested
-    table (``[design.vary]``) after its section's own keys.
+    the sections in the order mechanism, workspace, actuators, links, build, design, selection; a
+    nested table (``[design.vary]``) after its section's own keys.
     """
     import tomli_w
 

@@ -29,7 +29,8 @@ from ..errors import ConfigError
 from ..maps.layers import check_layer_names, check_layer_options, layer_option_names
 from .rectangle import rectangle_pair
 
-__all__ = ["ActuatorSettings", "WorkspaceSettings", "check_keys"]
+__all__ = ["HAPTIC_KEYS", "LINK_KEYS", "ActuatorSettings", "LinkSettings", "WorkspaceSettings",
+           "check_keys"]
 
 
 def check_keys(section: str, table: Mapping[str, object], known: Iterable[str]) -> None:
@@ -219,6 +220,23 @@ def _numbers(key: str, value: object, n: int, what: str) -> tuple[float, ...]:
     return (positive_number(key, value),) * n
 
 
+HAPTIC_KEYS = ("encoder_cpr", "rotor_inertia", "torque_constant", "current_step")
+"""The ``[actuators]`` keys of the haptic figures (issue 28), each one number or one per
+actuator, written back only when given."""
+
+
+def _nonnegative(key: str, value: object, n: int) -> tuple[float, ...]:
+    """As :func:`_numbers`, but 0 is allowed (a negligible rotor)."""
+    values = value if isinstance(value, list | tuple) else [value] * n
+    if len(values) != n:
+        raise ConfigError(key, value, f"must give {n} values (one per actuator) or one number"
+                          " for all")
+    out = tuple(finite_number(key, v) for v in values)
+    if any(v < 0 for v in out):
+        raise ConfigError(key, value, "must not be negative")
+    return out
+
+
 @dataclass(frozen=True)
 class ActuatorSettings:
     """The ``[actuators]`` table: each actuator's effort limits, for the force layers.
@@ -232,8 +250,23 @@ class ActuatorSettings:
         revolute actuator. Default 1: the capability per unit actuator effort.
     transmission : float or list of float
         Each actuator's transmission ratio r > 0 (a gear or capstan: the joint's effort is r
-        times the motor's), one number for all or one per actuator; default (None) 1, direct
-        drive.
+        times the motor's, the motor's speed r times the joint's), one number for all or one
+        per actuator; default (None) 1, direct drive.
+    encoder_cpr : float or list of float, optional
+        The motor encoder's counts per revolution (revolute actuator) or per study length unit
+        of motor travel (prismatic actuator: a linear encoder); the joint's count step is
+        ``2 pi / (cpr r)`` rad, or ``1 / (cpr r)`` length units. For the ``resolution`` layer.
+    rotor_inertia : float or list of float, optional
+        The motor rotor's moment of inertia about its axis, in kg times the study's length unit
+        squared (kg·m² in a study in metres); for a prismatic actuator the moving mass of its
+        motor side, in kg. The joint feels ``rotor_inertia r^2``. For the ``inertia`` layers.
+    torque_constant : float or list of float, optional
+        The motor's torque constant, N times the study's length unit per A (a prismatic
+        actuator's force constant, N/A). For the ``force_resolution`` layer, with
+        ``current_step``.
+    current_step : float or list of float, optional
+        The smallest step of the motor current its driver commands, A (e.g. one DAC or PWM
+        count). The joint's effort step is ``torque_constant current_step r``.
     n : int
         The number of actuators of the study's mechanism (validated against).
 
@@ -258,6 +291,10 @@ class ActuatorSettings:
     limit: object = 1.0
     transmission: object = None
     n: int = 1
+    encoder_cpr: object = None
+    rotor_inertia: object = None
+    torque_constant: object = None
+    current_step: object = None
     lo: tuple[float, ...] = field(init=False, repr=False)
     hi: tuple[float, ...] = field(init=False, repr=False)
 
@@ -297,14 +334,22 @@ class ActuatorSettings:
                          1.0 if self.transmission is None else self.transmission, n, "ratios")
         object.__setattr__(self, "lo", tuple(r * v for r, v in zip(ratio, lo, strict=True)))
         object.__setattr__(self, "hi", tuple(r * v for r, v in zip(ratio, hi, strict=True)))
+        for key in HAPTIC_KEYS:  # validated here, read by ratios() and the haptic figures
+            value = getattr(self, key)
+            if value is not None:
+                if key == "rotor_inertia":  # a rotor may be negligible: 0 allowed
+                    _nonnegative(f"actuators.{key}", value, n)
+                else:
+                    _numbers(f"actuators.{key}", value, n, "values")
 
     @classmethod
     def from_table(cls, table: Mapping[str, object], mechanism) -> ActuatorSettings:
         """Validate an ``[actuators]`` table for ``mechanism`` (its ``actuators`` count)."""
-        check_keys("actuators", table, ("limit", "transmission"))
+        check_keys("actuators", table, ("limit", "transmission", *HAPTIC_KEYS))
         n = len(mechanism.actuators)
         return cls(limit=copy.deepcopy(table.get("limit", 1.0)),
-                   transmission=copy.deepcopy(table.get("transmission")), n=n)
+                   transmission=copy.deepcopy(table.get("transmission")), n=n,
+                   **{key: copy.deepcopy(table[key]) for key in HAPTIC_KEYS if key in table})
 
     def to_table(self) -> dict[str, object]:
         """The table as given (so that the study file and its hash round trip)."""
@@ -313,7 +358,26 @@ class ActuatorSettings:
         out = {"limit": plain(self.limit)}
         if self.transmission is not None:
             out["transmission"] = plain(self.transmission)
+        # only when given, so that a table without them keeps its run hash
+        out.update({key: plain(getattr(self, key)) for key in HAPTIC_KEYS
+                    if getattr(self, key) is not None})
         return out
+
+    def ratios(self) -> tuple[float, ...]:
+        """Each actuator's transmission ratio r (1 when not given)."""
+        return _numbers("actuators.transmission",
+                        1.0 if self.transmission is None else self.transmission, self.n,
+                        "ratios")
+
+    def per_actuator(self, key: str) -> tuple[float, ...] | None:
+        """``key`` (one of :data:`HAPTIC_KEYS`) as one value per actuator, or None when not
+        given."""
+        value = getattr(self, key)
+        if value is None:
+            return None
+        if key == "rotor_inertia":
+            return _nonnegative(f"actuators.{key}", value, self.n)
+        return _numbers(f"actuators.{key}", value, self.n, "values")
 
     def symmetric(self) -> tuple[float, ...]:
         """Each actuator's symmetric joint-side limit ``min(hi_i, -lo_i)``: what the isotropic
@@ -323,3 +387,61 @@ class ActuatorSettings:
     def pairs(self) -> list[list[float]]:
         """The joint-side ``[min, max]`` pair of each actuator (the statics' ``limit``)."""
         return [[lo, h] for lo, h in zip(self.lo, self.hi, strict=True)]
+
+
+# ----------------------------------------------------------------------------------------------
+# [links] (issue 28): the links' masses, for the inertia layers
+# ----------------------------------------------------------------------------------------------
+LINK_KEYS = ("mass_per_length", "handle_mass")
+"""The keys of the ``[links]`` table, in the order they are written."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinkSettings:
+    """The ``[links]`` table: the moving links' masses, for the apparent mass at the handle
+    (the ``inertia`` layers and ``samm haptics``; :mod:`samm.mechanisms.haptics`).
+
+    Attributes
+    ----------
+    mass_per_length : float
+        Every link's (and leg's) mass per study length unit, kg per unit: each link is a
+        uniform bar of mass ``mass_per_length`` times its length (a prismatic leg: its current
+        length). Default 0: massless links.
+    handle_mass : float
+        The mass at the handle point H (the handle, and the plate of a 3-DOF mechanism lumped
+        at H), kg. Default 0.
+
+    Examples
+    --------
+    >>> LinkSettings.from_table({"mass_per_length": 0.2, "handle_mass": 0.05}).to_table()
+    {'mass_per_length': 0.2, 'handle_mass': 0.05}
+    >>> LinkSettings.from_table({"handle_mass": -1})
+    Traceback (most recent call last):
+    ...
+    samm.errors.ConfigError: links.handle_mass = -1: must not be negative
+    """
+
+    mass_per_length: float = 0.0
+    handle_mass: float = 0.0
+    given: tuple[str, ...] = field(default=(), repr=False, compare=False)
+
+    def __post_init__(self):
+        for key in LINK_KEYS:
+            value = finite_number(f"links.{key}", getattr(self, key))
+            if value < 0:
+                raise ConfigError(f"links.{key}", getattr(self, key), "must not be negative")
+            object.__setattr__(self, key, value)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, object]) -> LinkSettings:
+        """Validate a ``[links]`` table (errors name ``links.KEY``)."""
+        if not isinstance(table, Mapping):
+            raise ConfigError("links", table, "must be a table")
+        check_keys("links", table, LINK_KEYS)
+        return cls(**{key: table[key] for key in LINK_KEYS if key in table},
+                   given=tuple(key for key in LINK_KEYS if key in table))
+
+    def to_table(self) -> dict[str, float]:
+        """The table as given (the keys that were set; both when built in Python)."""
+        keys = self.given or LINK_KEYS
+        return {key: getattr(self, key) for key in keys}
