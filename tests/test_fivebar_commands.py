@@ -21,7 +21,8 @@ from samm.sweep import candidate_columns
 pq = pytest.importorskip("pyarrow.parquet")
 
 PRESET = ["--preset", "haply-2diy"]
-BAR = FiveBar(d=0.02, l1=0.05, l2=0.05, L1=0.07, L2=0.07)  # the preset's [mechanism]
+BAR = FiveBar(d=0.038, l1=0.07, l2=0.07, L1=0.09, L2=0.09, handle_y_min=0.0)  # Gen 3
+BAR_2018 = FiveBar(d=0.02, l1=0.05, l2=0.05, L1=0.07, L2=0.07)  # preset haply-2diy-2018
 
 
 def run(capsys, *argv):
@@ -33,6 +34,13 @@ def run(capsys, *argv):
 def test_the_preset_is_haply_geometry():
     study = load_study(preset="haply-2diy")
     assert study.mechanism == BAR
+    assert study.unit == "m"
+    assert len(design_space(study)) == 27
+
+
+def test_the_2018_preset_keeps_the_2018_geometry():
+    study = load_study(preset="haply-2diy-2018")
+    assert study.mechanism == BAR_2018
     assert study.unit == "m"
     assert len(design_space(study)) == 27
 
@@ -95,7 +103,7 @@ def run_dir(tmp_path_factory):
 def test_optimize_sweeps_the_pantograph(run_dir):
     table = pq.read_table(run_dir / "candidates.parquet")
     cand = {name: table.column(name).to_numpy() for name in table.column_names}
-    assert list(cand) == candidate_columns("fivebar")
+    assert list(cand) == candidate_columns("fivebar", layers=("force",))  # the preset maps force
     assert list(cand)[:5] == ["d", "l1", "l2", "L1", "L2"]
     study = load_study(preset="haply-2diy")
     space = design_space(study)
