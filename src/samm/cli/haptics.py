@@ -21,7 +21,7 @@ def add_parsers(sub) -> None:
                       " step on every actuator, N; needs [actuators] torque_constant and"
                       " current_step) and, as 'samm force' prints them, the isotropic force and"
                       " torque. A figure whose inputs the study does not give is null"
-                      " (method.md §2.13).")
+                      " (method.md §2.12).")
     add_study_args(p)
     add_pose_arg(p)
     p.set_defaults(run=_run_haptics)

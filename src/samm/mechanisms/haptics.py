@@ -1,6 +1,6 @@
 """Haptic performance at one pose (plain NumPy): position resolution, apparent mass and force
 resolution, the figures a haptic device is rated by besides its workspace and force (Hayward &
-Astley [1]_; method.md §2.13).
+Astley [1]_; method.md §2.12).
 
 Every mechanism's statics give ``tau = M w`` (:func:`samm.mechanisms.statics.effort_matrix`);
 power balance ``tau . qdot = w . xdot`` makes the joint rates ``qdot = Jq xdot`` with
@@ -30,7 +30,7 @@ mechanism's own ``jacobian_at`` uses. X is the pose (x, y) or (x, y, phi); q the
     the rotational entry ``Lambda[2, 2]`` (kg times the length unit squared) is reported
     separately.
 
-Mass models (assumptions, stated in method.md §2.13): a link's end points are its joints; a
+Mass models (assumptions, stated in method.md §2.12): a link's end points are its joints; a
 leg of the 3-RPR is one uniform bar from its base pivot to its plate joint of mass
 ``mass_per_length`` times its current length (its points' velocities linear between the two
 ends, the base pivot at rest); the plate's mass is the handle mass, lumped at H; a 3-PRR's
