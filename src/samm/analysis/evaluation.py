@@ -115,6 +115,12 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
         If the map would need more memory than :func:`samm._checks.memory_limit` allows
         (naming ``workspace.h_step``, or ``step`` when given), before anything is allocated.
     """
+    if not (hasattr(mech, "grid_half_width") and hasattr(mech, "kernel_id")):
+        raise TypeError("evaluate needs a mechanism's geometry (e.g. samm.mechanisms.rpr3.Rpr3,"
+                        f" or a study's .mechanism), got {type(mech).__name__}")
+    if settings is not None and not isinstance(settings, WorkspaceSettings):
+        raise TypeError("settings must be a WorkspaceSettings (a study's .workspace) or None,"
+                        f" got {type(settings).__name__}")
     settings = WorkspaceSettings() if settings is None else settings
     key = "workspace.h_step" if step is None else "step"
     step = settings.h_step if step is None else step

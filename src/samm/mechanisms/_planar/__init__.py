@@ -2,6 +2,7 @@
 
 - :mod:`._kernels`: Numba kernels (the 3x3 determinant, a limited motor's angle check, the
   symmetric base circle's constants, the 3-RRR / 3-PRR torque and wrench rows);
+- :mod:`.arrays`: the batch functions' array arguments checked (:func:`~.arrays.pairs`);
 - :mod:`.limits`: revolute joints' angle limits (five-bar, 3-RRR);
 - :mod:`.efforts`: the torque and wrench layers from effort matrices (3-RRR, 3-PRR);
 - :mod:`.hanging`: the NumPy reference of a plate hanging from three points by three links

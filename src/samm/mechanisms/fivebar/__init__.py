@@ -86,6 +86,7 @@ import numpy as np
 from ..._checks import finite_number, positive_number
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import FIVEBAR
+from .._planar.arrays import pairs
 from .._planar.limits import angle_pair, in_angle_range, motor_limits
 from ..base import (
     LENGTH,
@@ -130,7 +131,7 @@ def elbow_angles(bar: FiveBar, point, q) -> np.ndarray:
     """The passive joints' angles (..., 2): at each elbow, the angle between the proximal link
     (elbow to motor) and the distal link (elbow to handle), in [0, pi] (0 folded, pi straight)."""
     _require(bar, "elbow_angles")
-    p = np.asarray(point, dtype=np.float64)
+    p = pairs("point", point)
     e = _elbows(bar, q)
     o = np.array([[0.0, 0.0], [bar.d, 0.0]])
     back, fore = o - e, p[..., None, :] - e
@@ -531,7 +532,7 @@ def _degrees(a: float) -> float:
 
 def _elbows(bar: FiveBar, q) -> np.ndarray:
     """Elbows A1, A2 of motor angles q (..., 2) -> (..., 2, 2)."""
-    q = np.asarray(q, dtype=np.float64)
+    q = pairs("q", q, "(q1, q2)")
     a1 = np.stack([bar.l1 * np.cos(q[..., 0]), bar.l1 * np.sin(q[..., 0])], axis=-1)
     a2 = np.stack([bar.d + bar.l2 * np.cos(q[..., 1]), bar.l2 * np.sin(q[..., 1])], axis=-1)
     return np.stack([a1, a2], axis=-2)
@@ -546,7 +547,7 @@ def inverse_kinematics(bar: FiveBar, point, working_mode: str | None = None) -> 
         raise ConfigError("working_mode", mode,
                           f"must be one of {', '.join(map(repr, WORKING_MODES))}")
     s = _signs(mode)
-    p = np.asarray(point, dtype=np.float64)
+    p = pairs("point", point)
     out = []
     for ox, lp, ld, si in ((0.0, bar.l1, bar.L1, s[0]), (bar.d, bar.l2, bar.L2, s[1])):
         px, py = p[..., 0] - ox, p[..., 1]
@@ -584,7 +585,7 @@ def implicit_jacobians(bar: FiveBar, point, q) -> tuple[np.ndarray, np.ndarray]:
     """A and B of the implicit model ``A xdot = B qdot`` at handle ``point`` (..., 2) and motor
     angles ``q`` (..., 2): each ndarray of shape (..., 2, 2), B diagonal."""
     _require(bar, "implicit_jacobians")
-    p = np.asarray(point, dtype=np.float64)
+    p = pairs("point", point)
     e = _elbows(bar, q)
     o = np.array([[0.0, 0.0], [bar.d, 0.0]])
     u = p[..., None, :] - e  # u_i = P - A_i

@@ -390,8 +390,24 @@ def track(mech: Rpr3, lengths, previous_pose, *, max_iter: int = 20) -> tuple[np
     d = np.ascontiguousarray(_as_lengths(lengths), dtype=np.float64).reshape(3)
     prev = np.ascontiguousarray(_as_poses(previous_pose, "previous_pose"), np.float64).reshape(3)
     out = np.empty(3)
-    status = _k.track(mech.params, d, prev, out, int(max_iter))
+    status = _k.track(mech.params, d, prev, out, _max_iter(max_iter))
     return out, int(status)
+
+
+MAX_ITER_LIMIT = 10_000
+"""The most Newton iterations a tracking step may ask for (Newton converges in a handful or
+not at all; the kernel takes a machine integer)."""
+
+
+def _max_iter(value) -> int:
+    """``max_iter`` checked: an integer from 1 to :data:`MAX_ITER_LIMIT`."""
+    if (isinstance(value, bool) or not isinstance(value, int | np.integer)
+            or not 1 <= value <= MAX_ITER_LIMIT):
+        shown = value if not isinstance(value, int) or abs(value) < 10**20 else \
+            f"an integer of {len(str(abs(value)))} digits"
+        raise ValueError(f"max_iter = {shown!r}: must be an integer from 1 to"
+                         f" {MAX_ITER_LIMIT:,}")
+    return int(value)
 
 
 class NonUniqueWorkspaceWarning(SammWarning):
@@ -405,6 +421,10 @@ def _uniqueness_of(uniqueness) -> tuple[bool | None, np.ndarray]:
     empty.flags.writeable = False
     if uniqueness is None:
         return None, empty
+    if not (hasattr(uniqueness, "is_domain") and hasattr(uniqueness, "witnesses")):
+        raise TypeError("uniqueness must be a uniqueness check of the tracker's workspace"
+                        " (samm.analysis.uniqueness.workspace_uniqueness(..., which=[label]))"
+                        f" or None, got {type(uniqueness).__name__}")
     domain = np.asarray(uniqueness.is_domain)
     if domain.size != 1:
         raise ValueError(f"uniqueness must describe one workspace (which=[label]); it has"
@@ -528,9 +548,7 @@ class Tracker:
 
     @max_iter.setter
     def max_iter(self, value) -> None:
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-            raise ValueError(f"max_iter = {value!r}: must be an integer ≥ 1")
-        self._max_iter = int(value)
+        self._max_iter = _max_iter(value)
 
     def update(self, lengths: np.ndarray) -> int:
         """Solve for new leg lengths; return the status code.

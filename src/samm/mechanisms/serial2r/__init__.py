@@ -43,6 +43,7 @@ import numpy as np
 from ..._checks import positive_number
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import SERIAL2R
+from .._planar.arrays import pairs
 from ..base import (
     LENGTH,
     Actuator,
@@ -275,7 +276,7 @@ class Serial2R(MechanismBase):
 def forward_kinematics(arm: Serial2R, theta) -> np.ndarray:
     """Tip position of joint angles ``theta`` (..., 2) -> ndarray of shape (..., 2)."""
     _require(arm, "forward_kinematics")
-    t = np.asarray(theta, dtype=np.float64)
+    t = pairs("theta", theta, "(theta1, theta2)")
     t1, t12 = t[..., 0], t[..., 0] + t[..., 1]
     return np.stack([arm.a1 * np.cos(t1) + arm.a2 * np.cos(t12),
                      arm.a1 * np.sin(t1) + arm.a2 * np.sin(t12)], axis=-1)
@@ -285,7 +286,7 @@ def inverse_kinematics(arm: Serial2R, point) -> np.ndarray:
     """Joint angles (..., 2) reaching ``point`` (..., 2) on the arm's elbow branch; NaN if out of
     reach."""
     _require(arm, "inverse_kinematics")
-    p = np.asarray(point, dtype=np.float64)
+    p = pairs("point", point)
     x, y = p[..., 0], p[..., 1]
     c = (x * x + y * y - arm.a1**2 - arm.a2**2) / (2 * arm.a1 * arm.a2)
     sign = 1.0 if arm.elbow == "up" else -1.0
@@ -301,7 +302,7 @@ def inverse_kinematics(arm: Serial2R, point) -> np.ndarray:
 def jacobian(arm: Serial2R, theta) -> np.ndarray:
     """J = d(x, y)/d(theta1, theta2), ndarray of shape (..., 2, 2)."""
     _require(arm, "jacobian")
-    t = np.asarray(theta, dtype=np.float64)
+    t = pairs("theta", theta, "(theta1, theta2)")
     t1, t12 = t[..., 0], t[..., 0] + t[..., 1]
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t12), np.cos(t12)
     return np.stack([
@@ -313,7 +314,7 @@ def jacobian(arm: Serial2R, theta) -> np.ndarray:
 def manipulability(arm: Serial2R, theta) -> np.ndarray:
     """det J = a1 a2 sin(theta2) for joint angles (..., 2); shape (...)."""
     _require(arm, "manipulability")
-    t = np.asarray(theta, dtype=np.float64)
+    t = pairs("theta", theta, "(theta1, theta2)")
     return arm.a1 * arm.a2 * np.sin(t[..., 1])
 
 

@@ -1,0 +1,73 @@
+"""Issue 30, item 8: the API's functions refuse what they cannot use with an error that names
+the argument, never an IndexError, an AttributeError or an OverflowError from deep inside."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from samm.analysis.evaluation import evaluate
+from samm.mechanisms import fivebar, serial2r
+from samm.mechanisms.rpr3 import Rpr3, Tracker, inverse_kinematics, track
+from samm.study import load_study
+
+
+@pytest.fixture(scope="module")
+def bar():
+    return load_study(preset="haply-2diy").mechanism
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return load_study(preset="serial2r-demo").mechanism
+
+
+@pytest.mark.parametrize("value", [0.05, (0.0, 0.1, 0.3), [[1.0, 2.0, 3.0]]])
+def test_five_bar_and_2r_functions_want_pairs(bar, arm, value):
+    """A scalar was an IndexError; three coordinates were silently cut to two."""
+    calls = [(fivebar.inverse_kinematics, bar, "point"), (fivebar.forward_kinematics, bar, "q"),
+             (serial2r.inverse_kinematics, arm, "point"),
+             (serial2r.forward_kinematics, arm, "theta"), (serial2r.jacobian, arm, "theta"),
+             (serial2r.manipulability, arm, "theta")]
+    for fn, mech, name in calls:
+        with pytest.raises(ValueError, match=rf"^{name} must have shape \(\.\.\., 2\)"):
+            fn(mech, value)
+
+
+def test_pairs_of_the_right_shape_still_work(bar, arm):
+    q = fivebar.inverse_kinematics(bar, (0.0, 0.1))
+    assert q.shape == (2,)
+    assert fivebar.forward_kinematics(bar, q).shape == (2, 2)
+    grid = np.zeros((4, 5, 2)) + (0.5, 0.5)
+    assert serial2r.inverse_kinematics(arm, grid).shape == (4, 5, 2)
+
+
+@pytest.mark.parametrize("max_iter", [10**30, 0, -1, 2.5, True, 10_001])
+def test_track_max_iter_is_checked(max_iter):
+    mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    pose = np.array([5.0, 3.0, 0.6])
+    d = inverse_kinematics(mech, pose)
+    with pytest.raises(ValueError, match=r"^max_iter = .*: must be an integer from 1 to"
+                                         r" 10,000"):
+        track(mech, d, pose, max_iter=max_iter)
+    with pytest.raises(ValueError, match=r"^max_iter = "):
+        Tracker(mech, pose, max_iter=max_iter)
+    assert track(mech, d, pose, max_iter=10_000)[1] == 0
+
+
+@pytest.mark.parametrize("uniqueness", [5, "x", [True]])
+def test_tracker_uniqueness_must_be_a_check(uniqueness):
+    mech = Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
+    with pytest.raises(TypeError, match="uniqueness must be a uniqueness check"):
+        Tracker(mech, [5.0, 3.0, 0.6], uniqueness=uniqueness)
+
+
+@pytest.mark.parametrize("mech", [None, 3, "rpr3", {"type": "rpr3"}])
+def test_evaluate_wants_a_mechanism(mech):
+    with pytest.raises(TypeError, match="evaluate needs a mechanism's geometry"):
+        evaluate(mech)
+
+
+def test_evaluate_wants_workspace_settings():
+    with pytest.raises(TypeError, match="settings must be a WorkspaceSettings"):
+        evaluate(load_study().mechanism, {"h_step": 1.0})
