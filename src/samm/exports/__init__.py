@@ -42,13 +42,15 @@ from pathlib import Path
 from ..io.atomic import atomic_write_bytes
 from ..io.jsonio import dumps
 from ._geometry import DrawingView, drawing_views
+from .drawing import Drawing, layout_drawing
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
 from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
 from .svg import svg_drawing
 
-__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "DrawingView", "ExportError", "ExportResult",
-           "design_sheet", "drawing_views", "dxf_bytes", "export_design", "export_files",
-           "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
+__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "Drawing", "DrawingView", "ExportError",
+           "ExportResult", "design_sheet", "drawing_views", "dxf_bytes", "export_design",
+           "export_files", "layout_drawing", "require_ezdxf", "sheet_csv", "sheet_json",
+           "svg_drawing", "write_dxf"]
 
 
 @dataclass(frozen=True)
@@ -67,13 +69,13 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
     if dxf:
         require_ezdxf()
     sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
-    views = drawing_views(sheet, mech, pose)
+    drawing = layout_drawing(sheet, drawing_views(sheet, mech, pose))  # one, for SVG and DXF
     stem = f"design-{sheet['design_id']}"
     files = {"json": (f"{stem}.json", sheet_json(sheet)),
              "csv": (f"{stem}.csv", sheet_csv(sheet)),
-             "svg": (f"{stem}.svg", svg_drawing(sheet, views))}
+             "svg": (f"{stem}.svg", svg_drawing(sheet, drawing))}
     if dxf:
-        files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, views))
+        files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, drawing))
     return sheet, files
 
 

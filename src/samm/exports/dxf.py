@@ -1,21 +1,28 @@
-"""The design's dimensioned drawing as DXF, through ezdxf (``pip install 'samm[cad]'``): real
-dimension entities, in the study's unit (``$INSUNITS``)."""
+"""The design's drawing as DXF, through ezdxf (``pip install 'samm[cad]'``), written from the
+drawing model (:mod:`samm.exports.drawing`) the SVG is written from: true size in the study's
+unit (``$INSUNITS``), laid out for printing at the drawing's scale, with real DIMENSION
+entities in a dimension style of samm's own, ``SAMM``: length factor 1 (the text is the
+measurement in the study's unit), the decimals of the unit (DIMDEC), trailing zeros dropped
+(DIMZIN 8), a point as the decimal separator, and the text, arrows and gaps sized for the
+paper at that scale."""
 
 from __future__ import annotations
 
 import io
+import math
 from pathlib import Path
 
-import numpy as np
-
 from ..io.atomic import atomic_write_bytes
-from ._geometry import DrawingView, _fmt
+from ._geometry import DrawingView
+from .drawing import ARROW_MM, TEXT_MM, Drawing, layout_drawing
 from .sheet import ExportError
 
-__all__ = ["DXF_EXTRA", "dxf_bytes", "require_ezdxf", "write_dxf"]
+__all__ = ["DIMSTYLE", "DXF_EXTRA", "dxf_bytes", "require_ezdxf", "write_dxf"]
 
 DXF_EXTRA = "cad"
 """The optional extra that brings ezdxf (``pip install 'samm[cad]'``)."""
+DIMSTYLE = "SAMM"
+"""The dimension style of every dimension of the drawing."""
 _INSUNITS = {"in": 1, "mm": 4, "cm": 5, "m": 6}
 
 
@@ -29,59 +36,66 @@ def require_ezdxf():
     return ezdxf
 
 
-def write_dxf(path, sheet: dict, views: list[DrawingView]) -> Path:
+def write_dxf(path, sheet: dict, views: list[DrawingView] | Drawing) -> Path:
     """Write :func:`dxf_bytes` to ``path`` (atomically)."""
     return atomic_write_bytes(path, dxf_bytes(sheet, views))
 
 
-def dxf_bytes(sheet: dict, views: list[DrawingView]) -> bytes:
-    """The views as a DXF drawing (ezdxf): each view offset along x, joints as circles with
-    their names, outlines as closed polylines, and an aligned DIMENSION entity per dimension
-    (its measurement is the distance). Units: ``$INSUNITS`` from the study's unit."""
-    ezdxf = require_ezdxf()
-    doc = ezdxf.new("R2010", setup=True)
-    doc.units = _INSUNITS[sheet["unit"]]
-    doc.header["$MEASUREMENT"] = 0 if sheet["unit"] == "in" else 1
-    for name, colour in (("OUTLINE", 7), ("JOINTS", 5), ("LINKS", 8), ("DIMENSIONS", 1),
-                         ("TEXT", 7)):
-        doc.layers.add(name, color=colour)
-    msp = doc.modelspace()
-    x0 = 0.0
-    for view in views:
-        coords = [np.array([[x, y]]) for _, x, y in view.points]
-        coords += [np.asarray(o) for o in view.outlines] + [np.asarray(s) for s in view.lines]
-        allp = np.concatenate(coords)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
-        shift = np.array([x0 - lo[0], 0.0])
-        r = span / 80
-        h = span / 40
-        msp.add_text(view.title, height=h, dxfattribs={"layer": "TEXT"}).set_placement(
-            (x0, hi[1] + 6 * h))
-        for o in view.outlines:
-            msp.add_lwpolyline([tuple(p + shift) for p in np.asarray(o)], close=True,
-                               dxfattribs={"layer": "OUTLINE"})
-        for s in view.lines:
-            msp.add_line(tuple(s[0] + shift), tuple(s[1] + shift), dxfattribs={"layer": "LINKS"})
-        for name, x, y in view.points:
-            p = np.array([x, y]) + shift
-            msp.add_circle(tuple(p), r, dxfattribs={"layer": "JOINTS"})
-            msp.add_text(f"{name} ({_fmt(x)}, {_fmt(y)})", height=h,
-                         dxfattribs={"layer": "TEXT"}).set_placement(tuple(p + 2 * r))
-        centre = allp.mean(axis=0)
-        for p1, p2, _, _ in view.dimensions:
-            p1, p2 = np.asarray(p1), np.asarray(p2)
-            d = p2 - p1
-            n = np.array([-d[1], d[0]]) / (np.hypot(*d) or 1.0)
-            if np.dot((p1 + p2) / 2 - centre, n) < 0:
-                n = -n
-            dim = msp.add_aligned_dim(p1=tuple(p1 + shift), p2=tuple(p2 + shift),
-                                      distance=3 * h, dimstyle="EZDXF",
-                                      override={"dimtxt": h, "dimasz": h},
-                                      dxfattribs={"layer": "DIMENSIONS"})
-            dim.render()
-        x0 += (hi[0] - lo[0]) + span * 0.6
+def _dimstyle(doc, drw: Drawing) -> None:
+    k = drw.k
+    style = doc.dimstyles.new(DIMSTYLE)
+    for key, value in {"dimlfac": 1.0, "dimdec": drw.decimals, "dimzin": 8, "dimdsep": 46,
+                       "dimtxt": TEXT_MM / k, "dimasz": ARROW_MM / k, "dimexe": 1.5 / k,
+                       "dimexo": 0.8 / k, "dimgap": 0.6 / k, "dimtad": 0, "dimtih": 1,
+                       "dimtoh": 1, "dimtmove": 2, "dimclrd": 1, "dimclre": 1, "dimclrt": 1,
+                       "dimpost": "", "dimscale": 1.0}.items():
+        style.dxf.set(key, value)
 
+
+def dxf_bytes(sheet: dict, views: list[DrawingView] | Drawing) -> bytes:
+    """The drawing as DXF (R2010) bytes: outlines as closed polylines, links as lines, joints
+    as circles, texts, the border and title block, and an aligned DIMENSION per dimension
+    (style :data:`DIMSTYLE`; its text ``NAME = <>``, the measurement as the style formats it)."""
+    ezdxf = require_ezdxf()
+    from ezdxf.enums import TextEntityAlignment
+
+    drw = views if isinstance(views, Drawing) else layout_drawing(sheet, views)
+    doc = ezdxf.new("R2010", setup=False)
+    doc.units = _INSUNITS[drw.unit]
+    doc.header["$MEASUREMENT"] = 0 if drw.unit == "in" else 1
+    doc.header["$LUPREC"] = drw.decimals
+    for name, colour in (("OUTLINE", 7), ("JOINTS", 5), ("LINKS", 8), ("DIMENSIONS", 1),
+                         ("TEXT", 7), ("FRAME", 7)):
+        doc.layers.add(name, color=colour)
+    _dimstyle(doc, drw)
+    msp = doc.modelspace()
+    for poly in drw.frame:
+        msp.add_lwpolyline([tuple(p) for p in poly], close=len(poly) > 2,
+                           dxfattribs={"layer": "FRAME"})
+    for layer, poly in drw.polygons:
+        msp.add_lwpolyline([tuple(p) for p in poly], close=True, dxfattribs={"layer": layer})
+    for layer, seg in drw.lines:
+        msp.add_line(tuple(seg[0]), tuple(seg[1]), dxfattribs={"layer": layer})
+    for _, x, y, *_ in drw.circles:
+        msp.add_circle((x, y), drw.joint_radius, dxfattribs={"layer": "JOINTS"})
+    labels = {d["label"] for d in drw.dimensions}
+    for i, t in enumerate(drw.texts):
+        if i in labels:
+            continue
+        align = (TextEntityAlignment.MIDDLE_LEFT if t["align"] == "left"
+                 else TextEntityAlignment.MIDDLE_CENTER)
+        msp.add_text(t["text"], height=t["h"], dxfattribs={"layer": t["layer"]}
+                     ).set_placement((t["x"], t["y"]), align=align)
+    for d in drw.dimensions:
+        p1, p2 = d["p1"], d["p2"]
+        angle = math.degrees(math.atan2(p2[1] - p1[1], p2[0] - p1[0]))
+        t = drw.texts[d["label"]]
+        text = f"{d['name']} = <>" if d["name"] else "<>"
+        dim = msp.add_linear_dim(base=tuple(d["base"]), p1=tuple(p1), p2=tuple(p2),
+                                 angle=angle, text=text, dimstyle=DIMSTYLE,
+                                 dxfattribs={"layer": "DIMENSIONS"})
+        dim.set_location((t["x"], t["y"]), leader=False, relative=False)
+        dim.render()
     stream = io.StringIO()
     doc.write(stream)
     return stream.getvalue().encode("utf-8")

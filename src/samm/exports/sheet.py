@@ -289,6 +289,7 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
         "mechanism_type": mech.type,
         "description": type(mech).describe_row(space.variables(design_id), unit),
         "unit": unit,
+        "build": None if study.build is None else study.build.to_table(),
         "mechanism": mech.to_table(),
         "dimensions": _dimension_rows(mech, unit),
         "base_joints": bases,
