@@ -22,6 +22,7 @@ from samm.analysis.evaluation import evaluate
 from samm.cli import main
 from samm.designs import design_space
 from samm.exports import ExportError, design_sheet, drawing_views, export_design, write_dxf
+from samm.exports._geometry import format_number
 from samm.io.run import FinishedRun
 from samm.runs import run_study
 from samm.study import load_study, study_from_tables
@@ -186,12 +187,23 @@ def test_the_csv_holds_the_sheet(exported):
     rows = list(csv.DictReader(exported.files["csv"].read_text("utf-8").splitlines()))
     got = {(r["section"], r["name"]): r for r in rows}
     s = exported.sheet
-    assert float(got[("dimension", "h1")]["value"]) == s["mechanism"]["h1"]
+    # the CSV is for reading: 12 significant digits (the JSON holds the exact floats)
+    close = {"rel": 1e-11, "abs": 1e-12}
+    assert float(got[("dimension", "h1")]["value"]) == pytest.approx(s["mechanism"]["h1"],
+                                                                     **close)
     assert got[("dimension", "h1")]["unit"] == "in"
-    assert float(got[("dimension", "base_q.x")]["value"]) == s["mechanism"]["base_q"][0]
-    assert float(got[("plate_joint", "C.y")]["value"]) == s["plate_joints"][2]["y"]
+    assert float(got[("dimension", "base_q.x")]["value"]) == pytest.approx(
+        s["mechanism"]["base_q"][0], **close)
+    assert float(got[("plate_joint", "C.y")]["value"]) == pytest.approx(
+        s["plate_joints"][2]["y"], **close)
     d1 = s["actuators"][0]
-    assert float(got[("actuator", "d1.used_max")]["value"]) == d1["used_max"]
+    assert float(got[("actuator", "d1.used_max")]["value"]) == pytest.approx(d1["used_max"],
+                                                                             **close)
+    for r in rows:  # no float noise: at most 12 significant digits, never -0
+        v = r["value"]
+        if v.replace(".", "", 1).replace("-", "", 1).isdigit():
+            assert len(v.replace(".", "").replace("-", "").lstrip("0")) <= 12, v
+            assert v != "-0"
     assert got[("statics", "guaranteed_force")]["unit"] == "N"
 
 
@@ -215,12 +227,15 @@ def test_the_svg_dimensions_the_base_and_the_plate(exported):
     for label, value in expected.items():
         g = dims[label]
         assert float(g.get("data-value")) == pytest.approx(value, abs=1e-9), label
-        text = "".join(g.find(f"{SVG}text").itertext())
-        assert text == f"{label} = {value:.4g} in"
-    joints = {g.get("data-name"): (float(g.get("data-x")), float(g.get("data-y")))
+        text = "".join(g.find(f"{SVG}text").itertext())  # the unit is the title block's
+        assert text == f"{label} = {format_number(value, 3)}"
+    joints = {(g.get("data-view"), g.get("data-name")): (float(g.get("data-x")),
+                                                          float(g.get("data-y")))
               for g in root.iter(f"{SVG}g") if g.get("class") == "joint"}
-    assert joints["Q"] == tuple(exported.sheet["mechanism"]["base_q"])
-    assert joints["H"] == (0.0, 0.0)
+    assert joints["0", "Q"] == tuple(exported.sheet["mechanism"]["base_q"])  # the base view
+    assert joints["1", "H"] == (0.0, 0.0)  # the plate view, in the plate frame
+    ref = exported.sheet["reference_pose"]  # the device view, H at the reference pose
+    assert joints["2", "H"] == pytest.approx((ref["x"], ref["y"]), abs=1e-12)
 
 
 def test_the_dxf_reads_back_with_its_dimensions(exported):
@@ -229,10 +244,17 @@ def test_the_dxf_reads_back_with_its_dimensions(exported):
     dims = sorted(d.get_measurement() for d in doc.modelspace().query("DIMENSION"))
     assert dims == pytest.approx(sorted(_expected_distances(exported.sheet).values()),
                                  abs=1e-9)
+    for d in doc.modelspace().query("DIMENSION"):  # the text shown is the length in inches
+        text = next(e.plain_text() for e in doc.blocks.get(d.dxf.geometry)
+                    if e.dxftype() == "MTEXT")
+        assert text.split(" = ")[1] == format_number(d.get_measurement(), 3)
     layers = {e.dxf.layer for e in doc.modelspace()}
-    assert {"OUTLINE", "JOINTS", "DIMENSIONS", "TEXT"} <= layers
-    assert len(doc.modelspace().query("LWPOLYLINE")) == 2  # base triangle and plate
-    assert len(doc.modelspace().query("CIRCLE")) == 7  # P, Q, R, A, B, C and H
+    assert {"OUTLINE", "JOINTS", "LINKS", "DIMENSIONS", "TEXT", "FRAME"} <= layers
+    # base triangle and plate, and the plate again in the device view
+    assert len(doc.modelspace().query("LWPOLYLINE[layer=='OUTLINE']")) == 3
+    assert len(doc.modelspace().query("LINE[layer=='LINKS']")) == 3  # the legs
+    # P, Q, R, A, B, C and H; P, Q, R and H in the device view
+    assert len(doc.modelspace().query("CIRCLE")) == 11
 
 
 def test_the_dxf_takes_the_study_unit(exported, tmp_path):

@@ -143,8 +143,9 @@ def drawing_views(sheet: dict, mech, pose) -> list[DrawingView]:
 
 
 def _device_view(sheet: dict, mech, pose) -> DrawingView:
-    """The device at ``pose``: bases, every link, the plate, the handle; the first link of each
-    constant length dimensioned under its key."""
+    """The device at ``pose``: bases, every link, the plate, the handle; each length of the
+    design's table dimensioned once, on the first link (in the mechanism's order) of that
+    length not dimensioned yet (two keys of one value: the second on the next such link)."""
     d = mech.drawing(pose)
     bases = [(b["name"], b["x"], b["y"]) for b in sheet["base_joints"]]
     handle = (float(d.handle[0]), float(d.handle[1]))
@@ -164,8 +165,9 @@ def _device_view(sheet: dict, mech, pose) -> DrawingView:
         if length <= tol:
             continue
         dev.lines.append(seg)
-        key = next((k for k, v in lengths if abs(v - length) <= 1e-9 * max(v, 1.0)), None)
-        if key is not None and key not in named:
+        key = next((k for k, v in lengths if k not in named
+                    and abs(v - length) <= 1e-9 * max(v, 1.0)), None)
+        if key is not None:
             named.add(key)
             dev.dimensions.append(_dim(seg[0], seg[1], key))
     return dev

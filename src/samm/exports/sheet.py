@@ -25,8 +25,9 @@ from ..mechanisms.base import ANGLE, LENGTH
 
 __all__ = ["MAX_STATIC_POSES", "ExportError", "design_sheet", "sheet_csv", "sheet_json"]
 
-MAX_STATIC_POSES = 5000
-"""At most this many poses of the workspace go through the statics (the boundary first)."""
+MAX_STATIC_POSES = 1000
+"""At most this many poses of the workspace go through the statics (the boundary first: the
+efforts peak there; each pose is a few plain-NumPy solves, about half a millisecond)."""
 
 
 class ExportError(SammError):
@@ -319,10 +320,29 @@ def sheet_json(sheet: dict) -> bytes:
     return (dumps(sheet, indent=2) + "\n").encode("utf-8")
 
 
+def _readable(value):
+    """A CSV cell: a float to 12 significant digits and 12 decimals (21.6, not
+    21.599999999999998; 0, not 3.674e-16 or -0.0); anything else as it is."""
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{round(value, 12) + 0.0:.12g}"  # + 0.0: -0.0 is 0
+    return value
+
+
+class _Rows:
+    """A csv writer whose numbers are :func:`_readable`."""
+
+    def __init__(self, w):
+        self._w = w
+
+    def writerow(self, row):
+        self._w.writerow([_readable(v) for v in row])
+
+
 def sheet_csv(sheet: dict) -> bytes:
-    """The sheet as CSV: section, name, value, unit, note."""
+    """The sheet as CSV: section, name, value, unit, note; the numbers to 12 significant
+    digits (the JSON holds them exactly)."""
     buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
+    w = _Rows(csv.writer(buf, lineterminator="\n"))
     w.writerow(["section", "name", "value", "unit", "note"])
     for k in ("study", "design_id", "mechanism_type", "description", "unit"):
         w.writerow(["design", k, sheet[k], "", ""])
