@@ -19,8 +19,14 @@ import pytest
 
 import samm
 from _tools import chromium, require_or_skip
-from samm.exports import (DrawingView, drawing_views, dxf_bytes, export_files, layout_drawing,
-                          svg_drawing)
+from samm.exports import (
+    DrawingView,
+    drawing_views,
+    dxf_bytes,
+    export_files,
+    layout_drawing,
+    svg_drawing,
+)
 from samm.exports._geometry import DECIMALS, format_number
 from samm.runs import run_study
 from samm.study import load_study
@@ -109,7 +115,9 @@ def check_drawing(sheet: dict, files: dict) -> None:
         assert float(g.get("data-value")) == pytest.approx(expected, rel=1e-9, abs=1e-12)
         assert text.split(" = ")[1] in _shown(expected, decimals)
     every = "".join("".join(t.itertext()) for t in root.iter(f"{SVG}text"))
-    assert "e-" not in every and "-0 " not in every and "(-0," not in every
+    assert "e-" not in every
+    assert "-0 " not in every
+    assert "(-0," not in every
 
 
 @pytest.fixture(scope="module")
@@ -156,7 +164,8 @@ def test_coincident_joints_are_one_labelled_point_and_no_dimension():
     assert "AH" not in [d[3] for d in views[1].dimensions]
     drw = layout_drawing(sheet, views)
     texts = [t["text"] for t in drw.texts]
-    assert "P = Q (0, 0)" in texts and "QR = 8.8" in texts
+    assert "P = Q (0, 0)" in texts
+    assert "QR = 8.8" in texts
     _, dims = _dxf_dimensions(dxf_bytes(sheet, drw))
     assert sorted(t for _, t in dims) == ["AB = 2", "BC = 1.972", "CA = 1.972", "QR = 8.8"]
     assert b"P = Q (0, 0)" in svg_drawing(sheet, drw)
@@ -171,9 +180,9 @@ def test_every_base_joint_at_one_point_draws():
     svg_drawing(sheet, drw)
 
 
-@pytest.mark.parametrize("unit, length, text", [("in", 13.2, "13.2"), ("mm", 21.599999999999998,
-                                                                       "21.6"),
-                                                ("m", 0.0702, "0.0702"), ("cm", 1.23456, "1.235")])
+@pytest.mark.parametrize(("unit", "length", "text"), [
+    ("in", 13.2, "13.2"), ("mm", 21.599999999999998, "21.6"), ("m", 0.0702, "0.0702"),
+    ("cm", 1.23456, "1.235")])
 def test_the_dimension_text_is_the_length_in_the_unit(unit, length, text):
     """Not 100 times it (the factor of ezdxf's own EZDXF style), to the unit's decimals."""
     sheet = _sheet(unit=unit, bases=(("P", 0, 0), ("Q", length, 0)))
@@ -190,9 +199,11 @@ def test_the_scale_is_standard_and_every_view_shares_it():
     assert drw.scale == (1, 5)
     assert drw.k == pytest.approx(25.4 / 5)
     root = ET.fromstring(svg_drawing(sheet, drw))
-    assert root.get("width") == "420mm" and root.get("data-scale") == "1:5"
+    assert root.get("width") == "420mm"
+    assert root.get("data-scale") == "1:5"
     block = [t["text"] for t in drw.texts if t["kind"] == "block"]
-    assert "1:5 on A3" in block and samm.__version__ in block
+    assert "1:5 on A3" in block
+    assert samm.__version__ in block
     # the plate (2 in wide) is drawn at the base's scale: its side is 2 * k mm on paper
     dim = next(d for d in drw.dimensions if d["name"] == "AB")
     assert np.hypot(*(dim["p2"] - dim["p1"])) * drw.k == pytest.approx(2 * 25.4 / 5)
@@ -272,4 +283,5 @@ def test_the_layout_keeps_labels_apart_by_its_own_estimate():
 def test_an_empty_view_still_lays_out():
     """A view with no geometry (a sheet without joints) lays out, with nothing to dimension."""
     drw = layout_drawing(_sheet(bases=()), [DrawingView("empty")])
-    assert len(drw.views) == 1 and drw.dimensions == []
+    assert len(drw.views) == 1
+    assert drw.dimensions == []

@@ -128,8 +128,9 @@ def _add_export_parser(sub) -> None:
                     " joint coordinates, dimensions in the study's unit, the actuator ranges"
                     " used over the design's workspace at the final step beside their limits,"
                     " the actuator efforts per unit handle force over it), design-ID.svg and"
-                    " design-ID.dxf (a dimensioned drawing of the base and the plate; the DXF"
-                    " needs ezdxf: pip install 'samm[cad]').")
+                    " design-ID.dxf (one drawing, on A3 at a standard scale with a title"
+                    " block: the base, the plate and the device with every link, dimensioned"
+                    " in the study's unit; the DXF needs ezdxf: pip install 'samm[cad]').")
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--design", type=int, required=True, metavar="ID",
                    help="the design id (as in the ranked table, the report or the explorer)")
