@@ -11,6 +11,7 @@ and no dimension. In Chromium, no two texts of the SVG overlap (their getBBox).
 from __future__ import annotations
 
 import math
+import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -114,10 +115,10 @@ def check_drawing(sheet: dict, files: dict) -> None:
         expected = _expected(sheet, g.get("data-label"))
         assert float(g.get("data-value")) == pytest.approx(expected, rel=1e-9, abs=1e-12)
         assert text.split(" = ")[1] in _shown(expected, decimals)
-    every = "".join("".join(t.itertext()) for t in root.iter(f"{SVG}text"))
-    assert "e-" not in every
-    assert "-0 " not in every
-    assert "(-0," not in every
+    for t in root.iter(f"{SVG}text"):  # no float noise (3.674e-16), never -0
+        text = "".join(t.itertext())
+        assert not re.search(r"\d[eE][-+]?\d", text), text
+        assert not re.search(r"(^|[^\w.])-0(\.0*)?($|[^\d.])", text), text
 
 
 @pytest.fixture(scope="module")

@@ -252,12 +252,21 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
 
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
-    space = design_space(study)
+    if study.search.strategy == "grid":
+        space = design_space(study)
+    else:  # a search's designs are its candidates' rows, by design id
+        from ..runs import run_design_space
+
+        space = run_design_space(study, run.table(
+            "candidates", ["design_id", *study.search.variables]))
     if isinstance(design_id, bool) or not isinstance(design_id, int | np.integer) \
             or not 0 <= int(design_id) < len(space):
         raise ExportError(f"design {design_id!r}: not a design of this run (its designs are 0"
                           f" to {len(space) - 1})")
     design_id = int(design_id)
+    if np.isnan(space.values[design_id]).any():
+        raise ExportError(f"design {design_id}: the search did not evaluate it; nothing to"
+                          " export")
     smart = run.table("smart")
     rows = np.flatnonzero(np.asarray(smart.get("design_id", []), dtype=np.int64) == design_id)
     smart_row = None
