@@ -116,7 +116,7 @@ def _box(t: dict, k: float) -> tuple[float, float, float, float]:
     w = text_width(t["text"], h)
     x, y = t["x"] * k, t["y"] * k
     x0 = x if t["align"] == "left" else x - w / 2
-    return (x0 - 0.3, y - 0.68 * h, x0 + w + 0.3, y + 0.68 * h)
+    return (x0 - 0.8, y - 0.75 * h, x0 + w + 0.8, y + 0.75 * h)
 
 
 def _clear(box, boxes, segments=()) -> bool:
@@ -345,28 +345,37 @@ def _place_dimension(drw: Drawing, obstacles: list, segments: list, p1, p2, valu
         format_number(value, drw.decimals)
     h = TEXT_MM
     w = text_width(text, h)
-    along = 0.5 * (abs(n[0]) * w + abs(n[1]) * 1.36 * h)
+    along = 0.5 * (abs(n[0]) * (w + 1.6) + abs(n[1]) * 1.5 * h)
     label = {"text": text, "x": 0.0, "y": 0.0, "h": h / k, "layer": "TEXT", "align": "center",
              "kind": "dimension"}
     placed = None
     texts = [_box(t, k) for t in drw.texts]  # the labels this one's lines must not cross
-    for step in range(40):
-        off = DIM_OFFSET_MM + step * 1.6 * h / 2
-        for t in (0.5, 0.35, 0.65, 0.2, 0.8):
-            mid = (p1 + t * d) * k + n * (off + 0.8 + along)
-            label["x"], label["y"] = mid[0] / k, mid[1] / k
-            box = _box(label, k)
-            a, b = p1 * k + n * off, p2 * k + n * off
-            own = [(a, b), (p1 * k + n * 0.8, a + n * 1.5), (p2 * k + n * 0.8, b + n * 1.5)]
-            if _inside(box) and _clear(box, obstacles, segments) and not any(
-                    _crosses(o, *seg) for o in [*texts, box] for seg in own):
+    # strict: clear of labels, joints and lines, its own lines crossing no label; then only
+    # clear of labels and joints; then only of labels (never on another label)
+    for level in range(3):
+        for step in range(40):
+            off = DIM_OFFSET_MM + step * 1.6 * h / 2
+            for t in (0.5, 0.35, 0.65, 0.2, 0.8):
+                mid = (p1 + t * d) * k + n * (off + 1.0 + along)
+                label["x"], label["y"] = mid[0] / k, mid[1] / k
+                box = _box(label, k)
+                a, b = p1 * k + n * off, p2 * k + n * off
+                own = [(a, b), (p1 * k + n * 0.8, a + n * 1.5),
+                       (p2 * k + n * 0.8, b + n * 1.5)]
+                if not _inside(box) or not _clear(box, texts if level == 2 else obstacles,
+                                                  segments if level == 0 else ()):
+                    continue
+                if level == 0 and any(_crosses(o, *seg) for o in [*texts, box] for seg in own):
+                    continue
                 placed = off
+                break
+            if placed is not None:
                 break
         if placed is not None:
             break
     if placed is None:  # pragma: no cover - a sheet too full: the first place
         placed = DIM_OFFSET_MM
-        mid = (p1 + 0.5 * d) * k + n * (placed + 0.8 + along)
+        mid = (p1 + 0.5 * d) * k + n * (placed + 1.0 + along)
         label["x"], label["y"] = mid[0] / k, mid[1] / k
     obstacles.append(_box(label, k))
     a, b = p1 * k + n * placed, p2 * k + n * placed

@@ -214,7 +214,7 @@ def _joint_rows(mech, pose: np.ndarray) -> tuple[list[dict], list[dict]]:
     body = []
     if len(d.body):
         local = _plate_frame(mech, pose, d)
-        body = [{"name": (d.body_labels[i] if i < len(d.body_labels) else f"joint {i + 1}"),
+        body = [{"name": (d.body_labels[i] if i < len(d.body_labels) else f"C{i + 1}"),
                  "x": float(x), "y": float(y)} for i, (x, y) in enumerate(local)]
     return bases, body
 
