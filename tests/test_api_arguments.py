@@ -38,7 +38,7 @@ def test_pairs_of_the_right_shape_still_work(bar, arm):
     q = fivebar.inverse_kinematics(bar, (0.0, 0.1))
     assert q.shape == (2,)
     assert fivebar.forward_kinematics(bar, q).shape == (2, 2)
-    grid = np.zeros((4, 5, 2)) + (0.5, 0.5)
+    grid = np.full((4, 5, 2), 0.5)
     assert serial2r.inverse_kinematics(arm, grid).shape == (4, 5, 2)
 
 

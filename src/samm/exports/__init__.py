@@ -51,15 +51,17 @@ from ..io.atomic import atomic_write_bytes
 from ..io.jsonio import dumps
 from ._geometry import DrawingView, drawing_views
 from .ccode import CODE_LANGUAGES, c_sources
+from .drawing import Drawing, layout_drawing
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
 from .parts import Hole, Part, design_parts, holes_csv, parts_csv, parts_json
 from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
 from .svg import svg_drawing
 
-__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "DrawingView", "ExportError", "ExportResult",
-           "Hole", "Part", "c_sources", "design_parts", "design_sheet", "drawing_views",
-           "dxf_bytes", "export_design", "export_files", "holes_csv", "parts_csv", "parts_json",
-           "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
+__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "Drawing", "DrawingView", "ExportError",
+           "ExportResult", "Hole", "Part", "c_sources", "design_parts", "design_sheet",
+           "drawing_views", "dxf_bytes", "export_design", "export_files", "holes_csv",
+           "layout_drawing", "parts_csv", "parts_json", "require_ezdxf", "sheet_csv",
+           "sheet_json", "svg_drawing", "write_dxf"]
 
 
 @dataclass(frozen=True)
@@ -87,14 +89,14 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
     if dxf:
         require_ezdxf()
     sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
-    views = drawing_views(sheet, mech, pose)
+    drawing = layout_drawing(sheet, drawing_views(sheet, mech, pose))  # one, for SVG and DXF
     stem = f"design-{sheet['design_id']}"
     files = {"json": (f"{stem}.json", sheet_json(sheet)),
              "csv": (f"{stem}.csv", sheet_csv(sheet)),
-             "svg": (f"{stem}.svg", svg_drawing(sheet, views))}
+             "svg": (f"{stem}.svg", svg_drawing(sheet, drawing))}
     if dxf:
-        files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, views))
-    build = _study_build(run_dir)
+        files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, drawing))
+    build = _study_build(sheet)
     parts = design_parts(sheet, mech, build)
     files["parts_csv"] = (f"{stem}-parts.csv", parts_csv(parts))
     files["holes_csv"] = (f"{stem}-holes.csv", holes_csv(parts))
@@ -107,12 +109,13 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
     return sheet, files
 
 
-def _study_build(run_dir):
-    """The run's study's ``[build]`` table (None when it has none)."""
-    from ..io.run import FinishedRun
-    from ..study import study_from_tables
+def _study_build(sheet: dict):
+    """The run's study's ``[build]`` settings, from its design sheet (None when it has
+    none)."""
+    from ..designs.build import BuildSettings
 
-    return FinishedRun(run_dir).study(study_from_tables).build
+    table = sheet.get("build")
+    return None if table is None else BuildSettings.from_table(table)
 
 
 def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf: bool = True,

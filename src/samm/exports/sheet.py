@@ -25,8 +25,9 @@ from ..mechanisms.base import ANGLE, LENGTH
 
 __all__ = ["MAX_STATIC_POSES", "ExportError", "design_sheet", "sheet_csv", "sheet_json"]
 
-MAX_STATIC_POSES = 5000
-"""At most this many poses of the workspace go through the statics (the boundary first)."""
+MAX_STATIC_POSES = 1000
+"""At most this many poses of the workspace go through the statics (the boundary first: the
+efforts peak there; each pose is a few plain-NumPy solves, about half a millisecond)."""
 
 
 class ExportError(SammError):
@@ -213,7 +214,7 @@ def _joint_rows(mech, pose: np.ndarray) -> tuple[list[dict], list[dict]]:
     body = []
     if len(d.body):
         local = _plate_frame(mech, pose, d)
-        body = [{"name": (d.body_labels[i] if i < len(d.body_labels) else f"joint {i + 1}"),
+        body = [{"name": (d.body_labels[i] if i < len(d.body_labels) else f"C{i + 1}"),
                  "x": float(x), "y": float(y)} for i, (x, y) in enumerate(local)]
     return bases, body
 
@@ -251,12 +252,21 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
 
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
-    space = design_space(study)
+    if study.search.strategy == "grid":
+        space = design_space(study)
+    else:  # a search's designs are its candidates' rows, by design id
+        from ..runs import run_design_space
+
+        space = run_design_space(study, run.table(
+            "candidates", ["design_id", *study.search.variables]))
     if isinstance(design_id, bool) or not isinstance(design_id, int | np.integer) \
             or not 0 <= int(design_id) < len(space):
         raise ExportError(f"design {design_id!r}: not a design of this run (its designs are 0"
                           f" to {len(space) - 1})")
     design_id = int(design_id)
+    if np.isnan(space.values[design_id]).any():
+        raise ExportError(f"design {design_id}: the search did not evaluate it; nothing to"
+                          " export")
     smart = run.table("smart")
     rows = np.flatnonzero(np.asarray(smart.get("design_id", []), dtype=np.int64) == design_id)
     smart_row = None
@@ -289,6 +299,7 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
         "mechanism_type": mech.type,
         "description": type(mech).describe_row(space.variables(design_id), unit),
         "unit": unit,
+        "build": None if study.build is None else study.build.to_table(),
         "mechanism": mech.to_table(),
         "dimensions": _dimension_rows(mech, unit),
         "base_joints": bases,
@@ -318,10 +329,29 @@ def sheet_json(sheet: dict) -> bytes:
     return (dumps(sheet, indent=2) + "\n").encode("utf-8")
 
 
+def _readable(value):
+    """A CSV cell: a float to 12 significant digits and 12 decimals (21.6, not
+    21.599999999999998; 0, not 3.674e-16 or -0.0); anything else as it is."""
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{round(value, 12) + 0.0:.12g}"  # + 0.0: -0.0 is 0
+    return value
+
+
+class _Rows:
+    """A csv writer whose numbers are :func:`_readable`."""
+
+    def __init__(self, w):
+        self._w = w
+
+    def writerow(self, row):
+        self._w.writerow([_readable(v) for v in row])
+
+
 def sheet_csv(sheet: dict) -> bytes:
-    """The sheet as CSV: section, name, value, unit, note."""
+    """The sheet as CSV: section, name, value, unit, note; the numbers to 12 significant
+    digits (the JSON holds them exactly)."""
     buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
+    w = _Rows(csv.writer(buf, lineterminator="\n"))
     w.writerow(["section", "name", "value", "unit", "note"])
     for k in ("study", "design_id", "mechanism_type", "description", "unit"):
         w.writerow(["design", k, sheet[k], "", ""])
