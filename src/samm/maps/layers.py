@@ -111,6 +111,7 @@ import numpy as np
 from .._checks import positive_number
 from ..errors import ConfigError
 from ..mechanisms._layer_ids import (
+    CLEARANCE,
     CONDITIONING,
     DET_J,
     DEXTERITY,
@@ -124,6 +125,7 @@ from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 
 __all__ = [
     "ALL_LAYERS",
+    "BUILD_LAYERS",
     "LAYERS",
     "MOMENT_LAYERS",
     "MORE_LAYERS",
@@ -266,8 +268,19 @@ MOMENT_LAYERS: Mapping[str, Layer] = MappingProxyType(
 """The layers of the mechanisms whose handle wrench has a moment (``torque``); a study of
 another mechanism cannot ask for them (:mod:`samm.study` says so)."""
 
-ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS})
-""":data:`LAYERS` and :data:`MORE_LAYERS`: every name a study may give."""
+# ---- issue 28: buildability (samm.designs.buildability) ----------------------------------
+BUILD_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
+    Layer("clearance", CLEARANCE, "min", 1, "c", "link clearance",
+          "the smallest distance between the centre lines of two links not joined at a common"
+          " joint (samm.designs.buildability.link_pairs); the worst over the orientation range."
+          " A study's [build] link_width adds it and keeps the workspaces where its minimum is"
+          " at least link_width.",
+          statistics=("min",)),
+)})
+"""The layer a study's ``[build]`` table adds (``clearance``; a study may list it too)."""
+
+ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS, **BUILD_LAYERS})
+""":data:`LAYERS`, :data:`MORE_LAYERS` and :data:`BUILD_LAYERS`: every name a study may give."""
 
 
 def extra_layers(more: bool = False) -> tuple[str, ...]:
@@ -278,7 +291,8 @@ def extra_layers(more: bool = False) -> tuple[str, ...]:
 
 
 def _known() -> str:
-    return (f"(known: {', '.join(extra_layers())}) (and: {', '.join(MORE_LAYERS)})")
+    return (f"(known: {', '.join(extra_layers())})"
+            f" (and: {', '.join((*MORE_LAYERS, *BUILD_LAYERS))})")
 
 
 def get_layer(name: str) -> Layer:

@@ -61,8 +61,9 @@ import math
 import numpy as np
 
 from .._jit import jit
+from . import _clearance  # issue 28
 from ._ids import FIVEBAR, PRR3, RPR3, RRR3, SERIAL2R
-from ._layer_ids import CONDITIONING, DET_J, DEXTERITY, FORCE, TORQUE, WRENCH
+from ._layer_ids import CLEARANCE, CONDITIONING, DET_J, DEXTERITY, FORCE, TORQUE, WRENCH
 from .fivebar import _kernels as _fivebar
 from .prr3 import _kernels as _prr3  # issue 18
 from .rpr3 import _kernels as _rpr3
@@ -225,6 +226,8 @@ def layer_prepare(kind, layer, params, args, consts):
     # -- end dexterity --
     if layer == DET_J:  # the map's own kernel: no constants, for every mechanism with kernels
         return kind in KERNEL_IDS
+    if layer == CLEARANCE:  # issue 28: no constants, every mechanism (_clearance)
+        return kind in KERNEL_IDS
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning_prepare(params, args, consts)
@@ -284,6 +287,8 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     # -- end dexterity --
     if layer == DET_J:  # det J at a usable pose: the mechanism's own point kernel
         return point(kind, params, table, j, x, y, phi)[1] if kind in KERNEL_IDS else math.nan
+    if layer == CLEARANCE:  # issue 28
+        return _clearance.clearance_point(kind, params, x, y, phi)
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
@@ -417,6 +422,9 @@ def layer_all(kind, layer, params, table, consts, n, x, y, phis, out):
     ``layer_<name>_all`` kernel where it has one (one vectorizable loop, or one value for a
     layer that does not depend on phi), else :func:`layer_point` per orientation. Either way
     each value has the bits :func:`layer_point` gives."""
+    if layer == CLEARANCE:  # issue 28: one scratch for every orientation
+        _clearance.clearance_all(kind, params, n, x, y, phis, out)
+        return
     if kind == RPR3:
         if layer == FORCE:
             _rpr3.layer_force_all(params, table, consts, n, x, y, out)

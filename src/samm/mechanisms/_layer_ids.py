@@ -11,6 +11,7 @@ FORCE = 2
 DEXTERITY = 3  # issue 18: the conditioning layer's per-pose kernel, reduced by the mean
 TORQUE = 4  # issue 15: the isotropic torque (3-DOF mechanisms)
 WRENCH = 5  # issue 15: the margin of a required wrench (force and torque)
+CLEARANCE = 16  # issue 28: the smallest distance between checked links ([build] link_width)
 
 N_LAYER_ARGS = 8
 """Width of a layer's row of arguments (from the study) and of per-design constants."""

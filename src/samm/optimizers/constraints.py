@@ -37,7 +37,7 @@ from ..workspaces.rectangle import RECT_RTOL as _RECT_RTOL
 from ..workspaces.rectangle import SCALE_COLUMN
 
 __all__ = ["RECT_COLUMNS", "RECT_SCALE", "base_violations", "design_objectives", "designer_mask",
-           "rectangle_scales", "rows_within_constraints"]
+           "pivot_constrained", "pivot_violations", "rectangle_scales", "rows_within_constraints"]
 
 RECT_SCALE = SCALE_COLUMN
 """The rectangle scale's column: the candidate table's with ``workspace_rect``, and a search's
@@ -90,6 +90,27 @@ def base_violations(mechanism_class, params: np.ndarray,
     if "max_base_span" in constraints:
         out["max_base_span"] = d.max(axis=1) - constraints["max_base_span"]
     return out
+
+
+def pivot_constrained(study) -> bool:
+    """Whether a search of ``study`` has the ``pivot_spacing`` constraint (issue 28: a
+    ``[build]`` table with ``joint_diameter``)."""
+    build = getattr(study, "build", None)
+    return build is not None and build.joint_diameter is not None
+
+
+def pivot_violations(study, names, values: np.ndarray) -> np.ndarray:
+    """``joint_diameter - pivot_spacing`` of designs ``values`` (columns ``names``) of
+    ``study`` (:func:`samm.designs.buildability.pivot_spacing`; feasible where <= 0, a
+    design whose pivots are one shared axis and have no other pair gets -joint_diameter)."""
+    from ..designs import DesignSpace
+    from ..designs.buildability import pivot_spacing
+
+    space = DesignSpace(tuple(names), np.ascontiguousarray(values, dtype=np.float64),
+                        study.mechanism)
+    spacing = pivot_spacing(space)
+    d = study.build.joint_diameter
+    return d - np.where(np.isfinite(spacing), spacing, 2.0 * d)
 
 
 def designer_mask(mechanism_class, params: np.ndarray,

@@ -36,7 +36,14 @@ from ..sweep.engine import sweep_designs
 from ..sweep.local import SweepResult
 from ..sweep.progress import Progress
 from ..workspaces.characteristics import Units
-from .constraints import RECT_SCALE, base_violations, design_objectives, rectangle_scales
+from .constraints import (
+    RECT_SCALE,
+    base_violations,
+    design_objectives,
+    pivot_constrained,
+    pivot_violations,
+    rectangle_scales,
+)
 from .settings import SearchSettings
 
 __all__ = ["Goals", "SearchRun", "import_pymoo", "search_into"]
@@ -100,6 +107,8 @@ def _violations(study, search: SearchSettings, values: np.ndarray) -> tuple[np.n
     if search.space_constraint:
         cols.append(study.mechanism.search_space().constraint(values))
     cols.extend(base_violations(cls, params, search.constraints).values())
+    if pivot_constrained(study):  # issue 28: [build] joint_diameter, before the thresholds
+        cols.append(pivot_violations(study, search.variables, values))
     G = np.column_stack(cols) if cols else np.empty((len(values), 0))
     return G, cls.invalid(params)
 
@@ -162,7 +171,7 @@ def search_into(store: RunStore, study, search: SearchSettings, goals: Goals, *,
     names = search.variables
     lo = np.array([b[0] for b in search.bounds.values()])
     hi = np.array([b[1] for b in search.bounds.values()])
-    n_constr = len(search.constraint_names())
+    n_constr = len(search.constraint_names()) + pivot_constrained(study)
     problem = Problem(n_var=len(names), n_obj=len(goals.objectives), n_ieq_constr=n_constr,
                       xl=lo, xu=hi)
     if search.strategy == "nsga3":

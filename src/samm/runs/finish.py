@@ -23,6 +23,27 @@ from .thresholds import sweep_settings, threshold_warnings
 __all__ = ["select_and_rank"]
 
 
+def _buildable(table, space, build):
+    """The rows of candidate ``table`` that ``build`` keeps
+    (:func:`samm.designs.buildability.build_keep`), with their design's ``pivot_spacing`` as
+    a column when ``build.joint_diameter`` is given (the margin a designer sees)."""
+    import pyarrow as pa
+
+    from ..designs.buildability import CLEARANCE_COLUMN, build_keep, pivot_spacing
+
+    ids = table.column("design_id").to_numpy()
+    spacing = None
+    if build.joint_diameter is not None:
+        used, inverse = np.unique(ids, return_inverse=True)
+        spacing = pivot_spacing(space, used)[inverse] if ids.size else np.zeros(0)
+        table = table.append_column("pivot_spacing", pa.array(spacing, type=pa.float64()))
+    clearance = (table.column(CLEARANCE_COLUMN).to_numpy()
+                 if CLEARANCE_COLUMN in table.column_names else None)
+    keep = build_keep(build, spacing if spacing is not None else np.full(ids.size, np.inf),
+                      clearance)
+    return table.take(pa.array(np.flatnonzero(keep), type=pa.int64()))
+
+
 def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     """Select, re-map and rank the candidates of the finished ``sweep`` of ``study`` (over the
     designs ``space``) in the run ``store``; write its ``pareto`` and ``smart`` tables. The
@@ -44,6 +65,8 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
                     if k in table.column_names},
             constraints, workspace=study.workspace)
         table = table.take(pa.array(np.flatnonzero(keep), type=pa.int64()))
+    if study.build is not None:  # issue 28: only buildable designs are kept
+        table = _buildable(table, space, study.build)
     columns = {name: table.column(name).to_numpy() for name in table.column_names}
     post, front, kept, objectives = select_sets(columns, sweep_settings(settings))
     selection_s = time.perf_counter() - t0

@@ -50,6 +50,12 @@ def search_goals(study):
         from ..optimizers import RECT_SCALE
 
         bounds[RECT_SCALE] = (1.0, None)
+    if study.build is not None and study.build.link_width is not None:  # issue 28
+        from ..designs.buildability import CLEARANCE_COLUMN
+
+        lo, hi = bounds.get(CLEARANCE_COLUMN, (None, None))
+        w = study.build.link_width
+        bounds[CLEARANCE_COLUMN] = (w if lo is None else max(lo, w), hi)
     return Goals(tuple((o.name, o.direction) for o in settings.objectives), bounds,
                  settings.candidates == "best_per_design")
 
@@ -97,12 +103,25 @@ def _run_search(study, out: Path, search, *, resume, threads, progress, client, 
         table = read_columns(run.sweep.candidates)
         _with_rectangle_scales(table, run.space, study)
         summary = result.summary.replace(
-            search=search_summary(table, goals, search, run.feasible, base_columns, baseline),
+            search=_with_pivot_name(search_summary(table, goals, search, run.feasible,
+                                                   base_columns, baseline), study),
             timings=dataclasses.replace(result.summary.timings,
                                         total_s=time.perf_counter() - t_start))
         result = dataclasses.replace(result, summary=summary)
         store.write_json(SUMMARY, summary.to_json())
     return result
+
+
+def _with_pivot_name(summary, study):
+    """The search summary with ``pivot_spacing`` among its constraint names, before
+    ``thresholds``, where the search had it (:func:`samm.optimizers.pivot_constrained`)."""
+    from ..optimizers.constraints import pivot_constrained
+
+    if not pivot_constrained(study):
+        return summary
+    names = list(summary.constraint_names)
+    names.insert(len(names) - 1, "pivot_spacing")
+    return dataclasses.replace(summary, constraint_names=tuple(names))
 
 
 def _with_rectangle_scales(columns: dict, space, study) -> dict:

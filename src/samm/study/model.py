@@ -115,6 +115,7 @@ class Study:
         _check_study_actuators(self)
         if self.build is not None and not isinstance(self.build, BuildSettings):
             raise ConfigError("build", self.build, "must be a BuildSettings")
+        _set_build_layer(self)
         object.__setattr__(self, "design", _design(self.design, self.mechanism))
         object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
         object.__setattr__(self, "search", self.design.search)
@@ -136,6 +137,11 @@ class Study:
         if self.reference is not None:
             head["reference"] = self.reference
         workspace = self.workspace.to_table()
+        if self.build is not None and self.build.link_width is not None:
+            # the clearance layer is the [build] table's (_set_build_layer), not a given layer
+            workspace["layers"] = [n for n in workspace.get("layers", []) if n != "clearance"]
+            if not workspace["layers"]:
+                del workspace["layers"]
         if self.actuators is not None:  # the limits are the [actuators] table's, not an alias
             workspace.pop("actuator_limit", None)
         return {
@@ -220,6 +226,17 @@ def actuator_bounds(study) -> list[list[float]] | float:
         return 1.0
     return list(limit) if isinstance(limit, tuple) else limit
 
+
+
+def _set_build_layer(study: Study) -> None:
+    """A ``[build]`` table with ``link_width`` maps the ``clearance`` layer (issue 28): its
+    workspace minimum ``clearance_min`` is the links' clearance the sweep checks. Added after
+    the given layers; :meth:`Study.to_dict` leaves it out again (the table implies it)."""
+    if study.build is None or study.build.link_width is None:
+        return
+    if "clearance" not in study.workspace.layers:
+        object.__setattr__(study, "workspace", dataclasses.replace(
+            study.workspace, layers=(*study.workspace.layers, "clearance")))
 
 
 def _set_sweep_rectangle(study: Study) -> None:

@@ -417,7 +417,7 @@ def _layer_entries(name: str) -> tuple[Characteristic, ...]:
 
 
 _LAYER_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
-    {name: _layer_entries(name) for name in extra_layers(more=True)})
+    {name: _layer_entries(name) for name in (*extra_layers(more=True), "clearance")})
 LAYER_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(
     c for n in extra_layers() for c in _LAYER_ENTRIES[n] if c.statistic in LAYER_STATISTICS)
 """The min and mean of every extra map layer (``conditioning_min``, ``conditioning_mean``,

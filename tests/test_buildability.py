@@ -1,0 +1,146 @@
+"""Buildability (issue 28): segment distances, the clearance layer against a NumPy reference,
+the pivot-spacing rule and the [build] filter of a run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from samm.designs.buildability import (
+    build_keep,
+    design_pivot_spacing,
+    pose_clearance,
+    segment_distance,
+)
+from samm.mechanisms import mechanism_from_table
+
+
+def _dense(a, b, n=801):
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return a + t * (b - a)
+
+
+def _brute(a, b, c, d):
+    p, q = _dense(a, b), _dense(c, d)
+    return float(np.min(np.hypot(*(p[:, None, :] - q[None, :, :]).transpose(2, 0, 1))))
+
+
+def test_segment_distance_against_dense_sampling():
+    rng = np.random.default_rng(28)
+    for _ in range(200):
+        a, b, c, d = rng.uniform(-1, 1, (4, 2))
+        exact = float(segment_distance(a, b, c, d))
+        brute = _brute(a, b, c, d)
+        # sampling at 1/800 of each segment overestimates by at most that spacing
+        step = max(np.hypot(*(b - a)), np.hypot(*(d - c))) / 800
+        assert exact <= brute + 1e-12
+        assert brute - exact <= step
+
+
+def test_compiled_segment_distance_matches_numpy():
+    from samm.mechanisms._clearance import segment_distance as compiled
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        a, b, c, d = rng.uniform(-1, 1, (4, 2))
+        if rng.random() < 0.2:  # touching and collinear cases
+            c = a + rng.random() * (b - a)
+            d = c + rng.random() * (b - a)
+        assert compiled(*a, *b, *c, *d) == pytest.approx(float(segment_distance(a, b, c, d)),
+                                                        abs=1e-12)
+
+
+CASES = {
+    "rpr3": ({"type": "rpr3", "base_q": [6.6, 0.0], "base_r": [2.2, 6.6]}, 0.6, 1.0),
+    "fivebar": ({"type": "fivebar", "d": 0.02, "l1": 0.05, "l2": 0.05, "L1": 0.07,
+                 "L2": 0.07, "working_mode": "-+", "assembly_mode": "+",
+                 "min_transmission": 0.1}, 0.004, 0.0005),
+    "rrr3": ({"type": "rrr3", "base_radius": 0.6928203230275509,
+              "plate_radius": 0.14433756729740643, "l1": 0.6, "l2": 0.6,
+              "working_mode": "+++", "assembly_mode": "-", "min_transmission": 0.1},
+             0.05, 0.0125),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_clearance_layer_against_numpy_reference(name):
+    """The compiled layer at every usable location of a map is the minimum over the sampled
+    orientations of the NumPy reference (the mechanism's own drawing, the pairs of
+    link_pairs)."""
+    from samm.maps import phi_range_map
+
+    table, step, threshold = CASES[name]
+    mech = mechanism_from_table(table)
+    three = len(mech.pose) == 3
+    m = phi_range_map(mech, step=step, phi_min=np.radians(0.1) if three else 0.0,
+                      phi_max=np.radians(20.1) if three else 0.0,
+                      phi_step=np.radians(5.0) if three else 1.0, threshold=threshold,
+                      layers=("clearance",))
+    lay = m.layers["clearance"]
+    iy, ix = np.nonzero(m.values != 0)
+    assert iy.size > 20
+    pick = np.random.default_rng(1).choice(iy.size, size=min(40, iy.size), replace=False)
+    for k in pick:
+        x, y = m.xs[ix[k]], m.ys[iy[k]]
+        ref = min(pose_clearance(mech, (x, y, phi) if three else (x, y))
+                  for phi in (m.phis if three else [0.0]))
+        assert lay[iy[k], ix[k]] == pytest.approx(ref, rel=1e-9, abs=1e-12)
+
+
+def test_interference_flag_over_a_workspace_numpy_reference():
+    """Whether a workspace interferes (some usable pose with clearance < w) from the sweep's
+    candidate column equals the flag from the NumPy reference over the map's usable poses."""
+    from samm.maps import phi_range_map
+    from samm.workspaces import label
+
+    table, step, threshold = CASES["fivebar"]
+    mech = mechanism_from_table(table)
+    m = phi_range_map(mech, step=step, phi_min=0.0, phi_max=0.0, phi_step=1.0,
+                      threshold=threshold, layers=("clearance",))
+    labels, _ = label(m.values)
+    iy, ix = np.nonzero(labels > 0)
+    ref = np.array([pose_clearance(mech, (m.xs[j], m.ys[i])) for i, j in zip(iy, ix, strict=True)])
+    for w in (0.5 * ref.min(), ref.min() * 1.01, float(np.median(ref))):
+        flag_ref = bool(np.any(ref < w))
+        flag = bool(np.nanmin(m.layers["clearance"][iy, ix]) < w)
+        assert flag == flag_ref
+
+
+def test_pivot_spacing_rules():
+    # the 3-RPR: Q on P is no shared axis (refused), Q near P is refused, apart is kept
+    on = mechanism_from_table({"type": "rpr3", "base_q": [0.0, 0.0], "base_r": [2.2, 4.4]})
+    near = mechanism_from_table({"type": "rpr3", "base_q": [0.3, 0.0], "base_r": [2.2, 4.4]})
+    far = mechanism_from_table({"type": "rpr3", "base_q": [4.4, 0.0], "base_r": [2.2, 4.4]})
+    assert design_pivot_spacing(on) == 0.0
+    assert design_pivot_spacing(near) == pytest.approx(0.3)
+    # the plate's joints (h1 = h2 = 2, equilateral) bound the spacing of a far-apart base
+    assert design_pivot_spacing(far) == pytest.approx(2.0)
+    keep = build_keep(_build(0.5, None), np.array([0.0, 0.3, 2.0]), None)
+    assert keep.tolist() == [False, False, True]
+    # the five-bar: coaxial motors (d = 0) are one shared axis, 0 < d < joint_diameter is not
+    coax = mechanism_from_table({"type": "fivebar", "d": 0.0})
+    close = mechanism_from_table({"type": "fivebar", "d": 0.01})
+    assert design_pivot_spacing(coax) == np.inf
+    assert design_pivot_spacing(close) == pytest.approx(0.01)
+    assert build_keep(_build(0.022, None), np.array([np.inf, 0.01]), None).tolist() == \
+        [True, False]
+
+
+def test_pivot_spacing_of_a_space_matches_per_design():
+    from samm.designs import design_space
+    from samm.designs.buildability import pivot_spacing
+    from samm.study import load_study
+
+    study = load_study(preset="harris2010", overrides=["design.q_step=2.2",
+                                                       "design.r_step=4.4"])
+    space = design_space(study)
+    fast = pivot_spacing(space)
+    slow = np.array([design_pivot_spacing(space.mechanism(k)) for k in range(len(space))])
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-12)
+    assert np.any(fast == 0.0)  # the grid has designs with Q = P
+
+
+def _build(joint, width):
+    from samm.designs.build import BuildSettings
+
+    return BuildSettings(joint_diameter=joint, link_width=width)
