@@ -144,3 +144,42 @@ def _build(joint, width):
     from samm.designs.build import BuildSettings
 
     return BuildSettings(joint_diameter=joint, link_width=width)
+
+
+FAST = {  # coarse steps, so that every preset runs in seconds
+    "harris2010-refined": ["workspace.h_step=1.76", "workspace.final_h_step=1.76",
+                           "design.q_step=2.2", "design.r_step=4.4"],
+    "harris2010-nsga2": ["workspace.final_h_step=1.76", "design.evaluations=200",
+                         "design.population=20"],
+}
+
+
+def _presets():
+    from samm.study import preset_names
+
+    return [n for n in preset_names() if n != "harris2010"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _presets())
+def test_optimize_keeps_only_buildable_designs(name, tmp_path):
+    """Done when (issue 28): samm optimize on every preset but the thesis's keeps no design
+    with coincident (or too close) pivots or interfering links."""
+    import pyarrow.parquet as pq
+
+    from samm.io.layout import RunLayout
+    from samm.runs import run_study
+    from samm.study import load_study
+
+    study = load_study(preset=name, overrides=FAST.get(name, []))
+    if study.search.strategy != "grid":
+        pytest.importorskip("pymoo")
+    assert study.build is not None
+    assert study.build.link_width is not None
+    result = run_study(study, tmp_path / "run")
+    smart = pq.read_table(RunLayout(tmp_path / "run").table("smart")).to_pydict()
+    assert len(smart["design_id"]) > 0, f"{name}: no buildable design kept"
+    if study.build.joint_diameter is not None:
+        assert min(smart["pivot_spacing"]) >= study.build.joint_diameter
+    assert min(smart["clearance_min"]) >= study.build.link_width
+    assert result is not None
