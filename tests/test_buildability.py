@@ -51,7 +51,7 @@ def test_compiled_segment_distance_matches_numpy():
 
 
 CASES = {
-    "rpr3": ({"type": "rpr3", "base_q": [6.6, 0.0], "base_r": [2.2, 6.6]}, 0.6, 1.0),
+    "rpr3": ({"type": "rpr3", "base_q": [2.2, 0.0], "base_r": [2.2, 2.2]}, 0.6, 0.1),
     "fivebar": ({"type": "fivebar", "d": 0.02, "l1": 0.05, "l2": 0.05, "L1": 0.07,
                  "L2": 0.07, "working_mode": "-+", "assembly_mode": "+",
                  "min_transmission": 0.1}, 0.004, 0.0005),
@@ -118,8 +118,8 @@ def test_pivot_spacing_rules():
     keep = build_keep(_build(0.5, None), np.array([0.0, 0.3, 2.0]), None)
     assert keep.tolist() == [False, False, True]
     # the five-bar: coaxial motors (d = 0) are one shared axis, 0 < d < joint_diameter is not
-    coax = mechanism_from_table({"type": "fivebar", "d": 0.0})
-    close = mechanism_from_table({"type": "fivebar", "d": 0.01})
+    coax = mechanism_from_table({**CASES["fivebar"][0], "d": 0.0})
+    close = mechanism_from_table({**CASES["fivebar"][0], "d": 0.01})
     assert design_pivot_spacing(coax) == np.inf
     assert design_pivot_spacing(close) == pytest.approx(0.01)
     assert build_keep(_build(0.022, None), np.array([np.inf, 0.01]), None).tolist() == \
