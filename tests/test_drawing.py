@@ -286,3 +286,46 @@ def test_an_empty_view_still_lays_out():
     drw = layout_drawing(_sheet(bases=()), [DrawingView("empty")])
     assert len(drw.views) == 1
     assert drw.dimensions == []
+
+
+def _pdf_streams(data: bytes) -> list[bytes]:
+    """The PDF's content streams, inflated (matplotlib compresses them)."""
+    import zlib
+
+    out = []
+    for m in re.finditer(rb"stream\r?\n(.*?)\r?\nendstream", data, re.S):
+        try:
+            out.append(zlib.decompress(m.group(1)))
+        except zlib.error:
+            out.append(m.group(1))
+    return out
+
+
+def test_the_pdf_is_the_same_sheet_as_the_svg():
+    """Issue 29, item 1: the PDF is drawn from the one drawing model: A3 at its scale, one text
+    object per label of the model, one circle per joint, its title naming the scale."""
+    pytest.importorskip("matplotlib")
+    from samm.exports import pdf_drawing
+
+    sheet = _sheet(bases=(("P", 0, 0), ("Q", 40, 0), ("R", 0, 30)),
+                   plate=(("A", 0, 0), ("B", 2, 0), ("C", 1, 1.7)))
+    drw = layout_drawing(sheet, drawing_views(sheet, None, None))
+    data = pdf_drawing(sheet, drw)
+    assert data.startswith(b"%PDF-")
+    assert data.rstrip().endswith(b"%%EOF")
+    box = re.search(rb"/MediaBox \[\s*0 0 ([0-9.]+) ([0-9.]+)\s*\]", data)
+    assert float(box.group(1)) == pytest.approx(420 / 25.4 * 72, abs=0.01)  # A3, in points
+    assert float(box.group(2)) == pytest.approx(297 / 25.4 * 72, abs=0.01)
+    assert b"scale 1:5" in data  # the title in the metadata (uncompressed)
+    content = b"".join(_pdf_streams(data))
+    assert len(re.findall(rb"\bBT\b", content)) == len(drw.texts)
+
+
+def test_export_files_writes_the_pdf_only_when_asked(preset_runs, tmp_path_factory):
+    pytest.importorskip("matplotlib")
+    run = _run("harris2010", preset_runs, tmp_path_factory)
+    d = int(pq.read_table(run / "smart.parquet")["design_id"][0].as_py())
+    _, files = export_files(run, d, pdf=True)
+    assert files["pdf"][0] == f"design-{d}.pdf"
+    assert files["pdf"][1].startswith(b"%PDF-")
+    assert "pdf" not in export_files(run, d)[1]

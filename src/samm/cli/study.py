@@ -145,6 +145,9 @@ def _add_export_parser(sub) -> None:
                    help="write into --out even when it holds files")
     p.add_argument("--dxf", action=argparse.BooleanOptionalAction, default=True,
                    help="also write the DXF drawing (default: yes; needs ezdxf)")
+    p.add_argument("--pdf", action="store_true",
+                   help="also write the drawing as PDF (design-ID.pdf: the SVG's sheet, to"
+                        " print at 100 %%; needs matplotlib)")
     p.add_argument("--code", choices=["c"], metavar="LANG",
                    help="also write the design's kinematics as code: c (samm_design.h and"
                         " samm_design.c, C99, no allocation, only <math.h>)")
@@ -155,7 +158,7 @@ def _add_export_parser(sub) -> None:
 def _run_export(args) -> int:
     from pathlib import Path
 
-    from ..exports import ExportError, export_design, require_ezdxf
+    from ..exports import ExportError, export_design, require_ezdxf, require_matplotlib
     from ..io.store import RunDirectoryError
 
     run_dir = Path(args.run_dir)
@@ -171,8 +174,10 @@ def _run_export(args) -> int:
     try:
         if args.dxf:
             require_ezdxf()
+        if args.pdf:
+            require_matplotlib()
         result = export_design(run_dir, args.design, out, force=args.force, dxf=args.dxf,
-                               code=args.code)
+                               pdf=args.pdf, code=args.code)
     except (ExportError, RunDirectoryError) as exc:
         raise UsageError(f"samm export: error: {exc}") from None
     s = result.sheet

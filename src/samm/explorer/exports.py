@@ -57,7 +57,8 @@ class DesignExports:
 
     def export_zip(self, i: int) -> bytes:
         """Design ``i``'s engineering export (:func:`samm.exports.export_files`: the design
-        sheet as JSON and CSV, the drawing as SVG and, with ezdxf installed, DXF, the parts
+        sheet as JSON and CSV, the drawing as SVG and, with ezdxf and matplotlib installed, DXF
+        and PDF, the parts
         list and hole table as CSV and JSON, the design's kinematics as C code) as one zip,
         built in memory: the browser saves it where the user says."""
         import importlib.util
@@ -68,6 +69,7 @@ class DesignExports:
         try:
             _, files = export_files(self.path, i,
                                     dxf=importlib.util.find_spec("ezdxf") is not None,
+                                    pdf=importlib.util.find_spec("matplotlib") is not None,
                                     code="c")
         except ExportError as exc:
             raise ClientError(422, str(exc)) from None

@@ -18,6 +18,8 @@ into a directory the caller names (refused when it holds files, unless ``force``
     distances between them) and the plate in its frame (joints, handle, side lengths, the
     handle offset); for a mechanism without a plate, the device at a reference pose with its
     link lengths.
+``design-ID.pdf`` (with ``pdf``)
+    The same drawing as PDF (:mod:`~samm.exports.pdf`, through matplotlib).
 ``design-ID.dxf``
     The same drawing as DXF (through ezdxf, ``pip install 'samm[cad]'``), with real
     dimension entities, in the study's unit (``$INSUNITS``).
@@ -54,14 +56,16 @@ from .ccode import CODE_LANGUAGES, c_sources
 from .drawing import Drawing, layout_drawing
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
 from .parts import Hole, Part, design_parts, holes_csv, parts_csv, parts_json
+from .pdf import PDF_EXTRA, pdf_drawing, require_matplotlib
 from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
 from .svg import svg_drawing
 
-__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "Drawing", "DrawingView", "ExportError",
-           "ExportResult", "Hole", "Part", "c_sources", "design_parts", "design_sheet",
-           "drawing_views", "dxf_bytes", "export_design", "export_files", "holes_csv",
-           "layout_drawing", "parts_csv", "parts_json", "require_ezdxf", "sheet_csv",
-           "sheet_json", "svg_drawing", "write_dxf"]
+__all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "PDF_EXTRA", "Drawing", "DrawingView",
+           "ExportError", "ExportResult", "Hole", "Part", "c_sources", "design_parts",
+           "design_sheet", "drawing_views", "dxf_bytes", "export_design", "export_files",
+           "holes_csv", "layout_drawing", "parts_csv", "parts_json", "pdf_drawing",
+           "require_ezdxf", "require_matplotlib", "sheet_csv", "sheet_json", "svg_drawing",
+           "write_dxf"]
 
 
 @dataclass(frozen=True)
@@ -78,16 +82,18 @@ def _check_code(code) -> None:
                           f" {', '.join(CODE_LANGUAGES)})")
 
 
-def export_files(run_dir, design_id: int, *, dxf: bool = True,
+def export_files(run_dir, design_id: int, *, dxf: bool = True, pdf: bool = False,
                  max_static_poses: int = MAX_STATIC_POSES, code: str | None = None
                  ) -> tuple[dict, dict]:
     """The export's files in memory: ``(sheet, {kind: (file name, bytes)})``, kinds ``json``,
-    ``csv``, ``svg``, (with ``dxf``) ``dxf``, the parts ``parts_csv``, ``holes_csv`` and
-    ``parts_json``, and (with ``code="c"``) ``c_header`` and ``c_source``;
+    ``csv``, ``svg``, (with ``dxf``) ``dxf``, (with ``pdf``) ``pdf``, the parts ``parts_csv``,
+    ``holes_csv`` and ``parts_json``, and (with ``code="c"``) ``c_header`` and ``c_source``;
     :func:`export_design` writes them, the explorer sends them as one zip."""
     _check_code(code)
     if dxf:
         require_ezdxf()
+    if pdf:
+        require_matplotlib()
     sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
     drawing = layout_drawing(sheet, drawing_views(sheet, mech, pose))  # one, for SVG and DXF
     stem = f"design-{sheet['design_id']}"
@@ -96,6 +102,8 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
              "svg": (f"{stem}.svg", svg_drawing(sheet, drawing))}
     if dxf:
         files["dxf"] = (f"{stem}.dxf", dxf_bytes(sheet, drawing))
+    if pdf:
+        files["pdf"] = (f"{stem}.pdf", pdf_drawing(sheet, drawing))
     build = _study_build(sheet)
     parts = design_parts(sheet, mech, build)
     files["parts_csv"] = (f"{stem}-parts.csv", parts_csv(parts))
@@ -119,7 +127,8 @@ def _study_build(sheet: dict):
 
 
 def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf: bool = True,
-                  max_static_poses: int = MAX_STATIC_POSES, code: str | None = None
+                  pdf: bool = False, max_static_poses: int = MAX_STATIC_POSES,
+                  code: str | None = None
                   ) -> ExportResult:
     """Write the design sheet and drawing of one design of a finished run into ``out``.
 
@@ -159,6 +168,8 @@ def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf
     _check_code(code)
     if dxf:
         require_ezdxf()
+    if pdf:
+        require_matplotlib()
     run_dir = Path(run_dir)
     out = Path(out) if out is not None else run_dir / f"export-design-{design_id}"
     if out.exists() and not out.is_dir():
@@ -166,7 +177,7 @@ def export_design(run_dir, design_id: int, out=None, *, force: bool = False, dxf
     if out.is_dir() and any(out.iterdir()) and not force:
         raise FileExistsError(errno.EEXIST, "already holds files (use --force to write into"
                                             " it)", str(out))
-    sheet, contents = export_files(run_dir, design_id, dxf=dxf,
+    sheet, contents = export_files(run_dir, design_id, dxf=dxf, pdf=pdf,
                                    max_static_poses=max_static_poses, code=code)
     os.makedirs(out, exist_ok=True)
     files = {kind: atomic_write_bytes(out / name, data)
