@@ -209,3 +209,22 @@ def test_cli_bad_out_is_refused_before_anything_is_computed(capsys, tmp_path):
         assert f"--out {out}" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
     assert afile.read_text(encoding="utf-8") == "x"
+
+
+def test_cli_out_refuses_to_replace_an_earlier_comparison_without_force(capsys, tmp_path):
+    """Issue 30, item 8: --out replaced compare.csv silently while samm export refuses a
+    folder that holds files; now both ask for --force."""
+    out = tmp_path / "cmp"
+    out.mkdir()
+    (out / "compare.csv").write_text("mine", encoding="utf-8")
+    (out / "notes.txt").write_text("other", encoding="utf-8")
+    code, _, err = run(capsys, "compare", "rrr3-demo", "prr3-demo", "--step", "0.6",
+                       "--out", str(out), "--no-figures")
+    assert code == 2
+    assert f"--out {out}: already holds compare.csv (--force to replace)" in err
+    assert (out / "compare.csv").read_text(encoding="utf-8") == "mine"
+    code, _, err = run(capsys, "compare", "rrr3-demo", "prr3-demo", "--step", "0.6",
+                       "--out", str(out), "--no-figures", "--force")
+    assert code == 0, err
+    assert (out / "compare.csv").read_text(encoding="utf-8").startswith("study")
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "other"

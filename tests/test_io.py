@@ -349,3 +349,27 @@ def test_report_and_explorer_read_through_the_same_reader(copy):
         ExplorerRun(copy)
     assert str(from_report.value) == str(from_explorer.value)
     assert "no smart.parquet" in str(from_report.value)
+
+
+def test_an_atomic_write_error_names_the_file_not_its_temporary(tmp_path):
+    """Issue 30, item 8: a disk full in write() named no file, an unwritable folder the
+    temporary ``.NAME.PID….tmp``; both name the file asked for, and leave nothing behind."""
+    import errno
+
+    target = tmp_path / "design-8.json"
+
+    def full(f):
+        f.write(b"{")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    with pytest.raises(OSError, match="No space left on device") as info:
+        atomic_write(target, full)
+    assert info.value.errno == errno.ENOSPC
+    assert info.value.filename == str(target)
+    assert list(tmp_path.iterdir()) == []
+    if os.geteuid() != 0:  # root writes into a read-only folder anyway
+        ro = tmp_path / "ro"
+        ro.mkdir(mode=0o555)
+        with pytest.raises(PermissionError) as info:
+            atomic_write_bytes(ro / "x.json", b"{}")
+        assert info.value.filename == str(ro / "x.json")

@@ -45,6 +45,9 @@ def add_parsers(sub) -> None:
                         " workspace.final_h_step)")
     p.add_argument("--out", metavar="DIR",
                    help="write DIR/compare.html and DIR/compare.csv (DIR made when missing)")
+    p.add_argument("--force", action="store_true",
+                   help="with --out, replace a compare.html or compare.csv already there (as"
+                        " samm export's --force)")
     p.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
                    help="with --out, draw the designs' maps into the page (default: yes;"
                         " needs matplotlib)")
@@ -66,6 +69,10 @@ def _compare_out(args):
     if not out.exists() and not out.absolute().parent.is_dir():
         raise UsageError(f"samm compare: error: --out {args.out}: folder"
                          f" {str(out.absolute().parent)!r} does not exist")
+    there = [n for n in ("compare.html", "compare.csv") if (out / n).exists()]
+    if there and not args.force:
+        raise UsageError(f"samm compare: error: --out {args.out}: already holds"
+                         f" {' and '.join(there)} (--force to replace)")
     if args.figures and importlib.util.find_spec("matplotlib") is None:
         raise UsageError("samm compare: error: --out draws figures with matplotlib (pip install"
                          " 'samm[plot]'), or give --no-figures")

@@ -86,7 +86,9 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], obje
     FileExistsError
         With ``exclusive``, when ``path`` exists.
     Exception
-        Whatever ``write`` raises; ``path`` is then unchanged and no temporary file is left.
+        Whatever ``write`` raises; ``path`` is then unchanged and no temporary file is left. An
+        :class:`OSError` (a disk full, a read-only directory) names ``path``, not the
+        temporary file.
     """
     path = Path(path)
     tmp = temp_path(path)
@@ -111,6 +113,14 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], obje
                 os.unlink(tmp)
         else:
             os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if exc.filename is None or str(exc.filename) == str(tmp):
+            # the error names the file the caller asked for, never the temporary one (a disk
+            # full in write() names no file at all)
+            raise type(exc)(exc.errno, exc.strerror or str(exc), str(path)) from None
+        raise
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
