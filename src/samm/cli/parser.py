@@ -132,7 +132,7 @@ def _description() -> str:
         f"{', '.join(mechanism_types())}.\n\n"
         "  a whole study:  optimize (sweep, select, rank, report), report, explore\n"
         "  one design:     evaluate (workspaces), map (ω at one angle), aspects\n"
-        "  to build one:   export (design sheet, dimensioned SVG/DXF drawing)\n"
+        "  to build one:   export (design sheet, dimensioned SVG/DXF drawing), datasheet\n"
         "  kinematics:     ik, fk (every assembly mode), jacobian (and statics), force,\n"
         "                  conditioning (the best characteristic length)\n"
         "  side by side:   compare (two or more studies' designs)\n"

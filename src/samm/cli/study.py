@@ -1,6 +1,6 @@
 """The commands of a whole study and its run directory: ``optimize`` (sweep, select, rank),
-``report``, ``explore``, ``export`` (one design's sheet and drawing) and ``preset``
-(list | show)."""
+``report``, ``explore``, ``export`` (one design's sheet and drawing), ``datasheet`` (one
+design's device datasheet) and ``preset`` (list | show)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,8 @@ from .tables import ranked_table
 
 
 def add_parsers(sub) -> None:
-    """Add ``optimize``, ``explore``, ``report``, ``export`` and ``preset`` to ``sub``."""
+    """Add ``optimize``, ``explore``, ``report``, ``export``, ``datasheet`` and ``preset`` to
+    ``sub``."""
     from ..explorer.server import DEFAULT_HOST, DEFAULT_PORT
 
     command = functools.partial(study_command, sub)
@@ -108,6 +109,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=_run_report)
 
     _add_export_parser(sub)
+    _add_datasheet_parser(sub)
 
     p = sub.add_parser("preset", help="list the built-in presets or print one as a study file",
                        description="Built-in presets: 'samm preset list' names them; 'samm preset"
@@ -184,6 +186,52 @@ def _run_export(args) -> int:
                      f" {a['unit']}{lim}")
     lines += [f"wrote {p}" for p in result.files.values()]
     emit(args, {**s, "files": {k: str(v) for k, v in result.files.items()}}, "\n".join(lines))
+    return 0
+
+
+def _add_datasheet_parser(sub) -> None:
+    p = sub.add_parser(
+        "datasheet", help="the device datasheet of one design of a finished run",
+        description="Print the device datasheet of one design of the run directory DIR of"
+                    " 'samm optimize' (Hayward & Astley 1996), over the workspace the run"
+                    " chose for it re-mapped at the final step (the design sheet's): its"
+                    " usable area, largest inscribed axis-aligned rectangle (W x H) and disc,"
+                    " orientation range; the isotropic peak force (least over the workspace,"
+                    " and mean; N); the position resolution (worst and mean, study unit;"
+                    " needs [actuators] encoder_cpr), the apparent mass (least and most"
+                    " eigenvalue, kg, and the worst anisotropy; needs [actuators]"
+                    " rotor_inertia or [links]) and the force resolution (worst and mean, N;"
+                    " needs [actuators] torque_constant and current_step), a figure without"
+                    " its inputs named as not available; the motor travel used beside the"
+                    " limits; and every input it assumed. 'samm export' writes the same as"
+                    " design-ID-datasheet.json and .md.")
+    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
+    p.add_argument("--design", type=int, required=True, metavar="ID",
+                   help="the design id (as in the ranked table, the report or the explorer)")
+    p.add_argument("--max-poses", type=int, default=None, metavar="N",
+                   help="evaluate at most N poses, the boundary's first (default 5000)")
+    p.add_argument("--json", action="store_true", help="print the datasheet as JSON")
+    p.set_defaults(run=_run_datasheet)
+
+
+def _run_datasheet(args) -> int:
+    from pathlib import Path
+
+    from ..exports import MAX_STATIC_POSES, ExportError, datasheet_text, design_datasheet
+    from ..io.store import RunDirectoryError
+
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        what = "is not a directory" if run_dir.exists() else "does not exist"
+        raise UsageError(f"samm datasheet: error: {args.run_dir}: {what}")
+    limit = MAX_STATIC_POSES if args.max_poses is None else args.max_poses
+    if limit < 1:
+        raise UsageError(f"samm datasheet: error: --max-poses {limit}: must be at least 1")
+    try:
+        ds = design_datasheet(run_dir, args.design, max_poses=limit)
+    except (ExportError, RunDirectoryError) as exc:
+        raise UsageError(f"samm datasheet: error: {exc}") from None
+    emit(args, ds, datasheet_text(ds).rstrip("\n"))
     return 0
 
 

@@ -29,6 +29,12 @@ into a directory the caller names (refused when it holds files, unless ``force``
     (its length between hole centres, a prismatic leg's or a rail's stroke), identical parts
     counted once with a quantity, every hole at the study's ``[build] joint_diameter`` when
     it is given.
+``design-ID-datasheet.json`` and ``design-ID-datasheet.md``
+    The device datasheet (:mod:`~samm.exports.datasheet`): over the same workspace, its
+    area, largest inscribed rectangle and disc and orientation range, the isotropic force
+    (least and mean), the position resolution, apparent mass and force resolution (where the
+    study's ``[actuators]`` and ``[links]`` give their inputs; else named as missing), the
+    motor travel used, and every input it assumed.
 
 Every file is written atomically (:mod:`samm.io.atomic`). The export is generic over the
 mechanism protocol (:mod:`samm.mechanisms.base`): the table keys and their dimensions, the
@@ -51,13 +57,22 @@ from ..io.atomic import atomic_write_bytes
 from ..io.jsonio import dumps
 from ._geometry import DrawingView, drawing_views
 from .ccode import CODE_LANGUAGES, c_sources
+from .datasheet import datasheet_json, datasheet_text, design_datasheet
 from .dxf import DXF_EXTRA, dxf_bytes, require_ezdxf, write_dxf
 from .parts import Hole, Part, design_parts, holes_csv, parts_csv, parts_json
-from .sheet import MAX_STATIC_POSES, ExportError, design_sheet, sheet_csv, sheet_json
+from .sheet import (
+    MAX_STATIC_POSES,
+    ExportError,
+    design_context,
+    design_sheet,
+    sheet_csv,
+    sheet_json,
+)
 from .svg import svg_drawing
 
 __all__ = ["DXF_EXTRA", "MAX_STATIC_POSES", "DrawingView", "ExportError", "ExportResult",
-           "Hole", "Part", "c_sources", "design_parts", "design_sheet", "drawing_views",
+           "Hole", "Part", "c_sources", "datasheet_json", "datasheet_text", "design_datasheet",
+           "design_parts", "design_sheet", "drawing_views",
            "dxf_bytes", "export_design", "export_files", "holes_csv", "parts_csv", "parts_json",
            "require_ezdxf", "sheet_csv", "sheet_json", "svg_drawing", "write_dxf"]
 
@@ -81,12 +96,15 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
                  ) -> tuple[dict, dict]:
     """The export's files in memory: ``(sheet, {kind: (file name, bytes)})``, kinds ``json``,
     ``csv``, ``svg``, (with ``dxf``) ``dxf``, the parts ``parts_csv``, ``holes_csv`` and
-    ``parts_json``, and (with ``code="c"``) ``c_header`` and ``c_source``;
+    ``parts_json``, the datasheet ``datasheet_json`` and ``datasheet_md``, and (with
+    ``code="c"``) ``c_header`` and ``c_source``;
     :func:`export_design` writes them, the explorer sends them as one zip."""
     _check_code(code)
     if dxf:
         require_ezdxf()
-    sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses)
+    context = design_context(run_dir, design_id)
+    sheet, mech, pose = design_sheet(run_dir, design_id, max_static_poses=max_static_poses,
+                                     context=context)
     views = drawing_views(sheet, mech, pose)
     stem = f"design-{sheet['design_id']}"
     files = {"json": (f"{stem}.json", sheet_json(sheet)),
@@ -99,6 +117,10 @@ def export_files(run_dir, design_id: int, *, dxf: bool = True,
     files["parts_csv"] = (f"{stem}-parts.csv", parts_csv(parts))
     files["holes_csv"] = (f"{stem}-holes.csv", holes_csv(parts))
     files["parts_json"] = (f"{stem}-parts.json", parts_json(sheet, parts, build))
+    datasheet = design_datasheet(run_dir, design_id, max_poses=max_static_poses,
+                                 context=context, sheet=sheet)
+    files["datasheet_json"] = (f"{stem}-datasheet.json", datasheet_json(datasheet))
+    files["datasheet_md"] = (f"{stem}-datasheet.md", datasheet_text(datasheet).encode("utf-8"))
     if code == "c":
         (h_name, h), (c_name, c) = c_sources(
             mech, study=sheet["study"], design_id=sheet["design_id"], unit=sheet["unit"],

@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,7 +24,8 @@ from ..io.jsonio import dumps
 from ..io.run import FinishedRun
 from ..mechanisms.base import ANGLE, LENGTH
 
-__all__ = ["MAX_STATIC_POSES", "ExportError", "design_sheet", "sheet_csv", "sheet_json"]
+__all__ = ["MAX_STATIC_POSES", "DesignContext", "ExportError", "design_context", "design_sheet",
+           "sheet_csv", "sheet_json"]
 
 MAX_STATIC_POSES = 5000
 """At most this many poses of the workspace go through the statics (the boundary first)."""
@@ -227,16 +229,25 @@ def _plate_frame(mech, pose, d) -> np.ndarray:
     return np.round(rel @ np.array([[c, s], [-s, c]]), 12) + 0.0
 
 
-def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_POSES
-                 ) -> tuple[dict, object, np.ndarray]:
-    """The design sheet of design ``design_id`` of a finished run.
+@dataclass(frozen=True, eq=False)
+class DesignContext:
+    """What the design sheet is made from: the run's study and design space, the design's
+    geometry, its map at the final step and the workspace the run chose in it (index ``j``
+    of ``ev.workspaces``), and the run's ranked row of the design (None when not kept).
+    :func:`design_context` makes it; the datasheet (:mod:`samm.exports.datasheet`) reuses
+    it, so that both describe one workspace."""
 
-    Returns
-    -------
-    (sheet, mechanism, reference_pose)
-        The sheet as a JSON-ready dict (see the module docstring), the design's geometry and
-        the pose its drawing is made at (the chosen workspace's inscribed centre, mid
-        orientation range).
+    run: object
+    study: object
+    space: object
+    mech: object
+    ev: object
+    j: int
+    smart_row: dict | None
+
+
+def design_context(run_dir, design_id: int) -> DesignContext:
+    """The :class:`DesignContext` of design ``design_id`` of a finished run (its final map).
 
     Raises
     ------
@@ -265,10 +276,47 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
         smart_row = {k: (v[r].item() if hasattr(v[r], "item") else v[r])
                      for k, v in smart.items()}
     mech = space.mechanism(design_id)
+    ev = evaluate(mech, study.workspace, step=study.workspace.final_h_step)
+    return DesignContext(run, study, space, mech, ev, _chosen_workspace(ev, smart_row),
+                         smart_row)
+
+
+def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_POSES,
+                 context: DesignContext | None = None) -> tuple[dict, object, np.ndarray]:
+    """The design sheet of design ``design_id`` of a finished run.
+
+    Parameters
+    ----------
+    run_dir : path
+        A finished run.
+    design_id : int
+        The design.
+    max_static_poses : int
+        At most this many poses go through the statics.
+    context : DesignContext, optional
+        The design's :func:`design_context`, when the caller has it already (it is made
+        otherwise).
+
+    Returns
+    -------
+    (sheet, mechanism, reference_pose)
+        The sheet as a JSON-ready dict (see the module docstring), the design's geometry and
+        the pose its drawing is made at (the chosen workspace's inscribed centre, mid
+        orientation range).
+
+    Raises
+    ------
+    RunDirectoryError
+        ``run_dir`` is not a finished run, or its study does not load.
+    ExportError
+        ``design_id`` is not a design of the run, or has no workspace at the final step.
+    """
+    ctx = context if context is not None else design_context(run_dir, design_id)
+    run, study, space, mech, ev, j = ctx.run, ctx.study, ctx.space, ctx.mech, ctx.ev, ctx.j
+    smart_row = ctx.smart_row
+    design_id = int(design_id)
     unit = study.unit
     step = study.workspace.final_h_step
-    ev = evaluate(mech, study.workspace, step=step)
-    j = _chosen_workspace(ev, smart_row)
     ws = ev.workspaces
     poses = _workspace_poses(ev, j, mech)
     phis = ev.map.phis
