@@ -7,7 +7,8 @@ the study (name, description, settings) is escaped with :func:`html.escape`.
 :func:`render` assembles the page from its parts: the shell (:mod:`.page`: the style sheet,
 :class:`FigureFile`, the HTML builders) and the sections, in the order of :data:`SECTIONS`
 (:mod:`.sections`: settings, counts, Pareto plots; :mod:`.designs`: the kept designs, their
-characteristics, the fixed-φ map; :mod:`.stability`: grid convergence, uniqueness domains).
+characteristics, the fixed-φ map; :mod:`.stability`: grid convergence, uniqueness domains;
+:mod:`.datasheet`: the top design's device datasheet).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from datetime import datetime
 
 from ._data import RunData, empty_reason
 from ._format import fmt_int
+from .datasheet import datasheet_section
 from .designs import (
     characteristics_section,
     designs_section,
@@ -38,6 +40,7 @@ SECTIONS = (
     ("characteristics", "Characteristics and ranks"),
     ("fixed-phi-map", "Map of the top design"),  # its title: designs.fixed_phi_title
     ("convergence", "Grid convergence"),
+    ("datasheet", "Datasheet of the top design"),
     ("uniqueness", "Uniqueness domains"),
 )
 
@@ -75,6 +78,7 @@ def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = 
         characteristics_section(run, figs, unit, space_names),
         fixed_phi_section(run, figs, unit, phi_deg),
         convergence_section(run),
+        datasheet_section(run),
         uniqueness_section(run),
         "</main>",
         "<footer>Method: W. K. Harris, <i>Optimal Design of a Planar 3-RPR Haptic Interface"
