@@ -122,7 +122,7 @@ def _workspace_poses(run_dir, design_id, smart, r):
     ev = evaluate(design_space(study).mechanism(design_id), study.workspace,
                   step=study.workspace.final_h_step)
     j = int(np.flatnonzero(ev.workspaces.area == smart["final_area"][r])[0])
-    iy, ix = np.nonzero(ev.labels == j + 1)
+    iy, ix = np.nonzero(ev.labels == ev.workspaces.label[j])
     x, y = ev.map.xs[ix], ev.map.ys[iy]
     phi = ev.map.phis
     return (np.repeat(x, len(phi)), np.repeat(y, len(phi)), np.tile(phi, len(x))), ev, j

@@ -47,7 +47,13 @@ from .._units import FORCE_UNIT, power_unit, tidy_degrees
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.jsonio import dumps
 from ..mechanisms.base import ANGLE
-from .sheet import MAX_STATIC_POSES, DesignContext, design_context, design_sheet
+from .sheet import (
+    MAX_STATIC_POSES,
+    DesignContext,
+    design_context,
+    design_sheet,
+    workspace_mask,
+)
 
 __all__ = ["datasheet_json", "datasheet_rows", "datasheet_text", "design_datasheet",
            "largest_rectangle"]
@@ -92,7 +98,7 @@ def _workspace(ctx: DesignContext, characteristics: dict, unit: str) -> dict:
     ev, j, mech, study = ctx.ev, ctx.j, ctx.mech, ctx.study
     m = ev.map
     step = float(m.step)
-    mask = ev.labels == (j + 1)
+    mask = workspace_mask(ev, j)
     iy, ix = np.nonzero(mask)
     y0, x0 = int(iy.min()), int(ix.min())
     by, bx, rows, cols = largest_rectangle(mask[y0:iy.max() + 1, x0:ix.max() + 1])
@@ -100,7 +106,7 @@ def _workspace(ctx: DesignContext, characteristics: dict, unit: str) -> dict:
     c = {k: v["value"] for k, v in characteristics.items()}
     r = float(c["inscribed_radius"])
     out = {
-        "step": step, "unit": unit, "locations": int(mask.sum()),
+        "index": j, "step": step, "unit": unit, "locations": int(mask.sum()),
         "area": {"value": float(c["area"]), "unit": power_unit(unit, 2)},
         "inscribed_disc": {"radius": r, "diameter": 2.0 * r, "x": float(c["inscribed_x"]),
                            "y": float(c["inscribed_y"]), "unit": unit},
@@ -134,7 +140,7 @@ def _locations(ev, j: int, limit: int) -> tuple[np.ndarray, int]:
     """Up to ``limit`` locations (n, 2) of workspace ``j``, the boundary's first, then the
     interior evenly strided, and the workspace's number of locations."""
     m = ev.map
-    mask = ev.labels == (j + 1)
+    mask = workspace_mask(ev, j)
     pad = np.pad(mask, 1)
     inner = pad[1:-1, 1:-1] & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
 

@@ -53,10 +53,16 @@ def _chosen_workspace(ev, smart_row: dict | None) -> int:
     return int(same[int(np.argmin(dist))])
 
 
+def workspace_mask(ev, j: int) -> np.ndarray:
+    """The cells of row ``j`` of ``ev.workspaces``: ``ev.labels == ev.workspaces.label[j]`` (the
+    rows are ordered by the workspaces' characteristics, not by their labels)."""
+    return ev.labels == int(ev.workspaces.label[j])
+
+
 def _workspace_poses(ev, j: int, mech) -> np.ndarray:
     """Every usable pose of workspace ``j``: its cells at every sampled orientation."""
     m = ev.map
-    iy, ix = np.nonzero(ev.labels == (j + 1))
+    iy, ix = np.nonzero(workspace_mask(ev, j))
     xy = np.stack([m.xs[ix], m.ys[iy]], axis=-1)
     if not mech.has_orientation:
         return xy
@@ -71,7 +77,7 @@ def _boundary_first(ev, j: int, mech, limit: int) -> np.ndarray:
     """Up to ``limit`` poses of workspace ``j`` for the statics: the boundary cells' first (the
     efforts peak near the singular curves and the reach), then the interior, evenly strided."""
     m = ev.map
-    mask = ev.labels == (j + 1)
+    mask = workspace_mask(ev, j)
     pad = np.pad(mask, 1)
     inner = pad[1:-1, 1:-1] & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
     edge = mask & ~inner
