@@ -33,6 +33,8 @@ SMALL = ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=2.
          "workspace.actuator_limit=20"]
 SVG = "{http://www.w3.org/2000/svg}"
 PARTS = {"parts_csv": "-parts.csv", "holes_csv": "-holes.csv", "parts_json": "-parts.json"}
+# the files beside the sheet and the drawing: the parts and the datasheet (test_datasheet.py)
+EXTRA = {**PARTS, "datasheet_json": "-datasheet.json", "datasheet_md": "-datasheet.md"}
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +74,7 @@ def _u(t):
 
 
 def test_every_file_is_written_and_reads_back(exported):
-    assert set(exported.files) == {"json", "csv", "svg", "dxf", *PARTS}
+    assert set(exported.files) == {"json", "csv", "svg", "dxf", *EXTRA}
     for path in exported.files.values():
         assert path.is_file()
         assert path.stat().st_size > 0
@@ -251,7 +253,7 @@ def test_an_existing_directory_is_not_overwritten_without_force(run_dir, chosen,
         export_design(run_dir, chosen[0], out, dxf=False)
     assert sorted(p.name for p in out.iterdir()) == ["mine.txt"]
     result = export_design(run_dir, chosen[0], out, dxf=False, force=True, max_static_poses=10)
-    assert set(result.files) == {"json", "csv", "svg", *PARTS}
+    assert set(result.files) == {"json", "csv", "svg", *EXTRA}
     assert (out / "mine.txt").read_text() == "keep"
 
 
@@ -281,7 +283,7 @@ def test_cli_export(run_dir, chosen, tmp_path, capsys):
     assert payload["design_id"] == chosen[0]
     assert sorted(p.name for p in out.iterdir()) == sorted(
         [*(f"design-{chosen[0]}.{k}" for k in ("json", "csv", "svg", "dxf")),
-         *(f"design-{chosen[0]}{end}" for end in PARTS.values())])
+         *(f"design-{chosen[0]}{end}" for end in EXTRA.values())])
     assert main(args) == 2
     assert "already holds files" in capsys.readouterr().err
     assert main([*args, "--force", "--no-dxf"]) == 0
@@ -347,7 +349,8 @@ def test_the_explorer_sends_the_export_as_a_zip(run_dir, chosen, exported):
     z = zipfile.ZipFile(io.BytesIO(r.content))
     stem = f"design-{chosen[0]}"
     assert sorted(z.namelist()) == sorted([*(f"{stem}.{k}" for k in ("csv", "dxf", "json", "svg")),
-                                           *(f"{stem}{end}" for end in PARTS.values())])
+                                           *(f"{stem}{end}" for end in EXTRA.values()),
+                                           "samm_design.c", "samm_design.h"])
     sheet = json.loads(z.read(f"{stem}.json"))
     assert sheet["actuators"] == exported.sheet["actuators"]
     assert sheet["base_joints"] == exported.sheet["base_joints"]

@@ -343,8 +343,9 @@ def _assumptions(ctx: DesignContext, unit: str) -> dict:
             "mass_per_length": {"value": links.mass_per_length, "unit": f"kg/{unit}"},
             "handle_mass": {"value": links.handle_mass, "unit": "kg"}},
         "mass_model": "every link a uniform bar (mass_per_length times its length), the handle"
-                      " mass at H, each rotor's inertia times its transmission squared"
-                      " (method.md §2.12); a table not given counts as zero mass",
+                      " mass at H, each actuator's rotor_inertia (a prismatic one's moving"
+                      " mass) times its transmission squared (method.md §2.12); a value not"
+                      " given counts as zero",
     }
 
 
