@@ -109,6 +109,14 @@ def _check_figures(ds, ctx):
     assert f["isotropic_mean"]["value"] == pytest.approx(iso.min(axis=1).mean(), rel=1e-12)
     at = _pose_array(mech, f["isotropic_min"]["at"])
     assert statics.isotropic_force(mech, at, limit) == pytest.approx(iso.min(), rel=1e-12)
+    if len(mech.wrench) >= 3:
+        tor = np.array([[statics.isotropic_torque(mech, p, limit) for p in loc]
+                        for loc in poses])
+        assert f["isotropic_torque_min"]["value"] == pytest.approx(tor.min(), rel=1e-12)
+        assert f["isotropic_torque_mean"]["value"] == pytest.approx(tor.min(axis=1).mean(),
+                                                                    rel=1e-12)
+    else:
+        assert "isotropic_torque_min" not in f
     act, links, r = _inputs(study)
     if ds["position_resolution"]["available"]:
         steps = hp.count_steps(mech, act.per_actuator("encoder_cpr"), r)

@@ -373,7 +373,8 @@ def design_datasheet(run_dir, design_id: int, *, max_poses: int = MAX_STATIC_POS
     -------
     dict
         JSON-ready: ``samm_datasheet`` (1), ``study``, ``design_id``, ``mechanism_type``,
-        ``description``, ``unit``, ``force_unit``, ``ranked``, ``workspace`` (area,
+        ``description``, ``unit``, ``force_unit``, ``ranked``, ``workspace`` (``index``, the
+        row of the final map's workspaces the sheet describes; area,
         ``inscribed_disc``, ``inscribed_rectangle``, ``bounding_box``,
         ``orientation_range``), ``evaluated`` (poses, locations, how they were chosen),
         ``force``, ``position_resolution``, ``apparent_mass``, ``force_resolution`` (each
