@@ -9,6 +9,7 @@ chosen workspace, the statics against J^-T computed with numpy.linalg.inv at eve
 from __future__ import annotations
 
 import csv
+import importlib.util
 import json
 import math
 import sys
@@ -372,6 +373,8 @@ def test_the_explorer_sends_the_export_as_a_zip(run_dir, chosen, exported):
     stem = f"design-{chosen[0]}"
     assert sorted(z.namelist()) == sorted([*(f"{stem}.{k}" for k in ("csv", "dxf", "json", "svg")),
                                            *(f"{stem}{end}" for end in EXTRA.values()),
+                                           *([f"{stem}.pdf"] if importlib.util.find_spec(
+                                               "matplotlib") else []),
                                            "samm_design.c", "samm_design.h"])
     sheet = json.loads(z.read(f"{stem}.json"))
     assert sheet["actuators"] == exported.sheet["actuators"]
