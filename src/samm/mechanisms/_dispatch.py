@@ -62,7 +62,19 @@ import numpy as np
 
 from .._jit import jit
 from ._ids import FIVEBAR, PRR3, RPR3, RRR3, SERIAL2R
-from ._layer_ids import CONDITIONING, DET_J, DEXTERITY, FORCE, TORQUE, WRENCH
+from ._layer_ids import (
+    CONDITIONING,
+    DET_J,
+    DEXTERITY,
+    FORCE,
+    FORCE_RESOLUTION,
+    INERTIA_LIGHT,
+    INERTIA_RATIO,
+    RESOLUTION,
+    TORQUE,
+    WRENCH,
+)
+from ._planar import haptics as _haptics
 from .fivebar import _kernels as _fivebar
 from .prr3 import _kernels as _prr3  # issue 18
 from .rpr3 import _kernels as _rpr3
@@ -225,6 +237,10 @@ def layer_prepare(kind, layer, params, args, consts):
     # -- end dexterity --
     if layer == DET_J:  # the map's own kernel: no constants, for every mechanism with kernels
         return kind in KERNEL_IDS
+    # -- haptic layers (issue 28): their constants are the study's, for every mechanism --
+    if RESOLUTION <= layer <= INERTIA_RATIO:
+        return kind in KERNEL_IDS and _haptics.copy_prepare(params, args, consts)
+    # -- end haptic layers --
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning_prepare(params, args, consts)
@@ -287,6 +303,13 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == RESOLUTION:  # issue 28
+            return _rpr3.layer_resolution(params, table, consts, j, x, y, phi)
+        if layer == FORCE_RESOLUTION:  # issue 28
+            return _rpr3.layer_force_resolution(params, table, consts, j, x, y, phi)
+        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
+            return _rpr3.layer_inertia(params, table, consts, j, x, y, phi,
+                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _rpr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -297,6 +320,13 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == SERIAL2R:
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == RESOLUTION:  # issue 28
+            return _serial2r.layer_resolution(params, table, consts, j, x, y, phi)
+        if layer == FORCE_RESOLUTION:  # issue 28
+            return _serial2r.layer_force_resolution(params, table, consts, j, x, y, phi)
+        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
+            return _serial2r.layer_inertia(params, table, consts, j, x, y, phi,
+                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _serial2r.layer_force(params, table, consts, j, x, y, phi)
         if layer == WRENCH:  # issue 15
@@ -305,6 +335,13 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == FIVEBAR:
         if layer == CONDITIONING:
             return _fivebar.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == RESOLUTION:  # issue 28
+            return _fivebar.layer_resolution(params, table, consts, j, x, y, phi)
+        if layer == FORCE_RESOLUTION:  # issue 28
+            return _fivebar.layer_force_resolution(params, table, consts, j, x, y, phi)
+        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
+            return _fivebar.layer_inertia(params, table, consts, j, x, y, phi,
+                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _fivebar.layer_force(params, table, consts, j, x, y, phi)
         if layer == WRENCH:  # issue 15
@@ -314,6 +351,13 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == RRR3:
         if layer == CONDITIONING:
             return _rrr3.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == RESOLUTION:  # issue 28
+            return _rrr3.layer_resolution(params, table, consts, j, x, y, phi)
+        if layer == FORCE_RESOLUTION:  # issue 28
+            return _rrr3.layer_force_resolution(params, table, consts, j, x, y, phi)
+        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
+            return _rrr3.layer_inertia(params, table, consts, j, x, y, phi,
+                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _rrr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -326,6 +370,13 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == PRR3:
         if layer == CONDITIONING:
             return _prr3.layer_conditioning(params, table, consts, j, x, y, phi)
+        if layer == RESOLUTION:  # issue 28
+            return _prr3.layer_resolution(params, table, consts, j, x, y, phi)
+        if layer == FORCE_RESOLUTION:  # issue 28
+            return _prr3.layer_force_resolution(params, table, consts, j, x, y, phi)
+        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
+            return _prr3.layer_inertia(params, table, consts, j, x, y, phi,
+                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _prr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -428,12 +479,25 @@ def layer_all(kind, layer, params, table, consts, n, x, y, phis, out):
         if layer == FORCE:
             _serial2r.layer_force_all(params, table, consts, n, x, y, out)
             return
+        if RESOLUTION <= layer <= INERTIA_RATIO:  # issue 28: no phi, one value
+            _fill(out, n, layer_point(kind, layer, params, table, consts, n - 1, x, y, 0.0))
+            return
     elif kind == FIVEBAR and layer == FORCE:
         _fivebar.layer_force_all(params, table, consts, n, x, y, out)
+        return
+    elif kind == FIVEBAR and RESOLUTION <= layer <= INERTIA_RATIO:  # issue 28: no phi
+        _fill(out, n, layer_point(kind, layer, params, table, consts, n - 1, x, y, 0.0))
         return
     for k in range(n):
         out[k] = layer_point(kind, layer, params, table, consts, k, x, y, phis[k])
 # ---- end issue 15 ------------------------------------------------------------------------------
+
+
+@jit(inline="always")
+def _fill(out, n, v):
+    """``out[:n] = v`` (a layer that does not depend on phi, computed once)."""
+    for k in range(n):
+        out[k] = v
 
 
 # ---- issue 15: a layer computed with det J at the shared-legs path's locations ----------------
