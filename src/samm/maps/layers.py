@@ -240,6 +240,9 @@ class Layer:
         ``inertia_light``'s min is ``inertia_min``).
     required : tuple of str
         Options that must be given (no default): the haptic layers' inputs.
+    rank_format : str
+        Its summaries' cell format in the ranked table ('' for the default, ``7.4f``): the
+        haptic layers' small numbers take significant digits.
     """
 
     name: str
@@ -263,6 +266,7 @@ class Layer:
     parts: tuple[str, ...] = ()
     columns: tuple[tuple[str, str], ...] = ()
     required: tuple[str, ...] = ()
+    rank_format: str = ""
 
     def __post_init__(self):
         if self.reduce not in REDUCTIONS:
@@ -314,13 +318,14 @@ MORE_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer
           "the worst-case handle position quantization, max over s in {-1, 1}^n of ||J_x"
           " diag(dq) s|| with dq_i one encoder count of actuator i; the worst over the"
           " orientation range.",
-          options=("count_step",), statistics=("min", "mean", "max"), required=("count_step",)),
+          options=("count_step",), statistics=("min", "mean", "max"), required=("count_step",),
+          rank_format="9.3g"),
     Layer("force_resolution", FORCE_RESOLUTION, "max", 0, "δF", "force resolution",
           "the worst-case handle force quantization, max over s in {-1, 1}^n of the force part"
           " of J_q^T diag(dtau) s with dtau_i = torque_constant current_step transmission; the"
           " worst over the orientation range.",
           options=("effort_step",), force=1, statistics=("min", "mean", "max"),
-          required=("effort_step",)),
+          required=("effort_step",), rank_format="9.3g"),
     Layer("inertia", INERTIA_HEAVY, "max", 0, "Λ", "apparent mass",
           "the apparent mass at the handle, Lambda = J_q^T M(q) J_q (translational block): its"
           " smallest and largest eigenvalue and their ratio.",
@@ -334,20 +339,20 @@ workspace."""
 
 _INERTIA_OPTIONS = ("joint_inertia", "mass_per_length", "handle_mass")
 PART_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
-    Layer("inertia_light", INERTIA_LIGHT, "min", 0, "Λ_min", "apparent mass, lightest",
+    Layer("inertia_light", INERTIA_LIGHT, "min", 0, "Λ", "apparent mass, lightest direction",
           "the smallest eigenvalue of the apparent mass's translational block (the lightest"
           " direction); the least over the orientation range.",
           options=_INERTIA_OPTIONS, mass=1, statistics=("min",),
-          columns=(("min", "inertia_min"),)),
-    Layer("inertia_heavy", INERTIA_HEAVY, "max", 0, "Λ_max", "apparent mass, heaviest",
+          columns=(("min", "inertia_min"),), rank_format="9.4g"),
+    Layer("inertia_heavy", INERTIA_HEAVY, "max", 0, "Λ", "apparent mass, heaviest direction",
           "the largest eigenvalue of the apparent mass's translational block (the heaviest"
           " direction); the most over the orientation range.",
           options=_INERTIA_OPTIONS, mass=1, statistics=("mean", "max"),
-          columns=(("mean", "inertia_mean"), ("max", "inertia_max"))),
-    Layer("inertia_ratio", INERTIA_RATIO, "max", 0, "Λ ratio", "apparent-mass anisotropy",
+          columns=(("mean", "inertia_mean"), ("max", "inertia_max")), rank_format="9.4g"),
+    Layer("inertia_ratio", INERTIA_RATIO, "max", 0, "Λr", "apparent-mass anisotropy",
           "the ratio of the largest to the smallest eigenvalue of the apparent mass's"
           " translational block (1: isotropic); the worst over the orientation range.",
-          options=_INERTIA_OPTIONS, statistics=("mean", "max")),
+          options=_INERTIA_OPTIONS, statistics=("mean", "max"), rank_format="9.4g"),
 )})
 """The per-pose quantities of the ``inertia`` layer (its :attr:`Layer.parts`): not names a study
 gives, but the layers its maps carry and its kernels compute."""

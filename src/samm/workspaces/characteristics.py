@@ -35,6 +35,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections import namedtuple
 from collections.abc import Iterable, Mapping
@@ -427,6 +428,8 @@ def _layer_entries(name: str) -> tuple[Characteristic, ...]:
             shorts={s: f"{layer.symbol} {s}"[:9]},
             note=f"The layer {name!r} is the {layer.reduce} over the orientations at each"
                  f" location of: {layer.doc}")
+    if layer.rank_format:
+        out = [dataclasses.replace(c, rank_format=layer.rank_format) for c in out]
     return tuple(out)
 
 
