@@ -434,7 +434,8 @@ def _layer_entries(name: str) -> tuple[Characteristic, ...]:
 
 
 _KERNEL_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
-    {name: _layer_entries(name) for name in KERNEL_LAYERS if name != "det_j"})
+    {name: _layer_entries(name) for name, layer in KERNEL_LAYERS.items()
+     if name != "det_j" and not layer.parts})
 """The summaries of every per-pose layer (a map's layers, the kernels' rows)."""
 _LAYER_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
     {name: tuple(c for part in kernel_layers([name]) for c in _KERNEL_ENTRIES[part])
@@ -479,7 +480,8 @@ def kernel_layer_characteristics(names: Iterable[str]) -> tuple[Characteristic, 
     out = []
     for n in names:
         if n not in _KERNEL_ENTRIES:
-            raise ConfigError("layers", n, f"not a map layer (known: {', '.join(_KERNEL_ENTRIES)})")
+            raise ConfigError("layers", n, f"unknown layer: not a map layer (known:"
+                              f" {', '.join(_KERNEL_ENTRIES)})")
         out += _KERNEL_ENTRIES[n]
     return tuple(out)
 
