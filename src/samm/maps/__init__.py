@@ -87,11 +87,9 @@ __all__ = [
 
 
 def _layers(mech, names, layer_options):
-    """(names, ids, reduces, per-design constants) of the extra layers asked for; ``names``
-    are the per-pose layers they compute (:func:`samm.maps.layers.kernel_layers`: the map's
-    layers)."""
+    """(names, ids, reduces, per-design constants) of the extra layers asked for."""
+    names = layers.check_layer_names(names)
     ids, reduces, args = layers.pack_layers(names, layer_options)
-    names = layers.kernel_layers(names)
     if not names:
         return names, ids, reduces, args
     consts = map_layer_constants(mech.kernel_id, mech.params, ids, args)

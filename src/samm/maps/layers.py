@@ -74,19 +74,6 @@ wrench
     Its summary ``wrench_area`` is the workspace's wrench-feasible area: its points where the
     required wrench is available at every orientation (s >= 1)
     (:func:`samm.mechanisms.statics.wrench_margin`, the NumPy reference).
-resolution, force_resolution, inertia
-    The haptic layers (issue 28; method.md §2.12, Hayward & Astley's measures [6]_), from a
-    study's ``[actuators]`` (``encoder_cpr``, ``torque_constant`` and ``current_step``,
-    ``rotor_inertia``, ``transmission``) and ``[links]`` tables, which the study turns into
-    the options ``count_step``, ``effort_step`` (per actuator, joint side), ``joint_inertia``
-    (``rotor_inertia r^2``), ``mass_per_length`` and ``handle_mass``. ``resolution``: the
-    worst-case handle position quantum (the study's length unit), ``force_resolution``: the
-    worst-case handle force quantum (N), each the maximum over phi, summarized by their min,
-    mean and max over a workspace. ``inertia``: the apparent mass Lambda's translational block,
-    three per-pose layers (:data:`PART_LAYERS`): its smallest eigenvalue (min over phi; summary
-    ``inertia_min``, kg), its largest (max over phi; ``inertia_mean``, ``inertia_max``, kg) and
-    their ratio (max over phi; ``inertia_ratio_mean``, ``inertia_ratio_max``). NumPy
-    reference: :mod:`samm.mechanisms.haptics`.
 
 References
 ----------
@@ -100,16 +87,13 @@ References
    for redundant manipulators", Journal of Robotic Systems 14(8), 613-620, 1997.
 .. [5] C. Gosselin and J. Angeles, "A global performance index for the kinematic optimization
    of robotic manipulators", Journal of Mechanical Design 113(3), 220-226, 1991.
-.. [6] V. Hayward and O. R. Astley, "Performance measures for haptic interfaces", in Robotics
-   Research: The 7th International Symposium, Springer, 1996, pp. 195-207.
 
 Examples
 --------
 >>> LAYERS["conditioning"].reduce, LAYERS["conditioning"].dimension
 ('min', 0)
->>> extra_layers(), extra_layers(more=True)[3:]
-(('conditioning', 'force', 'dexterity'), ('torque', 'wrench', 'resolution', 'force_resolution', \
-'inertia'))
+>>> extra_layers(), extra_layers(more=True)
+(('conditioning', 'force', 'dexterity'), ('conditioning', 'force', 'dexterity', 'torque', 'wrench'))
 >>> LAYERS["dexterity"].per_pose, LAYERS["dexterity"].reduce
 ('conditioning', 'mean')
 >>> LAYERS["force"].force, LAYERS["force"].dimension
@@ -124,7 +108,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .._checks import finite_number, positive_number
+from .._checks import positive_number
 from ..errors import ConfigError
 from ..mechanisms._layer_ids import (
     CLEARANCE,
@@ -132,13 +116,8 @@ from ..mechanisms._layer_ids import (
     DET_J,
     DEXTERITY,
     FORCE,
-    FORCE_RESOLUTION,
-    INERTIA_HEAVY,
-    INERTIA_LIGHT,
-    INERTIA_RATIO,
     MAX_ACTUATORS,
     N_LAYER_ARGS,
-    RESOLUTION,
     TORQUE,
     WRENCH,
 )
@@ -147,11 +126,9 @@ from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 __all__ = [
     "ALL_LAYERS",
     "BUILD_LAYERS",
-    "KERNEL_LAYERS",
     "LAYERS",
     "MOMENT_LAYERS",
     "MORE_LAYERS",
-    "PART_LAYERS",
     "PRIMARY",
     "REDUCTIONS",
     "Layer",
@@ -160,7 +137,6 @@ __all__ = [
     "check_mechanism_layers",
     "extra_layers",
     "get_layer",
-    "kernel_layers",
     "layer_option_names",
     "option_width",
     "pack_layers",
@@ -168,21 +144,9 @@ __all__ = [
 
 PRIMARY = "det_j"
 
-VECTOR_OPTIONS = MappingProxyType({"actuator_limit": MAX_ACTUATORS,
-                                   # issue 28: the haptic layers' per-actuator inputs
-                                   "count_step": MAX_ACTUATORS, "effort_step": MAX_ACTUATORS,
-                                   "joint_inertia": MAX_ACTUATORS})
+VECTOR_OPTIONS = MappingProxyType({"actuator_limit": MAX_ACTUATORS})
 """Layer options holding one number per actuator, and their slots in a layer's argument row
 (a single number fills every slot; an actuator's slot of 0 means its default)."""
-
-NONNEGATIVE_OPTIONS = frozenset({"joint_inertia", "mass_per_length", "handle_mass"})
-"""Layer options that may be 0 (a negligible rotor, massless links, no handle mass): 0 there
-means 0, not "the default"."""
-
-STUDY_OPTIONS = frozenset({"count_step", "effort_step", "joint_inertia", "mass_per_length",
-                           "handle_mass"})
-"""Layer options that are not ``[workspace]`` keys: a :class:`samm.study.Study` derives them
-from its ``[actuators]`` and ``[links]`` tables (issue 28's haptic layers)."""
 
 
 def option_width(option: str) -> int:
@@ -224,27 +188,11 @@ class Layer:
         reduces, when it is another's (``dexterity``: ``conditioning``); empty: its own.
     statistics : tuple of str
         Its summaries over a workspace (characteristics ``<name>_<statistic>``), among the
-        kernel's ``("min", "mean", "p05", "area", "max")``: the min and mean by default; the
-        force layers add ``p05``, the 5th percentile over the workspace's points; ``area`` is
-        the area of the points where the layer is at least 1 (the ``wrench`` layer's feasible
-        area); ``max`` the largest value (the haptic layers, where lower is better).
+        kernel's ``("min", "mean", "p05")``: the min and mean by default; the force layers
+        add ``p05``, the 5th percentile over the workspace's points; ``area`` is the area of
+        the points where the layer is at least 1 (the ``wrench`` layer's feasible area).
     needs_moment : bool
         Whether only a mechanism whose handle wrench has a moment has it (``torque``).
-    mass : int
-        The power of mass (kg) in its unit (the ``inertia`` layer's eigenvalues: 1).
-    parts : tuple of str
-        For a layer made of several per-pose quantities (``inertia``: the apparent mass's
-        smallest and largest eigenvalue and their ratio), the layers of :data:`PART_LAYERS`
-        that compute them, in column order; its summaries are theirs. Empty: the layer is its
-        own per-pose quantity.
-    columns : tuple of (str, str)
-        Per statistic, a column name other than ``<name>_<statistic>`` (a part of ``inertia``:
-        ``inertia_light``'s min is ``inertia_min``).
-    required : tuple of str
-        Options that must be given (no default): the haptic layers' inputs.
-    rank_format : str
-        Its summaries' cell format in the ranked table ('' for the default, ``7.4f``): the
-        haptic layers' small numbers take significant digits.
     """
 
     name: str
@@ -264,11 +212,6 @@ class Layer:
         return self.per_pose or self.name
     statistics: tuple[str, ...] = ("min", "mean")
     needs_moment: bool = False
-    mass: int = 0
-    parts: tuple[str, ...] = ()
-    columns: tuple[tuple[str, str], ...] = ()
-    required: tuple[str, ...] = ()
-    rank_format: str = ""
 
     def __post_init__(self):
         if self.reduce not in REDUCTIONS:
@@ -315,49 +258,10 @@ MORE_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer
           " wrench is feasible where s >= 1); the worst over the orientation range.",
           options=("actuator_limit", "required_force", "required_torque"),
           statistics=("min", "mean", "p05", "area")),
-    # -- issue 28: the haptic layers (samm.mechanisms._planar.haptics; method.md §2.12) --
-    Layer("resolution", RESOLUTION, "max", 1, "δx", "position resolution",
-          "the worst-case handle position quantization, max over s in {-1, 1}^n of ||J_x"
-          " diag(dq) s|| with dq_i one encoder count of actuator i; the worst over the"
-          " orientation range.",
-          options=("count_step",), statistics=("min", "mean", "max"), required=("count_step",),
-          rank_format="9.3g"),
-    Layer("force_resolution", FORCE_RESOLUTION, "max", 0, "δF", "force resolution",
-          "the worst-case handle force quantization, max over s in {-1, 1}^n of the force part"
-          " of J_q^T diag(dtau) s with dtau_i = torque_constant current_step transmission; the"
-          " worst over the orientation range.",
-          options=("effort_step",), force=1, statistics=("min", "mean", "max"),
-          required=("effort_step",), rank_format="9.3g"),
-    Layer("inertia", INERTIA_HEAVY, "max", 0, "Λ", "apparent mass",
-          "the apparent mass at the handle, Lambda = J_q^T M(q) J_q (translational block): its"
-          " smallest and largest eigenvalue and their ratio.",
-          options=("joint_inertia", "mass_per_length", "handle_mass"), mass=1,
-          statistics=(), parts=("inertia_light", "inertia_heavy", "inertia_ratio")),
-    # -- end issue 28 --
 )})
 """Layers beyond :data:`LAYERS`: ``torque`` (mechanisms whose handle wrench has a moment, the
 3-RPR, 3-RRR and 3-PRR) and ``wrench``, whose ``wrench_area`` is the wrench-feasible area of a
 workspace."""
-
-_INERTIA_OPTIONS = ("joint_inertia", "mass_per_length", "handle_mass")
-PART_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
-    Layer("inertia_light", INERTIA_LIGHT, "min", 0, "Λ", "apparent mass, lightest direction",
-          "the smallest eigenvalue of the apparent mass's translational block (the lightest"
-          " direction); the least over the orientation range.",
-          options=_INERTIA_OPTIONS, mass=1, statistics=("min",),
-          columns=(("min", "inertia_min"),), rank_format="9.4g"),
-    Layer("inertia_heavy", INERTIA_HEAVY, "max", 0, "Λ", "apparent mass, heaviest direction",
-          "the largest eigenvalue of the apparent mass's translational block (the heaviest"
-          " direction); the most over the orientation range.",
-          options=_INERTIA_OPTIONS, mass=1, statistics=("mean", "max"),
-          columns=(("mean", "inertia_mean"), ("max", "inertia_max")), rank_format="9.4g"),
-    Layer("inertia_ratio", INERTIA_RATIO, "max", 0, "Λr", "apparent-mass anisotropy",
-          "the ratio of the largest to the smallest eigenvalue of the apparent mass's"
-          " translational block (1: isotropic); the worst over the orientation range.",
-          options=_INERTIA_OPTIONS, statistics=("mean", "max"), rank_format="9.4g"),
-)})
-"""The per-pose quantities of the ``inertia`` layer (its :attr:`Layer.parts`): not names a study
-gives, but the layers its maps carry and its kernels compute."""
 
 MOMENT_LAYERS: Mapping[str, Layer] = MappingProxyType(
     {n: layer for n, layer in MORE_LAYERS.items() if layer.needs_moment})
@@ -377,25 +281,6 @@ BUILD_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for laye
 
 ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS, **BUILD_LAYERS})
 """:data:`LAYERS`, :data:`MORE_LAYERS` and :data:`BUILD_LAYERS`: every name a study may give."""
-
-KERNEL_LAYERS: Mapping[str, Layer] = MappingProxyType({**ALL_LAYERS, **PART_LAYERS})
-""":data:`ALL_LAYERS` and :data:`PART_LAYERS`: every layer a map may carry."""
-
-
-def kernel_layers(names: Iterable[str]) -> tuple[str, ...]:
-    """The per-pose layers that layers ``names`` compute, in order: each layer itself, or its
-    :attr:`~Layer.parts` (``inertia``: ``inertia_light``, ``inertia_heavy``,
-    ``inertia_ratio``). The names of a map's layers and of the kernels' rows.
-
-    Examples
-    --------
-    >>> kernel_layers(["force", "inertia"])
-    ('force', 'inertia_light', 'inertia_heavy', 'inertia_ratio')
-    """
-    out: list[str] = []
-    for name in check_layer_names(names):
-        out += ALL_LAYERS[name].parts or (name,)
-    return tuple(out)
 
 
 def extra_layers(more: bool = False) -> tuple[str, ...]:
@@ -493,7 +378,7 @@ def check_mechanism_layers(mechanism, names: Iterable[str], key: str = "layers",
 def layer_option_names() -> tuple[str, ...]:
     """Every option some layer reads, in registry order."""
     out: list[str] = []
-    for layer in KERNEL_LAYERS.values():
+    for layer in ALL_LAYERS.values():
         out += [o for o in layer.options if o not in out]
     return tuple(out)
 
@@ -517,59 +402,38 @@ def check_layer_options(options: Mapping[str, object] | None
         if value is None:
             out[key] = None
             continue
-        check = _nonnegative if key in NONNEGATIVE_OPTIONS else positive_number
         if key in VECTOR_OPTIONS and isinstance(value, list | tuple | np.ndarray):
-            values = tuple(check(key, v) for v in value)
+            values = tuple(positive_number(key, v) for v in value)
             if not 1 <= len(values) <= VECTOR_OPTIONS[key]:
                 raise ConfigError(key, value, f"must hold 1 to {VECTOR_OPTIONS[key]} numbers"
                                   " (one per actuator)")
             out[key] = values
             continue
-        out[key] = check(key, value)
+        out[key] = positive_number(key, value)
     return out
-
-
-def _nonnegative(key: str, value: object) -> float:
-    """A finite number >= 0 (ConfigError naming ``key`` otherwise)."""
-    v = finite_number(key, value)
-    if v < 0:
-        raise ConfigError(key, value, "must not be negative")
-    return v
 
 
 def pack_layers(names: Iterable[str], options: Mapping[str, object] | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The kernels' form of a list of extra layers: one row per per-pose layer of
-    :func:`kernel_layers` (``inertia`` is three).
+    """The kernels' form of a list of extra layers.
 
     Returns
     -------
     ids : ndarray of int64, shape (n,)
-        Each per-pose layer's :attr:`Layer.layer_id`.
+        Each layer's :attr:`Layer.layer_id`.
     reduces : ndarray of int64, shape (n,)
-        Each one's reduction code.
+        Each layer's reduction code.
     args : ndarray of float64, shape (n, N_LAYER_ARGS)
-        Each one's options in its order, 0 where not given.
-
-    Raises
-    ------
-    ConfigError
-        As :func:`check_layer_names` and :func:`check_layer_options`, or naming an option a
-        layer requires (:attr:`Layer.required`) that is not given.
+        Each layer's options in its order, 0 where not given.
     """
+    names = check_layer_names(names)
     opts = check_layer_options(options)
-    for name in check_layer_names(names):
-        for option in ALL_LAYERS[name].required:
-            if opts.get(option) is None:
-                raise ConfigError(option, None, f"the {name} layer needs it (a study derives it"
-                                  " from its [actuators] and [links] tables)")
-    kernel = kernel_layers(names)
-    ids = np.array([KERNEL_LAYERS[n].layer_id for n in kernel], dtype=np.int64)
-    reduces = np.array([REDUCTIONS[KERNEL_LAYERS[n].reduce] for n in kernel], dtype=np.int64)
-    args = np.zeros((len(kernel), N_LAYER_ARGS))
-    for i, n in enumerate(kernel):
+    ids = np.array([ALL_LAYERS[n].layer_id for n in names], dtype=np.int64)
+    reduces = np.array([REDUCTIONS[ALL_LAYERS[n].reduce] for n in names], dtype=np.int64)
+    args = np.zeros((len(names), N_LAYER_ARGS))
+    for i, n in enumerate(names):
         j = 0
-        for option in KERNEL_LAYERS[n].options:
+        for option in ALL_LAYERS[n].options:
             width = option_width(option)
             value = opts.get(option)
             if value is not None:

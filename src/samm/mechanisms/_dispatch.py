@@ -63,20 +63,7 @@ import numpy as np
 from .._jit import jit
 from . import _clearance  # issue 28
 from ._ids import FIVEBAR, PRR3, RPR3, RRR3, SERIAL2R
-from ._layer_ids import (
-    CLEARANCE,
-    CONDITIONING,
-    DET_J,
-    DEXTERITY,
-    FORCE,
-    FORCE_RESOLUTION,
-    INERTIA_LIGHT,
-    INERTIA_RATIO,
-    RESOLUTION,
-    TORQUE,
-    WRENCH,
-)
-from ._planar import haptics as _haptics
+from ._layer_ids import CLEARANCE, CONDITIONING, DET_J, DEXTERITY, FORCE, TORQUE, WRENCH
 from .fivebar import _kernels as _fivebar
 from .prr3 import _kernels as _prr3  # issue 18
 from .rpr3 import _kernels as _rpr3
@@ -241,10 +228,6 @@ def layer_prepare(kind, layer, params, args, consts):
         return kind in KERNEL_IDS
     if layer == CLEARANCE:  # issue 28: no constants, every mechanism (_clearance)
         return kind in KERNEL_IDS
-    # -- haptic layers (issue 28): their constants are the study's, for every mechanism --
-    if RESOLUTION <= layer <= INERTIA_RATIO:
-        return kind in KERNEL_IDS and _haptics.copy_prepare(params, args, consts)
-    # -- end haptic layers --
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning_prepare(params, args, consts)
@@ -309,13 +292,6 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == RPR3:
         if layer == CONDITIONING:
             return _rpr3.layer_conditioning(params, table, consts, j, x, y, phi)
-        if layer == RESOLUTION:  # issue 28
-            return _rpr3.layer_resolution(params, table, consts, j, x, y, phi)
-        if layer == FORCE_RESOLUTION:  # issue 28
-            return _rpr3.layer_force_resolution(params, table, consts, j, x, y, phi)
-        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
-            return _rpr3.layer_inertia(params, table, consts, j, x, y, phi,
-                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _rpr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -326,13 +302,6 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == SERIAL2R:
         if layer == CONDITIONING:
             return _serial2r.layer_conditioning(params, table, consts, j, x, y, phi)
-        if layer == RESOLUTION:  # issue 28
-            return _serial2r.layer_resolution(params, table, consts, j, x, y, phi)
-        if layer == FORCE_RESOLUTION:  # issue 28
-            return _serial2r.layer_force_resolution(params, table, consts, j, x, y, phi)
-        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
-            return _serial2r.layer_inertia(params, table, consts, j, x, y, phi,
-                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _serial2r.layer_force(params, table, consts, j, x, y, phi)
         if layer == WRENCH:  # issue 15
@@ -341,13 +310,6 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == FIVEBAR:
         if layer == CONDITIONING:
             return _fivebar.layer_conditioning(params, table, consts, j, x, y, phi)
-        if layer == RESOLUTION:  # issue 28
-            return _fivebar.layer_resolution(params, table, consts, j, x, y, phi)
-        if layer == FORCE_RESOLUTION:  # issue 28
-            return _fivebar.layer_force_resolution(params, table, consts, j, x, y, phi)
-        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
-            return _fivebar.layer_inertia(params, table, consts, j, x, y, phi,
-                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _fivebar.layer_force(params, table, consts, j, x, y, phi)
         if layer == WRENCH:  # issue 15
@@ -357,13 +319,6 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == RRR3:
         if layer == CONDITIONING:
             return _rrr3.layer_conditioning(params, table, consts, j, x, y, phi)
-        if layer == RESOLUTION:  # issue 28
-            return _rrr3.layer_resolution(params, table, consts, j, x, y, phi)
-        if layer == FORCE_RESOLUTION:  # issue 28
-            return _rrr3.layer_force_resolution(params, table, consts, j, x, y, phi)
-        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
-            return _rrr3.layer_inertia(params, table, consts, j, x, y, phi,
-                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _rrr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -376,13 +331,6 @@ def layer_point(kind, layer, params, table, consts, j, x, y, phi):
     if kind == PRR3:
         if layer == CONDITIONING:
             return _prr3.layer_conditioning(params, table, consts, j, x, y, phi)
-        if layer == RESOLUTION:  # issue 28
-            return _prr3.layer_resolution(params, table, consts, j, x, y, phi)
-        if layer == FORCE_RESOLUTION:  # issue 28
-            return _prr3.layer_force_resolution(params, table, consts, j, x, y, phi)
-        if INERTIA_LIGHT <= layer <= INERTIA_RATIO:  # issue 28: which figure, 0 to 2
-            return _prr3.layer_inertia(params, table, consts, j, x, y, phi,
-                                  layer - INERTIA_LIGHT)
         if layer == FORCE:
             return _prr3.layer_force(params, table, consts, j, x, y, phi)
         if layer == TORQUE:  # issue 15
@@ -488,25 +436,12 @@ def layer_all(kind, layer, params, table, consts, n, x, y, phis, out):
         if layer == FORCE:
             _serial2r.layer_force_all(params, table, consts, n, x, y, out)
             return
-        if RESOLUTION <= layer <= INERTIA_RATIO:  # issue 28: no phi, one value
-            _fill(out, n, layer_point(kind, layer, params, table, consts, n - 1, x, y, 0.0))
-            return
     elif kind == FIVEBAR and layer == FORCE:
         _fivebar.layer_force_all(params, table, consts, n, x, y, out)
-        return
-    elif kind == FIVEBAR and RESOLUTION <= layer <= INERTIA_RATIO:  # issue 28: no phi
-        _fill(out, n, layer_point(kind, layer, params, table, consts, n - 1, x, y, 0.0))
         return
     for k in range(n):
         out[k] = layer_point(kind, layer, params, table, consts, k, x, y, phis[k])
 # ---- end issue 15 ------------------------------------------------------------------------------
-
-
-@jit(inline="always")
-def _fill(out, n, v):
-    """``out[:n] = v`` (a layer that does not depend on phi, computed once)."""
-    for k in range(n):
-        out[k] = v
 
 
 # ---- issue 15: a layer computed with det J at the shared-legs path's locations ----------------

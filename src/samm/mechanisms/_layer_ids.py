@@ -11,13 +11,6 @@ FORCE = 2
 DEXTERITY = 3  # issue 18: the conditioning layer's per-pose kernel, reduced by the mean
 TORQUE = 4  # issue 15: the isotropic torque (3-DOF mechanisms)
 WRENCH = 5  # issue 15: the margin of a required wrench (force and torque)
-# issue 28: the haptic layers (samm.mechanisms._planar.haptics); the inertia layer's three
-# per-pose figures are three ids (the apparent mass's smallest and largest eigenvalue, ratio)
-RESOLUTION = 6
-FORCE_RESOLUTION = 7
-INERTIA_LIGHT = 8
-INERTIA_HEAVY = 9
-INERTIA_RATIO = 10
 CLEARANCE = 16  # issue 28: the smallest distance between checked links ([build] link_width)
 
 N_LAYER_ARGS = 8

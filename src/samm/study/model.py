@@ -218,58 +218,11 @@ def _check_study_reference(study) -> None:
 
 
 def _check_study_layers(study) -> None:
-    """The ``torque`` layer and a required torque need a handle wrench with a moment; the
-    haptic layers need their inputs (:func:`_set_haptic_options`)."""
+    """The ``torque`` layer and a required torque need a handle wrench with a moment."""
     if len(study.mechanism.wrench) < 3 and study.workspace.required_torque is not None:
         raise ConfigError("workspace.required_torque", study.workspace.required_torque,
                           f"the {study.mechanism.type} has no moment at the handle")
     check_mechanism_layers(study.mechanism, study.workspace.layers, "workspace.layers")
-    _set_haptic_options(study)
-
-
-# issue 28: what each haptic layer needs, in words (the keys that give it)
-_HAPTIC_NEEDS = {
-    "resolution": "actuators.encoder_cpr",
-    "force_resolution": "actuators.torque_constant and actuators.current_step",
-    "inertia": "a [links] table or actuators.rotor_inertia",
-}
-
-
-def _set_haptic_options(study) -> None:
-    """The haptic layers' options on ``study.workspace`` from its ``[actuators]`` and
-    ``[links]`` tables (:mod:`samm.mechanisms.haptics`: the joint count steps, the effort steps,
-    the rotors' joint-side inertias, the links' masses), or, for a layer asked for, a
-    ConfigError naming ``workspace.layers`` and the missing key."""
-    from ..mechanisms.haptics import count_steps, force_steps
-
-    mech, act, links = study.mechanism, study.actuators, study.links
-    n = len(mech.actuators)
-    r = act.ratios() if act is not None else (1.0,) * n
-    cpr = act.per_actuator("encoder_cpr") if act is not None else None
-    kt = act.per_actuator("torque_constant") if act is not None else None
-    di = act.per_actuator("current_step") if act is not None else None
-    rotor = act.per_actuator("rotor_inertia") if act is not None else None
-    have = {"resolution": cpr is not None,
-            "force_resolution": kt is not None and di is not None,
-            "inertia": links is not None or rotor is not None}
-    layers = study.workspace.layers
-    for name in layers:
-        if name in have and not have[name]:
-            raise ConfigError("workspace.layers", list(layers),
-                              f"the {name} layer needs {_HAPTIC_NEEDS[name]}")
-    values = {
-        "count_step": tuple(count_steps(mech, cpr, r).tolist()) if cpr is not None else None,
-        "effort_step": tuple(force_steps(mech, kt, di, r).tolist()) if have["force_resolution"]
-        else None,
-        "joint_inertia": (tuple(float(i * k * k) for i, k in zip(rotor, r, strict=True))
-                          if rotor is not None else (0.0,) * n) if have["inertia"] else None,
-        "mass_per_length": links.mass_per_length if links is not None else
-        (0.0 if have["inertia"] else None),
-        "handle_mass": links.handle_mass if links is not None else
-        (0.0 if have["inertia"] else None),
-    }
-    if any(getattr(study.workspace, k) != v for k, v in values.items()):
-        object.__setattr__(study, "workspace", dataclasses.replace(study.workspace, **values))
 
 
 def actuator_bounds(study) -> list[list[float]] | float:

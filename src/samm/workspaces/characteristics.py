@@ -35,7 +35,6 @@ Examples
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections import namedtuple
 from collections.abc import Iterable, Mapping
@@ -43,14 +42,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from .._units import DEFAULT_UNIT, force_unit, power_unit
-from ..errors import ConfigError
-from ..maps.layers import (
-    BUILD_LAYERS,
-    KERNEL_LAYERS,
-    check_layer_names,
-    extra_layers,
-    kernel_layers,
-)
+from ..maps.layers import ALL_LAYERS, check_layer_names, extra_layers
 
 # The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
 # stamp covers this module (marker: __kernel_constants__).
@@ -78,7 +70,6 @@ __all__ = [
     "Dimension",
     "Units",
     "by_name",
-    "kernel_layer_characteristics",
     "layer_characteristics",
     "layer_columns",
     "layer_kernel_offsets",
@@ -103,8 +94,6 @@ class Dimension:
         A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
     force : int
         Power of force (N, :data:`samm._units.FORCE_UNIT`): a force layer's summaries.
-    mass : int
-        Power of mass (kg, :data:`samm._units.MASS_UNIT`): the apparent mass's summaries.
 
     A map layer states its dimension as a plain length power
     (:attr:`samm.maps.layers.Layer.dimension`); :meth:`of_layer` turns it into one.
@@ -114,7 +103,6 @@ class Dimension:
     det_j: int = 0
     count: bool = False
     force: int = 0
-    mass: int = 0
 
     def length_power(self, det_j_length_power: int) -> int:
         """The total power of the length unit, given the mechanism's det J dimension."""
@@ -124,24 +112,20 @@ class Dimension:
         """The unit string: 'pts' for a count, '' when dimensionless, e.g. 'in²' otherwise."""
         if self.count:
             return "pts"
-        return force_unit(length_unit, self.length_power(det_j_length_power), self.force,
-                          self.mass)
+        return force_unit(length_unit, self.length_power(det_j_length_power), self.force)
 
     @classmethod
-    def of_layer(cls, power: int, force: int = 0, mass: int = 0) -> Dimension:
+    def of_layer(cls, power: int, force: int = 0) -> Dimension:
         """The dimension of a map layer whose unit is the study's length unit to ``power``
         (:attr:`samm.maps.layers.Layer.dimension`), times force (N) to ``force``
-        (:attr:`samm.maps.layers.Layer.force`) and mass (kg) to ``mass``
-        (:attr:`samm.maps.layers.Layer.mass`)."""
-        return cls(length=int(power), force=int(force), mass=int(mass))
+        (:attr:`samm.maps.layers.Layer.force`)."""
+        return cls(length=int(power), force=int(force))
 
     def describe(self) -> str:
         """The dimension in words, e.g. 'length^2', 'det J', 'count', 'dimensionless'."""
         if self.count:
             return "count"
         parts = []
-        if self.mass:
-            parts.append("mass" if self.mass == 1 else f"mass^{self.mass}")
         if self.force:
             parts.append("force" if self.force == 1 else f"force^{self.force}")
         if self.length:
@@ -411,42 +395,29 @@ LAYER_STATISTICS: tuple[str, ...] = ("min", "mean")
 """The summaries of every extra layer over a workspace, in column order (a layer may add more:
 :attr:`samm.maps.layers.Layer.statistics`)."""
 
-KERNEL_STATISTICS: tuple[str, ...] = ("min", "mean", "p05", "area", "max")
+KERNEL_STATISTICS: tuple[str, ...] = ("min", "mean", "p05", "area")
 """The summaries the kernel computes for every layer, in its column order
 (:func:`samm.workspaces.layers._layer_summary_kernel`); a layer's characteristics are those of
 its :attr:`~samm.maps.layers.Layer.statistics` (issue 15: ``p05``, the 5th percentile over the
-workspace's points, for the force layers; issue 28: ``max``, for the haptic layers)."""
+workspace's points, for the force layers)."""
 
 
 def _layer_entries(name: str) -> tuple[Characteristic, ...]:
-    """The summaries of per-pose layer ``name`` (a layer of
-    :data:`samm.maps.layers.KERNEL_LAYERS`)."""
-    layer = KERNEL_LAYERS[name]
-    columns = dict(layer.columns)
+    layer = ALL_LAYERS[name]
     out = []
     for s in layer.statistics:  # the area statistic is an area, whatever the layer's unit
-        column = columns.get(s, f"{name}_{s}")
         out += layer_summaries(
             name, quantity=layer.label,
-            dimension=AREA if s == "area" else Dimension.of_layer(layer.dimension, layer.force,
-                                                                  layer.mass),
-            stats=(s,), names={s: column}, symbols={s: f"{s} {layer.symbol}"},
+            dimension=AREA if s == "area" else Dimension.of_layer(layer.dimension, layer.force),
+            stats=(s,), symbols={s: f"{s} {layer.symbol}"},
             shorts={s: f"{layer.symbol} {s}"[:9]},
             note=f"The layer {name!r} is the {layer.reduce} over the orientations at each"
                  f" location of: {layer.doc}")
-    if layer.rank_format:
-        out = [dataclasses.replace(c, rank_format=layer.rank_format) for c in out]
     return tuple(out)
 
 
-_KERNEL_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
-    {name: _layer_entries(name) for name, layer in KERNEL_LAYERS.items()
-     if name != "det_j" and not layer.parts})
-"""The summaries of every per-pose layer (a map's layers, the kernels' rows)."""
 _LAYER_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
-    {name: tuple(c for part in kernel_layers([name]) for c in _KERNEL_ENTRIES[part])
-     for name in (*extra_layers(more=True), *BUILD_LAYERS)})
-"""The summaries of every layer a study may name (a layer with parts: theirs)."""
+    {name: _layer_entries(name) for name in (*extra_layers(more=True), "clearance")})
 LAYER_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(
     c for n in extra_layers() for c in _LAYER_ENTRIES[n] if c.statistic in LAYER_STATISTICS)
 """The min and mean of every extra map layer (``conditioning_min``, ``conditioning_mean``,
@@ -461,35 +432,16 @@ layers (``torque_min``, ``torque_mean``, ``torque_p05``)."""
 
 def layer_kernel_offsets(names: Iterable[str]) -> tuple[int, ...]:
     """The kernel column (after the N_COLUMNS characteristics) of each characteristic of
-    :func:`layer_columns` ``(names)``: per-pose layer i (of
-    :func:`samm.maps.layers.kernel_layers`) has its statistic s at
+    :func:`layer_columns` ``(names)``: layer i's statistic s is at
     ``len(KERNEL_STATISTICS) i + KERNEL_STATISTICS.index(s)``."""
+    names = check_layer_names(names)
     return tuple(len(KERNEL_STATISTICS) * i + KERNEL_STATISTICS.index(c.statistic)
-                 for i, n in enumerate(kernel_layers(names)) for c in _KERNEL_ENTRIES[n])
+                 for i, n in enumerate(names) for c in _LAYER_ENTRIES[n])
 
 
 def layer_kernel_width(names: Iterable[str]) -> int:
-    """The kernel's columns for layers ``names``: every :data:`KERNEL_STATISTICS` of each of
-    their per-pose layers."""
-    return len(KERNEL_STATISTICS) * len(kernel_layers(names))
-
-
-def kernel_layer_characteristics(names: Iterable[str]) -> tuple[Characteristic, ...]:
-    """The summaries of per-pose layers ``names`` (a map's layers, parts included), in column
-    order.
-
-    Raises
-    ------
-    ConfigError
-        For a name that is no per-pose layer (key ``layers``).
-    """
-    out = []
-    for n in names:
-        if n not in _KERNEL_ENTRIES:
-            raise ConfigError("layers", n, f"unknown layer: not a map layer (known:"
-                              f" {', '.join(_KERNEL_ENTRIES)})")
-        out += _KERNEL_ENTRIES[n]
-    return tuple(out)
+    """The kernel's columns for layers ``names``: every :data:`KERNEL_STATISTICS` of each."""
+    return len(KERNEL_STATISTICS) * len(check_layer_names(names))
 
 
 def layer_characteristics(names: Iterable[str] | None = None) -> tuple[Characteristic, ...]:

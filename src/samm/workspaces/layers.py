@@ -37,21 +37,22 @@ from collections.abc import Mapping
 import numpy as np
 
 from .._jit import jit
+from ..maps.layers import check_layer_names
 from .characteristics import (
     KERNEL_STATISTICS,
     LAYER_STATISTICS,
-    kernel_layer_characteristics,
     layer_characteristics,
     layer_columns,
+    layer_kernel_offsets,
 )
 
 __all__ = ["KERNEL_STATISTICS", "LAYER_STATISTICS", "characterize_layers",
            "layer_characteristics", "layer_columns"]
 
 N_STATISTICS = len(KERNEL_STATISTICS)
-if KERNEL_STATISTICS != ("min", "mean", "p05", "area", "max"):  # pragma: no cover - kernel order
+if KERNEL_STATISTICS != ("min", "mean", "p05", "area"):  # pragma: no cover - kernel order
     raise RuntimeError(f"KERNEL_STATISTICS = {KERNEL_STATISTICS}: _layer_summary_kernel"
-                       " computes ('min', 'mean', 'p05', 'area', 'max')")
+                       " computes ('min', 'mean', 'p05', 'area')")
 
 P05 = 0.05  # the p05 statistic's quantile
 
@@ -74,17 +75,16 @@ def _quantile_sorted(a, q):
 
 @jit
 def _layer_summary_kernel(layers, labels, k, cell_area=1.0):
-    """Per label j (row j - 1): min, mean, 5th percentile, the area of the points where it
-    is >= 1 (their count times ``cell_area``, the grid step squared) and max of every layer
+    """Per label j (row j - 1): min, mean, 5th percentile and the area of the points where it
+    is >= 1 (their count times ``cell_area``, the grid step squared) of every layer
     (``layers`` (n, ny, nx)) over the label's points, as columns (layer 0 min, layer 0 mean,
-    layer 0 p05, layer 0 area, layer 0 max, layer 1 min, ...). A NaN on a point makes its label's
+    layer 0 p05, layer 0 area, layer 1 min, ...). A NaN on a point makes its label's
     statistics NaN (the area counts the points known to be >= 1). Means use a compensated
     (Neumaier) sum; the percentile sorts each label's values (gathered by a counting sort on
     the labels)."""
     n_layers, ny, nx = layers.shape
     count = np.zeros(k, dtype=np.int64)
     lo = np.full((k, n_layers), np.inf)
-    hi = np.full((k, n_layers), -np.inf)
     total = np.zeros((k, n_layers))
     comp = np.zeros((k, n_layers))
     above = np.zeros((k, n_layers), dtype=np.int64)
@@ -103,8 +103,6 @@ def _layer_summary_kernel(layers, labels, k, cell_area=1.0):
                     lo[j, i] = np.nan
                 elif a < lo[j, i]:
                     lo[j, i] = a
-                if a > hi[j, i]:
-                    hi[j, i] = a
                 t = total[j, i] + a
                 if abs(total[j, i]) >= abs(a):
                     comp[j, i] += (total[j, i] - t) + a
@@ -133,12 +131,10 @@ def _layer_summary_kernel(layers, labels, k, cell_area=1.0):
                 out[j, c + 1] = np.nan
                 out[j, c + 2] = np.nan
                 out[j, c + 3] = np.nan
-                out[j, c + 4] = np.nan
                 continue
             out[j, c] = lo[j, i]
             out[j, c + 1] = (total[j, i] + comp[j, i]) / count[j]
             out[j, c + 3] = np.nan if lo[j, i] != lo[j, i] else above[j, i] * cell_area
-            out[j, c + 4] = np.nan if lo[j, i] != lo[j, i] else hi[j, i]  # NaN: as the min
             if lo[j, i] != lo[j, i]:  # a NaN point
                 out[j, c + 2] = np.nan
             else:
@@ -171,10 +167,7 @@ def _p05(a):
 
 
 def _check(layers: Mapping[str, np.ndarray], labels, workspaces):
-    names = tuple(layers)
-    kernel_layer_characteristics(names)  # every name a map layer (parts included)
-    if len(set(names)) != len(names):  # pragma: no cover - a mapping's keys are distinct
-        raise ValueError("layers: a name twice")
+    names = check_layer_names(list(layers))
     lab = np.asarray(labels)
     if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):
         raise ValueError(f"labels: must be a 2-D integer array, got {lab.dtype} of shape"
@@ -235,9 +228,8 @@ def characterize_layers(layers: Mapping[str, np.ndarray], labels, workspaces, st
     k = int(lab.max()) if lab.size else 0
     summary = _layer_summary_kernel(stack, lab, k, _cell_area(workspaces, step))
     rows = summary[order - 1] if order.size else np.empty((0, summary.shape[1]))
-    columns = [c.name for c in kernel_layer_characteristics(names)]
-    offsets = [N_STATISTICS * i + KERNEL_STATISTICS.index(c.statistic)
-               for i, n in enumerate(names) for c in kernel_layer_characteristics([n])]
+    columns = layer_columns(names)
+    offsets = layer_kernel_offsets(names)
     return {c: np.ascontiguousarray(rows[:, j]) for j, c in zip(offsets, columns, strict=True)}
 
 
@@ -247,13 +239,12 @@ def _characterize_layers_reference(layers: Mapping[str, np.ndarray], labels, wor
     names, lab, stack, order = _check(layers, labels, workspaces)
     cell = _cell_area(workspaces, step)
     reduce = {"min": np.min, "mean": np.mean, "p05": lambda v: np.quantile(v, P05),
-              "area": lambda v: np.nan if np.isnan(v).any() else np.sum(v >= 1.0) * cell,
-              "max": np.max}
-    out: dict[str, list] = {c.name: [] for c in kernel_layer_characteristics(names)}
-    chars = {n: kernel_layer_characteristics([n]) for n in names}
+              "area": lambda v: np.nan if np.isnan(v).any() else np.sum(v >= 1.0) * cell}
+    out: dict[str, list] = {c: [] for c in layer_columns(names)}
+    chars = {n: [c.statistic for c in layer_characteristics([n])] for n in names}
     for label in order:
         mask = lab == label
         for i, n in enumerate(names):
-            for c in chars[n]:
-                out[c.name].append(reduce[c.statistic](stack[i][mask]))
+            for s in chars[n]:
+                out[f"{n}_{s}"].append(reduce[s](stack[i][mask]))
     return {c: np.asarray(v, dtype=np.float64) for c, v in out.items()}

@@ -85,14 +85,6 @@ class WorkspaceSettings:
         ``[workspace]`` key: a :class:`samm.study.Study` sets it from
         ``design.constraints.workspace_rect`` (None without it), and :meth:`to_table` leaves it
         out.
-    count_step, effort_step, joint_inertia : tuple of float or None
-        The haptic layers' per-actuator inputs (issue 28), joint side: one encoder count
-        (rad, or length units for a prismatic actuator), one current step's effort (N times
-        the length unit, or N) and the rotor inertia times the transmission squared. Not
-        ``[workspace]`` keys: a :class:`samm.study.Study` sets them from ``[actuators]``
-        (None without the keys), and :meth:`to_table` leaves them out.
-    mass_per_length, handle_mass : float or None
-        The ``inertia`` layer's link masses, set by a Study from ``[links]`` like the above.
     """
 
     h_step: float = 1.76
@@ -107,11 +99,6 @@ class WorkspaceSettings:
     required_force: float | None = None
     required_torque: float | None = None
     rectangle: tuple[float, float] | None = None
-    count_step: tuple[float, ...] | None = None
-    effort_step: tuple[float, ...] | None = None
-    joint_inertia: tuple[float, ...] | None = None
-    mass_per_length: float | None = None
-    handle_mass: float | None = None
 
     def __post_init__(self):
         # Checked here too, so that a WorkspaceSettings built in Python is as valid as one read

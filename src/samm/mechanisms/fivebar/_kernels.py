@@ -21,16 +21,6 @@ from ..._jit import jit
 from .._limits import wrench_consts2
 from .._linalg import inverse_condition_2x2
 from .._planar._kernels import motor_ok
-from .._planar.haptics import (
-    force_resolution3,
-    g_fixed,
-    g_handle,
-    g_revolute,
-    inertia_value,
-    lam_bar,
-    lam_start,
-    position_resolution3,
-)
 
 
 @jit
@@ -364,60 +354,3 @@ def layer_wrench(params, table, consts, k, x, y, phi):
     if f * n2 > 0.0:
         best = min(best, consts[1] * den / (f * n2))
     return best
-
-
-# ---- haptic layers (issue 28; method.md §2.12): the generic part is _planar.haptics, with the
-# two-motor device embedded in the 3-DOF form (a third row (0, 0, 1) of Jq, no phi column) ----
-@jit(inline="always")
-def _haptic_pose(params, x, y):
-    """(ok, Jq, u1x, u1y, u2x, u2y): rows ``u_i / b_i`` of ``qdot = Jq xdot`` (u_i = P - A_i,
-    b_i = (A_i - O_i) x u_i); ok False where not usable or some b_i = 0."""
-    ok, u1x, u1y, u2x, u2y, b1, b2, _ = _pose(params, x, y)
-    ok = ok and b1 != 0.0 and b2 != 0.0
-    if not ok:
-        b1 = b2 = 1.0
-    j = (u1x / b1, u1y / b1, 0.0, u2x / b2, u2y / b2, 0.0, 0.0, 0.0, 1.0)
-    return ok, j, u1x, u1y, u2x, u2y
-
-
-@jit
-def layer_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle position quantum at (x, y) (count steps ``consts[:2]``); NaN where
-    not usable."""
-    ok, j, _, _, _, _ = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    return position_resolution3(j, consts[0], consts[1], 0.0)
-
-
-@jit
-def layer_force_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle force quantum at (x, y) (effort steps ``consts[:2]``)."""
-    ok, j, _, _, _, _ = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    return force_resolution3(j, consts[0], consts[1], 0.0)
-
-
-@jit
-def layer_inertia(params, table, consts, k, x, y, phi, which):
-    """A figure ``which`` of the apparent mass at (x, y): the rotors (``consts[:2]``), the
-    handle mass and per leg the proximal link O_i A_i (turned by motor i about O_i) and the
-    distal link A_i P, uniform bars of mass ``consts[4]`` per unit length."""
-    ok, j, u1x, u1y, u2x, u2y = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    lam = lam_start(j, consts)
-    lam = (lam[0], lam[1], 0.0, lam[3], 0.0, 0.0)  # no third actuator
-    mu = consts[4]
-    if mu > 0.0:
-        rest = g_fixed()
-        hand = g_handle(0.0, 0.0)
-        g1 = g_revolute(x - u1x, y - u1y, j, 0)  # A_1 - O_1, O_1 = (0, 0)
-        g2 = g_revolute(x - u2x - params[0], y - u2y, j, 1)  # A_2 - O_2, O_2 = (d, 0)
-        lam = lam_bar(lam, mu * params[1], rest, g1)
-        lam = lam_bar(lam, mu * params[3], g1, hand)
-        lam = lam_bar(lam, mu * params[2], rest, g2)
-        lam = lam_bar(lam, mu * params[4], g2, hand)
-    return inertia_value(lam, which)
-

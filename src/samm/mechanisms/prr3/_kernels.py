@@ -20,15 +20,6 @@ from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import CA, SNA, det3, torque_rows, wrench_prepare3, wrench_rows
-from .._planar.haptics import (
-    force_resolution3,
-    g_handle,
-    g_prismatic,
-    inertia_value,
-    lam_bar,
-    lam_start,
-    position_resolution3,
-)
 from ..rpr3 import hanging
 
 RB, RP, L, GAMMA, RHO_MIN, RHO_MAX, S1, S2, S3, SA, T1 = range(11)
@@ -449,60 +440,3 @@ def layer_wrench(params, table, consts, k, x, y, phi):
     if not r[0]:
         return math.nan
     return wrench_rows(r, consts)
-
-
-# ---- haptic layers (issue 28; method.md §2.12): the generic part is _planar.haptics ----------
-@jit(inline="always")
-def _haptic_pose(params, table, k, x, y):
-    """(ok, Jq) at (x, y, phis[k]): rows ``(w_i, o_i x w_i) / b_i`` of ``qdot = Jq xdot``
-    (b_i = w_i . d_i); ok False where a leg cannot reach or some b_i = 0."""
-    r = _pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
-              table[4, k], table[5, k])
-    b1 = r[12]
-    b2 = r[13]
-    b3 = r[14]
-    ok = r[0] and b1 != 0.0 and b2 != 0.0 and b3 != 0.0
-    if not ok:
-        b1 = b2 = b3 = 1.0
-    j = (r[3] / b1, r[4] / b1, r[5] / b1, r[6] / b2, r[7] / b2, r[8] / b2,
-         r[9] / b3, r[10] / b3, r[11] / b3)
-    return ok, j
-
-
-@jit
-def layer_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle position quantum (count steps ``consts[:3]``, length units per
-    count of each slider); NaN where a leg cannot reach."""
-    ok, j = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return position_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_force_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle force quantum (effort steps ``consts[:3]``, N per step)."""
-    ok, j = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return force_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_inertia(params, table, consts, k, x, y, phi, which):
-    """A figure ``which`` of the apparent mass at (x, y, phis[k]): each slider's moving mass
-    (``consts[:3]``, the prismatic actuators' "rotor inertia" times r^2, kg), the handle mass,
-    and per leg the distal link B_i C_i (B_i carried along rail i, C_i rigid with the plate), a
-    uniform bar of mass ``consts[4] l``."""
-    ok, j = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    lam = lam_start(j, consts)
-    mu = consts[4]
-    if mu > 0.0:
-        m = mu * params[L]
-        for i in range(3):
-            _, _, dx, dy = _table_rail(table, i)
-            lam = lam_bar(lam, m, g_prismatic(dx, dy, j, i),
-                          g_handle(table[2 * i, k], table[2 * i + 1, k]))
-    return inertia_value(lam, which)

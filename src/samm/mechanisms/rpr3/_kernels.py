@@ -16,15 +16,6 @@ from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import det3, wrench_prepare3
-from .._planar.haptics import (
-    force_resolution3,
-    g_fixed,
-    g_handle,
-    inertia_value,
-    lam_bar,
-    lam_start,
-    position_resolution3,
-)
 from .._roots import poly_roots
 
 # Layout of the packed parameter vector.
@@ -1048,71 +1039,3 @@ def map_late_omega_force_all(params, table, buf, n, x, y, consts, out, force):
         force[k] = _force_of_rows(l1x, l1y, m1, l2x, l2y, m2, l3x, l3y, m3, s1, s2, s3,
                                   abs(d), c_max, w1, w2, w3)
     return bad == 0
-
-
-# ---- haptic layers (issue 28; method.md §2.12): the generic part is _planar.haptics ----------
-@jit(inline="always")
-def _haptic_pose(params, table, k, x, y):
-    """(ok, Jq, plate offsets, leg lengths) at (x, y, phis[k]): row i of ``qdot = Jq xdot`` is
-    ``(l_i, a_i x l_i) / n_i`` (leg vector l_i of length n_i, plate offset a_i); ok False where
-    a leg has zero length."""
-    a0 = table[0, k]
-    a1 = table[1, k]
-    b0 = table[2, k]
-    b1 = table[3, k]
-    c0 = table[4, k]
-    c1 = table[5, k]
-    l1x = x + a0 - params[P_X]
-    l1y = y + a1 - params[P_Y]
-    l2x = x + b0 - params[Q_X]
-    l2y = y + b1 - params[Q_Y]
-    l3x = x + c0 - params[R_X]
-    l3y = y + c1 - params[R_Y]
-    n1 = math.sqrt(l1x * l1x + l1y * l1y)
-    n2 = math.sqrt(l2x * l2x + l2y * l2y)
-    n3 = math.sqrt(l3x * l3x + l3y * l3y)
-    ok = n1 > 0.0 and n2 > 0.0 and n3 > 0.0
-    if not ok:
-        n1 = n2 = n3 = 1.0
-    j = (l1x / n1, l1y / n1, (a0 * l1y - a1 * l1x) / n1,
-         l2x / n2, l2y / n2, (b0 * l2y - b1 * l2x) / n2,
-         l3x / n3, l3y / n3, (c0 * l3y - c1 * l3x) / n3)
-    return ok, j, (a0, a1, b0, b1, c0, c1), (n1, n2, n3)
-
-
-@jit
-def layer_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle position quantum at (x, y, phis[k]) (:func:`samm.mechanisms.
-    _planar.haptics.position_resolution3`, count steps ``consts[:3]``); NaN where a leg has
-    zero length."""
-    ok, j, _, _ = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return position_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_force_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle force quantum at (x, y, phis[k]) (effort steps ``consts[:3]``)."""
-    ok, j, _, _ = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return force_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_inertia(params, table, consts, k, x, y, phi, which):
-    """A figure ``which`` of the apparent mass at (x, y, phis[k]): the rotors, the handle mass
-    and each leg a uniform bar from its base pivot (at rest) to its plate joint (rigid with
-    the plate), of mass ``consts[4]`` times its length."""
-    ok, j, o, n = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    lam = lam_start(j, consts)
-    mu = consts[4]
-    if mu > 0.0:
-        rest = g_fixed()
-        lam = lam_bar(lam, mu * n[0], rest, g_handle(o[0], o[1]))
-        lam = lam_bar(lam, mu * n[1], rest, g_handle(o[2], o[3]))
-        lam = lam_bar(lam, mu * n[2], rest, g_handle(o[4], o[5]))
-    return inertia_value(lam, which)

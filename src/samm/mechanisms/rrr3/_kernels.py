@@ -21,16 +21,6 @@ from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import CA, SNA, det3, motor_ok, torque_rows, wrench_prepare3, wrench_rows
-from .._planar.haptics import (
-    force_resolution3,
-    g_fixed,
-    g_handle,
-    g_revolute,
-    inertia_value,
-    lam_bar,
-    lam_start,
-    position_resolution3,
-)
 from ..rpr3 import hanging
 
 RB, RP, L1, L2, S1, S2, S3, SA, T2 = range(9)
@@ -516,68 +506,3 @@ def layer_wrench(params, table, consts, k, x, y, phi):
     if not r[0]:
         return math.nan
     return wrench_rows(r, consts)
-
-
-# ---- haptic layers (issue 28; method.md §2.12): the generic part is _planar.haptics ----------
-@jit(inline="always")
-def _haptic_pose(params, table, k, x, y):
-    """(ok, Jq, r) at (x, y, phis[k]): rows ``(w_i, o_i x w_i) / b_i`` of ``qdot = Jq xdot``
-    (``r``: :func:`_pose`'s result); ok False where a leg cannot reach or some b_i = 0."""
-    r = _pose(params, x, y, table[0, k], table[1, k], table[2, k], table[3, k], table[4, k],
-              table[5, k])
-    b1 = r[12]
-    b2 = r[13]
-    b3 = r[14]
-    ok = r[0] and b1 != 0.0 and b2 != 0.0 and b3 != 0.0
-    if not ok:
-        b1 = b2 = b3 = 1.0
-    j = (r[3] / b1, r[4] / b1, r[5] / b1, r[6] / b2, r[7] / b2, r[8] / b2,
-         r[9] / b3, r[10] / b3, r[11] / b3)
-    return ok, j, r
-
-
-@jit
-def layer_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle position quantum (count steps ``consts[:3]``); NaN where a leg
-    cannot reach or at a type-1 singularity."""
-    ok, j, _ = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return position_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_force_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case handle force quantum (effort steps ``consts[:3]``)."""
-    ok, j, _ = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    return force_resolution3(j, consts[0], consts[1], consts[2])
-
-
-@jit
-def layer_inertia(params, table, consts, k, x, y, phi, which):
-    """A figure ``which`` of the apparent mass at (x, y, phis[k]): the rotors, the handle mass,
-    and per leg the proximal link A_i B_i (turned by motor i about A_i) and the distal link
-    B_i C_i (C_i rigid with the plate), uniform bars of mass ``consts[4]`` per unit length."""
-    ok, j, r = _haptic_pose(params, table, k, x, y)
-    if not ok:
-        return math.nan
-    lam = lam_start(j, consts)
-    mu = consts[4]
-    if mu > 0.0:
-        rb = params[RB]
-        m1 = mu * params[L1]
-        m2 = mu * params[L2]
-        rest = g_fixed()
-        w = (r[3], r[4], r[6], r[7], r[9], r[10])  # the distal links w_i = C_i - B_i
-        for i in range(3):
-            ox = table[2 * i, k]
-            oy = table[2 * i + 1, k]
-            # B_i - A_i = (C_i - A_i) - w_i
-            ex = x + ox - rb * CA[i] - w[2 * i]
-            ey = y + oy - rb * SNA[i] - w[2 * i + 1]
-            gb = g_revolute(ex, ey, j, i)
-            lam = lam_bar(lam, m1, rest, gb)
-            lam = lam_bar(lam, m2, gb, g_handle(ox, oy))
-    return inertia_value(lam, which)

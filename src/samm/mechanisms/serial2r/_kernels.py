@@ -13,16 +13,6 @@ import numpy as np
 from ..._jit import jit
 from .._limits import wrench_consts2
 from .._linalg import inverse_condition_2x2
-from .._planar.haptics import (
-    force_resolution3,
-    g_fixed,
-    g_handle,
-    g_revolute,
-    inertia_value,
-    lam_bar,
-    lam_start,
-    position_resolution3,
-)
 
 
 @jit
@@ -163,64 +153,3 @@ def layer_wrench(params, table, consts, k, x, y, phi):
     if f * n2 > 0.0:
         best = min(best, consts[1] * den / (f * n2))
     return best
-
-
-# ---- haptic layers (issue 28; method.md §2.12): the generic part is _planar.haptics, with the
-# arm embedded in the 3-DOF form (a third row (0, 0, 1) of Jq, no phi column) ----------------
-@jit(inline="always")
-def _haptic_pose(params, x, y):
-    """(ok, Jq, ex, ey): ``qdot = Jq xdot`` with ``Jq = J^-1``, J = d(x, y)/d(theta) =
-    ``[[-y, -(y - ey)], [x, x - ex]]`` (E = (ex, ey) the elbow, theta1 from the base); ok False
-    out of reach or where det J = 0."""
-    a1 = params[0]
-    a2 = params[1]
-    c = (x * x + y * y - a1 * a1 - a2 * a2) / (2.0 * a1 * a2)
-    if c < -1.0 or c > 1.0:
-        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), 0.0, 0.0
-    s = params[2] * math.sqrt(1.0 - c * c)
-    t1 = math.atan2(y, x) - math.atan2(a2 * s, a1 + a2 * c)
-    ex = a1 * math.cos(t1)
-    ey = a1 * math.sin(t1)
-    det = -y * (x - ex) + (y - ey) * x
-    if det == 0.0:
-        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), ex, ey
-    j = ((x - ex) / det, (y - ey) / det, 0.0, -x / det, -y / det, 0.0, 0.0, 0.0, 1.0)
-    return True, j, ex, ey
-
-
-@jit
-def layer_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case tip position quantum at (x, y) (count steps ``consts[:2]``); NaN out of
-    reach."""
-    ok, j, _, _ = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    return position_resolution3(j, consts[0], consts[1], 0.0)
-
-
-@jit
-def layer_force_resolution(params, table, consts, k, x, y, phi):
-    """The worst-case tip force quantum at (x, y) (effort steps ``consts[:2]``)."""
-    ok, j, _, _ = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    return force_resolution3(j, consts[0], consts[1], 0.0)
-
-
-@jit
-def layer_inertia(params, table, consts, k, x, y, phi, which):
-    """A figure ``which`` of the apparent mass at (x, y): the rotors (``consts[:2]``), the tip
-    mass, the upper arm O E (turned by joint 1) and the forearm E H, uniform bars of mass
-    ``consts[4]`` per unit length (the elbow motor's housing is not counted: add it to the
-    links)."""
-    ok, j, ex, ey = _haptic_pose(params, x, y)
-    if not ok:
-        return math.nan
-    lam = lam_start(j, consts)
-    lam = (lam[0], lam[1], 0.0, lam[3], 0.0, 0.0)  # no third actuator
-    mu = consts[4]
-    if mu > 0.0:
-        ge = g_revolute(ex, ey, j, 0)
-        lam = lam_bar(lam, mu * params[0], g_fixed(), ge)
-        lam = lam_bar(lam, mu * params[1], ge, g_handle(0.0, 0.0))
-    return inertia_value(lam, which)
