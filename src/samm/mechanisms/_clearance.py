@@ -7,6 +7,11 @@ kinematics in the design's modes (the pose is usable, so every leg reaches). A p
 exactly (:func:`segment_distance`) only when its bounding boxes are closer than the smallest
 distance found so far at the pose (the cheap bound: the gap between the boxes is a lower bound
 of the segments' distance).
+
+The entry points (:func:`clearance`, :func:`clearance_point`, :func:`clearance_all`) are
+compiled functions of their own, not inlined into the map and sweep kernels that dispatch to
+them: inlined, their every-mechanism body tripled the first run's compile (rrr3-demo: 97 s
+against 31 s, measured cold on a 2-core machine); called, it costs what it did before.
 """
 
 from __future__ import annotations
@@ -99,7 +104,7 @@ def _three_legs(s, n_per_leg, k_plate):
     return best
 
 
-@jit(inline="always")
+@jit
 def clearance(kind, params, s, x, y, phi):
     """The smallest distance between the checked links of design ``params`` (mechanism
     ``kind``) at the usable pose (x, y, phi); ``s`` is a (9, 4) scratch array of segments.
@@ -159,13 +164,13 @@ def clearance(kind, params, s, x, y, phi):
     return math.inf
 
 
-@jit(inline="always")
+@jit
 def clearance_point(kind, params, x, y, phi):
     """:func:`clearance` at one pose (its own scratch)."""
     return clearance(kind, params, np.empty((9, 4)), x, y, phi)
 
 
-@jit(inline="always")
+@jit
 def clearance_all(kind, params, n, x, y, phis, out):
     """:func:`clearance` at (x, y, phis[k]) into ``out[k]`` for 0 <= k < n (one scratch)."""
     s = np.empty((9, 4))
