@@ -154,10 +154,21 @@ FAST = {  # coarse steps, so that every preset runs in seconds
 }
 
 
+THESIS = ("harris2010", "harris2010-refined", "harris2010-nsga2")
+"""The thesis's study and its two variants keep the thesis's numbers: no [build]."""
+
+
 def _presets():
     from samm.study import preset_names
 
-    return [n for n in preset_names() if n != "harris2010"]
+    return [n for n in preset_names() if n not in THESIS]
+
+
+@pytest.mark.parametrize("name", THESIS)
+def test_the_thesis_presets_have_no_build_table(name):
+    from samm.study import load_study
+
+    assert load_study(preset=name).build is None
 
 
 @pytest.mark.slow
@@ -174,12 +185,29 @@ def test_optimize_keeps_only_buildable_designs(name, tmp_path):
     study = load_study(preset=name, overrides=FAST.get(name, []))
     if study.search.strategy != "grid":
         pytest.importorskip("pymoo")
+    from samm.runs import run_design_space
+
     assert study.build is not None
-    assert study.build.link_width is not None
     result = run_study(study, tmp_path / "run")
     smart = pq.read_table(RunLayout(tmp_path / "run").table("smart")).to_pydict()
     assert len(smart["design_id"]) > 0, f"{name}: no buildable design kept"
     if study.build.joint_diameter is not None:
         assert min(smart["pivot_spacing"]) >= study.build.joint_diameter
-    assert min(smart["clearance_min"]) >= study.build.link_width
+        # and independently: no two base pivots of a kept design closer than a joint (a
+        # five-bar's coaxial motors, exactly one point, are its one shared axis)
+        space = run_design_space(study, smart)
+        for d in set(smart["design_id"]):
+            mech = space.mechanism(int(d))
+            points = type(mech).base_points(np.asarray(mech.params)[None, :])
+            if mech.type == "fivebar":  # motors at (0, 0) and (d, 0); d = 0 is one axis
+                gaps = [mech.d] if mech.d > 1e-9 else []
+            elif points is not None:  # the 3-RPR's P, Q, R
+                base = points[0]
+                gaps = [float(np.hypot(*(base[i] - base[k]))) for i in range(len(base))
+                        for k in range(i + 1, len(base))]
+            else:  # a symmetric base circle (3-RRR, 3-PRR) or one pivot (2R): by the column
+                gaps = []
+            assert all(g >= study.build.joint_diameter for g in gaps), (name, d, gaps)
+    if study.build.link_width is not None:
+        assert min(smart["clearance_min"]) >= study.build.link_width
     assert result is not None

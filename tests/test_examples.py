@@ -49,6 +49,18 @@ def test_desktop_study_example_matches_the_cli(tmp_path):
             f" after thresholds -> {c['pareto']} Pareto-optimal -> {c['smart']} kept") in out
     top = result.summary.to_json()["smart"][0]
     assert f"rank 1: design {top['design_id']}, area {top['final_area']:.0f} mm²" in out
-    # the thesis's device scaled to mm keeps the thesis study's counts up to the Pareto front
-    assert (c["designs"], c["workspaces"], c["post_threshold"], c["pareto"]) == (
+    # the thesis's device scaled to mm keeps the thesis study's counts up to the workspaces;
+    # its [build] sizes (issue 28) then keep the buildable ones only
+    assert (c["designs"], c["workspaces"]) == (6657, 3171)
+    assert c["post_threshold"] < 587
+    # without [build], the thesis study's counts up to the Pareto front
+    import tomllib
+
+    from samm.study import study_from_tables
+
+    tables = tomllib.loads((EXAMPLES / "desktop-mm.toml").read_text("utf-8"))
+    assert tables.pop("build")
+    exact = run_study(study_from_tables(tables), tmp_path / "exact", progress=False)
+    e = exact.summary.to_json()["counts"]
+    assert (e["designs"], e["workspaces"], e["post_threshold"], e["pareto"]) == (
         6657, 3171, 587, 72)

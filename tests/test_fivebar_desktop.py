@@ -139,7 +139,9 @@ def test_the_desktop_preset():
     assert (bar.d, bar.l1, bar.L1) == (0.02, 0.05, 0.07)  # the Haply geometry as the base
     assert bar.handle_y_min == 0.0
     assert bar.elbow_limits == (math.radians(15.0), math.radians(165.0))
-    assert study.workspace.layers == ("conditioning",)
+    # and the clearance layer, which its [build] link_width asks for (issue 28)
+    assert study.workspace.layers == ("conditioning", "clearance")
+    assert study.to_dict()["workspace"]["layers"] == ["conditioning"]  # as the file gives it
     assert study.unit == "m"
     # a design's workspaces all lie above the motors and respect the elbow stops
     ev = evaluate(design_space(study).mechanism(7), study.workspace)

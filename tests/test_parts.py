@@ -36,7 +36,8 @@ PRESETS = {
     "rpr3": (None, ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=4.4",
                     "design.r_step=8.8", "selection.thresholds={area={min=4.0}}",
                     "build.joint_diameter=0.375"], 0.375),
-    "fivebar": ("haply-2diy", ["design.vary={d={start=0.0,stop=0.02,step=0.02}}"], None),
+    "fivebar": ("haply-2diy", ["design.vary={d={start=0.0,stop=0.02,step=0.02}}"],
+                0.01),  # the preset's own [build] joint_diameter
     "rrr3": ("rrr3-demo", ["design.vary={base_radius={start=6.0,stop=7.0,step=1.0}}", *FAST,
                            "build.joint_diameter=0.25"], 0.25),
     "prr3": ("prr3-demo", ["design.vary={l={start=5.0,stop=6.0,step=1.0}}", *FAST,
@@ -177,6 +178,17 @@ def test_the_hole_diameter_is_the_joint_diameter(case):
             assert ("not given" in p.note) == (given is None)
         else:  # a rail, the 3-PRR's base plate of rails: no holes
             assert p.hole_diameter is None
+
+
+def test_without_a_joint_diameter_the_holes_say_not_given(case):
+    """A study without [build] (the thesis's): every drilled part says its hole diameter is not
+    given, and none is invented."""
+    from samm.exports import design_parts
+
+    for p in design_parts(case.sheet, case.mech, None):
+        assert p.hole_diameter is None
+        drilled = any(h.kind == "hole" for h in p.holes) or p.name in ("leg", "slider")
+        assert ("not given" in p.note) == drilled
 
 
 def _csv(data: bytes):

@@ -82,7 +82,8 @@ def run_dir(tmp_path_factory):
 def test_optimize_sweeps_the_3rrr(run_dir):
     table = pq.read_table(run_dir / "candidates.parquet")
     cand = {name: table.column(name).to_numpy() for name in table.column_names}
-    assert list(cand) == candidate_columns("rrr3")
+    # the preset's [build] link_width maps the clearance layer (issue 28)
+    assert list(cand) == candidate_columns("rrr3", layers=("clearance",))
     assert list(cand)[:4] == ["base_radius", "plate_radius", "l1", "l2"]
     study = load_study(preset="rrr3-demo")
     space = design_space(study)

@@ -106,7 +106,8 @@ def test_the_study_allows_torque_and_wrench(make):
     study = load_study(preset="rrr3-demo", overrides=[
         'workspace.layers=["torque", "wrench"]', "workspace.required_force=0.5",
         "workspace.required_torque=0.2"])
-    assert study.workspace.layers == ("torque", "wrench")
+    # and the clearance layer, which the preset's [build] link_width asks for (issue 28)
+    assert study.workspace.layers == ("torque", "wrench", "clearance")
 
 
 def test_map_command_draws_the_torque_layer(capsys, tmp_path):

@@ -50,3 +50,5 @@ FORCE_POINT = ("the workspace's location of largest |ω| (mean over the φ range
                " at mid orientation range")
 """Where the report draws a design's force polygon, in words (for captions): see
 :func:`samm.plotting.force_point`."""
+FORCE_POINT_PLANAR = "the workspace's location of largest |ω| (marked +)"
+""":data:`FORCE_POINT` for a mechanism without an orientation (a five-bar, a serial arm)."""

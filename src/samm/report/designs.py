@@ -13,7 +13,7 @@ import numpy as np
 from ..mechanisms.base import VariableGroup
 from ..workspaces.characteristics import by_name, layer_columns
 from ._data import RunData, reference_of
-from ._format import FORCE_POINT, fmt, fmt_int
+from ._format import FORCE_POINT, FORCE_POINT_PLANAR, fmt, fmt_int
 from .page import bar as _bar
 from .page import cf as _cf
 from .page import esc as _e
@@ -82,12 +82,15 @@ def designs_section(run: RunData, figs: dict, unit: str, reason: str | None) -> 
                                  " surface, device drawing.")
             force = figs.get(f"force-{rank}")
             if force is not None:
+                oriented = run.study.mechanism.has_orientation
                 body += force.img(f"Design {did} (rank {rank}): (a) the isotropic force — the"
                                   " largest force available in every direction — over the"
-                                  " workspace, N, its minimum over the φ range; (b) the force"
-                                  " polygon (the handle forces the actuators render within their"
-                                  " limits) at " + _e(FORCE_POINT) + ", with the inscribed"
-                                  " isotropic-force circle dashed.")
+                                  " workspace, N"
+                                  + (", its minimum over the φ range" if oriented else "")
+                                  + "; (b) the force polygon (the handle forces the actuators"
+                                  " render within their limits) at "
+                                  + _e(FORCE_POINT if oriented else FORCE_POINT_PLANAR)
+                                  + ", with the inscribed isotropic-force circle dashed.")
         elif not np.isfinite(s["final_area"][i]):
             body = ('<p class="callout empty">Its workspace vanished at the final step: no map'
                     " to draw; it is ranked last.</p>")
