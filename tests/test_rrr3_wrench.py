@@ -184,3 +184,17 @@ def test_layer_all_gives_the_per_pose_bits(make, span, layer):
     assert prepared
     np.testing.assert_array_equal(one, every)
     assert np.isfinite(one[:, 2]).all()
+
+
+def test_map_refuses_the_wrench_layer_without_a_required_wrench(capsys, tmp_path):
+    """Issue 30, item 6: without workspace.required_force (or torque) the wrench layer is
+    defined nowhere; `samm map --layer wrench` said "defined at 0 of N points" (now a plot
+    traceback), and is refused like a study naming the layer."""
+    from samm.cli import main
+
+    plot = tmp_path / "w.png"
+    assert main(["map", "--preset", "rrr3-demo", "--layer", "wrench", "--plot", str(plot)]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == ("samm map: error: --layer wrench: the wrench layer needs"
+                           " workspace.required_force and/or workspace.required_torque")
+    assert not plot.exists()

@@ -4,6 +4,7 @@ angle)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -214,6 +215,9 @@ def _run_map(args) -> int:
 
         try:
             check_mechanism_layers(study.mechanism, [layer], "--layer")
+            # the layer's own needs, as a study naming it is checked (the wrench layer's
+            # required force or torque: without, it is defined nowhere)
+            dataclasses.replace(study.workspace, layers=(layer,))
         except ConfigError as exc:
             raise UsageError(f"samm map: error: --layer {layer}: {exc.reason}") from None
     first_run_notice(args, "fixed_phi_map")
