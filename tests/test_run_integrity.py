@@ -277,3 +277,24 @@ def test_the_store_accepts_a_study_differing_only_in_the_allowed_keys(run):
     with pytest.raises(RunDirectoryError, match=r"differs in: workspace"):
         RunStore.open(run, study={**new, "workspace": {**new["workspace"], "h_step": 0.5}},
                       may_differ_in=("selection",))
+
+
+def test_an_edited_manifest_columns_is_refused_at_resume_not_at_the_first_write(tmp_path):
+    """Issue 30, item 5: an edited manifest's ``columns`` was a ValueError traceback when the
+    resumed sweep wrote its first chunk; it is a one-line RunDirectoryError at open."""
+    import json
+
+    from samm.io.store import RunDirectoryError
+    from samm.runs import run_study
+    from samm.study import load_study
+
+    study = load_study(overrides=["workspace.h_step=1.76", "design.q_step=2.2",
+                                  "design.r_step=4.4"])
+    out = tmp_path / "run"
+    run_study(study, out, progress=False)
+    manifest = json.loads((out / "manifest.json").read_text("utf-8"))
+    manifest["columns"] = list(reversed(manifest["columns"]))
+    manifest["finished"] = manifest["finished"][:-1]  # a chunk left to write
+    (out / "manifest.json").write_text(json.dumps(manifest), "utf-8")
+    with pytest.raises(RunDirectoryError, match=r"manifest\.json's columns are not the ones"):
+        run_study(study, out, resume=True, progress=False)

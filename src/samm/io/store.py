@@ -235,7 +235,7 @@ class RunStore(PartFiles):
 
     @classmethod
     def open(cls, path: str | os.PathLike[str], *, study: Mapping[str, Any],
-             may_differ_in: tuple[str, ...] = ()) -> RunStore:
+             may_differ_in: tuple[str, ...] = (), columns=None) -> RunStore:
         """Open an existing run in ``path`` to resume it (or read it).
 
         Leftover temporary files of dead processes are removed. Every finished part is
@@ -253,6 +253,10 @@ class RunStore(PartFiles):
             Top-level keys of the study that do not change the sweep's rows (the
             ``selection``): a study that differs from the run's in those alone is accepted,
             and recorded in the manifest (with its hash) when :meth:`lock` is taken.
+        columns : sequence of str, optional
+            The candidate columns the resuming sweep writes: while a chunk is left to write, the
+            manifest's must be these (an edited manifest, or a run of another samm, is refused
+            here, not with a traceback when the first chunk is written).
 
         Returns
         -------
@@ -296,6 +300,12 @@ class RunStore(PartFiles):
                                               "the study it was created with, or use another "
                                               "--out")
             adopt = study
+        unfinished = len(manifest["finished"]) < manifest["n_chunks"]
+        if columns is not None and unfinished and list(manifest["columns"]) != list(columns):
+            raise RunDirectoryError(path, f"{_MANIFEST}'s columns are not the ones this study's"
+                                          " sweep writes (the manifest was edited, or the run"
+                                          " is of another samm); start a new run (another"
+                                          " --out)")
 
         _remove_leftovers(path, keep_live=True)
         _remove_leftovers(path / _PARTS, keep_live=True)

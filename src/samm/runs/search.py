@@ -75,14 +75,14 @@ def _open_search(study, out: Path, search, *, resume: bool, threads: int | None)
         raise ValueError(f"threads must be between 1 and {numba.config.NUMBA_NUM_THREADS},"
                          f" got {threads!r}")
     numba.set_num_threads(threads)
+    columns = candidate_columns(study.mechanism, study.workspace.layers,
+                                study.workspace.rectangle)
     if resume:
         if not RunLayout(out).manifest.exists():
             raise RunDirectoryError(out, f"holds no run to resume (no {MANIFEST})")
-        return RunStore.open(out, study=study.to_dict())
+        return RunStore.open(out, study=study.to_dict(), columns=columns)
     return RunStore.create(out, study=study.to_dict(), n_designs=search.evaluations,
-                           chunk_size=search.population,
-                           columns=candidate_columns(study.mechanism, study.workspace.layers,
-                                                     study.workspace.rectangle))
+                           chunk_size=search.population, columns=columns)
 
 
 def _run_search(study, out: Path, search, *, resume, threads, progress, client, baseline,

@@ -153,15 +153,16 @@ def open_run(study, out: str | os.PathLike, space: DesignSpace, *, resume: bool 
     numba.set_num_threads(threads)
     out = Path(out)
     study_dict = study.to_dict()
+    columns = candidate_columns(space.base, study.workspace.layers, study.workspace.rectangle)
     if resume:
         if not RunLayout(out).manifest.exists():
             raise RunDirectoryError(out, f"holds no run to resume (no {MANIFEST})")
         # The sweep's identity is the study without its [selection]: a changed selection
         # re-selects a run's candidates without sweeping again.
-        return RunStore.open(out, study=study_dict, may_differ_in=SWEEP_INDEPENDENT)
+        return RunStore.open(out, study=study_dict, may_differ_in=SWEEP_INDEPENDENT,
+                             columns=columns)
     return RunStore.create(out, study=study_dict, n_designs=len(space), chunk_size=chunk_size,
-                           columns=candidate_columns(space.base, study.workspace.layers,
-                                                     study.workspace.rectangle))
+                           columns=columns)
 
 
 
