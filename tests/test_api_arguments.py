@@ -71,3 +71,23 @@ def test_evaluate_wants_a_mechanism(mech):
 def test_evaluate_wants_workspace_settings():
     with pytest.raises(TypeError, match="settings must be a WorkspaceSettings"):
         evaluate(load_study().mechanism, {"h_step": 1.0})
+
+
+@pytest.mark.parametrize("argv", [
+    ["ik", "--pose", "1e300", "1e300", "0"], ["conditioning", "--pose", "1e300", "1e300", "0"],
+    ["jacobian", "--preset", "haply-2diy", "--pose", "1e300", "1e300"],
+    ["force", "--preset", "prr3-demo", "--pose", "1e300", "1e300", "0"],
+])
+def test_the_command_line_refuses_a_pose_past_the_study_bound(argv, capsys):
+    """Issue 30, item 8: extreme poses printed raw RuntimeWarning lines (overflow in numpy)
+    before their error; they are refused as a study's numbers are, in one line."""
+    import warnings
+
+    from samm.cli import main
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning may escape
+        assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.strip().endswith("1e300 is too large (at most 1e+15 in magnitude)"), err
+    assert len(err.strip().splitlines()) == 1

@@ -350,11 +350,15 @@ def test_fk_with_huge_lengths_says_out_of_range(capsys):
     mech = load_study().mechanism  # the thesis's design: long equal legs assemble
     with pytest.raises(ValueError, match="out of range"):
         forward_kinematics(mech, [1e12, 1e12, 1e12])
-    code, _, err = run(capsys, "fk", "--lengths", "1e200", "1e200", "1e200")
+    code, _, err = run(capsys, "fk", "--lengths", "1e12", "1e12", "1e12")
     assert code == 2
     line = one_line_error(err)
     assert "out of range" in line
     assert "singular" not in line
+    # past the study's bound on a number (issue 30): refused as such, before the kinematics
+    code, _, err = run(capsys, "fk", "--lengths", "1e200", "1e200", "1e200")
+    assert code == 2
+    assert "1e200 is too large (at most 1e+15 in magnitude)" in one_line_error(err)
     # long legs that still assemble are not refused
     assert len(forward_kinematics(mech, [1e8, 1e8, 1e8]).poses) == 4
 

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .._checks import MAX_MAGNITUDE
 from ..io.jsonio import dumps
 
 
@@ -82,6 +83,10 @@ def numbers(args, names: Sequence[tuple[str, str]]) -> dict[str, list[float] | N
                 # (--pose and the actuator values are checked with the mechanism's count)
                 raise UsageError(f"samm {args.command}: error: {flag} values must be finite,"
                                  f" got {text!r}")
+            if math.isfinite(float(text)) and abs(float(text)) > MAX_MAGNITUDE:
+                # the study's own bound on a number: beyond it the kinematics overflow
+                raise UsageError(f"samm {args.command}: error: argument {flag}: {text} is too"
+                                 f" large (at most {MAX_MAGNITUDE:g} in magnitude)")
             values.append(float(text))
         out[dest] = values
     return out
