@@ -91,3 +91,14 @@ def test_the_command_line_refuses_a_pose_past_the_study_bound(argv, capsys):
     err = capsys.readouterr().err
     assert err.strip().endswith("1e300 is too large (at most 1e+15 in magnitude)"), err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_study_angle_past_a_full_turn_is_said_in_degrees(capsys):
+    """Issue 30, item 8: ``beta = 400`` in a study printed the API's warning (radians,
+    Rpr3.from_degrees) with a source path; it is one line in the study's degrees."""
+    from samm.cli import main
+
+    assert main(["evaluate", "--set", "mechanism.beta=400", "--step", "1.76"]) == 0
+    err = capsys.readouterr().err
+    assert err.strip() == ("samm: warning: beta = 400 degrees is more than a full turn (the"
+                           " same as 40 degrees)")

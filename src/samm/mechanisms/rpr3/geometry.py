@@ -213,10 +213,21 @@ class Rpr3(MechanismBase):
             if key not in table:
                 raise ConfigError(key, None, "is required")
         kwargs = {k: v for k, v in table.items() if k != "type"}
+        turns = []
         for key in ("beta", "alpha"):
             if key in kwargs:
-                kwargs[key] = math.radians(finite_number(key, kwargs[key]))
-        return cls(**kwargs)
+                degrees = finite_number(key, kwargs[key])
+                if abs(degrees) > 360.0:
+                    turns.append(f"{key} = {degrees:g} degrees is more than a full turn (the"
+                                 f" same as {math.fmod(degrees, 360.0):g} degrees)")
+                kwargs[key] = math.radians(degrees)
+        with warnings.catch_warnings():
+            if turns:  # said here in the table's degrees, not as the API's radians
+                warnings.simplefilter("ignore", AngleUnitWarning)
+            mech = cls(**kwargs)
+        for text in turns:
+            warnings.warn(AngleUnitWarning(text), stacklevel=2)
+        return mech
 
     def to_table(self) -> dict[str, object]:
         """The design as a ``[mechanism]`` table (angles in degrees); inverse of from_table."""
