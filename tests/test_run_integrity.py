@@ -100,7 +100,11 @@ def test_finalize_refuses_a_damaged_part_naming_it(run, damage):
         store.finalize()
 
 
-@pytest.mark.parametrize("damage", [_swap, _truncate])
+def _delete(run, i=3):
+    (run / "parts" / f"chunk-{i:06d}.parquet").unlink()  # issue 30: was "damaged, start anew"
+
+
+@pytest.mark.parametrize("damage", [_swap, _truncate, _delete])
 def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, damage, capsys):
     damage(run)
     before = _bytes_of_parts(run)
@@ -116,7 +120,7 @@ def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, dam
     after = _bytes_of_parts(run)
     redone = f"chunk-{store.redone[0]:06d}.parquet"
     assert after == _bytes_of_parts(fresh)  # the damaged part written again, the same bytes
-    assert {k for k in after if after[k] != before[k]} == {redone}
+    assert {k for k in after if after[k] != before.get(k)} == {redone}
     for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
         assert _table(run / name).equals(_table(fresh / name)), name
     ids = _table(run / "candidates.parquet").column("design_id").to_numpy()

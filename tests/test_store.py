@@ -275,8 +275,12 @@ def test_open_errors(tmp_path):
     data = json.loads(good)
     data["finished"] = [1]
     manifest.write_text(json.dumps(data))
-    with pytest.raises(RunDirectoryError, match="without a part file"):
-        RunStore.open(tmp_path / "run", study=STUDY)
+    # a finished chunk without its part is recomputed, as a truncated part is (issue 30: one
+    # damage policy), not a damaged run
+    store = RunStore.open(tmp_path / "run", study=STUDY)
+    assert store.redone == (1,)
+    assert 1 not in store.finished
+    assert 1 in store.pending()
 
 
 def test_open_removes_leftover_temp_files_of_dead_processes(tmp_path):

@@ -266,7 +266,8 @@ class RunStore(PartFiles):
         ------
         RunDirectoryError
             ``path`` does not exist, holds no run, has an unreadable or inconsistent manifest,
-            lacks the part of a finished chunk, or holds a different study.
+            or holds a different study. (A finished chunk whose part is missing or damaged is
+            no error: it is listed in :attr:`redone` and written again.)
         """
         path = Path(path)
         if not path.is_dir():
@@ -311,11 +312,8 @@ class RunStore(PartFiles):
         _remove_leftovers(path / _PARTS, keep_live=True)
         store = cls(path, manifest, _token=_PRIVATE)
         store._adopt = adopt
-        missing = [i for i in manifest["finished"] if not store.part_path(i).is_file()]
-        if missing:
-            raise RunDirectoryError(path, f"the manifest lists {len(missing)} finished chunk(s) "
-                                          f"without a part file (first: chunk {missing[0]}); "
-                                          "the run is damaged, start a new one")
+        # One damage policy (issue 30): a finished chunk whose part is gone, truncated, empty
+        # or replaced is recomputed alike (its designs are known from the manifest).
         bad = [i for i in manifest["finished"] if store._part_problem(i) is not None]
         if bad:
             store._manifest = {**manifest,
