@@ -25,6 +25,19 @@ def _axis_ranges(options: Mapping[str, float]) -> list[tuple[float, float, float
             (options["L_min"], options["L_max"], options["L_step"])]
 
 
+_AXIS_OPTIONS = (
+    SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
+    SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
+    SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
+    SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
+    SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
+    SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
+    SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
+    SpaceOption("L_step", 0.01, LENGTH, "distal link step"),
+)
+"""The options of the axes d, l and L (:func:`_axis_ranges`), shared by both spaces."""
+
+
 def _symmetric_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
     return [_axis(*r) for r in _axis_ranges(options)]
 
@@ -45,14 +58,7 @@ def _symmetric(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], lis
 SYMMETRIC_SPACE = NamedSpace(
     name="symmetric",
     doc="symmetric pantographs: d in [0, d_max], l1 = l2 = l and L1 = L2 = L on grids",
-    options=(SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
-             SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
-             SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
-             SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
-             SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
-             SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
-             SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
-             SpaceOption("L_step", 0.01, LENGTH, "distal link step")),
+    options=_AXIS_OPTIONS,
     sets=("d", "l1", "l2", "L1", "L2"),
     enumerate=_symmetric,
     count=_symmetric_count,
@@ -72,9 +78,8 @@ def _mirror_symmetric(mech) -> bool:
 
 
 def _bounded_axes(mech, options: Mapping[str, float]) -> list[np.ndarray]:
-    lp = _axis(options["l_min"], options["l_max"], options["l_step"])
-    ld = _axis(options["L_min"], options["L_max"], options["L_step"])
-    return [_axis(0.0, options["d_max"], options["d_step"]), lp, lp, ld, ld]
+    d, lp, ld = _symmetric_axes(mech, options)
+    return [d, lp, lp, ld, ld]
 
 
 def _bounded_count(mech, options: Mapping[str, float]) -> tuple[int, int]:
@@ -120,14 +125,7 @@ BOUNDED_SPACE = NamedSpace(
     doc="asymmetric pantographs with bounded total link length: d in [0, d_max], l1, l2 and"
         " L1, L2 on grids, l1 + l2 + L1 + L2 <= total_max, mirror images once (when the"
         " modes and limits are mirror-symmetric)",
-    options=(SpaceOption("d_max", 0.04, LENGTH, "largest motor distance (d starts at 0)"),
-             SpaceOption("d_step", 0.01, LENGTH, "motor distance step"),
-             SpaceOption("l_min", 0.04, LENGTH, "shortest proximal link"),
-             SpaceOption("l_max", 0.07, LENGTH, "longest proximal link"),
-             SpaceOption("l_step", 0.01, LENGTH, "proximal link step"),
-             SpaceOption("L_min", 0.06, LENGTH, "shortest distal link"),
-             SpaceOption("L_max", 0.09, LENGTH, "longest distal link"),
-             SpaceOption("L_step", 0.01, LENGTH, "distal link step"),
+    options=(*_AXIS_OPTIONS,
              SpaceOption("total_max", 0.26, LENGTH,
                          "largest total link length l1 + l2 + L1 + L2")),
     sets=("d", "l1", "l2", "L1", "L2"),
