@@ -13,8 +13,8 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["DEFAULT_MEMORY_LIMIT", "allowing_large", "check_memory", "finite_number",
-           "format_bytes", "memory_limit", "positive_number"]
+__all__ = ["DEFAULT_MEMORY_LIMIT", "MAX_MAGNITUDE", "allowing_large", "check_memory",
+           "finite_number", "format_bytes", "memory_limit", "positive_number", "shown_value"]
 
 DEFAULT_MEMORY_LIMIT = 2 * 1024**3
 """The memory one step of a study may ask for before it is refused: 2 GiB (see
@@ -46,15 +46,15 @@ def finite_number(key: str, value: object, *, limit: float | None = MAX_MAGNITUD
     except OverflowError:
         v = math.inf
     if math.isnan(v) or (math.isinf(v) and not isinstance(value, int | np.integer)):
-        raise ConfigError(key, _shown(value), "must be finite")
+        raise ConfigError(key, shown_value(value), "must be finite")
     if math.isinf(v):
-        raise ConfigError(key, _shown(value), "is too large (beyond a float)")
+        raise ConfigError(key, shown_value(value), "is too large (beyond a float)")
     if limit is not None and abs(v) > limit:
-        raise ConfigError(key, _shown(value), f"is too large (at most {limit:g} in magnitude)")
+        raise ConfigError(key, shown_value(value), f"is too large (at most {limit:g} in magnitude)")
     return v
 
 
-def _shown(value: object) -> object:
+def shown_value(value: object) -> object:
     """A huge integer as its first digits and its length, not 400 digits in a message."""
     if isinstance(value, int) and abs(value) >= 10**20:
         text = str(abs(value))

@@ -157,16 +157,24 @@ def _add_export_parser(sub) -> None:
     p.set_defaults(run=_run_export)
 
 
+def _run_dir(args):
+    """``args.run_dir`` as a Path, a directory (else the command's one-line usage error)."""
+    from pathlib import Path
+
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        what = "is not a directory" if run_dir.exists() else "does not exist"
+        raise UsageError(f"samm {args.command}: error: {args.run_dir}: {what}")
+    return run_dir
+
+
 def _run_export(args) -> int:
     from pathlib import Path
 
     from ..exports import ExportError, export_design, require_ezdxf, require_matplotlib
     from ..io.store import RunDirectoryError
 
-    run_dir = Path(args.run_dir)
-    if not run_dir.is_dir():
-        what = "is not a directory" if run_dir.exists() else "does not exist"
-        raise UsageError(f"samm export: error: {args.run_dir}: {what}")
+    run_dir = _run_dir(args)
     out = Path(args.out) if args.out else run_dir / f"export-design-{args.design}"
     if out.exists() and not out.is_dir():
         raise UsageError(f"samm export: error: --out {out}: exists and is not a directory")
@@ -221,15 +229,10 @@ def _add_datasheet_parser(sub) -> None:
 
 
 def _run_datasheet(args) -> int:
-    from pathlib import Path
-
     from ..exports import MAX_STATIC_POSES, ExportError, datasheet_text, design_datasheet
     from ..io.store import RunDirectoryError
 
-    run_dir = Path(args.run_dir)
-    if not run_dir.is_dir():
-        what = "is not a directory" if run_dir.exists() else "does not exist"
-        raise UsageError(f"samm datasheet: error: {args.run_dir}: {what}")
+    run_dir = _run_dir(args)
     limit = MAX_STATIC_POSES if args.max_poses is None else args.max_poses
     if limit < 1:
         raise UsageError(f"samm datasheet: error: --max-poses {limit}: must be at least 1")

@@ -21,6 +21,7 @@ import warnings
 
 import numpy as np
 
+from ..._checks import shown_value
 from ...errors import SammWarning
 from ..base import BatchSolutions, Solutions, require_instance
 from . import _kernels as _k
@@ -403,9 +404,7 @@ def _max_iter(value) -> int:
     """``max_iter`` checked: an integer from 1 to :data:`MAX_ITER_LIMIT`."""
     if (isinstance(value, bool) or not isinstance(value, int | np.integer)
             or not 1 <= value <= MAX_ITER_LIMIT):
-        shown = value if not isinstance(value, int) or abs(value) < 10**20 else \
-            f"an integer of {len(str(abs(value)))} digits"
-        raise ValueError(f"max_iter = {shown!r}: must be an integer from 1 to"
+        raise ValueError(f"max_iter = {shown_value(value)!r}: must be an integer from 1 to"
                          f" {MAX_ITER_LIMIT:,}")
     return int(value)
 
