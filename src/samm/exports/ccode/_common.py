@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ERROR_CODES", "HANGING", "HELPERS", "literal"]
+__all__ = ["EFFORTS_2DOF", "ERROR_CODES", "HANGING", "HELPERS", "PLATE3", "literal"]
 
 #: (macro, value, meaning) of the generated functions' return codes, in the header's order.
 ERROR_CODES = (
@@ -252,5 +252,44 @@ static int hp_code(int status)
     case HP_SINGULAR: return SAMM_ERR_SINGULAR;
     default: return SAMM_ERR_INVALID;
     }
+}
+"""
+
+
+# The symmetric plate of the 3-RRR and the 3-PRR (samm.mechanisms.rrr3/prr3: plate joints
+# C_i = P + R_p u(phi + a_i)); it follows the mechanism's own ``samm_ang`` table.
+PLATE3 = r"""
+static int samm_pose_finite(const double *pose)
+{
+    return samm_finite(pose[0]) && samm_finite(pose[1]) && samm_finite(pose[2]);
+}
+
+/* The plate joints C_i = P + R_p u(phi + a_i), c[6]. */
+static void samm_plate(const double *pose, double *c)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        c[2 * i] = pose[0] + SAMM_PLATE_RADIUS * cos(pose[2] + samm_ang[i]);
+        c[2 * i + 1] = pose[1] + SAMM_PLATE_RADIUS * sin(pose[2] + samm_ang[i]);
+    }
+}
+"""
+
+# The statics of a 2-DOF mechanism whose samm_jacobian gives J = dx/dq (the five-bar, the 2R
+# arm): the actuator efforts tau = J^T f.
+EFFORTS_2DOF = r"""
+int samm_efforts(const double *pose, const double *wrench, double *efforts)
+{
+    double J[4];
+    int rc = samm_jacobian(pose, J);
+    if (rc == SAMM_OK && !(samm_finite(wrench[0]) && samm_finite(wrench[1])))
+        rc = SAMM_ERR_INVALID;
+    if (rc != SAMM_OK) {
+        efforts[0] = efforts[1] = NAN;
+        return rc;
+    }
+    efforts[0] = J[0] * wrench[0] + J[2] * wrench[1];
+    efforts[1] = J[1] * wrench[0] + J[3] * wrench[1];
+    return SAMM_OK;
 }
 """

@@ -4,6 +4,8 @@ two circle intersections of forward kinematics (the one nearest the guess, as sa
 
 from __future__ import annotations
 
+from ._common import EFFORTS_2DOF
+
 __all__ = ["DOC", "SOURCE", "constants"]
 
 
@@ -126,18 +128,4 @@ int samm_jacobian(const double *pose, double *J)
     return rc;
 }
 
-int samm_efforts(const double *pose, const double *wrench, double *efforts)
-{
-    double J[4];
-    int rc = samm_jacobian(pose, J);
-    if (rc == SAMM_OK && !(samm_finite(wrench[0]) && samm_finite(wrench[1])))
-        rc = SAMM_ERR_INVALID;
-    if (rc != SAMM_OK) {
-        efforts[0] = efforts[1] = NAN;
-        return rc;
-    }
-    efforts[0] = J[0] * wrench[0] + J[2] * wrench[1];
-    efforts[1] = J[1] * wrench[0] + J[3] * wrench[1];
-    return SAMM_OK;
-}
-"""
+""" + EFFORTS_2DOF

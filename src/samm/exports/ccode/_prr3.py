@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+from ._common import PLATE3
+
 __all__ = ["DOC", "SOURCE", "constants"]
 
 
@@ -65,20 +67,7 @@ static int samm_stroke_ok(const double *rho)
     return 1;
 }
 
-static int samm_pose_finite(const double *pose)
-{
-    return samm_finite(pose[0]) && samm_finite(pose[1]) && samm_finite(pose[2]);
-}
-
-static void samm_plate(const double *pose, double *c)
-{
-    int i;
-    for (i = 0; i < 3; ++i) {
-        c[2 * i] = pose[0] + SAMM_PLATE_RADIUS * cos(pose[2] + samm_ang[i]);
-        c[2 * i + 1] = pose[1] + SAMM_PLATE_RADIUS * sin(pose[2] + samm_ang[i]);
-    }
-}
-
+""" + PLATE3 + r"""
 /* Slider positions of a pose in the working mode; 0 where a plate joint is out of reach. */
 static int samm_sliders(const double *pose, double *rho)
 {

@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from ._common import PLATE3
+
 __all__ = ["DOC", "SOURCE", "constants"]
 
 
@@ -67,21 +69,7 @@ static int samm_motors_ok(const double *q)
            && samm_angle_in(q[2], SAMM_Q3_LO, SAMM_Q3_WIDTH);
 }
 
-static int samm_pose_finite(const double *pose)
-{
-    return samm_finite(pose[0]) && samm_finite(pose[1]) && samm_finite(pose[2]);
-}
-
-/* The plate joints C_i = P + R_p u(phi + a_i), c[6]. */
-static void samm_plate(const double *pose, double *c)
-{
-    int i;
-    for (i = 0; i < 3; ++i) {
-        c[2 * i] = pose[0] + SAMM_PLATE_RADIUS * cos(pose[2] + samm_ang[i]);
-        c[2 * i + 1] = pose[1] + SAMM_PLATE_RADIUS * sin(pose[2] + samm_ang[i]);
-    }
-}
-
+""" + PLATE3 + r"""
 /* Motor angles of a pose in the working mode; 0 where a leg cannot reach. */
 static int samm_angles(const double *pose, double *q)
 {
