@@ -130,7 +130,7 @@ def test_ik_and_jacobian_name_the_limits_a_pose_breaks(capsys):
         note = [line for line in out.splitlines() if line.startswith("note:")]
         assert len(note) == 1, out
         assert "outside the actuator limits" in note[0]
-        assert f"d1 = {legs[0]:.6g} (limits 3 to 10)" in note[0]
+        assert f"d1 = {legs[0]:.6g} in (limits 3 to 10 in)" in note[0]  # lengths with the unit
         code, out, err = run(capsys, command, "--pose", "12", "1", "0", "--json")
         payload = json.loads(out)
         assert payload["within_limits"] is False

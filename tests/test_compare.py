@@ -202,7 +202,7 @@ def test_cli_bad_out_is_refused_before_anything_is_computed(capsys, tmp_path):
     afile = tmp_path / "afile"
     afile.write_text("x", encoding="utf-8")
     for out, fragment in ((afile, "exists and is not a folder"),
-                          (tmp_path / "no" / "such", "does not exist")):
+                          (afile / "sub", f"{str(afile)!r} exists and is not a folder")):
         code, _, err = run(capsys, "compare", "rrr3-demo", "prr3-demo", "--out", str(out))
         assert code == 2
         assert fragment in err
@@ -228,3 +228,13 @@ def test_cli_out_refuses_to_replace_an_earlier_comparison_without_force(capsys, 
     assert code == 0, err
     assert (out / "compare.csv").read_text(encoding="utf-8").startswith("study")
     assert (out / "notes.txt").read_text(encoding="utf-8") == "other"
+
+
+def test_cli_out_makes_missing_parents_as_optimize_does(capsys, tmp_path):
+    """Issue 33, item 5: ``compare --out runs/x`` refused a missing parent that
+    ``optimize --out`` makes; both make it now."""
+    out = tmp_path / "runs" / "deeper" / "cmp"
+    code, _, err = run(capsys, "compare", "rrr3-demo", "prr3-demo", "--step", "0.6",
+                       "--out", str(out), "--no-figures")
+    assert code == 0, err
+    assert sorted(p.name for p in out.iterdir()) == ["compare.csv", "compare.html"]

@@ -148,19 +148,26 @@ def actuator_json(mech, values) -> list[float | None]:
             for a, v in zip(mech.actuators, values, strict=True)]
 
 
-def limit_text(mech, i: int) -> str:
-    """`` (limits 3 to 10)`` for actuator ``i`` where the mechanism states its range."""
+def limit_text(mech, i: int, unit: str = "") -> str:
+    """`` (limits 3 to 10 in)`` for actuator ``i`` where the mechanism states its range (a
+    prismatic actuator's in the study's length ``unit``, a revolute one's in degrees)."""
     rng = mech.actuator_range()
     if rng is None:
         return ""
     a = mech.actuators[i]
     lo, hi = (math.degrees(float(r[i])) if revolute(a) else float(r[i]) for r in rng)
-    return f" (limits {lo:g} to {hi:g}{' deg' if revolute(a) else ''})"
+    return f" (limits {lo:g} to {hi:g}{' deg' if revolute(a) else length_suffix(unit)})"
 
 
-def limits_note(mech, pose) -> tuple[bool, list[bool], str | None]:
+def length_suffix(unit: str) -> str:
+    """`` in`` after a length in the study's unit (nothing when the unit is not known)."""
+    return f" {unit}" if unit else ""
+
+
+def limits_note(mech, pose, unit: str = "") -> tuple[bool, list[bool], str | None]:
     """Whether the pose can be reached within the actuator limits: (reachable, each
-    actuator within its limits, a sentence naming those outside, or None when all are in)."""
+    actuator within its limits, a sentence naming those outside, or None when all are in;
+    lengths in the study's ``unit``)."""
     values = np.asarray(mech.ik(pose), dtype=np.float64)
     if not np.all(np.isfinite(values)):
         return False, [False] * len(mech.actuators), \
@@ -171,8 +178,8 @@ def limits_note(mech, pose) -> tuple[bool, list[bool], str | None]:
     outside = []
     for i, (a, v, ok) in enumerate(zip(mech.actuators, values, inside, strict=True)):
         if not ok:
-            shown = f"{math.degrees(v):.6g} deg" if revolute(a) else f"{v:.6g}"
-            outside.append(f"{a.name} = {shown}{limit_text(mech, i)}")
+            shown = f"{math.degrees(v):.6g} deg" if revolute(a) else f"{v:.6g}{length_suffix(unit)}"
+            outside.append(f"{a.name} = {shown}{limit_text(mech, i, unit)}")
     return True, inside, ("the pose is outside the actuator limits: " + ", ".join(outside)
                           + "; the device cannot take it")
 

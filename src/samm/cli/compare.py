@@ -63,12 +63,13 @@ def _compare_out(args):
 
     if args.out is None:
         return None
+    from ..report.compare import not_a_folder
+
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"samm compare: error: --out {args.out}: exists and is not a folder")
-    if not out.exists() and not out.absolute().parent.is_dir():
-        raise UsageError(f"samm compare: error: --out {args.out}: folder"
-                         f" {str(out.absolute().parent)!r} does not exist")
+    blocker = not_a_folder(out)
+    if blocker is not None:
+        what = "exists" if blocker == out else f"{str(blocker)!r} exists"
+        raise UsageError(f"samm compare: error: --out {args.out}: {what} and is not a folder")
     there = [n for n in ("compare.html", "compare.csv") if (out / n).exists()]
     if there and not args.force:
         raise UsageError(f"samm compare: error: --out {args.out}: already holds"

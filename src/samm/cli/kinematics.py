@@ -18,6 +18,7 @@ from ._common import (
     emit,
     first_run_notice,
     header,
+    length_suffix,
     limit_text,
     limits_note,
     numbers,
@@ -139,10 +140,11 @@ def _run_ik(args) -> int:
         lines.append("no solution: the pose is out of reach")
     else:
         for i, (a, v, ok) in enumerate(zip(mech.actuators, values, inside, strict=True)):
-            shown = f"{math.degrees(v):.9g} deg" if revolute(a) else f"{v:.9g}"
+            shown = (f"{math.degrees(v):.9g} deg" if revolute(a)
+                     else f"{v:.9g}{length_suffix(study.unit)}")
             lines.append(f"  {a.name} = {shown}"
-                         + ("" if ok else f"   (outside limits){limit_text(mech, i)}"))
-        note = limits_note(mech, pose)[2]
+                         + ("" if ok else f"   (outside limits){limit_text(mech, i, study.unit)}"))
+        note = limits_note(mech, pose, study.unit)[2]
         if note:
             lines.append(f"note: {note}")
     emit(args, payload, "\n".join(lines))
@@ -206,7 +208,7 @@ def _run_jacobian(args) -> int:
     lines.append(f"det J = {w:.9g}")
     lines.append(f"manipulability omega = {omega:.9g} ({mech.manipulability_doc})")
     try:
-        reached, inside, note = limits_note(mech, pose)
+        reached, inside, note = limits_note(mech, pose, study.unit)
     except NotAvailableError:  # a mechanism without inverse kinematics or limits
         reached, inside, note = None, None, None
     if reached is not None:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..io.atomic import atomic_write_bytes
 
-__all__ = ["comparison_figures", "render_comparison", "write_comparison"]
+__all__ = ["comparison_figures", "not_a_folder", "render_comparison", "write_comparison"]
 
 _CSS = """
 body{font-family:system-ui,sans-serif;margin:1.5em;color:#222;max-width:110em}
@@ -110,8 +110,9 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
 
 
 def write_comparison(cmp, out: str | os.PathLike, *, figures: bool = True) -> list[Path]:
-    """Write ``out/compare.html`` and ``out/compare.csv`` (atomically; ``out`` is made when
-    missing, its parent must exist). Everything is rendered before the first file is written.
+    """Write ``out/compare.html`` and ``out/compare.csv`` (atomically; ``out`` and its missing
+    parents are made, as ``samm optimize --out`` makes a run's). Everything is rendered before the
+    first file or folder is written.
 
     Returns
     -------
@@ -120,20 +121,27 @@ def write_comparison(cmp, out: str | os.PathLike, *, figures: bool = True) -> li
 
     Raises
     ------
-    FileNotFoundError
-        If ``out``'s parent does not exist (nothing written).
     NotADirectoryError
-        If ``out`` exists and is not a directory (nothing written).
+        If ``out``, or the nearest of its parents that exists, is not a directory (nothing
+        written).
     """
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(20, "not a directory", str(out))
-    if not out.exists() and not out.absolute().parent.is_dir():
-        raise FileNotFoundError(2, "its parent folder does not exist", str(out))
+    blocker = not_a_folder(out)
+    if blocker is not None:
+        raise NotADirectoryError(20, "not a directory", str(blocker))
     html = render_comparison(cmp, comparison_figures(cmp) if figures else None)
     csv = cmp.csv_text()
-    out.mkdir(exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     paths = [out / "compare.html", out / "compare.csv"]
     atomic_write_bytes(paths[0], html.encode("utf-8"), mode=0o644)
     atomic_write_bytes(paths[1], csv.encode("utf-8"), mode=0o644)
     return paths
+
+
+def not_a_folder(out: Path) -> Path | None:
+    """The path that keeps ``out`` from being a folder: ``out`` itself or the nearest of its
+    parents that exists, when that is not a directory; None when ``out`` can be made."""
+    for path in (out, *out.absolute().parents):
+        if path.exists():
+            return None if path.is_dir() else path
+    return None
