@@ -4,8 +4,8 @@ Lower layers never import higher ones::
 
     L0 errors, _checks, _units, _jit  ->  L1 io, mechanisms  ->  L2 maps  ->  L3 workspaces  ->
     L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 study, config  ->
-    L8 analysis, runs, pipeline  ->  L9 plotting, report, exports, explorer, cli, the package
-    root, __main__
+    L8 analysis, runs, pipeline  ->  L9 plotting, report, exports, certify, explorer, cli, the
+    package root, __main__
 
 Every module under ``src/samm`` is parsed with :mod:`ast` (nothing is imported). A module's layer
 is the layer of its top-level part (``samm.sweep.engine`` -> ``sweep``); imports between modules of
@@ -40,7 +40,7 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
     ("selection",),                                         # L6
     ("study", "config"),                                    # L7
     ("analysis", "runs", "pipeline"),                       # L8: pipeline, a shim of runs
-    ("plotting", "report", "exports", "explorer", "cli", ROOT, "__main__"),  # L9
+    ("plotting", "report", "exports", "certify", "explorer", "cli", ROOT, "__main__"),  # L9
 )
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 
