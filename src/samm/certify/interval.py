@@ -39,6 +39,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -55,6 +56,16 @@ TRIG_ABS = 4.0 * 2.0 ** -52
 _INF = np.inf
 _TWO_PI = 2.0 * math.pi
 _CRITICAL_TOL = 1e-12
+
+
+def _quiet(fn):
+    """Run ``fn`` with NumPy's floating-point warnings off: an overflow to infinity is a valid
+    outward end, and NaN ends are replaced (:func:`_ends`)."""
+    @functools.wraps(fn)
+    def wrapper(*args):
+        with np.errstate(all="ignore"):
+            return fn(*args)
+    return wrapper
 
 
 def _down(a: np.ndarray) -> np.ndarray:
@@ -126,6 +137,7 @@ class Interval:
     def __neg__(self) -> Interval:
         return Interval(-self.hi, -self.lo)
 
+    @_quiet
     def __add__(self, other) -> Interval:
         if isinstance(other, Dual):
             return NotImplemented
@@ -134,6 +146,7 @@ class Interval:
 
     __radd__ = __add__
 
+    @_quiet
     def __sub__(self, other) -> Interval:
         if isinstance(other, Dual):
             return NotImplemented
@@ -143,6 +156,7 @@ class Interval:
     def __rsub__(self, other) -> Interval:
         return Interval.of(other) - self
 
+    @_quiet
     def __mul__(self, other) -> Interval:
         if isinstance(other, Dual):
             return NotImplemented
@@ -158,12 +172,12 @@ class Interval:
 
     __rmul__ = __mul__
 
+    @_quiet
     def __truediv__(self, other) -> Interval:
         if isinstance(other, Dual):
             return NotImplemented
         o = Interval.of(other)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            q = (self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi)
+        q = (self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi)
         lo = np.minimum(np.minimum(q[0], q[1]), np.minimum(q[2], q[3]))
         hi = np.maximum(np.maximum(q[0], q[1]), np.maximum(q[2], q[3]))
         zero = (o.lo <= 0.0) & (o.hi >= 0.0)
@@ -175,6 +189,7 @@ class Interval:
         return Interval.of(other) / self
 
 
+@_quiet
 def _sqr(a: Interval) -> Interval:
     l2, h2 = a.lo * a.lo, a.hi * a.hi
     lo = np.where(a.lo >= 0.0, l2, np.where(a.hi <= 0.0, h2, 0.0))
@@ -182,6 +197,7 @@ def _sqr(a: Interval) -> Interval:
     return Interval(np.maximum(_down(lo), 0.0), _up(hi))
 
 
+@_quiet
 def _sqrt(a: Interval) -> Interval:
     """sqrt over the non-negative part of each interval (the expressions take it of sums of
     squares only)."""
@@ -197,9 +213,9 @@ def _contains_critical(lo, hi, at: float) -> np.ndarray:
     return at + k * _TWO_PI <= hi + tol
 
 
+@_quiet
 def _trig(a: Interval, fn, max_at: float, min_at: float) -> Interval:
-    with np.errstate(invalid="ignore"):
-        fa, fb = fn(a.lo), fn(a.hi)
+    fa, fb = fn(a.lo), fn(a.hi)
     lo = np.minimum(fa, fb)
     hi = np.maximum(fa, fb)
     lo = lo - (TRIG_REL * np.abs(lo) + TRIG_ABS)

@@ -26,9 +26,10 @@ from .interval import mean_value, variables
 __all__ = ["DEFAULT_BATCH", "DEFAULT_MAX_BOXES", "DEFAULT_MAX_DEPTH", "SearchResult",
            "branch_and_bound"]
 
-DEFAULT_MAX_DEPTH = 24
-"""Bisections of one initial box at most (2⁻²⁴ of a box's width over the coordinates: about
-1e-8 of a 0.3 in cell along one coordinate after 24 bisections of the same one)."""
+DEFAULT_MAX_DEPTH = 32
+"""Bisections of one initial box at most (about 10 along each of three coordinates: a 0.3 in
+cell to 3e-4 in, a 90° orientation range to 0.1°). A violation confined to a corner piece
+1e-3 across (a threshold 1e-3 above the region's least |ω|) needed 28 in the tests."""
 DEFAULT_MAX_BOXES = 200_000
 """Boxes evaluated at most by one search."""
 DEFAULT_BATCH = 8192

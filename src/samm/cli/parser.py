@@ -142,13 +142,13 @@ def _description() -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``samm`` and its commands (the defaults are the library's)."""
-    from . import compare, design, haptics, kinematics, study
+    from . import certify, compare, design, haptics, kinematics, study
 
     parser = Parser(prog="samm", description=_description(),
                     formatter_class=argparse.RawDescriptionHelpFormatter,
                     epilog="Run 'samm COMMAND --help' for a command's options.")
     parser.add_argument("--version", action="version", version=f"samm {version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
-    for module in (kinematics, haptics, compare, design, study):  # the order of 'samm --help'
+    for module in (kinematics, haptics, compare, design, study, certify):  # 'samm --help' order
         module.add_parsers(sub)
     return parser
