@@ -1,4 +1,4 @@
-"""Certified workspaces (issue 34; method.md §2.13).
+"""Certified workspaces (issue 34; method.md §3.5).
 
 Oracles: exact rational arithmetic (:class:`fractions.Fraction`) and 40-digit decimal sines for
 the interval operations (Hypothesis); the mechanism's own point evaluation for the conditions;

@@ -1,5 +1,5 @@
 """Certified workspaces (issue 34): prove by interval arithmetic and branch-and-bound that a
-design's workspace holds its conditions between the grid points (method.md §2.13).
+design's workspace holds its conditions between the grid points (method.md §3.5).
 
 - :mod:`.interval`: vectorized intervals with outward rounding, interval gradients and the
   centred (mean-value) form;

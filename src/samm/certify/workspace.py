@@ -1,6 +1,6 @@
 """Certify one workspace of a design's map, or the workspace a finished run chose for a design.
 
-The region (method.md §2.13): the workspace's grid cells as boxes, each a square of side
+The region (method.md §3.5): the workspace's grid cells as boxes, each a square of side
 ``step`` centred at its grid point (the convention of the workspace's area, one cell per grid
 point), crossed with the study's orientation range ``[phi_min, phi_max]`` for a mechanism with
 an orientation; or, with ``region="inner"``, the squares between four neighbouring grid points

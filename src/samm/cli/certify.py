@@ -1,5 +1,5 @@
 """``samm certify``: prove by interval arithmetic that a run's design keeps its workspace's
-conditions between the grid points (method.md §2.13)."""
+conditions between the grid points (method.md §3.5)."""
 
 from __future__ import annotations
 
