@@ -25,6 +25,7 @@ from samm.analysis.evaluation import evaluate
 from samm.certify import branch_and_bound, certify_design, certify_workspace, region_boxes
 from samm.certify import interval as iv
 from samm.certify.expressions import conditions
+from samm.certify.search import is_strict
 from samm.cli import main
 from samm.errors import NotAvailableError
 from samm.io.run import FinishedRun
@@ -238,7 +239,7 @@ def test_rpr3_conditions_match_the_mechanism(harris_study, rng):
     mech = harris_study.mechanism
     poses = np.c_[rng.uniform(-4, 8, 5000), rng.uniform(-4, 8, 5000), rng.uniform(-1, 2, 5000)]
     ok, w = mech.reachable_manipulability(poses)
-    conds = dict(conditions(mech, tuple(poses.T), 1.0, 0.0))
+    conds = {c[0]: c[1] for c in conditions(mech, tuple(poses.T), 1.0, 0.0)}
     np.testing.assert_allclose(conds["manipulability"], w, rtol=0, atol=1e-12)
     d = mech.ik(poses[0])
     assert math.isclose(conds["d1 >= d_min"][0], d[0] ** 2 - mech.d_min ** 2, abs_tol=1e-11)
@@ -247,17 +248,46 @@ def test_rpr3_conditions_match_the_mechanism(harris_study, rng):
     assert np.array_equal(legs, ok)
 
 
-def test_unsupported_mechanism_is_named():
-    study = load_study(preset="serial2r-demo")
-    ev = evaluate(study.mechanism, study.workspace)
-    if "serial2r" in __import__("samm.certify", fromlist=["supported"]).supported():
-        pytest.skip("the 2R arm is supported")
-    with pytest.raises(NotAvailableError, match="serial2r"):
-        certify_workspace(study.mechanism, ev, 0)
+PRESETS = ["serial2r-demo", "haply-2diy", "desktop-pantograph", "icube-pantograph",
+           "rrr3-demo", "kotlarski2012-3rrr", "prr3-demo"]
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_conditions_match_the_mechanism(preset, rng):
+    """Every mechanism's conditions hold exactly where its reachable_manipulability counts a
+    pose usable, and its omega is the mechanism's (random poses over its handle grid)."""
+    mech = load_study(preset=preset).mechanism
+    (cx, cy), h = mech.grid_center(), mech.grid_half_width()
+    n = 20_000
+    poses = np.c_[rng.uniform(cx - h, cx + h, n), rng.uniform(cy - h, cy + h, n),
+                  rng.uniform(-1.0, 1.0, n)]
+    ok, w = mech.reachable_manipulability(poses)
+    assert 0.01 < ok.mean() < 0.99
+    coords = tuple(poses.T) if mech.has_orientation else tuple(poses[:, :2].T)
+    with np.errstate(all="ignore"):
+        conds = conditions(mech, coords, 1.0, 0.0)
+    holds = np.ones(n, dtype=bool)
+    for cond in conds[1:]:
+        g = np.asarray(cond[1])
+        holds &= (g > 0) if is_strict(cond) else (g >= 0)
+    assert np.array_equal(holds, ok)
+    np.testing.assert_allclose(np.asarray(conds[0][1])[ok], w[ok], rtol=0,
+                               atol=1e-12 * max(1.0, float(np.abs(w).max())))
+
+
+@pytest.mark.parametrize(("preset", "key", "value"), [
+    ("haply-2diy", "q1_limits", (-1.0, 2.0)), ("rrr3-demo", "q2_limits", (-1.0, 2.0))])
+def test_motor_limits_are_not_available(preset, key, value):
+    study = load_study(preset=preset)
+    mech = dataclasses.replace(study.mechanism, **{key: value})
+    with pytest.raises(NotAvailableError, match="motor limits"):
+        conditions(mech, [np.zeros(1)] * len(mech.pose), 1.0, 0.1)
 
 
 # ------------------------------------------------------------- certified regions: oracles
-DESIGNS = [((2.2, 0.0), (2.2, 2.2)), ((0.0, 0.0), (0.0, 8.8)), ((4.4, 0.0), (4.4, 2.2))]
+DESIGNS = [("harris2010", (2.2, 0.0), (2.2, 2.2)), ("harris2010", (0.0, 0.0), (0.0, 8.8)),
+           ("harris2010", (4.4, 0.0), (4.4, 2.2)), ("serial2r-demo",), ("haply-2diy",),
+           ("desktop-pantograph",), ("rrr3-demo",), ("prr3-demo",)]
 
 
 def _sample(lo, hi, n, rng):
@@ -267,16 +297,33 @@ def _sample(lo, hi, n, rng):
     return lo[k] + rng.random((n, lo.shape[1])) * (hi[k] - lo[k])
 
 
+def _api(poses):
+    """Poses (n, 2) or (n, 3) as the mechanisms' point evaluation takes them (n, 3)."""
+    return poses if poses.shape[1] == 3 else np.c_[poses, np.zeros(len(poses))]
+
+
 def _violating(mech, poses, sign, threshold):
-    ok, w = mech.reachable_manipulability(poses)
+    ok, w = mech.reachable_manipulability(_api(poses))
     return ~ok | ~(sign * w >= threshold) | (w == 0)
 
 
-@pytest.fixture(scope="module", params=DESIGNS, ids=lambda d: f"Q{d[0][0]}-R{d[1][0]},{d[1][1]}")
-def design(request, harris_study):
-    q, r = request.param
-    mech = dataclasses.replace(harris_study.mechanism, base_q=q, base_r=r)
-    ev = evaluate(mech, harris_study.workspace, step=harris_study.workspace.final_h_step)
+def _pose(mech, coords: dict) -> np.ndarray:
+    """A certificate's pose (angles in degrees) as the search's coordinates (radians)."""
+    return np.array([math.radians(coords[c.name]) if c.dimension == "angle" else coords[c.name]
+                     for c in mech.pose])
+
+
+def _design_id(d):
+    return d[0] if len(d) == 1 else f"Q{d[1][0]}-R{d[2][0]},{d[2][1]}"
+
+
+@pytest.fixture(scope="module", params=DESIGNS, ids=_design_id)
+def design(request):
+    study = load_study(preset=request.param[0])
+    mech = study.mechanism
+    if len(request.param) > 1:
+        mech = dataclasses.replace(mech, base_q=request.param[1], base_r=request.param[2])
+    ev = evaluate(mech, study.workspace, step=study.workspace.final_h_step)
     return mech, ev
 
 
@@ -297,16 +344,15 @@ def test_cells_region_counterexample_is_a_real_violation(design):
     cert = certify_workspace(mech, ev, 0, region="cells")
     assert cert["status"] == "counterexample"
     c = cert["counterexample"]
-    pose = np.array([c["pose"]["x"], c["pose"]["y"], math.radians(c["pose"]["phi"])])
+    pose = _pose(mech, c["pose"])
     sign = float(ev.workspaces.sign[0])
     assert _violating(mech, pose[None], sign, ev.settings.threshold)[0]
     assert c["violates"]
-    assert not (c["usable"] and sign * c["manipulability"] >= 0.1)
+    assert not (c["usable"] and sign * c["manipulability"] >= ev.settings.threshold)
     # the pose lies in the region: in a cell of the workspace, within the orientation range
     lo, hi = region_boxes(ev, int(ev.workspaces.label[0]), "cells")
     assert np.any(np.all((lo <= pose + 1e-12) & (pose - 1e-12 <= hi), axis=1))
-    box_lo, box_hi = (np.array([b["x"], b["y"], math.radians(b["phi"])])
-                      for b in (c["box"]["lo"], c["box"]["hi"]))
+    box_lo, box_hi = (_pose(mech, b) for b in (c["box"]["lo"], c["box"]["hi"]))
     assert np.all(box_lo <= pose + 1e-12)
     assert np.all(pose <= box_hi + 1e-12)
 
@@ -319,10 +365,10 @@ def _least_omega(mech, lo, hi, sign, rng):
     vol = np.prod(hi - lo, axis=1)
     k = rng.choice(len(lo), size=100_000, p=vol / vol.sum())
     poses = lo[k] + rng.random((len(k), lo.shape[1])) * (hi[k] - lo[k])
-    _, w = mech.reachable_manipulability(poses)
+    _, w = mech.reachable_manipulability(_api(poses))
     best = float(np.min(sign * w))
     for i in np.argsort(sign * w)[:20]:
-        res = minimize(lambda p: sign * float(mech.reachable_manipulability(p[None])[1][0]),
+        res = minimize(lambda p: sign * float(mech.reachable_manipulability(_api(p[None]))[1][0]),
                        poses[i], method="L-BFGS-B",
                        bounds=list(zip(lo[k[i]], hi[k[i]], strict=True)))
         best = min(best, float(res.fun))
@@ -338,8 +384,8 @@ def test_threshold_just_above_the_minimum_is_found(design, rng):
     assert cert["status"] == "counterexample"
     c = cert["counterexample"]
     assert c["violates"] == ["manipulability"]
-    pose = np.array([c["pose"]["x"], c["pose"]["y"], math.radians(c["pose"]["phi"])])
-    _, w0 = mech.reachable_manipulability(pose[None])
+    pose = _pose(mech, c["pose"])
+    _, w0 = mech.reachable_manipulability(_api(pose[None]))
     assert sign * w0[0] < least + 1e-3
     # and just below it (by the margin the centred form needs at this depth), certified
     assert certify_workspace(mech, ev, 0, region="inner",

@@ -18,6 +18,8 @@ the mechanism's meaning unnoticed.
 
 from __future__ import annotations
 
+import math
+
 from ..errors import NotAvailableError
 from .interval import cos, sin, sqr, sqrt
 
@@ -28,6 +30,15 @@ def _det3(a, b, c):
     """det of the 3 x 3 matrix with rows a, b, c (each a 3-tuple), by the first column."""
     return (a[0] * (b[1] * c[2] - b[2] * c[1]) - b[0] * (a[1] * c[2] - a[2] * c[1])
             + c[0] * (a[1] * b[2] - a[2] * b[1]))
+
+
+def _manipulability(signed_omega, threshold: float) -> tuple:
+    """sign·ω − T >= 0, strict where T is 0 (the maps also require ω != 0)."""
+    return ("manipulability", signed_omega - threshold, threshold <= 0.0)
+
+
+def _cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
 
 
 def rpr3(mech, pose, sign: float, threshold: float) -> list[tuple[str, object]]:
@@ -53,7 +64,7 @@ def rpr3(mech, pose, sign: float, threshold: float) -> list[tuple[str, object]]:
         rows.append((lx, ly, r[0] * hy - r[1] * hx))
         squares.append(sqr(lx) + sqr(ly))
     omega = _det3(*rows) / (sqrt(squares[0]) * sqrt(squares[1]) * sqrt(squares[2]))
-    out = [("manipulability", sign * omega - threshold)]
+    out = [_manipulability(sign * omega, threshold)]
     lo2, hi2 = mech.d_min * mech.d_min, mech.d_max * mech.d_max
     for i, dd in enumerate(squares, start=1):
         out.append((f"d{i} >= d_min", dd - lo2))
@@ -61,7 +72,152 @@ def rpr3(mech, pose, sign: float, threshold: float) -> list[tuple[str, object]]:
     return out
 
 
-EXPRESSIONS = {"rpr3": rpr3}
+def serial2r(mech, pose, sign: float, threshold: float) -> list[tuple]:
+    """The 2R arm's conditions: reach, and omega = det J = a1 a2 sin(theta2) on its elbow
+    branch, i.e. ``e·sqrt(D)/2`` with ``D = (2 a1 a2)² - (r² - a1² - a2²)²`` (>= 0 exactly
+    where the tip is within reach) and e = +1 for the elbow "up", -1 "down"."""
+    x, y = pose[0], pose[1]
+    a1, a2 = mech.a1, mech.a2
+    m = sqr(x) + sqr(y) - (a1 * a1 + a2 * a2)
+    reach = (2.0 * a1 * a2) ** 2 - sqr(m)
+    elbow = 1.0 if mech.elbow == "up" else -1.0
+    return [_manipulability(sign * elbow * 0.5 * sqrt(reach), threshold),
+            ("reach", reach)]
+
+
+def fivebar(mech, pose, sign: float, threshold: float) -> list[tuple]:
+    """The five-bar's conditions (method.md §4), free of angles: with v_i = P − O_i,
+    r_i² = |v_i|², m_i = l_i² + r_i² − L_i² and g_i = sqrt(4 l_i² r_i² − m_i²) (real exactly
+    where leg i reaches), the elbow in working mode s_i is
+    E_i − O_i = (m_i v_i − s_i g_i v_i⊥) / (2 r_i²), so b_i = (E_i − O_i) × (P − E_i)
+    = s_i g_i / 2 and the distal link P − E_i = ((2 r_i² − m_i) v_i + s_i g_i v_i⊥) / (2 r_i²);
+    det A is the cross product of the two distal links and omega = det A b_1 b_2 / (L1 L2)².
+    The elbow angle's law of cosines, cos α_i = (l_i² + L_i² − r_i²) / (2 l_i L_i), gives its
+    limits; motor limits (angles modulo a turn) are not expressed: such a design raises
+    NotAvailableError.
+    """
+    if mech.q1_limits is not None or mech.q2_limits is not None:
+        raise NotAvailableError("certification is not available for a five-bar with motor"
+                                " limits (q1_limits, q2_limits)")
+    x, y = pose[0], pose[1]
+    s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
+    sa = 1.0 if mech.assembly_mode == "+" else -1.0
+    out, distal, b = [], [], []
+    for i, (ox, lp, ld) in enumerate(((0.0, mech.l1, mech.L1), (mech.d, mech.l2, mech.L2))):
+        vx, vy = x - ox, y
+        r2 = sqr(vx) + sqr(vy)
+        m = lp * lp + r2 - ld * ld
+        reach = 4.0 * lp * lp * r2 - sqr(m)
+        out.append((f"leg {i + 1} reaches", reach))
+        g = sqrt(reach)
+        k = 2.0 * r2 - m
+        inv = 1.0 / (2.0 * r2)
+        distal.append(((k * vx - s[i] * g * vy) * inv, (k * vy + s[i] * g * vx) * inv))
+        b.append(s[i] * 0.5 * g)
+        if mech.elbow_limits is not None:
+            lo, hi = mech.elbow_limits
+            base = lp * lp + ld * ld - r2  # 2 l L cos(alpha)
+            out.append((f"elbow {i + 1} >= elbow_limits[0]", 2.0 * lp * ld * math.cos(lo) - base))
+            out.append((f"elbow {i + 1} <= elbow_limits[1]", base - 2.0 * lp * ld * math.cos(hi)))
+    det_a = _cross(distal[0], distal[1])
+    omega = det_a * b[0] * b[1] / (mech.L1 * mech.L2) ** 2
+    out.insert(0, _manipulability(sign * omega, threshold))
+    margin = sa * det_a - mech.min_transmission * mech.L1 * mech.L2
+    out.append(("min_transmission", margin, True))  # and det A != 0 with the assembly's sign
+    if mech.handle_y_min is not None:
+        out.append(("y >= handle_y_min", y - mech.handle_y_min))
+    return out
+
+
+def _plate(mech, pose, angles):
+    """Plate joints C_i = H + R_p u(phi + angle_i) and o_i = C_i − H, for i = 1, 2, 3."""
+    x, y, phi = pose
+    out = []
+    for a in angles:
+        ox, oy = mech.plate_radius * cos(phi + a), mech.plate_radius * sin(phi + a)
+        out.append(((x + ox, y + oy), (ox, oy)))
+    return out
+
+
+def _det_rows(rows):
+    """det A with rows (w_i, o_i × w_i) from (w_i, o_i) pairs."""
+    return _det3(*[(w[0], w[1], _cross(o, w)) for w, o in rows])
+
+
+def rrr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
+    """The 3-RRR's conditions (method.md §2.10, §2.11), free of angles as the five-bar's: with
+    v_i = C_i − A_i, r_i² = |v_i|², m_i = l1² + r_i² − l2², g_i = sqrt(4 l1² r_i² − m_i²), the
+    distal link is w_i = ((2 r_i² − m_i) v_i + s_i g_i v_i⊥) / (2 r_i²) and b_i = s_i g_i / 2;
+    omega = det A b_1 b_2 b_3 / (l1³ l2⁶), A's rows (w_i, o_i × w_i); the type-2 margin
+    s_A det A >= min_transmission · l2³ · R_p. Motor limits are not expressed (such a design
+    raises NotAvailableError)."""
+    from ..mechanisms.rrr3 import ANGLES, base_joints
+
+    if any(getattr(mech, k) is not None for k in ("q1_limits", "q2_limits", "q3_limits")):
+        raise NotAvailableError("certification is not available for a 3-RRR with motor limits"
+                                " (q1_limits, q2_limits, q3_limits)")
+    s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
+    sa = 1.0 if mech.assembly_mode == "+" else -1.0
+    l1, l2 = mech.l1, mech.l2
+    out, rows, b = [], [], []
+    for i, ((c, o), base) in enumerate(zip(_plate(mech, pose, ANGLES), base_joints(mech),
+                                           strict=True)):
+        vx, vy = c[0] - float(base[0]), c[1] - float(base[1])
+        r2 = sqr(vx) + sqr(vy)
+        m = l1 * l1 + r2 - l2 * l2
+        reach = 4.0 * l1 * l1 * r2 - sqr(m)
+        out.append((f"leg {i + 1} reaches", reach))
+        g = sqrt(reach)
+        k = 2.0 * r2 - m
+        inv = 1.0 / (2.0 * r2)
+        rows.append((((k * vx - s[i] * g * vy) * inv, (k * vy + s[i] * g * vx) * inv), o))
+        b.append(s[i] * 0.5 * g)
+    det_a = _det_rows(rows)
+    omega = det_a * b[0] * b[1] * b[2] / (l1 ** 3 * l2 ** 6)
+    out.insert(0, _manipulability(sign * omega, threshold))
+    out.append(("min_transmission",
+                sa * det_a - mech.min_transmission * l2 ** 3 * mech.plate_radius, True))
+    return out
+
+
+def prr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
+    """The 3-PRR's conditions (method.md §2.10): with v_i = C_i − A_i, n_i = v_i × d_i and
+    h_i = sqrt(l² − n_i²), the slider is at rho_i = v_i · d_i − s_i h_i (its stroke
+    [rho_min, rho_max] where set), the distal link w_i = v_i − rho_i d_i, b_i = s_i h_i;
+    omega = det A b_1 b_2 b_3 / l⁶; the type-1 margin |b_i| = h_i >= min_transmission · l
+    (> 0), the assembly's sign s_A det A > 0."""
+    from ..mechanisms.prr3 import ANGLES, rails
+
+    s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
+    sa = 1.0 if mech.assembly_mode == "+" else -1.0
+    a_pts, dirs = rails(mech)
+    ll = mech.l
+    out, rows, b = [], [], []
+    for i, ((c, o), a, d) in enumerate(zip(_plate(mech, pose, ANGLES), a_pts, dirs,
+                                           strict=True)):
+        dx, dy = float(d[0]), float(d[1])
+        vx, vy = c[0] - float(a[0]), c[1] - float(a[1])
+        n = vx * dy - vy * dx
+        reach = ll * ll - sqr(n)
+        out.append((f"leg {i + 1} reaches", reach))
+        h = sqrt(reach)
+        rho = vx * dx + vy * dy - s[i] * h
+        if mech.rho_min is not None:
+            out.append((f"rho{i + 1} >= rho_min", rho - mech.rho_min))
+        if mech.rho_max is not None:
+            out.append((f"rho{i + 1} <= rho_max", mech.rho_max - rho))
+        out.append((f"leg {i + 1} min_transmission", h - mech.min_transmission * ll, True))
+        rows.append(((vx - rho * dx, vy - rho * dy), o))
+        b.append(s[i] * h)
+    det_a = _det_rows(rows)
+    omega = det_a * b[0] * b[1] * b[2] / ll ** 6
+    out.insert(0, _manipulability(sign * omega, threshold))
+    out.append(("assembly mode", sa * det_a, True))
+    return out
+
+
+EXPRESSIONS = {"rpr3": rpr3, "serial2r": serial2r, "fivebar": fivebar, "rrr3": rrr3,
+               "prr3": prr3}
 """Mechanism type -> its conditions (see the module docstring)."""
 
 

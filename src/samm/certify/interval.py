@@ -325,7 +325,8 @@ def sqrt(a):
         return a._chain(v, 0.5 / v)
     if isinstance(a, Interval):
         return _sqrt(a)
-    return np.sqrt(a)
+    with np.errstate(invalid="ignore"):  # NaN out of the domain: the condition fails
+        return np.sqrt(a)
 
 
 def sin(a):

@@ -24,7 +24,7 @@ import numpy as np
 from .interval import mean_value, variables
 
 __all__ = ["DEFAULT_BATCH", "DEFAULT_MAX_BOXES", "DEFAULT_MAX_DEPTH", "SearchResult",
-           "branch_and_bound"]
+           "branch_and_bound", "is_strict"]
 
 DEFAULT_MAX_DEPTH = 32
 """Bisections of one initial box at most (about 10 along each of three coordinates: a 0.3 in
@@ -68,6 +68,11 @@ class SearchResult:
     depth: int
 
 
+def is_strict(condition) -> bool:
+    """Whether a condition ``(name, g)`` or ``(name, g, strict)`` needs ``g > 0``."""
+    return len(condition) > 2 and bool(condition[2])
+
+
 def _split_axis(grads, widths, enclosures, open_) -> np.ndarray:
     """The coordinate to bisect each box across (largest normalized smear; widest on ties or
     non-finite smears)."""
@@ -96,7 +101,8 @@ def branch_and_bound(conditions, violates, lo, hi, *, max_depth: int = DEFAULT_M
     Parameters
     ----------
     conditions : callable
-        ``conditions(coords)`` -> list of ``(name, g)``, for coords a list of d
+        ``conditions(coords)`` -> list of ``(name, g)`` (the condition ``g >= 0``) or
+        ``(name, g, strict)`` (with ``strict``, ``g > 0``), for coords a list of d
         :class:`~samm.certify.interval.Dual` or :class:`~samm.certify.interval.Interval`.
     violates : callable
         ``violates(points)`` for points (n, d) -> bool (n,): whether each pose breaks a
@@ -138,13 +144,14 @@ def branch_and_bound(conditions, violates, lo, hi, *, max_depth: int = DEFAULT_M
                                 time.perf_counter() - t0, deepest)
         natural = conditions(duals)
         at_centre = conditions(centres)
-        enclosures, grads = [], []
-        for (_, g), (_, gc) in zip(natural, at_centre, strict=True):
-            e = mean_value(g, gc, duals)
-            enclosures.append((np.broadcast_to(e.lo, (take,)), np.broadcast_to(e.hi, (take,))))
-            grads.append(g.grad)
-        lows = np.stack([e[0] for e in enclosures], axis=1)
-        open_ = ~(lows >= 0.0)
+        enclosures, grads, proved = [], [], []
+        for cond, cond_c in zip(natural, at_centre, strict=True):
+            e = mean_value(cond[1], cond_c[1], duals)
+            lo_e = np.broadcast_to(e.lo, (take,))
+            enclosures.append((lo_e, np.broadcast_to(e.hi, (take,))))
+            grads.append(cond[1].grad)
+            proved.append(lo_e > 0.0 if is_strict(cond) else lo_e >= 0.0)
+        open_ = ~np.stack(proved, axis=1)
         unproved = open_.any(axis=1)
         if not unproved.any():
             continue

@@ -22,6 +22,7 @@ from .search import (
     DEFAULT_MAX_DEPTH,
     SearchResult,
     branch_and_bound,
+    is_strict,
 )
 
 __all__ = ["REGIONS", "certify_design", "certify_workspace", "region_boxes"]
@@ -112,7 +113,8 @@ def certify_workspace(mech, ev, j: int, *, region: str = "cells",
     def conds(coords):
         return conditions(mech, coords, sign, threshold)
 
-    conds([np.zeros(1)] * lo.shape[1])  # NotAvailableError before any work
+    with np.errstate(all="ignore"):
+        conds([np.zeros(1)] * lo.shape[1])  # NotAvailableError before any work
 
     def violates(points):
         ok, w = mech.reachable_manipulability(_api_poses(mech, points))
@@ -128,8 +130,13 @@ def certify_workspace(mech, ev, j: int, *, region: str = "cells",
     if res.status == "counterexample":
         pose = res.pose
         ok, w = mech.reachable_manipulability(_api_poses(mech, pose[None, :]))
-        broken = [name for name, g in conds([np.array([v]) for v in pose])
-                  if not float(np.asarray(g).reshape(-1)[0]) >= 0.0]
+        broken = []
+        with np.errstate(all="ignore"):  # a point out of a formula's domain: NaN, broken
+            at_pose = conds([np.array([v]) for v in pose])
+        for cond in at_pose:
+            g = float(np.asarray(cond[1]).reshape(-1)[0])
+            if not (g > 0.0 if is_strict(cond) else g >= 0.0):
+                broken.append(cond[0])
         counter = {"pose": _pose_dict(mech, pose, ""),
                    "box": {"lo": _pose_dict(mech, res.box[0], ""),
                            "hi": _pose_dict(mech, res.box[1], "")},
