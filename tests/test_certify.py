@@ -493,3 +493,19 @@ def test_cli_errors_name_the_flag(run, capsys, argv, message):
 def test_cli_missing_directory(tmp_path, capsys):
     assert main(["certify", str(tmp_path / "none"), "--design", "0"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_evaluate_certify(capsys):
+    """``samm evaluate --certify`` gives each workspace the certificate of certify_workspace."""
+    assert main(["evaluate", "--preset", "haply-2diy", "--certify", "inner", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(c))
+    study = load_study(preset="haply-2diy")
+    ev = evaluate(study.mechanism, study.workspace)
+    assert len(doc["certificates"]) == len(ev.workspaces) == len(doc["workspaces"])
+    for j, cert in enumerate(doc["certificates"]):
+        again = certify_workspace(study.mechanism, ev, j, region="inner")
+        assert cert == {**again, "seconds": cert["seconds"]}
+    assert main(["evaluate", "--preset", "haply-2diy", "--certify"]) == 0
+    assert "certificates (cells):\n  workspace 1: " in capsys.readouterr().out
+    assert main(["evaluate", "--certify", "disc"]) == 2
+    assert "argument --certify: invalid choice: 'disc'" in capsys.readouterr().err

@@ -40,6 +40,11 @@ def add_parsers(sub) -> None:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
     p.add_argument("--plot", metavar="FILE", help="draw the map, workspaces and device (PNG, SVG)")
+    p.add_argument("--certify", choices=("cells", "inner"), nargs="?", const="cells",
+                   metavar="REGION",
+                   help="also certify each workspace between the grid points, over its cells"
+                        " (default) or the region inner to its points, as 'samm certify' does"
+                        " (JSON: certificates, one per workspace)")
     add_allow_large(p)
     p.set_defaults(run=_run_evaluate)
 
@@ -114,6 +119,16 @@ def _run_evaluate(args) -> int:
              f" T = {m['threshold']:g} {units.det_j}; {m['usable_points']} usable points",
              f"{len(payload['workspaces'])} workspace(s), largest first:"]
     lines += workspace_table(payload["workspaces"], units, study.workspace.layers)
+    if args.certify is not None:
+        from ..certify import certify_workspace
+        from .certify import certificate_text
+
+        certs = [certify_workspace(study.mechanism, ev, j, region=args.certify)
+                 for j in range(len(ev.workspaces))]
+        payload["certificates"] = certs
+        lines.append(f"certificates ({args.certify}):")
+        lines += [f"  workspace {j + 1}: " + certificate_text(c).replace("\n", "\n  ")
+                  for j, c in enumerate(certs)]
     if plot is not None:
         from ..plotting import plot_evaluation
 
