@@ -275,6 +275,37 @@ def test_conditions_match_the_mechanism(preset, rng):
                                atol=1e-12 * max(1.0, float(np.abs(w).max())))
 
 
+_MECHS = {name: load_study(preset=name).mechanism for name in PRESETS}
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(PRESETS), st.lists(unit, min_size=6, max_size=6),
+       st.floats(1e-4, 0.2), st.integers(0, 2**32 - 1))
+def test_condition_enclosures_hold_point_values(preset, u, size, seed):
+    """Every condition's centred-form enclosure over a random box holds its value at random
+    points of the box (the float evaluation, within its own rounding: 1e-12 of the scale)."""
+    mech = _MECHS[preset]
+    (cx, cy), h = mech.grid_center(), mech.grid_half_width()
+    d = len(mech.pose)
+    centre = np.array([cx + (2 * u[0] - 1) * h, cy + (2 * u[1] - 1) * h, 2 * u[2] - 1][:d])
+    width = size * np.array([h, h, 1.0][:d]) * (0.1 + np.array(u[3:3 + d]))
+    lo, hi = (centre - width)[None], (centre + width)[None]
+    duals, centres = iv.variables(lo, hi)
+    sign = 1.0 if u[5] < 0.5 else -1.0
+    natural = conditions(mech, duals, sign, 0.1)
+    at_c = conditions(mech, centres, sign, 0.1)
+    points = _sample(lo, hi, 200, np.random.default_rng(seed))
+    with np.errstate(all="ignore"):
+        values = conditions(mech, tuple(points.T), sign, 0.1)
+    for nat, cen, val in zip(natural, at_c, values, strict=True):
+        e = iv.mean_value(nat[1], cen[1], duals)
+        v = np.asarray(val[1])
+        v = v[np.isfinite(v)]
+        tol = 1e-12 * max(1.0, float(np.max(np.abs(v), initial=0.0)))
+        assert np.all(e.lo[0] - tol <= v), (nat[0], e, v.min())
+        assert np.all(v <= e.hi[0] + tol), (nat[0], e, v.max())
+
+
 @pytest.mark.parametrize(("preset", "key", "value"), [
     ("haply-2diy", "q1_limits", (-1.0, 2.0)), ("rrr3-demo", "q2_limits", (-1.0, 2.0))])
 def test_motor_limits_are_not_available(preset, key, value):
