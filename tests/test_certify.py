@@ -506,7 +506,9 @@ def test_cli_json(run, capsys):
     assert doc == {**certify_design(out, design_id, region="inner"), "seconds": doc["seconds"]}
     assert main(["certify", str(out), "--design", str(design_id)]) == 0
     text = capsys.readouterr().out
-    assert text.startswith(f"design {design_id} (cells): ")
+    assert text.startswith(f"design {design_id} (inner): ")  # the default region
+    assert main(["certify", str(out), "--design", str(design_id), "--region", "cells"]) == 0
+    assert capsys.readouterr().out.startswith(f"design {design_id} (cells): ")
 
 
 @pytest.mark.parametrize(("argv", "message"), [
@@ -537,6 +539,6 @@ def test_evaluate_certify(capsys):
         again = certify_workspace(study.mechanism, ev, j, region="inner")
         assert cert == {**again, "seconds": cert["seconds"]}
     assert main(["evaluate", "--preset", "haply-2diy", "--certify"]) == 0
-    assert "certificates (cells):\n  workspace 1: " in capsys.readouterr().out
+    assert "certificates (inner):\n  workspace 1: " in capsys.readouterr().out
     assert main(["evaluate", "--certify", "disc"]) == 2
     assert "argument --certify: invalid choice: 'disc'" in capsys.readouterr().err

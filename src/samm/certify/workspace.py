@@ -31,7 +31,7 @@ REGIONS = ("cells", "inner")
 """The regions :func:`region_boxes` makes (see the module docstring)."""
 
 
-def region_boxes(ev, label: int, region: str = "cells") -> tuple[np.ndarray, np.ndarray]:
+def region_boxes(ev, label: int, region: str = "inner") -> tuple[np.ndarray, np.ndarray]:
     """The boxes (lo, hi), each (n, d), of workspace ``label`` of an evaluation.
 
     d is 3 (x, y, phi) for a mechanism with an orientation, else 2.
@@ -70,7 +70,7 @@ def _pose_dict(mech, pose, unit: str) -> dict:
             for c, v in zip(mech.pose, pose, strict=False)}
 
 
-def certify_workspace(mech, ev, j: int, *, region: str = "cells",
+def certify_workspace(mech, ev, j: int, *, region: str = "inner",
                       threshold: float | None = None, max_depth: int = DEFAULT_MAX_DEPTH,
                       max_boxes: int = DEFAULT_MAX_BOXES, batch: int = DEFAULT_BATCH) -> dict:
     """Certify workspace row ``j`` of ``ev.workspaces`` of design ``mech``.
@@ -83,8 +83,9 @@ def certify_workspace(mech, ev, j: int, *, region: str = "cells",
         Its map and workspaces (at the final step, for a run's design).
     j : int
         The row of ``ev.workspaces``.
-    region : {"cells", "inner"}
-        The region certified (see the module docstring).
+    region : {"inner", "cells"}
+        The region certified (see the module docstring): by default the region between the
+        grid points; ``"cells"`` reaches half a step past the outermost points.
     threshold : float, optional
         The threshold T on |omega|; ``ev.settings.threshold`` (the map's) by default.
     max_depth, max_boxes, batch : int

@@ -17,8 +17,10 @@ def add_parsers(sub) -> None:
         "certify", help="prove a run's design singularity-free between the grid points",
         description="Certify the workspace the run directory DIR of 'samm optimize' chose for"
                     " one design (re-mapped at the final step, as the datasheet's): over the"
-                    " continuous region of its grid cells (squares of the final step centred at"
-                    " its grid points; --region inner: the squares between four of its points)"
+                    " continuous region between its grid points (the squares whose four corners"
+                    " are all workspace points; --region cells: the squares of the final step"
+                    " centred at its grid points, the area's convention, which reach half a step"
+                    " past the outermost points and so usually break a limit there)"
                     " x the orientation range, prove by interval arithmetic and"
                     " branch-and-bound that the manipulability ω keeps the workspace's sign with"
                     " |ω| >= T, that every actuator stays within its limits and (where the"
@@ -29,8 +31,8 @@ def add_parsers(sub) -> None:
     p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
     p.add_argument("--design", type=int, required=True, metavar="ID",
                    help="the design id (as in the ranked table, the report or the explorer)")
-    p.add_argument("--region", choices=REGIONS, default="cells",
-                   help="the region certified (default cells)")
+    p.add_argument("--region", choices=REGIONS, default="inner",
+                   help="the region certified (default inner: between the grid points)")
     p.add_argument("--max-depth", type=int, default=DEFAULT_MAX_DEPTH, metavar="N",
                    help=f"bisections of one cell at most (default {DEFAULT_MAX_DEPTH})")
     p.add_argument("--max-boxes", type=int, default=DEFAULT_MAX_BOXES, metavar="N",

@@ -40,11 +40,11 @@ def add_parsers(sub) -> None:
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
     p.add_argument("--plot", metavar="FILE", help="draw the map, workspaces and device (PNG, SVG)")
-    p.add_argument("--certify", choices=("cells", "inner"), nargs="?", const="cells",
+    p.add_argument("--certify", choices=("cells", "inner"), nargs="?", const="inner",
                    metavar="REGION",
-                   help="also certify each workspace between the grid points, over its cells"
-                        " (default) or the region inner to its points, as 'samm certify' does"
-                        " (JSON: certificates, one per workspace)")
+                   help="also certify each workspace between the grid points (inner, the"
+                        " default) or over its cells, as 'samm certify' does (JSON:"
+                        " certificates, one per workspace)")
     add_allow_large(p)
     p.set_defaults(run=_run_evaluate)
 
