@@ -3,7 +3,10 @@ without it.
 
 Target: the ``[build]`` sweep (the ``clearance`` layer at every usable pose, plus the pivot
 spacing of every design) <= 1.2x the plain sweep (interleaved runs on the same machine, best
-of each), its other columns identical to the plain sweep's.
+of each), its other columns identical to the plain sweep's and its ``clearance_min`` identical,
+bit for bit, to the brute-force reference (``flags`` bit 4: every link pair measured at every
+usable pose, no bound; the pruned sweep measures a pair only where a bound does not prove it
+farther than the workspace's least distance so far).
 
 Run: ``python benchmarks/bench_build.py [--quick]``: the thesis's study (preset harris2010, no
 ``[build]``) at the 0.30 step, and the same with ``[build]`` joint_diameter = 0.87 in and
@@ -19,7 +22,7 @@ import numpy as np
 
 from _common import best_of, machine, verdict
 from samm.designs import design_space
-from samm.designs.buildability import pivot_spacing
+from samm.designs.buildability import CLEARANCE_COLUMN, pivot_spacing
 from samm.study import load_study
 from samm.sweep import sweep_designs
 
@@ -51,11 +54,18 @@ def main() -> int:
     a = sweep_designs(space, 0, n, plain.workspace)
     b = sweep_designs(space, 0, n, built.workspace)
     same = all(np.array_equal(a[k], b[k], equal_nan=True) for k in a)
+    # the brute-force reference: every link pair measured at every usable pose, no bound
+    ref = sweep_designs(space, 0, n, built.workspace, flags=31)
+    same_c = np.array_equal(b[CLEARANCE_COLUMN], ref[CLEARANCE_COLUMN])
+    c = b[CLEARANCE_COLUMN]
     ratio = t_build / t_plain
     print(f"harris2010, {n} designs, step {plain.workspace.h_step:g}: plain {t_plain:.3f} s,"
           f" with [build] {t_build:.3f} s, ratio {ratio:.2f} (target <= {RATIO_TARGET})"
-          f"  {verdict(ratio, RATIO_TARGET)}; other columns identical: {same}")
-    return 0 if same else 1
+          f"  {verdict(ratio, RATIO_TARGET)}; other columns identical: {same};"
+          f" {CLEARANCE_COLUMN} identical to the unpruned reference: {same_c}"
+          f" ({len(c)} workspaces, {np.count_nonzero(c == 0)} at 0,"
+          f" {np.count_nonzero(c < 0.5)} below 0.5)")
+    return 0 if same and same_c else 1
 
 
 if __name__ == "__main__":

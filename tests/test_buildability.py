@@ -211,3 +211,128 @@ def test_optimize_keeps_only_buildable_designs(name, tmp_path):
     if study.build.link_width is not None:
         assert min(smart["clearance_min"]) >= study.build.link_width
     assert result is not None
+
+
+# ---- the sweep's workspace minimum (bounds, pruning) ---------------------------------------
+def _random_rpr3(rng):
+    """A random 3-RPR design: base joints and plate of the thesis's sizes, any plate shape."""
+    return mechanism_from_table({
+        "type": "rpr3", "base_q": [float(rng.uniform(0.0, 8.0)), 0.0],
+        "base_r": [float(rng.uniform(-4.0, 8.0)), float(rng.uniform(-2.0, 8.0))],
+        "h1": float(rng.uniform(0.5, 3.0)), "h2": float(rng.uniform(0.5, 3.0)),
+        "beta": float(rng.uniform(20.0, 140.0)), "e": float(rng.uniform(0.0, 2.0)),
+        "alpha": float(rng.uniform(-90.0, 90.0))})
+
+
+def test_rpr3_lipschitz_bounds_never_exceed_the_distance():
+    """The bounds the pruning uses: a pair's distance (NumPy reference, on the compiled links)
+    changes by at most 2 |dH| + rate |dphi| between two poses, at random designs and poses."""
+    from samm.mechanisms._clearance import _pair_list, _rpr3_turn_rates, segments
+    from samm.mechanisms._ids import RPR3
+
+    rng = np.random.default_rng(2028)
+    s1, s2 = np.empty((9, 4)), np.empty((9, 4))
+    for _ in range(40):
+        mech = _random_rpr3(rng)
+        params = np.asarray(mech.params)
+        pairs = _pair_list(RPR3, params)
+        rate = _rpr3_turn_rates(params, pairs)
+        for _ in range(50):
+            x, y, phi = rng.uniform(-2, 8), rng.uniform(-2, 8), rng.uniform(-np.pi, np.pi)
+            dx, dy = rng.normal(0, 0.5 * rng.random(), 2)
+            dphi = rng.normal(0, rng.random())
+            segments(RPR3, params, s1, x, y, phi)
+            segments(RPR3, params, s2, x + dx, y + dy, phi + dphi)
+            for p, (a, b) in enumerate(pairs):
+                d1 = float(segment_distance(s1[a, :2], s1[a, 2:], s1[b, :2], s1[b, 2:]))
+                d2 = float(segment_distance(s2[a, :2], s2[a, 2:], s2[b, :2], s2[b, 2:]))
+                bound = 2.0 * np.hypot(dx, dy) + rate[p] * abs(dphi)
+                assert abs(d2 - d1) <= bound + 1e-12
+
+
+def _map_and_labels(mech, step, phi_max_deg, phi_step_deg, threshold):
+    from samm.maps import phi_range_map
+    from samm.workspaces import label
+
+    m = phi_range_map(mech, step=step, phi_min=np.radians(0.1), phi_max=np.radians(phi_max_deg),
+                      phi_step=np.radians(phi_step_deg), threshold=threshold,
+                      layers=("clearance",))
+    labels, signs = label(m.values)
+    return m, np.ascontiguousarray(labels, dtype=np.int32), len(signs)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pruned_workspace_min_equals_brute_force(seed):
+    """workspace_min with its bounds equals, bit for bit, the brute force (every pair at every
+    pose, no bound), and the minimum of the map's clearance layer (the per-pose kernel, no
+    workspace bound) over each workspace, at random 3-RPR designs."""
+    from samm.mechanisms._clearance import workspace_min
+    from samm.mechanisms._ids import RPR3
+
+    rng = np.random.default_rng(seed)
+    done = 0
+    while done < 3:
+        mech = _random_rpr3(rng)
+        m, labels, k = _map_and_labels(mech, 0.5, 90.1, 3.0, 0.05)
+        if k == 0:
+            continue
+        done += 1
+        params = np.asarray(mech.params)
+        x0, y0, step = float(m.xs[0]), float(m.ys[0]), float(m.xs[1] - m.xs[0])
+        args = (RPR3, params, labels, k, x0, y0, 0, 0, step, np.asarray(m.phis))
+        pruned = workspace_min(*args, True)
+        brute = workspace_min(*args, False)
+        assert np.array_equal(pruned, brute)
+        lay = m.layers["clearance"]
+        for j in range(k):
+            assert pruned[j] == pytest.approx(float(np.min(lay[labels == j + 1])), rel=1e-12,
+                                              abs=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_workspace_min_other_mechanisms_equals_brute_force(name):
+    """The same for the mechanisms with elbows (no Lipschitz bound: the gap and the early
+    stop at 0 only)."""
+    from samm.maps import phi_range_map
+    from samm.mechanisms._clearance import workspace_min
+    from samm.workspaces import label
+
+    table, step, threshold = CASES[name]
+    mech = mechanism_from_table(table)
+    three = len(mech.pose) == 3
+    m = phi_range_map(mech, step=step, phi_min=np.radians(0.1) if three else 0.0,
+                      phi_max=np.radians(20.1) if three else 0.0,
+                      phi_step=np.radians(5.0) if three else 1.0, threshold=threshold,
+                      layers=("clearance",))
+    labels, signs = label(m.values)
+    labels = np.ascontiguousarray(labels, dtype=np.int32)
+    k = len(signs)
+    assert k > 0
+    args = (mech.kernel_id, np.asarray(mech.params), labels, k, float(m.xs[0]), float(m.ys[0]),
+            0, 0, float(m.xs[1] - m.xs[0]), np.asarray(m.phis, dtype=np.float64))
+    pruned = workspace_min(*args, True)
+    assert np.array_equal(pruned, workspace_min(*args, False))
+    for j in range(k):
+        assert pruned[j] == pytest.approx(float(np.min(m.layers["clearance"][labels == j + 1])),
+                                          rel=1e-12, abs=1e-12)
+
+
+def test_sweep_clearance_min_equals_the_unpruned_reference():
+    """The sweep's clearance_min (pruned, after the labelling, shared legs) equals, bit for
+    bit, the brute-force minimum (flags bit 4), and its other columns are the plain sweep's."""
+    from samm.designs import design_space
+    from samm.study import load_study
+    from samm.sweep import sweep_designs
+
+    step = ["workspace.h_step=1.76"]
+    plain = load_study(preset="harris2010", overrides=step)
+    built = load_study(preset="harris2010",
+                       overrides=[*step, "build.joint_diameter=0.87", "build.link_width=0.5"])
+    space = design_space(plain)
+    ids = slice(0, min(len(space), 1500))
+    a = sweep_designs(space, ids.start, ids.stop, plain.workspace)
+    b = sweep_designs(space, ids.start, ids.stop, built.workspace)
+    ref = sweep_designs(space, ids.start, ids.stop, built.workspace, flags=31)
+    assert all(np.array_equal(a[c], b[c], equal_nan=True) for c in a)
+    assert np.array_equal(b["clearance_min"], ref["clearance_min"])
+    assert 0 < np.count_nonzero(b["clearance_min"] > 0) < len(b["clearance_min"])

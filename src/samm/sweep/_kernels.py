@@ -21,13 +21,14 @@ from numba import prange
 
 from .._atomic import WORKERS, fetch_add, new_counter
 from .._jit import jit, per_kind
-from ..maps import EARLY_CHECKS, location_layers, location_value
+from ..maps import EARLY_CHECKS, location_value
 from ..maps._kernels import check_layers, layer_constants, reduce_samples
+from ..mechanisms import _clearance
 from ..mechanisms import _dispatch as _kernels
-from ..mechanisms._layer_ids import N_LAYER_ARGS
+from ..mechanisms._layer_ids import CLEARANCE, N_LAYER_ARGS
 from ..workspaces._kernels import _characterize_kernel, _label_kernel
 from ..workspaces.characteristics import N_COLUMNS
-from ..workspaces.layers import _layer_summary_kernel
+from ..workspaces.layers import N_STATISTICS, _layer_summary_kernel
 from ..workspaces.rectangle import _rect_scales_into
 
 __all__ = ["count_chunk", "count_groups", "grid_half_widths", "sweep_chunk", "sweep_groups",
@@ -56,7 +57,9 @@ def _sweep_chunk(kind, layered, params, step, phis, threshold, layer_ids, reduce
     ``flags`` switches the pruning ideas off for benchmarks (the results do not change):
     bit 0 maps only the design's ``box`` (else the whole grid), bit 1 skips locations outside
     each row's ``span``, bit 2 tries the cheap ``reject`` bound before the orientations, bit 3
-    computes the orientations after the first few in one vectorized loop (else one by one).
+    computes the orientations after the first few in one vectorized loop (else one by one);
+    bit 4 (off by default) measures the ``clearance`` layer's workspace minimum with no bound,
+    every pair at every pose (the brute-force reference of the pruned minimum, the same bits).
 
     ``rect_w > 0``: each workspace's rectangle scale for a ``rect_w x rect_h`` rectangle
     (:mod:`samm.workspaces.rectangle`) fills the last column of ``rows``.
@@ -137,16 +140,39 @@ def _sweep_chunk(kind, layered, params, step, phis, threshold, layer_ids, reduce
                 for iy in range(uy0, uy1 + 1):
                     y = y0 + step * (iy0 + iy)
                     for ix in range(ux0, ux1 + 1):
-                        if values[iy, ix] != 0.0:
-                            location_layers(kind, p, table, x0 + step * (ix0 + ix), y, phis,
-                                            layer_ids, reduces, consts, lay, iy - uy0, ix - ux0,
-                                            scratch)
+                        if values[iy, ix] != 0.0:  # as location_layers, but the clearance
+                            xx = x0 + step * (ix0 + ix)
+                            for i in range(n_layers):
+                                if layer_ids[i] != CLEARANCE:
+                                    _kernels.layer_all(kind, layer_ids[i], p, table, consts[i],
+                                                       phis.shape[0], xx, y, phis, scratch)
+                                    lay[i, iy - uy0, ix - ux0] = reduce_samples(
+                                        scratch, phis.shape[0], reduces[i])
                 summary = _layer_summary_kernel(lay, labels, k, step * step)
+                _clearance_into(kind, p, layer_ids, summary, labels, k, x0, y0, ix0 + ux0,
+                                iy0 + uy0, step, phis, flags & 16 == 0)
                 for i in range(k):
                     j = int(r[i, 0]) - 1
                     for c in range(summary.shape[1]):
                         rows[d, i, N_COLUMNS + c] = summary[j, c]
             counts[d] = k
+
+
+@jit(inline="always")
+def _clearance_into(kind, params, layer_ids, summary, labels, k, x0, y0, ox, oy, step, phis,
+                    prune=True):
+    """The ``clearance`` layer's workspace minimum (issue 28), computed after the labelling
+    (:func:`samm.mechanisms._clearance.workspace_min`: each workspace's least link distance,
+    the minimum over its poses of the per-pose clearance, bit for bit), into its ``min``
+    column of ``summary`` (its other statistics stay NaN: the table keeps only the minimum).
+    The grid's location (iy, ix) of ``labels`` is at x0 + step (ox + ix), y0 + step (oy + iy),
+    the eager loops' coordinates bit for bit. ``prune=False``: no bound (the reference)."""
+    for i in range(layer_ids.shape[0]):
+        if layer_ids[i] == CLEARANCE:
+            mins = _clearance.workspace_min(kind, params, labels, k, x0, y0, ox, oy, step, phis,
+                                            prune)
+            for j in range(k):
+                summary[j, N_STATISTICS * i] = mins[j]
 
 
 @jit(inline="always")
@@ -370,7 +396,7 @@ def _sweep_layer_groups(kind, params, starts, step, phis, threshold, budget, lay
     The groups, batches (of at most ``budget`` values: designs x locations x (1 + layers))
     and shared legs are sweep_groups'. Each design's layers are evaluated, with its own
     constants, at each location as soon as it is found usable (as
-    :func:`samm.maps.location_layers`, which sweep_chunk calls; a layer the mechanism computes
+    :func:`samm.maps.location_layers`, as sweep_chunk does; a layer the mechanism computes
     together with det J, :func:`samm.mechanisms._dispatch.fused_layer`, in det J's loop), and
     summarized per workspace as sweep_chunk does: the same columns, bit for bit. ``rect_w``,
     ``rect_h``: as :func:`sweep_chunk`'s.
@@ -430,7 +456,9 @@ def _sweep_layer_groups(kind, params, starts, step, phis, threshold, budget, lay
                         if v == 0.0:
                             continue
                         for i in range(n_layers):  # as location_layers, the fused one ready
-                            if i == fuse:
+                            if layer_ids[i] == CLEARANCE:  # after the labelling: _clearance_into
+                                lay[dd - b0, i, j] = math.nan
+                            elif i == fuse:
                                 lay[dd - b0, i, j] = reduce_samples(fvalues, n, reduces[i])
                             else:  # det J's samples in scratch are no longer needed
                                 _kernels.layer_all(kind, layer_ids[i], p, table, consts[dd - b0, i],
@@ -439,7 +467,8 @@ def _sweep_layer_groups(kind, params, starts, step, phis, threshold, budget, lay
                 for dd in range(b0, b1):
                     _characterize_layer_design(values[dd - b0], lay[dd - b0], lx, ly, n_grid,
                                                step, x0, y0, rows, counts, s + dd, capacity,
-                                               rect_w, rect_h)
+                                               rect_w, rect_h, kind, params[s + dd], layer_ids,
+                                               phis)
 
 
 @jit(inline="always")
@@ -488,10 +517,11 @@ def _characterize_design(vals, lx, ly, n_grid, step, x0, y0, rows, counts, d, ca
 
 @jit(inline="always")
 def _characterize_layer_design(vals, lay, lx, ly, n_grid, step, x0, y0, rows, counts, d,
-                               capacity, rect_w=0.0, rect_h=0.0):
+                               capacity, rect_w, rect_h, kind, params, layer_ids, phis):
     """:func:`_characterize_design` for a design with extra layers: their values at the
     locations (``lay``, (n_layers, len(lx)), read where the value is not 0) summarized per
-    workspace as sweep_chunk summarizes them, after the characteristics' columns."""
+    workspace as sweep_chunk summarizes them, after the characteristics' columns (the
+    clearance's minimum by :func:`_clearance_into`, design ``params`` of mechanism ``kind``)."""
     k, labels, r, ux0, uy0 = _characterize_design(vals, lx, ly, n_grid, step, x0, y0, rows,
                                                   counts, d, capacity, rect_w, rect_h)
     n_layers = lay.shape[0]
@@ -503,6 +533,7 @@ def _characterize_layer_design(vals, lay, lx, ly, n_grid, step, x0, y0, rows, co
             for i in range(n_layers):
                 grid[i, ly[j] - uy0, lx[j] - ux0] = lay[i, j]
     summary = _layer_summary_kernel(grid, labels, k, step * step)
+    _clearance_into(kind, params, layer_ids, summary, labels, k, x0, y0, ux0, uy0, step, phis)
     for i in range(k):
         jj = int(r[i, 0]) - 1
         for c in range(summary.shape[1]):
