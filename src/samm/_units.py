@@ -77,16 +77,22 @@ FORCE_UNIT = "N"
 (revolute), so that forces come out in N and moments in N times the length unit."""
 
 
-def force_unit(unit: str, length_power: int, force_power: int) -> str:
-    """The unit of a quantity of dimension force^force_power length^length_power.
+MASS_UNIT = "kg"
+"""The unit of mass (the apparent mass at the handle, issue 28)."""
+
+
+def force_unit(unit: str, length_power: int, force_power: int, mass_power: int = 0) -> str:
+    """The unit of a quantity of dimension mass^mass_power force^force_power
+    length^length_power.
 
     Examples
     --------
     >>> force_unit("mm", 0, 1), force_unit("in", 1, 1), force_unit("m", 2, 0)
     ('N', 'N·in', 'm²')
+    >>> force_unit("m", 0, 0, 1), force_unit("mm", 2, 0, 1)
+    ('kg', 'kg·mm²')
     """
-    length = power_unit(unit, length_power)
-    if force_power == 0:
-        return length
-    force = power_unit(FORCE_UNIT, force_power)
-    return f"{force}·{length}" if length else force
+    parts = [power_unit(MASS_UNIT, mass_power) if mass_power else "",
+             power_unit(FORCE_UNIT, force_power) if force_power else "",
+             power_unit(unit, length_power)]
+    return "·".join(p for p in parts if p)

@@ -19,8 +19,9 @@ import numpy as np
 
 from .._units import tidy_degrees
 from ..maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
+from ..maps.layers import haptic_layer_names, kernel_layer_names
 from ..workspaces import Workspaces, characterize, label
-from ..workspaces.layers import characterize_layers
+from ..workspaces.layers import characterize_layers, layer_columns
 from ..workspaces.settings import WorkspaceSettings
 
 __all__ = ["Evaluation", "evaluate"]
@@ -124,7 +125,8 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
     settings = WorkspaceSettings() if settings is None else settings
     key = "workspace.h_step" if step is None else "step"
     step = settings.h_step if step is None else step
-    layers = settings.layers
+    layers = kernel_layer_names(settings.layers)  # the haptic ones have their own pass
+    haptic = haptic_layer_names(settings.layers)
     check_step(key, step)
     check_map_size(mech.grid_half_width(), step,
                    phi_count(settings.phi_min, settings.phi_max, settings.phi_step),
@@ -136,4 +138,9 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
     labels, signs = label(m.values)
     ws = characterize(m.values, labels, signs, step=m.step, origin=m.origin)
     extra = characterize_layers(m.layers, labels, ws, step=m.step) if layers else {}
+    if haptic:  # issue 28: their own pass over the usable locations (method.md §2.12)
+        from ..workspaces.haptic import characterize_haptic
+
+        extra.update(characterize_haptic(mech, settings, m, labels, ws))
+        extra = {c: extra[c] for c in layer_columns(settings.layers)}
     return Evaluation(mech, settings, m, labels, ws, extra)

@@ -43,6 +43,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from ..errors import ConfigError
 from . import layers
 from ._grid import (
     check_map_size,
@@ -89,6 +90,11 @@ __all__ = [
 def _layers(mech, names, layer_options):
     """(names, ids, reduces, per-design constants) of the extra layers asked for."""
     names = layers.check_layer_names(names)
+    own = layers.haptic_layer_names(names)
+    if own:  # issue 28: not a map's layers (samm.workspaces.haptic)
+        raise ConfigError("layers", list(names), f"the {own[0]} layer is summarized per"
+                          " workspace by a pass of its own (samm.workspaces.haptic), not drawn"
+                          " on a map")
     ids, reduces, args = layers.pack_layers(names, layer_options)
     if not names:
         return names, ids, reduces, args

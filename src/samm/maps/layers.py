@@ -126,6 +126,7 @@ from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 __all__ = [
     "ALL_LAYERS",
     "BUILD_LAYERS",
+    "HAPTIC_LAYERS",
     "LAYERS",
     "MOMENT_LAYERS",
     "MORE_LAYERS",
@@ -137,6 +138,8 @@ __all__ = [
     "check_mechanism_layers",
     "extra_layers",
     "get_layer",
+    "haptic_layer_names",
+    "kernel_layer_names",
     "layer_option_names",
     "option_width",
     "pack_layers",
@@ -193,6 +196,11 @@ class Layer:
         the points where the layer is at least 1 (the ``wrench`` layer's feasible area).
     needs_moment : bool
         Whether only a mechanism whose handle wrench has a moment has it (``torque``).
+    own_pass : bool
+        Whether its own pass computes it (:mod:`samm.workspaces.haptic`, the haptic layers of
+        :data:`HAPTIC_LAYERS`) rather than the map and sweep kernels: it has no kernel id, the
+        kernels never see it (:func:`kernel_layer_names`), and its summaries are that pass's
+        columns (:func:`samm.workspaces.haptic.haptic_columns`).
     """
 
     name: str
@@ -212,6 +220,7 @@ class Layer:
         return self.per_pose or self.name
     statistics: tuple[str, ...] = ("min", "mean")
     needs_moment: bool = False
+    own_pass: bool = False
 
     def __post_init__(self):
         if self.reduce not in REDUCTIONS:
@@ -279,8 +288,50 @@ BUILD_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for laye
 )})
 """The layer a study's ``[build]`` table adds (``clearance``; a study may list it too)."""
 
-ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS, **BUILD_LAYERS})
-""":data:`LAYERS`, :data:`MORE_LAYERS` and :data:`BUILD_LAYERS`: every name a study may give."""
+# ---- issue 28: the haptic layers, computed by a pass of their own (samm.workspaces.haptic) ---
+HAPTIC_LAYERS: Mapping[str, Layer] = MappingProxyType({layer.name: layer for layer in (
+    Layer("resolution", -1, "max", 1, "δx", "position resolution",
+          "the worst-case handle position quantization, max over s in {-1, 1}^n of ||J_x"
+          " diag(dq) s|| with dq_i one encoder count of actuator i; the worst over the"
+          " orientation range.",
+          statistics=("min", "mean", "max"), own_pass=True),
+    Layer("force_resolution", -1, "max", 0, "δF", "force resolution",
+          "the worst-case handle force quantization, max over s in {-1, 1}^n of the force part"
+          " of J_q^T diag(dtau) s with dtau_i = torque_constant current_step transmission; the"
+          " worst over the orientation range.",
+          force=1, statistics=("min", "mean", "max"), own_pass=True),
+    Layer("inertia", -1, "max", 0, "Λ", "apparent mass",
+          "the apparent mass at the handle, Lambda = J_q^T M(q) J_q (translational block): its"
+          " smallest eigenvalue (the least over the orientation range), its largest (the most)"
+          " and their ratio (the most).",
+          statistics=("min", "mean", "max"), own_pass=True),
+)})
+"""The haptic layers (issue 28; method.md §2.12), from a study's ``[actuators]`` and ``[links]``
+tables: computed by their own pass over the usable locations of the workspaces
+(:mod:`samm.workspaces.haptic`), never by the map and sweep kernels, so that a study that does
+not name them compiles none of their code."""
+
+ALL_LAYERS: Mapping[str, Layer] = MappingProxyType({**LAYERS, **MORE_LAYERS, **BUILD_LAYERS,
+                                                    **HAPTIC_LAYERS})
+""":data:`LAYERS`, :data:`MORE_LAYERS`, :data:`BUILD_LAYERS` and :data:`HAPTIC_LAYERS`: every
+name a study may give."""
+
+
+def kernel_layer_names(names: Iterable[str]) -> tuple[str, ...]:
+    """The layers of ``names`` that the map and sweep kernels compute (all but the haptic
+    layers, :attr:`Layer.own_pass`), in order.
+
+    Examples
+    --------
+    >>> kernel_layer_names(["force", "resolution", "conditioning"])
+    ('force', 'conditioning')
+    """
+    return tuple(n for n in check_layer_names(names) if not ALL_LAYERS[n].own_pass)
+
+
+def haptic_layer_names(names: Iterable[str]) -> tuple[str, ...]:
+    """The haptic layers of ``names`` (:data:`HAPTIC_LAYERS`), in order."""
+    return tuple(n for n in check_layer_names(names) if ALL_LAYERS[n].own_pass)
 
 
 def extra_layers(more: bool = False) -> tuple[str, ...]:
@@ -292,7 +343,7 @@ def extra_layers(more: bool = False) -> tuple[str, ...]:
 
 def _known() -> str:
     return (f"(known: {', '.join(extra_layers())})"
-            f" (and: {', '.join((*MORE_LAYERS, *BUILD_LAYERS))})")
+            f" (and: {', '.join((*MORE_LAYERS, *BUILD_LAYERS, *HAPTIC_LAYERS))})")
 
 
 def get_layer(name: str) -> Layer:
@@ -415,7 +466,8 @@ def check_layer_options(options: Mapping[str, object] | None
 
 def pack_layers(names: Iterable[str], options: Mapping[str, object] | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The kernels' form of a list of extra layers.
+    """The kernels' form of a list of extra layers (the haptic layers, which the kernels do
+    not compute, left out: :func:`kernel_layer_names`).
 
     Returns
     -------
@@ -426,7 +478,7 @@ def pack_layers(names: Iterable[str], options: Mapping[str, object] | None = Non
     args : ndarray of float64, shape (n, N_LAYER_ARGS)
         Each layer's options in its order, 0 where not given.
     """
-    names = check_layer_names(names)
+    names = kernel_layer_names(names)
     opts = check_layer_options(options)
     ids = np.array([ALL_LAYERS[n].layer_id for n in names], dtype=np.int64)
     reduces = np.array([REDUCTIONS[ALL_LAYERS[n].reduce] for n in names], dtype=np.int64)

@@ -33,7 +33,7 @@ from .._units import DEFAULT_UNIT, check_unit
 from ..designs import DesignSettings, SearchSettings
 from ..designs.build import BuildSettings
 from ..errors import ConfigError
-from ..maps.layers import check_mechanism_layers
+from ..maps.layers import check_mechanism_layers, haptic_layer_names
 from ..references import reference, reference_names
 from ..selection import SelectionSettings
 from ..workspaces.settings import ActuatorSettings, LinkSettings, WorkspaceSettings
@@ -128,6 +128,7 @@ class Study:
         object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
         object.__setattr__(self, "search", self.design.search)
         _check_study_layers(self)
+        _set_haptic_inputs(self)
         _check_study_reference(self)
         _set_sweep_rectangle(self)
 
@@ -223,6 +224,52 @@ def _check_study_layers(study) -> None:
         raise ConfigError("workspace.required_torque", study.workspace.required_torque,
                           f"the {study.mechanism.type} has no moment at the handle")
     check_mechanism_layers(study.mechanism, study.workspace.layers, "workspace.layers")
+
+
+# issue 28: what each haptic layer needs, in words (the keys that give it)
+_HAPTIC_NEEDS = {
+    "resolution": "actuators.encoder_cpr",
+    "force_resolution": "actuators.torque_constant and actuators.current_step",
+    "inertia": "a [links] table or actuators.rotor_inertia",
+}
+
+
+def _set_haptic_inputs(study) -> None:
+    """``workspace.haptic_inputs`` from the study's ``[actuators]`` and ``[links]`` tables when
+    it names a haptic layer (:func:`samm.workspaces.haptic.haptic_constants`' order: the joint
+    count steps, effort steps and joint-side rotor inertias, the mass per length and the handle
+    mass; 0 where not given), else None; a haptic layer without its inputs is a ConfigError
+    naming ``workspace.layers`` and the missing key."""
+    layers = haptic_layer_names(study.workspace.layers)
+    values = None
+    if layers:
+        from ..mechanisms.haptics import count_steps, force_steps
+
+        mech, act, links = study.mechanism, study.actuators, study.links
+        n = len(mech.actuators)
+        r = act.ratios() if act is not None else (1.0,) * n
+        get = (lambda key: act.per_actuator(key)) if act is not None else (lambda key: None)
+        cpr, kt, di = get("encoder_cpr"), get("torque_constant"), get("current_step")
+        rotor = get("rotor_inertia")
+        have = {"resolution": cpr is not None,
+                "force_resolution": kt is not None and di is not None,
+                "inertia": links is not None or rotor is not None}
+        for name in layers:
+            if not have[name]:
+                raise ConfigError("workspace.layers", list(study.workspace.layers),
+                                  f"the {name} layer needs {_HAPTIC_NEEDS[name]}")
+        pad = [0.0] * (3 - n)
+        steps = list(count_steps(mech, cpr, r)) if cpr is not None else [0.0] * n
+        efforts = list(force_steps(mech, kt, di, r)) if have["force_resolution"] else [0.0] * n
+        inertia = ([float(i * k * k) for i, k in zip(rotor, r, strict=True)]
+                   if rotor is not None else [0.0] * n)
+        values = tuple(float(v) for v in (
+            *steps, *pad, *efforts, *pad, *inertia, *pad,
+            links.mass_per_length if links is not None else 0.0,
+            links.handle_mass if links is not None else 0.0))
+    if study.workspace.haptic_inputs != values:
+        object.__setattr__(study, "workspace",
+                           dataclasses.replace(study.workspace, haptic_inputs=values))
 
 
 def actuator_bounds(study) -> list[list[float]] | float:

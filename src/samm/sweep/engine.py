@@ -19,7 +19,7 @@ import numpy as np
 
 from ..designs import DesignSpace
 from ..maps import check_order, check_step, phi_samples
-from ..maps.layers import pack_layers
+from ..maps.layers import haptic_layer_names, kernel_layer_names, pack_layers
 from ..mechanisms import DEFAULT_TYPE, mechanism_class
 from ..mechanisms._dispatch import SHARED_IDS, check_kernel_id
 from ..workspaces import N_COLUMNS
@@ -94,7 +94,7 @@ def _grid(settings, step: float, natural_phi_order: bool = False) -> _Grid:
     if not natural_phi_order:
         phis = phis[check_order(phis.size)]
     check_step("step", step)
-    layers = tuple(settings.layers)
+    layers = kernel_layer_names(settings.layers)  # the haptic layers: their own pass
     ids, reduces, args = pack_layers(layers, settings.layer_options() if layers else None)
     rect = getattr(settings, "rectangle", None)
     rect = (0.0, 0.0) if rect is None else (float(rect[0]), float(rect[1]))
@@ -268,6 +268,13 @@ def sweep_designs(space: DesignSpace, start: int, stop: int, settings, *,
     for j, name in zip(layer_kernel_offsets(grid.layers), layer_columns(grid.layers),
                        strict=True):
         columns[name] = chars[:, N_COLUMNS + j]
+    if haptic_layer_names(settings.layers):  # issue 28: their own pass, after the kernels
+        from ..workspaces.haptic import candidate_columns as haptic_columns
+
+        extra = haptic_columns(kind, params, start, settings, grid.step, grid.phis, columns)
+        tail = {c: columns.pop(c) for c in layer_columns(grid.layers)}
+        columns.update({c: tail[c] if c in tail else extra[c]
+                        for c in layer_columns(settings.layers)})
     if grid.rect[0] > 0.0:
         columns[SCALE_COLUMN] = chars[:, grid.width - 1]
     return columns

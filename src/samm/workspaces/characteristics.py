@@ -35,6 +35,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections import namedtuple
 from collections.abc import Iterable, Mapping
@@ -42,7 +43,13 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from .._units import DEFAULT_UNIT, force_unit, power_unit
-from ..maps.layers import ALL_LAYERS, check_layer_names, extra_layers
+from ..maps.layers import (
+    ALL_LAYERS,
+    HAPTIC_LAYERS,
+    check_layer_names,
+    extra_layers,
+    kernel_layer_names,
+)
 
 # The kernels read COL (named column indices) as compile-time constants: samm._jit's cache
 # stamp covers this module (marker: __kernel_constants__).
@@ -94,6 +101,8 @@ class Dimension:
         A number of grid points (unit "pts"); ``length`` and ``det_j`` are then 0.
     force : int
         Power of force (N, :data:`samm._units.FORCE_UNIT`): a force layer's summaries.
+    mass : int
+        Power of mass (kg, :data:`samm._units.MASS_UNIT`): the apparent mass's summaries.
 
     A map layer states its dimension as a plain length power
     (:attr:`samm.maps.layers.Layer.dimension`); :meth:`of_layer` turns it into one.
@@ -103,6 +112,7 @@ class Dimension:
     det_j: int = 0
     count: bool = False
     force: int = 0
+    mass: int = 0
 
     def length_power(self, det_j_length_power: int) -> int:
         """The total power of the length unit, given the mechanism's det J dimension."""
@@ -112,7 +122,8 @@ class Dimension:
         """The unit string: 'pts' for a count, '' when dimensionless, e.g. 'in²' otherwise."""
         if self.count:
             return "pts"
-        return force_unit(length_unit, self.length_power(det_j_length_power), self.force)
+        return force_unit(length_unit, self.length_power(det_j_length_power), self.force,
+                          self.mass)
 
     @classmethod
     def of_layer(cls, power: int, force: int = 0) -> Dimension:
@@ -126,6 +137,8 @@ class Dimension:
         if self.count:
             return "count"
         parts = []
+        if self.mass:
+            parts.append("mass" if self.mass == 1 else f"mass^{self.mass}")
         if self.force:
             parts.append("force" if self.force == 1 else f"force^{self.force}")
         if self.length:
@@ -416,8 +429,44 @@ def _layer_entries(name: str) -> tuple[Characteristic, ...]:
     return tuple(out)
 
 
+def _haptic_entries(name: str) -> tuple[Characteristic, ...]:
+    """The summaries of haptic layer ``name`` (issue 28; :mod:`samm.workspaces.haptic`):
+    ``resolution`` and ``force_resolution`` their min, mean and max; ``inertia`` the smallest
+    eigenvalue's min (``inertia_min``), the largest's mean and max, and the ratio's mean and
+    max (``inertia_ratio_mean``, ``inertia_ratio_max``)."""
+    layer = ALL_LAYERS[name]
+    note = (f"The layer {name!r} (its own pass over the workspace's usable locations, method.md"
+            f" §2.12) is, at each location, {layer.doc}")
+    if name != "inertia":
+        return _significant(layer_summaries(
+            name, quantity=layer.label, dimension=Dimension.of_layer(layer.dimension, layer.force),
+            stats=layer.statistics, symbols={s: f"{s} {layer.symbol}" for s in layer.statistics},
+            shorts={s: f"{layer.symbol} {s}"[:9] for s in layer.statistics}, note=note))
+    mass = Dimension(mass=1)
+    out = (*layer_summaries(
+        name, quantity="apparent mass, lightest direction", dimension=mass, stats=("min",),
+        symbols={"min": "min Λ_min"}, shorts={"min": "Λmin min"}, note=note),
+        *layer_summaries(
+        name, quantity="apparent mass, heaviest direction", dimension=mass,
+        stats=("mean", "max"), symbols={"mean": "mean Λ_max", "max": "max Λ_max"},
+        shorts={"mean": "Λmax mean", "max": "Λmax max"}, note=note),
+        *layer_summaries(
+        "inertia_ratio", quantity="apparent-mass anisotropy Λ_max/Λ_min",
+        dimension=DIMENSIONLESS, stats=("mean", "max"),
+        symbols={"mean": "mean Λ ratio", "max": "max Λ ratio"},
+        shorts={"mean": "Λ ratio m", "max": "Λ ratio x"}, note=note))
+    return _significant(out)
+
+
+def _significant(entries) -> tuple[Characteristic, ...]:
+    """``entries`` printed with significant digits in the ranked table (the haptic figures'
+    small numbers: a resolution of 1e-4 m is 0.0001 in 7.4f)."""
+    return tuple(dataclasses.replace(c, rank_format="9.3g") for c in entries)
+
+
 _LAYER_ENTRIES: Mapping[str, tuple[Characteristic, ...]] = MappingProxyType(
-    {name: _layer_entries(name) for name in (*extra_layers(more=True), "clearance")})
+    {**{name: _layer_entries(name) for name in (*extra_layers(more=True), "clearance")},
+     **{name: _haptic_entries(name) for name in HAPTIC_LAYERS}})
 LAYER_CHARACTERISTICS: tuple[Characteristic, ...] = tuple(
     c for n in extra_layers() for c in _LAYER_ENTRIES[n] if c.statistic in LAYER_STATISTICS)
 """The min and mean of every extra map layer (``conditioning_min``, ``conditioning_mean``,
@@ -434,14 +483,15 @@ def layer_kernel_offsets(names: Iterable[str]) -> tuple[int, ...]:
     """The kernel column (after the N_COLUMNS characteristics) of each characteristic of
     :func:`layer_columns` ``(names)``: layer i's statistic s is at
     ``len(KERNEL_STATISTICS) i + KERNEL_STATISTICS.index(s)``."""
-    names = check_layer_names(names)
+    names = kernel_layer_names(names)
     return tuple(len(KERNEL_STATISTICS) * i + KERNEL_STATISTICS.index(c.statistic)
                  for i, n in enumerate(names) for c in _LAYER_ENTRIES[n])
 
 
 def layer_kernel_width(names: Iterable[str]) -> int:
-    """The kernel's columns for layers ``names``: every :data:`KERNEL_STATISTICS` of each."""
-    return len(KERNEL_STATISTICS) * len(check_layer_names(names))
+    """The kernel's columns for layers ``names``: every :data:`KERNEL_STATISTICS` of each
+    (the haptic layers, which their own pass computes, have none)."""
+    return len(KERNEL_STATISTICS) * len(kernel_layer_names(names))
 
 
 def layer_characteristics(names: Iterable[str] | None = None) -> tuple[Characteristic, ...]:

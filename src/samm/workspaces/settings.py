@@ -85,6 +85,13 @@ class WorkspaceSettings:
         ``[workspace]`` key: a :class:`samm.study.Study` sets it from
         ``design.constraints.workspace_rect`` (None without it), and :meth:`to_table` leaves it
         out.
+    haptic_inputs : tuple of float or None
+        The haptic layers' inputs (issue 28; :func:`samm.workspaces.haptic.haptic_constants`'
+        order: the joint count steps, effort steps and joint-side rotor inertias of up to three
+        actuators, the links' mass per length and the handle mass; 0 where not given). Not a
+        ``[workspace]`` key: a :class:`samm.study.Study` sets it from its ``[actuators]`` and
+        ``[links]`` tables when it names a haptic layer (None otherwise), and :meth:`to_table`
+        leaves it out.
     """
 
     h_step: float = 1.76
@@ -99,6 +106,7 @@ class WorkspaceSettings:
     required_force: float | None = None
     required_torque: float | None = None
     rectangle: tuple[float, float] | None = None
+    haptic_inputs: tuple[float, ...] | None = None
 
     def __post_init__(self):
         # Checked here too, so that a WorkspaceSettings built in Python is as valid as one read
@@ -129,6 +137,13 @@ class WorkspaceSettings:
         if self.rectangle is not None:
             object.__setattr__(self, "rectangle",
                                rectangle_pair(self.rectangle, "workspace.rectangle"))
+        if self.haptic_inputs is not None:
+            values = tuple(finite_number("workspace.haptic_inputs", v)
+                           for v in self.haptic_inputs)
+            if any(v < 0 for v in values):
+                raise ConfigError("workspace.haptic_inputs", list(values),
+                                  "must not hold a negative number")
+            object.__setattr__(self, "haptic_inputs", values)
 
     def layer_options(self) -> dict[str, float | tuple[float, ...] | None]:
         """The layer options (:attr:`samm.maps.layers.Layer.options`) this study sets, by name
