@@ -104,7 +104,21 @@ def _delete(run, i=3):
     (run / "parts" / f"chunk-{i:06d}.parquet").unlink()  # issue 30: was "damaged, start anew"
 
 
-@pytest.mark.parametrize("damage", [_swap, _truncate, _delete])
+def _edit_entry(key, value, i=3):
+    def damage(run):  # issue 30: an edited rows made --resume advise "--resume" forever
+        m = _manifest(run)
+        m["parts"][str(i)][key] = value
+        (run / "manifest.json").write_text(json.dumps(m))
+    damage.__name__ = f"edit_{key}"
+    return damage
+
+
+_EDIT_ROWS, _EDIT_IDS = _edit_entry("rows", 1), _edit_entry("design_ids", [6, 6])
+_MANIFEST_EDITS = (_EDIT_ROWS, _EDIT_IDS)
+
+
+@pytest.mark.parametrize("damage", [_swap, _truncate, _delete, *_MANIFEST_EDITS],
+                         ids=lambda d: d.__name__)
 def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, damage, capsys):
     damage(run)
     before = _bytes_of_parts(run)
@@ -120,7 +134,10 @@ def test_resume_redoes_a_damaged_part_and_gives_the_fresh_tables(fresh, run, dam
     after = _bytes_of_parts(run)
     redone = f"chunk-{store.redone[0]:06d}.parquet"
     assert after == _bytes_of_parts(fresh)  # the damaged part written again, the same bytes
-    assert {k for k in after if after[k] != before.get(k)} == {redone}
+    # the part written again (the same bytes as the part of a manifest edit)
+    assert {k for k in after if after[k] != before.get(k)} == (
+        set() if damage in _MANIFEST_EDITS else {redone})
+    assert _manifest(run)["parts"] == _manifest(fresh)["parts"]
     for name in ("candidates.parquet", "pareto.parquet", "smart.parquet"):
         assert _table(run / name).equals(_table(fresh / name)), name
     ids = _table(run / "candidates.parquet").column("design_id").to_numpy()

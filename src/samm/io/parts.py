@@ -142,7 +142,14 @@ class PartFiles:
 
     def _part_problem(self, i: int, data: bytes | None = None) -> str | None:
         """What is wrong with chunk ``i``'s part file (None: it is the part the manifest
-        recorded). ``data``: the file's bytes, if already read."""
+        recorded). ``data``: the file's bytes, if already read.
+
+        The one check of a part, on resume as on finalize: its checksum and size (for a
+        manifest of an older samm, which has none, its design ids against the chunk's range),
+        then what the manifest's entry says of it besides: its columns, its row count and its
+        first and last design id (an edited entry is found here, and the chunk computed again
+        on resume, rather than refused at the end of every resume).
+        """
         path = self.part_path(i)
         if data is None:
             try:
@@ -150,30 +157,34 @@ class PartFiles:
             except OSError as exc:
                 return f"cannot be read ({exc.strerror or exc})"
         entry = self._manifest.get("parts", {}).get(str(i))
-        if entry is not None:
-            if (hashlib.sha256(data).hexdigest() != entry["sha256"]
-                    or len(data) != entry["bytes"]):
-                return "does not match its checksum in manifest.json (damaged or replaced)"
-            return None
-        # No checksum (a manifest of an older samm): check the design ids against the chunk's
-        # range, which a part copied over another fails.
+        if entry is not None and (hashlib.sha256(data).hexdigest() != entry["sha256"]
+                                  or len(data) != entry["bytes"]):
+            return "does not match its checksum in manifest.json (damaged or replaced)"
         pa, pq = _arrow()
         try:
-            table = pq.read_table(pa.BufferReader(data))
+            meta = pq.read_metadata(pa.BufferReader(data))
+            names = list(meta.schema.to_arrow_schema().names)
+            ids = (pq.read_table(pa.BufferReader(data), columns=["design_id"])
+                   if "design_id" in names and meta.num_rows else None)
         except (pa.ArrowException, OSError, ValueError) as exc:
             return f"is not a readable Parquet file ({exc})"
-        return self._ids_problem(i, table)
-
-    def _ids_problem(self, i: int, table: Any) -> str | None:
-        """What is wrong with the design ids (and columns) of chunk ``i``'s table, or None."""
-        if list(table.column_names) != list(self.columns):
+        if names != list(self.columns):
             return "does not have the run's columns"
-        if "design_id" not in self.columns or table.num_rows == 0:
+        if ids is not None:
+            try:
+                self._check_design_ids(i, ids.column("design_id"))
+            except ValueError as exc:
+                return f"holds the wrong designs ({str(exc).removeprefix(f'chunk {i}: ')})"
+        if entry is None:
             return None
-        try:
-            self._check_design_ids(i, table.column("design_id"))
-        except ValueError as exc:
-            return f"holds the wrong designs ({str(exc).removeprefix(f'chunk {i}: ')})"
+        if meta.num_rows != entry["rows"]:
+            return f"has {meta.num_rows} rows, the manifest records {entry['rows']}"
+        first_last = (None if ids is None else
+                      [int(ids.column("design_id")[0].as_py()),
+                       int(ids.column("design_id")[-1].as_py())])
+        if entry["design_ids"] != first_last:
+            return (f"holds design ids {first_last}, the manifest records"
+                    f" {entry['design_ids']}")
         return None
 
     def _part_error(self, i: int, problem: str) -> RunDirectoryError:
@@ -262,16 +273,9 @@ class PartFiles:
         try:
             if metadata_only:
                 return pq.read_metadata(pa.BufferReader(data))
-            table = pq.read_table(pa.BufferReader(data))
+            return pq.read_table(pa.BufferReader(data))
         except (pa.ArrowException, OSError, ValueError) as exc:
             raise self._part_error(i, f"is not a readable Parquet file ({exc})") from None
-        entry = self._manifest.get("parts", {}).get(str(i))
-        problem = self._ids_problem(i, table)
-        if problem is None and entry is not None and table.num_rows != entry["rows"]:
-            problem = f"has {table.num_rows} rows, the manifest records {entry['rows']}"
-        if problem is not None:
-            raise self._part_error(i, problem)
-        return table
 
     def read_chunk(self, i: int) -> dict[str, np.ndarray]:
         """The rows of finished chunk ``i``, verified against the manifest, as columns.
