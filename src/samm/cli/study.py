@@ -172,7 +172,6 @@ def _run_export(args) -> int:
     from pathlib import Path
 
     from ..exports import ExportError, export_design, require_ezdxf, require_matplotlib
-    from ..io.store import RunDirectoryError
 
     run_dir = _run_dir(args)
     out = Path(args.out) if args.out else run_dir / f"export-design-{args.design}"
@@ -188,7 +187,7 @@ def _run_export(args) -> int:
             require_matplotlib()
         result = export_design(run_dir, args.design, out, force=args.force, dxf=args.dxf,
                                pdf=args.pdf, code=args.code)
-    except (ExportError, RunDirectoryError) as exc:
+    except ExportError as exc:  # a damaged run is 'samm: error: DIR: ...', exit 1, as in report
         raise UsageError(f"samm export: error: {exc}") from None
     s = result.sheet
     lines = [f"design {s['design_id']} of {s['study']} ({s['mechanism_type']}):"
@@ -230,7 +229,6 @@ def _add_datasheet_parser(sub) -> None:
 
 def _run_datasheet(args) -> int:
     from ..exports import MAX_STATIC_POSES, ExportError, datasheet_text, design_datasheet
-    from ..io.store import RunDirectoryError
 
     run_dir = _run_dir(args)
     limit = MAX_STATIC_POSES if args.max_poses is None else args.max_poses
@@ -238,7 +236,7 @@ def _run_datasheet(args) -> int:
         raise UsageError(f"samm datasheet: error: --max-poses {limit}: must be at least 1")
     try:
         ds = design_datasheet(run_dir, args.design, max_poses=limit)
-    except (ExportError, RunDirectoryError) as exc:
+    except ExportError as exc:  # a damaged run is 'samm: error: DIR: ...', exit 1, as in report
         raise UsageError(f"samm datasheet: error: {exc}") from None
     emit(args, ds, datasheet_text(ds).rstrip("\n"))
     return 0
@@ -428,8 +426,6 @@ def _run_report(args) -> int:
 def _run_explore(args) -> int:
     import importlib.util
 
-    from ..io.store import RunDirectoryError
-
     if not 0 <= args.port <= 65535:
         raise UsageError(f"samm explore: error: --port must be from 0 to 65535, got {args.port}")
     missing = [m for m in ("fastapi", "uvicorn") if importlib.util.find_spec(m) is None]
@@ -441,9 +437,7 @@ def _run_explore(args) -> int:
     try:
         serve(args.run_dir, host=args.host, port=args.port, open_browser=args.open,
               allowed_hosts=args.allow_hosts)
-    except RunDirectoryError as exc:
-        raise UsageError(f"samm explore: error: {exc}") from None
-    except OSError as exc:  # port in use, unknown host
+    except OSError as exc:  # port in use, unknown host (a damaged run: SammError, exit 1)
         raise UsageError(f"samm explore: error: cannot listen on {args.host}:{args.port}:"
                          f" {exc.strerror or exc}") from None
     return 0

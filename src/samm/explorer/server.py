@@ -20,10 +20,12 @@ computed on it, :mod:`samm.explorer.state`) in a FastAPI application:
 
 Every error is JSON ``{"error": message}`` with a 4xx status for anything the client sent
 (:class:`~samm.explorer.guard.ClientError`; the body limit, Host check and security headers are
-:mod:`samm.explorer.guard`'s). The ranking of ``/api/select`` uses the candidates'
-characteristics at the sweep step (fast); the run's own ranking (``smart.parquet``, re-mapped
-at the final step) is in ``/api/run``. :func:`serve` serves the app until interrupted (what
-``samm explore`` runs), :func:`serve_background` in a thread (tests, benchmarks).
+:mod:`samm.explorer.guard`'s), 503 with ``samm report``'s message once the run's files changed
+under the server (damaged, replaced, or selected again by a resume). The ranking of
+``/api/select`` uses the candidates' characteristics at the sweep step (fast); the run's own
+ranking (``smart.parquet``, re-mapped at the final step) is in ``/api/run``. :func:`serve`
+serves the app until interrupted (what ``samm explore`` runs), :func:`serve_background` in a
+thread (tests, benchmarks).
 
 :class:`ExplorerRun`, :class:`ClientError`, :func:`allowed_hosts_for`, :func:`dumps` and
 :func:`parse_body` are re-exported here from the modules that hold them.
@@ -90,6 +92,8 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
     from starlette.requests import ClientDisconnect
     from starlette.responses import Response
 
+    from ..io.errors import RunDirectoryError
+
     run = ExplorerRun(run_dir)
     assets = _assets()
     app = FastAPI(title="samm explorer", docs_url=None, redoc_url=None, openapi_url=None)
@@ -106,6 +110,17 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
 
     def error(status: int, message: str) -> Response:
         return json_response({"error": message, "status": status}, status)
+
+    @app.middleware("http")
+    async def _run_unchanged(request: Request, call_next):
+        # The run read at the start must still be the run on disk (one damage policy with
+        # 'samm report'): a few stat calls per request; a changed file is checked again.
+        if request.url.path.startswith("/api/"):
+            try:
+                run.check_unchanged()
+            except RunDirectoryError as exc:
+                return error(503, str(exc))
+        return await call_next(request)
 
     @app.exception_handler(ClientError)
     async def _client_error(request, exc: ClientError):

@@ -129,7 +129,8 @@ class ExplorerRun(DesignExports):
         self._by_design = np.argsort(ids, kind="stable")
         self._sorted_ids = ids[self._by_design]
         self.pareto = run.table("pareto")
-        self.smart = run.table("smart")
+        self.smart = run.smart_table(self.defaults.objective_names)  # as the report's
+        self._run = run  # its files' stamps: check_unchanged() before each answer
         self.characteristics = (*CHARACTERISTICS, *layered)
         self.units = Units.of_study(self.study)
         self.design_variables = tuple(
@@ -141,6 +142,13 @@ class ExplorerRun(DesignExports):
         for method in METHODS:  # load the compiled kernels now, not on the first click
             self.select(self.parse_selection({"method": method}))
         self.select(self.parse_selection({"thresholds": {}}))  # every candidate: the prefilter
+
+    def check_unchanged(self) -> None:
+        """Refuse (:class:`RunDirectoryError`) once the run's files changed since they were
+        read, as ``samm report`` would refuse the run now
+        (:meth:`samm.io.run.FinishedRun.check_unchanged`; a few ``stat`` calls when nothing
+        changed)."""
+        self._run.check_unchanged()
 
     # -- settings ------------------------------------------------------------------------------
     def default_request(self) -> dict:

@@ -26,6 +26,7 @@ samm.io.errors.RunDirectoryError: ...: is not a finished samm run (no manifest.j
 
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 from typing import Any
@@ -41,10 +42,39 @@ from .manifest import read_manifest
 from .parts import _arrow
 from .summary import RunSummary, SummaryError
 
-__all__ = ["SUMMARY", "TABLES", "FinishedRun"]
+__all__ = ["SMART_COLUMNS", "SUMMARY", "TABLES", "FinishedRun", "table_digests"]
 
 _FILES = (MANIFEST, SUMMARY, *TABLES.values())
 _SELECTION_FILES = {SUMMARY, TABLES["pareto"], TABLES["smart"]}
+SMART_COLUMNS = ("design_id", "workspace", "rank", "score", "final_area", "final_area_points")
+"""The columns of the reduced (smart) table every reader needs, besides the final objectives
+(``final_NAME``)."""
+_BLOCK = 1 << 20
+
+
+def _file_digest(path: Path) -> dict[str, Any]:
+    """``{"sha256": hex, "bytes": int}`` of the file at ``path``, read in blocks."""
+    h = hashlib.sha256()
+    n = 0
+    with open(path, "rb") as f:
+        while block := f.read(_BLOCK):
+            h.update(block)
+            n += len(block)
+    return {"sha256": h.hexdigest(), "bytes": n}
+
+
+def table_digests(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """The SHA-256 and size of each table of the run directory ``path`` (``summary.json``'s
+    ``tables``: written by the run after its tables, checked by :class:`FinishedRun`)."""
+    return {name: _file_digest(Path(path) / file) for name, file in TABLES.items()}
+
+
+def _stamp(path: Path) -> tuple[int, int, int] | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_size, st.st_mtime_ns, st.st_ino
 
 
 class FinishedRun:
@@ -100,6 +130,80 @@ class FinishedRun:
             raise RunDirectoryError(path, f"{SUMMARY} is not the summary of a finished study"
                                           f" ({exc}); run 'samm optimize' into the"
                                           " directory") from None
+        self._stamps = self._check_tables()
+
+    # ------------------------------------------------------------------------------- integrity
+    def _check_tables(self) -> dict[str, tuple | None]:
+        """Check each table against ``summary.json``'s record of it (its size, then its
+        SHA-256); return the files' stamps (size, modification time, inode) as read.
+
+        The one damage check of a finished run's tables, for every reader (the report, the
+        explorer, export, datasheet): a table damaged, truncated or replaced (another run's, or
+        another table) is refused naming the file; a resume writes the tables again. A run of
+        an older samm, whose summary records no table, is checked by its columns alone.
+        """
+        names = (MANIFEST, SUMMARY, *TABLES.values())
+        stamps = {name: _stamp(self.path / name) for name in names}
+        for name, file in TABLES.items() if self.summary.tables is not None else ():
+            entry = self.summary.tables.get(name)
+            try:
+                got = None if entry is None else (
+                    _file_digest(self.path / file) if stamps[file] is not None
+                    and stamps[file][0] == entry["bytes"] else {"sha256": "", "bytes": -1})
+            except OSError as exc:
+                raise RunDirectoryError(self.path, f"{file} does not read: {exc}") from None
+            if got != entry:
+                what = ("is not recorded in " + SUMMARY if entry is None else
+                        f"does not match its checksum in {SUMMARY} (damaged or replaced)")
+                raise RunDirectoryError(self.path, f"{file} {what}; resume the run with its"
+                                                   " study (samm optimize STUDY --out"
+                                                   f" {self.path} --resume) to write its"
+                                                   " tables again")
+        if list(self.column_names("candidates")) != list(self.manifest["columns"]):
+            raise RunDirectoryError(self.path, f"{MANIFEST}'s columns are not those of"
+                                               f" {TABLES['candidates']} (the manifest was"
+                                               " edited, or a table replaced); start a new run"
+                                               " (another --out)")
+        return stamps
+
+    def check_unchanged(self) -> None:
+        """Refuse, as when the run was opened, a run whose files changed since (cheap: the
+        files' stamps; only a changed one is read again).
+
+        Raises
+        ------
+        RunDirectoryError
+            A file changed: the message says what is wrong with the run now, or, where the run
+            is whole but not the one read (a resume selected again), that it changed.
+        """
+        names = list(self._stamps)
+        if all(_stamp(self.path / n) == self._stamps[n] for n in names):
+            return
+        again = FinishedRun(self.path)  # the same checks: a damaged file is named
+        same = (self.summary.tables is not None and again.summary.tables == self.summary.tables
+                and again.manifest["study_hash"] == self.manifest["study_hash"])
+        if not same:
+            raise RunDirectoryError(self.path, "changed since it was read (a resume, or files"
+                                               " copied in); read it again (restart the"
+                                               " command)")
+        self._stamps = again._stamps
+
+    def smart_table(self, objective_names=()) -> dict[str, np.ndarray]:
+        """The reduced (smart) table, checked for the columns every reader needs
+        (:data:`SMART_COLUMNS` and ``final_NAME`` of each of ``objective_names``).
+
+        Raises
+        ------
+        RunDirectoryError
+            The table does not read or lacks a column (the message names them).
+        """
+        smart = self.table("smart")
+        needed = [*SMART_COLUMNS, *(f"final_{n}" for n in objective_names)]
+        missing = [c for c in dict.fromkeys(needed) if c not in smart]
+        if missing:
+            raise RunDirectoryError(self.path, f"{TABLES['smart']} is damaged: it lacks the"
+                                               f" column(s) {', '.join(missing)}")
+        return smart
 
     def _json(self, name: str) -> Any:
         try:

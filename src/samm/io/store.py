@@ -301,13 +301,6 @@ class RunStore(PartFiles):
                                               "the study it was created with, or use another "
                                               "--out")
             adopt = study
-        unfinished = len(manifest["finished"]) < manifest["n_chunks"]
-        if columns is not None and unfinished and list(manifest["columns"]) != list(columns):
-            raise RunDirectoryError(path, f"{_MANIFEST}'s columns are not the ones this study's"
-                                          " sweep writes (the manifest was edited, or the run"
-                                          " is of another samm); start a new run (another"
-                                          " --out)")
-
         _remove_leftovers(path, keep_live=True)
         _remove_leftovers(path / _PARTS, keep_live=True)
         store = cls(path, manifest, _token=_PRIVATE)
@@ -319,6 +312,14 @@ class RunStore(PartFiles):
             store._manifest = {**manifest,
                                "finished": [i for i in manifest["finished"] if i not in bad]}
             store.redone = tuple(bad)
+        # ... unless the manifest's columns are not the sweep's, which no chunk could be
+        # written with (checked once the damaged chunks are known: they are left to write).
+        unfinished = len(store._manifest["finished"]) < manifest["n_chunks"]
+        if columns is not None and unfinished and list(manifest["columns"]) != list(columns):
+            raise RunDirectoryError(path, f"{_MANIFEST}'s columns are not the ones this study's"
+                                          " sweep writes (the manifest was edited, or the run"
+                                          " is of another samm); start a new run (another"
+                                          " --out)")
         return store
 
     # ---------------------------------------------------------------------------- properties

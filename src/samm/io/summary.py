@@ -496,6 +496,10 @@ class RunSummary:
         None in a run of an older samm.
     search : SearchSummary or None
         A continuous search's; None for a grid run.
+    tables : dict or None
+        Each table the run wrote (``candidates``, ``pareto``, ``smart``): ``{"sha256": hex,
+        "bytes": int}`` of its file, which every reader of the run checks
+        (:class:`samm.io.run.FinishedRun`); None in a run of an older samm.
     """
 
     study: str
@@ -514,6 +518,7 @@ class RunSummary:
     reference: ReferenceSummary | None = None
     convergence: ConvergenceSummary | None = None
     search: SearchSummary | None = None
+    tables: Mapping[str, Mapping[str, Any]] | None = None
 
     def replace(self, **changes) -> RunSummary:
         """A copy with ``changes`` (:func:`dataclasses.replace`)."""
@@ -534,6 +539,8 @@ class RunSummary:
         }
         if self.search is not None:
             out["search"] = self.search.to_json()
+        if self.tables is not None:
+            out["tables"] = {k: dict(v) for k, v in self.tables.items()}
         return out
 
     @classmethod
@@ -566,7 +573,8 @@ class RunSummary:
             uniqueness=None if uniq is None else Uniqueness.from_json(uniq),
             reference=None if ref is None else ReferenceSummary.from_json(ref),
             convergence=None if conv is None else ConvergenceSummary.from_json(conv),
-            search=None if search is None else SearchSummary.from_json(search))
+            search=None if search is None else SearchSummary.from_json(search),
+            tables=_tables(r.get("tables", _dict, None)))
 
     @classmethod
     def read(cls, path: str | os.PathLike[str]) -> RunSummary:
@@ -584,6 +592,20 @@ class RunSummary:
     def write(self, path: str | os.PathLike[str]) -> Path:
         """Write :meth:`to_json` to ``path``, atomically, as strict JSON (NaN as null)."""
         return atomic_write_json(path, self.to_json())
+
+
+def _tables(data: Any) -> dict | None:
+    """``summary.json``'s ``tables``, checked: ``{name: {"sha256": hex, "bytes": int}}``."""
+    if data is None:
+        return None
+    out = {}
+    for name, entry in data.items():
+        r = _Reader(entry, f"tables.{name}")
+        digest = r.get("sha256", _str)
+        if len(digest) != 64 or any(c not in "0123456789abcdef" for c in digest):
+            raise SummaryError(f"tables.{name}.sha256 = {digest!r}: must be 64 hex digits")
+        out[name] = {"sha256": digest, "bytes": r.get("bytes", _int)}
+    return out
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._units import DEFAULT_UNIT
 from ..errors import ConfigError
-from ..io.layout import SMART, SUMMARY
+from ..io.layout import SUMMARY
 from ..io.run import FinishedRun
 from ..io.store import RunDirectoryError
 from ..io.summary import Counts, ReferenceSummary, RunSummary
@@ -38,9 +38,6 @@ STAGES = (
 # Columns the report reads from the candidate table (the Pareto plots need no more).
 _PLOT_COLUMNS = ("design_id", "workspace", "area", "area_points", "compactness", "mean", "std",
                  "median", "perimeter_points", "inscribed_radius")
-
-# Columns the report reads from the reduced (smart) table, besides the final objectives.
-_SMART_COLUMNS = ("design_id", "workspace", "rank", "score", "final_area", "final_area_points")
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,12 +137,7 @@ def load_run(run_dir) -> RunData:
     wanted = [*_PLOT_COLUMNS, *settings.objective_names, *(t.name for t in settings.thresholds)]
     candidates = run.table("candidates", wanted)
     pareto = run.table("pareto", wanted)
-    smart = run.table("smart")
-    needed = [*_SMART_COLUMNS, *(f"final_{n}" for n in settings.objective_names)]
-    missing = [c for c in dict.fromkeys(needed) if c not in smart]
-    if missing:
-        raise RunDirectoryError(run.path, f"{SMART} is damaged: it lacks the column(s)"
-                                          f" {', '.join(missing)}")
+    smart = run.smart_table(settings.objective_names)  # the explorer's check too
     return RunData(run.path, run.manifest, run.summary, study, candidates, pareto, smart)
 
 

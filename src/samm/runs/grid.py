@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..designs import design_space
 from ..io.layout import CONVERGENCE, SUMMARY, RunLayout
+from ..io.run import table_digests
 from ..sweep import open_run, sweep_into
 from ..sweep.budget import check_work
 from .convergence import at_sweep_step, second_sweep
@@ -59,5 +60,8 @@ def _run(study, out: Path, space, *, resume, t_start, convergence_step, chunk_si
                                             convergence_s=time.perf_counter() - t0,
                                             total_s=time.perf_counter() - t_start))
             result = dataclasses.replace(result, summary=summary)
+        # the tables' checksums, which every reader checks (one damage policy, issue 30)
+        result = dataclasses.replace(result, summary=result.summary.replace(
+            tables=table_digests(store.path)))
         store.write_json(SUMMARY, result.summary.to_json())
     return result

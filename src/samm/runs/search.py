@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.layout import MANIFEST, SUMMARY, TABLES, RunLayout
+from ..io.run import table_digests
 from ..sweep.budget import check_search_work, check_work
 from .finish import select_and_rank
 from .options import StudyResult, baseline_study, selection_settings
@@ -107,7 +108,8 @@ def _run_search(study, out: Path, search, *, resume, threads, progress, client, 
             search=_with_pivot_name(search_summary(table, goals, search, run.feasible,
                                                    base_columns, baseline), study),
             timings=dataclasses.replace(result.summary.timings,
-                                        total_s=time.perf_counter() - t_start))
+                                        total_s=time.perf_counter() - t_start),
+            tables=table_digests(store.path))  # which every reader checks (issue 30)
         result = dataclasses.replace(result, summary=summary)
         store.write_json(SUMMARY, summary.to_json())
     return result
