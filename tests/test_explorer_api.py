@@ -17,6 +17,7 @@ from samm.cli import main
 from samm.designs import design_space
 from samm.explorer import create_app
 from samm.explorer.server import ExplorerRun, _bind, _is_loopback, serve, serve_background
+from samm.io.run import table_digests
 from samm.io.store import RunDirectoryError
 from samm.runs import run_study
 from samm.study import load_study
@@ -540,6 +541,9 @@ def test_a_large_synthetic_table(tmp_path, run_dir, columns):
     for name in ("area", "compactness", "mean", "std"):
         tiled[name] = tiled[name] * rng.uniform(0.9, 1.1, tiled[name].size)
     pq.write_table(pa.table(tiled), big / "candidates.parquet")
+    summary = json.loads((big / "summary.json").read_text())  # a table this test made
+    summary["tables"] = table_digests(big)
+    (big / "summary.json").write_text(json.dumps(summary))
     client = _test_client(create_app(big))
     res = _select(client, {"thresholds": {"area": {"min": 20}}})
     assert res["n"] >= 10_000
@@ -583,8 +587,10 @@ def test_real_server_answers_loopback_names_only(run_dir):
 
 
 def test_cli_refuses_a_directory_that_is_not_a_run(tmp_path, capsys):
-    assert main(["explore", str(tmp_path), "--port", "0"]) == 2
-    assert "not a finished samm run" in capsys.readouterr().err
+    # as 'samm report' refuses it (issue 30: one damage policy): exit status 1, one line
+    assert main(["explore", str(tmp_path), "--port", "0"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"samm: error: {tmp_path}: is not a finished samm run")
 
 
 # ------------------------------------------------------------- one source of the settings

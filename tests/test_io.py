@@ -302,6 +302,13 @@ def test_a_damaged_table_is_named_when_read(copy):
     from samm.io.run import FinishedRun
 
     (copy / "pareto.parquet").write_bytes(b"PAR1 this is not parquet")
+    # summary.json records each table's checksum: the run is refused when opened, naming it
+    with pytest.raises(RunDirectoryError, match=r"pareto\.parquet does not match its checksum"
+                                                r" in summary\.json"):
+        FinishedRun(copy)
+    summary = json.loads((copy / "summary.json").read_text())
+    del summary["tables"]  # as an older samm wrote it: its tables checked when read
+    (copy / "summary.json").write_text(json.dumps(summary))
     run = FinishedRun(copy)  # the tables are read only when asked for
     with pytest.raises(RunDirectoryError, match=r"pareto\.parquet does not read"):
         run.table("pareto")

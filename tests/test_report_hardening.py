@@ -159,6 +159,17 @@ def _truncate(name):
     return damage
 
 
+def _as_an_older_samm(damage):
+    """``damage`` in a run whose summary.json records no table checksums (an older samm's):
+    its tables are checked by what they read and hold."""
+    def older(d: Path):
+        summary = json.loads((d / "summary.json").read_text())
+        del summary["tables"]
+        (d / "summary.json").write_text(json.dumps(summary))
+        damage(d)
+    return older
+
+
 def _smart_without_scores(d: Path):
     shutil.copy(d / "pareto.parquet", d / "smart.parquet")
 
@@ -166,11 +177,14 @@ def _smart_without_scores(d: Path):
 @pytest.mark.parametrize(("damage", "says"), [
     (_truncate("summary.json"), "summary.json is not valid JSON"),
     (_truncate("manifest.json"), "manifest.json is not valid JSON"),
-    (_truncate("smart.parquet"), "smart.parquet does not read"),
-    (_truncate("candidates.parquet"), "candidates.parquet does not read"),
+    (_truncate("smart.parquet"), "smart.parquet does not match its checksum in summary.json"),
+    (_truncate("candidates.parquet"), "candidates.parquet does not match its checksum"),
+    (_as_an_older_samm(_truncate("smart.parquet")), "smart.parquet does not read"),
     (lambda d: (d / "summary.json").write_text("[]"), "not the summary of a finished study"),
     (lambda d: (d / "summary.json").write_bytes(b"\xff\xfe\x00"), "summary.json"),
-    (_smart_without_scores, "smart.parquet is damaged: it lacks the column(s) rank, score"),
+    (_smart_without_scores, "smart.parquet does not match its checksum"),
+    (_as_an_older_samm(_smart_without_scores),
+     "smart.parquet is damaged: it lacks the column(s) rank, score"),
     (lambda d: (d / "report.html").mkdir(), "report.html: exists and is not a file"),
     (lambda d: (d / "figures").write_text("x"), "figures: exists and is not a directory"),
 ])
