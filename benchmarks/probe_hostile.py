@@ -175,8 +175,10 @@ def _cli_case(rng: random.Random, keys, run_dir: Path, damaged: list[Path], work
         argv += rng.choice([["--step", _num(rng)], ["--phi-step", _num(rng)],
                             ["--phi-range", *_nums(rng, 2)],
                             ["--lengths-per-leg", _num(rng)]])
-        if "--lengths-per-leg" not in argv:
-            argv += ["--lengths-per-leg", "6"]
+        for flag, coarse in (("--lengths-per-leg", "6"), ("--step", "1.0"),
+                             ("--phi-step", "10")):
+            if flag not in argv:  # the others coarse: the case's work stays small
+                argv += [flag, coarse]
     if cmd == "map":
         argv += rng.choice([[], ["--step", _num(rng)], ["--phi", _num(rng)],
                             ["--layer", rng.choice(["wrench", "force", "x", "", "area"])]])

@@ -102,3 +102,58 @@ def test_a_study_angle_past_a_full_turn_is_said_in_degrees(capsys):
     err = capsys.readouterr().err
     assert err.strip() == ("samm: warning: beta = 400 degrees is more than a full turn (the"
                            " same as 40 degrees)")
+
+
+# The hostile probe (benchmarks/probe_hostile.py, issue 30): the package's kinematics functions
+# took infinities and 1e308 to a RuntimeWarning and NaN, and a 60-digit integer to an
+# OverflowError; each value now passes samm._checks.finite_values, the number check of the
+# study files and the command line, and is refused naming the argument and the element.
+_MECHS = {
+    "rpr3": lambda: Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0)),
+    "rrr3": lambda: load_study(preset="rrr3-demo").mechanism,
+    "fivebar": lambda: load_study(preset="haply-2diy").mechanism,
+    "serial2r": lambda: load_study(preset="serial2r-demo").mechanism,
+}
+_API_CASES = [  # (function name, its second value argument, the pose, the key the error names)
+    ("manipulability_at", None, [1e308, 1e16, np.inf], "pose[0]"),
+    ("jacobian", None, [1e308, -0.0], "pose[0]"),
+    ("jacobian", None, np.array([1e300, 0.1, 0.2], dtype=object), "pose[0]"),
+    ("handle_wrench", [1.0, 1.0, 1.0], np.array([1e300, 0.1, 0.2], dtype=object), "pose[0]"),
+    ("actuator_forces", [1.0, 0.0, 0.0], [-np.inf, 0.5, 0.0], "pose[0]"),
+    ("inverse_kinematics", None, [10**60, 0.0, 0.0], "pose[0]"),
+    ("actuator_forces", [1.0, 0.0, 0.0], 10**60, "pose"),
+    ("inverse_kinematics", None, [0.1, float("nan")], "pose[1]"),
+    ("forward_kinematics", None, ["x", 1.0, 1.0], "values[0]"),
+    ("handle_wrench", [np.inf, 0.0, 0.0], [0.1, 0.1, 0.0], "forces[0]"),  # (its forces bad)
+]
+
+
+@pytest.mark.parametrize("kind", sorted(_MECHS))
+@pytest.mark.parametrize(("name", "extra", "pose", "key"), _API_CASES)
+def test_the_kinematics_functions_refuse_what_is_not_a_finite_number(kind, name, extra, pose,
+                                                                     key):
+    import re
+    import warnings
+
+    import samm
+
+    mech = _MECHS[kind]()
+    fn = getattr(samm, name)
+    args = (mech, pose) if extra is None else (mech, pose, extra)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning on the way
+        with pytest.raises(ValueError, match=rf"^{re.escape(key)} = .*: (must be|is too)"):
+            fn(*args)
+
+
+def test_finite_values_keep_ordinary_poses_and_their_results():
+    import samm
+    from samm._checks import finite_values
+
+    a = np.array([[0.1, 0.2, 0.3], [1.0, 2.0, 3.0]])
+    assert finite_values("pose", a) is not None
+    assert np.array_equal(finite_values("pose", a), a)
+    assert finite_values("pose", [1, 2.5, np.float32(3)]).dtype == np.float64
+    mech = _MECHS["rpr3"]()
+    pose = [5.0, 3.0, 0.6]
+    assert np.array_equal(samm.inverse_kinematics(mech, pose), mech.ik(pose))

@@ -22,6 +22,7 @@ True
 ['fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
 """
 
+from ._checks import finite_values as _finite_values
 from .errors import ConfigError, SammError, SingularPoseError
 from .mechanisms import mechanism_from_table, registered_mechanisms
 from .mechanisms.fivebar import FiveBar
@@ -42,37 +43,37 @@ from .study import Study, WorkspaceSettings, load_study
 # the 3-RPR the same functions as samm.mechanisms.rpr3's, so the same objects come back).
 def inverse_kinematics(mech, pose):
     """Actuator values of a pose (radians for revolute actuators): ``mech.ik(pose)``."""
-    return mech.ik(pose)
+    return mech.ik(_finite_values("pose", pose))
 
 
 def forward_kinematics(mech, values):
     """Every pose of actuator values, each with its det J (a
     :class:`~samm.mechanisms.base.Solutions`): ``mech.fk(values)``."""
-    return mech.fk(values)
+    return mech.fk(_finite_values("values", values))
 
 
 def jacobian(mech, pose):
     """The Jacobian at a pose, in the mechanism's convention (``mech.jacobian_doc``):
     ``mech.jacobian_at(pose)``."""
-    return mech.jacobian_at(pose)
+    return mech.jacobian_at(_finite_values("pose", pose))
 
 
 def handle_wrench(mech, pose, forces):
     """The handle wrench that actuator forces or torques produce:
     ``mech.wrench_from_forces(pose, forces)``."""
-    return mech.wrench_from_forces(pose, forces)
+    return mech.wrench_from_forces(_finite_values("pose", pose), _finite_values("forces", forces))
 
 
 def manipulability_at(mech, pose):
     """The manipulability omega the maps use at a pose (method.md §2.11; the thesis's det J
     for the 3-RPR): ``mech.manipulability_at(pose)``."""
-    return mech.manipulability_at(pose)
+    return mech.manipulability_at(_finite_values("pose", pose))
 
 
 def actuator_forces(mech, pose, wrench):
     """The actuator forces or torques that render a handle wrench:
     ``mech.forces_for_wrench(pose, wrench)``."""
-    return mech.forces_for_wrench(pose, wrench)
+    return mech.forces_for_wrench(_finite_values("pose", pose), _finite_values("wrench", wrench))
 
 
 __version__ = "0.1.0"

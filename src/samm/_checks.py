@@ -14,7 +14,8 @@ import numpy as np
 from .errors import ConfigError
 
 __all__ = ["DEFAULT_MEMORY_LIMIT", "MAX_MAGNITUDE", "allowing_large", "check_memory",
-           "finite_number", "format_bytes", "memory_limit", "positive_number", "shown_value"]
+           "finite_number", "finite_values", "format_bytes", "memory_limit", "positive_number",
+           "shown_value"]
 
 DEFAULT_MEMORY_LIMIT = 2 * 1024**3
 """The memory one step of a study may ask for before it is refused: 2 GiB (see
@@ -52,6 +53,28 @@ def finite_number(key: str, value: object, *, limit: float | None = MAX_MAGNITUD
     if limit is not None and abs(v) > limit:
         raise ConfigError(key, shown_value(value), f"is too large (at most {limit:g} in magnitude)")
     return v
+
+
+def finite_values(key: str, value: object) -> np.ndarray:
+    """``value`` (a number or an array_like of them: a pose, actuator values, forces) as a
+    float64 array of its shape; ConfigError naming ``key`` and the first bad element unless
+    each is a number that :func:`finite_number` takes (finite, at most :data:`MAX_MAGNITUDE`
+    in magnitude: no NaN, infinity or overflow reaches the kinematics)."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        a = np.asarray(value, dtype=np.float64)
+        bad = ~(np.abs(a) <= MAX_MAGNITUDE)
+        if not bad.any():
+            return a
+        i = np.unravel_index(int(np.argmax(bad)), a.shape) if a.ndim else ()
+        finite_number(f"{key}{list(i) if a.ndim else ''}", value[i].item())
+    try:
+        items = np.asarray(value, dtype=object)
+    except ValueError as exc:  # ragged nesting
+        raise ConfigError(key, value, f"is not an array of numbers ({exc})") from None
+    out = np.empty(items.shape, dtype=np.float64)
+    for i, v in np.ndenumerate(items):
+        out[i] = finite_number(f"{key}{list(i) if items.ndim else ''}", v)
+    return out
 
 
 def shown_value(value: object) -> object:
