@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import faulthandler
 import io
 import json
 import os
@@ -377,6 +378,9 @@ def main(argv=None) -> int:
     p.add_argument("--memory-bound", type=float, default=3.0,
                    help="peak RSS (GiB) past which a case is a failure")
     p.add_argument("--json", metavar="FILE", help="write the figures as JSON")
+    p.add_argument("--hang-s", type=float, default=120.0,
+                   help="dump every thread's stack when one case runs this long")
+    p.add_argument("--hang-exit", action="store_true", help="and end the probe then")
     args = p.parse_args(argv)
     os.environ["SAMM_MEMORY_LIMIT"] = args.memory_limit
     os.environ.setdefault("SAMM_NO_NOTICE", "1")
@@ -388,6 +392,13 @@ def main(argv=None) -> int:
 
     _KEYS[:] = _study_keys()
     root = Path(tempfile.mkdtemp(prefix="probe-hostile-"))
+    try:
+        return _probe(args, rng, root, t0, cpu0, run_study, load_study)
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def _probe(args, rng, root, t0, cpu0, run_study, load_study) -> int:
     run_dir = root / "fixture-run"
     run_study(load_study(preset="serial2r-demo"), run_dir, chunk_size=2, progress=False)
     damaged = []
@@ -427,7 +438,11 @@ def main(argv=None) -> int:
         case = (_cli_case(rng, _KEYS, run_dir, damaged, work) if group == "cli"
                 else _study_case(rng, work))
         t = time.perf_counter()
+        # a case past --hang-s: every thread's stack to the real stderr (it cannot be stopped
+        # in-process; the line shows where it hangs)
+        faulthandler.dump_traceback_later(args.hang_s, exit=args.hang_exit)
         outcome, detail = _run_cli(case, work) if not case.cwd_files else _run_study(case, work)
+        faulthandler.cancel_dump_traceback_later()
         tally(group, outcome, " ".join(case.argv)[:300], detail, time.perf_counter() - t)
         shutil.rmtree(work, ignore_errors=True)
     for _ in range(args.api):
@@ -436,7 +451,6 @@ def main(argv=None) -> int:
         tally("api", outcome, what, detail)
     seconds = time.perf_counter() - t0
     cpu = time.process_time() - cpu0
-    shutil.rmtree(root, ignore_errors=True)
     total = {k: sum(c.get(k, 0) for c in counts.values()) for k in ("success", "error",
                                                                     "failure")}
     figures = {"seed": args.seed, "cases": {g: sum(c.values()) for g, c in counts.items()},
