@@ -424,3 +424,22 @@ def test_study_validates_on_construction(kwargs, key):
     with pytest.raises(ConfigError) as info:
         Study(**{**good, **kwargs})
     assert info.value.key == key
+
+
+def test_a_local_cluster_is_bounded_by_the_cpus(tmp_path, capsys):
+    """The hostile probe (benchmarks/probe_hostile.py): '--workers 214' started 189 worker
+    processes before its first chunk; a local cluster now runs at most 4 per CPU."""
+    from samm.sweep.dask import dask_client, max_local_workers
+
+    n = max_local_workers() + 1
+    out = tmp_path / "out"
+    code = main(["optimize", "--preset", "serial2r-demo", "--out", str(out), "--no-report",
+                 "--workers", str(n)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert err == (f"samm optimize: error: --workers {n}: a local cluster runs at most"
+                   f" {n - 1} worker processes on this machine (4 per CPU)")
+    assert not out.exists()
+    with pytest.raises(ValueError, match=rf"^workers = {n}: a local cluster runs at most"), \
+            dask_client(workers=n):
+        pass

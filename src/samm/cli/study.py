@@ -272,6 +272,12 @@ def _run_optimize(args) -> int:
     if args.threads is not None and args.threads > numba.config.NUMBA_NUM_THREADS:
         raise UsageError(f"samm optimize: error: --threads {args.threads}: this machine runs at"
                          f" most {numba.config.NUMBA_NUM_THREADS}")
+    from ..sweep.dask import max_local_workers
+
+    if args.workers is not None and args.workers > max_local_workers():
+        raise UsageError(f"samm optimize: error: --workers {args.workers}: a local cluster"
+                         f" runs at most {max_local_workers()} worker processes on this"
+                         " machine (4 per CPU)")
     try:  # the library's one check of both, before anything is created
         second = check_run_options(study, convergence_step=args.convergence,
                                    baseline=args.baseline)

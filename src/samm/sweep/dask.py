@@ -18,7 +18,19 @@ from ..designs import DesignSpace, design_space
 from ..io.store import study_hash
 from .engine import sweep_designs
 
-__all__ = ["chunk_task", "dask_client", "sweep_on_cluster", "warm_up"]
+__all__ = ["chunk_task", "dask_client", "max_local_workers", "sweep_on_cluster", "warm_up"]
+
+_WORKERS_PER_CPU = 4
+
+
+def max_local_workers() -> int:
+    """The most worker processes a local cluster (``--workers``) may start: 4 per CPU of this
+    machine (each is a Python process with NumPy and Numba loaded: ``--workers 214`` started
+    189 processes before its first chunk, found by ``benchmarks/probe_hostile.py``)."""
+    import os
+
+    return _WORKERS_PER_CPU * (os.cpu_count() or 1)
+
 
 
 @contextlib.contextmanager
@@ -63,6 +75,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, *,
         return
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if workers > max_local_workers():
+        raise ValueError(f"workers = {workers}: a local cluster runs at most"
+                         f" {max_local_workers()} worker processes on this machine"
+                         f" ({_WORKERS_PER_CPU} per CPU)")
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=None, env={"NUMBA_NUM_THREADS": "1"}) as cluster, \
             Client(cluster, timeout=timeout) as client:
