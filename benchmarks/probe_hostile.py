@@ -21,8 +21,8 @@ Each case is one of:
     Anything else: a Python traceback or an exception escaping ``main``, an exit status other
     than 0/1/2, a raw Python warning line (``RuntimeWarning: ...``), non-strict JSON under
     ``--json``, a file written outside the case's directory (or a ``--out`` case writing beside
-    its ``--out``), a leftover ``samm-*`` temporary folder, or the process's peak memory past
-    ``--memory-bound``. Failures are printed with their argument vector.
+    its ``--out``), a leftover ``samm-report-PID-*`` task folder of this process, or the
+    process's peak memory past ``--memory-bound``. Failures are printed with their argument vector.
 
 Work is bounded: ``SAMM_MEMORY_LIMIT`` is set low (``--memory-limit``, default 256 MiB), so
 that a value that asks for much work is refused by samm's own budget rather than run, and
@@ -204,7 +204,8 @@ def _run_cli(case: Case, work: Path) -> tuple[str, str]:
     """Run one case in ``work``; return (outcome, detail)."""
     from samm.cli import main
 
-    before_tmp = {p for p in os.listdir(tempfile.gettempdir()) if p.startswith("samm-")}
+    mine = f"samm-report-{os.getpid()}-"  # the report's task folders (others' are not ours)
+    before_tmp = {p for p in os.listdir(tempfile.gettempdir()) if p.startswith(mine)}
     out, err = io.StringIO(), io.StringIO()
     cwd = os.getcwd()
     os.chdir(work)
@@ -243,7 +244,7 @@ def _run_cli(case: Case, work: Path) -> tuple[str, str]:
     if extra:
         return "failure", f"wrote outside its --out: {extra}"
     leftover = {p for p in os.listdir(tempfile.gettempdir())
-                if p.startswith("samm-")} - before_tmp
+                if p.startswith(mine)} - before_tmp
     if leftover:
         return "failure", f"left temporary folders {sorted(leftover)}"
     return ("success" if code == 0 else "error"), f"exit {code}"

@@ -443,3 +443,28 @@ def test_a_local_cluster_is_bounded_by_the_cpus(tmp_path, capsys):
     with pytest.raises(ValueError, match=rf"^workers = {n}: a local cluster runs at most"), \
             dask_client(workers=n):
         pass
+
+
+@pytest.mark.parametrize("argv", [
+    ["evaluate", "--preset", "serial2r-demo", "--step", "1e-308"],
+    ["evaluate", "--preset", "icube-pantograph", "--step", "5e-324", "--json"],
+    ["map", "--preset", "rrr3-demo", "--step", "2.2250738585072014e-308", "--save", "m.npy"],
+    ["optimize", "--preset", "rrr3-demo", "--no-report", "--set", "workspace.h_step=5e-324"],
+    ["compare", "--preset", "harris2010", "--preset", "prr3-demo", "--step", "1e-308",
+     "--no-figures"],
+])
+def test_a_subnormal_step_is_refused_by_the_budget_not_an_overflow(argv, tmp_path, capsys,
+                                                                   monkeypatch):
+    """The hostile probe (benchmarks/probe_hostile.py): a step of 1e-308 or 5e-324 made the
+    grid's point count infinite, an OverflowError traceback in the memory check itself; the
+    count is now exact (about 10^308 points) and refused by the budget, in one line."""
+    monkeypatch.chdir(tmp_path)
+    if argv[0] in ("optimize", "compare"):
+        argv = [*argv, "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "Traceback" not in err
+    assert len(err.splitlines()) == 1, err
+    for phrase in ("grid points", "about 10^3", "refused before allocating"):
+        assert phrase in err, err
+    assert not (tmp_path / "out").exists()

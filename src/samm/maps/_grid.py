@@ -25,7 +25,18 @@ per-orientation table of a design)."""
 def axis_length(half_width: float, step: float) -> int:
     """The number of points of :func:`grid_axis` (computed, nothing allocated)."""
     check_step("step", step)
-    return math.floor(2.0 * half_width / step + 1e-9) + 1
+    return _count(2.0 * half_width, step)
+
+
+def _count(span: float, step: float) -> int:
+    """``floor(span / step + 1e-9) + 1``, exact where the ratio passes a float (a step of
+    1e-308: a count the memory check then refuses, not an OverflowError)."""
+    ratio = span / step
+    if math.isfinite(ratio):
+        return math.floor(ratio + 1e-9) + 1
+    from fractions import Fraction
+
+    return math.floor(Fraction(span) / Fraction(step)) + 1
 
 
 def phi_count(phi_min: float, phi_max: float, phi_step: float) -> int:
@@ -33,7 +44,7 @@ def phi_count(phi_min: float, phi_max: float, phi_step: float) -> int:
     check_step("phi_step", phi_step)
     if phi_max < phi_min:
         raise ValueError(f"phi_min ({phi_min}) must not exceed phi_max ({phi_max})")
-    return math.floor((phi_max - phi_min) / phi_step + 1e-9) + 1
+    return _count(phi_max - phi_min, phi_step)
 
 
 def map_bytes(n_axis: int, n_phi: int, n_layers: int = 0) -> int:
@@ -56,10 +67,12 @@ def check_map_size(half_width: float, step: float, n_phi: int, n_layers: int = 0
     n = axis_length(half_width, step)
     per_point = MAP_BYTES_PER_POINT + LAYER_BYTES_PER_POINT * n_layers
     check_memory(phi_key, phi_value, n_phi * PHI_BYTES * copies,
-                 f"{n_phi:,} orientation samples" + (f" in each of {copies} threads"
+                 (f"{n_phi:,}" if n_phi < 10**15 else f"about 10^{len(str(n_phi)) - 1}")
+                 + " orientation samples" + (f" in each of {copies} threads"
                                                       if copies > 1 else "") + " need")
     need = map_bytes(n, n_phi, n_layers)
-    what = f"one design's map is {n:,} x {n:,} grid points x {per_point} bytes"
+    shown = f"{n:,}" if n < 10**15 else f"about 10^{len(str(n)) - 1}"
+    what = f"one design's map is {shown} x {shown} grid points x {per_point} bytes"
     if copies > 1:
         what += f" = {format_bytes(need)}, and {copies} threads map at once: they need"
     else:
