@@ -3,7 +3,8 @@
 SAMM stands for singularity avoidance / manipulability maximization (Harris 2010). The Python
 API uses radians and ndarrays; study files, the command line and JSON use degrees.
 
-Importing ``samm`` pulls in no plotting, web or distributed library, and compiles nothing.
+Importing ``samm`` pulls in no plotting, web or distributed library, no Numba and no kernel,
+and compiles nothing: the API's names are imported on first use (:mod:`samm._lazy`).
 
 Examples
 --------
@@ -22,20 +23,29 @@ True
 ['fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
 """
 
+from ._lazy import lazy_exports
 from .errors import ConfigError, SammError, SingularPoseError
-from .mechanisms import mechanism_from_table, registered_mechanisms
-from .mechanisms.fivebar import FiveBar
-from .mechanisms.prr3 import Prr3
-from .mechanisms.rpr3 import (  # the 3-RPR's own: vectorized or allocation-free versions
-    Rpr3,
-    Tracker,
-    forward_kinematics_batch,
-    manipulability,
-    track,
-)
-from .mechanisms.rrr3 import Rrr3
-from .mechanisms.serial2r import Serial2R
-from .study import Study, WorkspaceSettings, load_study
+
+# The public API beside the errors, imported on first use (PEP 562, :mod:`samm._lazy`): `import
+# samm` imports no kernel and no Numba; a mechanism's class imports that mechanism.
+_WHERE = {
+    "FiveBar": ".mechanisms.fivebar",
+    "Prr3": ".mechanisms.prr3",
+    # the 3-RPR's own: vectorized or allocation-free versions
+    "Rpr3": ".mechanisms.rpr3",
+    "Tracker": ".mechanisms.rpr3",
+    "forward_kinematics_batch": ".mechanisms.rpr3",
+    "manipulability": ".mechanisms.rpr3",
+    "track": ".mechanisms.rpr3",
+    "Rrr3": ".mechanisms.rrr3",
+    "Serial2R": ".mechanisms.serial2r",
+    "mechanism_from_table": ".mechanisms",
+    "registered_mechanisms": ".mechanisms",
+    "Study": ".study",
+    "WorkspaceSettings": ".study",
+    "load_study": ".study",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)
 
 
 # The kinematics of any registered mechanism: each calls the mechanism's protocol method (for

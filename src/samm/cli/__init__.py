@@ -3,8 +3,10 @@
 One module per group of commands, each adding its commands to the parser
 (``add_parsers(subparsers)``) and holding what they print:
 
-- :mod:`.parser`: the top-level parser, the arguments commands share (the study, ``--pose``,
-  ``--allow-large``, negative numbers such as -9.8e-05 taken as values), :func:`build_parser`;
+- :mod:`.parser`: the top-level parser, which knows each command by name, summary and module
+  and imports the module only when the command is parsed (:data:`.parser.COMMANDS`), the
+  arguments commands share (the study, ``--pose``, ``--allow-large``, negative numbers such as
+  -9.8e-05 taken as values), :func:`build_parser`;
 - :mod:`._common`: loading the study, ``--json`` (strict JSON), headers, units, poses and
   actuator values through the mechanism protocol, the checks before a map, the first run's
   notice;
@@ -12,7 +14,9 @@ One module per group of commands, each adding its commands to the parser
 - :mod:`.kinematics`: ``ik``, ``fk``, ``jacobian``, ``force``, ``conditioning``;
 - :mod:`.design`: ``evaluate``, ``aspects``, ``map``;
 - :mod:`.compare`: ``compare``;
-- :mod:`.study`: ``optimize``, ``report``, ``explore``, ``export``, ``preset``;
+- :mod:`.study`: ``optimize``, ``report``, ``explore``;
+- :mod:`.exports`: ``export``, ``datasheet``;
+- :mod:`.presets`: ``preset``;
 - here: :func:`main`, the exit statuses and Ctrl-C.
 
 Angles are degrees on the command line and in JSON; the library works in radians.
@@ -26,8 +30,7 @@ from collections.abc import Sequence
 
 from ..errors import ConfigError, NotAvailableError, SammError, SammWarning
 from ..io.names import safe_name
-from ._common import UsageError
-from .parser import build_parser
+from .parser import UsageError, build_parser
 
 __all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "EXIT_USAGE", "UsageError", "build_parser", "main",
            "safe_name"]

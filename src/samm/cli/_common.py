@@ -15,10 +15,7 @@ import numpy as np
 
 from .._checks import MAX_MAGNITUDE
 from ..io.jsonio import dumps
-
-
-class UsageError(Exception):
-    """A bad command line; printed as one line, exit status 2."""
+from .parser import UsageError
 
 
 def study_of(args):

@@ -13,7 +13,7 @@ from .parser import add_allow_large
 def add_parsers(sub) -> None:
     """Add ``compare`` to ``sub``."""
     p = sub.add_parser(
-        "compare", help="two or more studies' designs side by side",
+        "compare",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Compare the designs of two or more studies (method.md §2.9-2.10): each"
                     " STUDY, a study file or a preset name (and each --preset NAME, after them), is"

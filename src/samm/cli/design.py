@@ -30,7 +30,7 @@ def add_parsers(sub) -> None:
     from ..analysis.aspects import DEFAULT_PHI_RANGE_DEGREES, DEFAULT_PHI_STEP_DEGREES
     from ..analysis.cusps import DEFAULT_LENGTHS_PER_LEG
 
-    p = study_command(sub, "evaluate", "map one design and characterize its workspaces",
+    p = study_command(sub, "evaluate",
                       "Evaluate one design (method.md §2.2-2.4): its manipulability map over"
                       " the handle grid and the orientation range of [workspace], split into"
                       " singularity-free workspaces, each characterized (area, perimeter,"
@@ -43,7 +43,7 @@ def add_parsers(sub) -> None:
     add_allow_large(p)
     p.set_defaults(run=_run_evaluate)
 
-    p = study_command(sub, "aspects", "singularity-free regions of one design and its cusp check",
+    p = study_command(sub, "aspects",
                       "The aspects of one design (method.md §3.2): the connected regions of"
                       " poses (x, y, phi) within the joint limits where the manipulability ω"
                       " (method.md §2.11; its sign is det J's) keeps one sign, on"
@@ -72,7 +72,7 @@ def add_parsers(sub) -> None:
     add_allow_large(p)
     p.set_defaults(run=_run_aspects)
 
-    p = study_command(sub, "map", "draw a fixed-phi manipulability map",
+    p = study_command(sub, "map",
                       "Draw the manipulability ω (method.md §2.11; the thesis's det J for the"
                       " 3-RPR) over the handle grid at one plate angle (the thesis's Figures 2-5"
                       " and 2-7): contours of ω, the singular curve ω = 0 and the unreachable"

@@ -9,7 +9,7 @@ from .parser import add_pose_arg, add_study_args, study_command
 
 def add_parsers(sub) -> None:
     """Add ``haptics`` to ``sub``."""
-    p = study_command(sub, "haptics", "haptic figures at a pose: resolution, apparent mass",
+    p = study_command(sub, "haptics",
                       "The figures a haptic device is rated by (Hayward & Astley 1996), at one"
                       " pose of the study's design: the position resolution (the largest handle"
                       " displacement of one encoder count on every actuator, study unit; needs"

@@ -42,7 +42,7 @@ from .parser import (
 def add_parsers(sub) -> None:
     """Add ``ik``, ``fk``, ``jacobian``, ``force`` and ``conditioning`` to ``sub``."""
     actuators = per_mechanism(actuator_names)
-    p = study_command(sub, "ik", "inverse kinematics: actuator values of a pose",
+    p = study_command(sub, "ik",
                       "Inverse kinematics: the actuator values of a handle pose (lengths of"
                       " prismatic actuators, angles in degrees of revolute ones, on the study's"
                       f" working mode: {actuators}), and whether each lies within its limits.")
@@ -50,7 +50,7 @@ def add_parsers(sub) -> None:
     add_pose_arg(p)
     p.set_defaults(run=_run_ik)
 
-    p = study_command(sub, "fk", "forward kinematics: every pose of given actuator values",
+    p = study_command(sub, "fk",
                       "Forward kinematics: every pose (assembly mode) of the actuator values"
                       f" ({actuators}), each with its det J. Actuator limits are reported, not"
                       " applied.")
@@ -62,7 +62,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=_run_fk)
 
     conventions = per_mechanism(lambda cls: cls.jacobian_doc.replace("; ", ", "))
-    p = study_command(sub, "jacobian", "Jacobian, det J and the manipulability ω at a pose",
+    p = study_command(sub, "jacobian",
                       f"The Jacobian J in the mechanism's convention ({conventions}), det J, the"
                       " manipulability ω the maps use (method.md §2.11) and, optionally,"
                       " statics: the handle wrench from actuator forces (--forces) or the"
@@ -78,7 +78,7 @@ def add_parsers(sub) -> None:
                         " torques rendering it")
     p.set_defaults(run=_run_jacobian)
 
-    p = study_command(sub, "force", "force capability at a pose from the actuator limits",
+    p = study_command(sub, "force",
                       "Force capability at a pose: with every actuator within its limits"
                       " ([actuators] limit and transmission, or the deprecated"
                       " workspace.actuator_limit; N for prismatic, N times the length unit for"
@@ -93,7 +93,7 @@ def add_parsers(sub) -> None:
                    help="a force direction: print the largest force along it")
     p.set_defaults(run=_run_force)
 
-    p = study_command(sub, "conditioning", "the best characteristic length of a 3-DOF design",
+    p = study_command(sub, "conditioning",
                       "The characteristic length L that makes the design's Jacobian best"
                       " conditioned (method.md §2.9; Angeles: the L minimizing the condition"
                       " number kappa of the Jacobian with its rotation part scaled by L): at"

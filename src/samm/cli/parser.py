@@ -1,5 +1,11 @@
 """The argument parser of ``samm``: the top-level parser, the arguments commands share, and
-:func:`build_parser`, which each command module adds its commands to (``add_parsers``).
+:func:`build_parser`.
+
+The top-level parser knows each command by name, summary and the module of :mod:`samm.cli`
+that builds and runs it (:data:`COMMANDS`); the module is imported, and its commands' parsers
+built (its ``add_parsers(sub)``), only when one of its commands is parsed. So ``samm --help``,
+``samm --version``, ``samm preset ...`` and a command line with an unknown command import no
+kernel, no Numba and no NumPy; a command imports what it runs.
 
 Every help text that lists mechanisms reads the mechanism registry, so it lists them all.
 """
@@ -7,9 +13,34 @@ Every help text that lists mechanisms reads the mechanism registry, so it lists 
 from __future__ import annotations
 
 import argparse
+import importlib
 import re
+from collections.abc import Iterator, Mapping
 
-from ._common import UsageError
+
+class UsageError(Exception):
+    """A bad command line; printed as one line, exit status 2."""
+
+
+# The commands, in the order of 'samm --help': name -> (its module in samm.cli, its summary).
+COMMANDS: dict[str, tuple[str, str]] = {
+    "ik": ("kinematics", "inverse kinematics: actuator values of a pose"),
+    "fk": ("kinematics", "forward kinematics: every pose of given actuator values"),
+    "jacobian": ("kinematics", "Jacobian, det J and the manipulability ω at a pose"),
+    "force": ("kinematics", "force capability at a pose from the actuator limits"),
+    "conditioning": ("kinematics", "the best characteristic length of a 3-DOF design"),
+    "haptics": ("haptics", "haptic figures at a pose: resolution, apparent mass"),
+    "compare": ("compare", "two or more studies' designs side by side"),
+    "evaluate": ("design", "map one design and characterize its workspaces"),
+    "aspects": ("design", "singularity-free regions of one design and its cusp check"),
+    "map": ("design", "draw a fixed-phi manipulability map"),
+    "optimize": ("study", "run a whole study: sweep, select, rank"),
+    "explore": ("study", "browse a finished run in a local web app"),
+    "report": ("study", "write the HTML report of a finished study"),
+    "export": ("exports", "export one design of a finished run: design sheet and drawing"),
+    "datasheet": ("exports", "the device datasheet of one design of a finished run"),
+    "preset": ("presets", "list the built-in presets or print one as a study file"),
+}
 
 # What argparse takes for a value rather than an option: a word starting with "-" then a digit,
 # or "-." then a digit (-2, -2., -.5, -9.8e-05, -2E+1; argparse's own pattern knows only -N and
@@ -42,10 +73,10 @@ The mechanism comes from a study file (STUDY, TOML; its [mechanism] table) or a 
 
 # ----------------------------------------------------------------- the registry, in words
 def mechanism_types() -> tuple[str, ...]:
-    """The registered mechanism types, in registry order."""
-    from ..mechanisms import registered_mechanisms
+    """The registered mechanism types, in registry order (their classes are not imported)."""
+    from .. import mechanisms
 
-    return tuple(registered_mechanisms())
+    return mechanisms.MECHANISM_TYPES
 
 
 def per_mechanism(text_of) -> str:
@@ -106,10 +137,10 @@ def add_allow_large(p: argparse.ArgumentParser) -> None:
                         " change (SAMM_ALLOW_LARGE=1 does the same)")
 
 
-def study_command(sub, name: str, summary: str, description: str) -> argparse.ArgumentParser:
+def study_command(sub, name: str, description: str) -> argparse.ArgumentParser:
     """A command of one study: its description followed by how the study is given."""
     return sub.add_parser(
-        name, help=summary, description=f"{description}\n\n{STUDY_HELP}",
+        name, description=f"{description}\n\n{STUDY_HELP}",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
 
@@ -140,15 +171,60 @@ def _description() -> str:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``samm`` and its commands (the defaults are the library's)."""
-    from . import compare, design, haptics, kinematics, study
+class _CommandParsers(Mapping):
+    """The commands' parsers by name (the ``choices`` of :class:`Commands`): every command of
+    :data:`COMMANDS` is in it; looking one up imports its module and builds its parsers."""
 
+    def __init__(self, action: Commands):
+        self._action = action
+        self._built: dict[str, argparse.ArgumentParser] = {}
+
+    def __contains__(self, name: object) -> bool:
+        return name in COMMANDS or name in self._built
+
+    def __iter__(self) -> Iterator[str]:
+        return iter([*COMMANDS, *(n for n in self._built if n not in COMMANDS)])
+
+    def __len__(self) -> int:
+        return len(set(COMMANDS) | set(self._built))
+
+    def __getitem__(self, name: str) -> argparse.ArgumentParser:
+        if name not in self._built and name in COMMANDS:
+            module = importlib.import_module(f"{__package__}.{COMMANDS[name][0]}")
+            module.add_parsers(self._action)
+        return self._built[name]
+
+
+class Commands(argparse._SubParsersAction):
+    """``samm``'s commands (see the module's docstring): listed in the help from
+    :data:`COMMANDS` without importing them, each built by its module's ``add_parsers`` when
+    it is parsed (or when every parser is read, e.g. by docs/gen_cli.py)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._name_parser_map = self.choices = _CommandParsers(self)
+        for name, (_, summary) in COMMANDS.items():
+            self._choices_actions.append(self._ChoicesPseudoAction(name, (), summary))
+
+    def add_parser(self, name: str, **kwargs) -> argparse.ArgumentParser:
+        """Build command ``name``'s parser (its summary is the one of :data:`COMMANDS`)."""
+        if name not in COMMANDS:
+            raise ValueError(f"samm command {name!r} is not in samm.cli.parser.COMMANDS")
+        if "help" in kwargs:
+            raise ValueError(f"samm command {name!r}: its summary belongs in COMMANDS")
+        kwargs.setdefault("prog", f"{self._prog_prefix} {name}")
+        parser = self._parser_class(**kwargs)
+        self._name_parser_map._built[name] = parser
+        return parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``samm`` and its commands (the defaults are the library's); a
+    command's module is imported when the command is parsed (:class:`Commands`)."""
     parser = Parser(prog="samm", description=_description(),
                     formatter_class=argparse.RawDescriptionHelpFormatter,
                     epilog="Run 'samm COMMAND --help' for a command's options.")
     parser.add_argument("--version", action="version", version=f"samm {version()}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
-    for module in (kinematics, haptics, compare, design, study):  # the order of 'samm --help'
-        module.add_parsers(sub)
+    parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser,
+                          action=Commands)
     return parser

@@ -6,6 +6,11 @@ named design spaces, its description, its kinematics, its map kernels and its dr
 stages of the pipeline (design spaces, maps, workspaces, the sweep, selection, the command line,
 the report, the explorer) never name one: they look its class up here by ``type``.
 
+The registry knows the built-in mechanisms by type and module (``_BUILT_IN``) and imports a
+mechanism's subpackage, with its kernels, on its first use: importing this package imports no
+mechanism (and no Numba); :data:`MECHANISM_TYPES` names them without importing them, and
+:func:`registered_mechanisms` imports them all.
+
 Adding a mechanism: a subpackage ``mechanisms/<name>/`` (the class, its kernels in
 ``_kernels.py``), a kernel id in :mod:`._ids` with its branch in :mod:`._dispatch`, and an entry
 in ``_BUILT_IN`` below (or a call of :func:`register_mechanism`).
@@ -20,23 +25,42 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from ..errors import ConfigError
-from .base import MechanismBase, protocol_problems
-from .fivebar import FiveBar
-from .prr3 import Prr3
-from .rpr3 import Rpr3
-from .rrr3 import Rrr3
-from .serial2r import Serial2R
+
+if TYPE_CHECKING:
+    from .base import MechanismBase
 
 __all__ = ["DEFAULT_TYPE", "MECHANISM_TYPES", "mechanism_class", "mechanism_from_table",
            "register_mechanism", "registered_mechanisms"]
 
 DEFAULT_TYPE = "rpr3"  # a [mechanism] table without a type
-_BUILT_IN = (Rpr3, Serial2R, FiveBar, Rrr3, Prr3)
-_REGISTRY: dict[str, type[MechanismBase]] = {cls.type: cls for cls in _BUILT_IN}
+# type -> (its subpackage, its class), in registry order; imported on first use
+_BUILT_IN: dict[str, tuple[str, str]] = {
+    "rpr3": (".rpr3", "Rpr3"),
+    "serial2r": (".serial2r", "Serial2R"),
+    "fivebar": (".fivebar", "FiveBar"),
+    "rrr3": (".rrr3", "Rrr3"),
+    "prr3": (".prr3", "Prr3"),
+}
+_REGISTRY: dict[str, type[MechanismBase] | None] = dict.fromkeys(_BUILT_IN)  # None: not imported
 MECHANISM_TYPES = tuple(_REGISTRY)
+
+
+def _load(kind: str) -> type[MechanismBase]:
+    """The class of registered type ``kind``, its subpackage imported on first use."""
+    cls = _REGISTRY[kind]
+    if cls is None:
+        module, name = _BUILT_IN[kind]
+        cls = getattr(importlib.import_module(module, __name__), name)
+        if cls.type != kind:  # the table above and the class disagree
+            raise RuntimeError(f"samm.mechanisms: {module[1:]}.{name}.type is {cls.type!r},"
+                               f" registered as {kind!r}")
+        _REGISTRY[kind] = cls
+    return cls
 
 
 def register_mechanism(cls: type[MechanismBase]) -> type[MechanismBase]:
@@ -54,10 +78,12 @@ def register_mechanism(cls: type[MechanismBase]) -> type[MechanismBase]:
     :mod:`samm.mechanisms._dispatch` (an id without one maps nothing).
     """
     global MECHANISM_TYPES
+    from .base import protocol_problems
+
     problems = protocol_problems(cls)
     if problems:
         raise ValueError(f"cannot register {cls!r}: {'; '.join(problems)}")
-    if cls.type in _REGISTRY and _REGISTRY[cls.type] is not cls:
+    if cls.type in _REGISTRY and _load(cls.type) is not cls:
         raise ValueError(f"mechanism type {cls.type!r} is already registered")
     _REGISTRY[cls.type] = cls
     MECHANISM_TYPES = tuple(_REGISTRY)
@@ -65,8 +91,8 @@ def register_mechanism(cls: type[MechanismBase]) -> type[MechanismBase]:
 
 
 def registered_mechanisms() -> dict[str, type[MechanismBase]]:
-    """A copy of the registry: type to class."""
-    return dict(_REGISTRY)
+    """A copy of the registry: type to class (every mechanism imported)."""
+    return {kind: _load(kind) for kind in _REGISTRY}
 
 
 def mechanism_class(kind: object) -> type[MechanismBase]:
@@ -77,12 +103,14 @@ def mechanism_class(kind: object) -> type[MechanismBase]:
     ConfigError
         For an unknown type (key ``type``).
     """
+    if isinstance(kind, str) and kind in _REGISTRY:
+        return _load(kind)
+    from .base import MechanismBase
+
     if isinstance(kind, type) and issubclass(kind, MechanismBase):
         return kind
     if isinstance(kind, MechanismBase):
         return type(kind)
-    if isinstance(kind, str) and kind in _REGISTRY:
-        return _REGISTRY[kind]
     raise ConfigError("type", kind, f"unknown mechanism (known: {', '.join(_REGISTRY)})")
 
 

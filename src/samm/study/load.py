@@ -16,7 +16,6 @@ from __future__ import annotations
 import re
 import tomllib
 from collections.abc import Iterable, Mapping
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -26,35 +25,10 @@ from ..errors import ConfigError
 from ..mechanisms import mechanism_from_table
 from ..workspaces.settings import ActuatorSettings, LinkSettings, WorkspaceSettings
 from .model import _SCALARS, _SECTIONS, _TOP_KEYS, Study, _reference
+from .presets import DEFAULT_PRESET, preset_names, preset_text
 
 __all__ = ["DEFAULT_PRESET", "apply_override", "load_study", "preset_names", "preset_text",
            "read_study_text", "study_from_tables"]
-
-DEFAULT_PRESET = "harris2010"
-
-
-# ----------------------------------------------------------------------------------------------
-# Presets
-# ----------------------------------------------------------------------------------------------
-def preset_names() -> list[str]:
-    """Names of the built-in presets."""
-    files = resources.files("samm").joinpath("presets").iterdir()
-    return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
-
-
-def preset_text(name: str) -> str:
-    """The TOML text of a built-in preset.
-
-    Raises
-    ------
-    ConfigError
-        If there is no such preset.
-    """
-    if name not in preset_names():
-        available = ", ".join(preset_names())
-        raise ConfigError("preset", name, f"no such preset (available: {available})")
-    return resources.files("samm").joinpath("presets", f"{name}.toml").read_text("utf-8")
-
 
 # ----------------------------------------------------------------------------------------------
 # Overrides
