@@ -100,11 +100,15 @@ def test_import_samm_imports_no_numba_and_every_public_name_works():
 
     for name in samm.__all__:
         assert getattr(samm, name) is not None, name
-    assert samm.Rpr3 is rpr3.Rpr3 and samm.FiveBar is fivebar.FiveBar
-    assert samm.Rrr3 is rrr3.Rrr3 and samm.Prr3 is prr3.Prr3
+    assert samm.Rpr3 is rpr3.Rpr3
+    assert samm.FiveBar is fivebar.FiveBar
+    assert samm.Rrr3 is rrr3.Rrr3
+    assert samm.Prr3 is prr3.Prr3
     assert samm.Serial2R is serial2r.Serial2R
-    assert samm.track is rpr3.track and samm.Tracker is rpr3.Tracker
-    assert samm.Study is Study and samm.WorkspaceSettings is WorkspaceSettings
+    assert samm.track is rpr3.track
+    assert samm.Tracker is rpr3.Tracker
+    assert samm.Study is Study
+    assert samm.WorkspaceSettings is WorkspaceSettings
     assert samm.load_study is load_study
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         samm.no_such_name  # noqa: B018

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import re
+import sys
 from collections.abc import Iterator, Mapping
 
 
@@ -156,6 +157,20 @@ def version() -> str:
         return "unknown"
 
 
+class _Version(argparse.Action):
+    """``--version``: print ``samm VERSION`` and exit (the installed metadata is read then,
+    not when the parser is built: reading it costs more than building the parser)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="show program's version number and exit"):
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
+                         help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser._print_message(f"samm {version()}\n", sys.stdout)
+        parser.exit()
+
+
 def _description() -> str:
     return (
         "samm: optimal kinematic design of haptic interfaces by singularity avoidance and\n"
@@ -224,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="samm", description=_description(),
                     formatter_class=argparse.RawDescriptionHelpFormatter,
                     epilog="Run 'samm COMMAND --help' for a command's options.")
-    parser.add_argument("--version", action="version", version=f"samm {version()}")
+    parser.add_argument("--version", action=_Version)
     parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser,
                           action=Commands)
     return parser
