@@ -239,7 +239,8 @@ def _plate_frame(mech, pose, d) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class DesignContext:
     """What the design sheet is made from: the run's study and design space, the design's
-    geometry, its map at the final step and the workspace the run chose in it (index ``j``
+    geometry, its map at the final step (the one the run stored, :mod:`samm.analysis.stored`, for
+a kept design; else mapped again) and the workspace the run chose in it (index ``j``
     of ``ev.workspaces``), and the run's ranked row of the design (None when not kept).
     :func:`design_context` makes it; the datasheet (:mod:`samm.exports.datasheet`) reuses
     it, so that both describe one workspace."""
@@ -264,6 +265,7 @@ def design_context(run_dir, design_id: int) -> DesignContext:
         ``design_id`` is not a design of the run, or has no workspace at the final step.
     """
     from ..analysis.evaluation import evaluate
+    from ..analysis.stored import evaluation_path, load_evaluation
     from ..designs import design_space
     from ..study import study_from_tables
 
@@ -292,7 +294,11 @@ def design_context(run_dir, design_id: int) -> DesignContext:
         smart_row = {k: (v[r].item() if hasattr(v[r], "item") else v[r])
                      for k, v in smart.items()}
     mech = space.mechanism(design_id)
-    ev = evaluate(mech, study.workspace, step=study.workspace.final_h_step)
+    step = study.workspace.final_h_step
+    # a kept design's final map, as the run stored it; else (another design, an older run) mapped
+    ev = load_evaluation(evaluation_path(run.path, design_id), mech, study.workspace, step)
+    if ev is None:
+        ev = evaluate(mech, study.workspace, step=step)
     return DesignContext(run, study, space, mech, ev, _chosen_workspace(ev, smart_row),
                          smart_row)
 

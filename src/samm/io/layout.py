@@ -10,6 +10,9 @@ A study's run directory (``samm optimize --out DIR``) holds:
     The candidate table, its Pareto-optimal rows, the ranked re-mapped reduced set.
 ``summary.json`` (:data:`SUMMARY`)
     The study's summary (:class:`samm.io.summary.RunSummary`).
+``final/`` (:data:`FINAL`), ``final/design-ID.npz``
+    Each kept design's final map and workspaces, as the final stage computed them
+    (:mod:`samm.analysis.stored`), read by ``samm export`` and ``samm datasheet``.
 ``report.html`` (:data:`REPORT`), ``figures/`` (:data:`FIGURES`) and its
 ``figures/.samm-figures.json`` (:data:`FIGURE_MANIFEST`)
     The report (``samm report``) and its figures.
@@ -35,7 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-__all__ = ["CANDIDATES", "CONVERGENCE", "FIGURES", "FIGURE_MANIFEST", "LOCK", "MANIFEST",
+__all__ = ["CANDIDATES", "CONVERGENCE", "FIGURES", "FIGURE_MANIFEST", "FINAL", "LOCK", "MANIFEST",
            "PARETO", "PARTS", "REPORT", "SMART", "SUMMARY", "TABLES", "RunLayout", "part_name"]
 
 MANIFEST = "manifest.json"
@@ -52,6 +55,8 @@ TABLES = MappingProxyType({"candidates": CANDIDATES, "pareto": PARETO, "smart": 
 """The tables of a finished run, by name: their file names in the run directory."""
 PARTS = "parts"
 """The folder of the sweep's Parquet parts, one per finished chunk."""
+FINAL = "final"
+"""The folder of the kept designs' final evaluations (:mod:`samm.analysis.stored`)."""
 LOCK = ".lock"
 """The lock file held by the process that writes the run."""
 REPORT = "report.html"

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from ..analysis.stored import evaluation_path, save_evaluation
 from ..io.layout import TABLES
 from ..io.summary import Counts, Timings
 from ..selection import select_sets, tradeoff_scores
@@ -74,8 +75,12 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     warnings = threshold_warnings(columns, sweep_settings(settings), units)
 
     t0 = time.perf_counter()
-    final, uniqueness_s = final_characteristics(space, study, columns, kept)
+    evaluations: dict = {}
+    final, uniqueness_s = final_characteristics(space, study, columns, kept,
+                                                evaluations=evaluations)
     final_s = time.perf_counter() - t0
+    for d, ev in evaluations.items():  # for samm export and datasheet: read, not re-mapped
+        save_evaluation(evaluation_path(out, d), ev, study.workspace.final_h_step)
 
     smart = {name: columns[name][kept] for name in table.column_names}
     smart.update(final)

@@ -41,16 +41,18 @@ def _uniqueness(ev, label: int, stride: int) -> float:
     return float(u.uniqueness[0])
 
 
-def final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
+def final_characteristics(space, study, rows: dict, kept: np.ndarray, *,
+                          evaluations: dict | None = None) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace; check whether
     it is a uniqueness domain (``final_uniqueness``). Returns the final columns and the
-    seconds the uniqueness checks took."""
+    seconds the uniqueness checks took; ``evaluations``, when given, receives each kept
+    design's final evaluation by design id (the run stores them, :mod:`samm.analysis.stored`)."""
     extra = layer_columns(study.workspace.layers)
     final = {f"final_{c}": np.full(len(kept), np.nan)
              for c in (*CHARACTERISTICS, *extra, *KEPT_NAMES)}
     stride = uniqueness_stride(study)
     seconds = 0.0
-    cache: dict[int, object] = {}
+    cache: dict[int, object] = {} if evaluations is None else evaluations
     for i, r in enumerate(kept):
         d = int(rows["design_id"][r])
         if d not in cache:
