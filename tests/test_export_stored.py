@@ -118,3 +118,34 @@ def test_the_export_reads_the_stored_map_and_writes_the_same_files(run, monkeypa
         if kind in ("dxf", "pdf"):  # creation stamps and ezdxf's GUIDs differ per call
             continue
         assert data == files_b[kind][1], kind
+
+
+def test_run_table_columns_are_what_to_numpy_gives():
+    """FinishedRun.table's columns (samm.io.run.column_numpy) against pyarrow's to_numpy, the
+    oracle: dtype, values and writeability, for null-free, null-holding, sliced and chunked
+    columns of every type a run table holds."""
+    import pyarrow as pa
+
+    from samm.io.run import column_numpy
+
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=50)
+    columns = [pa.chunked_array([pa.array(x)]), pa.chunked_array([pa.array(x)[7:31]]),
+               pa.chunked_array([pa.array(x[:20]), pa.array(x[20:])]),
+               pa.chunked_array([pa.array([1.0, None, 3.0])]),
+               pa.chunked_array([pa.array(np.arange(9, dtype=np.int64))[2:]]),
+               pa.chunked_array([pa.array([1, None, 3], type=pa.int64())]),
+               pa.chunked_array([pa.array(np.arange(4, dtype=np.int32))]),
+               pa.chunked_array([pa.array(x.astype(np.float32))]),
+               pa.chunked_array([pa.array([True, False, True])[1:]]),
+               pa.chunked_array([pa.array([True, None])]),
+               pa.chunked_array([pa.array(["a", "bc", ""])]),
+               pa.chunked_array([pa.array(["a", None])])]
+    for col in columns:
+        got, want = column_numpy(col), col.to_numpy()
+        assert got.dtype == want.dtype, col.type
+        assert got.flags.writeable == want.flags.writeable, col.type
+        if want.dtype == object:
+            assert list(got) == list(want)
+        else:
+            np.testing.assert_array_equal(got, want)

@@ -47,6 +47,31 @@ _FILES = (MANIFEST, SUMMARY, *TABLES.values())
 _SELECTION_FILES = {SUMMARY, TABLES["pareto"], TABLES["smart"]}
 
 
+_FIXED_WIDTH = {"double": np.float64, "float": np.float32, "int64": np.int64,
+                "int32": np.int32, "int16": np.int16, "int8": np.int8, "uint64": np.uint64,
+                "uint32": np.uint32, "uint16": np.uint16, "uint8": np.uint8}
+
+
+def column_numpy(column) -> np.ndarray:
+    """A pyarrow column as NumPy, as ``column.to_numpy()`` gives it (the same dtype, values and
+    writeability), without importing pandas where that can be helped: pyarrow's ``to_numpy``
+    imports pandas on its first call (0.3 s), so a null-free column of a fixed-width number
+    type is viewed in place, and a null-free bool or string column goes through Python
+    objects; any other column through ``to_numpy``."""
+    dtype = _FIXED_WIDTH.get(str(column.type))
+    if column.null_count == 0 and column.num_chunks == 1:
+        chunk = column.chunk(0)
+        if dtype is not None:
+            out = np.frombuffer(chunk.buffers()[1], dtype=dtype, count=len(chunk),
+                                offset=chunk.offset * np.dtype(dtype).itemsize)
+            out.setflags(write=False)
+            return out
+        if str(column.type) in ("bool", "string", "large_string"):
+            return np.array(chunk.to_pylist(), dtype=bool if str(column.type) == "bool"
+                            else object)
+    return column.to_numpy()
+
+
 class FinishedRun:
     """A finished study's run directory, checked and opened for reading.
 
@@ -191,10 +216,12 @@ class FinishedRun:
             if columns is not None:
                 have = set(pq.read_schema(path).names)
                 names = [c for c in dict.fromkeys([*columns, *required]) if c in have]
-            table = pq.read_table(path, columns=names)
+            # one file: ParquetFile, not read_table, whose dataset layer imports pandas (0.3 s)
+            with pq.ParquetFile(path) as f:
+                table = f.read(columns=names)
         except (OSError, ValueError) as exc:  # pyarrow's errors derive from these
             raise RunDirectoryError(self.path, f"{path.name} does not read: {exc}") from None
-        out = {c: table.column(c).to_numpy() for c in table.column_names}
+        out = {c: column_numpy(table.column(c)) for c in table.column_names}
         for c in required:
             if c not in out:
                 raise RunDirectoryError(self.path, f"{path.name} has no column {c!r}")
