@@ -14,7 +14,7 @@ def add_parsers(sub) -> None:
     from ..certify.search import DEFAULT_MAX_BOXES, DEFAULT_MAX_DEPTH
 
     p = sub.add_parser(
-        "certify", help="prove a run's design singularity-free between the grid points",
+        "certify",
         description="Certify the workspace the run directory DIR of 'samm optimize' chose for"
                     " one design (re-mapped at the final step, as the datasheet's): over the"
                     " continuous region between its grid points (the squares whose four corners"
@@ -66,8 +66,7 @@ def _run_certify(args) -> int:
     from ..certify import certify_design
     from ..errors import NotAvailableError
     from ..exports import ExportError
-    from ..io.store import RunDirectoryError
-    from .study import _run_dir
+    from .exports import _run_dir
 
     for flag, value, least in (("--max-depth", args.max_depth, 0),
                                ("--max-boxes", args.max_boxes, 1)):
@@ -77,7 +76,7 @@ def _run_certify(args) -> int:
     try:
         cert = certify_design(run_dir, args.design, region=args.region,
                               max_depth=args.max_depth, max_boxes=args.max_boxes)
-    except (ExportError, RunDirectoryError, NotAvailableError) as exc:
+    except (ExportError, NotAvailableError) as exc:  # a damaged run: SammError, exit 1
         raise UsageError(f"samm certify: error: {exc}") from None
     emit(args, cert, f"design {args.design} ({args.region}): {certificate_text(cert)}")
     return 0
