@@ -22,6 +22,7 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import SammError
+from ._arrow import arrow_table, read_parquet, to_numpy
 from .atomic import atomic_write as _atomic_write
 from .errors import RunDirectoryError
 from .layout import CANDIDATES
@@ -120,7 +121,7 @@ class PartFiles:
             lengths = {name: len(a) for name, a in arrays.items()}
             if len(set(lengths.values())) > 1:
                 raise ValueError(f"chunk {i}: columns have different lengths {lengths}")
-            table = pa.table({name: pa.array(a) for name, a in arrays.items()})
+            table = arrow_table(arrays)
         else:
             table = data
         if "design_id" in expected and table.num_rows:
@@ -131,7 +132,7 @@ class PartFiles:
         start, stop = self.chunk_range(i)
         if column.null_count:
             raise ValueError(f"chunk {i}: design_id has missing values")
-        ids = np.asarray(column.to_numpy())
+        ids = np.asarray(to_numpy(column))
         if ids.min() < start or ids.max() >= stop:
             raise ValueError(f"chunk {i}: design_id must lie in [{start}, {stop}), got values "
                              f"from {ids.min()} to {ids.max()}")
@@ -157,9 +158,9 @@ class PartFiles:
             return None
         # No checksum (a manifest of an older samm): check the design ids against the chunk's
         # range, which a part copied over another fails.
-        pa, pq = _arrow()
+        pa, _ = _arrow()
         try:
-            table = pq.read_table(pa.BufferReader(data))
+            table = read_parquet(pa.BufferReader(data))
         except (pa.ArrowException, OSError, ValueError) as exc:
             return f"is not a readable Parquet file ({exc})"
         return self._ids_problem(i, table)
@@ -262,7 +263,7 @@ class PartFiles:
         try:
             if metadata_only:
                 return pq.read_metadata(pa.BufferReader(data))
-            table = pq.read_table(pa.BufferReader(data))
+            table = read_parquet(pa.BufferReader(data))
         except (pa.ArrowException, OSError, ValueError) as exc:
             raise self._part_error(i, f"is not a readable Parquet file ({exc})") from None
         entry = self._manifest.get("parts", {}).get(str(i))
@@ -285,7 +286,7 @@ class PartFiles:
         if i not in self._manifest["finished"]:
             raise RunDirectoryError(self.path, f"chunk {i} is not finished")
         table = self._verified_part(i)
-        return {name: table.column(name).to_numpy() for name in table.column_names}
+        return {name: to_numpy(table.column(name)) for name in table.column_names}
 
     def read_candidates(self) -> pyarrow.Table:
         """Read ``DIR/candidates.parquet`` (written by :meth:`finalize`).
@@ -295,10 +296,10 @@ class PartFiles:
         RunDirectoryError
             The run has not been finalized.
         """
-        _, pq = _arrow()
+        _arrow()
         path = self.candidates_path
         if not path.is_file():
             raise RunDirectoryError(self.path, f"has no {_CANDIDATES}; finish the run and call "
                                                "finalize() first")
-        return pq.read_table(path)
+        return read_parquet(path)
 

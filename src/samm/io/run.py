@@ -34,6 +34,7 @@ import numpy as np
 
 from .._units import DEFAULT_UNIT
 from ..errors import ConfigError, SammError
+from ._arrow import read_parquet, to_numpy
 from .errors import RunDirectoryError
 from .jsonio import loads
 from .layout import MANIFEST, SUMMARY, TABLES, RunLayout
@@ -191,10 +192,10 @@ class FinishedRun:
             if columns is not None:
                 have = set(pq.read_schema(path).names)
                 names = [c for c in dict.fromkeys([*columns, *required]) if c in have]
-            table = pq.read_table(path, columns=names)
+            table = read_parquet(path, columns=names)
         except (OSError, ValueError) as exc:  # pyarrow's errors derive from these
             raise RunDirectoryError(self.path, f"{path.name} does not read: {exc}") from None
-        out = {c: table.column(c).to_numpy() for c in table.column_names}
+        out = {c: to_numpy(table.column(c)) for c in table.column_names}
         for c in required:
             if c not in out:
                 raise RunDirectoryError(self.path, f"{path.name} has no column {c!r}")

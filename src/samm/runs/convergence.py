@@ -25,10 +25,10 @@ def at_sweep_step(study, step: float):
 
 def second_sweep(first: StudyResult, second: StudyResult) -> SecondSweep:
     """How the kept set of a sweep at a second step compares with the first's."""
-    import pyarrow.parquet as pq
+    from ..io._arrow import read_parquet
 
     def ids(path):
-        return set(pq.read_table(path, columns=["design_id"]).column(0).to_pylist())
+        return set(read_parquet(path, columns=["design_id"]).column(0).to_pylist())
 
     kept_a = {int(d) for d in first.smart["design_id"]}
     kept_b = {int(d) for d in second.smart["design_id"]}

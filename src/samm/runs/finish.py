@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from ..io._arrow import arrow_array, arrow_table, read_parquet, to_numpy
 from ..io.layout import TABLES
 from ..io.summary import Counts, Timings
 from ..selection import select_sets, tradeoff_scores
@@ -27,47 +28,42 @@ def _buildable(table, space, build):
     """The rows of candidate ``table`` that ``build`` keeps
     (:func:`samm.designs.buildability.build_keep`), with their design's ``pivot_spacing`` as
     a column when ``build.joint_diameter`` is given (the margin a designer sees)."""
-    import pyarrow as pa
-
     from ..designs.buildability import CLEARANCE_COLUMN, build_keep, pivot_spacing
 
-    ids = table.column("design_id").to_numpy()
+    ids = to_numpy(table.column("design_id"))
     spacing = None
     if build.joint_diameter is not None:
         used, inverse = np.unique(ids, return_inverse=True)
         spacing = pivot_spacing(space, used)[inverse] if ids.size else np.zeros(0)
-        table = table.append_column("pivot_spacing", pa.array(spacing, type=pa.float64()))
-    clearance = (table.column(CLEARANCE_COLUMN).to_numpy()
+        table = table.append_column("pivot_spacing", arrow_array(spacing, np.float64))
+    clearance = (to_numpy(table.column(CLEARANCE_COLUMN))
                  if CLEARANCE_COLUMN in table.column_names else None)
     keep = build_keep(build, spacing if spacing is not None else np.full(ids.size, np.inf),
                       clearance)
-    return table.take(pa.array(np.flatnonzero(keep), type=pa.int64()))
+    return table.take(arrow_array(np.flatnonzero(keep), np.int64))
 
 
 def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     """Select, re-map and rank the candidates of the finished ``sweep`` of ``study`` (over the
     designs ``space``) in the run ``store``; write its ``pareto`` and ``smart`` tables. The
     summary is returned, not written (the caller adds its own entries)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
     out = store.path
     settings = selection_settings(study)
     t0 = time.perf_counter()
-    table = pq.read_table(sweep.candidates)
+    table = read_parquet(sweep.candidates)
     constraints = study.search.constraints
     if constraints:  # the designer's constraints: a stage before the thresholds
         from ..optimizers import RECT_COLUMNS, RECT_SCALE, rows_within_constraints
 
         keep = rows_within_constraints(
-            space, {k: table.column(k).to_numpy()
+            space, {k: to_numpy(table.column(k))
                     for k in ("inscribed_radius", *RECT_COLUMNS, RECT_SCALE)
                     if k in table.column_names},
             constraints, workspace=study.workspace)
-        table = table.take(pa.array(np.flatnonzero(keep), type=pa.int64()))
+        table = table.take(arrow_array(np.flatnonzero(keep), np.int64))
     if study.build is not None:  # issue 28: only buildable designs are kept
         table = _buildable(table, space, study.build)
-    columns = {name: table.column(name).to_numpy() for name in table.column_names}
+    columns = {name: to_numpy(table.column(name)) for name in table.column_names}
     post, front, kept, objectives = select_sets(columns, sweep_settings(settings))
     selection_s = time.perf_counter() - t0
     units = Units.of_study(study)
@@ -112,8 +108,8 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     order = np.argsort(rank, kind="stable")
     smart = {k: np.asarray(v)[order] for k, v in smart.items()}
 
-    write_table(out / TABLES["pareto"], table.take(pa.array(front, type=pa.int64())), units)
-    write_table(out / TABLES["smart"], pa.table(smart), units)
+    write_table(out / TABLES["pareto"], table.take(arrow_array(front, np.int64)), units)
+    write_table(out / TABLES["smart"], arrow_table(smart), units)
     counts = Counts(
         designs=int(sweep.n_designs),
         workspaces=int(sweep.n_workspaces),

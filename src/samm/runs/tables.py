@@ -13,10 +13,10 @@ __all__ = ["read_columns", "write_table"]
 
 def read_columns(path) -> dict:
     """The columns of the Parquet table at ``path``, as NumPy arrays by name."""
-    import pyarrow.parquet as pq
+    from ..io._arrow import read_parquet, to_numpy
 
-    table = pq.read_table(path)
-    return {name: table.column(name).to_numpy() for name in table.column_names}
+    table = read_parquet(path)
+    return {name: to_numpy(table.column(name)) for name in table.column_names}
 
 
 def write_table(path: Path, table, units: Units) -> None:
