@@ -113,11 +113,13 @@ def shared_scale_of(tasks) -> tuple[float, float]:
 
 
 def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
-    """Draw and save every figure; return ``{key: FigureFile}`` and the fixed-phi angle.
+    """Draw and save every figure; return ``{key: FigureFile}``, the fixed-phi angle and the
+    datasheet section's HTML.
 
     The design figures go to ``runner`` (a started :class:`TaskRunner`), the others are drawn
-    here meanwhile. A figure whose files an earlier report of this run wrote from the same
-    inputs with the same code (:class:`_Reuse`) is not drawn again.
+    here meanwhile, and then the datasheet section (its statics, NumPy in this process) is
+    made while the workers still draw. A figure whose files an earlier report of this run wrote
+    from the same inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
     from ..analysis.evaluation import evaluate
     from ..plotting.maps import fixed_phi_figure
@@ -125,6 +127,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     from . import figures as fg
     from ._data import STAGES, reference_of
     from ._render import DesignTask, save_figure_files
+    from .datasheet import datasheet_section
     from .html import FigureFile
 
     folder = run.path / _FIGURES
@@ -211,6 +214,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
                  fixed_phi_figure, space.mechanism(d), phi, ws.final_h_step, unit=unit,
                  title=f"Design {d} (rank {int(smart['rank'][top])})",
                  workspace=None if j is None else (cache[d], j))
+    datasheet = datasheet_section(run)  # while the workers draw the design figures
     runner.finish()
     for t in tasks:
         reuse.record(t.name, task_keys[t.name], t.force_name)
@@ -234,7 +238,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     atomic_write_json(folder / FIGURE_MANIFEST,
                       {"figures": sorted(names), "drawn": reuse.drawn,
                        "sha256": reuse.hashes(names)}, durable=False)
-    return written, phi_deg
+    return written, phi_deg, datasheet
 
 
 class _Reuse:
@@ -466,15 +470,16 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
                 run = load_run(run_dir)
                 space = run_design_space(run.study, run.smart)
                 folder.mkdir(exist_ok=True)
-                figs, phi_deg = _draw_figures(run, space, runner, shared_scale)
+                figs, phi_deg, datasheet = _draw_figures(run, space, runner, shared_scale)
         finally:
             if froze:
                 gc.unfreeze()
     else:
         run = load_run(run_dir)
         space = run_design_space(run.study, run.smart)
-        figs, phi_deg = {}, None
-    page = render(run, figs, space_names=space.names, phi_deg=phi_deg, version=_version())
+        figs, phi_deg, datasheet = {}, None, None
+    page = render(run, figs, space_names=space.names, phi_deg=phi_deg, version=_version(),
+                  datasheet=datasheet)
     path = run.path / REPORT
     atomic_write_bytes(path, page.encode("utf-8"))
     return path

@@ -46,8 +46,9 @@ SECTIONS = (
 
 
 def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = None,
-           version: str = "") -> str:
-    """The report page as a string; lengths in the run's unit."""
+           version: str = "", datasheet: str | None = None) -> str:
+    """The report page as a string; lengths in the run's unit. ``datasheet``: the datasheet
+    section (:func:`~samm.report.datasheet.datasheet_section`) when the caller made it."""
     unit = run.unit
     reason = empty_reason(run)
     st = run.study
@@ -78,7 +79,7 @@ def render(run: RunData, figs: dict, *, space_names=(), phi_deg: float | None = 
         characteristics_section(run, figs, unit, space_names),
         fixed_phi_section(run, figs, unit, phi_deg),
         convergence_section(run),
-        datasheet_section(run),
+        datasheet_section(run) if datasheet is None else datasheet,
         uniqueness_section(run),
         "</main>",
         "<footer>Method: W. K. Harris, <i>Optimal Design of a Planar 3-RPR Haptic Interface"

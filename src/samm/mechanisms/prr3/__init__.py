@@ -353,8 +353,9 @@ class Prr3(MechanismBase):
         return rho
 
     def ik(self, pose) -> np.ndarray:
-        """Slider positions (rho1, rho2, rho3) of a pose in the design's working mode."""
-        return inverse_kinematics(self, _as_poses(pose).reshape(3), self.working_mode)
+        """Slider positions (rho1, rho2, rho3) of a pose in the design's working mode. Poses
+        (..., 3) give positions (..., 3), each pose's as alone (the sheet's batch)."""
+        return inverse_kinematics(self, _as_poses(pose), self.working_mode)
 
     def actuators_within_limits(self, values) -> np.ndarray:
         """Whether each slider lies within ``[rho_min, rho_max]``."""

@@ -399,8 +399,9 @@ class Rrr3(MechanismBase):
         return q
 
     def ik(self, pose) -> np.ndarray:
-        """Motor angles (q1, q2, q3) of a pose in the design's working mode; NaN out of reach."""
-        return inverse_kinematics(self, _as_poses(pose).reshape(3), self.working_mode)
+        """Motor angles (q1, q2, q3) of a pose in the design's working mode; NaN out of reach.
+        Poses (..., 3) give angles (..., 3), each pose's as alone (the sheet's batch)."""
+        return inverse_kinematics(self, _as_poses(pose), self.working_mode)
 
     def actuators_within_limits(self, values) -> np.ndarray:
         """Whether each motor angle of ``values`` (..., 3) lies in its range (modulo a full
