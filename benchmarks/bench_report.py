@@ -20,7 +20,16 @@ is compared with the target and with ``REV``. A second call (every figure reused
 drawing everything in one process (``workers=0``) and one with a pool of two follow, for this
 tree.
 
-Run: ``python benchmarks/bench_report.py [--against REV] [--rounds N]``.
+``--breakdown`` (issue 32): where the report's time goes, for this tree, in one fresh process
+after the study ran (``--preset NAME``: that preset's study instead of harris2010), drawing
+everything in this process (``workers=0``, so that each part's CPU time is its own): importing
+matplotlib, reading the run, re-mapping the kept designs, building each figure and rendering it
+(PNG and SVG, one draw), the page's sections (the datasheet's design sheet and statics apart),
+each with its wall and CPU time and how many calls; then the whole report with the default
+pool, and the process's peak RSS.
+
+Run: ``python benchmarks/bench_report.py [--against REV] [--rounds N]``, or
+``python benchmarks/bench_report.py --breakdown [--preset rrr3-demo]``.
 """
 
 from __future__ import annotations
@@ -83,6 +92,95 @@ print(json.dumps(out))
 """
 
 
+BREAKDOWN = r"""
+import collections, functools, json, resource, sys, tempfile, time
+from pathlib import Path
+from samm.study import load_study
+from samm.runs import run_study
+
+T = collections.defaultdict(lambda: [0.0, 0.0, 0])
+
+def timed(label, fn, *a, **k):
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        return fn(*a, **k)
+    finally:
+        e = T[label]
+        e[0] += time.perf_counter() - t0
+        e[1] += time.process_time() - c0
+        e[2] += 1
+
+def wrap(mod, name, label):
+    f = getattr(mod, name)
+    setattr(mod, name, functools.wraps(f)(lambda *a, **k: timed(label, f, *a, **k)))
+
+preset = sys.argv[1] or None
+with tempfile.TemporaryDirectory(prefix="samm-bench-report-") as tmp:
+    run = Path(tmp) / "run"
+    study = load_study(preset=preset) if preset else load_study()
+    result = run_study(study, run, progress=False)
+    counts = result.summary.counts
+    timed("import matplotlib (figure, Agg, SVG, 3-D)", lambda: __import__(
+        "mpl_toolkits.mplot3d", fromlist=["x"]) and __import__(
+        "matplotlib.backends.backend_svg", fromlist=["x"]))
+    import samm.analysis.evaluation as ev
+    import samm.exports.datasheet as ds
+    import samm.plotting.design as pd
+    import samm.plotting.force as pf
+    import samm.plotting.maps as pm
+    import samm.report as rp
+    import samm.report._render as rr
+    import samm.report.datasheet as rds
+    import samm.report.figures as fg
+    import samm.report.html as html
+    wrap(rp, "load_run", "read the run (load_run)")
+    wrap(ev, "evaluate", "re-map the kept designs (evaluate)")
+    for n in ("counts_figure", "search_figure", "pareto_figure", "ranking_figure"):
+        wrap(fg, n, f"build {n}")
+    wrap(pm, "fixed_phi_figure", "build fixed_phi_figure")
+    wrap(pd, "design_figure", "build design_figure")
+    wrap(pf, "force_figure", "build force_figure")
+    save = rr.save_figure_files
+    rr.save_figure_files = lambda fig, folder, name: timed(
+        f"render {name.split('-')[0]} (PNG+SVG)", save, fig, folder, name)
+    for n in ("top_callout", "settings_section", "counts_section", "pareto_section",
+              "designs_section", "characteristics_section", "fixed_phi_section",
+              "convergence_section", "uniqueness_section"):
+        wrap(html, n, f"page: {n}")
+    wrap(ds, "design_sheet", "page: datasheet: design sheet (IK)")
+    wrap(ds, "_figures", "page: datasheet: statics figures")
+    wrap(rds, "datasheet_section", "page: datasheet_section (all)")
+    wrap(html, "render", "page: render (all sections)")
+    timed("report, workers=0 (all of the above)", rp.write_report, run, workers=0)
+    parts = {k: list(v) for k, v in T.items()}
+    import shutil
+    copy = Path(tmp) / "again"
+    shutil.copytree(run, copy, ignore=shutil.ignore_patterns("figures", "report.html"))
+    T.clear()
+    timed("report, default pool", rp.write_report, copy)
+    parts["report, default pool"] = T["report, default pool"]
+    print(json.dumps({"counts": counts.to_json(), "parts": parts,
+                      "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def breakdown(preset: str | None) -> int:
+    """Print where the report's time goes (``--breakdown``)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    proc = subprocess.run([sys.executable, "-c", BREAKDOWN, preset or ""], check=True,
+                          capture_output=True, text=True, env=env, cwd=ROOT)
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    c = out["counts"]
+    print(f"machine: {machine()}")
+    print(f"study {preset or 'harris2010'}: {c['designs']:,} designs -> {c['smart']} kept;"
+          f" load {os.getloadavg()[0]:.2f}")
+    print(f"  {'part':<46} {'wall s':>7} {'CPU s':>7} {'calls':>5}")
+    for label, (wall, cpu, n) in out["parts"].items():
+        print(f"  {label:<46} {wall:7.3f} {cpu:7.3f} {n:5d}")
+    print(f"  peak RSS of the process: {out['maxrss_mb']:.0f} MB")
+    return 0
+
+
 def tree_of(rev: str) -> Path:
     """``src`` of revision ``rev``, extracted once into the temporary folder (by commit)."""
     from bench_against import extract
@@ -106,7 +204,12 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--against", metavar="REV", help="a revision to compare with, e.g. main")
     p.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3)")
+    p.add_argument("--breakdown", action="store_true",
+                   help="where the report's time goes, per figure and section (this tree)")
+    p.add_argument("--preset", help="with --breakdown: this preset's study (default harris2010)")
     args = p.parse_args()
+    if args.breakdown:
+        return breakdown(args.preset)
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     print(f"machine: {machine()}")
     trees = {"this tree": ROOT / "src"}

@@ -56,6 +56,12 @@ def save_figure_files(fig, folder: Path, name: str) -> bytes:
         png, svg = _save_twice(fig)
     _write_file(folder / f"{name}.png", png)
     _write_file(folder / f"{name}.svg", svg)
+    # The figure's renderers (its pixel buffers, the SVG's text) are held by its texts, and
+    # those of a figure or design drawn before by reference cycles: collected now (a young
+    # generation: a millisecond), not when the interpreter next counts enough allocations.
+    import gc
+
+    gc.collect(1)
     return png
 
 
