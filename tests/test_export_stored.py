@@ -121,12 +121,12 @@ def test_the_export_reads_the_stored_map_and_writes_the_same_files(run, monkeypa
 
 
 def test_run_table_columns_are_what_to_numpy_gives():
-    """FinishedRun.table's columns (samm.io.run.column_numpy) against pyarrow's to_numpy, the
+    """FinishedRun.table's columns (samm.io._arrow.to_numpy) against pyarrow's to_numpy, the
     oracle: dtype, values and writeability, for null-free, null-holding, sliced and chunked
     columns of every type a run table holds."""
     import pyarrow as pa
 
-    from samm.io.run import column_numpy
+    from samm.io._arrow import to_numpy as column_numpy
 
     rng = np.random.default_rng(5)
     x = rng.normal(size=50)
