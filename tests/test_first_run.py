@@ -56,7 +56,7 @@ def test_notice_when_an_operations_kernels_are_cold(command, monkeypatch, capsys
     first_run_notice(argparse.Namespace(json=False), command)
     out, err = capsys.readouterr()
     assert out == ""
-    seconds = sum(s for _, _, s in _jit.FIRST_CALLS[command])
+    seconds = sum(_jit.entry_seconds(s) for _, _, s in _jit.FIRST_CALLS[command])
     assert err == (f"samm: {NOTICE} — about {seconds} s (later runs load them from the on-disk"
                    " cache)\n")
 
@@ -83,7 +83,7 @@ def test_notice_counts_only_the_cold_kernels(monkeypatch, capsys):
     second = getattr(importlib.import_module(entries[1][0]), entries[1][1])
     monkeypatch.setattr(_jit, "uncached", lambda kernels: [k for k in kernels if k is second])
     first_run_notice(argparse.Namespace(json=False), "run_study")
-    assert f"about {entries[1][2]} s" in capsys.readouterr().err
+    assert f"about {_jit.entry_seconds(entries[1][2])} s" in capsys.readouterr().err
 
 
 def test_alternative_kernels_are_cold_only_when_none_is_cached(monkeypatch, capsys):
@@ -100,7 +100,72 @@ def test_alternative_kernels_are_cold_only_when_none_is_cached(monkeypatch, caps
     monkeypatch.setattr(_jit, "uncached",
                         lambda kernels: [k for k in kernels if k in alternatives])
     first_run_notice(argparse.Namespace(json=False), "run_study")
-    assert f"about {seconds} s" in capsys.readouterr().err
+    assert f"about {_jit.entry_seconds(seconds)} s" in capsys.readouterr().err
+
+
+def test_the_estimate_is_the_mechanisms(monkeypatch):
+    """With the study's mechanism, each entry's figure is its type's (the others' when it has
+    none), and the notice names the sum of the cold entries' figures."""
+    monkeypatch.setattr(_jit, "uncached", lambda kernels, kind=None: list(kernels))
+
+    class Mech:
+        kernel_id, type = 0, "rpr3"
+
+    class Workspace:
+        layers = ()
+
+    class Study:
+        mechanism, workspace = Mech(), Workspace()
+
+    def expected(name, table=_jit.FIRST_CALLS):
+        return sum(_jit.entry_seconds(s, name) for _, _, s in table["run_study"])
+
+    assert _jit.cold_start_seconds("run_study", Study()) == expected("rpr3")
+    Mech.type = "no-such-type"
+    assert _jit.cold_start_seconds("run_study", Study()) == expected("no-such-type")
+    Workspace.layers = ("clearance",)
+    assert _jit.cold_start_seconds("run_study", Study()) == expected("no-such-type",
+                                                                    _jit.LAYERED_CALLS)
+    assert _jit.entry_seconds({"rpr3": 5, "*": 2}, "rrr3") == 2
+    assert _jit.entry_seconds({"rpr3": 5, "*": 2}, "rpr3") == 5
+    assert _jit.entry_seconds({"rpr3": 5, "*": 2}) == 5
+    assert _jit.entry_seconds(3, "rrr3") == 3
+
+
+def _per_kind_module(tmp_path: Path):
+    path = tmp_path / "samm_kind_probe.py"
+    path.write_text("from samm._jit import jit, per_kind\n\n\n@per_kind\ndef scaled(kind):\n"
+                    "    @jit\n    def scaled(x):\n        return kind * x\n    return scaled\n")
+    spec = importlib.util.spec_from_file_location("samm_kind_probe", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_per_kind_kernel_is_cold_for_a_kind_not_compiled_yet(tmp_path, monkeypatch):
+    """One kind's compilation in the cache does not make another kind's first call warm."""
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    module = _per_kind_module(tmp_path)
+    assert _jit.uncached([module.scaled], 2) == [module.scaled]
+    assert module.scaled(2, 1.5) == 3.0
+    again = _per_kind_module(tmp_path).scaled  # a fresh process' view
+    assert _jit.uncached([again], 2) == []
+    assert _jit.uncached([again], 3) == [again]
+    assert _jit.uncached([again]) == []  # any kind's
+
+
+def test_compile_seconds_counts_a_first_call_only(tmp_path, monkeypatch):
+    """The compile clock grows on a kernel's first call (its compilation) and not on later
+    calls, which run the compiled code."""
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    module = _kernel_module(tmp_path)
+    before = _jit.compile_seconds()
+    assert module.twice(2.0) == 4.0
+    compiled = _jit.compile_seconds()
+    assert compiled > before
+    for _ in range(100):
+        module.twice(3.0)
+    assert _jit.compile_seconds() == compiled
 
 
 def test_no_notice_when_warm_or_with_json(monkeypatch, capsys):
@@ -133,7 +198,7 @@ def test_the_command_line_names_only_known_operations():
 
     cli_dir = Path(SRC) / "samm" / "cli"
     asked = {m for path in cli_dir.glob("*.py")
-             for m in re.findall(r'first_run_notice\(args, "(\w+)"\)', path.read_text("utf-8"))}
+             for m in re.findall(r'first_run_notice\(args, "(\w+)"', path.read_text("utf-8"))}
     assert asked == set(_jit.FIRST_CALLS)
     with pytest.raises(KeyError, match=r"unknown operation 'optimize' .*run_study"):
         _jit.cold_start_seconds("optimize")

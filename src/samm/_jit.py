@@ -17,12 +17,13 @@ import functools
 import hashlib
 import os
 import threading
+import time
 from pathlib import Path
 
 import numba
 
-__all__ = ["FIRST_CALLS", "PerKind", "cache_enabled", "cold_start_seconds", "jit", "per_kind",
-           "uncached"]
+__all__ = ["FIRST_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled", "cold_start_seconds", "compile_seconds",
+           "entry_seconds", "jit", "per_kind", "uncached"]
 
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 
@@ -131,12 +132,76 @@ def per_kind(make) -> PerKind:
     return PerKind(make)
 
 
+class _CompileClock:
+    """Seconds this process spent holding Numba's compiler lock: compiling kernels and
+    loading them from the on-disk cache (both happen under the lock, on a kernel's first call
+    with new argument types). Nested holds count once; each thread has its own depth."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self._local = threading.local()
+        self._guard = threading.Lock()
+
+    def on_start(self, _event) -> None:
+        depth = getattr(self._local, "depth", 0)
+        if depth == 0:
+            self._local.t0 = time.perf_counter()
+        self._local.depth = depth + 1
+
+    def on_end(self, _event) -> None:
+        depth = getattr(self._local, "depth", 0) - 1
+        self._local.depth = max(depth, 0)
+        if depth == 0:
+            elapsed = time.perf_counter() - self._local.t0
+            with self._guard:
+                self.seconds += elapsed
+
+
+def _make_clock() -> _CompileClock:
+    from numba.core import event
+
+    clock = _CompileClock()
+
+    class _Listener(event.Listener):
+        def on_start(self, e):
+            clock.on_start(e)
+
+        def on_end(self, e):
+            clock.on_end(e)
+
+    event.register("numba:compiler_lock", _Listener())
+    return clock
+
+
+_CLOCK = _make_clock()
+
+
+def compile_seconds() -> float:
+    """Seconds this process has spent so far compiling kernels or loading them from the on-disk
+    cache (under Numba's compiler lock). A stage that takes the difference over its run from
+    its wall time reports its own work only (the command line's "compile/load" figure gets the
+    rest): a kernel's first call in a process costs its compilation (cold) or its cache load
+    (warm, tens of milliseconds for a big kernel), whichever stage makes it."""
+    return _CLOCK.seconds
+
+
 def cache_enabled() -> bool:
     """Whether kernels are cached on disk (``SAMM_JIT_CACHE`` is not ``0``)."""
     return _CACHE
 
 
-def uncached(kernels) -> list:
+def _closure_key(dispatcher) -> tuple[str, str]:
+    """The part of Numba's cache index key that tells one closure's compilations from
+    another's (numba.core.caching.Cache._index_key: hashes of the bytecode and of the
+    closure's contents)."""
+    from numba.core.serialize import dumps
+
+    f = dispatcher.py_func
+    cells = b"" if f.__closure__ is None else dumps(tuple(c.cell_contents for c in f.__closure__))
+    return (hashlib.sha256(f.__code__.co_code).hexdigest(), hashlib.sha256(cells).hexdigest())
+
+
+def uncached(kernels, kind: int | None = None) -> list:
     """The kernels among ``kernels`` that have nothing in Numba's on-disk cache.
 
     A first call of such a kernel compiles it (seconds to tens of seconds); a kernel with a
@@ -145,12 +210,15 @@ def uncached(kernels) -> list:
     before every command. Where the cache is off (``SAMM_JIT_CACHE=0``) or cannot be read, it
     returns ``[]``: it then has nothing to tell.
 
-    A :class:`PerKind` kernel counts as cached when any kind's compilation is.
+    A :class:`PerKind` kernel counts as cached when the compilation of mechanism ``kind`` is
+    (any kind's when ``kind`` is None).
 
     Parameters
     ----------
     kernels : iterable of numba dispatchers or PerKind
         Kernels made by :func:`jit` or :func:`per_kind`.
+    kind : int, optional
+        The mechanism kind (``kernel_id``) a command uses.
 
     Returns
     -------
@@ -164,6 +232,9 @@ def uncached(kernels) -> list:
         try:
             probe = kernel.probe() if isinstance(kernel, PerKind) else kernel
             index = probe._cache._cache_file._load_index()  # {} when absent or stale
+            if index and isinstance(kernel, PerKind) and kind is not None:
+                key = _closure_key(kernel[kind])
+                index = [k for k in index if k[2] == key]
         except Exception:  # Numba's internals changed: say nothing
             return []
         if not index:
@@ -172,16 +243,21 @@ def uncached(kernels) -> list:
 
 
 # The compiled entry points each library operation calls first, as (module, kernel, seconds):
-# about how many seconds a cold compile of each (with the kernels it calls) takes on a 2-core
-# machine, from Numba's compile events of a cold `samm optimize` of the 3-RPR (sweep_groups 20 s,
-# _phi_range_kernel 3 s, the selection's small kernels 2 s; each compiled for the study's
-# mechanism only, :func:`per_kind`); benchmarks/bench_coldstart.py --kernels times it all.
+# about how many seconds of CPU a cold compile of what each stands for takes, measured with
+# benchmarks/bench_coldstart.py --kernels (Numba's compile events, thread CPU time) on a
+# 2-core machine. ``seconds`` is one number or, where the mechanism matters, a mapping of
+# mechanism type to seconds ("*": any other). The final stage's entry (the phi-range map of a
+# kept design) stands for everything the final re-mapping compiles: the map, the labels and
+# characteristics, the mechanism's FK and the uniqueness check; the selection's for the
+# Pareto front and the reduced set.
 # A name "a|b" stands for kernels the operation calls one of, depending on the study (the sweep's
 # shared-legs path or its per-design path): the entry is cold only when none of them is cached.
 # The modules are named, not imported: this module is below them all.
-FIRST_CALLS: dict[str, tuple[tuple[str, str, int], ...]] = {
-    "run_study": (("samm.sweep._kernels", "sweep_groups|sweep_chunk", 20),
-                  ("samm.maps._kernels", "_phi_range_kernel", 3),
+FIRST_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
+    "run_study": (("samm.sweep._kernels", "sweep_groups|sweep_chunk",
+                   {"rpr3": 20, "rrr3": 14, "*": 14}),
+                  ("samm.maps._kernels", "_phi_range_kernel",
+                   {"rpr3": 12, "rrr3": 8, "*": 8}),
                   ("samm.selection._kernels", "_front_kernel", 2)),
     "evaluate": (("samm.maps._kernels", "_phi_range_kernel", 3),
                  ("samm.workspaces._kernels", "_characterize_kernel", 6)),
@@ -189,14 +265,44 @@ FIRST_CALLS: dict[str, tuple[tuple[str, str, int], ...]] = {
 }
 """``operation -> ((module, kernel names, seconds), ...)``: the kernels a first call of
 ``samm.runs.run_study``, ``samm.analysis.evaluation.evaluate`` or ``samm.maps.fixed_phi_map``
-compiles, and about how long each takes cold."""
+compiles, and about how long each takes cold (per mechanism type where it differs)."""
+
+LAYERED_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
+    "run_study": (("samm.sweep._kernels", "sweep_layer_groups|sweep_layer_chunk",
+                   {"rpr3": 60, "rrr3": 60, "*": 60}),
+                  ("samm.maps._kernels", "_phi_range_layers_kernel",
+                   {"rpr3": 20, "rrr3": 20, "*": 20}),
+                  ("samm.selection._kernels", "_front_kernel", 2)),
+}
+""":data:`FIRST_CALLS` of a study with extra map layers (``workspace.layers``, or the
+clearance layer a ``[build]`` table asks for): its sweep and final maps compile the layered
+kernels instead."""
 
 
-def cold_start_seconds(operation: str) -> int:
+def entry_seconds(seconds: int | dict[str, int], mechanism: str | None = None) -> int:
+    """The seconds of one :data:`FIRST_CALLS` entry for ``mechanism`` (a type name; the
+    largest figure when None)."""
+    if isinstance(seconds, int):
+        return seconds
+    if mechanism is None:
+        return max(seconds.values())
+    return seconds.get(mechanism, seconds["*"])
+
+
+def cold_start_seconds(operation: str, study=None) -> int:
     """About how many seconds a first call of ``operation`` (a key of :data:`FIRST_CALLS`)
     would spend compiling kernels now: the sum over its entries with nothing cached (an
     entry of alternatives counts only when none is cached); 0 when all are cached, or when
     the cache is off (see :func:`uncached`).
+
+    Parameters
+    ----------
+    operation : str
+    study : Study, optional
+        The study the operation runs: only its mechanism kind's compilations count as
+        cached, its type's figures are summed, and a study with extra map layers
+        (``study.workspace.layers``) is looked up in :data:`LAYERED_CALLS`. Without it, any
+        kind's count and the largest figures of :data:`FIRST_CALLS` are summed.
 
     Raises
     ------
@@ -210,8 +316,14 @@ def cold_start_seconds(operation: str) -> int:
     except KeyError:
         raise KeyError(f"unknown operation {operation!r} (known: {', '.join(FIRST_CALLS)})"
                        ) from None
-    groups = [[getattr(importlib.import_module(m), name) for name in names.split("|")]
+    mechanism = None if study is None else study.mechanism
+    if study is not None and tuple(study.workspace.layers):
+        entries = LAYERED_CALLS.get(operation, entries)
+    kind = None if mechanism is None else int(mechanism.kernel_id)
+    name = None if mechanism is None else str(mechanism.type)
+    groups = [[getattr(importlib.import_module(m), n) for n in names.split("|")]
               for m, names, _ in entries]
-    cold = {id(k) for k in uncached([k for group in groups for k in group])}
-    return sum(s for group, (_, _, s) in zip(groups, entries, strict=True)
+    flat = [k for group in groups for k in group]
+    cold = {id(k) for k in (uncached(flat) if kind is None else uncached(flat, kind))}
+    return sum(entry_seconds(s, name) for group, (_, _, s) in zip(groups, entries, strict=True)
                if all(id(k) in cold for k in group))

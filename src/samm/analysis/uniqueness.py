@@ -147,14 +147,11 @@ def _workspace_poses(labels, lab, xs, ys, phis, n_pose, stride=1):
 
 
 def _ik_rows(mech, poses):
-    """Actuator values of every row of ``poses`` (vectorized when the mechanism allows)."""
+    """Actuator values of every row of ``poses`` (:meth:`ik_batch`, vectorized where the
+    mechanism has it)."""
     n_act = len(mech.actuators)
-    try:
-        q = np.asarray(mech.ik(poses), dtype=np.float64)
-        if q.shape == (poses.shape[0], n_act):
-            return q
-    except (ValueError, TypeError):
-        pass
+    if hasattr(mech, "ik_batch"):
+        return np.asarray(mech.ik_batch(poses), dtype=np.float64).reshape(-1, n_act)
     return np.array([mech.ik(p) for p in poses], dtype=np.float64).reshape(-1, n_act)
 
 

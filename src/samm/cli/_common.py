@@ -217,18 +217,19 @@ def check_map(study, step: float, args, default_key: str, *, n_phi: int | None =
                        phi_key="workspace.phi_step", phi_value=math.degrees(ws.phi_step))
 
 
-def first_run_notice(args, operation: str) -> None:
+def first_run_notice(args, operation: str, study=None) -> None:
     """Say on stderr, before a cold compile, that the first run compiles the kernels.
 
     Shown only when a kernel the library's ``operation`` (a key of
     :data:`samm._jit.FIRST_CALLS`) starts with has nothing in the on-disk cache (the check
-    reads Numba's index files only), and never with ``--json``.
+    reads Numba's index files only), and never with ``--json``. With the ``study`` the command
+    runs, the estimate is its mechanism's and its layers' (:func:`samm._jit.cold_start_seconds`).
     """
     if getattr(args, "json", False):
         return
     from .._jit import cold_start_seconds
 
-    seconds = cold_start_seconds(operation)
+    seconds = cold_start_seconds(operation, study)
     if seconds:
         print(f"samm: compiling kernels, first run only — about {seconds} s (later runs load"
               " them from the on-disk cache)", file=sys.stderr, flush=True)

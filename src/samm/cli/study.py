@@ -301,7 +301,7 @@ def _run_optimize(args) -> int:
             out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
     require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
-    first_run_notice(args, "run_study")
+    first_run_notice(args, "run_study", study)
     try:
         result = run_study(study, out, resume=args.resume,
                            chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,

@@ -25,7 +25,8 @@ Kinematics (*methods*; each raises :class:`~samm.errors.NotAvailableError` unles
     (:data:`CAPABILITIES`: an undeclared one raises NotAvailableError),
     ``wrench`` the handle wrench's components, ``jacobian_doc`` and ``jacobian_units`` the
     Jacobian's convention and the units of its columns;
-    ``ik()``, ``actuators_within_limits()``, ``fk()`` (every solution, with its det J),
+    ``ik()`` and ``ik_batch()`` (many poses; by default a loop over ``ik()``),
+    ``actuators_within_limits()``, ``fk()`` (every solution, with its det J),
     ``fk_batch()`` (the same for many rows; by default a loop over ``fk()``),
     ``track_pose()``, ``jacobian_at()``, ``det_j_at()`` (det J in the mechanism's own
     Jacobian convention), ``manipulability_at()`` (the manipulability omega the maps use, see
@@ -367,6 +368,16 @@ class MechanismBase:
     def ik(self, pose) -> np.ndarray:
         """Actuator values (radians for revolute ones) of a pose ``(len(pose),)``."""
         self._not_available("inverse kinematics")
+
+    def ik_batch(self, poses) -> np.ndarray:
+        """Actuator values of many poses (m, n_pose): ndarray (m, n_actuators).
+
+        The default calls :meth:`ik` row by row; a mechanism whose inverse kinematics is
+        vectorized overrides it with the same function on every row at once (the same values).
+        """
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, len(self.pose))
+        return np.array([np.asarray(self.ik(p), dtype=np.float64) for p in poses],
+                        dtype=np.float64).reshape(-1, len(self.actuators))
 
     def actuators_within_limits(self, values) -> np.ndarray:
         """Whether each actuator value lies within its limits; bool ndarray (n_actuators,)."""

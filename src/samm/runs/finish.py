@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from .._jit import compile_seconds
 from ..io.layout import TABLES
 from ..io.summary import Counts, Timings
 from ..selection import select_sets, tradeoff_scores
@@ -53,6 +54,7 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
 
     out = store.path
     settings = selection_settings(study)
+    c0 = compile_seconds()  # a stage's kernels compiled or loaded: not its own work
     t0 = time.perf_counter()
     table = pq.read_table(sweep.candidates)
     constraints = study.search.constraints
@@ -69,13 +71,15 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         table = _buildable(table, space, study.build)
     columns = {name: table.column(name).to_numpy() for name in table.column_names}
     post, front, kept, objectives = select_sets(columns, sweep_settings(settings))
-    selection_s = time.perf_counter() - t0
+    c1 = compile_seconds()
+    selection_s = time.perf_counter() - t0 - (c1 - c0)
     units = Units.of_study(study)
     warnings = threshold_warnings(columns, sweep_settings(settings), units)
 
     t0 = time.perf_counter()
     final, uniqueness_s = final_characteristics(space, study, columns, kept)
-    final_s = time.perf_counter() - t0
+    c2 = compile_seconds()
+    final_s = time.perf_counter() - t0 - (c2 - c1)
 
     smart = {name: columns[name][kept] for name in table.column_names}
     smart.update(final)
@@ -128,7 +132,7 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         final_s=final_s,
         uniqueness_s=uniqueness_s,
         total_s=time.perf_counter() - t_start,
-        compile_s=sweep.timings["compile_s"],
+        compile_s=sweep.timings["compile_s"] + (c2 - c0),
     )
     summary = run_summary(
         study, space, sweep, counts=counts, timings=timings, settings=settings,

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from .._jit import compile_seconds
 from ..analysis.evaluation import evaluate
 from ..analysis.uniqueness import workspace_uniqueness
 from ..errors import NotAvailableError
@@ -44,7 +45,7 @@ def _uniqueness(ev, label: int, stride: int) -> float:
 def final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace; check whether
     it is a uniqueness domain (``final_uniqueness``). Returns the final columns and the
-    seconds the uniqueness checks took."""
+    seconds the uniqueness checks took (kernels compiled or loaded meanwhile left out)."""
     extra = layer_columns(study.workspace.layers)
     final = {f"final_{c}": np.full(len(kept), np.nan)
              for c in (*CHARACTERISTICS, *extra, *KEPT_NAMES)}
@@ -67,7 +68,7 @@ def final_characteristics(space, study, rows: dict, kept: np.ndarray) -> dict:
             final[f"final_{c}"][i] = getattr(ws, c)[j]
         for c in extra:
             final[f"final_{c}"][i] = cache[d].layer_characteristics[c][j]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), compile_seconds()
         final["final_uniqueness"][i] = _uniqueness(cache[d], int(ws.label[j]), stride)
-        seconds += time.perf_counter() - t0
+        seconds += time.perf_counter() - t0 - (compile_seconds() - c0)
     return final, seconds

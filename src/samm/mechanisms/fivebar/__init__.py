@@ -458,6 +458,33 @@ class FiveBar(MechanismBase):
         det = np.array([manipulability(self, p, q) for p in pts]).reshape(-1)
         return Solutions(pts.reshape(-1, 2), det)
 
+    def ik_batch(self, poses) -> np.ndarray:
+        """:meth:`ik` of many points (m, 2) at once (the same function, vectorized)."""
+        p = np.asarray(poses, dtype=np.float64).reshape(-1, 2)
+        return inverse_kinematics(self, p, self.working_mode)
+
+    def fk_batch(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`fk` of many rows of motor angles (m, 2), vectorized (the same values to
+        rounding): ``(points (m, 2, 2), det_j (m, 2), count (m,))``, the design's assembly
+        mode first, NaN beyond ``count``."""
+        q = np.asarray(values, dtype=np.float64).reshape(-1, 2)
+        if not np.all(np.isfinite(q)):
+            bad = q[int(np.argmax(~np.all(np.isfinite(q), axis=1)))]
+            raise ValueError(f"motor angles must be 2 finite values; got {bad.tolist()}")
+        pts = forward_kinematics(self, q)
+        if self.assembly_mode == "-":
+            pts = pts[:, ::-1]
+        keep = np.all(np.isfinite(pts), axis=-1)
+        order = np.argsort(~keep, axis=1, kind="stable")  # the assembled points first
+        pts = np.take_along_axis(pts, order[..., None], axis=1)
+        count = keep.sum(axis=1).astype(np.int64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            det = manipulability(self, pts, q[:, None, :])
+        beyond = np.arange(2)[None, :] >= count[:, None]
+        pts[beyond] = np.nan
+        det[beyond] = np.nan
+        return pts, det, count
+
     def solution_modes(self, values, pose) -> dict[str, str]:
         """The working and assembly modes of the handle point ``pose`` at motor angles
         ``values`` (for the command line's FK output)."""

@@ -361,9 +361,19 @@ class Prr3(MechanismBase):
         r = np.asarray(values, dtype=np.float64)
         return (r >= self.rho_min) & (r <= self.rho_max)
 
+    def ik_batch(self, poses) -> np.ndarray:
+        """:meth:`ik` of many poses (m, 3) at once (the same function, vectorized)."""
+        return inverse_kinematics(self, _as_poses(poses).reshape(-1, 3), self.working_mode)
+
     def fk(self, values) -> Solutions:
         """Every assembly mode of slider positions; see :func:`forward_kinematics`."""
         return forward_kinematics(self, values)
+
+    def fk_batch(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`fk` of many rows of slider positions (m, 3) in one compiled call; see
+        :func:`forward_kinematics_batch`."""
+        b = forward_kinematics_batch(self, values)
+        return b.poses, b.det_j, b.count
 
     def solution_modes(self, values, pose) -> dict[str, str]:
         """The working and assembly modes of ``pose`` at slider positions ``values``."""

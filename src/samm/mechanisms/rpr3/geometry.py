@@ -355,6 +355,11 @@ class Rpr3(MechanismBase):
         """Every leg's stroke ``[d_min, d_max]``: ``(lo, hi)``, each of shape (3,)."""
         return np.full(3, self.d_min), np.full(3, self.d_max)
 
+    def ik_batch(self, poses) -> np.ndarray:
+        """Leg lengths of many poses (m, 3) at once; see :func:`inverse_kinematics`."""
+        return _kinematics().inverse_kinematics(
+            self, np.asarray(poses, dtype=np.float64).reshape(-1, 3))
+
     def fk(self, values) -> Solutions:
         """Every assembly mode of leg lengths; see :func:`forward_kinematics`."""
         return _kinematics().forward_kinematics(self, values)

@@ -411,10 +411,20 @@ class Rrr3(MechanismBase):
         return np.stack([in_angle_range(q[..., i], getattr(self, key))
                          for i, key in enumerate(_LIMIT_KEYS)], axis=-1)
 
+    def ik_batch(self, poses) -> np.ndarray:
+        """:meth:`ik` of many poses (m, 3) at once (the same function, vectorized)."""
+        return inverse_kinematics(self, _as_poses(poses).reshape(-1, 3), self.working_mode)
+
     def fk(self, values) -> Solutions:
         """Every assembly mode of motor angles (q1, q2, q3), sorted by phi, each with its
         det J; see :func:`forward_kinematics`."""
         return forward_kinematics(self, values)
+
+    def fk_batch(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`fk` of many rows of motor angles (m, 3) in one compiled call; see
+        :func:`forward_kinematics_batch`."""
+        b = forward_kinematics_batch(self, values)
+        return b.poses, b.det_j, b.count
 
     def solution_modes(self, values, pose) -> dict[str, str]:
         """The working and assembly modes of ``pose`` at motor angles ``values``."""

@@ -234,6 +234,20 @@ class Serial2R(MechanismBase):
             raise ValueError(f"joint angles must be 2 finite values; got {t.tolist()}")
         return Solutions(forward_kinematics(self, t)[None], manipulability(self, t)[None])
 
+    def ik_batch(self, poses) -> np.ndarray:
+        """:meth:`ik` of many points (m, 2) at once (the same function, vectorized)."""
+        return inverse_kinematics(self, np.asarray(poses, dtype=np.float64).reshape(-1, 2))
+
+    def fk_batch(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`fk` of many rows of joint angles (m, 2), vectorized (the same values): the
+        tip of each, ``(points (m, 1, 2), det_j (m, 1), count (m,) of ones)``."""
+        t = np.asarray(values, dtype=np.float64).reshape(-1, 2)
+        if not np.all(np.isfinite(t)):
+            bad = t[int(np.argmax(~np.all(np.isfinite(t), axis=1)))]
+            raise ValueError(f"joint angles must be 2 finite values; got {bad.tolist()}")
+        return (forward_kinematics(self, t)[:, None, :], manipulability(self, t)[:, None],
+                np.ones(t.shape[0], dtype=np.int64))
+
     def track_pose(self, values, previous_pose) -> tuple[np.ndarray, int]:
         """The tip of the joint angles (forward kinematics is unique); status 0."""
         return self.fk(values).poses[0], 0
