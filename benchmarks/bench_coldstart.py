@@ -16,9 +16,9 @@ times, 1 when the trees disagree.
 With ``--kernels`` it runs the command once more, cold, with a listener on Numba's compile
 events (``numba.core.event``), and prints where the compilation's CPU time goes: each compiled
 function's thread CPU seconds, exclusive of the functions compiled inside it (its callees),
-summed per module, the functions compiled for more than one signature, and the share of the
-compilation that the sweep kernels (``samm.sweep._kernels``, with every callee they pull in)
-take.
+summed per module, the first calls (each top-level compilation with its callees), the functions
+compiled for more than one signature, and the share of the compilation that the sweep kernels
+(``samm.sweep._kernels``, with every callee they pull in) take.
 
 Run: ``python benchmarks/bench_coldstart.py [--against REV] [--rounds N] [--kernels]
 [-- CMD ARGS...]``, e.g. ``python benchmarks/bench_coldstart.py --against HEAD~3 -- ik --pose 4
@@ -148,6 +148,14 @@ def kernel_breakdown(src: Path, command: list[str], work: Path) -> None:
     twice = {n: k for n, k in counts.items() if k > 1}
     print("  samm functions compiled for more than one signature:"
           + ("".join(f"\n    {k}x {n}" for n, k in sorted(twice.items())) if twice else " none"))
+    tops: dict[str, float] = {}
+    for r in rows:
+        if r["top"]:
+            tops[r["name"]] = tops.get(r["name"], 0.0) + r["inclusive"]
+    print("  first calls (top-level compilations, with everything compiled for them; the"
+          " figures of samm._jit.FIRST_CALLS):")
+    for name, sec in sorted(tops.items(), key=lambda kv: -kv[1])[:20]:
+        print(f"    {sec:7.2f} s  {name}")
     print("  top compilations (exclusive / inclusive s):")
     for r in sorted(rows, key=lambda r: -r["exclusive"])[:15]:
         print(f"    {r['exclusive']:7.2f} / {r['inclusive']:7.2f}  {r['name']}")

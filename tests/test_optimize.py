@@ -133,3 +133,20 @@ def test_no_arguments_runs_the_default_study_into_results(tmp_path):
     summary = json.loads((runs[0] / "summary.json").read_text())
     assert summary["counts"]["designs"] == 6657
     assert summary["counts"]["smart"] >= 1
+
+
+def test_stage_timings_leave_out_kernel_compilation(tmp_path, monkeypatch):
+    """Seconds spent compiling or loading kernels during the selection and the final stage
+    (the compile clock, here a fake one that jumps by 1000 s and 2000 s) are taken out of those
+    stages' timings and added to compile_s, not counted as their work."""
+    from samm.runs import finish
+
+    ticks = iter([0.0, 1000.0, 3000.0])
+    monkeypatch.setattr(finish, "compile_seconds", lambda: next(ticks))
+    out = tmp_path / "study"
+    assert main(["optimize", *SMALL, "--out", str(out), "--json", "--no-progress",
+                 "--no-report"]) == 0
+    t = json.loads((out / "summary.json").read_text())["timings"]
+    assert -1000.0 < t["selection_s"] < -1000.0 + t["total_s"]
+    assert -2000.0 < t["final_s"] < -2000.0 + t["total_s"]
+    assert t["compile_s"] >= 3000.0

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numba
 
-__all__ = ["FIRST_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled", "cold_start_seconds", "compile_seconds",
-           "entry_seconds", "jit", "per_kind", "uncached"]
+__all__ = ["FIRST_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled", "cold_start_seconds",
+           "compile_seconds", "entry_seconds", "jit", "per_kind", "uncached"]
 
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 

@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._jit import compile_seconds
 from ..designs import DesignSpace, design_space
 from ..io.layout import MANIFEST, SUMMARY, RunLayout
 from ..io.store import RunDirectoryError, RunStore
@@ -187,6 +188,7 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
 
         client.run(warm_up, study)
     compile_s = time.perf_counter() - t0
+    compile_s0 = compile_seconds()  # kernels first called by the loop: compile_s, not sweep_s
     bar = Progress(len(space), progress)
     done = sum(store.chunk_range(i)[1] - store.chunk_range(i)[0] for i in store.finished)
     t0 = time.perf_counter()
@@ -194,7 +196,7 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
         from .dask import sweep_on_cluster
 
         sweep_on_cluster(store, study, client, bar, done, on_chunk, _finish_write)
-        return _finish(store, study, space, bar, t0, compile_s, resumed)
+        return _finish(store, study, space, bar, t0, compile_s, resumed, compile_s0)
     # Chunk i is written (Parquet, fsync) by one background thread while chunk i + 1 is
     # computed (the kernels release the GIL); at most two chunks are in memory at once.
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="samm-writer") as writer:
@@ -209,16 +211,19 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
             bar.update(done)
         if pending_write is not None:
             _finish_write(*pending_write, on_chunk)
-    return _finish(store, study, space, bar, t0, compile_s, resumed)
+    return _finish(store, study, space, bar, t0, compile_s, resumed, compile_s0)
 
 
 
 def _finish(store: RunStore, study, space: DesignSpace, bar, t0: float, compile_s: float,
-            resumed: int) -> SweepResult:
+            resumed: int, compile_s0: float | None = None) -> SweepResult:
     import pyarrow.parquet as pq
 
     candidates = store.finalize(Units.of_study(study).table_metadata(store.columns))
     sweep_s = time.perf_counter() - t0
+    if compile_s0 is not None:
+        later = compile_seconds() - compile_s0
+        sweep_s, compile_s = sweep_s - later, compile_s + later
     bar.update(len(space), force=True)
     bar.close()
     n_ws = pq.ParquetFile(candidates).metadata.num_rows
