@@ -243,24 +243,27 @@ def uncached(kernels, kind: int | None = None) -> list:
 
 
 # The compiled entry points each library operation calls first, as (module, kernel, seconds):
-# about how many seconds of CPU a cold compile of what each stands for takes, measured with
-# benchmarks/bench_coldstart.py --kernels (Numba's compile events, thread CPU time) on a
-# 2-core machine. ``seconds`` is one number or, where the mechanism matters, a mapping of
-# mechanism type to seconds ("*": any other). The final stage's entry (the phi-range map of a
-# kept design) stands for everything the final re-mapping compiles: the map, the labels and
-# characteristics, the mechanism's FK and the uniqueness check; the selection's for the
-# Pareto front and the reduced set.
+# about how many seconds a cold compile of what each stands for takes on a 2-core machine.
+# Measured with benchmarks/bench_coldstart.py --kernels (Numba's compile events, thread CPU
+# time of each first call with everything compiled for it) on a shared, loaded machine, and
+# scaled by 0.8, the ratio of the issue's idle figures for harris2010 (28 s compiling before
+# the sweep, 12 s after it) to this measurement (34.9 s and 15.4 s CPU): harris2010 (3-RPR,
+# no layers) 50.3 s CPU = sweep_groups 34.9 + the final stage ~13 + the selection 2.4;
+# rrr3-demo (3-RRR, the clearance layer of its [build]) 103.5 s CPU = sweep_layer_chunk 79.1 +
+# the final stage ~22 + the selection 2.5. ``seconds`` is one number or, where the mechanism
+# matters, a mapping of mechanism type to seconds ("*": any other); see :func:`entry_seconds`.
+# The final stage's entry (the phi-range map of a kept design) stands for everything the final
+# re-mapping compiles: the map, the labels and characteristics, the mechanism's FK and the
+# uniqueness check; the selection's for the Pareto front and the reduced set.
 # A name "a|b" stands for kernels the operation calls one of, depending on the study (the sweep's
 # shared-legs path or its per-design path): the entry is cold only when none of them is cached.
 # The modules are named, not imported: this module is below them all.
 FIRST_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
-    "run_study": (("samm.sweep._kernels", "sweep_groups|sweep_chunk",
-                   {"rpr3": 20, "rrr3": 14, "*": 14}),
-                  ("samm.maps._kernels", "_phi_range_kernel",
-                   {"rpr3": 12, "rrr3": 8, "*": 8}),
+    "run_study": (("samm.sweep._kernels", "sweep_groups|sweep_chunk", 28),
+                  ("samm.maps._kernels", "_phi_range_kernel", 10),
                   ("samm.selection._kernels", "_front_kernel", 2)),
-    "evaluate": (("samm.maps._kernels", "_phi_range_kernel", 3),
-                 ("samm.workspaces._kernels", "_characterize_kernel", 6)),
+    "evaluate": (("samm.maps._kernels", "_phi_range_kernel", 4),
+                 ("samm.workspaces._kernels", "_characterize_kernel", 8)),
     "fixed_phi_map": (("samm.maps._kernels", "_fixed_phi_kernel", 2),),
 }
 """``operation -> ((module, kernel names, seconds), ...)``: the kernels a first call of
@@ -268,15 +271,13 @@ FIRST_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
 compiles, and about how long each takes cold (per mechanism type where it differs)."""
 
 LAYERED_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
-    "run_study": (("samm.sweep._kernels", "sweep_layer_groups|sweep_layer_chunk",
-                   {"rpr3": 60, "rrr3": 60, "*": 60}),
-                  ("samm.maps._kernels", "_phi_range_layers_kernel",
-                   {"rpr3": 20, "rrr3": 20, "*": 20}),
+    "run_study": (("samm.sweep._kernels", "sweep_layer_groups|sweep_layer_chunk", 63),
+                  ("samm.maps._kernels", "_phi_range_layers_kernel", 18),
                   ("samm.selection._kernels", "_front_kernel", 2)),
 }
-""":data:`FIRST_CALLS` of a study with extra map layers (``workspace.layers``, or the
-clearance layer a ``[build]`` table asks for): its sweep and final maps compile the layered
-kernels instead."""
+""":data:`FIRST_CALLS` of a study with extra map layers (``workspace.layers``, with the
+clearance layer a ``[build]`` table adds): its sweep and final maps compile the layered
+kernels, which hold every layer of the mechanism (rrr3-demo's figures)."""
 
 
 def entry_seconds(seconds: int | dict[str, int], mechanism: str | None = None) -> int:
