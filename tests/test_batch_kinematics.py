@@ -12,11 +12,11 @@ from samm.study import load_study
 PRESETS = ["harris2010", "rrr3-demo", "prr3-demo", "haply-2diy", "serial2r-demo"]
 
 
-def _poses(mech, n: int = 7) -> np.ndarray:
+def _poses(mech, n: int = 11) -> np.ndarray:
     """A grid of poses over the design's square (and orientations for a 3-DOF pose)."""
     cx, cy = mech.grid_center()
     h = mech.grid_half_width()
-    g = np.linspace(-0.9, 0.9, n)
+    g = np.linspace(-0.6, 0.6, n)
     pts = np.array([(cx + h * a, cy + h * b) for a in g for b in g])
     if len(mech.pose) == 2:
         return pts

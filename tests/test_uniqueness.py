@@ -105,7 +105,8 @@ def test_harris_default_workspaces_are_uniqueness_domains():
 
 
 def test_serial_arm_through_the_generic_fk_batch():
-    """The 2R arm's FK is unique: the default fk_batch (a loop over fk) finds no witness."""
+    """The 2R arm's FK is unique: no witness. Its fk_batch (vectorized) gives what the
+    default one (a loop over fk) gives."""
     from samm.study import load_study
 
     study = load_study(preset="serial2r-demo", overrides=["workspace.h_step=0.3"])
@@ -117,6 +118,9 @@ def test_serial_arm_through_the_generic_fk_batch():
     assert poses.shape == (2, 1, 2)
     assert count.tolist() == [1, 1]
     np.testing.assert_allclose(poses[0, 0], study.mechanism.fk([0.3, 1.0]).poses[0])
+    generic = MechanismBase.fk_batch(study.mechanism, np.array([[0.3, 1.0], [0.1, -0.5]]))
+    np.testing.assert_array_equal(generic[0], poses)
+    np.testing.assert_array_equal(generic[2], count)
 
 
 def test_no_fk_is_not_available():
