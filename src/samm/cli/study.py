@@ -326,7 +326,7 @@ def _run_optimize(args) -> int:
              f" ({s.selection['method']})",
              f"time: sweep {t.sweep_s:.3f} s, selection {t.selection_s:.3f} s,"
              f" final re-mapping {t.final_s:.3f} s, total {t.total_s:.3f} s"
-             f" (+ {t.compile_s:.2f} s compile/load)"]
+             f" (of which {t.compile_s:.2f} s compile/load)"]
     ref = s.reference
     if ref:
         rc = ref.counts
