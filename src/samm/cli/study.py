@@ -173,7 +173,7 @@ def _run_optimize(args) -> int:
             out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
     require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
-    first_run_notice(args, "run_study")
+    first_run_notice(args, "run_study", study)
     try:
         result = run_study(study, out, resume=args.resume,
                            chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
@@ -198,7 +198,7 @@ def _run_optimize(args) -> int:
              f" ({s.selection['method']})",
              f"time: sweep {t.sweep_s:.3f} s, selection {t.selection_s:.3f} s,"
              f" final re-mapping {t.final_s:.3f} s, total {t.total_s:.3f} s"
-             f" (+ {t.compile_s:.2f} s compile/load)"]
+             f" (of which {t.compile_s:.2f} s compile/load)"]
     ref = s.reference
     if ref:
         rc = ref.counts

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from .._jit import compile_seconds
 from ..analysis.stored import evaluation_path, save_evaluation
 from ..io._arrow import arrow_array, arrow_table, read_parquet, to_numpy
 from ..io.layout import TABLES
@@ -50,6 +51,7 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     summary is returned, not written (the caller adds its own entries)."""
     out = store.path
     settings = selection_settings(study)
+    c0 = compile_seconds()  # a stage's kernels compiled or loaded: not its own work
     t0 = time.perf_counter()
     table = read_parquet(sweep.candidates)
     constraints = study.search.constraints
@@ -66,7 +68,8 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         table = _buildable(table, space, study.build)
     columns = {name: to_numpy(table.column(name)) for name in table.column_names}
     post, front, kept, objectives = select_sets(columns, sweep_settings(settings))
-    selection_s = time.perf_counter() - t0
+    c1 = compile_seconds()
+    selection_s = time.perf_counter() - t0 - (c1 - c0)
     units = Units.of_study(study)
     warnings = threshold_warnings(columns, sweep_settings(settings), units)
 
@@ -74,7 +77,8 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
     evaluations: dict = {}
     final, uniqueness_s = final_characteristics(space, study, columns, kept,
                                                 evaluations=evaluations)
-    final_s = time.perf_counter() - t0
+    c2 = compile_seconds()
+    final_s = time.perf_counter() - t0 - (c2 - c1)
     for d, ev in evaluations.items():  # for samm export and datasheet: read, not re-mapped
         save_evaluation(evaluation_path(out, d), ev, study.workspace.final_h_step)
 
@@ -129,7 +133,7 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
         final_s=final_s,
         uniqueness_s=uniqueness_s,
         total_s=time.perf_counter() - t_start,
-        compile_s=sweep.timings["compile_s"],
+        compile_s=sweep.timings["compile_s"] + (c2 - c0),
     )
     summary = run_summary(
         study, space, sweep, counts=counts, timings=timings, settings=settings,
