@@ -103,8 +103,11 @@ def run_dir(tmp_path_factory):
 def test_optimize_sweeps_the_pantograph(run_dir):
     table = pq.read_table(run_dir / "candidates.parquet")
     cand = {name: table.column(name).to_numpy() for name in table.column_names}
-    # the preset maps force, and its [build] link_width the clearance layer (issue 28)
-    assert list(cand) == candidate_columns("fivebar", layers=("force", "clearance"))
+    # the preset maps force and the haptic layers, and its [build] link_width the clearance
+    # layer (issue 28)
+    layers = ("force", "resolution", "force_resolution", "inertia", "clearance")
+    assert load_study(preset="haply-2diy").workspace.layers == layers
+    assert list(cand) == candidate_columns("fivebar", layers=layers)
     assert list(cand)[:5] == ["d", "l1", "l2", "L1", "L2"]
     study = load_study(preset="haply-2diy")
     space = design_space(study)

@@ -108,20 +108,25 @@ def test_location_figures_are_the_worst_over_phi(preset):
 def test_candidate_pass_matches_evaluate_and_the_plain_sweep(preset):
     """The candidate pass (its kernel's reduction) against evaluate's (summarize_figures, the
     NumPy reduction) design by design, and the other columns against the plain sweep's."""
-    from samm.analysis import evaluate
+    from samm.analysis.evaluation import evaluate
     from samm.sweep import sweep_designs
     from samm.workspaces.haptic import HAPTIC_COLUMNS
 
     step = {"harris2010": ["workspace.h_step=0.6", "workspace.phi_step=10"]}.get(preset, [])
     st = _study(preset, *step)
-    plain = load_study(preset=preset, overrides=step)
+    # the same study without the haptic layers (the haptic presets name them themselves)
+    plain = load_study(preset=preset, overrides=[*step, "workspace.layers=[]"])
+    assert st.workspace.layers == ("resolution", "force_resolution", "inertia",
+                                   *plain.workspace.layers)
     space = design_space(st)
-    n = min(len(space), 12)
-    rows = sweep_designs(space, 0, n, st.workspace)
-    base = sweep_designs(space, 0, n, plain.workspace)
+    start = len(space) // 2  # harris2010's first designs (Q on P) have no workspace
+    stop = min(len(space), start + 12)
+    rows = sweep_designs(space, start, stop, st.workspace)
+    base = sweep_designs(space, start, stop, plain.workspace)
     for key, col in base.items():
         assert np.array_equal(rows[key], col), key
-    assert list(rows)[-len(HAPTIC_COLUMNS):] == list(HAPTIC_COLUMNS)
+    assert [c for c in rows if c in HAPTIC_COLUMNS] == list(HAPTIC_COLUMNS)  # in layer order
+    assert set(rows) == set(base) | set(HAPTIC_COLUMNS)
     assert len(rows["design_id"]) > 0
     for d in np.unique(rows["design_id"]):
         ev = evaluate(space.mechanism(int(d)), st.workspace)
@@ -134,7 +139,7 @@ def test_candidate_pass_matches_evaluate_and_the_plain_sweep(preset):
 def test_summaries_match_brute_force():
     """summarize_figures against a plain loop over every usable location of each workspace,
     the figures from the NumPy reference (the five-bar: one orientation)."""
-    from samm.analysis import evaluate
+    from samm.analysis.evaluation import evaluate
 
     st = _study("haply-2diy")
     ev = evaluate(st.mechanism, st.workspace)
@@ -161,7 +166,7 @@ def test_a_study_without_the_layers_loads_none_of_their_code():
             "from samm.study import load_study\n"
             "from samm.designs import design_space\n"
             "from samm.sweep import sweep_designs\n"
-            "from samm.analysis import evaluate\n"
+            "from samm.analysis.evaluation import evaluate\n"
             "st = load_study(preset='serial2r-demo', overrides=['workspace.layers=[\"force\"]'])\n"
             "sweep_designs(design_space(st), 0, 2, st.workspace)\n"
             "evaluate(st.mechanism, st.workspace)\n"

@@ -2,8 +2,8 @@
 
 Lower layers never import higher ones::
 
-    L0 errors, _checks, _units, _jit  ->  L1 io, mechanisms  ->  L2 maps  ->  L3 workspaces  ->
-    L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 study, config  ->
+    L0 errors, _checks, _units, _jit, _lazy  ->  L1 io, mechanisms  ->  L2 maps  ->
+    L3 workspaces  ->  L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->  L7 study, config  ->
     L8 analysis, runs, pipeline  ->  L9 plotting, report, exports, certify, explorer, cli, the
     package root, __main__
 
@@ -31,7 +31,7 @@ PACKAGE = "samm"
 ROOT = "__init__"  # the package root's own part: samm/__init__.py
 
 LAYER_ORDER: tuple[tuple[str, ...], ...] = (
-    ("errors", "_checks", "_units", "_jit", "_atomic", "references"),  # L0
+    ("errors", "_checks", "_units", "_jit", "_atomic", "_lazy", "references"),  # L0
     ("io", "mechanisms"),                                   # L1
     ("maps",),                                              # L2
     ("workspaces",),                                        # L3

@@ -135,3 +135,28 @@ def test_from_samm_study_import_star_and_dir():
     assert set(samm.study.__all__) <= set(namespace)
     assert set(samm.study.__all__) <= set(dir(samm.study))
     assert namespace["preset_names"]() == samm.study.load.preset_names()
+
+
+@pytest.mark.parametrize("module", ["samm", "samm.study"])
+def test_the_type_checking_imports_name_the_lazy_exports(module):
+    """Each lazy package's ``if TYPE_CHECKING:`` imports (read by type checkers and by the API
+    reference, which cannot see PEP 562 names) are its ``_WHERE`` table, name for name and
+    module for module, so the two cannot drift apart."""
+    import ast
+    import importlib
+    import importlib.util
+    from pathlib import Path
+
+    mod = importlib.import_module(module)
+    tree = ast.parse(Path(mod.__file__).read_text(encoding="utf-8"))
+    block = next(node for node in tree.body if isinstance(node, ast.If)
+                 and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING")
+    base = module  # both are packages: relative imports resolve against themselves
+    imported = {}
+    for node in block.body:
+        assert isinstance(node, ast.ImportFrom)
+        source = importlib.util.resolve_name("." * node.level + (node.module or ""), base)
+        for alias in node.names:
+            imported[alias.asname or alias.name] = source
+    where = {name: importlib.util.resolve_name(path, base) for name, path in mod._WHERE.items()}
+    assert imported == where

@@ -23,8 +23,19 @@ True
 ['fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
 """
 
+from typing import TYPE_CHECKING
+
 from ._lazy import lazy_exports
 from .errors import ConfigError, SammError, SingularPoseError
+
+if TYPE_CHECKING:  # the same names for type checkers and the API reference (never run)
+    from .mechanisms import mechanism_from_table, registered_mechanisms
+    from .mechanisms.fivebar import FiveBar
+    from .mechanisms.prr3 import Prr3
+    from .mechanisms.rpr3 import Rpr3, Tracker, forward_kinematics_batch, manipulability, track
+    from .mechanisms.rrr3 import Rrr3
+    from .mechanisms.serial2r import Serial2R
+    from .study import Study, WorkspaceSettings, load_study
 
 # The public API beside the errors, imported on first use (PEP 562, :mod:`samm._lazy`): `import
 # samm` imports no kernel and no Numba; a mechanism's class imports that mechanism.

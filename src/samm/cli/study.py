@@ -299,9 +299,13 @@ def _run_report(args) -> int:
 
 def _run_explore(args) -> int:
     import importlib.util
+    from pathlib import Path
 
     if not 0 <= args.port <= 65535:
         raise UsageError(f"samm explore: error: --port must be from 0 to 65535, got {args.port}")
+    if not Path(args.run_dir).exists():  # a missing path is a usage error, as in report
+        raise UsageError(f"samm explore: error: {args.run_dir}: does not exist; give the run"
+                         " directory of a finished 'samm optimize'")
     missing = [m for m in ("fastapi", "uvicorn") if importlib.util.find_spec(m) is None]
     if missing:
         raise UsageError(f"samm explore: error: the explorer needs {' and '.join(missing)}"

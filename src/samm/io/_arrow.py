@@ -60,8 +60,10 @@ def _chunk_numpy(chunk) -> np.ndarray:
     t = chunk.type
     if chunk.null_count == 0 and (pa.types.is_integer(t) or pa.types.is_floating(t)):
         dtype = np.dtype(t.to_pandas_dtype())
-        return np.frombuffer(chunk.buffers()[1], dtype=dtype, count=len(chunk),
-                             offset=chunk.offset * dtype.itemsize)
+        out = np.frombuffer(chunk.buffers()[1], dtype=dtype, count=len(chunk),
+                            offset=chunk.offset * dtype.itemsize)
+        out.setflags(write=False)  # a view of the table's memory: read-only, as pyarrow's
+        return out
     if chunk.null_count == 0 and pa.types.is_boolean(t):
         bits = np.frombuffer(chunk.buffers()[1], dtype=np.uint8)
         return np.unpackbits(bits, count=chunk.offset + len(chunk),
@@ -77,4 +79,4 @@ def to_numpy(column) -> np.ndarray:
         return _chunk_numpy(chunks[0])
     if not chunks:
         return column.to_numpy()
-    return np.concatenate([_chunk_numpy(c) for c in chunks])
+    return np.concatenate([_chunk_numpy(c) for c in chunks])  # a copy: writeable, as pyarrow's

@@ -27,7 +27,18 @@ samm.errors.ConfigError: mechanism.a1 = -2: must be positive
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the same names for type checkers and the API reference (never run)
+    from ..designs import DesignSettings
+    from ..selection import SelectionSettings
+    from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
+    from .load import apply_override, load_study, read_study_text, study_from_tables
+    from .model import Study, actuator_bounds, differing_keys
+    from .presets import DEFAULT_PRESET, preset_names, preset_text
+    from .write import study_to_toml
 
 # Imported on first use (PEP 562, :mod:`samm._lazy`): the presets need none of the rest.
 _WHERE = {
