@@ -4,8 +4,8 @@ Lower layers never import higher ones::
 
     L0 errors, _checks, _units, _jit, _lazy  ->  L1 io, mechanisms  ->  L2 maps  ->
     L3 workspaces  ->  L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->
-    L7 study, config  ->  L8 analysis, runs, pipeline  ->  L9 plotting, report, exports, certify, explorer, cli, the
-    package root, __main__
+    L7 study, config  ->  L8 analysis, runs, pipeline  ->  L9 plotting, report, exports,
+    certify, explorer, cli, the package root, __main__
 
 Every module under ``src/samm`` is parsed with :mod:`ast` (nothing is imported). A module's layer
 is the layer of its top-level part (``samm.sweep.engine`` -> ``sweep``); imports between modules of
