@@ -4,6 +4,7 @@ conditions between the grid points (method.md §3.5)."""
 from __future__ import annotations
 
 from ._common import UsageError, emit
+from .exports import add_run_design
 
 __all__ = ["add_parsers", "certificate_text"]
 
@@ -28,9 +29,7 @@ def add_parsers(sub) -> None:
                     " counterexample (a pose, checked by the mechanism's own point evaluation,"
                     " and the box it breaks); or undecided, with the volume fraction of boxes"
                     " left at the limits. Mechanisms: " + ", ".join(supported()) + ".")
-    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
-    p.add_argument("--design", type=int, required=True, metavar="ID",
-                   help="the design id (as in the ranked table, the report or the explorer)")
+    add_run_design(p)
     p.add_argument("--region", choices=REGIONS, default="inner",
                    help="the region certified (default inner: between the grid points)")
     p.add_argument("--max-depth", type=int, default=DEFAULT_MAX_DEPTH, metavar="N",

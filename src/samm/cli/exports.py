@@ -32,9 +32,7 @@ def _add_export_parser(sub) -> None:
                     " given); with --code c also samm_design.h and samm_design.c, the design's"
                     " kinematics as C99 for the device's firmware (samm_ik, samm_fk,"
                     " samm_jacobian, samm_efforts).")
-    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
-    p.add_argument("--design", type=int, required=True, metavar="ID",
-                   help="the design id (as in the ranked table, the report or the explorer)")
+    add_run_design(p)
     p.add_argument("--out", metavar="OUT", help="the directory to write into")
     p.add_argument("--force", action="store_true",
                    help="write into --out even when it holds files")
@@ -48,6 +46,14 @@ def _add_export_parser(sub) -> None:
                         " samm_design.c, C99, no allocation, only <math.h>)")
     p.add_argument("--json", action="store_true", help="print the design sheet as JSON")
     p.set_defaults(run=_run_export)
+
+
+def add_run_design(p) -> None:
+    """The arguments of a command on one design of a finished run: DIR and --design ID
+    (export, datasheet, certify)."""
+    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
+    p.add_argument("--design", type=int, required=True, metavar="ID",
+                   help="the design id (as in the ranked table, the report or the explorer)")
 
 
 def _run_dir(args):
@@ -111,9 +117,7 @@ def _add_datasheet_parser(sub) -> None:
                     " its inputs named as not available; the motor travel used beside the"
                     " limits; and every input it assumed. 'samm export' writes the same as"
                     " design-ID-datasheet.json and .md.")
-    p.add_argument("run_dir", metavar="DIR", help="the run directory of 'samm optimize'")
-    p.add_argument("--design", type=int, required=True, metavar="ID",
-                   help="the design id (as in the ranked table, the report or the explorer)")
+    add_run_design(p)
     p.add_argument("--max-poses", type=int, default=None, metavar="N",
                    help="evaluate at most N poses, the boundary's first (default 5000)")
     p.add_argument("--json", action="store_true", help="print the datasheet as JSON")
