@@ -85,6 +85,21 @@ def serial2r(mech, pose, sign: float, threshold: float) -> list[tuple]:
             ("reach", reach)]
 
 
+def _rr_leg(vx, vy, lp: float, ld: float, s: float):
+    """One RR leg (the five-bar's, the 3-RRR's) written once for points and intervals: with
+    v = C - A (the distal link's far joint C from the motor axis A), proximal lp, distal ld and
+    working mode s = +-1, returns its reach condition 4 lp^2 r^2 - m^2 (>= 0), the distal link
+    w = C - E = v - (m v - s g v_perp) / (2 r^2) (E the elbow, method.md §3.5), b = s g / 2
+    and r^2 = |v|^2."""
+    r2 = sqr(vx) + sqr(vy)
+    m = lp * lp + r2 - ld * ld
+    reach = 4.0 * lp * lp * r2 - sqr(m)
+    g = sqrt(reach)
+    k = 2.0 * r2 - m
+    inv = 1.0 / (2.0 * r2)
+    return reach, ((k * vx - s * g * vy) * inv, (k * vy + s * g * vx) * inv), s * 0.5 * g, r2
+
+
 def fivebar(mech, pose, sign: float, threshold: float) -> list[tuple]:
     """The five-bar's conditions (method.md §4), free of angles: with v_i = P − O_i,
     r_i² = |v_i|², m_i = l_i² + r_i² − L_i² and g_i = sqrt(4 l_i² r_i² − m_i²) (real exactly
@@ -104,16 +119,10 @@ def fivebar(mech, pose, sign: float, threshold: float) -> list[tuple]:
     sa = 1.0 if mech.assembly_mode == "+" else -1.0
     out, distal, b = [], [], []
     for i, (ox, lp, ld) in enumerate(((0.0, mech.l1, mech.L1), (mech.d, mech.l2, mech.L2))):
-        vx, vy = x - ox, y
-        r2 = sqr(vx) + sqr(vy)
-        m = lp * lp + r2 - ld * ld
-        reach = 4.0 * lp * lp * r2 - sqr(m)
+        reach, w, bi, r2 = _rr_leg(x - ox, y, lp, ld, s[i])
         out.append((f"leg {i + 1} reaches", reach))
-        g = sqrt(reach)
-        k = 2.0 * r2 - m
-        inv = 1.0 / (2.0 * r2)
-        distal.append(((k * vx - s[i] * g * vy) * inv, (k * vy + s[i] * g * vx) * inv))
-        b.append(s[i] * 0.5 * g)
+        distal.append(w)
+        b.append(bi)
         if mech.elbow_limits is not None:
             lo, hi = mech.elbow_limits
             base = lp * lp + ld * ld - r2  # 2 l L cos(alpha)
@@ -162,16 +171,10 @@ def rrr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
     out, rows, b = [], [], []
     for i, ((c, o), base) in enumerate(zip(_plate(mech, pose, ANGLES), base_joints(mech),
                                            strict=True)):
-        vx, vy = c[0] - float(base[0]), c[1] - float(base[1])
-        r2 = sqr(vx) + sqr(vy)
-        m = l1 * l1 + r2 - l2 * l2
-        reach = 4.0 * l1 * l1 * r2 - sqr(m)
+        reach, w, bi, _ = _rr_leg(c[0] - float(base[0]), c[1] - float(base[1]), l1, l2, s[i])
         out.append((f"leg {i + 1} reaches", reach))
-        g = sqrt(reach)
-        k = 2.0 * r2 - m
-        inv = 1.0 / (2.0 * r2)
-        rows.append((((k * vx - s[i] * g * vy) * inv, (k * vy + s[i] * g * vx) * inv), o))
-        b.append(s[i] * 0.5 * g)
+        rows.append((w, o))
+        b.append(bi)
     det_a = _det_rows(rows)
     omega = det_a * b[0] * b[1] * b[2] / (l1 ** 3 * l2 ** 6)
     out.insert(0, _manipulability(sign * omega, threshold))
