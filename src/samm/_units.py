@@ -13,8 +13,8 @@ import math
 
 from .errors import ConfigError
 
-__all__ = ["DEFAULT_UNIT", "LENGTH_UNITS", "UNIT_NAMES", "check_unit", "power_unit",
-           "tidy_degrees"]
+__all__ = ["DEFAULT_UNIT", "LENGTH_UNITS", "UNIT_NAMES", "check_unit", "format_quantity",
+           "power_unit", "tidy_degrees"]
 
 LENGTH_UNITS = ("in", "mm", "cm", "m")
 """The length units a study may state."""
@@ -96,3 +96,50 @@ def force_unit(unit: str, length_power: int, force_power: int, mass_power: int =
              power_unit(FORCE_UNIT, force_power) if force_power else "",
              power_unit(unit, length_power)]
     return "·".join(p for p in parts if p)
+
+
+def format_quantity(value, unit: str | None = "", digits: int = 4) -> str:
+    """A measured value to ``digits`` significant digits, for its size, with its unit.
+
+    One rule for every figure, table and repr of the Python API: exactly ``digits``
+    significant digits (trailing zeros kept, so ``0.04800 m²`` says how precise it is), in
+    fixed notation with thousands separated for magnitudes from 0.001 to below 10¹²
+    (``31,980 mm²``, never ``3.198e+04``), in scientific notation outside it (``7.123e-05``);
+    integers whole (``1,234``); ``0`` for zero, ``–`` for NaN or None.
+
+    Parameters
+    ----------
+    value : float or int or None
+    unit : str, optional
+        Appended after a space when not empty.
+    digits : int
+        Significant digits (at least 1).
+
+    Examples
+    --------
+    >>> format_quantity(31983.4, "mm²"), format_quantity(0.048, "m²")
+    ('31,980 mm²', '0.04800 m²')
+    >>> format_quantity(0.00071234), format_quantity(2.5, "in", digits=3)
+    ('7.123e-04', '2.50 in')
+    >>> format_quantity(9.99996), format_quantity(1234), format_quantity(float("nan"), "mm")
+    ('10.00', '1,234', '–')
+    """
+    suffix = f" {unit}" if unit else ""
+    if value is None or isinstance(value, bool):
+        return "–" if value is None else str(value)
+    if hasattr(value, "dtype") and getattr(value.dtype, "kind", "") in "iu":
+        value = int(value)
+    if isinstance(value, int):
+        return f"{value:,}{suffix}"
+    v = float(value)
+    if not math.isfinite(v):
+        return "–" if math.isnan(v) else f"{v}{suffix}"
+    if v == 0:
+        return f"0{suffix}"
+    digits = max(1, int(digits))
+    if not 1e-3 <= abs(v) < 1e12:
+        return f"{v:.{digits - 1}e}{suffix}"
+    exponent = math.floor(math.log10(abs(float(f"{v:.{digits - 1}e}"))))  # after rounding
+    if exponent >= digits - 1:  # whole: round to the digits, separate thousands
+        return f"{round(v, digits - 1 - exponent):,.0f}{suffix}"
+    return f"{v:,.{digits - 1 - exponent}f}{suffix}"

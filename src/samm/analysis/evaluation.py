@@ -45,6 +45,9 @@ class Evaluation:
     layer_characteristics : dict of str to ndarray
         Each extra layer summarized over each workspace, in the order of ``workspaces``
         (:func:`samm.workspaces.layers.characterize_layers`); empty without extra layers.
+    unit : str or None
+        The study's length unit (``evaluate(study)`` sets it), for the figures, the tables
+        and the display; None where it was not given (labels then say no unit).
     """
 
     mechanism: Any
@@ -53,6 +56,7 @@ class Evaluation:
     labels: np.ndarray
     workspaces: Workspaces
     layer_characteristics: dict = field(default_factory=dict)
+    unit: str | None = None
 
     def workspace_rows(self) -> list[dict[str, int | float]]:
         """One dict per workspace: its characteristics, then its per-layer ones."""
@@ -92,19 +96,53 @@ class Evaluation:
         return np.array([self.workspaces.inscribed_x[0], self.workspaces.inscribed_y[0],
                          0.5 * (phis[0] + phis[-1])])
 
+    # -- notebooks ---------------------------------------------------------------------------
+    def plot(self, ax=None, *, unit: str | None = None):
+        """The phi-range map, the workspaces outlined and the device drawn in the largest
+        (:func:`samm.plotting.plot_evaluation`), labelled in ``unit`` (default :attr:`unit`).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .._display import new_axes
+        from ..plotting import plot_evaluation
+
+        ax = new_axes(ax, figsize=(6.4, 5.6))
+        plot_evaluation(self, unit=unit, ax=ax)
+        return ax
+
+    def _repr_html_(self) -> str:
+        """A notebook's display: the map's settings, the workspaces' main characteristics (in
+        :attr:`unit`, to significant digits) and the map drawn."""
+        from .._display import evaluation_html
+
+        return evaluation_html(self)
+
+    def __repr__(self) -> str:
+        n = len(self.workspaces)
+        return (f"Evaluation({type(self.mechanism).__name__}, {n} workspace"
+                f"{'s' if n != 1 else ''}, {self.map.xs.size} x {self.map.ys.size} points at"
+                f" step {self.map.step:g}{' ' + self.unit if self.unit else ''})")
+
 
 def evaluate(mech, settings: WorkspaceSettings | None = None, *,
-             step: float | None = None) -> Evaluation:
+             step: float | None = None, unit: str | None = None) -> Evaluation:
     """Map one design over its handle grid and characterize its workspaces.
 
     Parameters
     ----------
-    mech : Mechanism
-        The design: a registered mechanism class's instance (:mod:`samm.mechanisms`).
+    mech : Mechanism or Study
+        The design: a registered mechanism class's instance (:mod:`samm.mechanisms`), or a
+        :class:`~samm.study.Study`, whose mechanism, workspace settings and unit are used
+        (``settings`` and ``unit`` then default to the study's).
     settings : WorkspaceSettings, optional
         Orientation range and threshold; the thesis's by default.
     step : float, optional
         Handle grid step; ``settings.h_step`` by default.
+    unit : str, optional
+        The study's length unit, kept as :attr:`Evaluation.unit` for the figures and the
+        display (one of ``in``, ``mm``, ``cm``, ``m``).
 
     Returns
     -------
@@ -116,6 +154,16 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
         If the map would need more memory than :func:`samm._checks.memory_limit` allows
         (naming ``workspace.h_step``, or ``step`` when given), before anything is allocated.
     """
+    from ..study.model import Study
+
+    if isinstance(mech, Study):
+        settings = mech.workspace if settings is None else settings
+        unit = mech.unit if unit is None else unit
+        mech = mech.mechanism
+    if unit is not None:
+        from .._units import check_unit
+
+        check_unit("unit", unit)
     if not (hasattr(mech, "grid_half_width") and hasattr(mech, "kernel_id")):
         raise TypeError("evaluate needs a mechanism's geometry (e.g. samm.mechanisms.rpr3.Rpr3,"
                         f" or a study's .mechanism), got {type(mech).__name__}")
@@ -143,4 +191,4 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
 
         extra.update(characterize_haptic(mech, settings, m, labels, ws))
         extra = {c: extra[c] for c in layer_columns(settings.layers)}
-    return Evaluation(mech, settings, m, labels, ws, extra)
+    return Evaluation(mech, settings, m, labels, ws, extra, unit)

@@ -276,6 +276,51 @@ class MechanismBase:
         text = ", ".join(parts)
         return f"{text} {unit}" if all_lengths and unit else text
 
+    # -- notebooks (samm._display) -----------------------------------------------------------
+    def __repr__(self) -> str:
+        """The fields, angles in degrees as the study files write them (``beta=60°``).
+
+        A mechanism class's ``@dataclass`` takes ``repr=False`` to keep this one.
+        """
+        from .._display import mechanism_repr
+
+        return mechanism_repr(self)
+
+    def default_pose(self) -> np.ndarray:
+        """A pose inside the reach: of a 41 x 41 grid over the square the maps cover (at
+        orientation 0), the usable location of largest |ω| (what :meth:`plot` draws)."""
+        from .._display import default_pose
+
+        return default_pose(self)
+
+    def plot(self, ax=None, pose=None, *, unit: str | None = None):
+        """Draw the device at ``pose`` (default :meth:`default_pose`): bases, links, body and
+        handle, to scale.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; new axes by default (pyplot's in a notebook, shown inline).
+        pose : array_like, optional
+            The pose (radians for the orientation).
+        unit : str, optional
+            The study's length unit, for the axis labels.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .._display import plot_mechanism
+
+        return plot_mechanism(self, ax, pose, unit=unit)
+
+    def _repr_html_(self) -> str:
+        """A notebook's display: the ``[mechanism]`` table (angles in degrees) and the device
+        drawn at :meth:`default_pose`. A study's display states the lengths' unit."""
+        from .._display import mechanism_html
+
+        return mechanism_html(self)
+
     # -- pose and actuator values ----------------------------------------------------------
     @classmethod
     def orientation_index(cls) -> int | None:

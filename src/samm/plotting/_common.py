@@ -11,12 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._units import DEFAULT_UNIT
 from ..io.atomic import atomic_write
 
 __all__ = ["OKABE_ITO", "save_figure"]
-
-_UNIT = DEFAULT_UNIT  # the thesis's inches; the command line and the explorer pass the study's
 
 # Okabe & Ito's colour-blind-safe palette.
 OKABE_ITO = {

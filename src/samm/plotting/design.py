@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._units import DEFAULT_UNIT
 from ..workspaces.characteristics import Units
 from ._common import OKABE_ITO, _figure, _free_corner, _limits
 from .device import _draw_bases, draw_device
@@ -109,7 +110,8 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     j : int
         Which workspace of ``ev.workspaces``.
     units : Units, optional
-        The study's units (inches by default; det J's dimension is the mechanism's).
+        The study's units (default: the evaluation's unit, set when it was evaluated
+        from a study, else inches; det J's dimension is the mechanism's).
     title : str
         The figure's title.
     scale : (float, float), optional
@@ -123,7 +125,8 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     from matplotlib.ticker import MaxNLocator
 
     m, ws, mech = ev.map, ev.workspaces, ev.mechanism
-    units = Units(det_j_length_power=mech.det_j_length_power) if units is None else units
+    if units is None:  # the evaluation's unit (a study's), else the default study's
+        units = Units(getattr(ev, "unit", None) or DEFAULT_UNIT, mech.det_j_length_power)
     unit, unit_j = units.length, units.det_j
     mask = ev.labels == ws.label[j]
     values = m.values

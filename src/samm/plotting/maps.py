@@ -16,9 +16,9 @@ import os
 
 import numpy as np
 
-from .._units import force_unit, power_unit
+from .._units import force_unit, format_quantity, power_unit
 from ..maps.layers import ALL_LAYERS as LAYERS
-from ._common import _UNIT, OKABE_ITO, _figure, _free_corner, save_figure
+from ._common import OKABE_ITO, _figure, _free_corner, save_figure
 from .device import _any_pose, draw_device
 
 __all__ = ["cell_outline", "fixed_phi_figure", "merged_outline", "plot_aspects",
@@ -157,7 +157,13 @@ def _outline_workspaces(ax, ev, *, max_outlines=12):
                    linewidths=[1.8 if i == 0 else 0.8])
 
 
-def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _UNIT):
+def _paren(unit: str | None) -> str:
+    """`` (unit)`` for a label, or nothing where the unit is not known."""
+    return f" ({unit})" if unit else ""
+
+
+def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str | None = None,
+                    ax=None):
     """The phi-range map of one design, workspaces outlined, device drawn in the largest one.
 
     Parameters
@@ -166,23 +172,31 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
         From :func:`samm.analysis.evaluation.evaluate`.
     path : path-like, optional
         Where to save (PNG, SVG, PDF… from the suffix).
-    unit : str
+    unit : str, optional
         The study's length unit, for the labels (det J's unit follows from the mechanism's
-        ``det_j_length_power``).
+        ``det_j_length_power``). Default: the evaluation's own (``ev.unit``, set when it was
+        evaluated from a study); labels without a unit where neither says one.
+    ax : matplotlib.axes.Axes, optional
+        Draw on these axes (their figure takes the colour bar) instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The figure drawn on (``ax``'s when given).
     """
-    unit_j = power_unit(unit, ev.mechanism.det_j_length_power)
-    fig = _figure()
-    ax = fig.add_subplot()
+    unit = unit or getattr(ev, "unit", None)
+    if ax is None:
+        fig = _figure()
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
     values = np.where(ev.map.values == 0, np.nan, ev.map.values)
     vmax = float(np.nanmax(np.abs(values))) if np.any(np.isfinite(values)) else 1.0
     im = ax.imshow(values, origin="lower", extent=ev.map.extent, cmap="RdBu", vmin=-vmax,
                    vmax=vmax, interpolation="nearest")
     over = " over the φ range" if ev.mechanism.has_orientation else ""
-    fig.colorbar(im, ax=ax, label=f"mean ω{over} ({unit_j})", shrink=0.85)
+    unit_j = power_unit(unit, ev.mechanism.det_j_length_power) if unit else ""
+    fig.colorbar(im, ax=ax, label=f"mean ω{over}{_paren(unit_j)}", shrink=0.85)
     _outline_workspaces(ax, ev)
     pose = ev.pose_inside_largest()
     title = "no usable workspace"
@@ -196,12 +210,13 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
         t = np.linspace(0, 2 * math.pi, 200)
         ax.plot(pose[0] + circle_r * np.cos(t), pose[1] + circle_r * np.sin(t), "--",
                 color="#e69f00", lw=1.2, label="largest inscribed disc")
+        area = format_quantity(float(w.area[0]), power_unit(unit, 2) if unit else "")
         title = (f"{len(w)} workspace{'s' if len(w) != 1 else ''}; largest: "
-                 f"λ={int(w.area_points[0])} pts ({float(w.area[0]):.3g} {power_unit(unit, 2)}), "
-                 f"ζ={float(w.compactness[0]):.3g}")
+                 f"λ={int(w.area_points[0])} pts ({area}), "
+                 f"ζ={format_quantity(float(w.compactness[0]), digits=3)}")
     ax.set_title(title, fontsize=10)
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit})")
+    ax.set_xlabel(f"x{_paren(unit)}")
+    ax.set_ylabel(f"y{_paren(unit)}")
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
     if path is not None:
@@ -210,7 +225,7 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
 
 
 def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
-                       unit: str = _UNIT, layer: str | None = None):
+                       unit: str | None = None, layer: str | None = None):
     """A fixed-phi map as the thesis's Figures 2-5/2-7: contours of det J, the singular curve
     (det J = 0) and the unreachable region; or, with ``layer``, that extra layer's values
     (with the same singular curve and unreachable region).
@@ -222,8 +237,9 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     mech : Mechanism
         The design (its bases are drawn).
     path : path-like, optional
-    unit : str
-        The study's length unit, for the labels (det J's follows from the mechanism).
+    unit : str, optional
+        The study's length unit, for the labels (det J's follows from the mechanism); labels
+        without a unit when not given.
     layer : str, optional
         An extra layer of ``fmap`` (:attr:`samm.maps.ManipulabilityMap.layers`) to draw
         instead of det J.
@@ -235,7 +251,7 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     if layer is not None and layer not in fmap.layers:
         raise ValueError(f"layer: {layer!r} is not a layer of this map (it has:"
                          f" {', '.join(fmap.layers) or 'none'})")
-    unit_j = power_unit(unit, mech.det_j_length_power)
+    unit_j = power_unit(unit, mech.det_j_length_power) if unit else ""
     fig = _figure()
     ax = fig.add_subplot()
     v = fmap.values
@@ -249,12 +265,13 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
         lo, hi = float(np.nanmin(lv)), float(np.nanmax(lv))
         cs = ax.contourf(fmap.xs, fmap.ys, lv, levels=np.linspace(lo, hi if hi > lo else lo + 1,
                                                                   21), cmap="viridis")
-        lu = force_unit(unit, LAYERS[layer].dimension, LAYERS[layer].force)
+        lu = (force_unit(unit or "", LAYERS[layer].dimension, LAYERS[layer].force)
+              if unit or not LAYERS[layer].dimension else "")
         fig.colorbar(cs, ax=ax, label=LAYERS[layer].label + (f" ({lu})" if lu else ""),
                      shrink=0.85)
     elif finite.any():
         cs = ax.contourf(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 21), cmap="RdBu")
-        fig.colorbar(cs, ax=ax, label=f"ω ({unit_j})", shrink=0.85)
+        fig.colorbar(cs, ax=ax, label=f"ω{_paren(unit_j)}", shrink=0.85)
         ax.contour(fmap.xs, fmap.ys, v, levels=np.linspace(-vmax, vmax, 11), colors="k",
                    linewidths=0.3)
     if finite.any() and np.nanmin(v) < 0 < np.nanmax(v):
@@ -273,15 +290,15 @@ def plot_fixed_phi_map(fmap, mech, path: str | os.PathLike | None = None, *,
     what = "ω" if layer is None else layer
     ax.set_title(f"{what} at φ = {math.degrees(float(fmap.phis[0])):g}°"
                  if mech.has_orientation else what, fontsize=10)
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit})")
+    ax.set_xlabel(f"x{_paren(unit)}")
+    ax.set_ylabel(f"y{_paren(unit)}")
     ax.set_aspect("equal")
     if path is not None:
         save_figure(fig, path)
     return fig
 
 
-def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNIT,
+def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str | None = None,
                  max_aspects: int = 8, cusp=None):
     """Draw the aspects of one design (:func:`samm.analysis.aspects.aspects`): each aspect's cells
     projected on the handle plane (x, y) and on (x, phi), largest first, with the confirmed
@@ -310,12 +327,12 @@ def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNI
         ax_xy.plot(cusp.poses[:, 0], cusp.poses[:, 1], "k*", ms=10)
         if p.shape[1] > 2:
             ax_xp.plot(p[:, 0], np.degrees(np.angle(np.exp(1j * p[:, 2]))), "k.", ms=2)
-    ax_xy.set_xlabel(f"x ({unit})")
-    ax_xy.set_ylabel(f"y ({unit})")
+    ax_xy.set_xlabel(f"x{_paren(unit)}")
+    ax_xy.set_ylabel(f"y{_paren(unit)}")
     ax_xy.set_aspect("equal", adjustable="datalim")
     ax_xy.set_title("aspects projected on the handle plane")
     ax_xy.legend(loc="upper right", fontsize=7)
-    ax_xp.set_xlabel(f"x ({unit})")
+    ax_xp.set_xlabel(f"x{_paren(unit)}")
     ax_xp.set_ylabel("φ (°)")
     ax_xp.set_title("projected on (x, φ)")
     if path is not None:
@@ -323,15 +340,19 @@ def plot_aspects(asp, path: str | os.PathLike | None = None, *, unit: str = _UNI
     return fig
 
 
-def fixed_phi_figure(mech, phi: float, step: float, *, unit: str = "in", title: str = "",
+def fixed_phi_figure(mech, phi: float, step: float, *, unit: str | None = None, title: str = "",
                      workspace=None):
     """det J of ``mech`` at plate angle ``phi`` (radians) over its handle grid at ``step``.
 
     Drawn by :func:`plot_fixed_phi_map` (the style of ``samm map``). With
     ``workspace = (ev, j)`` (the design's evaluation and the index of its chosen workspace)
-    that workspace, usable over the whole orientation range, is outlined.
+    that workspace, usable over the whole orientation range, is outlined. ``unit``: the
+    study's length unit (default: that of the workspace's evaluation, if any).
     """
     from ..maps import fixed_phi_map
+
+    if unit is None and workspace is not None:
+        unit = getattr(workspace[0], "unit", None)
 
     fmap = fixed_phi_map(mech, phi, step=step)
     fig = plot_fixed_phi_map(fmap, mech, unit=unit)

@@ -157,7 +157,7 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class FiveBar(MechanismBase):
     """Geometry of a five-bar pantograph (frame and modes: see the module docstring).
 

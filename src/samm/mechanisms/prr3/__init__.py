@@ -124,7 +124,7 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class Prr3(MechanismBase):
     """Geometry of one symmetric planar 3-PRR (frame and modes: see the module docstring).
 

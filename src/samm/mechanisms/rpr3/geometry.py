@@ -59,7 +59,7 @@ class AngleUnitWarning(SammWarning):
     """An angle given to :class:`Rpr3` beyond 2 pi radians: probably meant in degrees."""
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class Rpr3(MechanismBase):
     """Geometry of one planar 3-RPR design.
 

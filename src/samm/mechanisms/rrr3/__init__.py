@@ -155,7 +155,7 @@ def _mode_text(signs) -> str:
     return "".join("+" if s > 0 else "-" for s in signs)
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class Rrr3(MechanismBase):
     """Geometry of one symmetric planar 3-RRR (frame and modes: see the module docstring).
 

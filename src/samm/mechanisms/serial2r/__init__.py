@@ -75,7 +75,7 @@ def _as_point(pose) -> np.ndarray:
     return p
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class Serial2R(MechanismBase):
     """Geometry of a serial two-bar arm.
 

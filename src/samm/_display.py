@@ -1,0 +1,254 @@
+"""Rich display in a notebook: the HTML tables and inline figures of ``_repr_html_`` and the
+axes of ``.plot()``, shared by the mechanisms, the evaluations and the runs.
+
+Imported by those methods only (never by ``import samm``); matplotlib is imported when a figure
+is drawn. Figures are :class:`matplotlib.figure.Figure` objects (no GUI backend is touched)
+unless ``.plot()`` is given no axes, when pyplot's current figure is used so that a notebook
+shows it inline as any matplotlib plot.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from collections.abc import Iterable, Sequence
+
+__all__ = ["default_pose", "figure_html", "html_table", "mechanism_html", "mechanism_repr",
+           "new_axes", "plot_mechanism", "section"]
+
+_STYLE = ("border-collapse:collapse;font-size:0.9em;margin:0.3em 0",
+          "text-align:left;padding:0.15em 0.8em 0.15em 0;border-bottom:1px solid #ccc",
+          "text-align:right;padding:0.15em 0.8em 0.15em 0")
+
+
+def html_table(rows: Iterable[Sequence[object]], header: Sequence[str] = (), *,
+               caption: str = "") -> str:
+    """A compact HTML table: each cell escaped, the first column left-aligned.
+
+    Parameters
+    ----------
+    rows : iterable of sequences
+        The cells, already formatted (``str()`` is applied).
+    header : sequence of str, optional
+    caption : str, optional
+    """
+    table, th, td = _STYLE
+    out = [f'<table style="{table}">']
+    if caption:
+        out.append(f'<caption style="text-align:left;font-weight:bold">{html.escape(caption)}'
+                   "</caption>")
+    if header:
+        out.append("<tr>" + "".join(f'<th style="{th}">{html.escape(str(h))}</th>'
+                                    for h in header) + "</tr>")
+    for row in rows:
+        cells = [html.escape(str(c)) for c in row]
+        out.append("<tr>" + "".join(
+            f'<td style="{th if i == 0 else td};border:none">{c}</td>'
+            for i, c in enumerate(cells)) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+def figure_html(fig, *, dpi: int = 80, alt: str = "") -> str:
+    """``fig`` as an inline ``<img>`` (a base64 PNG), for ``_repr_html_``."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"/>'
+
+
+def new_axes(ax=None, *, figsize=(6.0, 5.0)):
+    """``ax``, or new axes: on pyplot's new figure in a notebook's kernel or where pyplot is
+    imported already (a notebook shows it inline), else on a new
+    :class:`~matplotlib.figure.Figure` (no GUI backend touched)."""
+    if ax is not None:
+        return ax
+    import sys
+
+    if "matplotlib.pyplot" in sys.modules or "ipykernel" in sys.modules:
+        import matplotlib.pyplot as plt
+
+        return plt.figure(figsize=figsize, layout="constrained").add_subplot()
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+
+def section(title: str, *parts: str) -> str:
+    """Parts of one object's display in a block headed by ``title``."""
+    return (f'<div><div style="font-weight:bold;margin-bottom:0.2em">{html.escape(title)}'
+            f"</div>{''.join(parts)}</div>")
+
+
+# ----------------------------------------------------------------------------------------------
+# Mechanisms
+# ----------------------------------------------------------------------------------------------
+def _angle_keys(mech) -> set[str]:
+    return {k.name for k in getattr(mech, "table_keys", ()) if k.dimension == "angle"}
+
+
+def _degrees(value) -> str:
+    """An angle in radians (or a tuple of them, or None) written in degrees: ``60°``."""
+    from ._units import tidy_degrees
+
+    if value is None:
+        return "None"
+    if isinstance(value, tuple | list):
+        return "(" + ", ".join(_degrees(v) for v in value) + ")"
+    return f"{tidy_degrees(float(value)):.12g}°"
+
+
+def mechanism_repr(mech) -> str:
+    """The dataclass repr of a mechanism with its angles in degrees, as study files and the
+    command line write them: ``Rpr3(base_q=(2.2, 0.0), ..., beta=60°, ...)``."""
+    import dataclasses
+
+    if not dataclasses.is_dataclass(mech):
+        return object.__repr__(mech)
+    angles = _angle_keys(mech)
+    parts = [f"{f.name}={_degrees(getattr(mech, f.name)) if f.name in angles else repr(getattr(mech, f.name))}"  # noqa: E501
+             for f in dataclasses.fields(mech) if f.repr]
+    return f"{type(mech).__name__}({', '.join(parts)})"
+
+
+def _value(v) -> str:
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return str(v)
+    if isinstance(v, int | float):
+        return f"{float(v):.6g}"
+    if isinstance(v, list | tuple):
+        return "(" + ", ".join(_value(x) for x in v) + ")"
+    return str(v)
+
+
+def mechanism_rows(mech, unit: str | None = None) -> list[tuple[str, str, str]]:
+    """(what, value, unit) of each key of the mechanism's ``[mechanism]`` table (table units:
+    angles in degrees; lengths in ``unit``, or "length" where the unit is not known)."""
+    table = mech.to_table()
+    rows = []
+    for key in getattr(mech, "table_keys", ()):
+        if key.name == "type" or key.name not in table:
+            continue
+        u = {"length": unit or "(length)", "angle": "°"}.get(key.dimension, "")
+        rows.append((key.label, _value(table[key.name]), u))
+    return rows
+
+
+def default_pose(mech, n: int = 41):
+    """A pose inside the mechanism's reach: of a grid of ``n`` x ``n`` handle locations over
+    the square it maps (at orientation 0), the usable one of largest |ω| (first in grid
+    order among equals); the grid's centre, nudged, when none is usable."""
+    import numpy as np
+
+    cx, cy = mech.grid_center()
+    h = float(mech.grid_half_width())
+    g = np.linspace(-h, h, n)
+    xx, yy = np.meshgrid(cx + g, cy + g)
+    poses = np.stack([xx, yy, np.zeros_like(xx)], axis=-1).reshape(-1, 3)
+    ok, w = mech.reachable_manipulability(poses)
+    ok = np.asarray(ok, dtype=bool)
+    if ok.any():
+        best = int(np.flatnonzero(ok)[np.argmax(np.abs(np.asarray(w)[ok]))])
+        pose = poses[best]
+    else:
+        pose = np.array([cx + 0.25 * h, cy + 0.25 * h, 0.0])
+    return pose[:len(mech.pose)].copy()
+
+
+def plot_mechanism(mech, ax=None, pose=None, *, unit: str | None = None, title: str = ""):
+    """Draw ``mech`` at ``pose`` (its :func:`default_pose` by default) on ``ax`` (new axes by
+    default); lengths labelled in ``unit`` when given. Returns the axes."""
+    import numpy as np
+
+    from .plotting._common import _limits
+    from .plotting.device import _draw_bases, draw_device
+
+    pose = default_pose(mech) if pose is None else np.asarray(pose, dtype=np.float64)
+    ax = new_axes(ax, figsize=(4.8, 4.2))
+    drawing = mech.drawing(pose)
+    draw_device(ax, drawing)
+    _draw_bases(ax, drawing, drawing.bases)
+    _limits(ax, [drawing.bases, drawing.handle, *drawing.links, drawing.body],
+            margin=0.12)
+    ax.set_aspect("equal")
+    suffix = f" ({unit})" if unit else ""
+    ax.set_xlabel(f"x{suffix}")
+    ax.set_ylabel(f"y{suffix}")
+    ax.set_title(title or f"{type(mech).__name__} at {mech.pose_label(pose, unit=unit or '')}",
+                 fontsize=9)
+    return ax
+
+
+def mechanism_html(mech, unit: str | None = None, *, title: str = "") -> str:
+    """A mechanism's ``_repr_html_``: its parameters (with ``unit``) beside its drawing."""
+    table = html_table(mechanism_rows(mech, unit), ("parameter", "value", "unit"))
+    try:
+        ax = plot_mechanism(mech, _figure_axes((4.2, 3.8)), unit=unit)
+        picture = figure_html(ax.figure, alt=f"{type(mech).__name__} drawn at a pose")
+    except ImportError:  # no matplotlib: the table alone
+        picture = ""
+    body = (f'<div style="display:flex;gap:1.5em;align-items:flex-start">'
+            f"<div>{table}</div><div>{picture}</div></div>")
+    return section(title or f"{type(mech).__name__} ({getattr(mech, 'type', '')})", body)
+
+
+def _figure_axes(figsize):
+    """Axes on a new :class:`~matplotlib.figure.Figure` (never pyplot's: for inline HTML)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+
+# ----------------------------------------------------------------------------------------------
+# Evaluations and runs
+# ----------------------------------------------------------------------------------------------
+def header(name: str, unit: str | None, det_j_length_power: int) -> str:
+    """A characteristic's short table header, with its unit where the length unit is known
+    (``area (mm²)``); counts and dimensionless ones keep their words."""
+    from .workspaces.characteristics import Units, by_name
+
+    c = by_name(name)
+    if not unit:
+        return c.short
+    return Units(unit, det_j_length_power).header(name)
+
+
+def cell(value, name: str | None = None) -> str:
+    """A table cell: :func:`samm._units.format_quantity` (signs as ``+1``/``-1``)."""
+    from ._units import format_quantity
+
+    if name == "sign":
+        return f"{int(value):+d}"
+    return format_quantity(value)
+
+
+def evaluation_html(ev, *, max_rows: int = 8) -> str:
+    """An :class:`~samm.analysis.evaluation.Evaluation`'s ``_repr_html_``."""
+    from ._units import format_quantity, power_unit, tidy_degrees
+    from .workspaces.characteristics import table_columns
+
+    mech, m, unit = ev.mechanism, ev.map, ev.unit
+    power = mech.det_j_length_power
+    columns = table_columns("workspaces", ev.settings.layers)
+    rows = ev.workspace_rows()
+    body = [[str(i), *(cell(r[c.name], c.name) for c in columns)]
+            for i, r in enumerate(rows[:max_rows], 1)]
+    more = f" (the {max_rows} largest shown)" if len(rows) > max_rows else ""
+    table = html_table(body, ["#", *(header(c.name, unit, power) for c in columns)],
+                       caption=f"{len(rows)} workspace{'s' if len(rows) != 1 else ''}{more}")
+    u = f" {unit}" if unit else ""
+    phi = (f"; {m.phis.size} orientations {tidy_degrees(float(m.phis[0])):g}°.."
+           f"{tidy_degrees(float(m.phis[-1])):g}°" if mech.has_orientation else "")
+    unit_j = power_unit(unit, power) if unit else ""
+    settings = (f"map: {m.xs.size} x {m.ys.size} points at step {m.step:g}{u}{phi};"
+                f" T = {format_quantity(m.threshold, unit_j)};"
+                f" {int((m.values != 0).sum()):,} usable points")
+    try:
+        from .plotting import plot_evaluation
+
+        picture = figure_html(plot_evaluation(ev), alt="the map and its workspaces")
+    except ImportError:
+        picture = ""
+    return section(f"Evaluation of {type(mech).__name__}: {mech.describe(unit or '')}",
+                   f"<div>{html.escape(settings)}</div>", table, picture)
