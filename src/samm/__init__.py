@@ -29,17 +29,21 @@ from ._lazy import lazy_exports
 from .errors import ConfigError, SammError, SingularPoseError
 
 if TYPE_CHECKING:  # the same names for type checkers and the API reference (never run)
+    from .analysis.evaluation import evaluate
+    from .io.run import FinishedRun
     from .mechanisms import mechanism_from_table, registered_mechanisms
     from .mechanisms.fivebar import FiveBar
     from .mechanisms.prr3 import Prr3
     from .mechanisms.rpr3 import Rpr3, Tracker, forward_kinematics_batch, manipulability, track
     from .mechanisms.rrr3 import Rrr3
     from .mechanisms.serial2r import Serial2R
+    from .runs import run_study
     from .study import Study, WorkspaceSettings, load_study
 
 # The public API beside the errors, imported on first use (PEP 562, :mod:`samm._lazy`): `import
 # samm` imports no kernel and no Numba; a mechanism's class imports that mechanism.
 _WHERE = {
+    "FinishedRun": ".io.run",
     "FiveBar": ".mechanisms.fivebar",
     "Prr3": ".mechanisms.prr3",
     # the 3-RPR's own: vectorized or allocation-free versions
@@ -55,6 +59,9 @@ _WHERE = {
     "Study": ".study",
     "WorkspaceSettings": ".study",
     "load_study": ".study",
+    # one design, a whole study and its finished run (each displays itself in a notebook)
+    "evaluate": ".analysis.evaluation",
+    "run_study": ".runs",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)
 
@@ -107,6 +114,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError",
+    "FinishedRun",
     "FiveBar",
     "Prr3",
     "Rpr3",
@@ -119,6 +127,7 @@ __all__ = [
     "WorkspaceSettings",
     "__version__",
     "actuator_forces",
+    "evaluate",
     "forward_kinematics",
     "forward_kinematics_batch",
     "handle_wrench",
@@ -129,5 +138,6 @@ __all__ = [
     "manipulability_at",
     "mechanism_from_table",
     "registered_mechanisms",
+    "run_study",
     "track",
 ]

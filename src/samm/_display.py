@@ -17,9 +17,10 @@ from collections.abc import Iterable, Sequence
 __all__ = ["default_pose", "figure_html", "html_table", "mechanism_html", "mechanism_repr",
            "new_axes", "plot_mechanism", "section"]
 
+_PAD = "padding:0.15em 0.8em 0.15em 0"
 _STYLE = ("border-collapse:collapse;font-size:0.9em;margin:0.3em 0",
-          "text-align:left;padding:0.15em 0.8em 0.15em 0;border-bottom:1px solid #ccc",
-          "text-align:right;padding:0.15em 0.8em 0.15em 0")
+          f"text-align:left;{_PAD};border-bottom:1px solid #ccc",
+          f"text-align:left;{_PAD}", f"text-align:right;{_PAD}")
 
 
 def html_table(rows: Iterable[Sequence[object]], header: Sequence[str] = (), *,
@@ -33,7 +34,7 @@ def html_table(rows: Iterable[Sequence[object]], header: Sequence[str] = (), *,
     header : sequence of str, optional
     caption : str, optional
     """
-    table, th, td = _STYLE
+    table, th, left, right = _STYLE
     out = [f'<table style="{table}">']
     if caption:
         out.append(f'<caption style="text-align:left;font-weight:bold">{html.escape(caption)}'
@@ -44,7 +45,7 @@ def html_table(rows: Iterable[Sequence[object]], header: Sequence[str] = (), *,
     for row in rows:
         cells = [html.escape(str(c)) for c in row]
         out.append("<tr>" + "".join(
-            f'<td style="{th if i == 0 else td};border:none">{c}</td>'
+            f'<td style="{left if i == 0 else right}">{c}</td>'
             for i, c in enumerate(cells)) + "</tr>")
     out.append("</table>")
     return "".join(out)
@@ -252,3 +253,93 @@ def evaluation_html(ev, *, max_rows: int = 8) -> str:
         picture = ""
     return section(f"Evaluation of {type(mech).__name__}: {mech.describe(unit or '')}",
                    f"<div>{html.escape(settings)}</div>", table, picture)
+
+
+def _run_data(path):
+    from .report._data import load_run
+
+    return load_run(path)
+
+
+def pareto_axes(path, ax=None, *, y: str | None = None):
+    """One Pareto plot of the finished run at ``path``: objective ``y`` (default: the first
+    objective that is not the x one) against area (or the first objective when area is not
+    one): all candidates, the Pareto set, the reduced set labelled by rank. Returns the axes."""
+    run = _run_data(path)
+    names = [n for n, _ in run.objectives]
+    x = "area" if "area" in names else names[0]
+    others = [n for n in names if n != x] or [x]
+    y = others[0] if y is None else y
+    if y not in names:
+        raise ValueError(f"y: {y!r} is not an objective of this run (it has: {', '.join(names)})")
+    from .report.figures import CANDIDATE_GREY, PARETO_COLOR, SMART_COLOR
+
+    ax = new_axes(ax, figsize=(5.2, 4.2))
+    c, p, s = run.candidates, run.pareto, run.smart
+    ax.scatter(c[x], c[y], s=5, color=CANDIDATE_GREY, linewidths=0,
+               label=f"all candidates ({len(c[x]):,})")
+    ax.scatter(p[x], p[y], s=22, facecolors="none", edgecolors=PARETO_COLOR,
+               label=f"Pareto-optimal ({len(p[x]):,})")
+    ax.scatter(s[x], s[y], s=46, color=SMART_COLOR, marker="D", edgecolors="black",
+               linewidths=0.6, label=f"reduced set ({len(s[x]):,})")
+    for xi, yi, r in zip(s[x], s[y], s["rank"], strict=True):
+        ax.annotate(f"#{int(r)}", (xi, yi), xytext=(4, 3), textcoords="offset points",
+                    fontsize=7)
+    directions = dict(run.objectives)
+    ax.set_xlabel(run.units.label(x, directions.get(x)))
+    ax.set_ylabel(run.units.label(y, directions.get(y)))
+    ax.legend(fontsize=7)
+    return ax
+
+
+def ranked_rows(run, max_rows: int | None = None) -> tuple[list[str], list[list[str]]]:
+    """The header and rows of a run's ranked designs (its reduced set, best first): rank,
+    score, design id, the design in words and each final objective, in the run's units."""
+    smart, units = run.smart, run.units
+    mech_cls = type(run.study.mechanism)
+    names = [n for n, _ in run.objectives]
+    head = ["rank", "score", "design", "geometry",
+            *(units.header(n) if n in _names() else n for n in names)]
+    rows = []
+    count = len(smart.get("design_id", ()))
+    variables = [v for v in mech_cls.variable_names() if v in smart]
+    missing = [float("nan")] * count
+    for i in range(count if max_rows is None else min(count, max_rows)):
+        row = {v: float(smart[v][i]) for v in variables}
+        rows.append([str(int(smart["rank"][i])), cell(smart["score"][i]),
+                     str(int(smart["design_id"][i])),
+                     mech_cls.describe_row(row, run.unit) if len(variables) == len(
+                         mech_cls.variable_names()) else "",
+                     *(cell(smart.get(f"final_{n}", missing)[i]) for n in names)])
+    return head, rows
+
+
+def _names() -> set[str]:
+    from .workspaces.characteristics import CHARACTERISTICS
+
+    return {c.name for c in CHARACTERISTICS}
+
+
+def run_html(path, *, max_rows: int = 10) -> str:
+    """A finished run's ``_repr_html_``: its counts, its ranked designs and its Pareto plots."""
+    from ._units import UNIT_NAMES
+
+    run = _run_data(path)
+    c = run.counts
+    counts = (f"{c.designs:,} designs → {c.workspaces:,} workspaces → {c.post_threshold:,}"
+              f" after the thresholds → {c.pareto:,} Pareto-optimal → {c.smart:,} kept;"
+              f" lengths in {UNIT_NAMES.get(run.unit, run.unit)}")
+    head, rows = ranked_rows(run, max_rows)
+    more = f" (the first {max_rows} shown)" if run.n_smart > max_rows else ""
+    table = html_table(rows, head, caption=f"ranked designs{more}")
+    try:
+        from .report.figures import pareto_figure
+
+        fig = pareto_figure(run.candidates, run.pareto, run.smart, run.objectives,
+                            units=run.units,
+                            smart_labels=[f"#{int(r)}" for r in run.smart.get("rank", [])])
+        picture = figure_html(fig, dpi=60, alt="Pareto plots")
+    except ImportError:
+        picture = ""
+    return section(f"Run of {run.study.name!r} ({run.path})",
+                   f"<div>{html.escape(counts)}</div>", table, picture)

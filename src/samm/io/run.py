@@ -305,14 +305,15 @@ class FinishedRun:
                 raise RunDirectoryError(self.path, f"{path.name} has no column {c!r}")
         return out
 
-    def to_pandas(self, name: str, columns=None):
+    def to_pandas(self, name: str = "smart", columns=None):
         """Table ``name`` as a pandas DataFrame: :meth:`table`'s columns, in its order.
 
         Needs pandas (``pip install 'samm[pandas]'``); samm itself never imports it.
 
         Parameters
         ----------
-        name : {"candidates", "pareto", "smart"}
+        name : {"smart", "candidates", "pareto"}
+            Default ``"smart"``: the ranked, re-mapped designs, best first.
         columns : iterable of str, optional
             The columns to read (as for :meth:`table`). Default all.
 
@@ -336,3 +337,31 @@ class FinishedRun:
 
     def __repr__(self) -> str:
         return f"FinishedRun({str(self.path)!r})"
+
+    # ------------------------------------------------------------------------------- notebooks
+    def plot(self, ax=None, *, y: str | None = None):
+        """A Pareto plot of the run: objective ``y`` (default the first that is not on the
+        x axis) against area, every candidate, the Pareto set and the ranked reduced set, in
+        the study's units.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; new axes by default (pyplot's in a notebook, shown inline).
+        y : str, optional
+            An objective of the run's selection.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .._display import pareto_axes
+
+        return pareto_axes(self.path, ax, y=y)
+
+    def _repr_html_(self) -> str:
+        """A notebook's display: the counts at each stage, the ranked designs (in the study's
+        units, to significant digits) and the Pareto plots."""
+        from .._display import run_html
+
+        return run_html(self.path)

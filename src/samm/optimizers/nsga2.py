@@ -139,7 +139,7 @@ def _evaluate(study, names: tuple[str, ...], values: np.ndarray, start: int, map
 
 
 def search_into(store: RunStore, study, search: SearchSettings, goals: Goals, *,
-                client=None, progress: bool | None = None,
+                client=None, progress=None,
                 on_generation: Callable[[int], None] | None = None) -> SearchRun:
     """Run (or resume) the NSGA-II search of ``study`` into ``store`` (whose lock the caller
     holds), generation by generation, and finalize the store's candidate table.
@@ -153,8 +153,10 @@ def search_into(store: RunStore, study, search: SearchSettings, goals: Goals, *,
     goals : Goals
     client : distributed.Client, optional
         Evaluate each generation as Dask tasks on its cluster.
-    progress : bool, optional
-        Force the progress line on or off.
+    progress : bool or callable, optional
+        Force the progress line on or off; or a callable ``progress(stage, done, total)``
+        called instead after each generation (stage ``"search"``, ``done`` evaluations of
+        ``total``, strictly increasing, ending at ``total``).
     on_generation : callable, optional
         Called with each generation's index after its part is written (tests, tools).
 
@@ -189,7 +191,8 @@ def search_into(store: RunStore, study, search: SearchSettings, goals: Goals, *,
     warm = DesignSpace(names, ((lo + hi) / 2)[None, :], study.mechanism)
     sweep_designs(warm, 0, 1, study.workspace)  # compile (or load the cache) first
     compile_s = time.perf_counter() - t0
-    bar = Progress(search.evaluations, progress)
+    bar = Progress(search.evaluations, progress, stage="search")
+    bar.start(0)
     t0 = time.perf_counter()
     # Generation g's part is written (Parquet, fsync) by one background thread while pymoo
     # makes generation g + 1, which needs g's objectives, not its file; a kill before the write

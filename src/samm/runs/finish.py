@@ -15,6 +15,7 @@ from ..io.layout import TABLES
 from ..io.summary import Counts, Timings
 from ..selection import select_sets, tradeoff_scores
 from ..selection.convergence import grid_convergence
+from ..sweep.progress import Progress
 from ..workspaces.characteristics import Units
 from .convergence import convergence_summary
 from .options import StudyResult, selection_settings
@@ -45,10 +46,12 @@ def _buildable(table, space, build):
     return table.take(arrow_array(np.flatnonzero(keep), np.int64))
 
 
-def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
+def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> StudyResult:
     """Select, re-map and rank the candidates of the finished ``sweep`` of ``study`` (over the
     designs ``space``) in the run ``store``; write its ``pareto`` and ``smart`` tables. The
-    summary is returned, not written (the caller adds its own entries)."""
+    summary is returned, not written (the caller adds its own entries). A callable
+    ``progress(stage, done, total)`` is told of the final re-mapping (stage ``"final"``,
+    ``done`` kept candidates of ``total``); anything else is ignored (no line: it is quick)."""
     out = store.path
     settings = selection_settings(study)
     c0 = compile_seconds()  # a stage's kernels compiled or loaded: not its own work
@@ -75,8 +78,12 @@ def select_and_rank(store, space, study, sweep, t_start) -> StudyResult:
 
     t0 = time.perf_counter()
     evaluations: dict = {}
+    bar = None
+    if callable(progress):
+        bar = Progress(len(kept), progress, stage="final")
+        bar.start(0)
     final, uniqueness_s = final_characteristics(space, study, columns, kept,
-                                                evaluations=evaluations)
+                                                evaluations=evaluations, progress=bar)
     c2 = compile_seconds()
     final_s = time.perf_counter() - t0 - (c2 - c1)
     for d, ev in evaluations.items():  # for samm export and datasheet: read, not re-mapped

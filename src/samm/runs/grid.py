@@ -39,19 +39,28 @@ def run_grid(study, out: Path, *, resume, chunk_size, threads, progress, schedul
                     convergence_step=convergence_step, **options)
 
 
+def _prefixed(progress, prefix: str):
+    """A progress callback whose stages are named with ``prefix`` (the second sweep's), or
+    ``progress`` itself when it is not a callable (a flag for the line)."""
+    if not callable(progress):
+        return progress
+    return lambda stage, done, total: progress(prefix + stage, done, total)
+
+
 def _run(study, out: Path, space, *, resume, t_start, convergence_step, chunk_size, threads,
          progress, client) -> StudyResult:
     store = open_run(study, out, space, resume=resume, chunk_size=chunk_size, threads=threads)
     with store.lock():
         sweep = sweep_into(store, space, study, progress=progress, client=client)
-        result = select_and_rank(store, space, study, sweep, t_start)
+        result = select_and_rank(store, space, study, sweep, t_start, progress=progress)
         if convergence_step is not None:
             t0 = time.perf_counter()
             second_dir = out / CONVERGENCE
             second = _run(at_sweep_step(study, convergence_step), second_dir, space,
                           resume=resume and RunLayout(second_dir).manifest.exists(),
                           t_start=t0, convergence_step=None, chunk_size=chunk_size,
-                          threads=threads, progress=progress, client=client)
+                          threads=threads, progress=_prefixed(progress, "convergence "),
+                          client=client)
             summary = result.summary
             summary = summary.replace(
                 convergence=dataclasses.replace(summary.convergence,

@@ -33,6 +33,29 @@ class StudyResult:
     summary: RunSummary
     smart: dict
 
+    @property
+    def run(self):
+        """The finished run directory, opened (:class:`samm.io.run.FinishedRun`)."""
+        from ..io.run import FinishedRun
+
+        return FinishedRun(self.path)
+
+    def to_pandas(self, name: str = "smart", columns=None):
+        """:meth:`samm.io.run.FinishedRun.to_pandas` of the run (needs pandas)."""
+        return self.run.to_pandas(name, columns)
+
+    def plot(self, ax=None, *, y: str | None = None):
+        """:meth:`samm.io.run.FinishedRun.plot`: a Pareto plot of the run. Returns the axes."""
+        return self.run.plot(ax, y=y)
+
+    def _repr_html_(self) -> str:
+        return self.run._repr_html_()
+
+    def __repr__(self) -> str:
+        c = self.summary.counts
+        return (f"StudyResult(path={str(self.path)!r}, designs={c.designs}, pareto={c.pareto},"
+                f" kept={c.smart})")
+
 
 def selection_settings(study) -> SelectionSettings:
     """The study's ``[selection]`` table, validated, with its defaults filled in: its

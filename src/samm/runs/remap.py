@@ -43,12 +43,13 @@ def _uniqueness(ev, label: int, stride: int) -> float:
 
 
 def final_characteristics(space, study, rows: dict, kept: np.ndarray, *,
-                          evaluations: dict | None = None) -> dict:
+                          evaluations: dict | None = None, progress=None) -> dict:
     """Re-map each kept design at the final step; pick the matching workspace; check whether
     it is a uniqueness domain (``final_uniqueness``). Returns the final columns and the
     seconds the uniqueness checks took (kernels compiled or loaded meanwhile left out);
     ``evaluations``, when given, receives each kept design's final evaluation by design id (the
-    run stores them, :mod:`samm.analysis.stored`)."""
+    run stores them, :mod:`samm.analysis.stored`). ``progress``, when given, is a
+    :class:`samm.sweep.progress.Progress` told of each candidate re-mapped."""
     extra = layer_columns(study.workspace.layers)
     final = {f"final_{c}": np.full(len(kept), np.nan)
              for c in (*CHARACTERISTICS, *extra, *KEPT_NAMES)}
@@ -63,6 +64,8 @@ def final_characteristics(space, study, rows: dict, kept: np.ndarray, *,
         ws = cache[d].workspaces
         same = np.flatnonzero(ws.sign == rows["sign"][r])
         if len(same) == 0:
+            if progress is not None:
+                progress.update(i + 1)
             continue
         dist = np.hypot(ws.centroid_x[same] - rows["centroid_x"][r],
                         ws.centroid_y[same] - rows["centroid_y"][r])
@@ -74,4 +77,8 @@ def final_characteristics(space, study, rows: dict, kept: np.ndarray, *,
         t0, c0 = time.perf_counter(), compile_seconds()
         final["final_uniqueness"][i] = _uniqueness(cache[d], int(ws.label[j]), stride)
         seconds += time.perf_counter() - t0 - (compile_seconds() - c0)
+        if progress is not None:
+            progress.update(i + 1)
+    if progress is not None:
+        progress.update(len(kept), force=True)
     return final, seconds

@@ -14,9 +14,21 @@ from .search import run_search
 __all__ = ["run_study"]
 
 
-def run_study(study, out: str | os.PathLike, *, resume: bool = False,
+def _temporary_run_directory() -> str:
+    """A new, empty temporary directory for a run, removed (with what the run wrote there)
+    when the process exits."""
+    import atexit
+    import shutil
+    import tempfile
+
+    path = tempfile.mkdtemp(prefix="samm-run-")
+    atexit.register(shutil.rmtree, path, ignore_errors=True)
+    return path
+
+
+def run_study(study, out: str | os.PathLike | None = None, *, resume: bool = False,
               chunk_size: int = DEFAULT_CHUNK_SIZE,
-              threads: int | None = None, progress: bool | None = None,
+              threads: int | None = None, progress=None,
               scheduler: str | None = None, workers: int | None = None,
               convergence_step: float | None = None,
               baseline: str | os.PathLike | None = None) -> StudyResult:
@@ -24,8 +36,20 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
 
     Parameters
     ----------
-    study, out, resume, chunk_size, threads, progress, scheduler, workers
+    study, resume, chunk_size, threads, scheduler, workers
         As :func:`samm.sweep.run_sweep` takes them.
+    out : path-like, optional
+        The run directory. None: a new temporary directory (``samm-run-*`` in the system's
+        temporary folder, ``result.path``), removed when the Python process exits: for a
+        notebook's look at a small study. Not with ``resume``.
+    progress : bool or callable, optional
+        True or False: force the terminal's progress line on or off (default: on a terminal,
+        not in CI). A callable ``progress(stage, done, total)`` is called instead, in this
+        thread, as each stage advances: ``"sweep"`` (designs of the grid) or ``"search"``
+        (evaluations of an NSGA search), then ``"final"`` (the kept candidates re-mapped at
+        the final step); with ``convergence_step``, ``"convergence sweep"`` and
+        ``"convergence final"`` after them. Within a stage ``done`` increases strictly and
+        ends at ``total`` (a resumed sweep starts where it stopped).
     convergence_step : float or "auto", optional
         Also run the study with its sweep at this handle step, into ``out/convergence/``, and
         report the overlap of the two kept sets in ``summary["convergence"]["second_sweep"]``.
@@ -50,6 +74,13 @@ def run_study(study, out: str | os.PathLike, *, resume: bool = False,
     """
     convergence_step = check_run_options(study, convergence_step=convergence_step,
                                          baseline=baseline)
+    if progress is not None and not (isinstance(progress, bool) or callable(progress)):
+        raise TypeError("progress must be True, False, None or a callable"
+                        f" progress(stage, done, total); got {type(progress).__name__}")
+    if out is None:
+        if resume:
+            raise ValueError("resume needs the run directory (out) of the run to resume")
+        out = _temporary_run_directory()
     t_start = time.perf_counter()
     if study.search.strategy != "grid":
         return run_search(study, out, resume=resume, threads=threads, progress=progress,

@@ -101,7 +101,8 @@ def _run_search(study, out: Path, search, *, resume, threads, progress, client, 
     store = _open_search(study, out, search, resume=resume, threads=threads)
     with store.lock():
         run = search_into(store, study, search, goals, client=client, progress=progress)
-        result = select_and_rank(store, run.space, study, run.sweep, t_start)
+        result = select_and_rank(store, run.space, study, run.sweep, t_start,
+                                 progress=progress)
         table = read_columns(run.sweep.candidates)
         _with_rectangle_scales(table, run.space, study)
         summary = result.summary.replace(

@@ -137,6 +137,21 @@ class Study:
         """Deprecated: :attr:`selection` itself (a :class:`samm.selection.SelectionSettings`)."""
         return self.selection
 
+    # -- notebooks ---------------------------------------------------------------------------
+    def plot(self, ax=None, pose=None):
+        """The study's mechanism drawn at ``pose`` (default: a pose inside its reach,
+        :meth:`samm.mechanisms.base.MechanismBase.default_pose`), labelled in :attr:`unit`.
+        Returns the matplotlib axes."""
+        return self.mechanism.plot(ax, pose, unit=self.unit)
+
+    def _repr_html_(self) -> str:
+        """A notebook's display: the mechanism's parameters in the study's unit and its
+        drawing."""
+        from .._display import mechanism_html
+
+        return mechanism_html(self.mechanism, self.unit,
+                              title=f"Study {self.name!r} ({self.unit}): {self.description}")
+
     def to_dict(self) -> dict[str, object]:
         """The study as nested tables, ready for TOML or JSON (angles in degrees).
 

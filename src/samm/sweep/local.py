@@ -87,8 +87,10 @@ def run_sweep(
         Designs per chunk (one Parquet part each); a resumed run keeps its own.
     threads : int, optional
         Numba threads (default: all cores).
-    progress : bool, optional
-        Force the progress line on or off (default: on a terminal, not in CI).
+    progress : bool or callable, optional
+        Force the progress line on or off (default: on a terminal, not in CI); or a callable
+        ``progress(stage, done, total)`` called instead as the sweep advances (stage
+        ``"sweep"``, ``done`` designs of ``total``, strictly increasing, ending at ``total``).
     on_chunk : callable, optional
         Called with each chunk index after it is written (for tests and tools).
     scheduler : str, optional
@@ -191,6 +193,7 @@ def sweep_into(store: RunStore, space: DesignSpace, study, *, progress: bool | N
     compile_s0 = compile_seconds()  # kernels first called by the loop: compile_s, not sweep_s
     bar = Progress(len(space), progress)
     done = sum(store.chunk_range(i)[1] - store.chunk_range(i)[0] for i in store.finished)
+    bar.start(done)
     t0 = time.perf_counter()
     if client is not None:
         from .dask import sweep_on_cluster

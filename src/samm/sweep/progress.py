@@ -11,18 +11,38 @@ __all__ = ["Progress"]
 
 
 class Progress:
-    """A one-line progress report (designs/s, ETA) on a terminal; silent when piped or in CI."""
+    """A one-line progress report (designs/s, ETA) on a terminal; silent when piped or in CI.
 
-    def __init__(self, total: int, enabled: bool | None = None, stream=None):
+    ``enabled`` may instead be a callable ``progress(stage, done, total)`` (the Python API's
+    progress callback, :func:`samm.runs.run_study`): it is then called, in place of the line,
+    each time ``done`` grows (so the counts it receives increase strictly, the last being
+    ``total`` once the stage ends), with this stage's name (``stage``).
+    """
+
+    def __init__(self, total: int, enabled=None, stream=None, *, stage: str = "sweep"):
         self.stream = sys.stderr if stream is None else stream
-        if enabled is None:
+        self.callback = enabled if callable(enabled) else None
+        if self.callback is not None:
+            enabled = False
+        elif enabled is None:
             enabled = self.stream.isatty() and not os.environ.get("CI")
         self.enabled = enabled
         self.total = total
+        self.stage = stage
+        self.reported = -1
         self.t0 = time.perf_counter()
         self.last = 0.0
 
+    def start(self, done: int = 0) -> None:
+        """Tell the callback (not the line) where the stage starts: ``done`` of ``total``."""
+        if self.callback is not None and done > self.reported:
+            self.reported = done
+            self.callback(self.stage, int(done), int(self.total))
+
     def update(self, done: int, force: bool = False) -> None:
+        if self.callback is not None and done > self.reported:
+            self.reported = done
+            self.callback(self.stage, int(done), int(self.total))
         if not self.enabled:
             return
         now = time.perf_counter()
