@@ -68,6 +68,13 @@ def add_parsers(sub) -> None:
                    help='with design.strategy = "nsga2": a finished grid run (a DIR of'
                         " samm optimize) whose front the search's hypervolume is measured"
                         " against, per generation (summary.json's search)")
+    p.add_argument("--certify", nargs="?", const="inner", default=None,
+                   choices=("inner", "cells"), metavar="REGION",
+                   help="after the final stage, certify each kept design's workspace as"
+                        " 'samm certify' does (REGION inner, the default, or cells): adds the"
+                        " columns certified (certified, counterexample, undecided or"
+                        " unavailable) and certify_undecided_fraction to DIR/smart.parquet"
+                        " and the certificates to summary.json's certify (seconds a design)")
     add_allow_large(p)
     p.set_defaults(run=_run_optimize)
 
@@ -186,6 +193,10 @@ def _run_optimize(args) -> int:
         # e.g. a full disk seen by the Parquet writer, which names no file: name the run
         raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from None
     s = result.summary
+    if args.certify is not None:
+        from ..certify.run import certify_run
+
+        s = certify_run(out, region=args.certify)
     summary = {**s.to_json(), "run_directory": str(out)}
     for warning in s.warnings:
         print(f"samm optimize: warning: {warning}", file=sys.stderr)
@@ -211,6 +222,7 @@ def _run_optimize(args) -> int:
     lines.extend(_search_lines(s.search))
     if s.resumed_chunks:
         lines.append(f"resumed: {s.resumed_chunks} chunk(s) were already done")
+    lines.extend(_certify_lines(s.certify))
     if s.smart:
         lines.append(f"ranked designs (final step {s.final_step:g} {study.unit}):")
         lines += ranked_table(study, s.smart, result.smart)
@@ -225,6 +237,26 @@ def _run_optimize(args) -> int:
     emit(args, summary, "\n".join(lines))
     return 0
 
+
+
+def _certify_lines(cert) -> list[str]:
+    """The certificates' line of the optimize summary (none without --certify)."""
+    if cert is None:
+        return []
+    from collections import Counter
+
+    counts = Counter(d["status"] for d in cert.designs)
+    shown = ", ".join(f"{n} {k}" for k, n in counts.items()) or "no kept design"
+    lines = [f"certified ({cert.region} region, {cert.seconds:.1f} s): {shown}"]
+    for d in cert.designs:
+        if d["status"] in ("counterexample", "undecided"):
+            if d["status"] == "undecided":
+                extra = f", {d['undecided_fraction']:.3g} of the region undecided"
+            else:
+                pose = d["counterexample"]["pose"]
+                extra = " at " + ", ".join(f"{k} = {v:.5g}" for k, v in pose.items())
+            lines.append(f"  rank {d['rank']} (design {d['design_id']}): {d['status']}{extra}")
+    return lines
 
 
 def _search_lines(search) -> list[str]:

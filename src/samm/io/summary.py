@@ -35,7 +35,8 @@ from typing import Any
 from ..errors import SammError
 from .jsonio import atomic_write_json, loads
 
-__all__ = ["ConvergenceDesign", "ConvergenceSummary", "Counts", "ReferenceSummary",
+__all__ = ["CERTIFY_STATUSES", "CertifySummary", "ConvergenceDesign", "ConvergenceSummary",
+           "Counts", "ReferenceSummary",
            "RunSummary", "SearchBaseline", "SearchReference", "SearchSummary", "SecondSweep",
            "Spread", "SummaryError", "SweepSummary", "Timings", "Uniqueness"]
 
@@ -185,6 +186,66 @@ class Uniqueness:
     def from_json(cls, data: Any, where: str = "uniqueness") -> Uniqueness:
         r = _Reader(data, where)
         return cls(r.get("checked", _int), tuple(r.get("not_domains", _list(_int))))
+
+
+CERTIFY_STATUSES = ("certified", "counterexample", "undecided", "unavailable")
+"""The values of a kept design's ``certified`` (``samm optimize --certify``, method.md §3.5):
+proved over the whole region; a violating pose found; boxes left at the search's limits; not
+certified (its workspace vanished at the final step, or the mechanism has no certificate)."""
+
+
+@dataclass(frozen=True)
+class CertifySummary:
+    """The certificates of the kept designs (``certify``; ``samm optimize --certify``).
+
+    Attributes
+    ----------
+    region : str
+        The region certified (``inner`` or ``cells``, :func:`samm.certify.region_boxes`).
+    max_depth, max_boxes : int
+        The branch-and-bound's limits.
+    seconds : float
+        Wall time of all the certificates.
+    designs : tuple of dict
+        One per row of ``smart.parquet``, in its order: ``rank``, ``design_id``,
+        ``workspace``, ``status`` (one of :data:`CERTIFY_STATUSES`), ``undecided_fraction``,
+        ``boxes``, ``seconds``, ``counterexample`` (None, or the pose, its box and the
+        conditions it breaks, as ``samm certify --json`` gives it) and ``reason`` (why it is
+        ``unavailable``, else None).
+    """
+
+    region: str
+    max_depth: int
+    max_boxes: int
+    seconds: float
+    designs: tuple[Mapping[str, Any], ...] = ()
+
+    def by_rank(self) -> dict[int, Mapping[str, Any]]:
+        """The designs' entries by rank."""
+        return {int(d["rank"]): d for d in self.designs}
+
+    def to_json(self) -> dict:
+        return {"region": self.region, "max_depth": self.max_depth,
+                "max_boxes": self.max_boxes, "seconds": self.seconds,
+                "designs": [dict(d) for d in self.designs]}
+
+    @classmethod
+    def from_json(cls, data: Any, where: str = "certify") -> CertifySummary:
+        r = _Reader(data, where)
+        designs = r.get("designs", _list(_dict))
+        for k, d in enumerate(designs):
+            e = _Reader(d, f"{where}.designs[{k}]")
+            for key in ("rank", "design_id", "workspace", "boxes"):
+                e.get(key, _int)
+            status = e.get("status", _str)
+            if status not in CERTIFY_STATUSES:
+                raise SummaryError(f"{where}.designs[{k}].status = {status!r}: must be one of"
+                                   f" {', '.join(CERTIFY_STATUSES)}")
+            e.get("undecided_fraction", _num_or_null)
+            e.get("counterexample", _dict, None)
+        return cls(region=r.get("region", _str), max_depth=r.get("max_depth", _int),
+                   max_boxes=r.get("max_boxes", _int), seconds=r.get("seconds", _num),
+                   designs=tuple(dict(d) for d in designs))
 
 
 @dataclass(frozen=True)
@@ -500,6 +561,8 @@ class RunSummary:
         Each table the run wrote (``candidates``, ``pareto``, ``smart``): ``{"sha256": hex,
         "bytes": int}`` of its file, which every reader of the run checks
         (:class:`samm.io.run.FinishedRun`); None in a run of an older samm.
+    certify : CertifySummary or None
+        The kept designs' certificates (``samm optimize --certify``); None without.
     """
 
     study: str
@@ -519,6 +582,7 @@ class RunSummary:
     convergence: ConvergenceSummary | None = None
     search: SearchSummary | None = None
     tables: Mapping[str, Mapping[str, Any]] | None = None
+    certify: CertifySummary | None = None
 
     def replace(self, **changes) -> RunSummary:
         """A copy with ``changes`` (:func:`dataclasses.replace`)."""
@@ -539,6 +603,8 @@ class RunSummary:
         }
         if self.search is not None:
             out["search"] = self.search.to_json()
+        if self.certify is not None:
+            out["certify"] = self.certify.to_json()
         if self.tables is not None:
             out["tables"] = {k: dict(v) for k, v in self.tables.items()}
         return out
@@ -558,6 +624,7 @@ class RunSummary:
         ref = r.get("reference", _dict, None)
         conv = r.get("convergence", _dict, None)
         search = r.get("search", _dict, None)
+        cert = r.get("certify", _dict, None)
         return cls(
             study=r.get("study", _str), unit=r.get("unit", _str, None),
             counts=counts,
@@ -574,7 +641,8 @@ class RunSummary:
             reference=None if ref is None else ReferenceSummary.from_json(ref),
             convergence=None if conv is None else ConvergenceSummary.from_json(conv),
             search=None if search is None else SearchSummary.from_json(search),
-            tables=_tables(r.get("tables", _dict, None)))
+            tables=_tables(r.get("tables", _dict, None)),
+            certify=None if cert is None else CertifySummary.from_json(cert))
 
     @classmethod
     def read(cls, path: str | os.PathLike[str]) -> RunSummary:
