@@ -327,7 +327,25 @@ class ExplorerRun(DesignExports):
             "final_workspaces": ev.workspace_rows(),
             "figure": f"/api/design/{i}/figure.png",
             "study_file": f"/api/design/{i}/study.toml",
+            # samm optimize --certify: the certificates of the design's kept rows
+            **({"certificates": self.certificates(i)} if self.summary.certify is not None
+               else {}),
         }
+
+    def certificates(self, i: int) -> list[dict]:
+        """The certificates of design ``i``'s kept rows (``summary.json``'s ``certify``, in
+        rank order; empty for a design not kept, or a run without ``--certify``)."""
+        cert = self.summary.certify
+        if cert is None:
+            return []
+        return [dict(d) for d in cert.designs if int(d["design_id"]) == i]
+
+    def _counterexample(self, i: int) -> dict | None:
+        """The pose of design ``i``'s best-ranked counterexample, if it has one."""
+        for d in self.certificates(i):
+            if d.get("counterexample"):
+                return d["counterexample"]["pose"]
+        return None
 
     def figure_png(self, i: int) -> bytes:
         """The design's :func:`samm.plotting.plot_evaluation` figure as PNG bytes (cached)."""
@@ -337,7 +355,10 @@ class ExplorerRun(DesignExports):
 
             ev = self.evaluation(i)
             with self._figure_lock:
-                fig = plot_evaluation(ev, unit=self.study.unit)
+                counter = self._counterexample(i)
+                fig = plot_evaluation(ev, unit=self.study.unit,
+                                      **({} if counter is None
+                                         else {"counterexample": counter}))
                 fig.suptitle(f"design {i} at step {self.study.workspace.final_h_step:g}"
                              f" {self.study.unit}", fontsize=10)
                 buf = io.BytesIO()

@@ -94,7 +94,8 @@ class DesignCanvas:
 
 
 def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
-                  scale: tuple[float, float] | None = None, canvas: DesignCanvas | None = None):
+                  scale: tuple[float, float] | None = None, canvas: DesignCanvas | None = None,
+                  counterexample: dict | None = None):
     """Three panels of one design's workspace ``j`` (an index into ``ev.workspaces``).
 
     (a) the workspace in the plane, its manipulability |det J| as a heat map (the design's
@@ -117,6 +118,9 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
         workspace's own range.
     canvas : DesignCanvas, optional
         Draw on this canvas (cleared first) rather than on a new one: its figure is returned.
+    counterexample : dict, optional
+        A certificate's counterexample pose (``{"x": .., "y": .., "phi": degrees}``, as
+        :func:`samm.certify.certify_workspace` gives it): marked × on (a), with a legend.
     """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
@@ -160,6 +164,13 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     k = np.nanargmax(mag)
     axa.plot(xs[k % mag.shape[1]], ys[k // mag.shape[1]], "P", ms=9, mfc="white", mec="black",
              mew=0.8)
+    if counterexample is not None:
+        label = ", ".join(f"{'φ' if k == 'phi' else k} = {v:.4g}{'°' if k == 'phi' else ''}"
+                          for k, v in counterexample.items())
+        axa.plot(counterexample["x"], counterexample["y"], "X", ms=10, mfc="#D55E00",
+                 mec="black", mew=0.8, ls="", label=f"counterexample: {label}")
+        axa.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), fontsize=7,
+                   frameon=False)
     axa.set_aspect("equal")
     axa.locator_params(nbins=4)
     axa.set_anchor("N")

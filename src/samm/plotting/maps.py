@@ -157,7 +157,8 @@ def _outline_workspaces(ax, ev, *, max_outlines=12):
                    linewidths=[1.8 if i == 0 else 0.8])
 
 
-def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _UNIT):
+def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _UNIT,
+                    counterexample: dict | None = None):
     """The phi-range map of one design, workspaces outlined, device drawn in the largest one.
 
     Parameters
@@ -169,6 +170,9 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
     unit : str
         The study's length unit, for the labels (det J's unit follows from the mechanism's
         ``det_j_length_power``).
+    counterexample : dict, optional
+        A certificate's counterexample pose (``{"x": .., "y": .., "phi": degrees}``,
+        :func:`samm.certify.certify_workspace`): marked ×, with a legend entry.
 
     Returns
     -------
@@ -199,6 +203,11 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str = _U
         title = (f"{len(w)} workspace{'s' if len(w) != 1 else ''}; largest: "
                  f"λ={int(w.area_points[0])} pts ({float(w.area[0]):.3g} {power_unit(unit, 2)}), "
                  f"ζ={float(w.compactness[0]):.3g}")
+    if counterexample is not None:
+        label = ", ".join(f"{'φ' if k == 'phi' else k} = {v:.4g}{'°' if k == 'phi' else ''}"
+                          for k, v in counterexample.items())
+        ax.plot(counterexample["x"], counterexample["y"], "X", ms=11, mfc="#D55E00",
+                mec="black", mew=0.8, ls="", zorder=6, label=f"counterexample: {label}")
     ax.set_title(title, fontsize=10)
     ax.set_xlabel(f"x ({unit})")
     ax.set_ylabel(f"y ({unit})")

@@ -146,6 +146,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     limit = actuator_bounds(study) if force else None
     tasks: list[DesignTask] = []
     cache: dict[int, object] = {}
+    certs = {} if run.summary.certify is None else run.summary.certify.by_rank()
     for i in usable:
         row = {k: smart[k][i] for k in smart}
         d = int(row["design_id"])
@@ -159,7 +160,9 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         title = f"Rank {rank}: design {d}    {space.mechanism_class.describe_row(row, unit)}"
         tasks.append(DesignTask(f"design-{rank}", f"design-{rank:02d}-{d}", cache[d], j, units,
                                 title, force_name=f"force-{rank:02d}-{d}" if force else "",
-                                force_limit=limit))
+                                force_limit=limit,
+                                counterexample=((certs.get(rank) or {}).get("counterexample")
+                                                or {}).get("pose")))
     if shared_scale and tasks:
         scale = shared_scale_of(tasks)
         tasks = [dataclasses.replace(t, scale=scale) for t in tasks]

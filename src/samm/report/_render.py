@@ -87,6 +87,8 @@ class DesignTask:
     # a run with the force layer: its force figure's name and the statics' actuator limits
     force_name: str = ""
     force_limit: object = None
+    # samm optimize --certify: the pose of the design's counterexample, marked on (a)
+    counterexample: dict | None = None
 
     def draw(self, folder: Path) -> None:
         from ..plotting.design import design_figure
@@ -95,7 +97,9 @@ class DesignTask:
 
         with style():
             fig = design_figure(self.ev, self.j, units=self.units, title=self.title,
-                                scale=self.scale, canvas=_canvas())
+                                scale=self.scale, canvas=_canvas(),
+                                **({} if self.counterexample is None
+                                   else {"counterexample": self.counterexample}))
             save_figure_files(fig, folder, self.name)
             if self.force_name:
                 fig = force_figure(self.ev, self.j, self.force_limit, units=self.units,

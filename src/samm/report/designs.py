@@ -19,8 +19,40 @@ from .page import cf as _cf
 from .page import esc as _e
 from .page import table as _table
 
-__all__ = ["characteristics_section", "designs_section", "fixed_phi_section",
+__all__ = ["certified_badge", "characteristics_section", "designs_section", "fixed_phi_section",
            "fixed_phi_title", "top_callout"]
+
+# The badge of each status of ``samm optimize --certify`` (method.md §3.5): its text, colour and
+# what it means; inline styles, so that a report without certificates keeps its page as it was.
+_BADGES = {
+    "certified": ("certified", "#009E73",
+                  "proved by interval arithmetic over the whole region, between the grid points"),
+    "counterexample": ("counterexample", "#D55E00",
+                       "a pose of the region that breaks a condition (drawn on the workspace)"),
+    "undecided": ("undecided", "#E69F00",
+                  "neither proved nor broken: boxes were left at the search's limits"),
+    "unavailable": ("not certified", "#999999", "no certificate could be made"),
+}
+
+
+def certified_badge(entry) -> str:
+    """The badge of one design's certificate (an entry of ``summary.json``'s ``certify``), or
+    ``""`` for none."""
+    if entry is None:
+        return ""
+    text, colour, meaning = _BADGES.get(entry["status"], _BADGES["unavailable"])
+    if entry["status"] == "undecided" and entry.get("undecided_fraction") is not None:
+        text += f" ({entry['undecided_fraction']:.2g} left)"
+    why = entry.get("reason") or meaning
+    return (f'<span class="certified-badge" title="{_e(why)}" style="display: inline-block;'
+            f" padding: 0 8px; margin-left: 8px; border-radius: 12px; background: {colour};"
+            f' color: #fff; font-size: .8rem; font-weight: 600;">{_e(text)}</span>')
+
+
+def _certificates(run: RunData) -> dict:
+    """The run's certificates by rank (none without ``samm optimize --certify``)."""
+    cert = run.summary.certify
+    return {} if cert is None else cert.by_rank()
 
 
 def _layer_names(run: RunData) -> list[str]:
@@ -73,6 +105,17 @@ def designs_section(run: RunData, figs: dict, unit: str, reason: str | None) -> 
                 " and the force polygon at its location of largest |ω|."
                 if "force" in run.layers else "") + "</p>"
              f'<div class="chips">{chips}</div>')
+    certs = _certificates(run)
+    if certs:
+        region = run.summary.certify.region
+        intro += ('<p class="note">Beside each design, its certificate (<code>samm optimize'
+                  " --certify</code>, method.md §3.5): over the "
+                  + ("squares between its final grid points" if region == "inner"
+                     else "cells of its final grid") +
+                  " × the orientation range, interval arithmetic proved (certified) that ω"
+                  " keeps its sign with |ω| ≥ T, every actuator stays within its limits and"
+                  " the type-2 margin holds; or found a pose that breaks one (counterexample,"
+                  " marked × on the workspace); or left part of the region undecided.</p>")
     cards = []
     for i in range(run.n_smart):
         rank, did = int(s["rank"][i]), int(s["design_id"][i])
@@ -96,8 +139,10 @@ def designs_section(run: RunData, figs: dict, unit: str, reason: str | None) -> 
                     " to draw; it is ranked last.</p>")
         else:
             body = '<p class="note">Figures were not drawn (written with figures off).</p>'
+        badge = certified_badge(certs.get(rank))
         cards.append(f'<div class="card" id="design-{rank}"><h3><span class="rank">#{rank}</span>'
-                     f"design {did}</h3>{_design_facts(s, i, run.units, cls, _layer_names(run))}"
+                     f"design {did}{badge}</h3>"
+                     f"{_design_facts(s, i, run.units, cls, _layer_names(run))}"
                      f"{body}</div>")
     return head + intro + "".join(cards) + "</section>"
 
@@ -168,7 +213,12 @@ def characteristics_section(run: RunData, figs: dict, unit: str, space_names=())
                            _bar(float(s["score"][i])), _e(int(s["rank"][i]))])
     ratio_head = [f"{_e(n)} {'value/best' if d == 'max' else 'best/value'}"
                   + (f" ×{_e(fmt(weights[n]))}" if n in weights else "") for n, d in objectives]
-    ratios = _table(["rank", "design", *ratio_head, "score", "rank"], ratio_rows,
+    certs = _certificates(run)
+    if certs:  # samm optimize --certify: the certificate beside the rank
+        for row, i in zip(ratio_rows, rows_idx, strict=True):
+            row.append(certified_badge(certs.get(int(s["rank"][i]))) or "–")
+    ratios = _table(["rank", "design", *ratio_head, "score", "rank",
+                     *(["certified"] if certs else [])], ratio_rows,
                     num=(0, 1, len(objectives) + 3), row_cls=first, cls="wide")
     fig = figs["ranking"].img("Each design's score as the sum of its (weighted) ratios to the"
                               " best, scaled so the best design scores 1.", cls="narrow") \

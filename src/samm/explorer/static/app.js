@@ -1061,6 +1061,25 @@
       el("caption", { text: caption }), el("thead", {}, head), el("tbody", {}, ...body)));
   }
 
+  // samm optimize --certify: the certificate of this kept workspace (of the design's first
+  // kept row when the card's workspace is not one), as a badge; none without certificates.
+  const BADGE_TEXT = { certified: "certified", counterexample: "counterexample",
+    undecided: "undecided", unavailable: "not certified" };
+  function certificateBadge(certificates, ws) {
+    if (!certificates || !certificates.length) return null;
+    const c = certificates.find((x) => x.workspace === ws) || certificates[0];
+    let text = BADGE_TEXT[c.status] || c.status;
+    let title = `rank ${c.rank}: ${c.boxes} boxes, ${fmt(c.seconds, 3)} s`;
+    if (c.status === "undecided") text += ` (${fmt(c.undecided_fraction, 2)} left)`;
+    if (c.counterexample) {
+      title += "; pose " + Object.entries(c.counterexample.pose)
+        .map(([k, v]) => `${k} = ${fmt(v, 5)}`).join(", ")
+        + ` breaks ${c.counterexample.violates.join(", ") || "a condition"}`;
+    }
+    if (c.reason) title += `; ${c.reason}`;
+    return el("p", { class: `certified-badge ${c.status}`, text, title });
+  }
+
   function designCard(row, k) {
     const c = state.cand.columns;
     const id = c.design_id[row];
@@ -1103,7 +1122,8 @@
         el("tbody", {}, ...Object.entries(mech).map(([key, v]) => el("tr", {}, el("th", { text: key }),
           el("td", { text: Array.isArray(v) ? `(${v.map((x) => fmt(x)).join(", ")})` : fmt(v) })))));
       const sweepIdx = d.workspaces.findIndex((w) => w.row === row);
-      info.replaceChildren(el("p", { class: "design-title", text: d.title }), mt,
+      info.replaceChildren(el("p", { class: "design-title", text: d.title }),
+        certificateBadge(d.certificates, ws), mt,
         characteristicTable(d.workspaces, sweepIdx,
           `workspaces at the sweep step ${fmt(d.sweep_step, 4)} ${state.run.unit}`),
         characteristicTable(d.final_workspaces.map((w, i) => ({ ...w, workspace: i })), -1,
