@@ -163,7 +163,7 @@ def _paren(unit: str | None) -> str:
 
 
 def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str | None = None,
-                    ax=None):
+                    ax=None, counterexample: dict | None = None):
     """The phi-range map of one design, workspaces outlined, device drawn in the largest one.
 
     Parameters
@@ -178,6 +178,9 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str | No
         evaluated from a study); labels without a unit where neither says one.
     ax : matplotlib.axes.Axes, optional
         Draw on these axes (their figure takes the colour bar) instead of a new figure.
+    counterexample : dict, optional
+        A certificate's counterexample pose (``{"x": .., "y": .., "phi": degrees}``,
+        :func:`samm.certify.certify_workspace`): marked ×, with a legend entry.
 
     Returns
     -------
@@ -214,6 +217,11 @@ def plot_evaluation(ev, path: str | os.PathLike | None = None, *, unit: str | No
         title = (f"{len(w)} workspace{'s' if len(w) != 1 else ''}; largest: "
                  f"λ={int(w.area_points[0])} pts ({area}), "
                  f"ζ={format_quantity(float(w.compactness[0]), digits=3)}")
+    if counterexample is not None:
+        label = ", ".join(f"{'φ' if k == 'phi' else k} = {v:.4g}{'°' if k == 'phi' else ''}"
+                          for k, v in counterexample.items())
+        ax.plot(counterexample["x"], counterexample["y"], "X", ms=11, mfc="#D55E00",
+                mec="black", mew=0.8, ls="", zorder=6, label=f"counterexample: {label}")
     ax.set_title(title, fontsize=10)
     ax.set_xlabel(f"x{_paren(unit)}")
     ax.set_ylabel(f"y{_paren(unit)}")
