@@ -137,7 +137,8 @@ def test_from_samm_study_import_star_and_dir():
     assert namespace["preset_names"]() == samm.study.load.preset_names()
 
 
-@pytest.mark.parametrize("module", ["samm", "samm.study"])
+@pytest.mark.parametrize("module", ["samm", "samm.study", "samm.maps", "samm.workspaces",
+                                    "samm.selection"])
 def test_the_type_checking_imports_name_the_lazy_exports(module):
     """Each lazy package's ``if TYPE_CHECKING:`` imports (read by type checkers and by the API
     reference, which cannot see PEP 562 names) are its ``_WHERE`` table, name for name and
@@ -160,3 +161,77 @@ def test_the_type_checking_imports_name_the_lazy_exports(module):
             imported[alias.asname or alias.name] = source
     where = {name: importlib.util.resolve_name(path, base) for name, path in mod._WHERE.items()}
     assert imported == where
+
+
+@pytest.mark.parametrize("command", ["export", "datasheet", "certify"])
+def test_a_commands_own_help_imports_no_kernel_and_no_numba(command):
+    """``samm COMMAND --help`` builds that command's parser only (issue 32, item 1)."""
+    code, modules, stdout = _imported_by(command, "--help")
+    assert code == 0
+    assert f"usage: samm {command}" in stdout
+    assert not {"numba", "samm._jit", "ezdxf", "matplotlib"} & modules, sorted(modules)
+    assert not any(m.endswith("._kernels") for m in modules), sorted(modules)
+
+
+# Kernel modules a study's mechanism class brings with it (its own kinematics' kernels); loading
+# the study must bring none of the map, workspace and selection kernels.
+_OWN_KERNELS = {"rpr3": {"samm.mechanisms.rpr3._kernels", "samm.mechanisms._planar._kernels"},
+                "prr3": {"samm.mechanisms.prr3._kernels", "samm.mechanisms.rpr3._kernels",
+                         "samm.mechanisms._planar._kernels"},
+                "rrr3": {"samm.mechanisms.rrr3._kernels", "samm.mechanisms.rpr3._kernels",
+                         "samm.mechanisms._planar._kernels"},
+                "fivebar": set(), "serial2r": set()}
+
+
+def test_loading_and_validating_a_study_imports_no_kernel_beyond_its_mechanisms():
+    """Every preset loads (``load_study``, ``study_from_tables`` of its tables, as a finished
+    run's study is read back) without the map, workspace and selection kernels; a five-bar or
+    2R study without Numba at all (their classes need no kernel)."""
+    code = '''
+import json, sys
+from samm.study import load_study, preset_names, study_from_tables
+out = {}
+for name in preset_names():
+    before = set(sys.modules)
+    study = load_study(preset=name)
+    out[name] = [study.mechanism.type, sorted(m for m in sys.modules
+                 if m.endswith("._kernels") or m in ("numba", "samm._jit"))]
+print(json.dumps(out))
+'''
+    for name in ("harris2010", "haply-2diy", "rrr3-demo", "prr3-demo", "serial2r-demo"):
+        # one preset per process: what that study alone imports
+        probe = code.replace("for name in preset_names():", f"for name in [{name!r}]:")
+        done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                              env=_env(), timeout=120, check=True)
+        kind, modules = json.loads(done.stdout)[name]
+        kernels = {m for m in modules if m.endswith("._kernels")}
+        assert kernels <= _OWN_KERNELS[kind], (name, sorted(kernels))
+        if not _OWN_KERNELS[kind]:
+            assert "numba" not in modules, (name, modules)
+            assert "samm._jit" not in modules, (name, modules)
+    # and every preset, in one process: still none of the pipeline's kernels
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=_env(), timeout=120, check=True)
+    for name, (_, modules) in json.loads(done.stdout).items():
+        assert not {"samm.maps._kernels", "samm.workspaces._kernels",
+                    "samm.selection._kernels"} & set(modules), (name, modules)
+
+
+def test_the_lazy_packages_keep_their_names():
+    """``samm.maps``, ``samm.workspaces`` and ``samm.selection`` import their kernels on first
+    use; their names (public and the tests' private ones) still resolve, to the defining
+    module's objects."""
+    code = '''
+import sys
+import samm.maps, samm.workspaces, samm.selection
+assert "numba" not in sys.modules
+from samm.maps import phi_range_map, fixed_phi_map, EARLY_CHECKS, check_layers
+from samm.workspaces import label, characterize, _label_kernel, _characterize_kernel
+from samm.selection import pareto_front, reduce_front, select_sets, _pareto_brute, METHODS
+from samm.maps._compute import phi_range_map as p
+from samm.workspaces._compute import label as lab
+from samm.selection.reduce import METHODS as m2, reduce_front as r
+assert phi_range_map is p and label is lab and reduce_front is r and METHODS == m2
+assert "phi_range_map" in dir(samm.maps) and "label" in dir(samm.workspaces)
+'''
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, env=_env())

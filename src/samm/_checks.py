@@ -15,7 +15,7 @@ from .errors import ConfigError
 
 __all__ = ["DEFAULT_MEMORY_LIMIT", "MAX_MAGNITUDE", "allowing_large", "check_memory",
            "finite_number", "finite_values", "format_bytes", "memory_limit", "positive_number",
-           "shown_value"]
+           "rectangle_pair", "shown_value"]
 
 DEFAULT_MEMORY_LIMIT = 2 * 1024**3
 """The memory one step of a study may ask for before it is refused: 2 GiB (see
@@ -162,3 +162,11 @@ def check_memory(key: str, value: object, need: float, what: str) -> None:
                       " refused before allocating anything: choose smaller values, or lift the"
                       " limit with --allow-large (SAMM_ALLOW_LARGE=1) or SAMM_MEMORY_LIMIT=SIZE"
                       " if you mean it")
+
+
+def rectangle_pair(value: object, key: str) -> tuple[float, float]:
+    """``[W, H]``: two positive lengths (errors name ``key``); a rectangle's sides in a study
+    (``workspace.rectangle``, ``design.constraints.workspace_rect``)."""
+    if isinstance(value, str) or not isinstance(value, list | tuple) or len(value) != 2:
+        raise ConfigError(key, value, "must be [W, H]: the rectangle's sides along x and y")
+    return (positive_number(f"{key}[0]", value[0]), positive_number(f"{key}[1]", value[1]))

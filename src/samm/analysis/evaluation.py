@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 
 from .._units import tidy_degrees
-from ..maps import ManipulabilityMap, check_map_size, check_step, phi_count, phi_range_map
+from ..maps import ManipulabilityMap, check_map_size, check_step, phi_count
 from ..maps.layers import haptic_layer_names, kernel_layer_names
-from ..workspaces import Workspaces, characterize, label
-from ..workspaces.layers import characterize_layers, layer_columns
+from ..workspaces import Workspaces
+from ..workspaces.characteristics import layer_columns
 from ..workspaces.settings import WorkspaceSettings
 
 __all__ = ["Evaluation", "evaluate"]
@@ -116,6 +116,12 @@ def evaluate(mech, settings: WorkspaceSettings | None = None, *,
         If the map would need more memory than :func:`samm._checks.memory_limit` allows
         (naming ``workspace.h_step``, or ``step`` when given), before anything is allocated.
     """
+    # the kernels (and Numba) are imported by the first evaluation, not with this module: an
+    # Evaluation read back from a run (samm.analysis.stored) needs none of them
+    from ..maps import phi_range_map
+    from ..workspaces import characterize, label
+    from ..workspaces.layers import characterize_layers
+
     if not (hasattr(mech, "grid_half_width") and hasattr(mech, "kernel_id")):
         raise TypeError("evaluate needs a mechanism's geometry (e.g. samm.mechanisms.rpr3.Rpr3,"
                         f" or a study's .mechanism), got {type(mech).__name__}")

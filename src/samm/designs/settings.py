@@ -16,10 +16,9 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .._checks import finite_number, positive_number
+from .._checks import finite_number, positive_number, rectangle_pair
 from ..errors import ConfigError
 from ..mechanisms.base import clean_grid as _clean
-from ..workspaces.rectangle import rectangle_pair
 
 __all__ = ["CONSTRAINT_KEYS", "SEARCHES", "SEARCH_KEYS", "STRATEGIES", "STRATEGY_NAMES",
            "DesignSettings", "SearchSettings", "strategy_name"]

@@ -264,7 +264,7 @@ def design_context(run_dir, design_id: int) -> DesignContext:
     ExportError
         ``design_id`` is not a design of the run, or has no workspace at the final step.
     """
-    from ..analysis.evaluation import evaluate
+    from ..analysis.evaluation import evaluate  # imports no kernel until it maps a design
     from ..analysis.stored import evaluation_path, load_evaluation
     from ..designs import design_space
     from ..study import study_from_tables

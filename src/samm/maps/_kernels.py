@@ -20,7 +20,7 @@ from numba import prange
 from .._atomic import WORKERS, fetch_add, new_counter
 from .._jit import jit, per_kind
 from ..mechanisms import _dispatch as _kernels
-from ..mechanisms._layer_ids import N_LAYER_ARGS
+from ..mechanisms._layer_ids import N_LAYER_ARGS, REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 
 __all__ = ["EARLY_CHECKS", "REDUCE_MAX", "REDUCE_MEAN", "REDUCE_MIN", "check_layers",
            "layer_constants", "location_layers", "location_value", "map_layer_constants",
@@ -28,10 +28,8 @@ __all__ = ["EARLY_CHECKS", "REDUCE_MAX", "REDUCE_MEAN", "REDUCE_MIN", "check_lay
 
 EARLY_CHECKS = 8  # orientations checked one by one (with early exit) before the vectorized rest
 
-# How a layer reduces over the orientations at one location (samm.maps.layers.Layer.reduce).
-REDUCE_MEAN = 0
-REDUCE_MIN = 1
-REDUCE_MAX = 2
+# How a layer reduces over the orientations at one location (samm.maps.layers.Layer.reduce):
+# REDUCE_MEAN, REDUCE_MIN and REDUCE_MAX, from samm.mechanisms._layer_ids (imported above).
 
 
 @jit(inline="always")

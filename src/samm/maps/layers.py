@@ -118,10 +118,12 @@ from ..mechanisms._layer_ids import (
     FORCE,
     MAX_ACTUATORS,
     N_LAYER_ARGS,
+    REDUCE_MAX,
+    REDUCE_MEAN,
+    REDUCE_MIN,
     TORQUE,
     WRENCH,
 )
-from ._kernels import REDUCE_MAX, REDUCE_MEAN, REDUCE_MIN
 
 __all__ = [
     "ALL_LAYERS",

@@ -2,8 +2,12 @@
 
 The layers themselves (name, reduction, dimension, label, doc) are registered in
 :mod:`samm.maps.layers`; these ids only let the compiled dispatch pick a mechanism's kernel for
-a layer with an integer (Numba's on-disk cache needs plain globals, not function arguments).
+a layer with an integer (Numba's on-disk cache needs plain globals, not function arguments),
+and the codes of the reductions over phi (:data:`samm.maps.layers.REDUCTIONS`), here so that the
+registry reads them without importing the kernels.
 """
+
+__kernel_constants__ = True
 
 DET_J = 0
 CONDITIONING = 1
@@ -18,3 +22,8 @@ N_LAYER_ARGS = 8
 
 MAX_ACTUATORS = 4
 """Slots of a per-actuator layer option (``actuator_limit``) in a layer's argument row."""
+
+REDUCE_MEAN = 0
+REDUCE_MIN = 1
+REDUCE_MAX = 2
+"""The codes of a layer's reduction over phi in the map kernels (:mod:`samm.maps._kernels`)."""

@@ -48,6 +48,7 @@ samm.errors.ConfigError: design.evaluations = 50: must be a multiple of design.p
 
 from __future__ import annotations
 
+from .._checks import rectangle_pair
 from ..designs import (
     CONSTRAINT_KEYS,
     SEARCH_KEYS,
@@ -57,7 +58,6 @@ from ..designs import (
     SearchSettings,
     strategy_name,
 )
-from ..workspaces.rectangle import rectangle_pair
 
 __all__ = ["CONSTRAINT_KEYS", "SEARCHES", "SEARCH_KEYS", "STRATEGIES", "STRATEGY_NAMES",
            "SearchSettings", "rectangle_pair", "strategy_name"]

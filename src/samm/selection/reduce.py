@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._kernels import _smart_kernel
+from ._methods import METHOD_OPTIONS, METHODS
 from .pareto import _as_objectives_array, pareto_front
 
 __all__ = ["METHODS", "epsilon_box", "farthest_point", "reduce_front", "smart_pareto"]
@@ -247,15 +248,10 @@ def farthest_point(F_front: np.ndarray, k: int, *, normalize: bool = True) -> np
     return np.array(chosen, dtype=np.int64)
 
 
-_REDUCERS = {
-    "smart": (smart_pareto, ("delta_r", "delta_t"), ("normalize",)),
-    "epsilon_box": (epsilon_box, ("eps",), ("normalize",)),
-    "farthest_point": (farthest_point, ("k",), ("normalize",)),
-}
-"""Each reduction method's function, required options and optional options."""
-
-METHODS: tuple[str, ...] = tuple(_REDUCERS)
-"""The names of the reduction methods of :func:`reduce_front`, the thesis's first."""
+_REDUCERS = {name: (fn, *METHOD_OPTIONS[name]) for name, fn in (
+    ("smart", smart_pareto), ("epsilon_box", epsilon_box), ("farthest_point", farthest_point))}
+"""Each reduction method's function, required options and optional options
+(:data:`~samm.selection._methods.METHOD_OPTIONS`)."""
 
 
 def reduce_front(F_front: np.ndarray, method: str, **options) -> np.ndarray:

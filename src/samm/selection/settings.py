@@ -33,10 +33,10 @@ from typing import Any
 from .._checks import finite_number
 from ..errors import ConfigError
 from ..maps.layers import check_layer_names, extra_layers
-from ..workspaces import COLUMNS as _WORKSPACE_COLUMNS
+from ..workspaces.characteristics import COLUMNS as _WORKSPACE_COLUMNS
 from ..workspaces.characteristics import KEPT_NAMES, LAYER_CHARACTERISTICS, layer_columns
+from ._methods import METHOD_OPTIONS, METHODS
 from .objectives import DEFAULT_OBJECTIVES, Objective
-from .reduce import _REDUCERS, METHODS
 
 __all__ = ["CANDIDATES", "DEFAULT_SELECTION", "KEYS", "SelectionSettings", "Threshold",
            "characteristic_names"]
@@ -262,7 +262,7 @@ class SelectionSettings:
 
     def reduce_options(self) -> dict[str, Any]:
         """The options of :func:`samm.selection.reduce_front` for :attr:`method`."""
-        _, required, optional = _REDUCERS[self.method]
+        required, optional = METHOD_OPTIONS[self.method]
         return {name: _listed(getattr(self, name)) for name in (*required, *optional)}
 
 

@@ -36,9 +36,8 @@ import math
 
 import numpy as np
 
-from .._checks import positive_number
+from .._checks import positive_number, rectangle_pair
 from .._jit import jit
-from ..errors import ConfigError
 
 __all__ = ["RECT_RTOL", "SCALE_COLUMN", "rectangle_pair", "rectangle_scale",
            "workspace_rectangle_scales"]
@@ -199,10 +198,3 @@ def workspace_rectangle_scales(labels, *, width: float, height: float,
     s = positive_number("step", step)
     k = int(arr.max()) if arr.size else 0
     return _workspace_scales_kernel(np.ascontiguousarray(arr, dtype=np.int32), k, s, w, h)
-
-
-def rectangle_pair(value: object, key: str) -> tuple[float, float]:
-    """``[W, H]``: two positive lengths (errors name ``key``)."""
-    if isinstance(value, str) or not isinstance(value, list | tuple) or len(value) != 2:
-        raise ConfigError(key, value, "must be [W, H]: the rectangle's sides along x and y")
-    return (positive_number(f"{key}[0]", value[0]), positive_number(f"{key}[1]", value[1]))

@@ -23,11 +23,10 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._checks import finite_number, positive_number
+from .._checks import finite_number, positive_number, rectangle_pair
 from .._units import tidy_degrees
 from ..errors import ConfigError
 from ..maps.layers import check_layer_names, check_layer_options, layer_option_names
-from .rectangle import rectangle_pair
 
 __all__ = ["HAPTIC_KEYS", "LINK_KEYS", "ActuatorSettings", "LinkSettings", "WorkspaceSettings",
            "check_keys"]
