@@ -50,9 +50,10 @@ bench: install
 	$(BIN)/python benchmarks/bench_explorer.py
 
 # The documentation site, offline, warnings as errors: docs/cli.md regenerated from the parsers,
-# then MkDocs (the docs extra) into site/.
+# the mechanisms' figures drawn (docs/figures/, generated), then MkDocs (the docs extra) into site/.
 docs: install
 	$(BIN)/python docs/gen_cli.py
+	$(BIN)/python docs/gen_figures.py
 	$(BIN)/python -m mkdocs build --strict
 
 clean:

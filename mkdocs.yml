@@ -1,5 +1,6 @@
 # The documentation site: `make docs` (or `mkdocs build --strict`) builds it offline into site/.
-# Needs the docs extra: pip install '.[docs]'. docs/cli.md is generated: python docs/gen_cli.py.
+# Needs the docs extra: pip install '.[docs]'. docs/cli.md is generated: python docs/gen_cli.py;
+# docs/figures/ too (python docs/gen_figures.py; the hook draws the missing ones).
 site_name: samm
 site_description: Optimal kinematic design of parallel haptic interfaces
 docs_dir: docs
@@ -7,11 +8,20 @@ site_dir: site
 strict: true
 use_directory_urls: false
 exclude_docs: |
-  gen_cli.py
+  *.py
+hooks:
+  - docs/hooks.py
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Tutorial: tutorial.md
   - Design your own device: design-your-own.md
+  - Mechanisms:
+      - 3-RPR: mechanisms/rpr3.md
+      - Five-bar: mechanisms/fivebar.md
+      - 3-RRR: mechanisms/rrr3.md
+      - 3-PRR: mechanisms/prr3.md
+      - Serial 2R arm: mechanisms/serial2r.md
   - The method: method.md
   - API reference: api.md
   - Command-line reference: cli.md
@@ -41,3 +51,5 @@ plugins:
             heading_level: 3
             members_order: source
             filters: ["!^_"]
+            extensions:
+              - docs/sphinx_roles.py:SphinxRoles   # Sphinx roles and citations to Markdown
