@@ -27,7 +27,6 @@ from samm.certify import interval as iv
 from samm.certify.expressions import conditions
 from samm.certify.search import is_strict
 from samm.cli import main
-from samm.errors import NotAvailableError
 from samm.io.run import FinishedRun
 from samm.runs import run_study
 from samm.study import load_study
@@ -275,11 +274,43 @@ def test_conditions_match_the_mechanism(preset, rng):
                                atol=1e-12 * max(1.0, float(np.abs(w).max())))
 
 
+def _motor_angles(mech, poses):
+    """The motor angles (n, k) of poses (n, d) in the design's working mode, NaN out of reach."""
+    with np.errstate(all="ignore"):
+        return np.asarray(mech.ik_batch(poses[:, :len(mech.pose)]), dtype=np.float64)
+
+
+def _with_motor_limits(preset, leg, kind, rng):
+    """The preset's design with motor ``leg``'s angle range cut to bind on its reachable poses:
+    ``narrow`` its 25-75 % quantiles (a range under half a turn), ``wide`` the complement of
+    that (over half a turn, crossing +-180 degrees where the angles do)."""
+    mech = load_study(preset=preset).mechanism
+    (cx, cy), h = mech.grid_center(), mech.grid_half_width()
+    poses = np.c_[rng.uniform(cx - h, cx + h, 4000), rng.uniform(cy - h, cy + h, 4000),
+                  rng.uniform(-1.0, 1.0, 4000)]
+    ok, _ = mech.reachable_manipulability(poses)
+    q = _motor_angles(mech, poses[ok])[:, leg]
+    centre = math.atan2(np.mean(np.sin(q)), np.mean(np.cos(q)))
+    rel = np.mod(q - centre + math.pi, 2 * math.pi) - math.pi  # about the mean direction
+    a, b = (float(centre + t) for t in np.quantile(rel, [0.25, 0.75]))
+    limits = (a, b) if kind == "narrow" else (b, a + 2 * math.pi)
+    assert (limits[1] - limits[0] <= math.pi) == (kind == "narrow")
+    return dataclasses.replace(mech, **{f"q{leg + 1}_limits": limits})
+
+
+MOTOR_LIMITS = [("haply-2diy", 0, "narrow"), ("haply-2diy", 1, "wide"),
+                ("desktop-pantograph", 0, "wide"), ("rrr3-demo", 1, "narrow"),
+                ("rrr3-demo", 2, "wide")]
+
+
 _MECHS = {name: load_study(preset=name).mechanism for name in PRESETS}
+_MECHS.update({f"{p} q{leg + 1} {kind}": _with_motor_limits(p, leg, kind,
+                                                           np.random.default_rng(leg))
+               for p, leg, kind in MOTOR_LIMITS})
 
 
-@settings(max_examples=60, deadline=None)
-@given(st.sampled_from(PRESETS), st.lists(unit, min_size=6, max_size=6),
+@settings(max_examples=80, deadline=None)
+@given(st.sampled_from(sorted(_MECHS)), st.lists(unit, min_size=6, max_size=6),
        st.floats(1e-4, 0.2), st.integers(0, 2**32 - 1))
 def test_condition_enclosures_hold_point_values(preset, u, size, seed):
     """Every condition's centred-form enclosure over a random box holds its value at random
@@ -306,13 +337,52 @@ def test_condition_enclosures_hold_point_values(preset, u, size, seed):
         assert np.all(v <= e.hi[0] + tol), (nat[0], e, v.max())
 
 
-@pytest.mark.parametrize(("preset", "key", "value"), [
-    ("haply-2diy", "q1_limits", (-1.0, 2.0)), ("rrr3-demo", "q2_limits", (-1.0, 2.0))])
-def test_motor_limits_are_not_available(preset, key, value):
-    study = load_study(preset=preset)
-    mech = dataclasses.replace(study.mechanism, **{key: value})
-    with pytest.raises(NotAvailableError, match="motor limits"):
-        conditions(mech, [np.zeros(1)] * len(mech.pose), 1.0, 0.1)
+@pytest.mark.parametrize(("preset", "leg", "kind"), MOTOR_LIMITS)
+def test_motor_limit_conditions_match_the_mechanism(preset, leg, kind, rng):
+    """Motor angle ranges (read modulo a turn), narrower and wider than half a turn: the
+    conditions hold exactly where the mechanism's own evaluation counts a pose usable, and the
+    range excludes some poses that are usable without it."""
+    mech = _with_motor_limits(preset, leg, kind, rng)
+    free = dataclasses.replace(mech, **{f"q{leg + 1}_limits": None})
+    (cx, cy), h = mech.grid_center(), mech.grid_half_width()
+    n = 20_000
+    poses = np.c_[rng.uniform(cx - h, cx + h, n), rng.uniform(cy - h, cy + h, n),
+                  rng.uniform(-1.0, 1.0, n)]
+    ok, _ = mech.reachable_manipulability(poses)
+    ok_free, _ = free.reachable_manipulability(poses)
+    assert 0.1 * ok_free.sum() < (ok_free & ~ok).sum() < 0.9 * ok_free.sum()
+    coords = tuple(poses.T) if mech.has_orientation else tuple(poses[:, :2].T)
+    with np.errstate(all="ignore"):
+        conds = conditions(mech, coords, 1.0, 0.0)
+    assert any(c[0].startswith(f"q{leg + 1} ") for c in conds)
+    holds = np.ones(n, dtype=bool)
+    for cond in conds[1:]:
+        g = np.asarray(cond[1])
+        holds &= (g > 0) if is_strict(cond) else (g >= 0)
+    assert np.array_equal(holds, ok)
+
+
+@settings(max_examples=300, deadline=None)
+@given(intervals(), intervals(), intervals(), intervals(), unit, unit)
+def test_maximum_encloses_and_its_centred_form_holds(a, b, c, d, s, t):
+    """max of two interval expressions of x (a + b x and c - d x²): the natural enclosure is
+    exact at the ends, and the centred form with the hull gradient holds the point values."""
+    lo, hi = min(a[0], c[0]), max(a[1], c[1])
+    if not hi > lo:
+        return
+    duals, centres = iv.variables(np.array([[lo]]), np.array([[hi]]))
+
+    def f(x):
+        return iv.maximum(b[0] + b[1] * x, d[0] - d[1] * iv.sqr(x))
+
+    e = iv.mean_value(f(duals[0]), f(centres[0]), duals)
+    for u in (s, t, 0.0, 1.0):
+        x = _inside(lo, hi, u)
+        v = max(b[0] + b[1] * x, d[0] - d[1] * x * x)
+        tol = 1e-12 * max(1.0, abs(v), abs(b[0]), abs(b[1] * x), abs(d[0]), abs(d[1] * x * x))
+        assert float(e.lo[0]) - tol <= v <= float(e.hi[0]) + tol, (x, v, e)
+    assert float(iv.maximum(iv.Interval(a[0], a[1]), iv.Interval(c[0], c[1])).lo) == max(
+        a[0], c[0])
 
 
 # ------------------------------------------------------------- certified regions: oracles
@@ -476,6 +546,48 @@ def test_a_limit_touched_exactly_is_undecided(coarse_phi):
     else:
         assert cert["status"] == "undecided"
         assert 0.0 < cert["undecided_fraction"] < 0.05
+
+
+@pytest.mark.parametrize("preset", ["haply-2diy", "desktop-pantograph"])
+def test_motor_limits_certified_and_cut(preset, rng):
+    """Motor 1's angle range about a workspace's inner region: the range the region uses,
+    widened by 0.02 rad, is certified (over half a turn here: the five-bar's motors sweep most
+    of a turn over these workspaces), and, where the region uses less than half a turn, so is a
+    range over half a turn that leaves out only an arc the region does not use; the middle half
+    of the used range gives a counterexample, a pose whose motor angle the mechanism's own
+    evaluation rejects."""
+    study = load_study(preset=preset)
+    mech = study.mechanism
+    ev = evaluate(mech, study.workspace, step=study.workspace.final_h_step)
+    lo, hi = region_boxes(ev, int(ev.workspaces.label[0]), "inner")
+    q = _motor_angles(mech, _sample(lo, hi, 20_000, rng))[:, 0]
+    assert np.all(np.isfinite(q))
+    centre = math.atan2(np.mean(np.sin(q)), np.mean(np.cos(q)))
+    rel = np.mod(q - centre + math.pi, 2 * math.pi) - math.pi
+    a, b = centre + float(rel.min()), centre + float(rel.max())
+    used = b - a
+    assert 0.05 < used < 2 * math.pi - 0.5
+    cases = [((a - 0.02, b + 0.02), " >= " if used + 0.04 <= math.pi else " in ")]
+    if used < math.pi - 0.1:  # a range over half a turn that leaves out an arc below a
+        gap = (2 * math.pi - used - 0.04) / 2
+        cases.append(((a - 0.02, a - 0.02 + 2 * math.pi - gap), " in "))
+    for limits, branch in cases:
+        limited = dataclasses.replace(mech, q1_limits=limits)
+        with np.errstate(all="ignore"):  # the names only, at a pose of no interest
+            names = [c[0] for c in conditions(limited, [np.zeros(1)] * 2, 1.0, 0.1)]
+        assert any(n.startswith("q1" + branch) for n in names), names
+        assert certify_workspace(limited, ev, 0, region="inner")["status"] == "certified"
+    cut = dataclasses.replace(mech, q1_limits=(a + 0.25 * used, a + 0.75 * used))
+    with np.errstate(all="ignore"):
+        names = [c[0] for c in conditions(cut, [np.zeros(1)] * 2, 1.0, 0.1)]
+    assert used / 2 > math.pi or "q1 <= q1_limits[1]" in names  # under half a turn: both
+    cert = certify_workspace(cut, ev, 0, region="inner")
+    assert cert["status"] == "counterexample"
+    c = cert["counterexample"]
+    assert any(v.startswith("q1 ") for v in c["violates"]), c["violates"]
+    pose = np.array([c["pose"]["x"], c["pose"]["y"]])
+    assert _violating(cut, pose[None], float(ev.workspaces.sign[0]), ev.settings.threshold)[0]
+    assert not cut.actuators_within_limits(_motor_angles(cut, pose[None])[0])[0]
 
 
 def _legs(mech, poses):

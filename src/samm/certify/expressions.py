@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 from ..errors import NotAvailableError
-from .interval import cos, sin, sqr, sqrt
+from .interval import cos, maximum, sin, sqr, sqrt
 
 __all__ = ["EXPRESSIONS", "conditions", "supported"]
 
@@ -97,7 +97,28 @@ def _rr_leg(vx, vy, lp: float, ld: float, s: float):
     g = sqrt(reach)
     k = 2.0 * r2 - m
     inv = 1.0 / (2.0 * r2)
-    return reach, ((k * vx - s * g * vy) * inv, (k * vy + s * g * vx) * inv), s * 0.5 * g, r2
+    proximal = (m * vx + s * g * vy, m * vy - s * g * vx)  # (E - A) 2 r^2: the motor's direction
+    return (reach, ((k * vx - s * g * vy) * inv, (k * vy + s * g * vx) * inv), s * 0.5 * g, r2,
+            proximal)
+
+
+def _motor_limits(name: str, p, limits) -> list[tuple]:
+    """A motor angle range ``limits = (lo, hi)`` (read modulo a turn, as
+    :func:`samm.mechanisms._planar.limits.in_angle_range` reads it) as conditions on the
+    direction ``p`` of the proximal link (any positive multiple of it), free of angles: with
+    g_lo = u(lo) x p and g_hi = p x u(hi), the angle lies in a range of width w <= pi exactly
+    where both are >= 0, and in a wider one (w < 2 pi) where either is (its complement is the
+    arc (hi, lo + 2 pi) narrower than pi); no condition for a full turn."""
+    if limits is None:
+        return []
+    lo, hi = limits
+    if hi - lo >= 2.0 * math.pi:
+        return []
+    g_lo = math.cos(lo) * p[1] - math.sin(lo) * p[0]
+    g_hi = p[0] * math.sin(hi) - p[1] * math.cos(hi)
+    if hi - lo <= math.pi:
+        return [(f"{name} >= {name}_limits[0]", g_lo), (f"{name} <= {name}_limits[1]", g_hi)]
+    return [(f"{name} in {name}_limits", maximum(g_lo, g_hi))]
 
 
 def fivebar(mech, pose, sign: float, threshold: float) -> list[tuple]:
@@ -108,19 +129,17 @@ def fivebar(mech, pose, sign: float, threshold: float) -> list[tuple]:
     = s_i g_i / 2 and the distal link P − E_i = ((2 r_i² − m_i) v_i + s_i g_i v_i⊥) / (2 r_i²);
     det A is the cross product of the two distal links and omega = det A b_1 b_2 / (L1 L2)².
     The elbow angle's law of cosines, cos α_i = (l_i² + L_i² − r_i²) / (2 l_i L_i), gives its
-    limits; motor limits (angles modulo a turn) are not expressed: such a design raises
-    NotAvailableError.
+    limits, and the motor limits (angles modulo a turn) are conditions on the proximal link's
+    direction E_i − O_i (:func:`_motor_limits`).
     """
-    if mech.q1_limits is not None or mech.q2_limits is not None:
-        raise NotAvailableError("certification is not available for a five-bar with motor"
-                                " limits (q1_limits, q2_limits)")
     x, y = pose[0], pose[1]
     s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
     sa = 1.0 if mech.assembly_mode == "+" else -1.0
     out, distal, b = [], [], []
     for i, (ox, lp, ld) in enumerate(((0.0, mech.l1, mech.L1), (mech.d, mech.l2, mech.L2))):
-        reach, w, bi, r2 = _rr_leg(x - ox, y, lp, ld, s[i])
+        reach, w, bi, r2, p = _rr_leg(x - ox, y, lp, ld, s[i])
         out.append((f"leg {i + 1} reaches", reach))
+        out.extend(_motor_limits(f"q{i + 1}", p, (mech.q1_limits, mech.q2_limits)[i]))
         distal.append(w)
         b.append(bi)
         if mech.elbow_limits is not None:
@@ -158,21 +177,19 @@ def rrr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
     v_i = C_i − A_i, r_i² = |v_i|², m_i = l1² + r_i² − l2², g_i = sqrt(4 l1² r_i² − m_i²), the
     distal link is w_i = ((2 r_i² − m_i) v_i + s_i g_i v_i⊥) / (2 r_i²) and b_i = s_i g_i / 2;
     omega = det A b_1 b_2 b_3 / (l1³ l2⁶), A's rows (w_i, o_i × w_i); the type-2 margin
-    s_A det A >= min_transmission · l2³ · R_p. Motor limits are not expressed (such a design
-    raises NotAvailableError)."""
+    s_A det A >= min_transmission · l2³ · R_p; the motor limits as the five-bar's."""
     from ..mechanisms.rrr3 import ANGLES, base_joints
 
-    if any(getattr(mech, k) is not None for k in ("q1_limits", "q2_limits", "q3_limits")):
-        raise NotAvailableError("certification is not available for a 3-RRR with motor limits"
-                                " (q1_limits, q2_limits, q3_limits)")
     s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
     sa = 1.0 if mech.assembly_mode == "+" else -1.0
     l1, l2 = mech.l1, mech.l2
     out, rows, b = [], [], []
     for i, ((c, o), base) in enumerate(zip(_plate(mech, pose, ANGLES), base_joints(mech),
                                            strict=True)):
-        reach, w, bi, _ = _rr_leg(c[0] - float(base[0]), c[1] - float(base[1]), l1, l2, s[i])
+        reach, w, bi, _, p = _rr_leg(c[0] - float(base[0]), c[1] - float(base[1]), l1, l2,
+                                     s[i])
         out.append((f"leg {i + 1} reaches", reach))
+        out.extend(_motor_limits(f"q{i + 1}", p, getattr(mech, f"q{i + 1}_limits")))
         rows.append((w, o))
         b.append(bi)
     det_a = _det_rows(rows)

@@ -44,8 +44,8 @@ import math
 
 import numpy as np
 
-__all__ = ["TRIG_ABS", "TRIG_REL", "Dual", "Interval", "cos", "mean_value", "sin", "sqr",
-           "sqrt", "variables"]
+__all__ = ["TRIG_ABS", "TRIG_REL", "Dual", "Interval", "cos", "maximum", "mean_value", "sin",
+           "sqr", "sqrt", "variables"]
 
 TRIG_REL = 16.0 * 2.0 ** -52
 """Relative outward widening of a sine or cosine value (16 ulp; the routines NumPy calls are
@@ -345,6 +345,51 @@ def cos(a):
     if isinstance(a, Interval):
         return _cos(a)
     return np.cos(a)
+
+
+def _hull(a: Interval | None, b: Interval | None) -> Interval | None:
+    """The interval hull of two gradient entries (``None`` is an exact zero)."""
+    if a is None and b is None:
+        return None
+    a = Interval(0.0) if a is None else a
+    b = Interval(0.0) if b is None else b
+    return Interval(np.minimum(a.lo, b.lo), np.maximum(a.hi, b.hi))
+
+
+def _pick(where: np.ndarray, a: Interval | None, b: Interval | None) -> Interval | None:
+    """``a`` where ``where``, else ``b`` (element-wise; ``None`` is an exact zero)."""
+    if a is None and b is None:
+        return None
+    a = Interval(0.0) if a is None else a
+    b = Interval(0.0) if b is None else b
+    return Interval(np.where(where, a.lo, b.lo), np.where(where, a.hi, b.hi))
+
+
+def maximum(a, b):
+    """max(a, b): exact for intervals (the larger of each end: no rounding); for
+    :class:`Dual`, the gradient is a's where a lies wholly above b, b's where b lies wholly
+    above a, and the hull of both elsewhere, which encloses the generalized gradient of the
+    maximum of two smooth functions, so the centred form stays valid (Lebourg's mean value
+    theorem); ``np.maximum`` for floats and arrays."""
+    if isinstance(a, Dual) or isinstance(b, Dual):
+        a = a if isinstance(a, Dual) else Dual(Interval.of(a), (None,) * len(b.grad))
+        b = b if isinstance(b, Dual) else Dual(Interval.of(b), (None,) * len(a.grad))
+        value = Interval(np.maximum(a.value.lo, b.value.lo), np.maximum(a.value.hi, b.value.hi))
+        a_over = a.value.lo >= b.value.hi
+        b_over = b.value.lo >= a.value.hi
+        grad = []
+        for ga, gb in zip(a.grad, b.grad, strict=True):
+            both = _hull(ga, gb)
+            if both is None:
+                grad.append(None)
+                continue
+            g = _pick(b_over, gb, both)
+            grad.append(_pick(a_over, ga, g))
+        return Dual(value, tuple(grad))
+    if isinstance(a, Interval) or isinstance(b, Interval):
+        a, b = Interval.of(a), Interval.of(b)
+        return Interval(np.maximum(a.lo, b.lo), np.maximum(a.hi, b.hi))
+    return np.maximum(a, b)
 
 
 def variables(lo: np.ndarray, hi: np.ndarray) -> tuple[list[Dual], list[Interval]]:
