@@ -9,7 +9,9 @@ frozen, validated :class:`Study`.
   (:class:`~samm.workspaces.settings.WorkspaceSettings`,
   :class:`~samm.workspaces.settings.ActuatorSettings`, :class:`~samm.designs.DesignSettings`,
   :class:`~samm.selection.SelectionSettings`);
-- :mod:`samm.study.write`: :func:`study_to_toml`.
+- :mod:`samm.study.write`: :func:`study_to_toml`;
+- :mod:`samm.study.convert`: :func:`convert_study` (:meth:`Study.to_unit`), a study in another
+  length unit, exactly.
 
 Each name is imported on first use (:mod:`samm._lazy`).
 
@@ -35,6 +37,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API reference (nev
     from ..designs import DesignSettings
     from ..selection import SelectionSettings
     from ..workspaces.settings import ActuatorSettings, WorkspaceSettings
+    from .convert import convert_study
     from .load import apply_override, load_study, read_study_text, study_from_tables
     from .model import Study, actuator_bounds, differing_keys
     from .presets import DEFAULT_PRESET, preset_names, preset_text
@@ -49,6 +52,7 @@ _WHERE = {
     "WorkspaceSettings": "..workspaces.settings",
     "DesignSettings": "..designs",
     "SelectionSettings": "..selection",
+    "convert_study": ".convert",
     "apply_override": ".load",
     "load_study": ".load",
     "read_study_text": ".load",
@@ -69,6 +73,7 @@ __all__ = [
     "WorkspaceSettings",
     "actuator_bounds",
     "apply_override",
+    "convert_study",
     "differing_keys",
     "load_study",
     "preset_names",

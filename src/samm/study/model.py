@@ -132,6 +132,21 @@ class Study:
         _check_study_reference(self)
         _set_sweep_rectangle(self)
 
+    def to_unit(self, unit: str) -> Study:
+        """This study with every length, area, threshold, design range and margin in ``unit``
+        (``"in"``, ``"mm"``, ``"cm"``, ``"m"``), converted exactly: :func:`samm.study.convert_study`
+        (its docstring lists each key scaled).
+
+        Examples
+        --------
+        >>> from samm.study import load_study
+        >>> load_study(preset="rrr3-demo").to_unit("mm").mechanism.l1
+        101.6
+        """
+        from .convert import convert_study
+
+        return convert_study(self, unit)
+
     @property
     def selection_settings(self) -> SelectionSettings:
         """Deprecated: :attr:`selection` itself (a :class:`samm.selection.SelectionSettings`)."""
