@@ -237,7 +237,8 @@ def test_create_refuses_non_empty_or_existing_runs(tmp_path):
     assert sorted(p.name for p in (tmp_path / "busy").iterdir()) == ["notes.txt"]
 
     new_run(tmp_path / "run")
-    with pytest.raises(RunDirectoryError, match="holds a run already; use --resume or another"):
+    with pytest.raises(RunDirectoryError,
+                       match=r"holds a run already: add --resume to continue it.*another --out"):
         new_run(tmp_path / "run")
     (tmp_path / "file").write_text("")
     with pytest.raises(RunDirectoryError, match="not a directory"):

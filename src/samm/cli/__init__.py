@@ -114,8 +114,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``samm`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     import functools
     import signal
+    import time
     import warnings
 
+    started = time.perf_counter()  # a command's printed total counts from here (optimize)
     previous = _interrupt_guard()
     hook = sys.unraisablehook
     if previous is not None:
@@ -125,17 +127,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.showwarning = functools.partial(_show_warning,
                                                      _default=warnings.showwarning)
             warnings.simplefilter("default", SammWarning)  # a note to read, never an error
-            return _main(argv)
+            return _main(argv, started)
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
             sys.unraisablehook = hook
 
 
-def _main(argv: Sequence[str] | None) -> int:
+def _main(argv: Sequence[str] | None, started: float | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.started = started
         if not hasattr(args, "run"):
             if args.command is None:
                 parser.print_help()

@@ -114,10 +114,16 @@ def pose_json(mech, pose) -> dict[str, float]:
             for c, v in zip(mech.pose, pose, strict=True)}
 
 
-def pose_text(mech, pose) -> str:
-    """The pose as ``x=1 y=2 phi=30 deg``."""
-    return " ".join(f"{k}={v:g}" + (" deg" if c.dimension == "angle" else "")
-                    for c, (k, v) in zip(mech.pose, pose_json(mech, pose).items(), strict=True))
+def pose_text(mech, pose, unit: str | None = None) -> str:
+    """The pose as ``x=1 y=2 phi=30 deg``; with the study's length ``unit``, its lengths say it:
+    ``x=1 in, y=2 in, phi=30 deg``."""
+    if unit is None:
+        return " ".join(f"{k}={v:g}" + (" deg" if c.dimension == "angle" else "")
+                        for c, (k, v) in zip(mech.pose, pose_json(mech, pose).items(),
+                                             strict=True))
+    return ", ".join(f"{k}={v:g}" + (" deg" if c.dimension == "angle" else
+                                     f" {unit}" if c.dimension == "length" else "")
+                     for c, (k, v) in zip(mech.pose, pose_json(mech, pose).items(), strict=True))
 
 
 def revolute(a) -> bool:

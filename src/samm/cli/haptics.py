@@ -50,7 +50,7 @@ def _run_haptics(args) -> int:
                      "isotropic_force": iso,
                      "force_resolution": figures["force_resolution"],
                      "actuator_limit": limit, "inputs": figures["inputs"]}
-    lines = [header(study), f"pose {pose_text(mech, pose)}",
+    lines = [header(study), f"pose {pose_text(mech, pose, study.unit)}",
              "position resolution "
              + _figure(figures["position_resolution"], ".6g", "- (no [actuators] encoder_cpr)")
              + ("" if figures["position_resolution"] is None else f" {unit}")]

@@ -135,7 +135,7 @@ def _run_ik(args) -> int:
     payload = {"pose": pose_json(mech, pose), "actuators": [a.name for a in mech.actuators],
                actuators_key(mech): actuator_json(mech, values), "reachable": reached,
                "within_limits": reached and all(inside), "actuators_within_limits": inside}
-    lines = [header(study), f"pose {pose_text(mech, pose)}"]
+    lines = [header(study), f"pose {pose_text(mech, pose, study.unit)}"]
     if not reached:
         lines.append("no solution: the pose is out of reach")
     else:
@@ -184,7 +184,9 @@ def _run_fk(args) -> int:
         lines.append("no assembly: these actuator values cannot be assembled")
     else:
         lines.append(f"{len(solutions)} assembly mode{'s' if len(solutions) > 1 else ''}:")
-        heads = [f"{c.name} (deg)" if c.dimension == "angle" else c.name for c in mech.pose]
+        heads = [f"{c.name} (deg)" if c.dimension == "angle" else
+                 f"{c.name} ({study.unit})" if c.dimension == "length" else c.name
+                 for c in mech.pose]
         lines.append(f"  {'#':>2}  " + " ".join(f"{h:>12}" for h in [*heads, "det J"]))
         for i, s in enumerate(solutions, 1):
             lines.append(f"  {i:>2}  " + " ".join(
@@ -203,7 +205,8 @@ def _run_jacobian(args) -> int:
     omega = mech.manipulability_at(pose)  # the mapped manipulability (method.md §2.11)
     payload: dict = {"pose": pose_json(mech, pose), "jacobian": j.tolist(), "det_j": w,
                      "manipulability": omega, "jacobian_units": mech.jacobian_units}
-    lines = [header(study), f"pose {pose_text(mech, pose)}", f"J ({mech.jacobian_doc}):"]
+    lines = [header(study), f"pose {pose_text(mech, pose, study.unit)}",
+             f"J ({mech.jacobian_doc}):"]
     lines += ["  [" + "  ".join(f"{v:10.6f}" for v in row) + "]" for row in j]
     lines.append(f"det J = {w:.9g}")
     lines.append(f"manipulability omega = {omega:.9g} ({mech.manipulability_doc})")
@@ -256,7 +259,7 @@ def _run_force(args) -> int:
     limit_text = (f"+-{limit:g} (workspace.actuator_limit)" if isinstance(limit, float | int)
                   else ", ".join(f"[{lo:g}, {hi:g}]" for lo, hi in limit) + " ([actuators])"
                   if study.actuators is not None else ", ".join(f"+-{v:g}" for v in limit))
-    lines = [header(study), f"pose {pose_text(mech, pose)}",
+    lines = [header(study), f"pose {pose_text(mech, pose, study.unit)}",
              f"actuator limits {limit_text}", f"isotropic force {iso:.9g} N"]
     if len(mech.wrench) >= 3:
         payload["isotropic_torque"] = statics.isotropic_torque(mech, pose, limit)
@@ -309,7 +312,7 @@ def _run_conditioning(args) -> int:
         payload["scope"] = "pose"
         payload["pose"] = pose_json(mech, pose)
         what = "1/kappa"
-        lines.append(f"pose {pose_text(mech, pose)}")
+        lines.append(f"pose {pose_text(mech, pose, study.unit)}")
     else:
         from ..analysis.evaluation import evaluate
 

@@ -121,8 +121,11 @@ def _funnel(counts) -> str:
 
 
 def _run_optimize(args) -> int:
+    import time
     from datetime import datetime
     from pathlib import Path
+
+    t_command = getattr(args, "started", None) or time.perf_counter()  # the command's start
 
     from ..runs import check_run_options, run_study
     from ..sweep import DEFAULT_CHUNK_SIZE
@@ -194,11 +197,22 @@ def _run_optimize(args) -> int:
         print(f"samm optimize: warning: the part(s) of chunk(s) {shown} in {out} did not match"
               " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
     c, t = s.counts, s.timings
+    report_s = None
+    if args.report:  # written first, so that the total below counts it
+        from ..report import write_report
+
+        t_report = time.perf_counter()
+        summary["report"] = str(write_report(out))
+        report_s = time.perf_counter() - t_report
+        summary["report_s"] = report_s
+    report = f", report {report_s:.3f} s" if report_s is not None else ""
     lines = [f"{study.name}: {c.designs} designs -> {_funnel(c)}"
              f" ({s.selection['method']})",
              f"time: sweep {t.sweep_s:.3f} s, selection {t.selection_s:.3f} s,"
-             f" final re-mapping {t.final_s:.3f} s, total {t.total_s:.3f} s"
-             f" (of which {t.compile_s:.2f} s compile/load)"]
+             f" final re-mapping {t.final_s:.3f} s{report}, total"
+             f" {time.perf_counter() - t_command:.3f} s (the command since it started"
+             + (", its report included" if report_s is not None else "")
+             + f"; of which {t.compile_s:.2f} s compile/load)"]
     ref = s.reference
     if ref:
         rc = ref.counts
@@ -218,9 +232,6 @@ def _run_optimize(args) -> int:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")
     if args.report:
-        from ..report import write_report
-
-        summary["report"] = str(write_report(out))
         lines.append(f"report: {summary['report']}")
     emit(args, summary, "\n".join(lines))
     return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import re
 
+from .._units import format_quantity
 from ..workspaces.characteristics import table_columns
 from ._common import units_of
 
@@ -28,10 +29,19 @@ def workspace_table(rows: list[dict], units, layers=()) -> list[str]:
     head = "  ".join(f"{h:>{w}}" for h, w in zip(heads, widths, strict=True))
     lines = [f"  {'#':>3}  {head}"]
     for i, r in enumerate(rows, 1):
-        cells = "  ".join(f"{format(r[c.name], c.cell_format):>{w}}"
+        cells = "  ".join(f"{cell(r[c.name], c):>{w}}"
                           for c, w in zip(columns, widths, strict=True))
         lines.append(f"  {i:>3}  {cells}")
     return lines
+
+
+def cell(value, c) -> str:
+    """A table cell of characteristic ``c``: a float to 4 significant digits for its size
+    (:func:`samm._units.format_quantity`: ``31,980``, ``0.04800``, ``5.787e-04``, never
+    ``3.198e+04``); an integer whole, in its ``cell_format`` (``+d`` for a sign)."""
+    if c.is_integer or isinstance(value, int | bool):
+        return format(int(value), c.cell_format if c.is_integer else "d")
+    return format_quantity(value)
 
 
 _WIDTH = re.compile(r"^(\d*)(.*)$")
@@ -63,6 +73,7 @@ def ranked_table(study, smart_rows: list[dict], smart_columns: dict) -> list[str
     heads = [units.header(c.name) for c in columns]
     specs = [_width_and_spec(c.rank_cell_format) for c in columns]
     widths = [max(len(h), least) for h, (least, _) in zip(heads, specs, strict=True)]
+    # the cells: 4 significant digits for their size (format_quantity), in the spec's width
     varied = varied_variables(study)
     vh = [variable_header(v, study.unit) for v in varied]
     vw = [max(len(x), 7) for x in vh]
@@ -74,8 +85,8 @@ def ranked_table(study, smart_rows: list[dict], smart_columns: dict) -> list[str
     for r in smart_rows:
         var = values.get((r["design_id"], r["workspace"]), {})
         lines.append(f"  {r['rank']:>4} {r['score']:6.3f} {r['design_id']:>6}"
-                     + "".join(f" {r[f'final_{c.name}']:{w}{rest}}"
-                               for c, w, (_, rest) in zip(columns, widths, specs, strict=True))
+                     + "".join(f" {format_quantity(r[f'final_{c.name}']):>{w}}"
+                               for c, w in zip(columns, widths, strict=True))
                      + "".join(f" {var.get(v.name, math.nan):>{n}.6g}"
                                for v, n in zip(varied, vw, strict=True))
                      + f"  {describe(r, study.unit)}")

@@ -107,6 +107,8 @@ _LOCK = LOCK
 # --------------------------------------------------------------------------------------------------
 # The run directory
 # --------------------------------------------------------------------------------------------------
+_HOLDS_A_RUN = ("holds a run already: add --resume to continue it (or to select again with a"
+                " changed [selection]), or give another --out for a new run")
 
 
 class RunStore(PartFiles):
@@ -208,7 +210,7 @@ class RunStore(PartFiles):
         if path.exists() and not path.is_dir():
             raise RunDirectoryError(path, "is a file, not a directory; choose another --out")
         if (path / _MANIFEST).exists():
-            raise RunDirectoryError(path, "holds a run already; use --resume or another --out")
+            raise RunDirectoryError(path, _HOLDS_A_RUN)
         if path.is_dir():
             other = sorted(e.name for e in os.scandir(path)
                            if e.name != _LOCK and not _TMP_RE.match(e.name))
@@ -227,8 +229,7 @@ class RunStore(PartFiles):
             _atomic_write(path / _MANIFEST, lambda f: f.write(text.encode("utf-8")),
                           exclusive=True)
         except FileExistsError:
-            raise RunDirectoryError(path, "holds a run already; use --resume or another "
-                                          "--out") from None
+            raise RunDirectoryError(path, _HOLDS_A_RUN) from None
         (path / _PARTS).mkdir(exist_ok=True)
         _fsync_dir(path)
         return cls(path, manifest, _token=_PRIVATE)
