@@ -5,7 +5,8 @@ computed on it, :mod:`samm.explorer.state`) in a FastAPI application:
 
 =====================================  ===========================================================
 ``GET /``                              the app (``static/index.html``)
-``GET /static/{name}``                 ``app.js``, ``app.css`` (a fixed set, held in memory)
+``GET /static/{name}``                 ``app.js``, ``pose.js``, ``app.css`` (a fixed set,
+                                       held in memory)
 ``GET /api/run``                       summary, study, settings, names, the characteristics'
                                        labels and units (the page has none of its own), the
                                        run's ranked result
@@ -16,6 +17,11 @@ computed on it, :mod:`samm.explorer.state`) in a FastAPI application:
                                        step from the run, final step re-mapped)
 ``GET /api/design/{id}/figure.png``    :func:`samm.plotting.plot_evaluation` at the final step
 ``GET /api/design/{id}/study.toml``    a study file of this design (download)
+``GET /api/design/{id}/scene``         the design to scale over its final map's workspaces
+                                       (:mod:`samm.explorer.pose`)
+``GET /api/design/{id}/pose``          ``?x=&y=&phi=`` (degrees): linkage, actuators against
+                                       their limits, ω and T, force polygon, haptic figures
+                                       and a status (ok, outside, limit, singular) at the pose
 =====================================  ===========================================================
 
 Every error is JSON ``{"error": message}`` with a 4xx status for anything the client sent
@@ -52,6 +58,7 @@ DEFAULT_HOST = "127.0.0.1"  # this machine only
 _log = logging.getLogger("samm.explorer")
 _ASSETS = {"index.html": "text/html; charset=utf-8",
            "app.js": "text/javascript; charset=utf-8",
+           "pose.js": "text/javascript; charset=utf-8",
            "app.css": "text/css; charset=utf-8"}
 
 
@@ -204,6 +211,15 @@ def create_app(run_dir, *, allowed_hosts: list[str] | None = None):
         return Response(content=text.encode("utf-8"), media_type="application/toml",
                         headers={**_SECURITY_HEADERS, "Content-Disposition":
                                  f'attachment; filename="{run.study_filename(i)}"'})
+
+    @app.get("/api/design/{design_id}/scene")
+    def api_scene(design_id: str):
+        return json_response(run.pose_scene(run.design_id(design_id)))
+
+    @app.get("/api/design/{design_id}/pose")
+    def api_pose(design_id: str, request: Request):
+        i = run.design_id(design_id)
+        return json_response(run.pose_at(i, request.query_params.multi_items()))
 
     @app.get("/api/design/{design_id}/export.zip")
     async def api_export(design_id: str):

@@ -6,7 +6,9 @@ the app's questions without any web framework: :meth:`~ExplorerRun.parse_selecti
 selection request (:mod:`samm.explorer.request`), :meth:`~ExplorerRun.select` recomputes the
 sets with the same chain as ``samm optimize`` (:func:`samm.selection.select_sets`), and
 :meth:`~ExplorerRun.design`, :meth:`~ExplorerRun.figure_png` and :meth:`~ExplorerRun.study_toml`
-(:mod:`samm.explorer.exports`) describe, draw and export one design. Re-mapped designs and
+(:mod:`samm.explorer.exports`) describe, draw and export one design, and
+:meth:`~ExplorerRun.pose_scene` and :meth:`~ExplorerRun.pose_at` (:mod:`samm.explorer.pose`)
+move it. Re-mapped designs and
 their figures are kept in small least-recently-used caches.
 """
 
@@ -30,6 +32,7 @@ from ..workspaces.characteristics import Units, by_name, layer_columns
 from . import request
 from .exports import DesignExports
 from .guard import ClientError, dumps, invalid
+from .pose import DesignPoses
 
 __all__ = ["ExplorerRun"]
 
@@ -80,7 +83,7 @@ class _LRU:
             return value
 
 
-class ExplorerRun(DesignExports):
+class ExplorerRun(DesignExports, DesignPoses):
     """A finished run directory, read once, and the explorer's computations on it.
 
     Parameters
@@ -301,12 +304,17 @@ class ExplorerRun(DesignExports):
         return i
 
     def evaluation(self, i: int):
-        """The design re-mapped at the final step (cached)."""
+        """The design at the final step (cached): the run's stored final map of a kept design
+        (``final/design-ID.npz``, :mod:`samm.analysis.stored`), else the design re-mapped."""
         from ..analysis.evaluation import evaluate
+        from ..analysis.stored import evaluation_path, load_evaluation
 
-        return self._evaluations.get(i, lambda: evaluate(
-            self.space.mechanism(i), self.study.workspace,
-            step=self.study.workspace.final_h_step))
+        def make():
+            mech, ws = self.space.mechanism(i), self.study.workspace
+            ev = load_evaluation(evaluation_path(self.path, i), mech, ws, ws.final_h_step)
+            return ev if ev is not None else evaluate(mech, ws, step=ws.final_h_step)
+
+        return self._evaluations.get(i, make)
 
     def design(self, i: int) -> dict:
         """What ``/api/design/{i}`` answers."""

@@ -1127,7 +1127,8 @@
         characteristicTable(d.workspaces, sweepIdx,
           `workspaces at the sweep step ${fmt(d.sweep_step, 4)} ${state.run.unit}`),
         characteristicTable(d.final_workspaces.map((w, i) => ({ ...w, workspace: i })), -1,
-          `workspaces re-mapped at the final step ${fmt(d.final_step, 4)} ${state.run.unit}`));
+          `workspaces re-mapped at the final step ${fmt(d.final_step, 4)} ${state.run.unit}`),
+        window.sammPose ? window.sammPose.view(id) : null); // pose.js: the design you can move
     }).catch((err) => { info.textContent = `could not load the design: ${err.message}`; });
     return card;
   }
