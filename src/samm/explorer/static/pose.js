@@ -134,7 +134,7 @@ window.sammPose = (() => {
           + " the mouse wheel over the view turns the plate)" })));
     }
     placeholder.replaceWith(el("div", { class: "pose-body" }, svg, ...controls, status, notes,
-      where, acts, omega, forceText, haptic));
+      where, el("div", { class: "scroll" }, acts), omega, forceText, haptic));
 
     // -- asking the server: one request in flight, the latest pose wins
     let inflight = false;
