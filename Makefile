@@ -50,10 +50,13 @@ bench: install
 	$(BIN)/python benchmarks/bench_explorer.py
 
 # The documentation site, offline, warnings as errors: docs/cli.md regenerated from the parsers,
-# the mechanisms' figures drawn (docs/figures/, generated), then MkDocs (the docs extra) into site/.
+# the mechanisms' figures drawn and the report and explorer screenshots taken (docs/figures/,
+# generated; the screenshots need Chromium, and are skipped with a line saying so without it),
+# then MkDocs (the docs extra) into site/.
 docs: install
 	$(BIN)/python docs/gen_cli.py
 	$(BIN)/python docs/gen_figures.py
+	$(BIN)/python docs/gen_screenshots.py
 	$(BIN)/python -m mkdocs build --strict
 
 clean:
