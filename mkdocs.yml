@@ -1,6 +1,7 @@
 # The documentation site: `make docs` (or `mkdocs build --strict`) builds it offline into site/.
 # Needs the docs extra: pip install '.[docs]'. docs/cli.md is generated: python docs/gen_cli.py;
-# docs/figures/ too (python docs/gen_figures.py; the hook draws the missing ones).
+# docs/figures/ too (python docs/gen_figures.py, docs/gen_screenshots.py; the hook makes the
+# missing ones). docs/notebooks/*.ipynb are pages too (mkdocs-jupyter, not executed here).
 site_name: samm
 site_description: Optimal kinematic design of parallel haptic interfaces
 docs_dir: docs
@@ -15,6 +16,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Tutorial: tutorial.md
+  - "Notebook: a study in Jupyter": notebooks/quickstart.ipynb
   - Design your own device: design-your-own.md
   - Mechanisms:
       - 3-RPR: mechanisms/rpr3.md
@@ -39,6 +41,12 @@ markdown_extensions:
   - fenced_code
 plugins:
   - search
+  - mkdocs-jupyter:            # the example notebooks as pages, as committed (the tests run them)
+      execute: true
+      allow_errors: false
+      include_requirejs: false
+      include_source: true
+      cache: false             # nothing written beside the sources
   - mkdocstrings:
       default_handler: python
       handlers:

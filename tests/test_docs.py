@@ -127,7 +127,8 @@ def test_the_figures_are_drawn_and_labelled(tmp_path):
 
 @pytest.mark.slow
 def test_the_site_builds_strict_and_offline(tmp_path):
-    missing = [m for m in ("mkdocs", "mkdocstrings", "mkdocstrings_handlers.python")
+    missing = [m for m in ("mkdocs", "mkdocstrings", "mkdocstrings_handlers.python",
+                           "mkdocs_jupyter")
                if importlib.util.find_spec(m.split(".")[0]) is None
                or importlib.util.find_spec(m) is None]
     if missing:
@@ -162,7 +163,29 @@ def test_the_site_builds_strict_and_offline(tmp_path):
         assert (site / "figures" / f"{name}.svg").stat().st_size > 1000, name
     tutorial = (site / "tutorial.html").read_text(encoding="utf-8")
     assert "samm export runs/pantograph --design 85 --code c" in tutorial
-    for page in site.glob("*.html"):
+    # the report and explorer screenshots: shown where taken, a note where not (no Chromium)
+    for name in ("report", "explorer"):
+        if (site / "figures" / f"{name}.png").is_file():
+            assert f'src="figures/{name}.png"' in tutorial, name
+        else:
+            assert "was not taken when this site was built" in tutorial, name
+    # the example notebook rendered as a page (mkdocs-jupyter), executed at the build: every
+    # code cell's text and the outputs (the progress callback's lines, the figures) on it
+    import html as html_lib
+    import json
+
+    notebook = json.loads((DOCS / "notebooks" / "quickstart.ipynb").read_text(encoding="utf-8"))
+    page = (site / "notebooks" / "quickstart.html").read_text(encoding="utf-8")
+    text = html_lib.unescape(re.sub(r"<[^>]+>", "", page))
+    codes = ["".join(c["source"]) for c in notebook["cells"] if c["cell_type"] == "code"]
+    assert len(codes) >= 5
+    for code in codes:
+        for line in code.splitlines():
+            assert line.strip() in text, line
+    assert re.search(r"sweep: (\d+) of \1 done", text)  # run at the build: its output
+    assert page.count('src="data:image/png;base64,') >= 2  # the plots, inline
+    assert "samm in a notebook: a quick start" in text
+    for page in site.rglob("*.html"):
         html = page.read_text(encoding="utf-8")
         remote = re.findall(r'<(?:script|link)[^>]+(?:src|href)="(https?://[^"]+)"', html)
         assert not remote, (page.name, remote)
