@@ -88,6 +88,8 @@ def test_a_mm_study_plotted_from_python_says_mm(mm_evaluation):
     other = _texts(design_figure(ev, 0))  # the report's figure, no units given either
     assert "x (mm)" in other
     assert "(in)" not in other
+    assert f"workspace in the plane: {area}" in other, other  # one number rule there too
+    assert "e+0" not in other
     # the explicit unit still wins (the command line passes the study's)
     assert "x (cm)" in _texts(plot_evaluation(ev, unit="cm"))
 
@@ -104,6 +106,12 @@ def test_an_evaluation_without_a_unit_claims_none(mm_evaluation):
     text = _texts(fig)
     assert "(in" not in text, text
     assert "(mm" not in text, text
+    from samm.plotting import design_figure
+
+    other = _texts(design_figure(bare, 0))  # the report's figure names no guessed unit
+    assert "x (length)" in other, other
+    assert "(in" not in other, other
+    assert "in²" not in other, other
 
 
 def test_evaluate_takes_a_study_or_a_mechanism_and_checks_the_unit(mm_evaluation):

@@ -13,7 +13,7 @@ import math
 
 from .errors import ConfigError
 
-__all__ = ["DEFAULT_UNIT", "LENGTH_UNITS", "UNIT_NAMES", "check_unit", "format_quantity",
+__all__ = ["DEFAULT_UNIT", "LENGTH_UNITS", "NO_UNIT", "UNIT_NAMES", "check_unit", "format_quantity",
            "power_unit", "tidy_degrees"]
 
 LENGTH_UNITS = ("in", "mm", "cm", "m")
@@ -22,6 +22,9 @@ UNIT_NAMES = {"in": "inches", "mm": "millimetres", "cm": "centimetres", "m": "me
 """Each unit in words, for sentences ("lengths in millimetres")."""
 DEFAULT_UNIT = "in"
 """The unit of a study that states none (the thesis's inches)."""
+NO_UNIT = "length"
+"""The length unit a figure names where none is known (a mechanism evaluated without a
+study): the word, never a guessed unit."""
 
 _SUPERSCRIPTS = {2: "²", 3: "³", 4: "⁴", -1: "⁻¹", -2: "⁻²", -3: "⁻³"}
 

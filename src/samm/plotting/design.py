@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._units import DEFAULT_UNIT
+from .._units import NO_UNIT, format_quantity
 from ..workspaces.characteristics import Units
 from ._common import OKABE_ITO, _figure, _free_corner, _limits
 from .device import _draw_bases, draw_device
@@ -129,8 +129,8 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     from matplotlib.ticker import MaxNLocator
 
     m, ws, mech = ev.map, ev.workspaces, ev.mechanism
-    if units is None:  # the evaluation's unit (a study's), else the default study's
-        units = Units(getattr(ev, "unit", None) or DEFAULT_UNIT, mech.det_j_length_power)
+    if units is None:  # the evaluation's unit (a study's); a bare mechanism's has none
+        units = Units(getattr(ev, "unit", None) or NO_UNIT, mech.det_j_length_power)
     unit, unit_j = units.length, units.det_j
     mask = ev.labels == ws.label[j]
     values = m.values
@@ -180,7 +180,7 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     axa.set_xlabel(f"x ({unit})")
     axa.set_ylabel(f"y ({unit})")
     axa.grid(False)
-    axa.set_title(f"(a) workspace in the plane: {ws.area[j]:.4g} {units.area}")
+    axa.set_title(f"(a) workspace in the plane: {format_quantity(float(ws.area[j]), units.area)}")
 
     # (b) 3-D surface
     X, Y = np.meshgrid(xs, ys)
@@ -199,7 +199,8 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     axb.set_ylabel(f"y ({unit})", labelpad=-4)
     axb.set_zlabel(f"|ω| ({unit_j})", labelpad=-4)
     axb.tick_params(labelsize=7, pad=-1)
-    axb.set_title(f"(b) |ω|: mean {ws.mean[j]:.3g}, std {ws.std[j]:.2g} {unit_j}")
+    axb.set_title(f"(b) |ω|: mean {format_quantity(float(ws.mean[j]), digits=3)}, "
+                  f"std {format_quantity(float(ws.std[j]), unit_j, digits=2)}")
     axb.title.set_y(1.0)  # mplot3d lowers a 3-D title to 0.92; at the top, as (a) and (c)'s
     axb.set_anchor("N")
 
@@ -215,7 +216,8 @@ def design_figure(ev, j: int, *, units: Units | None = None, title: str = "",
     _draw_bases(axc, drawing, bases)
     axc.legend(handles=[
         Patch(facecolor=C["sky"], alpha=0.5, edgecolor=C["blue"], label="workspace"),
-        Line2D([], [], ls="--", color=C["orange"], label=f"inscribed disc, r = {r:.3g} {unit}"),
+        Line2D([], [], ls="--", color=C["orange"],
+               label=f"inscribed disc, r = {format_quantity(r, unit, digits=3)}"),
         Line2D([], [], color="black", lw=2, label=drawing.label),
         Line2D([], [], ls="", marker="*", color=C["orange"], markeredgecolor="black", ms=10,
                label="handle"),

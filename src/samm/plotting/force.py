@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._units import DEFAULT_UNIT
+from .._units import NO_UNIT
 from ..workspaces.characteristics import Units
 from ._common import OKABE_ITO, _figure, _limits
 from .maps import _box, _outline
@@ -104,8 +104,8 @@ def force_figure(ev, j: int, limit=1.0, *, units: Units | None = None, title: st
     from matplotlib.ticker import MaxNLocator
 
     m, ws, mech = ev.map, ev.workspaces, ev.mechanism
-    if units is None:  # the evaluation's unit (a study's), else the default study's
-        units = Units(getattr(ev, "unit", None) or DEFAULT_UNIT, ev.mechanism.det_j_length_power)
+    if units is None:  # the evaluation's unit (a study's); a bare mechanism's has none
+        units = Units(getattr(ev, "unit", None) or NO_UNIT, ev.mechanism.det_j_length_power)
     unit = units.length
     mask = ev.labels == ws.label[j]
     poly = force_polygon_at(ev, j, limit)
