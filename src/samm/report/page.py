@@ -79,8 +79,9 @@ tr.top td { font-weight: 600; }
 tr.unstable td { background: var(--bad-bg) !important; }
 .grid2 { display: grid; grid-template-columns: repeat(auto-fit, minmax(330px, 1fr));
   gap: 6px 28px; }
-.kv th { font-weight: 500; color: var(--muted); background: none; white-space: nowrap;
+.kv th { font-weight: 500; color: var(--muted); background: none; min-width: 8em;
   border-bottom: 1px solid var(--line); }
+.kv td { min-width: 6em; }
 .funnel { display: flex; flex-wrap: wrap; align-items: stretch; gap: 6px; margin: 8px 0 18px; }
 .funnel .stage { flex: 1 1 120px; background: var(--soft); border: 1px solid var(--line);
   border-radius: 8px; padding: 10px 12px; text-align: center; }
