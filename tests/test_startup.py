@@ -138,7 +138,7 @@ def test_from_samm_study_import_star_and_dir():
 
 
 @pytest.mark.parametrize("module", ["samm", "samm.study", "samm.maps", "samm.workspaces",
-                                    "samm.selection"])
+                                    "samm.selection", "samm.explorer"])
 def test_the_type_checking_imports_name_the_lazy_exports(module):
     """Each lazy package's ``if TYPE_CHECKING:`` imports (read by type checkers and by the API
     reference, which cannot see PEP 562 names) are its ``_WHERE`` table, name for name and
@@ -163,7 +163,8 @@ def test_the_type_checking_imports_name_the_lazy_exports(module):
     assert imported == where
 
 
-@pytest.mark.parametrize("command", ["export", "datasheet", "certify"])
+@pytest.mark.parametrize("command", ["export", "datasheet", "certify", "optimize", "report",
+                                     "explore"])
 def test_a_commands_own_help_imports_no_kernel_and_no_numba(command):
     """``samm COMMAND --help`` builds that command's parser only (issue 32, item 1)."""
     code, modules, stdout = _imported_by(command, "--help")

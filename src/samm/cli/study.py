@@ -18,7 +18,7 @@ from .tables import ranked_table
 
 def add_parsers(sub) -> None:
     """Add ``optimize``, ``explore`` and ``report`` to ``sub``."""
-    from ..explorer.server import DEFAULT_HOST, DEFAULT_PORT
+    from ..explorer.guard import DEFAULT_HOST, DEFAULT_PORT  # not the server: no kernels
 
     command = functools.partial(study_command, sub)
     p = command("optimize",

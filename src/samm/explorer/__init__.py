@@ -28,6 +28,18 @@ FastAPI and uvicorn (``pip install samm[explore]``) are imported only by :func:`
 
 from __future__ import annotations
 
-from .server import ClientError, ExplorerRun, create_app, serve
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+from .guard import ClientError
+
+if TYPE_CHECKING:  # the same names for type checkers and the API reference (never run)
+    from .server import ExplorerRun, create_app, serve
+
+# The server and the run state reach the sweep's and the selection's kernels (and so Numba):
+# they are imported on first use (PEP 562, :mod:`samm._lazy`), so that ``samm explore --help``
+# and the other study commands' parsers, which read this package's defaults, import none.
+_WHERE = {"ExplorerRun": ".server", "create_app": ".server", "serve": ".server"}
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)
 
 __all__ = ["ClientError", "ExplorerRun", "create_app", "serve"]

@@ -18,8 +18,13 @@ from typing import Any
 from ..errors import SammError
 from ..io.jsonio import dumps_bytes
 
-__all__ = ["MAX_BODY", "SECURITY_HEADERS", "ClientError", "allowed_hosts_for", "dumps",
-           "invalid", "is_loopback", "parse_body"]
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "MAX_BODY", "SECURITY_HEADERS", "ClientError",
+           "allowed_hosts_for", "dumps", "invalid", "is_loopback", "parse_body"]
+
+DEFAULT_HOST = "127.0.0.1"
+"""The address ``samm explore`` listens on unless told: this machine only."""
+DEFAULT_PORT = 8765
+"""The port ``samm explore`` listens on unless told."""
 
 MAX_BODY = 1 << 20
 """The largest request body the explorer reads, in bytes."""

@@ -45,16 +45,14 @@ import time
 from collections.abc import Sequence
 from importlib import resources
 
+from .guard import DEFAULT_HOST, DEFAULT_PORT, ClientError, allowed_hosts_for, dumps, parse_body
 from .guard import SECURITY_HEADERS as _SECURITY_HEADERS
-from .guard import ClientError, allowed_hosts_for, dumps, parse_body
 from .guard import is_loopback as _is_loopback
 from .state import ExplorerRun
 
 __all__ = ["BackgroundServer", "ClientError", "ExplorerRun", "allowed_hosts_for", "create_app",
            "serve", "serve_background"]
 
-DEFAULT_PORT = 8765
-DEFAULT_HOST = "127.0.0.1"  # this machine only
 _log = logging.getLogger("samm.explorer")
 _ASSETS = {"index.html": "text/html; charset=utf-8",
            "app.js": "text/javascript; charset=utf-8",
