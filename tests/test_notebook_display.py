@@ -104,6 +104,44 @@ def test_a_mechanism_is_drawn_at_a_pose_inside_its_reach(kind):
     assert "(length)" in mech._repr_html_() or not lengths  # a bare mechanism has no unit
 
 
+@pytest.mark.parametrize("kind", sorted(PRESETS))
+def test_a_mechanism_moves_along_a_usable_loop_drawn_frame_by_frame(kind):
+    """``animate()``: a closed loop of usable poses about the default pose, ω at each the
+    mechanism's own, each frame the linkage at its pose (the handle's star where the drawing
+    puts it), and the notebook's display the JavaScript player with every frame embedded."""
+    pytest.importorskip("matplotlib")
+    study = samm.load_study(preset=PRESETS[kind])
+    mech = study.mechanism
+    motion = mech.animate(unit=study.unit, frames=10)
+    assert motion.poses.shape == (10, len(mech.pose))
+    full = np.c_[motion.poses, np.zeros((10, 3 - len(mech.pose)))]
+    ok, w = mech.reachable_manipulability(full)
+    assert ok.all()
+    np.testing.assert_array_equal(motion.manipulability, w)
+    centre = mech.default_pose()
+    radius = np.hypot(*(motion.poses[:, :2] - centre[:2]).T)
+    assert radius.min() > 0
+    np.testing.assert_allclose(radius, radius[0], rtol=1e-12)  # a circle about the pose
+    from samm._display import _figure_axes
+
+    ax = _figure_axes((4, 4))
+    for k in (0, 3, 7):
+        motion.frame(ax, k)
+        stars = [ln for ln in ax.lines if ln.get_marker() == "*"]
+        assert len(stars) == 1
+        handle = mech.drawing(motion.poses[k]).handle
+        assert np.allclose(np.c_[stars[0].get_data()].ravel(), handle)
+        assert ax.get_xlabel() == f"x ({study.unit})"
+        assert "ω = " in ax.get_title()
+    html = motion._repr_html_()
+    assert html.count("data:image/png;base64,") == 10
+    assert "<script" in html
+    assert "http" not in html  # offline: no icon font from a CDN
+    assert 'class="fa ' not in html  # the player's icons as text
+    with pytest.raises(ValueError, match="finite rows"):
+        mech.animate(np.full((3, len(mech.pose)), np.nan))
+
+
 def test_a_mechanism_plots_on_given_axes_and_at_a_given_pose():
     pytest.importorskip("matplotlib")
     from matplotlib.figure import Figure
@@ -263,6 +301,7 @@ def test_the_quickstart_notebook_runs():
     html = [o["data"]["text/html"] for o in outputs if "text/html" in o.get("data", {})]
     assert any("Evaluation of" in h for h in html)
     assert any("ranked designs" in h for h in html)
+    assert any(h.count("data:image/png;base64,") >= 12 and "<script" in h for h in html)
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert "final" in text
     assert "sweep" in text

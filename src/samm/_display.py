@@ -343,3 +343,103 @@ def run_html(path, *, max_rows: int = 10) -> str:
         picture = ""
     return section(f"Run of {run.study.name!r} ({run.path})",
                    f"<div>{html.escape(counts)}</div>", table, picture)
+
+
+# ----------------------------------------------------------------------------------------------
+# A design that moves
+# ----------------------------------------------------------------------------------------------
+def loop_path(mech, frames: int = 24):
+    """A closed path of ``frames`` poses inside the reach: a circle about
+    :func:`default_pose` (its orientation swung by ±0.2 rad where the pose has one), the
+    largest of radii h/4, h/8, … (h the half width of the square the maps cover) whose every
+    pose is usable; the default pose alone where none is."""
+    import numpy as np
+
+    centre = default_pose(mech)
+    h = float(mech.grid_half_width())
+    t = np.linspace(0.0, 2.0 * np.pi, frames, endpoint=False)
+    for k in range(2, 8):
+        r = h / 2.0 ** k
+        path = np.repeat(centre[None], frames, axis=0)
+        path[:, 0] += r * np.cos(t)
+        path[:, 1] += r * np.sin(t)
+        if len(centre) > 2:
+            path[:, 2] += 0.2 * np.sin(t)
+        full = path if path.shape[1] == 3 else np.c_[path, np.zeros(frames)]
+        ok, _ = mech.reachable_manipulability(full)
+        if np.all(ok):
+            return path
+    return centre[None].copy()
+
+
+_PLAYER_ICONS = {"fa fa-minus": "−", "fa fa-plus": "+", "fa fa-fast-backward": "⏮",
+                 "fa fa-step-backward": "⏴|", "fa fa-play fa-flip-horizontal": "◀",
+                 "fa fa-pause": "⏸", "fa fa-play": "▶", "fa fa-step-forward": "|⏵",
+                 "fa fa-fast-forward": "⏭"}
+"""matplotlib's player buttons (Font Awesome classes) as text symbols."""
+
+
+class Motion:
+    """A mechanism moved along a path of poses, shown in a notebook as an animation (each
+    frame the linkage drawn at its pose, ω in the title), with no widget library: matplotlib's
+    JavaScript player with the frames embedded, offline.
+
+    Attributes
+    ----------
+    mechanism : Mechanism
+    poses : ndarray of shape (n, d)
+        The path (radians for the orientation).
+    manipulability : ndarray of shape (n,)
+        ω at each pose (the maps' quantity), NaN where the pose is not usable.
+    """
+
+    def __init__(self, mech, poses, *, unit: str | None = None, interval: int = 120):
+        import numpy as np
+
+        self.mechanism = mech
+        self.poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
+        if self.poses.shape[1] != len(mech.pose) or not np.all(np.isfinite(self.poses)):
+            raise ValueError(f"poses must be finite rows of {len(mech.pose)} values"
+                             f" ({', '.join(c.name for c in mech.pose)}); got shape"
+                             f" {self.poses.shape}")
+        full = self.poses if self.poses.shape[1] == 3 else np.c_[self.poses,
+                                                                 np.zeros(len(self.poses))]
+        ok, w = mech.reachable_manipulability(full)
+        self.manipulability = np.where(ok, w, np.nan)
+        self.unit = unit
+        self.interval = int(interval)
+
+    def frame(self, ax, k: int):
+        """Draw frame ``k`` on ``ax`` (cleared first): the linkage at pose k, the path, and
+        ω in the title."""
+        from ._units import format_quantity
+
+        ax.clear()
+        p = self.poses[k]
+        w = self.manipulability[k]
+        state = f"ω = {format_quantity(float(w))}" if w == w else "not usable"
+        plot_mechanism(self.mechanism, ax, p, unit=self.unit,
+                       title=f"{self.mechanism.pose_label(p, unit=self.unit or '')}: {state}")
+        ax.plot(self.poses[:, 0], self.poses[:, 1], ":", color="#888888", lw=1.0)
+        return ax
+
+    def animation(self):
+        """The matplotlib FuncAnimation over the poses (on a new figure)."""
+        from matplotlib.animation import FuncAnimation
+
+        ax = _figure_axes((4.6, 4.0))
+        return FuncAnimation(ax.figure, lambda k: self.frame(ax, k), frames=len(self.poses),
+                             interval=self.interval)
+
+    def _repr_html_(self) -> str:
+        """matplotlib's player, made offline: its one remote resource (an icon font's
+        stylesheet from a CDN) dropped and its icons drawn as text symbols."""
+        import re
+
+        html = self.animation().to_jshtml(default_mode="loop")
+        html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*"\s*/?>', "", html)
+        return re.sub(r'<i class="(fa [^"]*)"></i>',
+                      lambda m: _PLAYER_ICONS.get(m.group(1), "·"), html)
+
+    def __repr__(self) -> str:
+        return f"Motion({type(self.mechanism).__name__}, {len(self.poses)} poses)"

@@ -314,6 +314,33 @@ class MechanismBase:
 
         return plot_mechanism(self, ax, pose, unit=unit)
 
+    def animate(self, poses=None, *, unit: str | None = None, frames: int = 24,
+                interval: int = 120):
+        """The device moved along a path of poses, shown in a notebook as an animation.
+
+        Parameters
+        ----------
+        poses : array_like of shape (n, d), optional
+            The path (radians for the orientation). Default: a closed loop of ``frames`` poses
+            about :meth:`default_pose`, every one usable.
+        unit : str, optional
+            The study's length unit, for the labels.
+        frames : int
+            Poses of the default loop.
+        interval : int
+            Milliseconds between frames.
+
+        Returns
+        -------
+        samm._display.Motion
+            Displays itself (matplotlib's JavaScript player, the frames embedded: no widget
+            library, offline); ``.poses`` and ``.manipulability`` hold the path and ω.
+        """
+        from .._display import Motion, loop_path
+
+        path = loop_path(self, frames) if poses is None else poses
+        return Motion(self, path, unit=unit, interval=interval)
+
     def _repr_html_(self) -> str:
         """A notebook's display: the ``[mechanism]`` table (angles in degrees) and the device
         drawn at :meth:`default_pose`. A study's display states the lengths' unit."""
