@@ -24,7 +24,8 @@ FUNCTIONS = {node.name: node for node in TREE.body if isinstance(node, ast.Funct
 ID_NAMES = {value: name for name, value in vars(_ids).items()
             if name.isupper() and isinstance(value, int)}
 LAYER_NAMES = {value: name for name, value in vars(_layer_ids).items()
-               if name.isupper() and isinstance(value, int) and not name.startswith(("N_", "MAX_"))}
+               if name.isupper() and isinstance(value, int)
+               and not name.startswith(("N_", "MAX_", "REDUCE_"))}  # sizes, reduction codes
 
 
 def _kind_branches(function: ast.FunctionDef) -> dict[str, ast.If]:

@@ -4,17 +4,18 @@ Lower layers never import higher ones::
 
     L0 errors, _checks, _units, _jit, _lazy  ->  L1 io, mechanisms  ->  L2 maps  ->
     L3 workspaces  ->  L4 designs  ->  L5 sweep, optimizers  ->  L6 selection  ->
-    L7 study, config  ->  L8 analysis, runs, pipeline  ->  L9 plotting, report, exports,
-    certify, explorer, cli, the package root, __main__
+    L7 study, config  ->  L8 analysis, runs, pipeline  ->  L9 plotting, _display, report,
+    exports, certify, explorer, cli, the package root, __main__
 
 Every module under ``src/samm`` is parsed with :mod:`ast` (nothing is imported). A module's layer
 is the layer of its top-level part (``samm.sweep.engine`` -> ``sweep``); imports between modules of
 the same top-level part are always allowed. Module-level imports (including those under ``if``,
 ``try``, ``with`` and class bodies, and ``if TYPE_CHECKING:`` blocks) must not reach a higher
 layer. Function-level imports are the sanctioned way to pull in optional third-party libraries,
-and sparingly to break a load-time cycle; the few of them that reach a higher samm layer today
-are listed in ``KNOWN_UPWARD_FUNCTION_IMPORTS`` with a reason each, and the list is kept exact:
-a listed import that disappears must leave the list too.
+and sparingly to break a load-time cycle (or, for a notebook's display hooks, by design); the
+few of them that reach a higher samm layer today are listed in ``KNOWN_UPWARD_FUNCTION_IMPORTS``
+with a reason each, and the list is kept exact: a listed import that disappears must leave the
+list too.
 """
 
 from __future__ import annotations
@@ -40,14 +41,23 @@ LAYER_ORDER: tuple[tuple[str, ...], ...] = (
     ("selection",),                                         # L6
     ("study", "config"),                                    # L7
     ("analysis", "runs", "pipeline"),                       # L8: pipeline, a shim of runs
-    ("plotting", "report", "exports", "certify", "explorer", "cli", ROOT, "__main__"),  # L9
+    ("plotting", "_display", "report", "exports", "certify", "explorer", "cli", ROOT,
+     "__main__"),                                           # L9: _display, the notebook's
 )
 LAYERS: dict[str, int] = {part: i for i, parts in enumerate(LAYER_ORDER) for part in parts}
 
 # (importing module, imported module) -> why it is there. Function-level imports only; each is
 # to be removed by the work named in its reason, and then removed from this table. The config
 # <-> sweep cycle is gone (the sweep takes a Study object and never imports config).
-KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {}
+_NOTEBOOK = ("by design, not a cycle to break: a notebook's display hooks (_repr_html_, .plot(),"
+             " animate) are methods of the objects, and they hand over to the presentation layer"
+             " (samm._display, beside plotting) when called; nothing is imported at load time")
+KNOWN_UPWARD_FUNCTION_IMPORTS: dict[tuple[str, str], str] = {
+    ("samm.mechanisms.base", "samm._display"): _NOTEBOOK,
+    ("samm.io.run", "samm._display"): _NOTEBOOK,
+    ("samm.study.model", "samm._display"): _NOTEBOOK,
+    ("samm.analysis.evaluation", "samm._display"): _NOTEBOOK,
+}
 
 
 @dataclass(frozen=True)

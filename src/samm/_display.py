@@ -224,6 +224,16 @@ def cell(value, name: str | None = None) -> str:
     return format_quantity(value)
 
 
+def plot_evaluation_axes(ev, ax=None, *, unit: str | None = None):
+    """An evaluation's ``.plot()``: :func:`samm.plotting.plot_evaluation` on ``ax`` (new axes
+    by default); returns the axes."""
+    from .plotting import plot_evaluation
+
+    ax = new_axes(ax, figsize=(6.4, 5.6))
+    plot_evaluation(ev, unit=unit, ax=ax)
+    return ax
+
+
 def evaluation_html(ev, *, max_rows: int = 8) -> str:
     """An :class:`~samm.analysis.evaluation.Evaluation`'s ``_repr_html_``."""
     from ._units import format_quantity, power_unit, tidy_degrees

@@ -105,12 +105,9 @@ class Evaluation:
         -------
         matplotlib.axes.Axes
         """
-        from .._display import new_axes
-        from ..plotting import plot_evaluation
+        from .._display import plot_evaluation_axes
 
-        ax = new_axes(ax, figsize=(6.4, 5.6))
-        plot_evaluation(self, unit=unit, ax=ax)
-        return ax
+        return plot_evaluation_axes(self, ax, unit=unit)
 
     def _repr_html_(self) -> str:
         """A notebook's display: the map's settings, the workspaces' main characteristics (in
