@@ -14,7 +14,7 @@ from samm import maps
 from samm.cli import main
 from samm.errors import ConfigError
 from samm.mechanisms import _dispatch, mechanism_from_table
-from samm.mechanisms.rrr3 import Rrr3, _kernels, inverse_kinematics
+from samm.mechanisms.rrr3 import Rrr3, _kernels, _params, inverse_kinematics
 
 BASE = {"type": "rrr3", "base_radius": 1.0, "plate_radius": 0.3, "l1": 0.6, "l2": 0.6}
 
@@ -37,7 +37,7 @@ def test_limits_in_degrees_round_trip_through_the_table():
     assert "q1_limits" not in _mech().to_table()  # free motors: no key
     assert _mech().params[_kernels.MOTOR_LIMITED] == 0.0
     p = mech.params
-    assert len(p) == _kernels.N_PARAMS == len(_kernels.PARAMS)
+    assert len(p) == _params.N_PARAMS == len(_params.PARAMS)
     assert p[_kernels.MOTOR_LIMITED] == 1.0
     assert p[_kernels.Q1_LO] == pytest.approx(math.radians(150))
     assert p[_kernels.Q1_WIDTH] == pytest.approx(math.radians(100))

@@ -174,26 +174,17 @@ def test_a_commands_own_help_imports_no_kernel_and_no_numba(command):
     assert not any(m.endswith("._kernels") for m in modules), sorted(modules)
 
 
-# Kernel modules a study's mechanism class brings with it (its own kinematics' kernels); loading
-# the study must bring none of the map, workspace and selection kernels.
-_OWN_KERNELS = {"rpr3": {"samm.mechanisms.rpr3._kernels", "samm.mechanisms._planar._kernels"},
-                "prr3": {"samm.mechanisms.prr3._kernels", "samm.mechanisms.rpr3._kernels",
-                         "samm.mechanisms._planar._kernels"},
-                "rrr3": {"samm.mechanisms.rrr3._kernels", "samm.mechanisms.rpr3._kernels",
-                         "samm.mechanisms._planar._kernels"},
-                "fivebar": set(), "serial2r": set()}
-
-
-def test_loading_and_validating_a_study_imports_no_kernel_beyond_its_mechanisms():
+def test_loading_and_validating_a_study_imports_no_kernel_and_no_numba():
     """Every preset loads (``load_study``, ``study_from_tables`` of its tables, as a finished
-    run's study is read back) without the map, workspace and selection kernels; a five-bar or
-    2R study without Numba at all (their classes need no kernel)."""
+    run's study is read back) without any kernel and without Numba: a mechanism's class reads
+    its kernels' parameter layout from its kernel-free ``_params`` module and imports its
+    kernels on their first call (:func:`samm._lazy.lazy_module`), so ``samm export`` and
+    ``samm datasheet`` of a stored design never load Numba."""
     code = '''
 import json, sys
 from samm.study import load_study, preset_names, study_from_tables
 out = {}
 for name in preset_names():
-    before = set(sys.modules)
     study = load_study(preset=name)
     out[name] = [study.mechanism.type, sorted(m for m in sys.modules
                  if m.endswith("._kernels") or m in ("numba", "samm._jit"))]
@@ -204,18 +195,38 @@ print(json.dumps(out))
         probe = code.replace("for name in preset_names():", f"for name in [{name!r}]:")
         done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                               env=_env(), timeout=120, check=True)
-        kind, modules = json.loads(done.stdout)[name]
-        kernels = {m for m in modules if m.endswith("._kernels")}
-        assert kernels <= _OWN_KERNELS[kind], (name, sorted(kernels))
-        if not _OWN_KERNELS[kind]:
-            assert "numba" not in modules, (name, modules)
-            assert "samm._jit" not in modules, (name, modules)
-    # and every preset, in one process: still none of the pipeline's kernels
+        _, modules = json.loads(done.stdout)[name]
+        assert modules == [], (name, modules)
+    # and every preset, in one process: still none
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           env=_env(), timeout=120, check=True)
     for name, (_, modules) in json.loads(done.stdout).items():
-        assert not {"samm.maps._kernels", "samm.workspaces._kernels",
-                    "samm.selection._kernels"} & set(modules), (name, modules)
+        assert modules == [], (name, modules)
+
+
+def test_a_mechanisms_kernels_load_on_their_first_call():
+    """The lazy kernel module of a mechanism class (its ``_k``) imports the kernels on the
+    first attribute access, and then is the kernels' module's object, the same everywhere;
+    its constants are the ``_params`` module's."""
+    code = '''
+import sys
+from samm.mechanisms.rrr3 import Rrr3
+import samm.mechanisms.rrr3 as pkg
+from samm.mechanisms.rrr3 import _params
+assert "numba" not in sys.modules and "samm.mechanisms.rrr3._kernels" not in sys.modules
+assert "not imported yet" in repr(pkg._k)
+mech = Rrr3(base_radius=1.0, plate_radius=0.3, l1=0.6, l2=0.6)
+half = mech.grid_half_width()
+assert "samm.mechanisms.rrr3._kernels" in sys.modules and "numba" in sys.modules
+from samm.mechanisms.rrr3 import _kernels
+assert pkg._k.map_grid is _kernels.map_grid and half == float(_kernels.map_grid(mech.params)[2])
+assert _kernels.RB == _params.RB and _kernels.MOTOR_LIMITED == _params.MOTOR_LIMITED
+print("ok")
+'''
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=_env(), timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "ok"
 
 
 def test_the_lazy_packages_keep_their_names():

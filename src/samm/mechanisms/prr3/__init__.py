@@ -65,6 +65,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..._checks import finite_number, positive_number
+from ..._lazy import lazy_module
 from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import PRR3
@@ -84,7 +85,9 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from . import _kernels as _k
+from . import _params as _p
+
+_k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Prr3", "forward_kinematics",
            "forward_kinematics_batch", "implicit_jacobians", "inverse_condition_number",
@@ -166,14 +169,14 @@ class Prr3(MechanismBase):
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the rails' base points",
-                       "base_radius", None, _k.RB),
+                       "base_radius", None, _p.RB),
         DesignVariable("plate_radius", LENGTH, "R_p", "radius of the plate joints' circle",
-                       "plate_radius", None, _k.RP),
-        DesignVariable("l", LENGTH, "l", "distal links", "l", None, _k.L),
+                       "plate_radius", None, _p.RP),
+        DesignVariable("l", LENGTH, "l", "distal links", "l", None, _p.L),
         DesignVariable("rail_angle", ANGLE, "γ", "rail direction from the radial one",
-                       "rail_angle", None, _k.GAMMA),
-        DesignVariable("rho_min", LENGTH, "ρ_min", "stroke start", "rho_min", None, _k.RHO_MIN),
-        DesignVariable("rho_max", LENGTH, "ρ_max", "stroke end", "rho_max", None, _k.RHO_MAX),
+                       "rail_angle", None, _p.GAMMA),
+        DesignVariable("rho_min", LENGTH, "ρ_min", "stroke start", "rho_min", None, _p.RHO_MIN),
+        DesignVariable("rho_max", LENGTH, "ρ_max", "stroke end", "rho_max", None, _p.RHO_MAX),
     )
     table_keys = (TableKey("type", "choice", "type"),
                   TableKey("base_radius", LENGTH, "radius of the rails' base points, R_b"),
@@ -247,7 +250,7 @@ class Prr3(MechanismBase):
 
     @cached_property
     def params(self) -> np.ndarray:
-        """Kernel parameters (layout :data:`samm.mechanisms.prr3._kernels.PARAMS`)."""
+        """Kernel parameters (layout :data:`samm.mechanisms.prr3._params.PARAMS`)."""
         p = np.array([self.base_radius, self.plate_radius, self.l, self.rail_angle,
                       self.rho_min, self.rho_max, *_signs(self.working_mode),
                       1.0 if self.assembly_mode == "+" else -1.0, self.min_transmission])
@@ -333,7 +336,7 @@ class Prr3(MechanismBase):
         p = np.asarray(params, dtype=np.float64)
         with np.errstate(invalid="ignore"):
             return (super().invalid(p) | np.any(p[:, :3] <= 0, axis=1)
-                    | (p[:, _k.RHO_MIN] >= p[:, _k.RHO_MAX]))
+                    | (p[:, _p.RHO_MIN] >= p[:, _p.RHO_MAX]))
 
     def describe(self, unit: str = "") -> str:
         """``R_b=1, R_p=0.3, l=0.8, γ=90°, ρ in -1..1 m, modes +++/+``."""
@@ -553,9 +556,9 @@ def forward_kinematics_batch(mech: Prr3, rho) -> BatchSolutions:
         raise ValueError(f"slider positions must be finite, shape (..., 3); got {r.shape}")
     r = np.ascontiguousarray(r.reshape(-1, 3))
     m = r.shape[0]
-    poses = np.full((m, _k.MAX_SOLUTIONS, 3), np.nan)
-    det = np.full((m, _k.MAX_SOLUTIONS), np.nan)
-    modes = np.zeros((m, _k.MAX_SOLUTIONS, 4))
+    poses = np.full((m, _p.MAX_SOLUTIONS, 3), np.nan)
+    det = np.full((m, _p.MAX_SOLUTIONS), np.nan)
+    modes = np.zeros((m, _p.MAX_SOLUTIONS, 4))
     count = np.zeros(m, dtype=np.int64)
     _k.fk_all_batch(np.ascontiguousarray(mech.params), r, poses, det, modes, count)
     if np.any(count < 0):

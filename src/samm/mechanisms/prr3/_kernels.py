@@ -21,14 +21,22 @@ from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import CA, SNA, det3, torque_rows, wrench_prepare3, wrench_rows
 from ..rpr3 import hanging
+from ._params import (  # the layout and codes, also read without the kernels
+    GAMMA,
+    RB,
+    RHO_MAX,
+    RHO_MIN,
+    RP,
+    S1,
+    S2,
+    S3,
+    SA,
+    T1,
+    TRACK_INVALID_LENGTHS,
+    L,
+)
 
-RB, RP, L, GAMMA, RHO_MIN, RHO_MAX, S1, S2, S3, SA, T1 = range(11)
-N_PARAMS = 11
-PARAMS = ("base_radius", "plate_radius", "l", "rail_angle", "rho_min", "rho_max", "s1", "s2",
-          "s3", "sa", "min_transmission")
 _R3 = math.sqrt(3.0)
-MAX_SOLUTIONS = hanging.MAX_SOLUTIONS
-TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
 @jit(inline="always")

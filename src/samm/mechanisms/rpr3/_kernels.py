@@ -1,7 +1,8 @@
 """Numba kernels of the planar 3-RPR mechanism.
 
-Kernels take a packed parameter vector (see :data:`PARAMS`) and plain scalars or arrays, validate
-nothing and allocate as little as they can; :mod:`samm.mechanisms.rpr3` validates and documents.
+Kernels take a packed parameter vector (its layout: :mod:`samm.mechanisms.rpr3._params`) and
+plain scalars or arrays, validate nothing and allocate as little as they can;
+:mod:`samm.mechanisms.rpr3` validates and documents.
 Angles are radians. Plate joints: A = H - e*u(phi+alpha), B = A + h2*u(phi), C = A + h1*u(phi+beta).
 """
 
@@ -17,25 +18,28 @@ from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import det3, wrench_prepare3
 from .._roots import poly_roots
-
-# Layout of the packed parameter vector.
-P_X, P_Y, Q_X, Q_Y, R_X, R_Y, H1, H2, BETA, E, ALPHA, D_MIN, D_MAX = range(13)
-N_PARAMS = 13
-PARAMS = (
-    "p_x", "p_y", "q_x", "q_y", "r_x", "r_y", "h1", "h2", "beta", "e", "alpha", "d_min", "d_max"
+from ._params import (  # the layout and codes, also read without the kernels
+    ALPHA,
+    BETA,
+    D_MAX,
+    D_MIN,
+    FK_RESIDUAL,
+    H1,
+    H2,
+    MAX_SOLUTIONS,
+    P_X,
+    P_Y,
+    Q_X,
+    Q_Y,
+    R_X,
+    R_Y,
+    TRACK_INVALID_LENGTHS,
+    TRACK_MODE_CHANGE,
+    TRACK_NO_CONVERGENCE,
+    TRACK_OK,
+    TRACK_SINGULAR,
+    E,
 )
-
-MAX_SOLUTIONS = 6
-# Forward kinematics accepts a solution whose inverse kinematics matches the given lengths to this
-# relative residual (max |d_ik - d| / max d).
-FK_RESIDUAL = 1e-9
-
-# Status codes of the tracking solver.
-TRACK_OK = 0
-TRACK_NO_CONVERGENCE = 1
-TRACK_MODE_CHANGE = 2
-TRACK_SINGULAR = 3
-TRACK_INVALID_LENGTHS = 4
 
 
 @jit

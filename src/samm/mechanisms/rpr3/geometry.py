@@ -29,12 +29,15 @@ from functools import cached_property
 import numpy as np
 
 from ..._checks import finite_number
+from ..._lazy import lazy_module
 from ..._units import tidy_degrees
 from ...errors import ConfigError, SammWarning
 from .._ids import RPR3
 from ..base import ANGLE, LENGTH, Actuator, Coordinate, Drawing, MechanismBase, Solutions
-from . import _kernels as _k
+from . import _params as _p
 from .space import KEY_GROUPS, TABLE_KEYS, THESIS_SPACE, VARIABLES, thesis_search_space
+
+_k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
 __all__ = ["AngleUnitWarning", "Rpr3"]
 
@@ -248,7 +251,7 @@ class Rpr3(MechanismBase):
     # -- kernel form ----------------------------------------------------------------------
     @cached_property
     def params(self) -> np.ndarray:
-        """Packed float64 parameter vector for the kernels (layout: ``_kernels.PARAMS``)."""
+        """Packed float64 parameter vector for the kernels (layout: ``_params.PARAMS``)."""
         p = np.array(
             [*self.base_p, *self.base_q, *self.base_r, self.h1, self.h2, self.beta, self.e,
              self.alpha, self.d_min, self.d_max],
@@ -317,10 +320,10 @@ class Rpr3(MechanismBase):
         """Packed designs that are not a valid geometry (the rules of :class:`Rpr3`)."""
         p = np.asarray(params, dtype=np.float64)
         with np.errstate(invalid="ignore"):
-            return (super().invalid(p) | (p[:, _k.H1] <= 0) | (p[:, _k.H2] <= 0)
-                    | (p[:, _k.D_MIN] <= 0) | (p[:, _k.E] < 0)
-                    | (p[:, _k.D_MIN] >= p[:, _k.D_MAX])
-                    | (np.abs(np.sin(p[:, _k.BETA])) < 1e-6))
+            return (super().invalid(p) | (p[:, _p.H1] <= 0) | (p[:, _p.H2] <= 0)
+                    | (p[:, _p.D_MIN] <= 0) | (p[:, _p.E] < 0)
+                    | (p[:, _p.D_MIN] >= p[:, _p.D_MAX])
+                    | (np.abs(np.sin(p[:, _p.BETA])) < 1e-6))
 
     def search_space(self):
         """The thesis's space, continuous (method.md §2.1): Q on the x-axis in
@@ -331,8 +334,8 @@ class Rpr3(MechanismBase):
     def base_points(cls, params: np.ndarray) -> np.ndarray:
         """P, Q and R of packed designs, shape (n, 3, 2)."""
         p = np.asarray(params, dtype=np.float64)
-        return np.stack([p[:, [_k.P_X, _k.P_Y]], p[:, [_k.Q_X, _k.Q_Y]],
-                         p[:, [_k.R_X, _k.R_Y]]], axis=1)
+        return np.stack([p[:, [_p.P_X, _p.P_Y]], p[:, [_p.Q_X, _p.Q_Y]],
+                         p[:, [_p.R_X, _p.R_Y]]], axis=1)
 
     def describe(self, unit: str = "") -> str:
         """``P=(0, 0) Q=(10, 0) R=(5, 8), legs 3..10 in``: the bases and the leg stroke (lengths

@@ -16,7 +16,8 @@ call these kernels, which are the 3-RPR's own (defined in its private kernel mod
 
 from __future__ import annotations
 
-from ._kernels import (
+from ._kernels import fk_all, track
+from ._params import (
     MAX_SOLUTIONS,
     N_PARAMS,
     PARAMS,
@@ -25,8 +26,6 @@ from ._kernels import (
     TRACK_NO_CONVERGENCE,
     TRACK_OK,
     TRACK_SINGULAR,
-    fk_all,
-    track,
 )
 
 # in the kernel cache stamp (samm._jit): the 3-RRR's and 3-PRR's kernels read these names

@@ -22,10 +22,13 @@ import warnings
 import numpy as np
 
 from ..._checks import shown_value
+from ..._lazy import lazy_module
 from ...errors import SammWarning
 from ..base import BatchSolutions, Solutions, require_instance
-from . import _kernels as _k
+from . import _params as _p
 from .geometry import Rpr3
+
+_k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
 __all__ = [
     "TRACK_INVALID_LENGTHS",
@@ -52,11 +55,11 @@ __all__ = [
     "within_limits",
 ]
 
-TRACK_OK = _k.TRACK_OK
-TRACK_NO_CONVERGENCE = _k.TRACK_NO_CONVERGENCE
-TRACK_MODE_CHANGE = _k.TRACK_MODE_CHANGE
-TRACK_SINGULAR = _k.TRACK_SINGULAR
-TRACK_INVALID_LENGTHS = _k.TRACK_INVALID_LENGTHS
+TRACK_OK = _p.TRACK_OK
+TRACK_NO_CONVERGENCE = _p.TRACK_NO_CONVERGENCE
+TRACK_MODE_CHANGE = _p.TRACK_MODE_CHANGE
+TRACK_SINGULAR = _p.TRACK_SINGULAR
+TRACK_INVALID_LENGTHS = _p.TRACK_INVALID_LENGTHS
 _TRACK_MESSAGES = {
     TRACK_OK: "ok",
     TRACK_NO_CONVERGENCE: "did not converge (lengths not reachable from the previous pose)",
@@ -291,8 +294,8 @@ def forward_kinematics_batch(mech: Rpr3, lengths, *, parallel: bool = False) -> 
     _require(mech, "forward_kinematics_batch")
     d = np.ascontiguousarray(_as_lengths(lengths).reshape(-1, 3))
     m = d.shape[0]
-    poses = np.full((m, _k.MAX_SOLUTIONS, 3), np.nan)
-    det_j = np.full((m, _k.MAX_SOLUTIONS), np.nan)
+    poses = np.full((m, _p.MAX_SOLUTIONS, 3), np.nan)
+    det_j = np.full((m, _p.MAX_SOLUTIONS), np.nan)
     count = np.zeros(m, dtype=np.int64)
     kernel = _k.fk_all_batch_parallel if parallel else _k.fk_all_batch
     kernel(mech.params, d, poses, det_j, count)

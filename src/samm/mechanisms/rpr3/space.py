@@ -29,7 +29,7 @@ from ..base import (
     grid_length,
 )
 from ..base import clean_grid as _clean
-from . import _kernels as _k
+from . import _params as _p
 
 __all__ = ["KEY_GROUPS", "RPR3_VARIABLES", "TABLE_KEYS", "THESIS_SPACE", "VARIABLES",
            "thesis_search_space"]
@@ -42,16 +42,16 @@ def _point(key: str, what: str, px: int) -> tuple[DesignVariable, DesignVariable
 
 
 VARIABLES = (
-    *_point("base_p", "base joint P", _k.P_X),
-    *_point("base_q", "base joint Q", _k.Q_X),
-    *_point("base_r", "base joint R", _k.R_X),
-    DesignVariable("h1", LENGTH, "h1", "plate side AC", "h1", None, _k.H1),
-    DesignVariable("h2", LENGTH, "h2", "plate side AB", "h2", None, _k.H2),
-    DesignVariable("beta", ANGLE, "β", "plate angle at A", "beta", None, _k.BETA),
-    DesignVariable("e", LENGTH, "e", "handle offset from A", "e", None, _k.E),
-    DesignVariable("alpha", ANGLE, "α", "handle angle from AB", "alpha", None, _k.ALPHA),
-    DesignVariable("d_min", LENGTH, "d_min", "shortest leg", "d_min", None, _k.D_MIN),
-    DesignVariable("d_max", LENGTH, "d_max", "longest leg", "d_max", None, _k.D_MAX),
+    *_point("base_p", "base joint P", _p.P_X),
+    *_point("base_q", "base joint Q", _p.Q_X),
+    *_point("base_r", "base joint R", _p.R_X),
+    DesignVariable("h1", LENGTH, "h1", "plate side AC", "h1", None, _p.H1),
+    DesignVariable("h2", LENGTH, "h2", "plate side AB", "h2", None, _p.H2),
+    DesignVariable("beta", ANGLE, "β", "plate angle at A", "beta", None, _p.BETA),
+    DesignVariable("e", LENGTH, "e", "handle offset from A", "e", None, _p.E),
+    DesignVariable("alpha", ANGLE, "α", "handle angle from AB", "alpha", None, _p.ALPHA),
+    DesignVariable("d_min", LENGTH, "d_min", "shortest leg", "d_min", None, _p.D_MIN),
+    DesignVariable("d_max", LENGTH, "d_max", "longest leg", "d_max", None, _p.D_MAX),
 )
 RPR3_VARIABLES = tuple(v.name for v in VARIABLES)
 

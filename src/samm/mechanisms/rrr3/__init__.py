@@ -91,6 +91,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..._checks import finite_number, positive_number
+from ..._lazy import lazy_module
 from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import RRR3
@@ -109,7 +110,9 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from . import _kernels as _k
+from . import _params as _p
+
+_k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
 __all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Rrr3", "base_joints",
            "elbows", "forward_kinematics", "forward_kinematics_batch", "implicit_jacobians",
@@ -207,11 +210,11 @@ class Rrr3(MechanismBase):
 
     variables = (
         DesignVariable("base_radius", LENGTH, "R_b", "radius of the motors' circle",
-                       "base_radius", None, _k.RB),
+                       "base_radius", None, _p.RB),
         DesignVariable("plate_radius", LENGTH, "R_p", "radius of the plate joints' circle",
-                       "plate_radius", None, _k.RP),
-        DesignVariable("l1", LENGTH, "l1", "proximal links", "l1", None, _k.L1),
-        DesignVariable("l2", LENGTH, "l2", "distal links", "l2", None, _k.L2),
+                       "plate_radius", None, _p.RP),
+        DesignVariable("l1", LENGTH, "l1", "proximal links", "l1", None, _p.L1),
+        DesignVariable("l2", LENGTH, "l2", "distal links", "l2", None, _p.L2),
     )
     table_keys = (TableKey("type", "choice", "type"),
                   TableKey("base_radius", LENGTH, "radius of the motors' circle, R_b"),
@@ -284,7 +287,7 @@ class Rrr3(MechanismBase):
     # -- kernel form ----------------------------------------------------------------------
     @cached_property
     def params(self) -> np.ndarray:
-        """Kernel parameters (layout :data:`samm.mechanisms.rrr3._kernels.PARAMS`): a free motor
+        """Kernel parameters (layout :data:`samm.mechanisms.rrr3._params.PARAMS`): a free motor
         has (lo, width) = (0, 8) (a width > 2 pi is never checked), ``motor_limited`` is 1 when
         some motor has limits."""
         s = _signs(self.working_mode)

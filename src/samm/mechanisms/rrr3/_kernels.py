@@ -22,21 +22,27 @@ from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
 from .._planar._kernels import CA, SNA, det3, motor_ok, torque_rows, wrench_prepare3, wrench_rows
 from ..rpr3 import hanging
-
-RB, RP, L1, L2, S1, S2, S3, SA, T2 = range(9)
-Q1_LO, Q1_WIDTH, Q2_LO, Q2_WIDTH, Q3_LO, Q3_WIDTH, MOTOR_LIMITED = range(9, 16)
-N_PARAMS = 16
-PARAMS = ("base_radius", "plate_radius", "l1", "l2", "s1", "s2", "s3", "sa", "min_transmission",
-          "q1_lo", "q1_width", "q2_lo", "q2_width", "q3_lo", "q3_width", "motor_limited")
+from ._params import (  # the layout and codes, also read without the kernels
+    L1,
+    L2,
+    MOTOR_LIMITED,
+    Q1_LO,
+    Q1_WIDTH,
+    Q2_LO,
+    Q2_WIDTH,
+    Q3_LO,
+    Q3_WIDTH,
+    RB,
+    RP,
+    S1,
+    S2,
+    S3,
+    SA,
+    T2,
+    TRACK_INVALID_LENGTHS,
+)
 
 _R3 = math.sqrt(3.0)
-
-MAX_SOLUTIONS = hanging.MAX_SOLUTIONS
-TRACK_OK = hanging.TRACK_OK
-TRACK_NO_CONVERGENCE = hanging.TRACK_NO_CONVERGENCE
-TRACK_MODE_CHANGE = hanging.TRACK_MODE_CHANGE
-TRACK_SINGULAR = hanging.TRACK_SINGULAR
-TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
 @jit(inline="always")

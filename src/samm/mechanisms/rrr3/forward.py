@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._lazy import lazy_module
 from .._planar.hanging import hanging_plate_reference
 from ..base import BatchSolutions, Solutions
 from . import Rrr3, _as_poses, _require, elbows
-from . import _kernels as _k
+from . import _params as _p
+
+_k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
 __all__ = ["BatchSolutions", "forward_kinematics", "forward_kinematics_batch", "track"]
 
@@ -31,9 +34,9 @@ def forward_kinematics_batch(mech: Rrr3, q) -> BatchSolutions:
     _require(mech, "forward_kinematics_batch")
     q = np.ascontiguousarray(_as_angles(q).reshape(-1, 3))
     m = q.shape[0]
-    poses = np.full((m, _k.MAX_SOLUTIONS, 3), np.nan)
-    det = np.full((m, _k.MAX_SOLUTIONS), np.nan)
-    modes = np.zeros((m, _k.MAX_SOLUTIONS, 4))
+    poses = np.full((m, _p.MAX_SOLUTIONS, 3), np.nan)
+    det = np.full((m, _p.MAX_SOLUTIONS), np.nan)
+    modes = np.zeros((m, _p.MAX_SOLUTIONS, 4))
     count = np.zeros(m, dtype=np.int64)
     _k.fk_all_batch(np.ascontiguousarray(mech.params), q, poses, det, modes, count)
     if np.any(count < 0):
