@@ -38,13 +38,11 @@ References
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
 
 from .._units import FORCE_UNIT, power_unit, tidy_degrees
-from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.jsonio import dumps
 from ..mechanisms.base import ANGLE
 from .sheet import (
@@ -52,6 +50,7 @@ from .sheet import (
     DesignContext,
     design_context,
     design_sheet,
+    effort_matrices,
     workspace_mask,
 )
 
@@ -168,18 +167,6 @@ def _worst_sums(vectors: np.ndarray) -> np.ndarray:
     return np.max(np.linalg.norm(np.einsum("sn,pnk->psk", signs, vectors), axis=2), axis=1)
 
 
-def _effort_matrices(mech, poses: np.ndarray) -> np.ndarray:
-    """Each pose's :func:`~samm.mechanisms.statics.effort_matrix` (N, n, n_wrench); NaN where
-    the statics fail (a singular or unreachable pose)."""
-    from ..mechanisms.statics import effort_matrix
-
-    out = np.full((len(poses), len(mech.actuators), len(mech.wrench)), np.nan)
-    for k, p in enumerate(poses):
-        with contextlib.suppress(SingularPoseError, UnreachablePoseError, ValueError):
-            out[k] = effort_matrix(mech, p)
-    return out
-
-
 def _pose_of(mech, pose) -> dict:
     return {c.name: (tidy_degrees(float(v)) if c.dimension == ANGLE else float(v))
             for c, v in zip(mech.pose, pose, strict=True)}
@@ -227,7 +214,7 @@ def _figures(ctx: DesignContext, poses: np.ndarray, n_phi: int, unit: str) -> di
     act, links = study.actuators, study.links
     n = len(mech.actuators)
     red = _Reducer(mech, poses, n_phi)
-    mats = _effort_matrices(mech, poses)
+    mats = effort_matrices(ctx, poses)  # shared with the sheet's statics where they meet
     ok = np.all(np.isfinite(mats.reshape(len(poses), -1)), axis=1)
     out: dict = {"poses_failed": int((~ok).sum())}
     r = np.asarray(act.ratios() if act is not None else (1.0,) * n)

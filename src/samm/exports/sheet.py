@@ -14,7 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,10 +22,11 @@ from .._units import FORCE_UNIT, force_unit, tidy_degrees
 from ..errors import SammError, SingularPoseError, UnreachablePoseError
 from ..io.jsonio import dumps
 from ..io.run import FinishedRun
+from ..mechanisms import statics
 from ..mechanisms.base import ANGLE, LENGTH
 
 __all__ = ["MAX_STATIC_POSES", "DesignContext", "ExportError", "design_context", "design_sheet",
-           "sheet_csv", "sheet_json"]
+           "effort_matrices", "sheet_csv", "sheet_json"]
 
 MAX_STATIC_POSES = 1000
 """At most this many poses of the workspace go through the statics (the boundary first: the
@@ -149,22 +150,17 @@ def _actuator_rows(mech, poses: np.ndarray, unit: str) -> list[dict]:
     return rows
 
 
-def _statics(mech, poses: np.ndarray, n_total: int, study) -> dict | None:
+def _statics(ctx: DesignContext, poses: np.ndarray, n_total: int) -> dict | None:
     """The largest actuator effort per unit handle force (and moment) over ``poses``."""
-    from ..mechanisms import statics
-
+    mech, study = ctx.mech, ctx.study
     if not len(mech.wrench) or not len(poses):
         return None
     n_act = len(mech.actuators)
     per_force = np.zeros(n_act)
     per_moment = np.zeros(n_act) if len(mech.wrench) >= 3 else None
     used = 0
-    for p in poses:
-        try:
-            m = statics.effort_matrix(mech, p)
-        except (SingularPoseError, UnreachablePoseError, ValueError):
-            continue
-        if not np.all(np.isfinite(m)):
+    for m in effort_matrices(ctx, poses):
+        if not np.all(np.isfinite(m)):  # the statics failed there, or are not finite
             continue
         used += 1
         np.maximum(per_force, np.linalg.norm(m[:, :2], axis=1), out=per_force)
@@ -252,6 +248,30 @@ a kept design; else mapped again) and the workspace the run chose in it (index `
     ev: object
     j: int
     smart_row: dict | None
+    efforts: dict = field(default_factory=dict, repr=False)
+    """The effort matrices computed so far (:func:`effort_matrices`), by pose: the sheet's
+    statics and the datasheet's compute a pose they share once."""
+
+
+def effort_matrices(ctx: DesignContext, poses: np.ndarray) -> np.ndarray:
+    """Each pose's :func:`~samm.mechanisms.statics.effort_matrix` (N, n_actuators, n_wrench),
+    NaN where the statics fail (a singular or unreachable pose); a pose computed before for
+    ``ctx`` (the same float64 values, bit for bit) is not computed again."""
+    mech = ctx.mech
+    shape = (len(mech.actuators), len(mech.wrench))
+    out = np.full((len(poses), *shape), np.nan)
+    done = ctx.efforts
+    for k, p in enumerate(np.asarray(poses, dtype=np.float64)):
+        key = p.tobytes()
+        m = done.get(key)
+        if m is None:
+            try:
+                m = statics.effort_matrix(mech, p)
+            except (SingularPoseError, UnreachablePoseError, ValueError):
+                m = np.full(shape, np.nan)
+            done[key] = m
+        out[k] = m
+    return out
 
 
 def design_context(run_dir, design_id: int) -> DesignContext:
@@ -378,8 +398,7 @@ def design_sheet(run_dir, design_id: int, *, max_static_poses: int = MAX_STATIC_
             "characteristics": {k: {"value": v, "unit": units.of(k)} for k, v in row.items()},
         },
         "actuators": _actuator_rows(mech, poses, unit),
-        "statics": _statics(mech, _boundary_first(ev, j, mech, max_static_poses),
-                            len(poses), study),
+        "statics": _statics(ctx, _boundary_first(ev, j, mech, max_static_poses), len(poses)),
     }
     return sheet, mech, ref
 

@@ -5,14 +5,18 @@ each joint a ``<g class="joint">`` with its coordinates in its view's frame."""
 
 from __future__ import annotations
 
-from xml.sax.saxutils import escape
-
 import numpy as np
 
 from ._geometry import DrawingView
 from .drawing import Drawing, layout_drawing, scale_text
 
 __all__ = ["svg_drawing"]
+
+
+def escape(text: str) -> str:
+    """``&``, ``<`` and ``>`` as XML entities, as :func:`xml.sax.saxutils.escape` writes them
+    (without importing it: it brings :mod:`urllib.request`, tens of milliseconds of start-up)."""
+    return text.replace("&", "&amp;").replace(">", "&gt;").replace("<", "&lt;")
 
 _STYLE = ("text{font-family:'DejaVu Sans',Arial,Helvetica,sans-serif;fill:#000}"
           " .outline{fill:#eef3fb;stroke:#000;stroke-width:0.5} .link{stroke:#444;"
