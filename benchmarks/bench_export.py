@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -39,7 +40,10 @@ def _run(name: str, base: Path) -> Path:
     from samm.study import load_study
 
     out = base / name
-    if not (out / "summary.json").exists():
+    # a run made before the runs stored their kept designs' final maps (RUN/final/) would time
+    # the export's re-mapping of the design (and its kernels), not the export: made again
+    if not (out / "summary.json").exists() or not (out / "final").is_dir():
+        shutil.rmtree(out, ignore_errors=True)
         run_study(load_study(preset=name, overrides=PRESETS[name]), out, progress=False)
     return out
 
