@@ -23,7 +23,8 @@ tree.
 ``--breakdown`` (issue 32): where the report's time goes, for this tree, in one fresh process
 after the study ran (``--preset NAME``: that preset's study instead of harris2010), drawing
 everything in this process (``workers=0``, so that each part's CPU time is its own): importing
-matplotlib, reading the run, re-mapping the kept designs, building each figure and rendering it
+matplotlib, reading the run, the kept designs' final maps (read from what the run stored, else
+mapped again), building each figure and rendering it
 (PNG and SVG, one draw), the page's sections (the datasheet's design sheet and statics apart),
 each with its wall and CPU time and how many calls; then the whole report with the default
 pool, and the process's peak RSS.
@@ -134,7 +135,8 @@ with tempfile.TemporaryDirectory(prefix="samm-bench-report-") as tmp:
     import samm.report.figures as fg
     import samm.report.html as html
     wrap(rp, "load_run", "read the run (load_run)")
-    wrap(ev, "evaluate", "re-map the kept designs (evaluate)")
+    wrap(rp, "_final_evaluation", "the kept designs' final maps (stored, else mapped)")
+    wrap(ev, "evaluate", "  of which mapped again (evaluate)")
     for n in ("counts_figure", "search_figure", "pareto_figure", "ranking_figure"):
         wrap(fg, n, f"build {n}")
     wrap(pm, "fixed_phi_figure", "build fixed_phi_figure")

@@ -307,3 +307,41 @@ def test_cli_report_and_optimize_write_the_page(empty_run, tmp_path, capsys):
     assert samm_main(["optimize", *small, "--out", str(out2), "--no-progress",
                       "--no-report"]) == 0
     assert not (out2 / "report.html").exists()
+
+
+@pytest.mark.slow
+def test_the_report_reads_the_stored_final_maps_and_draws_the_same_without_them(
+        run_dir, report, tmp_path, monkeypatch):
+    """Issue 32: the kept designs' final maps come from RUN/final/ (what the run stored), no
+    design mapped again; with those files gone the report maps them and writes the same
+    page and figure files, byte for byte."""
+    import samm.analysis.evaluation as evaluation
+
+    stored = sorted(p.name for p in (run_dir / "final").glob("design-*.npz"))
+    assert stored
+    calls = []
+    real = evaluation.evaluate
+    monkeypatch.setattr(evaluation, "evaluate",
+                        lambda *a, **k: calls.append(a) or real(*a, **k))
+    copies = {}
+    for kept in (True, False):
+        copies[kept] = tmp_path / ("kept" if kept else "gone") / "run"  # one name on the page
+        shutil.copytree(run_dir, copies[kept],
+                        ignore=shutil.ignore_patterns("figures", "report.html",
+                                                      *(() if kept else ("final",))))
+        calls.clear()
+        write_report(copies[kept], workers=0)
+        assert bool(calls) is not kept, (kept, len(calls))
+    # without final/: each kept design mapped once, and the top one again by the datasheet
+    # (samm.exports.sheet.design_context, which reads final/ too)
+    assert len(calls) == len(stored) + 1
+    page = {k: re.sub(r"written \d{4}-\d\d-\d\d \d\d:\d\d", "written (when)",
+                      (c / "report.html").read_text("utf-8")) for k, c in copies.items()}
+    assert page[True] == page[False]
+    names = sorted(p.name for p in (copies[True] / "figures").iterdir())
+    assert names == sorted(p.name for p in (copies[False] / "figures").iterdir())
+    for name in names:
+        if name.startswith("."):
+            continue  # the manifest: its keys pickle the evaluations, not the files
+        assert (copies[True] / "figures" / name).read_bytes() == \
+            (copies[False] / "figures" / name).read_bytes(), name
