@@ -15,7 +15,10 @@ It prints the best time of each tree over the rounds and their ratio (this tree 
 report, not a test: the exit code is 0 whatever the ratio, 1 when the two trees disagree on the
 candidates.
 
-Run: ``python benchmarks/bench_against.py REV [--rounds N] [--set section.key=VALUE ...]``.
+With ``--preset NAME`` the study is that preset's (the default overrides then none).
+
+Run: ``python benchmarks/bench_against.py REV [--rounds N] [--preset NAME]
+[--set section.key=VALUE ...]``.
 """
 
 from __future__ import annotations
@@ -43,7 +46,9 @@ try:
 except ImportError:  # a revision before samm.study
     from samm.config import load_study  # 0.1.0's path
 from samm.sweep import run_sweep
-study = load_study(overrides=json.loads(sys.argv[1]))
+preset = sys.argv[3] or None
+study = (load_study(preset=preset, overrides=json.loads(sys.argv[1])) if preset
+         else load_study(overrides=json.loads(sys.argv[1])))
 repeats = int(sys.argv[2])
 with tempfile.TemporaryDirectory() as d:
     run_sweep(study, d + "/warm", progress=False)  # compile or load the cache
@@ -67,9 +72,10 @@ def extract(rev: str, into: Path) -> Path:
     return into / "src"
 
 
-def measure(src: Path, overrides: list[str], repeats: int) -> dict:
+def measure(src: Path, overrides: list[str], repeats: int, preset: str | None = None) -> dict:
     env = dict(os.environ, PYTHONPATH=str(src))
-    out = subprocess.run([sys.executable, "-c", CHILD, json.dumps(overrides), str(repeats)],
+    out = subprocess.run([sys.executable, "-c", CHILD, json.dumps(overrides), str(repeats),
+                          preset or ""],
                          check=True, capture_output=True, text=True, env=env, cwd=src.parent)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -81,17 +87,19 @@ def main() -> int:
     p.add_argument("--repeats", type=int, default=3, help="timed sweeps per round (default 3)")
     p.add_argument("--set", dest="overrides", action="append", default=None,
                    metavar="SECTION.KEY=VALUE", help="study overrides (default: h_step=0.3)")
+    p.add_argument("--preset", metavar="NAME", help="a built-in study instead of harris2010")
     args = p.parse_args()
-    overrides = args.overrides or DEFAULT_OVERRIDES
+    overrides = args.overrides or ([] if args.preset else DEFAULT_OVERRIDES)
     print(f"machine: {machine()}")
-    print(f"study: harris2010 with {overrides}; {args.rounds} rounds x {args.repeats} sweeps")
+    print(f"study: {args.preset or 'harris2010'} with {overrides};"
+          f" {args.rounds} rounds x {args.repeats} sweeps")
     with tempfile.TemporaryDirectory(prefix="samm-bench-rev-") as tmp:
         trees = {"this tree": ROOT / "src", args.rev: extract(args.rev, Path(tmp))}
         results: dict[str, dict[str, list]] = {k: {"wall": [], "sweep_s": []} for k in trees}
         counts = {}
         for _ in range(args.rounds):
             for name, src in trees.items():
-                r = measure(src, overrides, args.repeats)
+                r = measure(src, overrides, args.repeats, args.preset)
                 results[name]["wall"] += r["wall"]
                 results[name]["sweep_s"] += r["sweep_s"]
                 counts[name] = r["n_workspaces"]

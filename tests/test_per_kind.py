@@ -175,3 +175,69 @@ def test_per_kind_calls_the_kinds_kernel_with_the_arguments():
     assert kernel(4) == 4
     assert calls == [(3, ("a", 1)), (4, ())]
     assert np.array_equal([kernel[3](), kernel[4]()], [3, 4])
+
+
+HOLDER = '''
+from samm._jit import jit, per_kind
+
+
+@per_kind
+def one(kind):
+    @jit
+    def one(x):
+        return x + kind
+    return one
+
+
+@per_kind
+def loop(kind):
+    inner = one[kind]
+
+    @jit
+    def loop(x):
+        return inner(x) * 2.0
+    return loop
+'''
+
+
+def test_a_kernel_holding_another_kernel_is_loaded_from_the_cache(tmp_path, monkeypatch):
+    """A per-kind kernel whose closure holds another kernel (a parallel loop calling the kind's
+    one-design kernel) keeps its cache key in a fresh module: Numba pickles a kernel under a
+    random identity of its process unless samm names it (samm._jit._named)."""
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    if not _jit.cache_enabled():
+        pytest.skip("SAMM_JIT_CACHE=0: no on-disk cache to test")
+    (tmp_path / "samm_per_kind_holder.py").write_text(HOLDER)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    sys.modules.pop("samm_per_kind_holder", None)
+    m = importlib.import_module("samm_per_kind_holder")
+    assert m.loop(1, 1.0) == 4.0
+    again = importlib.reload(m)
+    assert again.loop(1, 1.0) == 4.0
+    stats = again.loop[1].stats
+    assert sum(stats.cache_hits.values()) == 1, stats
+    assert not stats.cache_misses
+
+
+KEYS_CHILD = '''
+import json
+from samm import _jit
+from samm.mechanisms._ids import FIVEBAR, PRR3, RPR3, RRR3, SERIAL2R
+from samm.sweep import _kernels as sweep
+from samm.workspaces import _haptic_pass as haptic
+kernels = {"haptic_sweep": haptic.haptic_sweep, "haptic_design": haptic.haptic_design,
+           "sweep_groups": sweep.sweep_groups, "sweep_layer_chunk": sweep.sweep_layer_chunk}
+print(json.dumps({f"{name} {kind}": _jit._closure_key(k[kind]) for name, k in kernels.items()
+                  for kind in (RPR3, SERIAL2R, FIVEBAR, RRR3, PRR3)}))
+'''
+
+
+def test_the_kernels_cache_keys_are_the_same_in_every_process():
+    """samm's per-kind kernels, the haptic pass's parallel loop among them (it holds the kind's
+    one-design kernel, which reads the characteristics' column type), have the same cache key
+    in two processes (nothing compiled: the key is the closure's pickled contents)."""
+    env = {"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"}
+    keys = [json.loads(subprocess.run([sys.executable, "-c", KEYS_CHILD], capture_output=True,
+                                      text=True, env=env, timeout=300, check=True
+                                      ).stdout.strip().splitlines()[-1]) for _ in range(2)]
+    assert keys[0] == keys[1]

@@ -13,6 +13,7 @@ a process uses, with the kind a compile-time constant.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
@@ -86,8 +87,29 @@ def jit(fn=None, **options):
     opts = {"cache": _CACHE, "nogil": True, "error_model": "numpy"}
     opts.update(options)
     if fn is None:
-        return lambda f: numba.njit(**opts)(f)
-    return numba.njit(**opts)(fn)
+        return lambda f: _named(numba.njit(**opts)(f))
+    return _named(numba.njit(**opts)(fn))
+
+
+def _named(dispatcher, kind=None):
+    """``dispatcher`` with an identity that is the same in every process: its module and
+    qualified name (and, for a :func:`per_kind` kernel, its kind).
+
+    Numba pickles a dispatcher under a random identity of its process (``_uuid``), and its
+    on-disk cache keys a closure's compilations by the pickled contents of the closure's
+    cells. A kernel whose closure holds another kernel (a per-kind kernel's parallel loop
+    calling that kind's one-design kernel) would then get a new key in every process: never
+    loaded, compiled anew each time, a new entry added to its cache each time. A fixed
+    identity makes the key stable. A closure other than a per-kind kernel's keeps Numba's
+    (``per_kind`` names it with its kind); so does a dispatcher already named.
+    """
+    fn = getattr(dispatcher, "py_func", None)
+    if fn is None or (fn.__closure__ is not None and kind is None):
+        return dispatcher
+    name = f"samm:{fn.__module__}:{fn.__qualname__}" + ("" if kind is None else f":{kind}")
+    with contextlib.suppress(AssertionError, AttributeError):  # named, or Numba changed
+        dispatcher._set_uuid(name)
+    return dispatcher
 
 
 class PerKind:
@@ -107,7 +129,9 @@ class PerKind:
         kernel = self._kernels.get(kind)
         if kernel is None:
             with self._lock:  # one dispatcher per kind, even from several threads
-                kernel = self._kernels.setdefault(kind, self._make(kind))
+                kernel = self._kernels.get(kind)
+                if kernel is None:
+                    kernel = self._kernels[kind] = _named(self._make(kind), kind)
         return kernel
 
     def __call__(self, kind: int, *args):

@@ -45,7 +45,7 @@ MARGIN = 1e-12
 coordinates' size (far above the few ulps of rounding in a distance or a bound)."""
 
 
-@jit(inline="always")
+@jit
 def _point_segment(px, py, ax, ay, bx, by):
     ux = bx - ax
     uy = by - ay
@@ -70,7 +70,7 @@ def segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
                min(_point_segment(cx, cy, ax, ay, bx, by), _point_segment(dx, dy, ax, ay, bx, by)))
 
 
-@jit(inline="always")
+@jit
 def _gap(s, i, j):
     """The squared gap between the bounding boxes of links i and j of ``s`` (the gap is a lower
     bound of their distance) and a margin that exceeds the rounding of the gap and of the
@@ -84,13 +84,13 @@ def _gap(s, i, j):
     return gx * gx + gy * gy, MARGIN * size
 
 
-@jit(inline="always")
+@jit
 def _exact(s, i, j):
     return segment_distance(s[i, 0], s[i, 1], s[i, 2], s[i, 3], s[j, 0], s[j, 1], s[j, 2],
                             s[j, 3])
 
 
-@jit(inline="always")
+@jit
 def _pair(best, s, i, j):
     """``min(best, distance of links i and j of s)``: measured only when their bounding boxes
     are not farther apart than ``best`` (plus a margin above rounding: every pair skipped is
@@ -101,7 +101,7 @@ def _pair(best, s, i, j):
     return min(best, _exact(s, i, j))
 
 
-@jit(inline="always")
+@jit
 def _set(s, k, ax, ay, bx, by):
     s[k, 0] = ax
     s[k, 1] = ay
@@ -109,7 +109,7 @@ def _set(s, k, ax, ay, bx, by):
     s[k, 3] = by
 
 
-@jit(inline="always")
+@jit
 def _plate_sides(s, k0, c1x, c1y, c2x, c2y, c3x, c3y):
     """The plate's sides opposite joints 1, 2, 3 into links k0, k0 + 1, k0 + 2."""
     _set(s, k0, c2x, c2y, c3x, c3y)
@@ -117,7 +117,7 @@ def _plate_sides(s, k0, c1x, c1y, c2x, c2y, c3x, c3y):
     _set(s, k0 + 2, c1x, c1y, c2x, c2y)
 
 
-@jit(inline="always")
+@jit
 def _three_legs(s, n_per_leg, k_plate):
     """The checked pairs of a three-legged mechanism whose leg i has links i, i + 3, ...
     (``n_per_leg`` of them) and whose plate sides start at ``k_plate``."""
@@ -259,7 +259,7 @@ def _pair_list(kind, params):
     return out[:m]
 
 
-@jit(inline="always")
+@jit
 def _rpr3_turn_rates(params, pairs):
     """For the 3-RPR, each pair's bound on how fast its distance changes with phi at a fixed
     handle location: the sum of its links' largest joint speeds (a plate joint at distance r

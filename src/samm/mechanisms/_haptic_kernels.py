@@ -44,7 +44,7 @@ resolution (max), the apparent mass's smallest eigenvalue (min), largest (max) a
 
 
 # ---- the shared part ---------------------------------------------------------------------------
-@jit(inline="always")
+@jit
 def _worst3(ax, ay, bx, by, cx, cy):
     """``max_{s in {-1, 1}^3} ||s_a a + s_b b + s_c c||`` with s_a = +1 (a pattern and its
     negative give the same norm: 4 of the 8), as :func:`samm.mechanisms.haptics.worst_sum`."""
@@ -64,7 +64,7 @@ def _worst3(ax, ay, bx, by, cx, cy):
                          max(v3x * v3x + v3y * v3y, v4x * v4x + v4y * v4y)))
 
 
-@jit(inline="always")
+@jit
 def _position_resolution(j, s0, s1, s2):
     """``max_s ||Jx[:2] diag(s0, s1, s2) s||`` with ``Jx = Jq^-1``: column i of Jq^-1 is the
     cross product of Jq's other two rows (cyclic) over det Jq; inf where det Jq is 0."""
@@ -84,26 +84,26 @@ def _position_resolution(j, s0, s1, s2):
                    (r0y * r1z - r0z * r1y) * k2, (r0z * r1x - r0x * r1z) * k2)
 
 
-@jit(inline="always")
+@jit
 def _force_resolution(j, s0, s1, s2):
     """``max_s ||(Jq^T diag(s0, s1, s2) s)[:2]||``: the force part of the wrench ``Jq^T tau``."""
     return _worst3(j[0] * s0, j[1] * s0, j[3] * s1, j[4] * s1, j[6] * s2, j[7] * s2)
 
 
-@jit(inline="always")
+@jit
 def _g_fixed():
     """The G of a point at rest."""
     return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@jit(inline="always")
+@jit
 def _g_handle(ox, oy):
     """The G of a point rigid with the handle frame at offset (ox, oy) from H:
     ``v = (xdot, ydot) + phidot (-oy, ox)``."""
     return (1.0, 0.0, -oy, 0.0, 1.0, ox)
 
 
-@jit(inline="always")
+@jit
 def _g_revolute(rx, ry, j, i):
     """The G of a point at (rx, ry) from the axis of a link turned by actuator i:
     ``v = qdot_i (-ry, rx)``, ``qdot_i = Jq[i] . xdot``."""
@@ -113,7 +113,7 @@ def _g_revolute(rx, ry, j, i):
     return (-ry * a, -ry * b, -ry * c, rx * a, rx * b, rx * c)
 
 
-@jit(inline="always")
+@jit
 def _g_prismatic(dx, dy, j, i):
     """The G of a point carried by actuator i along the unit direction (dx, dy)."""
     a = j[3 * i]
@@ -122,20 +122,20 @@ def _g_prismatic(dx, dy, j, i):
     return (dx * a, dx * b, dx * c, dy * a, dy * b, dy * c)
 
 
-@jit(inline="always")
+@jit
 def _sym(g, h, p, q):
     """Entry (p, q) of ``(G^T H + H^T G) / 2``."""
     return 0.5 * (g[p] * h[q] + g[3 + p] * h[3 + q] + h[p] * g[q] + h[3 + p] * g[3 + q])
 
 
-@jit(inline="always")
+@jit
 def _gtg(g, h):
     """The symmetric part of ``G^T H`` (3 x 3) as a 6-tuple."""
     return (_sym(g, h, 0, 0), _sym(g, h, 0, 1), _sym(g, h, 0, 2), _sym(g, h, 1, 1),
             _sym(g, h, 1, 2), _sym(g, h, 2, 2))
 
 
-@jit(inline="always")
+@jit
 def _lam_bar(lam, m, ga, gb):
     """``lam`` plus a uniform bar of mass m whose ends move with ``ga``, ``gb``:
     ``T = m/6 (|va|^2 + va . vb + |vb|^2)``, i.e. ``m/3 (Ga^T Ga + Gb^T Gb + sym(Ga^T Gb))``."""
@@ -148,7 +148,7 @@ def _lam_bar(lam, m, ga, gb):
             lam[4] + k * (aa[4] + bb[4] + ab[4]), lam[5] + k * (aa[5] + bb[5] + ab[5]))
 
 
-@jit(inline="always")
+@jit
 def _lam_start(j, consts, n):
     """The rotors' and the handle's part of Lambda: ``sum_i I_i r_i^2 Jq[i]^T Jq[i]`` over the
     first ``n`` actuators (``consts[6:9]``) plus the handle mass (``consts[10]``) on the
@@ -173,7 +173,7 @@ def _lam_start(j, consts, n):
     return (l00, l01, l02, l11, l12, l22)
 
 
-@jit(inline="always")
+@jit
 def _eigen2(a, b, d):
     """The eigenvalues (lo, hi) of the symmetric ``[[a, b], [b, d]]`` in closed form (lo as
     det / hi: no cancellation)."""
@@ -183,7 +183,7 @@ def _eigen2(a, b, d):
 
 
 # ---- each mechanism's pose: (ok, Jq) and its links' bars -----------------------------------
-@jit(inline="always")
+@jit
 def _rpr3_pose(params, table, k, x, y):
     """3-RPR: rows ``(l_i, a_i x l_i) / n_i`` of Jq (leg vector l_i of length n_i, plate offset
     a_i), and the leg lengths."""
@@ -211,7 +211,7 @@ def _rpr3_pose(params, table, k, x, y):
     return ok, j, n1, n2, n3
 
 
-@jit(inline="always")
+@jit
 def _rpr3_lam(params, table, consts, k, j, n1, n2, n3):
     """The rotors, the handle mass and each leg a uniform bar from its base pivot (at rest) to
     its plate joint (rigid with the plate), of mass ``consts[9]`` times its length."""
@@ -225,7 +225,7 @@ def _rpr3_lam(params, table, consts, k, j, n1, n2, n3):
     return lam
 
 
-@jit(inline="always")
+@jit
 def _rrr3_pose(params, table, k, x, y):
     """3-RRR: rows ``(w_i, o_i x w_i) / b_i`` of Jq (``_pose``'s result r)."""
     r = _rrr3._pose(params, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
@@ -241,7 +241,7 @@ def _rrr3_pose(params, table, k, x, y):
     return ok, j, r
 
 
-@jit(inline="always")
+@jit
 def _rrr3_lam(params, table, consts, k, x, y, j, r):
     """The rotors, the handle mass, and per leg the proximal link A_i B_i (turned by motor i
     about A_i) and the distal link B_i C_i (C_i rigid with the plate)."""
@@ -264,7 +264,7 @@ def _rrr3_lam(params, table, consts, k, x, y, j, r):
     return lam
 
 
-@jit(inline="always")
+@jit
 def _prr3_pose(params, table, k, x, y):
     """3-PRR: rows ``(w_i, o_i x w_i) / b_i`` of Jq (b_i = w_i . d_i)."""
     r = _prr3._pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
@@ -280,7 +280,7 @@ def _prr3_pose(params, table, k, x, y):
     return ok, j
 
 
-@jit(inline="always")
+@jit
 def _prr3_lam(params, table, consts, k, j):
     """Each slider's moving mass (``consts[6:9]``), the handle mass, and per leg the distal
     link B_i C_i (B_i carried along rail i, C_i rigid with the plate), a bar of mass
@@ -296,7 +296,7 @@ def _prr3_lam(params, table, consts, k, j):
     return lam
 
 
-@jit(inline="always")
+@jit
 def _fivebar_pose(params, x, y):
     """Five-bar: rows ``u_i / b_i`` of Jq (u_i = P - A_i, b_i = (A_i - O_i) x u_i)."""
     ok, u1x, u1y, u2x, u2y, b1, b2, _ = _fivebar._pose(params, x, y)
@@ -307,7 +307,7 @@ def _fivebar_pose(params, x, y):
     return ok, j, u1x, u1y, u2x, u2y
 
 
-@jit(inline="always")
+@jit
 def _fivebar_lam(params, consts, x, y, j, u1x, u1y, u2x, u2y):
     """The rotors, the handle mass and per leg the proximal link O_i A_i (turned by motor i
     about O_i) and the distal link A_i P."""
@@ -325,7 +325,7 @@ def _fivebar_lam(params, consts, x, y, j, u1x, u1y, u2x, u2y):
     return lam
 
 
-@jit(inline="always")
+@jit
 def _serial2r_pose(params, x, y):
     """Serial 2R: ``Jq = J^-1``, J = d(x, y)/d(theta) = ``[[-y, -(y - ey)], [x, x - ex]]``
     (E = (ex, ey) the elbow)."""
@@ -346,7 +346,7 @@ def _serial2r_pose(params, x, y):
     return True, j, ex, ey
 
 
-@jit(inline="always")
+@jit
 def _serial2r_lam(params, consts, j, ex, ey):
     """The rotors, the tip mass, the upper arm O E (turned by joint 1) and the forearm E H."""
     lam = _lam_start(j, consts, 2)
@@ -359,7 +359,7 @@ def _serial2r_lam(params, consts, j, ex, ey):
 
 
 # ---- one pose, every figure ----------------------------------------------------------------
-@jit(inline="always")
+@jit
 def _figures(j, lam, consts):
     """(resolution, force resolution, lightest, heaviest) from Jq and Lambda."""
     res = _position_resolution(j, consts[0], consts[1], consts[2])

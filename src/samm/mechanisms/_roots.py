@@ -29,7 +29,7 @@ _START_SPREAD = 2.0
 _EPS = 2.220446049250313e-16
 
 
-@jit(inline="always")
+@jit
 def _horner(p, a, deg, z, r):
     """(p(z), p'(z), b) of ``p(z) = sum_k p[k] z^k`` with ``a[k] = |p[k]|`` and ``r = |z|``:
     b = ``sum_k |p[k]| |z|^k``, the scale of p(z)'s rounding error."""
@@ -43,7 +43,7 @@ def _horner(p, a, deg, z, r):
     return v, d, b
 
 
-@jit(inline="always")
+@jit
 def _abs2(z):
     return z.real * z.real + z.imag * z.imag
 

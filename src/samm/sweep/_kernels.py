@@ -226,7 +226,7 @@ def _late_first(kind, params, table, buf, x, y, n, threshold, early):
     return sign, m
 
 
-@jit(inline="always")
+@jit(inline="always")  # in the innermost loop: inlined for speed
 def _late_rest(scratch, n, threshold, sign):
     """:func:`late_location_value`'s value from det J at every orientation (``scratch``)."""
     positive = sign > 0
@@ -239,7 +239,7 @@ def _late_rest(scratch, n, threshold, sign):
     return total / n
 
 
-@jit(inline="always")
+@jit
 def _grid_range(lo, hi, origin, step, n_grid):
     """Grid indices [i0, i1] of the grid points within [lo, hi] (as sweep_chunk's box)."""
     i0 = max(0, math.ceil((lo - origin) / step - 1e-9))
@@ -471,7 +471,7 @@ def _sweep_layer_groups(kind, params, starts, step, phis, threshold, budget, lay
                                                phis)
 
 
-@jit(inline="always")
+@jit
 def _characterize_design(vals, lx, ly, n_grid, step, x0, y0, rows, counts, d, capacity,
                          rect_w=0.0, rect_h=0.0):
     """Design d's map from its values at locations (lx, ly), labelled and characterized as

@@ -32,7 +32,7 @@ N_SUMMARIES = 11
 """Summaries per workspace (:data:`samm.workspaces.haptic.HAPTIC_COLUMNS`)."""
 
 
-@jit(inline="always")
+@jit
 def _summaries(fig, lab, m, rank_of, k, out, d):
     """The summaries of figures ``fig[:m]`` (at locations of labels ``lab[:m]``) per workspace
     (``rank_of[label - 1]``) into ``out[d, :k]``: per figure its min, sum and max, NaN-aware

@@ -577,7 +577,11 @@ _N_NAMES = (N_COLUMNS + len(LAYER_CHARACTERISTICS) + len(MORE_LAYER_CHARACTERIST
 if len(_BY_NAME) != _N_NAMES:  # pragma: no cover
     raise RuntimeError(f"characteristics: repeated names in {COLUMNS} and the layers'")
 
-COL = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
+Columns = namedtuple("Columns", COLUMNS)
+"""The type of :data:`COL` (a module attribute, so that a kernel reading COL pickles it by
+name: the on-disk cache key of a kernel calling such a kernel stays the same across
+processes; see :func:`samm._jit._named`)."""
+COL = Columns(*range(N_COLUMNS))
 """The column index of each characteristic in the kernel's rows: ``COL.area`` is 3."""
 
 

@@ -31,7 +31,7 @@ MAX_SOLUTIONS = hanging.MAX_SOLUTIONS
 TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
-@jit(inline="always")
+@jit
 def rail(params, i):
     """(A_ix, A_iy, d_ix, d_iy): rail i's base point and unit direction."""
     c = math.cos(params[GAMMA])
@@ -40,13 +40,13 @@ def rail(params, i):
             s * CA[i] + c * SNA[i])
 
 
-@jit(inline="always")
+@jit
 def _table_rail(table, i):
     """Rail i's (A_ix, A_iy, d_ix, d_iy) as :func:`map_prepare` stored it (row 7)."""
     return table[7, 4 * i], table[7, 4 * i + 1], table[7, 4 * i + 2], table[7, 4 * i + 3]
 
 
-@jit(inline="always")
+@jit
 def _leg(params, table, i, x, y, ox, oy, s):
     """Leg i reaching the plate joint P + o in working mode s: (ok, wx, wy, b, rho).
 
@@ -70,7 +70,7 @@ def _leg(params, table, i, x, y, ox, oy, s):
     return ok, vx - rho * dx, vy - rho * dy, b, rho
 
 
-@jit(inline="always")
+@jit
 def _pose(params, table, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """(ok, det A, det B, rows of A (w_i, o_i x w_i), b_i) at handle (x, y) with plate offsets
     o_i, in the design's working mode (ok: every leg reaches within its stroke); the rails from
@@ -86,7 +86,7 @@ def _pose(params, table, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
             b1, b2, b3)
 
 
-@jit(inline="always")
+@jit
 def _usable(params, r):
     """The design's assembly mode (sign of det A) and the type-1 margin: every
     |b_i| >= t l (the distal link at least acos(t) from perpendicular to its rail)."""
@@ -208,7 +208,7 @@ def map_prepare(params, phis):
     return table
 
 
-@jit(inline="always")
+@jit
 def _segment_dist2(params, table, i, x, y):
     """Squared distance from (x, y) to rail i's stroke segment (the rail from the table)."""
     ax, ay, dx, dy = _table_rail(table, i)
@@ -250,7 +250,7 @@ def map_box(params):
     return x0, x1, y0, y1
 
 
-@jit(inline="always")
+@jit
 def _chord(lo, hi, a, b):
     """The union of intervals [lo, hi] and [a, b] (an empty one has lo > hi)."""
     if a > b:
