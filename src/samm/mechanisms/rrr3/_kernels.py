@@ -39,7 +39,7 @@ TRACK_SINGULAR = hanging.TRACK_SINGULAR
 TRACK_INVALID_LENGTHS = hanging.TRACK_INVALID_LENGTHS
 
 
-@jit
+@jit(inline="always")
 def _leg(vx, vy, l1, l2, s):
     """One leg reaching ``v = C - A`` in working mode s: (ok, wx, wy, b).
 
@@ -59,7 +59,7 @@ def _leg(vx, vy, l1, l2, s):
     return True, vx - ex, vy - ey, l1 * h
 
 
-@jit
+@jit(inline="always")
 def _pose(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """The implicit model at handle (x, y) with plate offsets o_i = C_i - P, in the design's
     working mode: (ok, det A, det B, rows of A (w_i, o_i x w_i), b_i). ``ok`` is False where a
@@ -78,7 +78,7 @@ def _pose(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
             b1, b2, b3)
 
 
-@jit
+@jit(inline="always")
 def _motors_ok(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y, r):
     """Whether every motor angle of a pose's ``_pose`` result ``r`` lies in its range: the
     proximal link ``B_i - A_i = (C_i - A_i) - w_i`` of leg i, its angle modulo a full turn."""
@@ -91,7 +91,7 @@ def _motors_ok(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y, r):
                           params[Q3_LO], params[Q3_WIDTH]))
 
 
-@jit
+@jit(inline="always")
 def _scaled_leg(vx, vy, c, f, s):
     """One leg reaching ``v = C - A`` in working mode s, without a division: (ok, 2|v|^2 w_x,
     2|v|^2 w_y, g = 2 b, |v|^2).
@@ -109,7 +109,7 @@ def _scaled_leg(vx, vy, c, f, s):
     return ok, a * vx - g * vy, a * vy + g * vx, g, r2
 
 
-@jit
+@jit(inline="always")
 def _omega_constants(params):
     """:func:`_omega`'s per-design constants, read once (a loop that stores into an array
     would reload them from ``params`` at every pose, and not vectorize): (R_b, l1^2 - l2^2,
@@ -120,7 +120,7 @@ def _omega_constants(params):
             1.0 / (64.0 * l1 ** 3 * l2 ** 6), params[S1], params[S2], params[S3], params[SA])
 
 
-@jit
+@jit(inline="always")
 def _omega(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """(usable but for the motor limits, omega) at handle (x, y) with plate offsets o_i, with
     one division and no branch (so that a loop of it vectorizes).
@@ -158,7 +158,7 @@ def plate_offsets(params, phi):
             rp * (c * CA[2] - s * SNA[2]), rp * (s * CA[2] + c * SNA[2]))
 
 
-@jit
+@jit(inline="always")
 def _usable_omega(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """(usable, omega) at handle (x, y) with plate offsets o_i: :func:`_omega`, then, for a
     design with motor limits, every motor's angle within its range."""
@@ -209,7 +209,7 @@ def rpr3_params(params, q1, q2, q3, out):
     out[12] = 2.0 * params[L2]
 
 
-@jit
+@jit(inline="always")
 def _leg_at(params, i, q, x, y, ox, oy):
     """(w_x, w_y, o x w, b) of leg i at motor angle q and handle (x, y), plate offset o."""
     ex = params[L1] * math.cos(q)
