@@ -142,7 +142,7 @@ def location_layers(kind, params, table, x, y, phis, layer_ids, reduces, consts,
         out[i, iy, ix] = reduce_samples(scratch, n, reduces[i])
 
 
-@jit
+@jit(inline="always")
 def reduce_samples(a, n, red):
     """A layer's samples ``a[:n]`` over the orientations reduced as :func:`location_layers`
     reduces them (``red``: REDUCE_MEAN, REDUCE_MIN or REDUCE_MAX)."""
@@ -159,7 +159,7 @@ def reduce_samples(a, n, red):
     return math.nan if nan else acc
 
 
-@jit
+@jit(inline="always")
 def _extreme(a, n, lowest):
     """(whether a[:n] holds a NaN, its min if ``lowest`` else its max), the extreme being the
     value a loop ``acc = min(acc, a[k])`` from ``acc = inf`` (max: from -inf) gives, bit for bit.

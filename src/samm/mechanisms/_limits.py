@@ -11,7 +11,7 @@ from __future__ import annotations
 from .._jit import jit
 
 
-@jit
+@jit(inline="always")
 def limit_weights3(args, consts):
     """Per-design constants of an isotropic-force layer from the actuators' limits ``args[:3]``
     (``args[0]`` 0: 1, the capability per unit actuator effort; ``args[i]`` 0: ``args[0]``'s):
@@ -30,7 +30,7 @@ def limit_weights3(args, consts):
     return True
 
 
-@jit
+@jit(inline="always")
 def wrench_consts2(args, consts):
     """The 2-actuator ``wrench`` layer's constants: limits ``args[:2]`` (``args[0]`` 0: 1;
     ``args[1]`` 0: ``args[0]``'s) into ``consts[:2]``, the required force F (``args[4]``) into

@@ -16,7 +16,7 @@ _GAP = 1e-4  # relative gap below which the closed form hands over to Jacobi
 _ILL = 1e7  # sigma_1^4 / (sigma_2 sigma_3)^2 beyond which it hands over too
 
 
-@jit
+@jit(inline="always")
 def inverse_condition_2x2(a, b, c, d):
     """sigma_min / sigma_max of ``[[a, b], [c, d]]`` (0 for the zero matrix).
 
@@ -32,7 +32,7 @@ def inverse_condition_2x2(a, b, c, d):
     return min(1.0, abs(a * d - b * c) / (s1 * s1))
 
 
-@jit
+@jit(inline="always")
 def _rotate(x0, x1, x2, y0, y1, y2):
     """One Jacobi rotation making columns x and y orthogonal; returns them and whether it turned."""
     alpha = x0 * x0 + x1 * x1 + x2 * x2
@@ -48,7 +48,7 @@ def _rotate(x0, x1, x2, y0, y1, y2):
             s * x0 + c * y0, s * x1 + c * y1, s * x2 + c * y2, True)
 
 
-@jit
+@jit(inline="always")
 def _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     """sigma_min / sigma_max of a 3x3 matrix by one-sided Jacobi (0 if it is zero).
 
@@ -76,7 +76,7 @@ def _inverse_condition_3x3_jacobi(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     return min(su, sv, sw) / hi
 
 
-@jit
+@jit(inline="always")
 def inverse_condition_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     """sigma_min / sigma_max of the 3x3 matrix ``[[a00, a01, a02], ...]`` (0 if it is zero).
 

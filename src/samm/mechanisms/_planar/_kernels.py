@@ -58,7 +58,7 @@ def wrench_prepare3(params, args, consts):
     return True
 
 
-@jit
+@jit(inline="always")
 def torque_rows(r, consts):
     """The isotropic torque of a pose's ``_pose`` result ``r`` (shared by the 3-RRR and the
     3-PRR, whose ``_pose`` returns the same rows): with ``tau_i = b_i (adj A)[:, i] . w /
@@ -80,7 +80,7 @@ def torque_rows(r, consts):
     return consts[0] * abs(r[1]) / math.sqrt(g)
 
 
-@jit
+@jit(inline="always")
 def wrench_rows(r, consts):
     """The wrench margin of a pose's ``_pose`` result ``r`` (constants of
     :func:`wrench_prepare3`): ``|det A| min_i c_i / (|b_i| (F ||(a_j x a_k)_xy||

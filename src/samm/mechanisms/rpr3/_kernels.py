@@ -673,7 +673,7 @@ def layer_force_prepare(params, args, consts):
     return limit_weights3(args, consts)
 
 
-@jit
+@jit(inline="always")
 def _force_at(table, k, x, y, px, py, qx, qy, rx, ry, c_max, w1, w2, w3):
     """The isotropic force at (x, y, phis[k]), without branches (so that a loop over k
     vectorizes): see :func:`layer_force`. The base joints (px, ..., ry) and the constants
@@ -703,7 +703,7 @@ def _force_at(table, k, x, y, px, py, qx, qy, rx, ry, c_max, w1, w2, w3):
                           w1, w2, w3)
 
 
-@jit
+@jit(inline="always")
 def _force_of_rows(l1x, l1y, m1, l2x, l2y, m2, l3x, l3y, m3, s1, s2, s3, det, c_max, w1, w2,
                    w3):
     """The isotropic force from the rows L_i = (l_ix, l_iy, m_i) of J (unnormalized), their
@@ -750,7 +750,7 @@ def layer_force_all(params, table, consts, n, x, y, out):
         out[k] = _force_at(table, k, x, y, px, py, qx, qy, rx, ry, c_max, w1, w2, w3)
 
 
-@jit
+@jit(inline="always")
 def _torque_at(table, k, x, y, px, py, qx, qy, rx, ry, c_max, w1, w2, w3):
     """The isotropic torque at (x, y, phis[k]), without branches: see :func:`layer_torque`
     (arguments as :func:`_force_at`'s)."""
@@ -998,7 +998,7 @@ def map_late_omega_all(params, table, buf, k0, n, x, y, out):
     return bad == 0
 
 
-@jit(inline="always")  # in the innermost loop: inlined for speed
+@jit(inline="always")
 def _late_leg(table, k, x, y, rx, ry):
     """Leg 3 at (x, y, phis[k]) as :func:`map_point` computes it: its vector, squared length
     and third-column entry (l3x, l3y, s3, m3)."""
