@@ -44,7 +44,7 @@ resolution (max), the apparent mass's smallest eigenvalue (min), largest (max) a
 
 
 # ---- the shared part ---------------------------------------------------------------------------
-@jit
+@jit(inline="always")
 def _worst3(ax, ay, bx, by, cx, cy):
     """``max_{s in {-1, 1}^3} ||s_a a + s_b b + s_c c||`` with s_a = +1 (a pattern and its
     negative give the same norm: 4 of the 8), as :func:`samm.mechanisms.haptics.worst_sum`."""
@@ -64,7 +64,7 @@ def _worst3(ax, ay, bx, by, cx, cy):
                          max(v3x * v3x + v3y * v3y, v4x * v4x + v4y * v4y)))
 
 
-@jit
+@jit(inline="always")
 def _position_resolution(j, s0, s1, s2):
     """``max_s ||Jx[:2] diag(s0, s1, s2) s||`` with ``Jx = Jq^-1``: column i of Jq^-1 is the
     cross product of Jq's other two rows (cyclic) over det Jq; inf where det Jq is 0."""
@@ -84,26 +84,26 @@ def _position_resolution(j, s0, s1, s2):
                    (r0y * r1z - r0z * r1y) * k2, (r0z * r1x - r0x * r1z) * k2)
 
 
-@jit
+@jit(inline="always")
 def _force_resolution(j, s0, s1, s2):
     """``max_s ||(Jq^T diag(s0, s1, s2) s)[:2]||``: the force part of the wrench ``Jq^T tau``."""
     return _worst3(j[0] * s0, j[1] * s0, j[3] * s1, j[4] * s1, j[6] * s2, j[7] * s2)
 
 
-@jit
+@jit(inline="always")
 def _g_fixed():
     """The G of a point at rest."""
     return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@jit
+@jit(inline="always")
 def _g_handle(ox, oy):
     """The G of a point rigid with the handle frame at offset (ox, oy) from H:
     ``v = (xdot, ydot) + phidot (-oy, ox)``."""
     return (1.0, 0.0, -oy, 0.0, 1.0, ox)
 
 
-@jit
+@jit(inline="always")
 def _g_revolute(rx, ry, j, i):
     """The G of a point at (rx, ry) from the axis of a link turned by actuator i:
     ``v = qdot_i (-ry, rx)``, ``qdot_i = Jq[i] . xdot``."""
@@ -113,7 +113,7 @@ def _g_revolute(rx, ry, j, i):
     return (-ry * a, -ry * b, -ry * c, rx * a, rx * b, rx * c)
 
 
-@jit
+@jit(inline="always")
 def _g_prismatic(dx, dy, j, i):
     """The G of a point carried by actuator i along the unit direction (dx, dy)."""
     a = j[3 * i]
@@ -122,20 +122,20 @@ def _g_prismatic(dx, dy, j, i):
     return (dx * a, dx * b, dx * c, dy * a, dy * b, dy * c)
 
 
-@jit
+@jit(inline="always")
 def _sym(g, h, p, q):
     """Entry (p, q) of ``(G^T H + H^T G) / 2``."""
     return 0.5 * (g[p] * h[q] + g[3 + p] * h[3 + q] + h[p] * g[q] + h[3 + p] * g[3 + q])
 
 
-@jit
+@jit(inline="always")
 def _gtg(g, h):
     """The symmetric part of ``G^T H`` (3 x 3) as a 6-tuple."""
     return (_sym(g, h, 0, 0), _sym(g, h, 0, 1), _sym(g, h, 0, 2), _sym(g, h, 1, 1),
             _sym(g, h, 1, 2), _sym(g, h, 2, 2))
 
 
-@jit
+@jit(inline="always")
 def _lam_bar(lam, m, ga, gb):
     """``lam`` plus a uniform bar of mass m whose ends move with ``ga``, ``gb``:
     ``T = m/6 (|va|^2 + va . vb + |vb|^2)``, i.e. ``m/3 (Ga^T Ga + Gb^T Gb + sym(Ga^T Gb))``."""
@@ -148,7 +148,7 @@ def _lam_bar(lam, m, ga, gb):
             lam[4] + k * (aa[4] + bb[4] + ab[4]), lam[5] + k * (aa[5] + bb[5] + ab[5]))
 
 
-@jit
+@jit(inline="always")
 def _lam_start(j, consts, n):
     """The rotors' and the handle's part of Lambda: ``sum_i I_i r_i^2 Jq[i]^T Jq[i]`` over the
     first ``n`` actuators (``consts[6:9]``) plus the handle mass (``consts[10]``) on the
@@ -173,7 +173,7 @@ def _lam_start(j, consts, n):
     return (l00, l01, l02, l11, l12, l22)
 
 
-@jit
+@jit(inline="always")
 def _eigen2(a, b, d):
     """The eigenvalues (lo, hi) of the symmetric ``[[a, b], [b, d]]`` in closed form (lo as
     det / hi: no cancellation)."""
@@ -359,7 +359,7 @@ def _serial2r_lam(params, consts, j, ex, ey):
 
 
 # ---- one pose, every figure ----------------------------------------------------------------
-@jit
+@jit(inline="always")
 def _figures(j, lam, consts):
     """(resolution, force resolution, lightest, heaviest) from Jq and Lambda."""
     res = _position_resolution(j, consts[0], consts[1], consts[2])
