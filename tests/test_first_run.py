@@ -126,6 +126,15 @@ def test_the_estimate_is_the_mechanisms(monkeypatch):
     Workspace.layers = ("clearance",)
     assert _jit.cold_start_seconds("run_study", Study()) == expected("no-such-type",
                                                                     _jit.LAYERED_CALLS)
+    # a haptic layer adds its own pass; alone, the sweep is the plain one (not the layered)
+    Workspace.layers = ("clearance", "inertia")
+    haptic = sum(_jit.entry_seconds(s, "no-such-type") for _, _, s in
+                 _jit.HAPTIC_CALLS["run_study"])
+    assert haptic > 0
+    assert _jit.cold_start_seconds("run_study", Study()) == expected(
+        "no-such-type", _jit.LAYERED_CALLS) + haptic
+    Workspace.layers = ("resolution",)
+    assert _jit.cold_start_seconds("run_study", Study()) == expected("no-such-type") + haptic
     assert _jit.entry_seconds({"rpr3": 5, "*": 2}, "rrr3") == 2
     assert _jit.entry_seconds({"rpr3": 5, "*": 2}, "rpr3") == 5
     assert _jit.entry_seconds({"rpr3": 5, "*": 2}) == 5

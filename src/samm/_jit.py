@@ -23,8 +23,9 @@ from pathlib import Path
 
 import numba
 
-__all__ = ["FIRST_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled", "cold_start_seconds",
-           "compile_seconds", "entry_seconds", "jit", "per_kind", "uncached"]
+__all__ = ["FIRST_CALLS", "HAPTIC_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled",
+           "cold_start_seconds", "compile_seconds", "entry_seconds", "jit", "per_kind",
+           "uncached"]
 
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 
@@ -303,6 +304,15 @@ LAYERED_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
 clearance layer a ``[build]`` table adds): its sweep and final maps compile the layered
 kernels, which hold every layer of the mechanism (rrr3-demo's figures)."""
 
+HAPTIC_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
+    "run_study": (("samm.workspaces._haptic_pass", "haptic_sweep", 21),),
+}
+"""What a study naming a haptic layer (``resolution``, ``force_resolution``, ``inertia``)
+compiles besides :data:`FIRST_CALLS` or :data:`LAYERED_CALLS`: the haptic layers' own pass
+(:mod:`samm.workspaces.haptic`). Measured as the rest (its compile CPU, fresh cache, loaded
+machine, scaled by 0.8): 26.0 s for the 3-RPR and 25.7 s for the serial 2R, 18-23 s for the
+others; one figure for all."""
+
 
 def entry_seconds(seconds: int | dict[str, int], mechanism: str | None = None) -> int:
     """The seconds of one :data:`FIRST_CALLS` entry for ``mechanism`` (a type name; the
@@ -325,8 +335,9 @@ def cold_start_seconds(operation: str, study=None) -> int:
     operation : str
     study : Study, optional
         The study the operation runs: only its mechanism kind's compilations count as
-        cached, its type's figures are summed, and a study with extra map layers
-        (``study.workspace.layers``) is looked up in :data:`LAYERED_CALLS`. Without it, any
+        cached, its type's figures are summed, a study with extra map layers
+        (``study.workspace.layers``) is looked up in :data:`LAYERED_CALLS`, and one with a
+        haptic layer adds :data:`HAPTIC_CALLS`. Without it, any
         kind's count and the largest figures of :data:`FIRST_CALLS` are summed.
 
     Raises
@@ -342,8 +353,13 @@ def cold_start_seconds(operation: str, study=None) -> int:
         raise KeyError(f"unknown operation {operation!r} (known: {', '.join(FIRST_CALLS)})"
                        ) from None
     mechanism = None if study is None else study.mechanism
-    if study is not None and tuple(study.workspace.layers):
-        entries = LAYERED_CALLS.get(operation, entries)
+    layers = () if study is None else tuple(study.workspace.layers)
+    if layers:
+        names = importlib.import_module("samm.maps.layers")
+        if names.kernel_layer_names(layers):  # the haptic layers are not the kernels'
+            entries = LAYERED_CALLS.get(operation, entries)
+        if names.haptic_layer_names(layers):
+            entries = (*entries, *HAPTIC_CALLS.get(operation, ()))
     kind = None if mechanism is None else int(mechanism.kernel_id)
     name = None if mechanism is None else str(mechanism.type)
     groups = [[getattr(importlib.import_module(m), n) for n in names.split("|")]
