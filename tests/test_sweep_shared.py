@@ -21,6 +21,7 @@ from samm.mechanisms._dispatch import SHARED_IDS
 from samm.mechanisms._ids import RPR3
 from samm.mechanisms.base import protocol_problems
 from samm.mechanisms.rpr3 import _kernels as k
+from samm.mechanisms.rpr3._params import N_PARAMS
 from samm.study import load_study
 from samm.sweep import candidate_columns, sweep_designs
 from samm.sweep import engine as sweep
@@ -184,7 +185,7 @@ def test_share_groups_brute_force(monkeypatch):
     cls = mechanism_class("rpr3")
     rng = np.random.default_rng(3)
     late = [cls.variable(n).param for n in cls.late_variables]
-    base = rng.uniform(1, 2, size=k.N_PARAMS)
+    base = rng.uniform(1, 2, size=N_PARAMS)
     # 5 runs of designs sharing all but R (one run repeats an earlier key: a new group)
     keys = [0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 0, 0, 0, 0, 3, 3, 3, 3, 3]
     params = np.tile(base, (len(keys), 1))

@@ -2,13 +2,13 @@
 
 The packed parameter vector's indices (:data:`PARAMS`; :attr:`samm.mechanisms.prr3.Prr3.params`
 describes them) and the hanging-plate solver's bound and status code (the 3-RPR's,
-:mod:`samm.mechanisms.rpr3._params`): :mod:`samm.mechanisms.prr3._kernels` reads them (compiled
+:mod:`samm.mechanisms.rpr3.hanging`): :mod:`samm.mechanisms.prr3._kernels` reads them (compiled
 in as constants), and the class reads them without importing a kernel.
 """
 
 from __future__ import annotations
 
-from ..rpr3._params import MAX_SOLUTIONS, TRACK_INVALID_LENGTHS
+from ..rpr3.hanging import MAX_SOLUTIONS, TRACK_INVALID_LENGTHS
 
 # in the kernel cache stamp (samm._jit): the kernels read these names
 __kernel_constants__ = True

@@ -16,7 +16,9 @@ call these kernels, which are the 3-RPR's own (defined in its private kernel mod
 
 from __future__ import annotations
 
-from ._kernels import fk_all, track
+from typing import TYPE_CHECKING
+
+from ..._lazy import lazy_exports
 from ._params import (
     MAX_SOLUTIONS,
     N_PARAMS,
@@ -30,6 +32,14 @@ from ._params import (
 
 # in the kernel cache stamp (samm._jit): the 3-RRR's and 3-PRR's kernels read these names
 __kernel_constants__ = True
+
+# The kernels themselves are imported on first use (the constants above need no Numba: the
+# 3-RRR's and 3-PRR's kernel-free _params modules read them here); Numba's compiler reads
+# ``hanging.fk_all`` through the same getattr.
+__getattr__, __dir__ = lazy_exports(__name__, {"fk_all": "samm.mechanisms.rpr3._kernels",
+                                                "track": "samm.mechanisms.rpr3._kernels"})
+if TYPE_CHECKING:  # the lazy names, for type checkers and linters
+    from ._kernels import fk_all, track
 
 __all__ = ["MAX_SOLUTIONS", "N_PARAMS", "PARAMS", "TRACK_INVALID_LENGTHS", "TRACK_MODE_CHANGE",
            "TRACK_NO_CONVERGENCE", "TRACK_OK", "TRACK_SINGULAR", "fk_all", "track"]

@@ -2,13 +2,13 @@
 
 The packed parameter vector's indices (:data:`PARAMS`; :attr:`samm.mechanisms.rrr3.Rrr3.params`
 describes them) and the hanging-plate solver's bound and status codes (the 3-RPR's,
-:mod:`samm.mechanisms.rpr3._params`): :mod:`samm.mechanisms.rrr3._kernels` reads them (compiled
+:mod:`samm.mechanisms.rpr3.hanging`): :mod:`samm.mechanisms.rrr3._kernels` reads them (compiled
 in as constants), and the class reads them without importing a kernel.
 """
 
 from __future__ import annotations
 
-from ..rpr3._params import (
+from ..rpr3.hanging import (
     MAX_SOLUTIONS,
     TRACK_INVALID_LENGTHS,
     TRACK_MODE_CHANGE,
