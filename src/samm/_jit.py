@@ -355,10 +355,10 @@ def cold_start_seconds(operation: str, study=None) -> int:
     mechanism = None if study is None else study.mechanism
     layers = () if study is None else tuple(study.workspace.layers)
     if layers:
-        names = importlib.import_module("samm.maps.layers")
-        if names.kernel_layer_names(layers):  # the haptic layers are not the kernels'
+        layer_module = importlib.import_module("samm.maps.layers")
+        if layer_module.kernel_layer_names(layers):  # the haptic layers are not the kernels'
             entries = LAYERED_CALLS.get(operation, entries)
-        if names.haptic_layer_names(layers):
+        if layer_module.haptic_layer_names(layers):
             entries = (*entries, *HAPTIC_CALLS.get(operation, ()))
     kind = None if mechanism is None else int(mechanism.kernel_id)
     name = None if mechanism is None else str(mechanism.type)
