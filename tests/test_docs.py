@@ -125,6 +125,8 @@ def test_the_figures_are_drawn_and_labelled(tmp_path):
         gen.draw(fig, annotate, tmp_path / "unreachable.svg")
 
 
+# both read or write docs/figures/: never at once (under xdist, one worker runs them)
+@pytest.mark.xdist_group("docs-figures")
 @pytest.mark.slow
 def test_the_site_builds_strict_and_offline(tmp_path):
     missing = [m for m in ("mkdocs", "mkdocstrings", "mkdocstrings_handlers.python",

@@ -74,6 +74,8 @@ def test_the_tutorial_shows_both_screenshots():
     assert "](figures/explorer.png)" in text
 
 
+# both read or write docs/figures/: never at once (under xdist, one worker runs them)
+@pytest.mark.xdist_group("docs-figures")
 @pytest.mark.slow  # a tiny study, a server and a browser
 def test_the_script_takes_both_screenshots():
     if importlib.util.find_spec("playwright") is None:
