@@ -25,7 +25,7 @@ import numpy as np
 from ..io.atomic import atomic_write_bytes
 from ..io.layout import FINAL
 
-__all__ = ["evaluation_path", "load_evaluation", "save_evaluation"]
+__all__ = ["evaluation_path", "final_evaluation", "load_evaluation", "save_evaluation"]
 
 _FORMAT = 1
 
@@ -63,6 +63,20 @@ def save_evaluation(path, ev, step: float) -> None:
     np.savez(buf, **arrays)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, buf.getvalue())
+
+
+def final_evaluation(run_dir, design_id: int, mech, settings):
+    """Design ``design_id``'s evaluation at the final step (``settings.final_h_step``): the
+    one the run stored (:func:`load_evaluation`: the computed arrays, bit for bit, read with no
+    kernel loaded), else (a design not kept, a run of an older samm, a file gone or of other
+    settings) ``mech`` mapped again."""
+    step = settings.final_h_step
+    ev = load_evaluation(evaluation_path(run_dir, design_id), mech, settings, step)
+    if ev is None:
+        from .evaluation import evaluate
+
+        ev = evaluate(mech, settings, step=step)
+    return ev
 
 
 def load_evaluation(path, mech, settings, step: float):

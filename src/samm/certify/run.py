@@ -81,8 +81,7 @@ def certify_run(run_dir: str | os.PathLike, *, region: str = "inner",
     ConfigError
         An unknown ``region``.
     """
-    from ..analysis.evaluation import evaluate
-    from ..analysis.stored import evaluation_path, load_evaluation
+    from ..analysis.stored import final_evaluation
     from ..io._arrow import arrow_array, read_parquet
     from ..io.jsonio import atomic_write_json
     from ..io.layout import SUMMARY, TABLES
@@ -106,15 +105,12 @@ def certify_run(run_dir: str | os.PathLike, *, region: str = "inner",
     else:
         space = run_design_space(study, run.table(
             "candidates", ["design_id", *study.search.variables]))
-    step = study.workspace.final_h_step
     cache: dict[int, tuple] = {}
 
     def ctx_of(d: int):
         if d not in cache:
             mech = space.mechanism(d)
-            ev = load_evaluation(evaluation_path(run.path, d), mech, study.workspace, step)
-            cache[d] = (mech, ev if ev is not None else evaluate(mech, study.workspace,
-                                                                 step=step))
+            cache[d] = (mech, final_evaluation(run.path, d, mech, study.workspace))
         return cache[d]
 
     path = run.path / TABLES["smart"]

@@ -306,13 +306,10 @@ class ExplorerRun(DesignExports, DesignPoses):
     def evaluation(self, i: int):
         """The design at the final step (cached): the run's stored final map of a kept design
         (``final/design-ID.npz``, :mod:`samm.analysis.stored`), else the design re-mapped."""
-        from ..analysis.evaluation import evaluate
-        from ..analysis.stored import evaluation_path, load_evaluation
+        from ..analysis.stored import final_evaluation
 
         def make():
-            mech, ws = self.space.mechanism(i), self.study.workspace
-            ev = load_evaluation(evaluation_path(self.path, i), mech, ws, ws.final_h_step)
-            return ev if ev is not None else evaluate(mech, ws, step=ws.final_h_step)
+            return final_evaluation(self.path, i, self.space.mechanism(i), self.study.workspace)
 
         return self._evaluations.get(i, make)
 

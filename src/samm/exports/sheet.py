@@ -284,8 +284,7 @@ def design_context(run_dir, design_id: int) -> DesignContext:
     ExportError
         ``design_id`` is not a design of the run, or has no workspace at the final step.
     """
-    from ..analysis.evaluation import evaluate  # imports no kernel until it maps a design
-    from ..analysis.stored import evaluation_path, load_evaluation
+    from ..analysis.stored import final_evaluation  # no kernel until it maps a design
     from ..designs import design_space
     from ..study import study_from_tables
 
@@ -314,11 +313,8 @@ def design_context(run_dir, design_id: int) -> DesignContext:
         smart_row = {k: (v[r].item() if hasattr(v[r], "item") else v[r])
                      for k, v in smart.items()}
     mech = space.mechanism(design_id)
-    step = study.workspace.final_h_step
     # a kept design's final map, as the run stored it; else (another design, an older run) mapped
-    ev = load_evaluation(evaluation_path(run.path, design_id), mech, study.workspace, step)
-    if ev is None:
-        ev = evaluate(mech, study.workspace, step=step)
+    ev = final_evaluation(run.path, design_id, mech, study.workspace)
     return DesignContext(run, study, space, mech, ev, _chosen_workspace(ev, smart_row),
                          smart_row)
 

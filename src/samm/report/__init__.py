@@ -112,19 +112,6 @@ def shared_scale_of(tasks) -> tuple[float, float]:
     return lo, hi
 
 
-def _final_evaluation(run_dir: Path, design_id: int, mech, settings):
-    """Design ``design_id``'s map at the final step: the one the run stored (``RUN/final/``,
-    :mod:`samm.analysis.stored`: the computed arrays, bit for bit, read in milliseconds with
-    no kernel loaded), else (a run of an older samm, a file gone or of other settings)
-    mapped again."""
-    from ..analysis.evaluation import evaluate
-    from ..analysis.stored import evaluation_path, load_evaluation
-
-    step = settings.final_h_step
-    ev = load_evaluation(evaluation_path(run_dir, design_id), mech, settings, step)
-    return ev if ev is not None else evaluate(mech, settings, step=step)
-
-
 def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     """Draw and save every figure; return ``{key: FigureFile}``, the fixed-phi angle and the
     datasheet section's HTML.
@@ -134,6 +121,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     made while the workers still draw. A figure whose files an earlier report of this run wrote
     from the same inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
+    from ..analysis.stored import final_evaluation
     from ..plotting.maps import fixed_phi_figure
     from ..study import actuator_bounds
     from . import figures as fg
@@ -163,7 +151,7 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         row = {k: smart[k][i] for k in smart}
         d = int(row["design_id"])
         if d not in cache:
-            cache[d] = _final_evaluation(run.path, d, space.mechanism(d), study.workspace)
+            cache[d] = final_evaluation(run.path, d, space.mechanism(d), study.workspace)
         j = _matching_workspace(cache[d].workspaces, row)
         if j is None:
             continue
