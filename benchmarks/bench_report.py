@@ -135,7 +135,8 @@ with tempfile.TemporaryDirectory(prefix="samm-bench-report-") as tmp:
     import samm.report.figures as fg
     import samm.report.html as html
     wrap(rp, "load_run", "read the run (load_run)")
-    wrap(rp, "_final_evaluation", "the kept designs' final maps (stored, else mapped)")
+    import samm.analysis.stored as st
+    wrap(st, "final_evaluation", "the kept designs' final maps (stored, else mapped)")
     wrap(ev, "evaluate", "  of which mapped again (evaluate)")
     for n in ("counts_figure", "search_figure", "pareto_figure", "ranking_figure"):
         wrap(fg, n, f"build {n}")
