@@ -268,7 +268,8 @@ def _figures(ctx: DesignContext, poses: np.ndarray, n_phi: int, unit: str) -> di
             lam[k] = haptics.apparent_mass_matrix(
                 mech, poses[k], mass_per_length=links.mass_per_length if links else 0.0,
                 handle_mass=links.handle_mass if links else 0.0,
-                rotor_inertia=0.0 if rotor is None else rotor, transmission=r)
+                rotor_inertia=0.0 if rotor is None else rotor, transmission=r,
+                effort=mats[k])
         t = lam[:, :2, :2]
         eig = np.full((len(poses), 2), np.nan)
         eig[ok] = np.linalg.eigvalsh(0.5 * (t[ok] + np.transpose(t[ok], (0, 2, 1))))

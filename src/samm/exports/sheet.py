@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._units import FORCE_UNIT, force_unit, tidy_degrees
-from ..errors import SammError, SingularPoseError, UnreachablePoseError
+from ..errors import SammError
 from ..io.jsonio import dumps
 from ..io.run import FinishedRun
 from ..mechanisms import statics
@@ -113,17 +113,13 @@ def _angle_span(values: np.ndarray) -> tuple[float, float]:
 
 
 def _ik_all(mech, poses: np.ndarray) -> np.ndarray:
-    """The actuator values of every pose, (n, n_actuators): in one call where the mechanism's
-    ``ik`` takes a batch, else pose by pose."""
-    n_act = len(mech.actuators)
-    try:
-        q = np.asarray(mech.ik(poses), dtype=np.float64)
-        if q.shape == (len(poses), n_act):
-            return q
-    except ValueError:  # an ik of one pose only
-        pass
-    return np.array([np.asarray(mech.ik(p), dtype=np.float64) for p in poses]
-                    ).reshape(len(poses), n_act)
+    """The actuator values of every pose, (n, n_actuators): the mechanism's ``ik_batch``
+    (vectorized where its inverse kinematics is; the same values as ``ik`` pose by pose), or
+    ``ik`` pose by pose for a mechanism without one."""
+    shape = (len(poses), len(mech.actuators))
+    if hasattr(mech, "ik_batch"):
+        return np.asarray(mech.ik_batch(poses), dtype=np.float64).reshape(shape)
+    return np.array([np.asarray(mech.ik(p), dtype=np.float64) for p in poses]).reshape(shape)
 
 
 def _actuator_rows(mech, poses: np.ndarray, unit: str) -> list[dict]:
@@ -256,22 +252,18 @@ a kept design; else mapped again) and the workspace the run chose in it (index `
 def effort_matrices(ctx: DesignContext, poses: np.ndarray) -> np.ndarray:
     """Each pose's :func:`~samm.mechanisms.statics.effort_matrix` (N, n_actuators, n_wrench),
     NaN where the statics fail (a singular or unreachable pose); a pose computed before for
-    ``ctx`` (the same float64 values, bit for bit) is not computed again."""
+    ``ctx`` (the same float64 values, bit for bit) is not computed again, and the others are
+    computed together (:func:`~samm.mechanisms.statics.effort_matrices`)."""
     mech = ctx.mech
-    shape = (len(mech.actuators), len(mech.wrench))
-    out = np.full((len(poses), *shape), np.nan)
+    x = np.asarray(poses, dtype=np.float64)
     done = ctx.efforts
-    for k, p in enumerate(np.asarray(poses, dtype=np.float64)):
-        key = p.tobytes()
-        m = done.get(key)
-        if m is None:
-            try:
-                m = statics.effort_matrix(mech, p)
-            except (SingularPoseError, UnreachablePoseError, ValueError):
-                m = np.full(shape, np.nan)
-            done[key] = m
-        out[k] = m
-    return out
+    keys = [p.tobytes() for p in x]
+    new = [k for k, key in enumerate(keys) if key not in done]
+    if new:
+        for k, m in zip(new, statics.effort_matrices(mech, x[new]), strict=True):
+            done[keys[k]] = m
+    shape = (len(mech.actuators), len(mech.wrench))
+    return np.stack([done[key] for key in keys]) if keys else np.full((0, *shape), np.nan)
 
 
 def design_context(run_dir, design_id: int) -> DesignContext:

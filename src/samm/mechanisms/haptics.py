@@ -69,16 +69,17 @@ __all__ = ["apparent_mass", "apparent_mass_matrix", "bars", "count_steps", "forc
            "worst_sum"]
 
 
-def handle_jacobians(mech, pose) -> tuple[np.ndarray, np.ndarray]:
+def handle_jacobians(mech, pose, effort=None) -> tuple[np.ndarray, np.ndarray]:
     """``(Jq, Jx)``: ``qdot = Jq xdot`` and ``xdot = Jx qdot`` at ``pose`` (n x n), from the
-    mechanism's statics (``Jx = M^T``, ``Jq = M^-T``).
+    mechanism's statics (``Jx = M^T``, ``Jq = M^-T``); ``effort``: ``M`` at ``pose`` where
+    the caller has it (:func:`~samm.mechanisms.statics.effort_matrix`'s, bit for bit).
 
     Raises
     ------
     SingularPoseError
         Where the statics cannot render every wrench.
     """
-    m = effort_matrix(mech, pose)
+    m = effort_matrix(mech, pose) if effort is None else np.asarray(effort, dtype=np.float64)
     jx = m.T.copy()
     return np.linalg.inv(jx), jx
 
@@ -185,7 +186,7 @@ def _point_jacobian(point, end, handle, jq) -> np.ndarray:
 
 
 def apparent_mass_matrix(mech, pose, *, mass_per_length=0.0, handle_mass=0.0,
-                         rotor_inertia=0.0, transmission=1.0) -> np.ndarray:
+                         rotor_inertia=0.0, transmission=1.0, effort=None) -> np.ndarray:
     """The apparent mass matrix ``Lambda`` (n x n) at ``pose``: ``T = 1/2 xdot^T Lambda xdot``.
 
     Parameters
@@ -201,13 +202,16 @@ def apparent_mass_matrix(mech, pose, *, mass_per_length=0.0, handle_mass=0.0,
     rotor_inertia, transmission : float or array_like
         Each actuator's rotor inertia (kg times the length unit squared; a prismatic
         actuator's moving mass, kg) and transmission ratio.
+    effort : ndarray, optional
+        The effort matrix ``M`` at ``pose`` (:func:`~samm.mechanisms.statics.effort_matrix`),
+        where the caller has computed it; by default computed here.
 
     Returns
     -------
     ndarray of shape (n, n)
         Translational entries in kg, the rotational one in kg times the length unit squared.
     """
-    jq, _ = handle_jacobians(mech, pose)
+    jq, _ = handle_jacobians(mech, pose, effort)
     n = jq.shape[0]
     h = np.asarray(pose, dtype=np.float64)[:2]
     lam = np.zeros((n, n))

@@ -39,12 +39,15 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["actuator_limits", "effort_matrix", "force_polygon", "isotropic_force",
-           "isotropic_torque", "max_force_along", "wrench_layer_reference", "wrench_margin"]
+__all__ = ["actuator_limits", "effort_matrices", "effort_matrices_by_pose", "effort_matrix",
+           "force_polygon", "isotropic_force", "isotropic_torque", "max_force_along",
+           "transposed_columns", "unit_columns", "wrench_layer_reference", "wrench_margin"]
 
 
 def actuator_limits(limit, n: int, key: str = "actuators.limit"
@@ -96,14 +99,67 @@ def effort_matrix(mech, pose) -> np.ndarray:
     """``M`` with actuator efforts ``tau = M w`` for handle wrenches ``w``, shape
     (n_actuators, n_wrench), column k being ``mech.forces_for_wrench(pose, e_k)``.
 
+    A mechanism with an ``effort_matrix_at(pose)`` method gives the matrix itself, from one
+    Jacobian (each built-in mechanism: the same columns, bit for bit, as its
+    ``forces_for_wrench``); otherwise the columns are its ``forces_for_wrench`` of each unit
+    wrench.
+
     Raises
     ------
     SingularPoseError
         Where the mechanism's statics cannot render every wrench (a parallel singularity).
     """
-    n = len(mech.wrench)
-    return np.stack([np.asarray(mech.forces_for_wrench(pose, e), dtype=np.float64)
-                     for e in np.eye(n)], axis=-1)
+    own = getattr(mech, "effort_matrix_at", None)
+    if own is not None:
+        return own(pose)
+    return unit_columns(lambda e: mech.forces_for_wrench(pose, e), len(mech.wrench))
+
+
+def unit_columns(efforts, n: int) -> np.ndarray:
+    """The matrix whose column k is ``efforts(e_k)`` (float64), ``e_k`` the k-th unit wrench of
+    ``n``: how each mechanism's ``effort_matrix_at`` builds its matrix from one Jacobian."""
+    return np.stack([np.asarray(efforts(e), dtype=np.float64) for e in np.eye(n)], axis=-1)
+
+
+def transposed_columns(j: np.ndarray) -> np.ndarray:
+    """``M = J^T`` of each Jacobian of ``j`` (..., n, n), column k computed as ``J^T @ e_k``:
+    the vectorized ``effort_matrices_at`` of a mechanism whose statics are ``tau = J^T w``
+    (the same bits as its ``forces_for_wrench`` of each unit wrench)."""
+    jt = np.swapaxes(j, -1, -2)
+    return np.stack([jt @ e for e in np.eye(j.shape[-1])], axis=-1)
+
+
+def effort_matrices(mech, poses) -> np.ndarray:
+    """Each pose's :func:`effort_matrix`, shape (N, n_actuators, n_wrench), NaN where the statics
+    fail (a singular or unreachable pose, or one the mechanism refuses).
+
+    A mechanism with an ``effort_matrices_at(poses)`` method computes them together
+    (vectorized: the 3-RPR, the five-bar and the 3-RRR), bit for bit as :func:`effort_matrix`
+    pose by pose (``tests/test_effort_matrices.py``).
+
+    Parameters
+    ----------
+    mech : Mechanism
+    poses : array_like of shape (N, pose size)
+    """
+    x = np.asarray(poses, dtype=np.float64)
+    own = getattr(mech, "effort_matrices_at", None)
+    if own is not None:
+        return own(x)
+    return effort_matrices_by_pose(mech, x)
+
+
+def effort_matrices_by_pose(mech, poses) -> np.ndarray:
+    """:func:`effort_matrices` pose by pose (:func:`effort_matrix` at each): the definition,
+    and where a mechanism's vectorized ``effort_matrices_at`` cannot answer for a batch."""
+    x = np.asarray(poses, dtype=np.float64)
+    shape = (len(mech.actuators), len(mech.wrench))
+    out = np.full((len(x), *shape), np.nan)
+    for k, p in enumerate(x):
+        # SingularPoseError and UnreachablePoseError are ValueErrors; the row stays NaN
+        with contextlib.suppress(ValueError):
+            out[k] = effort_matrix(mech, p)
+    return out
 
 
 def _split(mech, pose, limit):

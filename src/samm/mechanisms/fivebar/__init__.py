@@ -100,6 +100,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
+from ..statics import effort_matrices_by_pose, transposed_columns, unit_columns
 from .space import BOUNDED_SPACE, SYMMETRIC_SPACE
 
 __all__ = ["ASSEMBLY_MODES", "BOUNDED_SPACE", "SYMMETRIC_SPACE", "WORKING_MODES", "FiveBar",
@@ -550,6 +551,27 @@ class FiveBar(MechanismBase):
         if f.shape != (2,):
             raise ValueError(f"force must have shape (2,); got shape {f.shape}")
         return j.T @ f
+
+    def effort_matrix_at(self, pose) -> np.ndarray:
+        """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
+        ``forces_for_wrench(pose, e_k)`` bit for bit (used by
+        :func:`samm.mechanisms.statics.effort_matrix`)."""
+        j = self.jacobian_at(pose)
+        return unit_columns(lambda e: j.T @ e, 2)
+
+    def effort_matrices_at(self, poses) -> np.ndarray:
+        """:meth:`effort_matrix_at` at each point (N, 2), vectorized: (N, 2, 2), NaN out of
+        reach, bit for bit as pose by pose (where a batch holds an exactly singular A, which
+        ``jacobian_at`` refuses, pose by pose)."""
+        p = np.asarray(poses, dtype=np.float64).reshape(-1, 2)
+        q = inverse_kinematics(self, p, self.working_mode)
+        ok = np.all(np.isfinite(q), axis=-1)  # _q's test of reach
+        out = np.full((len(p), 2, 2), np.nan)
+        try:
+            out[ok] = transposed_columns(jacobian(self, p[ok], q[ok]))
+        except np.linalg.LinAlgError:
+            return effort_matrices_by_pose(self, p)
+        return out
 
 
 def _degrees(a: float) -> float:

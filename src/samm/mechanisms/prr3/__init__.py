@@ -85,6 +85,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
+from ..statics import unit_columns
 from . import _params as _p
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
@@ -432,12 +433,23 @@ class Prr3(MechanismBase):
         w = np.asarray(wrench, dtype=np.float64)
         if w.shape != (3,):
             raise ValueError(f"wrench must have shape (3,); got shape {w.shape}")
+        self._check_type2(x, a)
+        return bd * np.linalg.solve(a.T, w)
+
+    def effort_matrix_at(self, pose) -> np.ndarray:
+        """``M = J^-T`` (``tau = M w``) at a pose from one ``A`` and ``B``: column k is
+        ``forces_for_wrench(pose, e_k)`` bit for bit (used by
+        :func:`samm.mechanisms.statics.effort_matrix`)."""
+        x, a, bd = self._checked(pose)
+        self._check_type2(x, a)
+        return unit_columns(lambda e: bd * np.linalg.solve(a.T, e), 3)
+
+    def _check_type2(self, x, a) -> None:
         det_a = float(np.linalg.det(a))
         if not abs(det_a) > 1e-12 * self.l ** 3 * self.plate_radius:
             raise SingularPoseError(
                 f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is a type-2 singularity"
                 f" (det A = {det_a:.3g}: the distal links' lines meet in one point)")
-        return bd * np.linalg.solve(a.T, w)
 
 
 def rails(mech: Prr3) -> tuple[np.ndarray, np.ndarray]:

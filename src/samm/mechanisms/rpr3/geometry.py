@@ -424,6 +424,14 @@ class Rpr3(MechanismBase):
         """The leg forces J^-T F rendering a wrench; see :func:`actuator_forces`."""
         return _kinematics().actuator_forces(self, pose, wrench)
 
+    def effort_matrix_at(self, pose) -> np.ndarray:
+        """J^-T at a pose, from one Jacobian; see :func:`effort_matrix`."""
+        return _kinematics().effort_matrix(self, pose)
+
+    def effort_matrices_at(self, poses) -> np.ndarray:
+        """J^-T at each pose, NaN where singular; see :func:`effort_matrices`."""
+        return _kinematics().effort_matrices(self, poses)
+
 
 def _wrench_reference(mech, poses, options, usable=None):
     """The ``wrench`` layer's NumPy reference: the generic

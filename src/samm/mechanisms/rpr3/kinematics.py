@@ -42,6 +42,8 @@ __all__ = [
     "Tracker",
     "actuator_forces",
     "characteristic_length",
+    "effort_matrices",
+    "effort_matrix",
     "forward_kinematics",
     "forward_kinematics_batch",
     "handle_wrench",
@@ -580,4 +582,10 @@ class Tracker:
 
 
 # statics (the handle wrench and the actuator forces, the isotropic capability) use the above
-from .statics import actuator_forces, handle_wrench, isotropic_capability  # noqa: E402
+from .statics import (  # noqa: E402
+    actuator_forces,
+    effort_matrices,
+    effort_matrix,
+    handle_wrench,
+    isotropic_capability,
+)

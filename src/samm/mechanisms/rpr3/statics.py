@@ -10,10 +10,12 @@ import math
 import numpy as np
 
 from ...errors import SingularPoseError
+from ..statics import unit_columns
 from .geometry import Rpr3
 from .kinematics import _as_poses, _require, jacobian
 
-__all__ = ["actuator_forces", "handle_wrench", "isotropic_capability"]
+__all__ = ["actuator_forces", "effort_matrices", "effort_matrix", "handle_wrench",
+           "isotropic_capability"]
 
 
 def isotropic_capability(mech: Rpr3, pose, which: str = "force", limit=1.0) -> np.ndarray:
@@ -110,10 +112,50 @@ def actuator_forces(mech: Rpr3, pose, wrench) -> np.ndarray:
     f = np.asarray(wrench, dtype=np.float64)
     if f.shape != (3,):
         raise ValueError(f"wrench must have shape (3,); got shape {f.shape}")
+    _check_regular(x, j)
+    return np.linalg.solve(j.T, f)
+
+
+def effort_matrix(mech: Rpr3, pose) -> np.ndarray:
+    """``M = J^-T`` at a pose, column k being ``actuator_forces(mech, pose, e_k)`` bit for bit,
+    from one Jacobian (:func:`samm.mechanisms.statics.effort_matrix`).
+
+    Raises
+    ------
+    SingularPoseError
+        When J is singular at the pose.
+    """
+    _require(mech, "effort_matrix")
+    x = _as_poses(pose).reshape(3)
+    j = jacobian(mech, x)
+    _check_regular(x, j)
+    return unit_columns(lambda e: np.linalg.solve(j.T, e), 3)
+
+
+def effort_matrices(mech: Rpr3, poses) -> np.ndarray:
+    """:func:`effort_matrix` at each of ``poses`` (N, 3), vectorized: shape (N, 3, 3), NaN where
+    J is singular (the same test as :func:`actuator_forces`) and equal bit for bit to
+    :func:`effort_matrix` elsewhere (the same LAPACK solve of each pose's ``J^T``)."""
+    _require(mech, "effort_matrices")
+    x = _as_poses(poses).reshape(-1, 3)
+    j = jacobian(mech, x)
+    finite = np.all(np.isfinite(j), axis=(-2, -1))
+    det = np.linalg.det(np.where(finite[:, None, None], j, 0.0))
+    with np.errstate(invalid="ignore"):
+        tol = 1e-12 * np.maximum(1.0, np.abs(j).max(axis=(-2, -1))) ** 3
+        ok = finite & (np.abs(det) > tol)
+    out = np.full((len(x), 3, 3), np.nan)
+    jt = np.swapaxes(j[ok], -1, -2)
+    for k, e in enumerate(np.eye(3)):
+        out[ok, :, k] = np.linalg.solve(jt, e)
+    return out
+
+
+def _check_regular(x: np.ndarray, j: np.ndarray) -> None:
+    """Raise :class:`SingularPoseError` where ``J`` at pose ``x`` is singular (or not finite)."""
     det = np.linalg.det(j) if np.all(np.isfinite(j)) else 0.0
     if not abs(det) > _singular_tolerance(j):
         raise SingularPoseError(
             f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is singular"
             f" (det J = {det:.3g}): the actuators cannot render every wrench there"
         )
-    return np.linalg.solve(j.T, f)

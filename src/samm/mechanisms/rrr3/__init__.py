@@ -110,6 +110,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
+from ..statics import effort_matrices_by_pose, transposed_columns, unit_columns
 from . import _params as _p
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
@@ -491,6 +492,30 @@ class Rrr3(MechanismBase):
         if w.shape != (3,):
             raise ValueError(f"wrench must have shape (3,); got shape {w.shape}")
         return j.T @ w
+
+    def effort_matrix_at(self, pose) -> np.ndarray:
+        """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
+        ``forces_for_wrench(pose, e_k)`` bit for bit (used by
+        :func:`samm.mechanisms.statics.effort_matrix`)."""
+        j = self.jacobian_at(pose)
+        return unit_columns(lambda e: j.T @ e, 3)
+
+    def effort_matrices_at(self, poses) -> np.ndarray:
+        """:meth:`effort_matrix_at` at each pose (N, 3), vectorized: (N, 3, 3), NaN out of
+        reach or at a type-2 singularity (:meth:`jacobian_at`'s tests), bit for bit as pose by
+        pose."""
+        x = _as_poses(poses).reshape(-1, 3)
+        q = inverse_kinematics(self, x, self.working_mode)
+        ok = np.all(np.isfinite(q), axis=-1)  # _q's test of reach
+        a, b = implicit_jacobians(self, x[ok], q[ok])
+        regular = np.abs(np.linalg.det(a)) > 1e-12 * self.l2 ** 3 * self.plate_radius
+        ok[ok] = regular  # _check_type2's test
+        out = np.full((len(x), 3, 3), np.nan)
+        try:
+            out[ok] = transposed_columns(np.linalg.solve(a[regular], b[regular]))
+        except np.linalg.LinAlgError:  # not met where det A passed its test; as jacobian_at
+            return effort_matrices_by_pose(self, x)
+        return out
 
 
 # ----------------------------------------------------------------------------------------------

@@ -56,6 +56,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
+from ..statics import unit_columns
 
 __all__ = ["Serial2R", "forward_kinematics", "inverse_condition_number", "inverse_kinematics",
            "jacobian", "manipulability"]
@@ -285,6 +286,13 @@ class Serial2R(MechanismBase):
         if f.shape != (2,):
             raise ValueError(f"force must have shape (2,); got shape {f.shape}")
         return j.T @ f
+
+    def effort_matrix_at(self, pose) -> np.ndarray:
+        """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
+        ``forces_for_wrench(pose, e_k)`` bit for bit (used by
+        :func:`samm.mechanisms.statics.effort_matrix`)."""
+        j = self.jacobian_at(pose)
+        return unit_columns(lambda e: j.T @ e, 2)
 
 
 def forward_kinematics(arm: Serial2R, theta) -> np.ndarray:
