@@ -232,15 +232,23 @@ print(json.dumps({f"{name} {kind}": _jit._closure_key(k[kind]) for name, k in ke
 '''
 
 
-def test_the_kernels_cache_keys_are_the_same_in_every_process():
+def test_the_kernels_cache_keys_are_the_same_in_every_process(tmp_path):
     """samm's per-kind kernels, the haptic pass's parallel loop among them (it holds the kind's
     one-design kernel, which reads the characteristics' column type), have the same cache key
-    in the processes after the first (nothing compiled: the key is the closure's pickled
-    contents). The first may differ where it writes the tree's state, e.g. bytecode or the
-    kernel cache's stamp, after an edit (one compile more, once); on main before samm named
-    its kernels, every process had a key of its own."""
-    env = {"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"}
+    in every process (nothing compiled: the key is the closure's pickled contents), the first
+    after an install too: a fresh copy of the package, whose first process compiles the
+    modules from source and writes their bytecode, which the later ones load. On main before
+    samm named its kernels every process had a key of its own; before samm._jit._interned, the
+    first process had one of its own (the code's file name and the module's ``__file__`` one
+    string from source, two from bytecode: pickled apart)."""
+    import shutil
+
+    src = tmp_path / "src"
+    shutil.copytree(Path(SRC) / "samm", src / "samm",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    env = {"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"}  # bytecode written (no -B)
     keys = [json.loads(subprocess.run([sys.executable, "-c", KEYS_CHILD], capture_output=True,
                                       text=True, env=env, timeout=300, check=True
-                                      ).stdout.strip().splitlines()[-1]) for _ in range(4)]
-    assert keys[1] == keys[2] == keys[3]
+                                      ).stdout.strip().splitlines()[-1]) for _ in range(3)]
+    assert list((src / "samm" / "workspaces" / "__pycache__").glob("_haptic_pass.*.pyc"))
+    assert keys[0] == keys[1] == keys[2]

@@ -17,8 +17,10 @@ import contextlib
 import functools
 import hashlib
 import os
+import sys
 import threading
 import time
+import types
 from pathlib import Path
 
 import numba
@@ -88,8 +90,43 @@ def jit(fn=None, **options):
     opts = {"cache": _CACHE, "nogil": True, "error_model": "numpy"}
     opts.update(options)
     if fn is None:
-        return lambda f: _named(numba.njit(**opts)(f))
-    return _named(numba.njit(**opts)(fn))
+        return lambda f: _named(numba.njit(**opts)(_interned(f)))
+    return _named(numba.njit(**opts)(_interned(fn)))
+
+
+def _interned(fn):
+    """``fn`` with its code's file name (and that of the code objects within) the very string
+    of its module's ``__file__``.
+
+    A kernel whose closure holds another kernel is keyed in Numba's cache by the pickle of
+    that kernel's function: its code object, and its module's ``__file__`` among the globals
+    cloudpickle keeps. Pickle writes a string met before as a reference to it, by identity.
+    Compiled from source, the code's file name *is* the module's ``__file__``; loaded from
+    bytecode (``.pyc``) it is an equal string of its own. The pickles, and so the cache keys,
+    then differ between the first process after an install or an edit and the processes after
+    it, and the holder was compiled twice. One string for both makes the pickle the same
+    either way (``tests/test_per_kind.py``).
+    """
+    code = getattr(fn, "__code__", None)
+    if isinstance(code, types.CodeType):
+        name = getattr(fn, "__globals__", {}).get("__file__")
+        if not (isinstance(name, str) and name == code.co_filename):
+            name = sys.intern(code.co_filename)
+        new = _same_filename(code, name)
+        if new is not code:
+            fn.__code__ = new
+    return fn
+
+
+def _same_filename(code: types.CodeType, name: str) -> types.CodeType:
+    """``code`` (and the code objects in its constants) with ``co_filename`` the object
+    ``name`` (equal to it)."""
+    consts = tuple(_same_filename(c, name) if isinstance(c, types.CodeType)
+                   and c.co_filename == name else c for c in code.co_consts)
+    if code.co_filename is name and all(a is b for a, b in zip(consts, code.co_consts,
+                                                                strict=True)):
+        return code
+    return code.replace(co_filename=name, co_consts=consts)
 
 
 def _named(dispatcher, kind=None):
