@@ -126,11 +126,16 @@ def _clear(box, boxes, segments=()) -> bool:
 
 
 def _crosses(box, a, b) -> bool:
-    """Whether the segment ``a``-``b`` meets ``box`` (Liang-Barsky clipping)."""
+    """Whether the segment ``a``-``b`` meets ``box`` (Liang-Barsky clipping; a segment whose
+    own box lies wholly to one side of ``box`` is answered first: it cannot meet it)."""
+    ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+    if (ax < box[0] and bx < box[0]) or (ax > box[2] and bx > box[2]) \
+            or (ay < box[1] and by < box[1]) or (ay > box[3] and by > box[3]):
+        return False
     lo, hi = 0.0, 1.0
-    d = (b[0] - a[0], b[1] - a[1])
-    for p, q in ((-d[0], a[0] - box[0]), (d[0], box[2] - a[0]), (-d[1], a[1] - box[1]),
-                 (d[1], box[3] - a[1])):
+    d = (bx - ax, by - ay)
+    for p, q in ((-d[0], ax - box[0]), (d[0], box[2] - ax), (-d[1], ay - box[1]),
+                 (d[1], box[3] - ay)):
         if p == 0:
             if q < 0:
                 return False
