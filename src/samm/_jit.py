@@ -25,6 +25,10 @@ from pathlib import Path
 
 import numba
 
+from ._numba_start import install as _start_numba_without_scipy_linalg
+
+_start_numba_without_scipy_linalg()
+
 __all__ = ["FIRST_CALLS", "HAPTIC_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled",
            "cold_start_seconds", "compile_seconds", "entry_seconds", "jit", "per_kind",
            "uncached"]
