@@ -32,7 +32,7 @@ PACKAGE = "samm"
 ROOT = "__init__"  # the package root's own part: samm/__init__.py
 
 LAYER_ORDER: tuple[tuple[str, ...], ...] = (
-    ("errors", "_checks", "_units", "_jit", "_atomic", "_lazy", "references"),  # L0
+    ("errors", "_checks", "_units", "_jit", "_numba_start", "_atomic", "_lazy", "references"),  # L0
     ("io", "mechanisms"),                                   # L1
     ("maps",),                                              # L2
     ("workspaces",),                                        # L3
