@@ -83,7 +83,7 @@ def test_effort_matrices_equal_the_columns_of_forces_for_wrench(preset):
         if ok:
             assert same_bits(statics.effort_matrix(mech, p), r)
         else:
-            with pytest.raises(ValueError):
+            with pytest.raises(ValueError, match=r"singular|reach|refuse"):
                 statics.effort_matrix(mech, p)
 
 
@@ -94,7 +94,8 @@ def test_rpr3_vectorized_effort_matrices_at_singular_and_zero_leg_poses():
     a = plate_joints(mech, [0.0, 0.0, 0.0])[0]  # plate joint A on base P: leg 1 of length 0
     poses = np.vstack([sample_poses(mech, rng, 300), on_curve, [-a[0], -a[1], 0.0]])
     ref = reference(mech, poses)
-    assert np.isnan(ref[-1]).all() and np.isnan(ref[-2]).all()  # both refused
+    assert np.isnan(ref[-1]).all()  # refused: a leg of length 0 (J not finite)
+    assert np.isnan(ref[-2]).all()  # refused: on the singular curve
     assert same_bits(mech.effort_matrices_at(poses), ref)
     assert same_bits(statics.effort_matrices(mech, poses), ref)
     # one pose, and none

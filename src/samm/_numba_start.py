@@ -1,20 +1,23 @@
 """Numba's target started without SciPy's linear algebra, which no samm kernel uses.
 
 When Numba first compiles or loads a kernel it imports :mod:`numba.np.arraymath`, whose
-module body tries ``import scipy.linalg.cython_blas`` only to decide whether ``np.dot`` of two
-float vectors inside a kernel calls BLAS (``_HAVE_BLAS``). That import runs
-``scipy.linalg``'s package, which pulls in ``numpy.f2py``, ``numpy.testing``, ``unittest``
-and more: about 14 MB of a samm run's peak memory and 0.2 s of its start, for a choice that
-no samm kernel depends on (none calls ``np.dot``, ``np.vdot`` or a BLAS routine: they are
-written out in loops, see :mod:`samm.mechanisms._linalg`).
+module body tries ``import scipy.linalg.cython_blas`` only to decide (``_HAVE_BLAS``) whether
+the inner products of ``np.correlate`` and ``np.convolve`` inside a kernel call BLAS's dot
+(numba 0.68: ``_get_inner_prod``; ``np.dot`` and ``np.linalg`` themselves import SciPy when
+they are compiled). That import runs ``scipy.linalg``'s package, which pulls in
+``numpy.f2py``, ``numpy.testing``, ``unittest`` and more: about 14 MB of a samm run's peak
+memory and 0.2 s of its start, for a choice that no samm kernel depends on (none calls
+``np.correlate``, ``np.convolve`` or a BLAS routine: they are written out in loops, see
+:mod:`samm.mechanisms._linalg`).
 
 :func:`install` (called when :mod:`samm._jit` is imported) adds a finder to
 :data:`sys.meta_path` that, only while :mod:`numba.np.arraymath` itself is executed, makes
 ``scipy.linalg.cython_blas`` unimportable, so that Numba takes its BLAS-free branch; the
 finder removes itself at that first import. Nothing else changes: ``np.linalg`` functions in
 a kernel still import SciPy when they are compiled, and ``import scipy.linalg`` works as
-before. In the same process a kernel of the user's own that calls ``np.dot`` on two vectors
-then sums them in a loop instead of calling BLAS (the same value up to rounding). Where
+before. In the same process a kernel of the user's own that calls ``np.correlate`` or
+``np.convolve`` then sums its products in a loop instead of calling BLAS (the same value up to
+rounding). Where
 SciPy's linear algebra is already imported, or Numba's target already started, nothing is
 done.
 """

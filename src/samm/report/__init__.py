@@ -121,8 +121,6 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
     made while the workers still draw. A figure whose files an earlier report of this run wrote
     from the same inputs with the same code (:class:`_Reuse`) is not drawn again.
     """
-    import gc
-
     from ..analysis.stored import final_evaluation
     from ..plotting.maps import fixed_phi_figure
     from ..study import actuator_bounds
@@ -190,8 +188,6 @@ def _draw_figures(run: RunData, space, runner, shared_scale: bool = False):
         drawn = save("counts", "counts", "bar chart of the counts at each stage",
                      fg.counts_figure, STAGES, run.counts.to_json(),
                      ref and ref.counts.to_json(), ref and f"{ref.label}, as published")
-        if gc.get_freeze_count():  # matplotlib's modules and fonts, loaded now, frozen too
-            gc.freeze()  # (write_report unfreezes them all at the end)
         redraw = [t for t in tasks if not reuse.fresh(t.name, task_keys[t.name], t.force_name)]
         for t in redraw:
             reuse.move_edited(t.name, t.force_name)

@@ -57,15 +57,11 @@ def save_figure_files(fig, folder: Path, name: str) -> bytes:
     _write_file(folder / f"{name}.png", png)
     _write_file(folder / f"{name}.svg", svg)
     # The figure's renderers (its pixel buffers, the SVG's text) are held by its texts, and
-    # those of a figure or design drawn before by reference cycles: collected now, not when
-    # the interpreter next counts enough allocations. The young generations always (a
-    # millisecond); all of them where the objects made before the figures (the run's,
-    # Numba's, matplotlib's) are frozen out of the collector's reach (write_report does so),
-    # which then walks only what the figures made: the cycles that reached the old
-    # generation are freed too (8 MB of a harris2010 report's peak), in a few milliseconds.
+    # those of a figure or design drawn before by reference cycles: collected now (a young
+    # generation: a millisecond), not when the interpreter next counts enough allocations.
     import gc
 
-    gc.collect(2 if gc.get_freeze_count() else 1)
+    gc.collect(1)
     return png
 
 
