@@ -50,6 +50,25 @@ def test_compiled_segment_distance_matches_numpy():
                                                         abs=1e-12)
 
 
+
+def test_near_distance_is_the_exact_one_within_rounding():
+    """The 3-RPR pruning's cheap distance (squared distances, no hypot) equals the exact
+    kernel's within a few ulps, also where the segments touch, cross or are collinear."""
+    from samm.mechanisms._clearance import _exact, _near
+
+    rng = np.random.default_rng(11)
+    s = np.empty((9, 4))
+    for _ in range(400):
+        a, b, c, d = rng.uniform(-5, 5, (4, 2))
+        if rng.random() < 0.3:  # touching and collinear cases
+            c = a + rng.random() * (b - a)
+            d = c + rng.random() * (b - a)
+        s[0] = [*a, *b]
+        s[1] = [*c, *d]
+        exact = _exact(s, 0, 1)
+        assert abs(_near(s, 0, 1) - exact) <= 1e-14 * (1.0 + np.abs(s[:2]).max())
+        assert exact == pytest.approx(float(segment_distance(a, b, c, d)), abs=1e-12)
+
 CASES = {
     "rpr3": ({"type": "rpr3", "base_q": [2.2, 0.0], "base_r": [2.2, 2.2]}, 0.6, 0.1),
     "fivebar": ({"type": "fivebar", "d": 0.02, "l1": 0.05, "l2": 0.05, "L1": 0.07,
@@ -226,7 +245,7 @@ def _random_rpr3(rng):
 
 def test_rpr3_lipschitz_bounds_never_exceed_the_distance():
     """The bounds the pruning uses: a pair's distance (NumPy reference, on the compiled links)
-    changes by at most 2 |dH| + rate |dphi| between two poses, at random designs and poses."""
+    changes by at most |dH| + rate |dphi| between two poses, at random designs and poses."""
     from samm.mechanisms._clearance import _pair_list, _rpr3_turn_rates, segments
     from samm.mechanisms._ids import RPR3
 
@@ -246,7 +265,7 @@ def test_rpr3_lipschitz_bounds_never_exceed_the_distance():
             for p, (a, b) in enumerate(pairs):
                 d1 = float(segment_distance(s1[a, :2], s1[a, 2:], s1[b, :2], s1[b, 2:]))
                 d2 = float(segment_distance(s2[a, :2], s2[a, 2:], s2[b, :2], s2[b, 2:]))
-                bound = 2.0 * np.hypot(dx, dy) + rate[p] * abs(dphi)
+                bound = np.hypot(dx, dy) + rate[p] * abs(dphi)
                 assert abs(d2 - d1) <= bound + 1e-12
 
 

@@ -262,19 +262,273 @@ def _pair_list(kind, params):
 @jit
 def _rpr3_turn_rates(params, pairs):
     """For the 3-RPR, each pair's bound on how fast its distance changes with phi at a fixed
-    handle location: the sum of its links' largest joint speeds (a plate joint at distance r
-    from the handle moves 2 r sin(|dphi| / 2) <= r |dphi|; a leg's base joint is fixed)."""
+    handle location. A turn by dphi about the handle H moves a plate point S by (R - I)(S - H),
+    |R - I| = 2 sin(|dphi| / 2) <= |dphi|; a leg's base is fixed, so its point at t moves by
+    t (R - I)(J - H). Two matched points move apart by at most |dphi| |t (J_i - H) - (S - H)|,
+    largest at a corner of the parameters (a convex function of them): for legs i and j,
+    max(r_i, r_j, |J_i J_j|); for leg i and the side J_k J_l, max(r_k, r_l, |J_i J_k|,
+    |J_i J_l|) (r: a joint's distance from the handle)."""
     e = params[_rpr3.E]
-    al = params[_rpr3.ALPHA]
+    ca = e * math.cos(params[_rpr3.ALPHA])
+    sa = e * math.sin(params[_rpr3.ALPHA])
+    h1 = params[_rpr3.H1]
     be = params[_rpr3.BETA]
-    ra = abs(e)
-    rb = math.hypot(params[_rpr3.H2] - e * math.cos(al), e * math.sin(al))
-    rc = math.hypot(params[_rpr3.H1] * math.cos(be) - e * math.cos(al),
-                    params[_rpr3.H1] * math.sin(be) - e * math.sin(al))
-    r = np.array([ra, rb, rc, max(rb, rc), max(rc, ra), max(ra, rb)])
+    jx = np.array([-ca, params[_rpr3.H2] - ca, h1 * math.cos(be) - ca])  # joints - handle
+    jy = np.array([-sa, -sa, h1 * math.sin(be) - sa])
     out = np.empty(pairs.shape[0])
     for p in range(pairs.shape[0]):
-        out[p] = (r[pairs[p, 0]] + r[pairs[p, 1]]) * (1.0 + 1e-9)
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        if j < 3:  # two legs
+            v = max(max(math.hypot(jx[i], jy[i]), math.hypot(jx[j], jy[j])),
+                    math.hypot(jx[i] - jx[j], jy[i] - jy[j]))
+        else:  # leg i and the side opposite its joint (joints a, b)
+            a = (j - 2) % 3
+            b = (j - 1) % 3
+            v = max(max(math.hypot(jx[a], jy[a]), math.hypot(jx[b], jy[b])),
+                    max(math.hypot(jx[i] - jx[a], jy[i] - jy[a]),
+                        math.hypot(jx[i] - jx[b], jy[i] - jy[b])))
+        out[p] = v * (1.0 + 1e-9)
+    return out
+
+
+@jit
+def _point_segment2(px, py, ax, ay, bx, by):
+    """:func:`_point_segment` squared, without its hypot (the same projection)."""
+    ux = bx - ax
+    uy = by - ay
+    den = ux * ux + uy * uy
+    t = 0.0
+    if den > 0.0:
+        t = min(1.0, max(0.0, ((px - ax) * ux + (py - ay) * uy) / den))
+    dx = px - ax - t * ux
+    dy = py - ay - t * uy
+    return dx * dx + dy * dy
+
+
+@jit
+def _near(s, i, j):
+    """The distance of links i and j of ``s`` as :func:`segment_distance` finds it, from
+    squared distances (cheaper: no hypot; within a few ulps of :func:`_exact`, far below the
+    tolerance it is compared with): a bound, never a result."""
+    ax, ay, bx, by = s[i, 0], s[i, 1], s[i, 2], s[i, 3]
+    cx, cy, dx, dy = s[j, 0], s[j, 1], s[j, 2], s[j, 3]
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+        return 0.0
+    return math.sqrt(min(min(_point_segment2(ax, ay, cx, cy, dx, dy),
+                             _point_segment2(bx, by, cx, cy, dx, dy)),
+                         min(_point_segment2(cx, cy, ax, ay, bx, by),
+                             _point_segment2(dx, dy, ax, ay, bx, by))))
+
+
+@jit
+def _rpr3_links(params, tab, done, s, kk, phi, x, y):
+    """:func:`segments` of the 3-RPR at (x, y, phi), phi the kk-th orientation, bit for bit:
+    the plate's offsets (each e cos(phi + alpha), ... as :func:`plate_point` computes them)
+    computed once per orientation into ``tab`` (row kk, valid where ``done[kk]``)."""
+    if not done[kk]:
+        tab[kk, 0] = params[_rpr3.E] * math.cos(phi + params[_rpr3.ALPHA])
+        tab[kk, 1] = params[_rpr3.E] * math.sin(phi + params[_rpr3.ALPHA])
+        tab[kk, 2] = params[_rpr3.H2] * math.cos(phi)
+        tab[kk, 3] = params[_rpr3.H2] * math.sin(phi)
+        tab[kk, 4] = params[_rpr3.H1] * math.cos(phi + params[_rpr3.BETA])
+        tab[kk, 5] = params[_rpr3.H1] * math.sin(phi + params[_rpr3.BETA])
+        done[kk] = True
+    ax = x - tab[kk, 0]
+    ay = y - tab[kk, 1]
+    bx = ax + tab[kk, 2]
+    by = ay + tab[kk, 3]
+    cx = ax + tab[kk, 4]
+    cy = ay + tab[kk, 5]
+    _set(s, 0, params[_rpr3.P_X], params[_rpr3.P_Y], ax, ay)
+    _set(s, 1, params[_rpr3.Q_X], params[_rpr3.Q_Y], bx, by)
+    _set(s, 2, params[_rpr3.R_X], params[_rpr3.R_Y], cx, cy)
+    _plate_sides(s, 3, ax, ay, bx, by, cx, cy)
+
+
+@jit
+def _in_box(pre, y0, y1, x0, x1):
+    """How many locations of the workspace lie in rows y0..y1, columns x0..x1 (its table of
+    prefix counts ``pre``)."""
+    return pre[y1 + 1, x1 + 1] - pre[y0, x1 + 1] - pre[y1 + 1, x0] + pre[y0, x0]
+
+
+@jit
+def _rpr3_box(params, labels, lab, box, alive_in, lbc, alive, sp, rate, pairs, tab, done, s,
+              x0, y0, ox, oy, step, best, tol):
+    """One box of :func:`_rpr3_workspace_min`: its centre pose measured. ``box`` = (rows
+    ya..yb, columns xa..xb, sorted orientations ka..kb); the pairs of ``alive_in`` are
+    measured at its centre (the cheap bounds first: the bounding boxes' gap, then
+    :func:`_near`; :func:`_exact`, which alone updates ``best``, only where the centre is a
+    location of the workspace and the pair may be below ``best``), and each pair's lower bound
+    over the box (``lbc``: its distance at the centre less 1 x the handle's largest move in the
+    box and its turn rate x the largest turn) decides whether it stays ``alive``. Returns
+    (best, whether any pair stays, the least bound of those)."""
+    ya, yb, xa, xb, ka, kb = box[0], box[1], box[2], box[3], box[4], box[5]
+    yc = (ya + yb) // 2
+    xc = (xa + xb) // 2
+    kc = (ka + kb) // 2
+    x = x0 + step * (ox + xc)
+    y = y0 + step * (oy + yc)
+    move = (1.0 + 1e-9) * math.hypot(step * max(xc - xa, xb - xc), step * max(yc - ya, yb - yc))
+    turn = max(sp[kc] - sp[ka], sp[kb] - sp[kc])
+    inside = labels[yc, xc] == lab
+    posed = False
+    still = False
+    lo = math.inf
+    for p in range(pairs.shape[0]):
+        alive[p] = False
+        if not alive_in[p]:
+            continue
+        if not posed:
+            _rpr3_links(params, tab, done, s, kc, sp[kc], x, y)
+            posed = True
+        r = move + rate[p] * turn
+        g2, _ = _gap(s, pairs[p, 0], pairs[p, 1])
+        c = best + tol + r
+        if g2 >= c * c:
+            continue
+        v = _near(s, pairs[p, 0], pairs[p, 1])
+        if inside and v < best + tol:
+            v = _exact(s, pairs[p, 0], pairs[p, 1])
+            best = min(best, v)
+        lbc[p] = v - r
+        if lbc[p] >= best + tol:
+            continue
+        alive[p] = True
+        still = True
+        lo = min(lo, lbc[p])
+    return best, still, lo
+
+
+@jit
+def _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis):
+    """:func:`workspace_min` of a 3-RPR design, pruned: a branch and bound per workspace over
+    the boxes of its (location, orientation) grid.
+
+    A box's centre pose is measured (:func:`_rpr3_box`); a pair whose distance there, less
+    the most it can change within the box, is not below the workspace's least distance so
+    far (plus ``tol``, far above rounding) is done in the box; a box with pairs left is split
+    in two across its widest extent (rows, columns, or orientations weighed by the pairs'
+    turn rate), the child whose bound is lower searched first (the least distance falls
+    early). The changes: at a fixed orientation a translation dH of the handle moves the
+    matched points of two links apart by at most |dH| (the plate moves by dH, a leg's point at
+    t by t dH: (t - s) dH or (1 - t) dH); at a fixed location a turn by at most the pair's
+    turn rate x |dphi| (:func:`_rpr3_turn_rates`). Every pose of the workspace is then a
+    measured centre or proven farther than the result: the minimum of :func:`clearance` over
+    the workspace, bit for bit. A workspace is done as soon as its least distance is 0."""
+    out = np.full(k, math.inf)
+    pairs = _pair_list(RPR3, params)
+    npairs = pairs.shape[0]
+    n = phis.shape[0]
+    ny, nx = labels.shape
+    sp = np.sort(phis)
+    rate = _rpr3_turn_rates(params, pairs)
+    size = 1.0 + abs(x0) + abs(y0) + step * (abs(ox) + abs(oy) + nx + ny)
+    for i in range(params.shape[0]):
+        size += abs(params[i])
+    tol = 1e-9 * size  # above the rounding of any distance or bound here (and of MARGIN's)
+    tab = np.empty((n, 6))
+    done = np.zeros(n, dtype=np.bool_)
+    s = np.empty((9, 4))
+    bb = np.empty((k, 4), dtype=np.int64)  # each workspace's rows and columns
+    bb[:, 0] = ny
+    bb[:, 1] = -1
+    bb[:, 2] = nx
+    bb[:, 3] = -1
+    for iy in range(ny):
+        for ix in range(nx):
+            j = labels[iy, ix] - 1
+            if j >= 0:
+                bb[j, 0] = min(bb[j, 0], iy)
+                bb[j, 1] = max(bb[j, 1], iy)
+                bb[j, 2] = min(bb[j, 2], ix)
+                bb[j, 3] = max(bb[j, 3], ix)
+    depth = 4  # a split halves one extent: the depth is at most the extents' bit lengths
+    for m in (nx, ny, n):
+        while m > 0:
+            depth += 1
+            m //= 2
+    stack = np.empty((depth + 2, 6), dtype=np.int64)  # depth-first: one open sibling a level
+    bounds = np.empty((depth + 2, npairs))
+    lbc = np.empty((2, npairs))
+    alive2 = np.empty((2, npairs), dtype=np.bool_)
+    alive = np.empty(npairs, dtype=np.bool_)
+    boxes = np.empty((2, 6), dtype=np.int64)
+    still2 = np.zeros(2, dtype=np.bool_)
+    lo2 = np.empty(2)
+    for j in range(k):
+        lab = j + 1
+        a0, a1, b0, b1 = bb[j, 0], bb[j, 1], bb[j, 2], bb[j, 3]
+        pre = np.zeros((a1 - a0 + 2, b1 - b0 + 2), dtype=np.int64)
+        for iy in range(a1 - a0 + 1):
+            for ix in range(b1 - b0 + 1):
+                pre[iy + 1, ix + 1] = (pre[iy, ix + 1] + pre[iy + 1, ix] - pre[iy, ix]
+                                       + (labels[a0 + iy, b0 + ix] == lab))
+        best = math.inf
+        boxes[0, 0], boxes[0, 1], boxes[0, 2], boxes[0, 3] = a0, a1, b0, b1
+        boxes[0, 4], boxes[0, 5] = 0, n - 1
+        alive[:] = True
+        best, still, _ = _rpr3_box(params, labels, lab, boxes[0], alive, lbc[0], alive2[0], sp,
+                                   rate, pairs, tab, done, s, x0, y0, ox, oy, step, best, tol)
+        top = 0
+        if still and not (a0 == a1 and b0 == b1 and n == 1):
+            stack[0] = boxes[0]
+            for p in range(npairs):
+                bounds[0, p] = lbc[0, p] if alive2[0, p] else math.inf
+            top = 1
+        while top > 0 and best > 0.0:
+            top -= 1
+            ya, yb, xa, xb, ka, kb = (stack[top, 0], stack[top, 1], stack[top, 2],
+                                      stack[top, 3], stack[top, 4], stack[top, 5])
+            fastest = -1.0
+            for p in range(npairs):
+                alive[p] = bounds[top, p] < best + tol
+                if alive[p]:
+                    fastest = max(fastest, rate[p])
+            if fastest < 0.0:
+                continue
+            xc = (xa + xb) // 2
+            yc = (ya + yb) // 2
+            kc = (ka + kb) // 2
+            ex = step * max(xc - xa, xb - xc) if xb > xa else -1.0
+            ey = step * max(yc - ya, yb - yc) if yb > ya else -1.0
+            ep = fastest * max(sp[kc] - sp[ka], sp[kb] - sp[kc]) if kb > ka else -1.0
+            boxes[0] = stack[top]
+            boxes[1] = stack[top]
+            if ex >= ey and ex >= ep:
+                boxes[0, 3] = xc
+                boxes[1, 2] = xc + 1
+            elif ey >= ep:
+                boxes[0, 1] = yc
+                boxes[1, 0] = yc + 1
+            else:
+                boxes[0, 5] = kc
+                boxes[1, 4] = kc + 1
+            for q in range(2):
+                c = boxes[q]
+                still2[q] = False
+                lo2[q] = math.inf
+                if _in_box(pre, c[0] - a0, c[1] - a0, c[2] - b0, c[3] - b0) == 0:
+                    continue
+                best, st, lo = _rpr3_box(params, labels, lab, c, alive, lbc[q], alive2[q], sp,
+                                         rate, pairs, tab, done, s, x0, y0, ox, oy, step, best,
+                                         tol)
+                still2[q] = st and not (c[0] == c[1] and c[2] == c[3] and c[4] == c[5])
+                lo2[q] = lo
+            first = 0 if lo2[0] >= lo2[1] else 1  # pushed first, searched second
+            for qq in range(2):
+                q = first if qq == 0 else 1 - first
+                if still2[q]:
+                    stack[top] = boxes[q]
+                    for p in range(npairs):
+                        bounds[top, p] = lbc[q, p] if alive2[q, p] else math.inf
+                    top += 1
+        out[j] = best
     return out
 
 
@@ -287,41 +541,29 @@ def workspace_min(kind, params, labels, k, x0, y0, ox, oy, step, phis, prune=Tru
     The value is the least measured pair distance, as the minimum of :func:`clearance` over
     the same poses is, bit for bit: a pair at a pose is measured unless a lower bound of its
     distance exceeds the workspace's least distance so far (plus a margin far above
-    rounding), so every skipped distance is larger than the result. The bounds: the bounding
-    boxes' gap, and for the 3-RPR (whose links' ends move at most as fast as the handle and
-    the turn: no elbow) Lipschitz bounds from distances known at other poses: a pair's
-    distance changes by at most 2 |dH| when the handle moves by dH at a fixed phi (each link
-    moves at most |dH|), and by at most its turn rate (:func:`_rpr3_turn_rates`) times |dphi|
-    at a fixed location. A pair whose bounds over all orientations at a location exceed the
-    least distance is skipped there in one test. A workspace whose least distance is 0 (links
-    crossing or touching) is done.
+    rounding), so every skipped distance is larger than the result. For the 3-RPR (whose
+    links' ends move at most as fast as the handle and the turn: no elbow) the bounds are
+    Lipschitz bounds over boxes of poses (:func:`_rpr3_workspace_min`); for the others the
+    bounding boxes' gap at each pose. A workspace whose least distance is 0 (links crossing
+    or touching) is done.
 
     ``prune=False``: every pair measured at every pose, with no bound (the brute-force
     reference, for tests and benchmarks).
     """
+    if prune and kind == RPR3 and k > 0 and phis.shape[0] > 0:
+        return _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis)
     out = np.full(k, math.inf)
     pairs = _pair_list(kind, params)
     npairs = pairs.shape[0]
     n = phis.shape[0]
     if npairs == 0 or k == 0 or n == 0:
         return out
-    order = np.argsort(phis)
     s = np.empty((9, 4))
-    lip = prune and kind == RPR3
-    rate = _rpr3_turn_rates(params, pairs) if lip else np.zeros(npairs)
     ny, nx = labels.shape
     size = 1.0 + abs(x0) + abs(y0) + step * (abs(ox) + abs(oy) + nx + ny)
     for i in range(params.shape[0]):
         size += abs(params[i])
     tol = 1e-9 * size  # above the rounding of any distance or bound here (and of MARGIN's)
-    row = np.empty((npairs, n))  # lower bounds of each pair's distance at (ax, ay, phi)
-    row_min = np.empty(npairs)
-    has = np.zeros(npairs, dtype=np.bool_)
-    ax = np.zeros(npairs)
-    ay = np.zeros(npairs)
-    active = np.zeros(npairs, dtype=np.bool_)
-    last_d = np.empty(npairs)
-    last_phi = np.empty(npairs)
     for iy in range(ny):
         y = y0 + step * (oy + iy)
         for ix in range(nx):
@@ -332,54 +574,13 @@ def workspace_min(kind, params, labels, k, x0, y0, ox, oy, step, phis, prune=Tru
             if prune and best <= 0.0:
                 continue
             x = x0 + step * (ox + ix)
-            n_active = 0
-            for p in range(npairs):
-                shift = 2.0 * math.hypot(x - ax[p], y - ay[p]) if has[p] else math.inf
-                active[p] = not (lip and has[p] and row_min[p] - shift >= best + tol)
-                n_active += active[p]
-                last_d[p] = -math.inf
-                last_phi[p] = 0.0
-            if n_active == 0:
-                continue
             for kk in range(n):
-                phi = phis[order[kk]]
-                posed = False
+                segments(kind, params, s, x, y, phis[kk])
                 for p in range(npairs):
-                    if not active[p]:
-                        continue
-                    lb = -math.inf
-                    if lip:
-                        if has[p]:
-                            lb = row[p, kk] - 2.0 * math.hypot(x - ax[p], y - ay[p])
-                        lb = max(lb, last_d[p] - rate[p] * (phi - last_phi[p]))
-                        if lb >= best + tol:
-                            row[p, kk] = lb
-                            continue
-                    if not posed:
-                        segments(kind, params, s, x, y, phi)
-                        posed = True
                     g2, _ = _gap(s, pairs[p, 0], pairs[p, 1])
-                    if prune and g2 >= (best + tol) * (best + tol):
-                        v = max(math.sqrt(g2), lb)
-                    else:
-                        v = _exact(s, pairs[p, 0], pairs[p, 1])
-                        best = min(best, v)
-                    row[p, kk] = v
-                    last_d[p] = v
-                    last_phi[p] = phi
+                    if not (prune and g2 >= (best + tol) * (best + tol)):
+                        best = min(best, _exact(s, pairs[p, 0], pairs[p, 1]))
                 if prune and best <= 0.0:
                     break
             out[lab - 1] = best
-            for p in range(npairs):
-                if active[p]:
-                    if best <= 0.0:  # the rows are part done: dropped
-                        has[p] = False
-                        continue
-                    has[p] = True
-                    ax[p] = x
-                    ay[p] = y
-                    m = math.inf
-                    for kk in range(n):
-                        m = min(m, row[p, kk])
-                    row_min[p] = m
     return out
