@@ -282,10 +282,11 @@ def _map_and_labels(mech, step, phi_max_deg, phi_step_deg, threshold):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_pruned_workspace_min_equals_brute_force(seed):
-    """workspace_min with its bounds equals, bit for bit, the brute force (every pair at every
-    pose, no bound), and the minimum of the map's clearance layer (the per-pose kernel, no
-    workspace bound) over each workspace, at random 3-RPR designs."""
-    from samm.mechanisms._clearance import workspace_min
+    """rpr3_workspace_min (the branch and bound) and workspace_min with its bounds equal, bit
+    for bit, the brute force (every pair at every pose, no bound), and the minimum of the
+    map's clearance layer (the per-pose kernel, no workspace bound) over each workspace, at
+    random 3-RPR designs."""
+    from samm.mechanisms._clearance import rpr3_workspace_min, workspace_min
     from samm.mechanisms._ids import RPR3
 
     rng = np.random.default_rng(seed)
@@ -299,9 +300,10 @@ def test_pruned_workspace_min_equals_brute_force(seed):
         params = np.asarray(mech.params)
         x0, y0, step = float(m.xs[0]), float(m.ys[0]), float(m.xs[1] - m.xs[0])
         args = (RPR3, params, labels, k, x0, y0, 0, 0, step, np.asarray(m.phis))
-        pruned = workspace_min(*args, True)
+        pruned = rpr3_workspace_min(*args[1:])
         brute = workspace_min(*args, False)
         assert np.array_equal(pruned, brute)
+        assert np.array_equal(workspace_min(*args, True), brute)  # the per-pose gap alone
         lay = m.layers["clearance"]
         for j in range(k):
             assert pruned[j] == pytest.approx(float(np.min(lay[labels == j + 1])), rel=1e-12,

@@ -10,10 +10,11 @@ lower bound of the segments' distance), plus a margin far above rounding, so the
 the least measured distance of all pairs whatever the order they are tried in.
 
 The sweep needs only each workspace's minimum (the ``clearance_min`` column): it calls
-:func:`workspace_min` once per design after the labelling, which carries the least distance
-so far over the workspace's poses and skips the pairs, poses and locations that bounds prove
-farther (for the 3-RPR, Lipschitz bounds in the handle's position and in phi), and stops a
-workspace at 0; the same bits as the minimum of :func:`clearance` over the workspace.
+:func:`workspace_min` (:func:`rpr3_workspace_min` for the 3-RPR) once per design after the
+labelling, which carries the least distance so far over the workspace's poses and skips the
+pairs and poses that bounds prove farther (for the 3-RPR, Lipschitz bounds in the handle's
+position and in phi over boxes of poses), and stops a workspace at 0; the same bits as the
+minimum of :func:`clearance` over the workspace.
 
 The entry points (:func:`clearance`, :func:`clearance_point`, :func:`clearance_all`) are
 compiled functions of their own, not inlined into the map and sweep kernels that dispatch to
@@ -35,8 +36,8 @@ from .prr3 import _kernels as _prr3
 from .rpr3 import _kernels as _rpr3
 from .rrr3 import _kernels as _rrr3
 
-__all__ = ["clearance", "clearance_all", "clearance_point", "segment_distance", "segments",
-           "workspace_min"]
+__all__ = ["clearance", "clearance_all", "clearance_point", "rpr3_workspace_min",
+           "segment_distance", "segments", "workspace_min"]
 
 COINCIDENT = 1e-9
 """Base pivots within this fraction of the design's scale are one (a shared axis)."""
@@ -351,6 +352,16 @@ def _rpr3_links(params, tab, done, s, kk, phi, x, y):
 
 
 @jit
+def _gap2(s, i, j):
+    """:func:`_gap`'s squared gap alone (the pruning here has its own tolerance)."""
+    ax, ay, bx, by = s[i, 0], s[i, 1], s[i, 2], s[i, 3]
+    cx, cy, dx, dy = s[j, 0], s[j, 1], s[j, 2], s[j, 3]
+    gx = max(0.0, max(min(cx, dx) - max(ax, bx), min(ax, bx) - max(cx, dx)))
+    gy = max(0.0, max(min(cy, dy) - max(ay, by), min(ay, by) - max(cy, dy)))
+    return gx * gx + gy * gy
+
+
+@jit
 def _in_box(pre, y0, y1, x0, x1):
     """How many locations of the workspace lie in rows y0..y1, columns x0..x1 (its table of
     prefix counts ``pre``)."""
@@ -388,7 +399,7 @@ def _rpr3_box(params, labels, lab, box, alive_in, lbc, alive, sp, rate, pairs, t
             _rpr3_links(params, tab, done, s, kc, sp[kc], x, y)
             posed = True
         r = move + rate[p] * turn
-        g2, _ = _gap(s, pairs[p, 0], pairs[p, 1])
+        g2 = _gap2(s, pairs[p, 0], pairs[p, 1])
         c = best + tol + r
         if g2 >= c * c:
             continue
@@ -406,7 +417,7 @@ def _rpr3_box(params, labels, lab, box, alive_in, lbc, alive, sp, rate, pairs, t
 
 
 @jit
-def _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis):
+def rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis):
     """:func:`workspace_min` of a 3-RPR design, pruned: a branch and bound per workspace over
     the boxes of its (location, orientation) grid.
 
@@ -425,6 +436,8 @@ def _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis):
     pairs = _pair_list(RPR3, params)
     npairs = pairs.shape[0]
     n = phis.shape[0]
+    if k == 0 or n == 0:
+        return out
     ny, nx = labels.shape
     sp = np.sort(phis)
     rate = _rpr3_turn_rates(params, pairs)
@@ -518,6 +531,9 @@ def _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis):
                 best, st, lo = _rpr3_box(params, labels, lab, c, alive, lbc[q], alive2[q], sp,
                                          rate, pairs, tab, done, s, x0, y0, ox, oy, step, best,
                                          tol)
+                for p in range(npairs):  # the parent's bound holds in its children too
+                    if alive2[q, p]:
+                        lbc[q, p] = max(lbc[q, p], bounds[top, p])
                 still2[q] = st and not (c[0] == c[1] and c[2] == c[3] and c[4] == c[5])
                 lo2[q] = lo
             first = 0 if lo2[0] >= lo2[1] else 1  # pushed first, searched second
@@ -541,17 +557,15 @@ def workspace_min(kind, params, labels, k, x0, y0, ox, oy, step, phis, prune=Tru
     The value is the least measured pair distance, as the minimum of :func:`clearance` over
     the same poses is, bit for bit: a pair at a pose is measured unless a lower bound of its
     distance exceeds the workspace's least distance so far (plus a margin far above
-    rounding), so every skipped distance is larger than the result. For the 3-RPR (whose
-    links' ends move at most as fast as the handle and the turn: no elbow) the bounds are
-    Lipschitz bounds over boxes of poses (:func:`_rpr3_workspace_min`); for the others the
-    bounding boxes' gap at each pose. A workspace whose least distance is 0 (links crossing
-    or touching) is done.
+    rounding), so every skipped distance is larger than the result: here the bounding boxes'
+    gap at each pose, and a workspace whose least distance is 0 (links crossing or touching)
+    is done. For the 3-RPR (whose links' ends move at most as fast as the handle and the
+    turn: no elbow) the sweep calls :func:`rpr3_workspace_min` instead (Lipschitz bounds over
+    boxes of poses; a kernel of its own, compiled only where a 3-RPR sweep needs it).
 
     ``prune=False``: every pair measured at every pose, with no bound (the brute-force
     reference, for tests and benchmarks).
     """
-    if prune and kind == RPR3 and k > 0 and phis.shape[0] > 0:
-        return _rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step, phis)
     out = np.full(k, math.inf)
     pairs = _pair_list(kind, params)
     npairs = pairs.shape[0]

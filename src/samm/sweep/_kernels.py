@@ -25,6 +25,7 @@ from ..maps import EARLY_CHECKS, location_value
 from ..maps._kernels import check_layers, layer_constants, reduce_samples
 from ..mechanisms import _clearance
 from ..mechanisms import _dispatch as _kernels
+from ..mechanisms._ids import RPR3
 from ..mechanisms._layer_ids import CLEARANCE, N_LAYER_ARGS
 from ..workspaces._kernels import _characterize_kernel, _label_kernel
 from ..workspaces.characteristics import N_COLUMNS
@@ -169,8 +170,12 @@ def _clearance_into(kind, params, layer_ids, summary, labels, k, x0, y0, ox, oy,
     the eager loops' coordinates bit for bit. ``prune=False``: no bound (the reference)."""
     for i in range(layer_ids.shape[0]):
         if layer_ids[i] == CLEARANCE:
-            mins = _clearance.workspace_min(kind, params, labels, k, x0, y0, ox, oy, step, phis,
-                                            prune)
+            if prune and kind == RPR3:  # a constant in each kind's kernel: one branch compiled
+                mins = _clearance.rpr3_workspace_min(params, labels, k, x0, y0, ox, oy, step,
+                                                     phis)
+            else:
+                mins = _clearance.workspace_min(kind, params, labels, k, x0, y0, ox, oy, step,
+                                                phis, prune)
             for j in range(k):
                 summary[j, N_STATISTICS * i] = mins[j]
 
