@@ -18,6 +18,7 @@ import os
 import shutil
 import subprocess
 import sysconfig
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -403,3 +404,30 @@ def test_an_unknown_code_language_is_refused(run_dir, tmp_path):
 
     with pytest.raises(ExportError, match="code = 'rust'"):
         export_design(run_dir, 0, tmp_path / "x", dxf=False, code="rust")
+
+
+NO_KERNEL_CHILD = '''
+import json, sys
+from samm.exports.ccode import c_sources
+from samm.study import load_study
+files = c_sources(load_study(preset=sys.argv[1]).mechanism)
+print(json.dumps({"files": sorted(files), "numba": "numba" in sys.modules,
+                  "kernels": sorted(m for m in sys.modules if m.endswith("._kernels"))}))
+'''
+
+
+@pytest.mark.parametrize("preset", [p for p in PRESETS if p != "prr3-demo"])
+def test_the_c_code_of_a_design_loads_no_kernel(preset):
+    """Writing a design's C code imports no Numba and no kernel module (the 3-RRR's base
+    circle from the kernel-free ``_planar.circle``); the 3-PRR alone still calls its compiled
+    ``rail`` so that its rails equal the tracker's to the bit."""
+    import json
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    out = subprocess.run([sys.executable, "-c", NO_KERNEL_CHILD, preset], capture_output=True,
+                         text=True, env=env, timeout=300, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["files"] == ["samm_design.c", "samm_design.h"]
+    assert got["numba"] is False, got
+    assert got["kernels"] == [], got

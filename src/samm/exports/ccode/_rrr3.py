@@ -15,7 +15,7 @@ __all__ = ["DOC", "SOURCE", "constants"]
 
 def constants(mech) -> list[tuple[str, float, str]]:
     """(macro, value, comment) of the design's constants."""
-    from ...mechanisms._planar._kernels import CA, SNA
+    from ...mechanisms._planar.circle import CA, SNA
     from ...mechanisms.rrr3 import ANGLES, base_joints
 
     a = base_joints(mech)

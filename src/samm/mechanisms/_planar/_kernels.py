@@ -12,15 +12,12 @@ from __future__ import annotations
 import math
 
 from ..._jit import jit
+from .circle import CA, SNA  # cos and sin of the joints' angles a_i = 210, 330, 90 degrees
 
 __all__ = ["CA", "SNA", "TWO_PI", "det3", "motor_ok", "torque_rows", "wrench_prepare3",
            "wrench_rows"]
 
 TWO_PI = 2.0 * math.pi
-_R3 = math.sqrt(3.0)
-# cos and sin of the joints' angles a_i = 210, 330, 90 degrees (exact values).
-CA = (-0.5 * _R3, 0.5 * _R3, 0.0)
-SNA = (-0.5, -0.5, 1.0)
 
 
 @jit
