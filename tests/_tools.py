@@ -50,3 +50,23 @@ def without_first_run_notice(stderr: str) -> str:
     """
     first, sep, rest = stderr.partition("\n")
     return rest if sep and FIRST_RUN_NOTICE.fullmatch(first) else stderr
+
+
+def singular_pose(mech):
+    """A pose of a 3-RPR on its singular curve, det J = 0 to the last bisection step: the
+    first sign change of det J along y = 1, phi = 0.3, from x = -2 to 5, bisected 60 times
+    (the side of ``lo``)."""
+    import numpy as np
+
+    xs = np.linspace(-2, 5, 4001)
+    poses = np.column_stack([xs, np.full_like(xs, 1.0), np.full_like(xs, 0.3)])
+    det = np.array([mech.det_j_at(p) for p in poses])
+    k = int(np.flatnonzero(np.sign(det[:-1]) != np.sign(det[1:]))[0])
+    lo, hi = poses[k], poses[k + 1]
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        if np.sign(mech.det_j_at(mid)) == np.sign(mech.det_j_at(lo)):
+            lo = mid
+        else:
+            hi = mid
+    return lo

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _tools import singular_pose
 from samm.mechanisms import statics
 from samm.mechanisms.rpr3 import Rpr3, plate_joints
 from samm.study import load_study
@@ -48,22 +49,6 @@ def sample_poses(mech, rng, n):
         return xy
     phi = np.repeat([np.pi, 0.4], [n - n // 2, n // 2]) * rng.uniform(-1, 1, n)
     return np.column_stack([xy, phi])
-
-
-def singular_pose(mech):
-    """A pose of the 3-RPR on det J = 0 (bisection along a line), to the last bit."""
-    xs = np.linspace(-2, 5, 4001)
-    poses = np.column_stack([xs, np.full_like(xs, 1.0), np.full_like(xs, 0.3)])
-    det = np.array([mech.det_j_at(p) for p in poses])
-    k = int(np.flatnonzero(np.sign(det[:-1]) != np.sign(det[1:]))[0])
-    lo, hi = poses[k], poses[k + 1]
-    for _ in range(60):
-        mid = (lo + hi) / 2
-        if np.sign(mech.det_j_at(mid)) == np.sign(mech.det_j_at(lo)):
-            lo = mid
-        else:
-            hi = mid
-    return lo
 
 
 @pytest.mark.parametrize("preset", PRESETS)

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from _tools import singular_pose
 from samm import maps
 from samm.analysis.evaluation import evaluate
 from samm.errors import ConfigError
@@ -214,18 +215,7 @@ def test_statics_obey_virtual_work(mi):
 
 def test_force_is_zero_at_a_parallel_singularity_and_nan_with_a_zero_leg():
     mech = rpr3()
-    # a pose where det J = 0: search along a line for a sign change of det J
-    xs = np.linspace(-2, 5, 4001)
-    poses = np.column_stack([xs, np.full_like(xs, 1.0), np.full_like(xs, 0.3)])
-    det = np.array([mech.det_j_at(p) for p in poses])
-    k = int(np.flatnonzero(np.sign(det[:-1]) != np.sign(det[1:]))[0])
-    lo, hi = poses[k], poses[k + 1]
-    for _ in range(60):
-        mid = (lo + hi) / 2
-        if np.sign(mech.det_j_at(mid)) == np.sign(mech.det_j_at(lo)):
-            lo = mid
-        else:
-            hi = mid
+    lo = singular_pose(mech)  # a pose where det J = 0
     assert force_kernel(mech, lo[None])[0] == pytest.approx(0.0, abs=1e-9)
     # plate joint A on base P (at the origin): leg 1 has zero length
     a = plate_joints(mech, [0.0, 0.0, 0.0])[0]

@@ -46,15 +46,23 @@ MARGIN = 1e-12
 coordinates' size (far above the few ulps of rounding in a distance or a bound)."""
 
 
-@jit
-def _point_segment(px, py, ax, ay, bx, by):
+@jit(inline="always")
+def _foot(px, py, ax, ay, bx, by):
+    """The vector from the nearest point of segment a-b to the point p (its projection,
+    clamped to the segment)."""
     ux = bx - ax
     uy = by - ay
     den = ux * ux + uy * uy
     t = 0.0
     if den > 0.0:
         t = min(1.0, max(0.0, ((px - ax) * ux + (py - ay) * uy) / den))
-    return math.hypot(px - ax - t * ux, py - ay - t * uy)
+    return px - ax - t * ux, py - ay - t * uy
+
+
+@jit
+def _point_segment(px, py, ax, ay, bx, by):
+    dx, dy = _foot(px, py, ax, ay, bx, by)
+    return math.hypot(dx, dy)
 
 
 @jit
@@ -296,14 +304,7 @@ def _rpr3_turn_rates(params, pairs):
 @jit
 def _point_segment2(px, py, ax, ay, bx, by):
     """:func:`_point_segment` squared, without its hypot (the same projection)."""
-    ux = bx - ax
-    uy = by - ay
-    den = ux * ux + uy * uy
-    t = 0.0
-    if den > 0.0:
-        t = min(1.0, max(0.0, ((px - ax) * ux + (py - ay) * uy) / den))
-    dx = px - ax - t * ux
-    dy = py - ay - t * uy
+    dx, dy = _foot(px, py, ax, ay, bx, by)
     return dx * dx + dy * dy
 
 
