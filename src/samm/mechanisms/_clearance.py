@@ -65,15 +65,22 @@ def _point_segment(px, py, ax, ay, bx, by):
     return math.hypot(dx, dy)
 
 
-@jit
-def segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
-    """The smallest distance between segments a-b and c-d: 0 where they cross, else the least
-    endpoint-to-segment distance."""
+@jit(inline="always")
+def _cross(ax, ay, bx, by, cx, cy, dx, dy):
+    """Whether segments a-b and c-d cross (each one's ends strictly on either side of the
+    other's line)."""
     d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
     d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
     d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+    return d1 * d2 < 0.0 and d3 * d4 < 0.0
+
+
+@jit
+def segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
+    """The smallest distance between segments a-b and c-d: 0 where they cross, else the least
+    endpoint-to-segment distance."""
+    if _cross(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
     return min(min(_point_segment(ax, ay, cx, cy, dx, dy), _point_segment(bx, by, cx, cy, dx, dy)),
                min(_point_segment(cx, cy, ax, ay, bx, by), _point_segment(dx, dy, ax, ay, bx, by)))
@@ -315,11 +322,7 @@ def _near(s, i, j):
     tolerance it is compared with): a bound, never a result."""
     ax, ay, bx, by = s[i, 0], s[i, 1], s[i, 2], s[i, 3]
     cx, cy, dx, dy = s[j, 0], s[j, 1], s[j, 2], s[j, 3]
-    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+    if _cross(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
     return math.sqrt(min(min(_point_segment2(ax, ay, cx, cy, dx, dy),
                              _point_segment2(bx, by, cx, cy, dx, dy)),
