@@ -122,9 +122,10 @@ def unit_columns(efforts, n: int) -> np.ndarray:
 
 
 def transposed_columns(j: np.ndarray) -> np.ndarray:
-    """``M = J^T`` of each Jacobian of ``j`` (..., n, n), column k computed as ``J^T @ e_k``:
-    the vectorized ``effort_matrices_at`` of a mechanism whose statics are ``tau = J^T w``
-    (the same bits as its ``forces_for_wrench`` of each unit wrench)."""
+    """``M = J^T`` of a Jacobian or of each of a stack ``j`` (..., n, n), column k computed as
+    ``J^T @ e_k``: the ``effort_matrix_at`` and ``effort_matrices_at`` of a mechanism whose
+    statics are ``tau = J^T w`` (the same bits as its ``forces_for_wrench`` of each unit
+    wrench)."""
     jt = np.swapaxes(j, -1, -2)
     return np.stack([jt @ e for e in np.eye(j.shape[-1])], axis=-1)
 

@@ -100,7 +100,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from ..statics import effort_matrices_by_pose, transposed_columns, unit_columns
+from ..statics import effort_matrices_by_pose, transposed_columns
 from .space import BOUNDED_SPACE, SYMMETRIC_SPACE
 
 __all__ = ["ASSEMBLY_MODES", "BOUNDED_SPACE", "SYMMETRIC_SPACE", "WORKING_MODES", "FiveBar",
@@ -556,8 +556,7 @@ class FiveBar(MechanismBase):
         """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
         ``forces_for_wrench(pose, e_k)`` bit for bit (used by
         :func:`samm.mechanisms.statics.effort_matrix`)."""
-        j = self.jacobian_at(pose)
-        return unit_columns(lambda e: j.T @ e, 2)
+        return transposed_columns(self.jacobian_at(pose))
 
     def effort_matrices_at(self, poses) -> np.ndarray:
         """:meth:`effort_matrix_at` at each point (N, 2), vectorized: (N, 2, 2), NaN out of

@@ -110,7 +110,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from ..statics import effort_matrices_by_pose, transposed_columns, unit_columns
+from ..statics import effort_matrices_by_pose, transposed_columns
 from . import _params as _p
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
@@ -463,9 +463,14 @@ class Rrr3(MechanismBase):
         x = _as_poses(pose).reshape(3)
         return float(omega(self, x, self._q(x)))
 
+    @property
+    def _type2_tolerance(self) -> float:
+        """|det A| at or below this is a type-2 singularity (:meth:`_check_type2`)."""
+        return 1e-12 * self.l2 ** 3 * self.plate_radius
+
     def _check_type2(self, x, a) -> None:
         det_a = float(np.linalg.det(a))
-        if not abs(det_a) > 1e-12 * self.l2 ** 3 * self.plate_radius:
+        if not abs(det_a) > self._type2_tolerance:
             raise SingularPoseError(
                 f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is a type-2 singularity"
                 f" (det A = {det_a:.3g}: the distal links' lines meet in one point)")
@@ -497,8 +502,7 @@ class Rrr3(MechanismBase):
         """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
         ``forces_for_wrench(pose, e_k)`` bit for bit (used by
         :func:`samm.mechanisms.statics.effort_matrix`)."""
-        j = self.jacobian_at(pose)
-        return unit_columns(lambda e: j.T @ e, 3)
+        return transposed_columns(self.jacobian_at(pose))
 
     def effort_matrices_at(self, poses) -> np.ndarray:
         """:meth:`effort_matrix_at` at each pose (N, 3), vectorized: (N, 3, 3), NaN out of
@@ -508,7 +512,7 @@ class Rrr3(MechanismBase):
         q = inverse_kinematics(self, x, self.working_mode)
         ok = np.all(np.isfinite(q), axis=-1)  # _q's test of reach
         a, b = implicit_jacobians(self, x[ok], q[ok])
-        regular = np.abs(np.linalg.det(a)) > 1e-12 * self.l2 ** 3 * self.plate_radius
+        regular = np.abs(np.linalg.det(a)) > self._type2_tolerance
         ok[ok] = regular  # _check_type2's test
         out = np.full((len(x), 3, 3), np.nan)
         try:

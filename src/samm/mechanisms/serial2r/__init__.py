@@ -56,7 +56,7 @@ from ..base import (
     VariableGroup,
     require_instance,
 )
-from ..statics import unit_columns
+from ..statics import transposed_columns
 
 __all__ = ["Serial2R", "forward_kinematics", "inverse_condition_number", "inverse_kinematics",
            "jacobian", "manipulability"]
@@ -291,8 +291,7 @@ class Serial2R(MechanismBase):
         """``M = J^T`` (``tau = M w``) at a pose from one Jacobian: column k is
         ``forces_for_wrench(pose, e_k)`` bit for bit (used by
         :func:`samm.mechanisms.statics.effort_matrix`)."""
-        j = self.jacobian_at(pose)
-        return unit_columns(lambda e: j.T @ e, 2)
+        return transposed_columns(self.jacobian_at(pose))
 
 
 def forward_kinematics(arm: Serial2R, theta) -> np.ndarray:
