@@ -52,7 +52,7 @@ def protocol_problems(cls: type, *, kinematics: bool = False) -> list[str]:
     for v in cls.variables:
         if v.key not in keys:
             problems.append(f"{cls.__name__}: variable {v.name} sets unknown key {v.key!r}")
-        if v.param < 0:
+        if v.param < 0 and not v.links:
             problems.append(f"{cls.__name__}: variable {v.name} has no kernel parameter")
     for g in cls.key_groups:
         for n in g.names:

@@ -75,10 +75,17 @@ class DesignVariable:
         What it is, in a few words (``"x of the base joint"``).
     key : str
         The ``[mechanism]`` table key it sets (``"base"``).
-    index : int or None
-        Which component of a point-valued key it is (0: x, 1: y); None for a scalar key.
+    index : int, tuple of int or None
+        Which component of a point-valued key it is (0: x, 1: y), or of a list of points
+        (``(1, 0)``: the second point's x); None for a scalar key.
     param : int
-        Its index in the mechanism's kernel parameter vector ``params``.
+        Its index in the mechanism's kernel parameter vector ``params`` (-1 when ``links``
+        gives its parameters).
+    links : tuple of (int, float, float)
+        A variable that sets several kernel parameters (a symmetric shortcut: a base radius
+        sets every base joint's coordinates): ``(index, scale, offset)`` each, the parameter
+        ``params[index] = scale * value + offset`` (value in radians for an angle); empty:
+        ``params[param] = value``.
     """
 
     name: str
@@ -86,8 +93,9 @@ class DesignVariable:
     symbol: str
     doc: str
     key: str
-    index: int | None = None
+    index: int | tuple[int, ...] | None = None
     param: int = -1
+    links: tuple[tuple[int, float, float], ...] = ()
 
     def __post_init__(self):
         _check_dimension(f"design variable {self.name}", self.dimension)

@@ -119,6 +119,23 @@ __all__ = [
     "require_instance",
 ]
 
+def _path(index) -> tuple[int, ...]:
+    """A design variable's ``index`` as a path into its table value (() for a scalar key)."""
+    if index is None:
+        return ()
+    return tuple(index) if isinstance(index, tuple) else (index,)
+
+
+def _replaced(value, path: tuple[int, ...], new: float):
+    """``value`` (a number, a point or a list of points) with the item at ``path`` set to
+    ``new``; the lists are copied, not changed."""
+    if not path:
+        return new
+    items = list(value)
+    items[path[0]] = _replaced(items[path[0]], path[1:], new)
+    return items
+
+
 class MechanismBase:
     """What every mechanism shares; a mechanism class derives from it (see module docstring).
 
@@ -181,8 +198,13 @@ class MechanismBase:
     def variable_values(self) -> dict[str, float]:
         """This design's value of every design variable (table units: angles in degrees)."""
         table = self.to_table()
-        return {v.name: float(table[v.key] if v.index is None else table[v.key][v.index])
-                for v in self.variables}
+        out = {}
+        for v in self.variables:
+            value = table[v.key]
+            for i in _path(v.index):
+                value = value[i]
+            out[v.name] = float(value)
+        return out
 
     def with_variables(self, values: Mapping[str, float]) -> dict[str, object]:
         """The ``[mechanism]`` table of this design with some design variables replaced.
@@ -192,12 +214,7 @@ class MechanismBase:
         table = self.to_table()
         for name, value in values.items():
             v = self.variable(name)
-            if v.index is None:
-                table[v.key] = float(value)
-            else:
-                point = list(table[v.key])
-                point[v.index] = float(value)
-                table[v.key] = point
+            table[v.key] = _replaced(table[v.key], _path(v.index), float(value))
         return table
 
     @classmethod
@@ -225,7 +242,11 @@ class MechanismBase:
         for j, name in enumerate(names):
             v = cls.variable(name)
             col = values[:, j]
-            out[:, v.param] = np.radians(col) if v.degrees else col
+            col = np.radians(col) if v.degrees else col
+            if not v.links:
+                out[:, v.param] = col
+            for index, scale, offset in v.links:
+                out[:, index] = scale * col + offset
         return out
 
     @classmethod
