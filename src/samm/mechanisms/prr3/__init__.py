@@ -604,4 +604,4 @@ def _forward_kinematics_reference(mech: Prr3, rho) -> np.ndarray:
     :func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the sliders)."""
     _require(mech, "_forward_kinematics_reference")
     return hanging_plate_reference(sliders(mech, np.asarray(rho, dtype=np.float64)),
-                                    mech.plate_radius, mech.l)
+                                    plate_joints(mech, np.zeros(3)), np.full(3, mech.l))
