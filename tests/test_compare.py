@@ -10,6 +10,7 @@ length against the thesis plate's rms joint distance, 2/sqrt(3) in, by hand."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -66,12 +67,16 @@ def test_rows_equal_a_direct_evaluate_and_the_numpy_reference(three):
         threshold, t_unit = PRESETS[name]
         settings = WorkspaceSettings(h_step=STEP, phi_min=math.radians(-14.9),
                                      phi_max=math.radians(15.1), phi_step=math.radians(1.0),
-                                     threshold=threshold, layers=("conditioning", "dexterity"))
+                                     threshold=threshold,
+                                     layers=("conditioning", "dexterity", "force"))
         ev = evaluate(study.mechanism, settings, step=STEP)
         assert len(ev.workspaces) >= 1
         assert row["area"] == ev.workspaces.area[0]
+        assert row["compactness"] == ev.workspaces.compactness[0]
+        assert row["mean"] == ev.workspaces.mean[0]
         assert row["conditioning_min"] == ev.layer_characteristics["conditioning_min"][0]
         assert row["dexterity_mean"] == ev.layer_characteristics["dexterity_mean"][0]
+        assert row["force_min"] == ev.layer_characteristics["force_min"][0]
         assert (row["threshold"], row["threshold_unit"], row["area_unit"]) == \
             (threshold, t_unit, "in²")
         assert row["characteristic_length"] == pytest.approx(PLATE, rel=1e-12)
@@ -81,6 +86,12 @@ def test_rows_equal_a_direct_evaluate_and_the_numpy_reference(three):
         inv = _inverse_condition(study.mechanism, workspace_poses(ev.map, mask), PLATE)
         assert row["dexterity_mean"] == pytest.approx(float(np.mean(inv)), rel=1e-9)
         assert row["conditioning_min"] == pytest.approx(float(np.min(inv)), rel=1e-9)
+        poses = workspace_poses(ev.map, mask)
+        # the worst isotropic force by the mechanism's NumPy layer reference (no [actuators]
+        # in these presets: limit 1), and the mean |omega| over the workspace's locations
+        force = study.mechanism.pose_layer("force", poses)
+        assert row["force_min"] == pytest.approx(float(np.min(force)), rel=1e-9)
+        assert row["mean"] == pytest.approx(float(np.mean(np.abs(ev.map.values[mask]))), rel=1e-9)
     assert three.notes() == []
 
 
@@ -238,3 +249,74 @@ def test_cli_out_makes_missing_parents_as_optimize_does(capsys, tmp_path):
                        "--out", str(out), "--no-figures")
     assert code == 0, err
     assert sorted(p.name for p in out.iterdir()) == ["compare.csv", "compare.html"]
+
+
+# --------------------------------------------------------------- finished runs: each optimum
+RUNS = {"harris2010": ["workspace.h_step=0.8", "workspace.final_h_step=0.4", "design.q_step=4.4",
+                       "design.r_step=4.4", "selection.thresholds={area={min=4.0}}"],
+        "rrr3-demo": ["workspace.h_step=0.6", "workspace.final_h_step=0.4",
+                      "design.vary={base_radius=[4.0, 6.0], l1=[4.0], l2=[3.0, 4.0]}"]}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """Two small finished runs (the thesis's 3-RPR study and the 3-RRR's, coarse)."""
+    from samm.runs import run_study
+
+    out = {}
+    for name, overrides in RUNS.items():
+        out[name] = tmp_path_factory.mktemp("compare-run") / name
+        run_study(load_study(preset=name, overrides=overrides), out[name], progress=False)
+    return out
+
+
+def _rank_one(run_dir):
+    """Rank 1's design of a finished run, read here from its tables and its study's space."""
+    import pyarrow.parquet as pq
+
+    from samm.designs import design_space
+    from samm.io.run import FinishedRun
+    from samm.study import study_from_tables
+
+    smart = pq.read_table(run_dir / "smart.parquet").to_pydict()
+    design_id = smart["design_id"][int(np.argmin(smart["rank"]))]
+    study = FinishedRun(run_dir).study(study_from_tables)
+    return study, design_space(study).mechanism(design_id), design_id
+
+
+def test_a_run_stands_for_its_best_ranked_design(finished):
+    pytest.importorskip("pyarrow")
+    studies = [resolve_study(str(finished[n])) for n in RUNS]
+    cmp = compare(studies)
+    for name, row, s in zip(RUNS, cmp.rows(), cmp.studies, strict=True):
+        study, mech, design_id = _rank_one(finished[name])
+        assert s.study.mechanism == mech
+        assert row["study"] == f"{study.name} (run {name}, rank 1: design {design_id})"
+        assert row["design"] == mech.describe(study.unit)
+        # the run's own workspace settings, at its final step
+        assert row["step"] == study.workspace.final_h_step
+        assert row["threshold"] == study.workspace.threshold
+        settings = dataclasses.replace(study.workspace,
+                                       layers=("conditioning", "dexterity", "force"))
+        ev = evaluate(mech, settings, step=study.workspace.final_h_step)
+        assert row["area"] == ev.workspaces.area[0]
+        assert row["compactness"] == ev.workspaces.compactness[0]
+        assert row["dexterity_mean"] == ev.layer_characteristics["dexterity_mean"][0]
+        assert row["force_min"] == ev.layer_characteristics["force_min"][0]
+    assert cmp.to_dict()["studies"][1]["design_table"]["type"] == "rrr3"
+
+
+def test_cli_compares_runs_and_refuses_a_folder_that_is_no_run(finished, capsys, tmp_path):
+    pytest.importorskip("pyarrow")
+    code, out, _ = run(capsys, "compare", str(finished["harris2010"]), str(finished["rrr3-demo"]),
+                       "--json")
+    assert code == 0
+    payload = loads(out)
+    assert [r["mechanism"] for r in payload["studies"]] == ["rpr3", "rrr3"]
+    assert all("rank 1: design" in r["study"] for r in payload["studies"])
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, out, err = run(capsys, "compare", str(empty), "rrr3-demo")
+    assert code != 0 and out == ""
+    assert "is not a finished samm run" in err and str(empty) in err
+    assert list(empty.iterdir()) == []

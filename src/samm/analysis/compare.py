@@ -10,11 +10,20 @@ without it, its mechanism's default (:func:`samm.analysis.dexterity.default_char
 the rms distance from the handle to the plate joints, the same for the three planar 3-DOF
 mechanisms on one plate). The studies must share one length unit.
 
-Per study it reports the largest workspace's area, the worst 1/kappa over it
-(``conditioning_min``) and the global conditioning index of Gosselin & Angeles (1991), the
-mean 1/kappa over its poses (``dexterity_mean``), with the threshold T that bounded it. det J
-has its own dimension per mechanism (a length for the 3-RPR and 3-PRR, a length² for the 3-RRR),
-so T is each study's; area and the dexterity figures compare across mechanisms.
+A finished run (the directory of ``samm optimize --out DIR``) stands for its study with its
+best-ranked design (rank 1 of its ``smart`` table) in place of the study file's design
+(:func:`run_best_study`): ``samm compare RUN_A RUN_B RUN_C`` sets each family's optimum side
+by side, each with its run's own workspace settings.
+
+Per study it reports the largest workspace's area, its compactness (method.md §2.4) and mean
+|ω| (``mean``), the worst 1/kappa over it (``conditioning_min``), the global conditioning
+index of Gosselin & Angeles (1991), the mean 1/kappa over its poses (``dexterity_mean``), and
+the worst isotropic force over it (``force_min``: the largest force available in every
+direction with zero moment, the actuators within the study's limits, ``[actuators]`` or
+``workspace.actuator_limit``, 1 when neither is given), with the threshold T that bounded it.
+ω has its own meaning per mechanism (a length for each planar 3-DOF mechanism, but the det J
+of a different 3-RPR), so T and the mean |ω| are each study's; area, compactness, the dexterity
+figures and the force (with limits of one kind) compare across mechanisms.
 
 Examples
 --------
@@ -35,6 +44,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .._units import tidy_degrees
 from ..errors import ConfigError
 from ..study import Study, load_study, preset_names
@@ -42,34 +53,92 @@ from ..workspaces.characteristics import Units
 from .dexterity import default_characteristic_length
 from .evaluation import Evaluation, evaluate
 
-__all__ = ["COLUMNS", "ComparedStudy", "Comparison", "compare", "resolve_study"]
+__all__ = ["COLUMNS", "ComparedStudy", "Comparison", "compare", "resolve_study",
+           "run_best_study"]
 
-DEXTERITY_LAYERS = ("conditioning", "dexterity")
+DEXTERITY_LAYERS = ("conditioning", "dexterity", "force")
 
 # The table's columns: (key, header); the units go into the headers where they apply.
 COLUMNS = (("study", "study"), ("mechanism", "mechanism"), ("design", "design"),
-           ("area", "area"), ("conditioning_min", "worst 1/κ"),
-           ("dexterity_mean", "GCI"), ("threshold", "T"),
+           ("area", "area"), ("compactness", "compactness"), ("mean", "mean |ω|"),
+           ("conditioning_min", "worst 1/κ"), ("dexterity_mean", "GCI"),
+           ("force_min", "worst force"), ("threshold", "T"),
            ("characteristic_length", "L"), ("step", "step"))
 
 
 def resolve_study(spec: str, overrides: Iterable[str] = ()) -> Study:
-    """The study a command-line argument names: a study file (an existing path, or a name
+    """The study a command-line argument names: a finished run's directory (its study with its
+    best-ranked design, :func:`run_best_study`), a study file (an existing path, or a name
     ending in ``.toml``), else a built-in preset.
 
     Raises
     ------
     ConfigError
-        Naming ``spec`` when it is neither an existing file nor a preset, or the study's own
-        first problem.
+        Naming ``spec`` when it is neither a run directory, an existing file nor a preset, or
+        the study's own first problem.
+    RunDirectoryError
+        A directory that is not a finished run.
     """
     path = Path(spec)
+    if path.is_dir():
+        return run_best_study(path, overrides)
     if path.exists() or spec.lower().endswith(".toml") or "/" in spec:
         return load_study(path, overrides=overrides)
     if spec not in preset_names():
         raise ConfigError("study", spec, "neither a study file nor a preset (presets: "
                           f"{', '.join(preset_names())})")
     return load_study(preset=spec, overrides=overrides)
+
+
+def run_best_study(run_dir, overrides: Iterable[str] = ()) -> Study:
+    """The study of finished run ``run_dir`` with its best-ranked design as its mechanism.
+
+    The design is rank 1 of the run's ``smart`` table (the run's own ranking, its study's
+    objectives), rebuilt from the run's design space by its design id; the study's other
+    settings are the run's (``overrides`` applied to them, as ``--set`` does). Its name reads
+    ``NAME (run DIR, rank 1: design ID)``.
+
+    Raises
+    ------
+    RunDirectoryError
+        ``run_dir`` is not a finished run, its study does not load, or its ranking is empty.
+    ConfigError
+        An override's problem.
+    """
+    import copy
+
+    from ..designs import design_space
+    from ..io.errors import RunDirectoryError
+    from ..io.run import FinishedRun
+    from ..study import study_from_tables
+    from ..study.load import apply_override
+
+    run = FinishedRun(run_dir)
+    study = run.study(study_from_tables)
+    smart = run.smart_table()
+    ranks = np.asarray(smart["rank"])
+    if ranks.size == 0:
+        raise RunDirectoryError(run.path, "ranks no design (its selection kept none); nothing"
+                                          " to compare")
+    design_id = int(np.asarray(smart["design_id"])[int(np.argmin(ranks))])
+    if study.search.strategy == "grid":
+        space = design_space(study)
+    else:  # a search's designs are its candidates' rows, by design id
+        from ..runs import run_design_space
+
+        space = run_design_space(study, run.table(
+            "candidates", ["design_id", *study.search.variables]))
+    mech = space.mechanism(design_id)
+    tables = copy.deepcopy(dict(run.study_tables))
+    tables["mechanism"] = mech.to_table()
+    tables.setdefault("name", study.name)
+    for override in overrides:
+        apply_override(tables, override)
+    tables.pop("design", None)  # the design is chosen: no space to validate it against
+    tables.pop("selection", None)
+    best = study_from_tables(tables, default_name=study.name)
+    return dataclasses.replace(best, name=f"{study.name} (run {run.path.name}, rank 1:"
+                                          f" design {design_id})")
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,8 +171,11 @@ class ComparedStudy:
             "design": study.mechanism.describe(study.unit),
             "area": float(ev.workspaces.area[0]) if has else None,
             "area_unit": units.area,
+            "compactness": float(ev.workspaces.compactness[0]) if has else None,
+            "mean": float(ev.workspaces.mean[0]) if has else None,
             "conditioning_min": float(lc["conditioning_min"][0]) if has else None,
             "dexterity_mean": float(lc["dexterity_mean"][0]) if has else None,
+            "force_min": float(lc["force_min"][0]) if has else None,
             "threshold": float(ev.settings.threshold),
             "threshold_unit": units.det_j,
             "characteristic_length": self.characteristic_length,
@@ -155,8 +227,8 @@ class Comparison:
         import csv
         import io
 
-        keys = ("study", "mechanism", "design", "area", "conditioning_min", "dexterity_mean",
-                "threshold", "threshold_unit", "characteristic_length", "step", "phi_min",
+        keys = ("study", "mechanism", "design", "area", "compactness", "mean",
+                "conditioning_min", "dexterity_mean", "force_min", "threshold", "threshold_unit", "characteristic_length", "step", "phi_min",
                 "phi_max", "phi_samples", "workspaces")
         heads = {"area": f"area ({self.unit}²)", "characteristic_length":
                  f"characteristic_length ({self.unit})", "step": f"step ({self.unit})",

@@ -17,22 +17,27 @@ def add_parsers(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Compare the designs of two or more studies (method.md §2.9-2.10): each"
                     " STUDY, a study file or a preset name (and each --preset NAME, after them), is"
-                    " evaluated at its own design (the one 'samm map' draws) with its own"
-                    " orientation range and threshold T, at --step (default: its"
-                    " workspace.final_h_step), with the conditioning and dexterity layers at one"
+                    " evaluated at its own design (the one 'samm map' draws); a finished run's"
+                    " directory (samm optimize --out DIR) at its best-ranked design (rank 1), with"
+                    " the run's study settings: 'samm compare RUN_A RUN_B' sets the optima of two"
+                    " studies side by side. Each is mapped with its own orientation range and"
+                    " threshold T, at --step (default: its workspace.final_h_step), with the"
+                    " conditioning, dexterity and force layers, the first two at one"
                     " characteristic length L (--length; default each study's"
                     " workspace.characteristic_length, else its mechanism's default, the rms"
                     " distance from the handle to the plate joints). Prints one row per study: the"
-                    " largest workspace's area, the worst 1/kappa over it, the global conditioning"
-                    " index (GCI, mean 1/kappa; Gosselin & Angeles 1991), T and L; notes where"
-                    " the studies' steps, L or orientation ranges differ. The studies must share"
+                    " largest workspace's area, its compactness and mean |ω|, the"
+                    " worst 1/kappa over it, the global conditioning index (GCI, mean 1/kappa;"
+                    " Gosselin & Angeles 1991), the worst isotropic force (the actuators within"
+                    " the study's [actuators] limits, else workspace.actuator_limit, else 1), T"
+                    " and L; notes where the studies' steps, L or orientation ranges differ. The studies must share"
                     " one length unit. --out DIR writes DIR/compare.html (one self-contained page,"
                     " the designs' det J maps side by side) and DIR/compare.csv, nothing else."
                     " --set overrides apply to every study."
                     "\n\nLengths are in the studies' unit (their top-level unit), angles in"
                     " degrees; VALUE of --set in TOML syntax (e.g. --set workspace.phi_min=-14.9).")
     p.add_argument("studies", nargs="*", metavar="STUDY",
-                   help="a study file (TOML) or a preset name")
+                   help="a study file (TOML), a preset name, or a finished run's directory")
     p.add_argument("--preset", dest="presets", action="append", default=[], metavar="NAME",
                    help="a built-in preset (repeatable; see 'samm preset list')")
     p.add_argument("--set", dest="overrides", action="append", default=[],
@@ -86,14 +91,15 @@ def _compare_table(cmp) -> list[str]:
     def num(v, digits=4):
         return "-" if v is None else f"{v:.{digits}g}"
 
-    heads = ("study", "mechanism", f"area ({u}²)", "worst 1/κ", "GCI", "T", f"L ({u})",
-             "design")
+    heads = ("study", "mechanism", f"area ({u}²)", "compactness", "mean |ω|", "worst 1/κ", "GCI",
+             "worst force", "T", f"L ({u})", "design")
     rows = [(r["study"], r["mechanism"],
-             "none" if r["area"] is None else num(r["area"]), num(r["conditioning_min"]),
-             num(r["dexterity_mean"]), f"{num(r['threshold'])} {r['threshold_unit']}",
+             "none" if r["area"] is None else num(r["area"]), num(r["compactness"]),
+             num(r["mean"]), num(r["conditioning_min"]), num(r["dexterity_mean"]),
+             num(r["force_min"]), f"{num(r['threshold'])} {r['threshold_unit']}",
              num(r["characteristic_length"], 6), r["design"]) for r in cmp.rows()]
     widths = [max(len(h), *(len(row[i]) for row in rows)) for i, h in enumerate(heads)]
-    right = {2, 3, 4, 5, 6}
+    right = set(range(2, 10))
 
     def line(cells):
         return "  ".join(f"{c:>{w}}" if i in right else f"{c:<{w}}"

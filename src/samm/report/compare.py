@@ -65,19 +65,20 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
     """The comparison page's HTML text (``figures``: :func:`comparison_figures`, or none)."""
     rows = cmp.rows()
     u = cmp.unit
-    heads = ["study", "mechanism", "design", f"largest workspace area ({u}²)",
-             "worst 1/κ", "GCI (mean 1/κ)", "threshold T", f"L ({u})", f"step ({u})",
-             "φ range (deg)"]
+    heads = ["study", "mechanism", "design", f"largest workspace area ({u}²)", "compactness",
+             "mean |ω|", "worst 1/κ", "GCI (mean 1/κ)", "worst isotropic force", "threshold T",
+             f"L ({u})", f"step ({u})", "φ range (deg)"]
     cells = []
     for r in rows:
         cells.append([
             escape(r["study"]), escape(r["mechanism"]), escape(r["design"]),
             _num(r["area"]) if r["area"] is not None else "no workspace",
-            _num(r["conditioning_min"]), _num(r["dexterity_mean"]),
+            _num(r["compactness"]), _num(r["mean"]),
+            _num(r["conditioning_min"]), _num(r["dexterity_mean"]), _num(r["force_min"]),
             f"{_num(r['threshold'])} {escape(r['threshold_unit'])}",
             _num(r["characteristic_length"], 6), _num(r["step"]),
             f"{r['phi_min']:g} to {r['phi_max']:g} ({r['phi_samples']})"])
-    numeric = {3, 4, 5, 6, 7, 8}
+    numeric = set(range(3, 12))
     table = ["<table><thead><tr>" + "".join(f"<th>{escape(h)}</th>" for h in heads)
              + "</tr></thead><tbody>"]
     for row in cells:
@@ -101,11 +102,14 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
             "<title>samm compare</title>"
             f"<style>{_CSS}</style></head><body>"
             "<h1>Designs side by side</h1>"
-            "<p>Each study's design, mapped over its orientation range with the conditioning"
-            " and dexterity layers at the characteristic length L: the largest workspace's"
-            " area, the worst inverse condition number 1/κ over it and the global"
-            " conditioning index (GCI, the mean 1/κ; Gosselin &amp; Angeles 1991). T is each"
-            " study's threshold on |ω|, in ω's own dimension.</p>"
+            "<p>Each study's design (a finished run's: its best-ranked one), mapped over its"
+            " orientation range with the conditioning and dexterity layers at the"
+            " characteristic length L and the force layer: the largest workspace's area, its"
+            " compactness and mean |ω|, the worst inverse condition number 1/κ"
+            " over it, the global conditioning index (GCI, the mean 1/κ; Gosselin &amp;"
+            " Angeles 1991) and the worst isotropic force (the largest force available in"
+            " every direction, the actuators within the study's limits). T is each study's"
+            " threshold on |ω|, in ω's own dimension.</p>"
             + "".join(table) + notes + figs + "</body></html>\n")
 
 
