@@ -317,6 +317,8 @@ def test_cli_compares_runs_and_refuses_a_folder_that_is_no_run(finished, capsys,
     empty = tmp_path / "empty"
     empty.mkdir()
     code, out, err = run(capsys, "compare", str(empty), "rrr3-demo")
-    assert code != 0 and out == ""
-    assert "is not a finished samm run" in err and str(empty) in err
+    assert code != 0
+    assert out == ""
+    assert "is not a finished samm run" in err
+    assert str(empty) in err
     assert list(empty.iterdir()) == []

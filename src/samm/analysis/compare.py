@@ -228,7 +228,8 @@ class Comparison:
         import io
 
         keys = ("study", "mechanism", "design", "area", "compactness", "mean",
-                "conditioning_min", "dexterity_mean", "force_min", "threshold", "threshold_unit", "characteristic_length", "step", "phi_min",
+                "conditioning_min", "dexterity_mean", "force_min", "threshold", "threshold_unit",
+                "characteristic_length", "step", "phi_min",
                 "phi_max", "phi_samples", "workspaces")
         heads = {"area": f"area ({self.unit}²)", "characteristic_length":
                  f"characteristic_length ({self.unit})", "step": f"step ({self.unit})",

@@ -30,9 +30,10 @@ def add_parsers(sub) -> None:
                     " worst 1/kappa over it, the global conditioning index (GCI, mean 1/kappa;"
                     " Gosselin & Angeles 1991), the worst isotropic force (the actuators within"
                     " the study's [actuators] limits, else workspace.actuator_limit, else 1), T"
-                    " and L; notes where the studies' steps, L or orientation ranges differ. The studies must share"
-                    " one length unit. --out DIR writes DIR/compare.html (one self-contained page,"
-                    " the designs' det J maps side by side) and DIR/compare.csv, nothing else."
+                    " and L; notes where the studies' steps, L or orientation ranges differ. The"
+                    " studies must share one length unit. --out DIR writes DIR/compare.html (one"
+                    " self-contained page, the designs' det J maps side by side) and"
+                    " DIR/compare.csv, nothing else."
                     " --set overrides apply to every study."
                     "\n\nLengths are in the studies' unit (their top-level unit), angles in"
                     " degrees; VALUE of --set in TOML syntax (e.g. --set workspace.phi_min=-14.9).")
