@@ -1,0 +1,312 @@
+"""The Delta's forward kinematics with every real pose (Stamper 1997, Section 3.3).
+
+Stamper eliminates the handle position and theta_2i to two equations in the half-angle tangents
+of two legs' parallelogram angles theta_3 (his Eqs. 3.28 and 3.29), and Sylvester's dialytic
+elimination of one of them (Eq. 3.32) to a polynomial of degree 32 whose 16 extraneous roots are
+t = +-i (multiplicity 8 each). The same elimination is done here numerically, without his
+103 constants:
+
+1. Leg i, its motor angle given, confines P to a torus: with ``C_i`` the centre of the circle
+   that B_i's offset point traces, ``S_i = |p - C_i|^2 - b^2 - (d+e)^2 = 2 (d+e) b sin(theta_3i)``
+   and ``n_i . p - (s - f) = b cos(theta_3i)`` (Stamper's Eqs. 3.18 and 3.22).
+2. Two legs alpha, beta (the pair whose B points differ most in height) give (x, y) from the
+   two cosines (Eqs. 3.20, 3.21) and z from ``S_beta - S_alpha`` (Eqs. 3.23, 3.25); then
+   ``F1 = S_alpha - 2 (d+e) b sin(theta_3alpha)`` (Eq. 3.28) and, with the third leg's sine from
+   ``S_gamma - S_alpha`` and cosine from step 1, ``F2 = sin^2 + cos^2 - 1`` (Eq. 3.29). Both are
+   quadratic in the four trigonometric unknowns.
+3. With the half-angle tangents (each shifted by a fixed angle so that no root sits at
+   t = infinity) F1 and F2 are quartics in t_beta; their 8x8 Sylvester determinant, times
+   ``(1 + t_alpha^2)^8``, is a polynomial of degree 16 in t_alpha: it is sampled at 32 points of
+   the unit circle and interpolated by FFT, and its real roots found as companion-matrix
+   eigenvalues (``numpy.roots``).
+4. Each real root gives t_beta from the real roots of F1's quartic and a pose; every candidate
+   is refined by Newton's method on the three torus equations, kept only if the inverse
+   kinematics reproduces all three motor angles (which also labels its working modes), and
+   duplicates are merged.
+
+If all three B points lie at one height (e.g. equal motor angles) z drops out of ``S_j - S_i``:
+then F1 is ``S_beta - S_alpha - 2(d+e)b (sin_beta - sin_alpha)`` and z comes from the quadratic
+``S_alpha = 2 (d+e) b sin_alpha`` (both roots). For ``d + e = 0`` (Stamper 3.3.2) the tori are
+spheres of radius b and the FK is his closed form: two planes, a line, a quadratic (Eq. 3.35).
+The brute-force oracle is :func:`samm.mechanisms.delta.reference.fk_brute_force`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._geometry import Delta
+from .ik import ik_all
+
+__all__ = ["FKResult", "fk", "leg_centres", "torus_residuals"]
+
+_SHIFT = (0.6180339887, 1.2360679775)   # half-angle shifts of theta_3alpha and theta_3beta
+_NA = 32                                 # samples of the degree-16 eliminant
+_ANGLE_TOL = 1e-7                         # IK must reproduce the motor angles to this (rad)
+
+
+@dataclass(frozen=True)
+class FKResult:
+    """Every real pose of one FK problem.
+
+    Attributes
+    ----------
+    positions : numpy.ndarray, shape (n, 3)
+        The handle positions, sorted by z then x then y.
+    modes : numpy.ndarray, shape (n, 3)
+        Each pose's working mode per leg (see :mod:`samm.mechanisms.delta.ik`); where two modes
+        give the same posture (d = e = 0, or a leg at a branch point) the lower one.
+    """
+
+    positions: np.ndarray
+    modes: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+
+def leg_centres(delta: Delta, theta) -> np.ndarray:
+    """The centres C_i of the three tori (base frame), shape (3, 3).
+
+    In leg i's frame the vector from C_i to P is ``(p_u + c - a cos t1, p_v + f, p_w - a sin t1)``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    k = np.zeros((3, 3))
+    k[:, 0] = delta.r - delta.c + delta.a * np.cos(theta)
+    k[:, 1] = delta.s - delta.f
+    k[:, 2] = delta.a * np.sin(theta)
+    return np.einsum("ikj,ik->ij", delta.rotations(), k)
+
+
+def _axes(delta: Delta) -> np.ndarray:
+    """The legs' motor-axis directions n_i (rows), shape (3, 3)."""
+    return delta.rotations()[:, 1, :]
+
+
+def torus_residuals(delta: Delta, theta, p):
+    """Each leg's closure residual at p and its gradient (the oracle's and the refiner's).
+
+    ``g_i = S_i^2 - 4 D^2 (b^2 - v_i^2)`` with D = d + e and ``v_i = n_i . p - (s - f)`` (both
+    theta_3 branches at once), divided by b^4; for D = 0 the sphere ``S_i / b^2``.
+
+    Returns
+    -------
+    g : numpy.ndarray, shape (..., 3)
+    grad : numpy.ndarray, shape (..., 3, 3)
+        ``grad[..., i, :]`` = d g_i / d p.
+    """
+    p = np.asarray(p, dtype=float)
+    cen = leg_centres(delta, theta)
+    n = _axes(delta)
+    b, big_d = delta.b, delta.offset
+    dp = p[..., None, :] - cen
+    s_val = np.sum(dp * dp, axis=-1) - b * b - big_d * big_d
+    if big_d == 0.0:
+        return s_val / b**2, 2.0 * dp / b**2
+    v = p @ n.T - (delta.s - delta.f)
+    g = (s_val**2 - 4.0 * big_d**2 * (b * b - v * v)) / b**4
+    grad = (4.0 * s_val[..., None] * dp + 8.0 * big_d**2 * v[..., None] * n) / b**4
+    return g, grad
+
+
+def _refine(delta: Delta, theta, p, iters: int = 40):
+    """Newton's method on the three torus equations, from each row of p (n, 3).
+
+    Returns the refined points and whether each converged (step below 1e-13 of the size).
+    """
+    p = np.array(p, dtype=float)
+    scale = delta.a + delta.b + abs(delta.c) + abs(delta.r) + abs(delta.offset)
+    done = np.zeros(len(p), dtype=bool)
+    for _ in range(iters):
+        g, grad = torus_residuals(delta, theta, p)
+        ok = np.abs(np.linalg.det(grad)) > 1e-300
+        step = np.zeros_like(p)
+        step[ok] = np.linalg.solve(grad[ok], g[ok][..., None])[..., 0]
+        step = np.where(np.isfinite(step), step, 0.0)
+        p = p - step
+        done = np.linalg.norm(step, axis=-1) <= 1e-13 * scale
+        if np.all(done):
+            break
+    return p, done
+
+
+def _trig(t, shift):
+    """cos and sin of ``2 atan(t) + shift`` as rational functions of t (complex t allowed)."""
+    den = 1.0 + t * t
+    c0, s0 = (1.0 - t * t) / den, 2.0 * t / den
+    return c0 * np.cos(shift) - s0 * np.sin(shift), s0 * np.cos(shift) + c0 * np.sin(shift)
+
+
+class _Eliminant:
+    """F1, F2 of the chosen legs as functions of (cos, sin) of theta_3alpha, theta_3beta."""
+
+    def __init__(self, delta: Delta, theta, order, flat: bool):
+        self.delta, self.flat = delta, flat
+        al, be, ga = order
+        cen = leg_centres(delta, theta)
+        n = _axes(delta)
+        self.ca, self.cb, self.cg = cen[al], cen[be], cen[ga]
+        self.na, self.nb, self.ng = n[al], n[be], n[ga]
+        self.minv = np.linalg.inv(np.array([n[al, :2], n[be, :2]]))
+        self.sf = delta.s - delta.f
+
+    def pose(self, ca, sa, cb, sb):
+        """(x, y) from the cosines; z from S_beta - S_alpha (NaN when flat)."""
+        b, big_d = self.delta.b, self.delta.offset
+        ca, sa, cb, sb = np.broadcast_arrays(ca, sa, cb, sb)
+        rhs = np.stack([b * ca + self.sf, b * cb + self.sf], axis=-1)
+        xy = rhs @ self.minv.T
+        dc = self.cb - self.ca
+        const = self.cb @ self.cb - self.ca @ self.ca - 2.0 * (xy @ dc[:2]) \
+            - 2.0 * big_d * b * (sb - sa)
+        z = const / (2.0 * dc[2]) if not self.flat else np.full_like(xy[..., 0], np.nan)
+        return xy, z, const
+
+    def values(self, ca, sa, cb, sb):
+        b, big_d = self.delta.b, self.delta.offset
+        xy, z, const = self.pose(ca, sa, cb, sb)
+        if self.flat:   # every C_i at one height: z cancels from S_j - S_i
+            f1 = const
+            dz = 0.0
+        else:
+            dz = z - self.ca[2]
+            dxy = xy - self.ca[:2]
+            f1 = np.sum(dxy * dxy, axis=-1) + dz * dz - b * b - big_d**2 - 2 * big_d * b * sa
+        dg = self.cg - self.ca
+        lin = self.cg @ self.cg - self.ca @ self.ca - 2.0 * (xy @ dg[:2])
+        if not self.flat:
+            lin = lin - 2.0 * z * dg[2]
+        sg = sa + lin / (2.0 * big_d * b)
+        cg = (xy @ self.ng[:2] - self.sf) / b
+        return f1, sg * sg + cg * cg - 1.0
+
+
+def _quartic_coefficients(elim, ta, shift_b):
+    """Coefficients (ascending) in t_beta of F1, F2 times (1 + t_beta^2)^2, for each t_alpha."""
+    ca, sa = _trig(np.asarray(ta)[..., None], _SHIFT[0])
+    roots5 = np.exp(2j * np.pi * np.arange(5) / 5)
+    cb, sb = _trig(roots5, shift_b)
+    f1, f2 = elim.values(ca, sa, cb, sb)
+    w = (1.0 + roots5**2) ** 2
+    return np.fft.fft(f1 * w, axis=-1) / 5, np.fft.fft(f2 * w, axis=-1) / 5
+
+
+def _sylvester_det(p1, p2):
+    """det of the 8x8 Sylvester matrix of two quartics (ascending coefficients, (..., 5))."""
+    shape = p1.shape[:-1]
+    mat = np.zeros((*shape, 8, 8), dtype=complex)
+    for k in range(4):
+        mat[..., k, k:k + 5] = p1
+        mat[..., 4 + k, k:k + 5] = p2
+    return np.linalg.det(mat)
+
+
+def _general(delta: Delta, theta, order, flat: bool) -> list:
+    elim = _Eliminant(delta, theta, order, flat)
+    nodes = np.exp(2j * np.pi * (np.arange(_NA) + 0.5) / _NA)
+    q1, q2 = _quartic_coefficients(elim, nodes, _SHIFT[1])
+    vals = _sylvester_det(q1, q2) * (1.0 + nodes**2) ** 8
+    coef = np.fft.fft(vals) / _NA * np.exp(-1j * np.pi * np.arange(_NA) / _NA)  # node phases
+    # coef[k]: coefficient of t^k; degree <= 16 (the +-i factor divided out)
+    poly = coef[:17].real
+    scale = np.max(np.abs(poly))
+    if scale == 0.0 or not np.isfinite(scale):
+        return []
+    roots = np.roots(poly[::-1] / scale)
+    ta = roots.real[np.abs(roots.imag) <= 1e-6 * (1.0 + np.abs(roots))]
+    cands = []
+    for t in ta:
+        c1, _c2 = _quartic_coefficients(elim, np.array([t]), _SHIFT[1])
+        tb_all = np.roots(c1[0].real[::-1]) if np.any(c1[0].real) else np.array([])
+        tb = tb_all.real[np.abs(tb_all.imag) <= 1e-5 * (1.0 + np.abs(tb_all))]
+        ca, sa = _trig(t, _SHIFT[0])
+        for u in tb:
+            cb, sb = _trig(u, _SHIFT[1])
+            xy, z, _ = elim.pose(np.array(ca), np.array(sa), np.array(cb), np.array(sb))
+            zs = [float(z)] if not flat else []
+            # z also from leg alpha's own quadratic (both roots): exact when flat, a
+            # safeguard when the B heights nearly agree
+            za = elim.ca[2]
+            dxy = xy - elim.ca[:2]
+            rad = delta.b**2 + delta.offset**2 + 2 * delta.offset * delta.b * sa \
+                - float(dxy @ dxy)
+            if rad >= -1e-9 * delta.b**2:
+                root = np.sqrt(max(rad, 0.0))
+                zs += [za + root, za - root]
+            cands += [(xy[0], xy[1], zz) for zz in zs if np.isfinite(zz)]
+    return cands
+
+
+def _spheres(delta: Delta, theta) -> list:
+    """d + e = 0: three spheres of radius b (Stamper 3.3.2, Eqs. 3.33-3.35)."""
+    cen = leg_centres(delta, theta)
+    rows = 2.0 * (cen[1:] - cen[0])
+    rhs = np.sum(cen[1:] ** 2, axis=1) - np.sum(cen[0] ** 2)
+    direction = np.cross(rows[0], rows[1])
+    norm = np.linalg.norm(direction)
+    if norm < 1e-12 * delta.b**2:
+        return []
+    direction /= norm
+    base = np.linalg.lstsq(rows, rhs, rcond=None)[0]
+    off = base - cen[0]
+    bq = float(direction @ off)
+    disc = bq * bq - (float(off @ off) - delta.b**2)
+    if disc < -1e-12 * delta.b**2:
+        return []
+    root = np.sqrt(max(disc, 0.0))
+    return [tuple(base + (-bq + sgn * root) * direction) for sgn in (1.0, -1.0)]
+
+
+def fk(delta: Delta, theta) -> FKResult:
+    """Every real handle position for the motor angles theta (Stamper Section 3.3).
+
+    Parameters
+    ----------
+    delta : Delta
+        The design.
+    theta : array_like, shape (3,)
+        theta_11, theta_12, theta_13 in radians.
+
+    Returns
+    -------
+    FKResult
+        The poses (at most 16; Stamper's Table 3.3 has 16) and their working modes.
+    """
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != (3,) or not np.all(np.isfinite(theta)):
+        raise ValueError(f"Delta.fk: theta must be three finite angles (radians), got {theta!r}")
+    if delta.offset == 0.0:
+        cands = _spheres(delta, theta)
+    else:
+        heights = delta.a * np.sin(theta)
+        pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
+        order = max(pairs, key=lambda o: abs(heights[o[1]] - heights[o[0]]))
+        flat = abs(heights[order[1]] - heights[order[0]]) <= 1e-9 * delta.a
+        cands = _general(delta, theta, order, flat)
+    return _finish(delta, theta, cands)
+
+
+def _finish(delta: Delta, theta, cands, refine: bool = True) -> FKResult:
+    """Refine (optionally), keep the candidates the IK confirms, label, merge and sort."""
+    if not cands:
+        return FKResult(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.intp))
+    pts = np.array(cands, dtype=float)
+    if refine:
+        pts, done = _refine(delta, theta, pts)
+        pts = pts[done]
+    t1, _, _ = ik_all(delta, pts)
+    err = np.abs(np.angle(np.exp(1j * (t1 - theta[None, :, None]))))
+    err = np.where(np.isfinite(err), err, np.inf)
+    ok = np.all(np.min(err, axis=-1) <= _ANGLE_TOL, axis=-1)
+    pts, err = pts[ok], err[ok]
+    modes = np.argmax(err <= _ANGLE_TOL, axis=-1)
+    scale = delta.a + delta.b + abs(delta.c) + abs(delta.r) + abs(delta.offset)
+    keep: list[int] = []
+    for k in range(len(pts)):
+        if all(np.linalg.norm(pts[k] - pts[j]) > 1e-8 * scale for j in keep):
+            keep.append(k)
+    pts, modes = pts[keep], modes[keep]
+    order = np.lexsort((pts[:, 1], pts[:, 0], pts[:, 2]))
+    return FKResult(pts[order], modes[order].astype(np.intp))
