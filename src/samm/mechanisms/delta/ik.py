@@ -32,6 +32,13 @@ LEG_MODE_LABELS = ("t3+/t1-", "t3+/t1+", "t3-/t1-", "t3-/t1+")
 FALCON_MODES = (0, 0, 0)
 
 
+def _acos(x):
+    """arccos, with arguments within 1e-12 beyond +-1 (rounding at a boundary) clipped; NaN
+    further out."""
+    x = np.where(np.abs(x) <= 1.0 + 1e-12, np.clip(x, -1.0, 1.0), np.nan)
+    return np.arccos(x)
+
+
 def _wrap(angle):
     """Angles wrapped to (-pi, pi]."""
     return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
@@ -83,14 +90,14 @@ def ik_all(delta: Delta, p):
     t2 = np.full(shape, np.nan)
     t3 = np.full(shape, np.nan)
     with np.errstate(invalid="ignore", divide="ignore"):
-        acos3 = np.arccos((pv + delta.f) / b)          # NaN where |p_v + f| > b
+        acos3 = _acos((pv + delta.f) / b)          # NaN where |p_v + f| > b
         qu, qw = pu + delta.c, pw
         q = np.hypot(qu, qw)
         psi = np.arctan2(qw, qu)
         for k3, sign3 in ((0, 1.0), (1, -1.0)):
             th3 = sign3 * acos3
             rho = delta.offset + b * np.sin(th3)
-            alpha = np.arccos((q * q + a * a - rho * rho) / (2.0 * a * q))
+            alpha = _acos((q * q + a * a - rho * rho) / (2.0 * a * q))
             for k1, sign1 in ((0, -1.0), (1, 1.0)):
                 m = 2 * k3 + k1
                 th1 = psi + sign1 * alpha

@@ -22,6 +22,7 @@ derivation gives ``sin t3 sin t2``.)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,7 +69,9 @@ class JacobianParts:
 
     @property
     def type2(self) -> float:
-        """``det A``, zero at a type-2 (parallel) singularity."""
+        """``det A``, zero at a type-2 (parallel) singularity (NaN where a leg is unreachable)."""
+        if not np.all(np.isfinite(self.a_matrix)):
+            return math.nan
         return float(np.linalg.det(self.a_matrix))
 
 
