@@ -168,6 +168,33 @@ def test_fk_matches_brute_force_special_inputs(case):
     _same_poses(res, fk_brute_force(delta, theta, n=600))
 
 
+@pytest.mark.parametrize("eps", [1e-12, 1e-9, 1e-8, 1e-6, 1e-4])
+def test_fk_near_equal_motor_angles(eps):
+    """B points at almost one height: the eliminant's real roots are near-double."""
+    delta = Delta.stamper_table31()
+    theta = np.radians([30.0, 30.0, 30.0]) + np.array([0.0, eps, -eps])
+    res = fk(delta, theta)
+    assert len(res) == 16
+    _same_poses(res, fk_brute_force(delta, theta, n=400))
+
+
+def test_fk_matches_brute_force_wide_designs():
+    """Any leg angles, c beyond r, large offsets, any motor angles: 0 to 16 poses."""
+    rng = np.random.default_rng(77)
+    counts = set()
+    for _ in range(12):
+        a = rng.uniform(0.3, 3.0)
+        delta = Delta(a=a, b=rng.uniform(0.8, 5.0) * a, c=rng.uniform(-1.0, 2.0),
+                      d=rng.uniform(0.0, 1.0), e=rng.uniform(0.0, 1.0), r=rng.uniform(0.0, 2.0),
+                      phi=tuple(rng.uniform(-np.pi, np.pi, 3)), f=rng.normal(0.0, 0.3),
+                      s=rng.normal(0.0, 0.3))
+        theta = rng.uniform(-np.pi, np.pi, 3)
+        res = fk(delta, theta)
+        _same_poses(res, fk_brute_force(delta, theta, n=300))
+        counts.add(len(res))
+    assert len(counts) >= 3      # the cases are not all alike
+
+
 def test_jacobian_against_finite_differences():
     rng = np.random.default_rng(5)
     checked = 0

@@ -9,25 +9,27 @@ t = +-i (multiplicity 8 each). The same elimination is done here numerically, wi
 1. Leg i, its motor angle given, confines P to a torus: with ``C_i`` the centre of the circle
    that B_i's offset point traces, ``S_i = |p - C_i|^2 - b^2 - (d+e)^2 = 2 (d+e) b sin(theta_3i)``
    and ``n_i . p - (s - f) = b cos(theta_3i)`` (Stamper's Eqs. 3.18 and 3.22).
-2. Two legs alpha, beta (the pair whose B points differ most in height) give (x, y) from the
-   two cosines (Eqs. 3.20, 3.21) and z from ``S_beta - S_alpha`` (Eqs. 3.23, 3.25); then
-   ``F1 = S_alpha - 2 (d+e) b sin(theta_3alpha)`` (Eq. 3.28) and, with the third leg's sine from
-   ``S_gamma - S_alpha`` and cosine from step 1, ``F2 = sin^2 + cos^2 - 1`` (Eq. 3.29). Both are
-   quadratic in the four trigonometric unknowns.
+2. Two legs alpha, beta (the pair whose circle centres differ most in height dh) give (x, y)
+   from the two cosines (Eqs. 3.20, 3.21), and ``S_beta - S_alpha`` is linear in z (Eqs. 3.23,
+   3.25): ``2 dh z = K``. Stamper divides by dh; here F1 is the resultant in z of that line and
+   leg alpha's ``S_alpha = 2 (d+e) b sin(theta_3alpha)``, i.e. his Eq. 3.28 times ``4 dh^2``,
+   which stays well scaled when the B points lie at (nearly) one height, e.g. equal motor
+   angles. With the third leg's sine from ``S_gamma - S_alpha`` and its cosine from step 1,
+   ``F2 = sin^2 + cos^2 - 1`` (Eq. 3.29). Both are quadratic in the four trigonometric unknowns.
 3. With the half-angle tangents (each shifted by a fixed angle so that no root sits at
    t = infinity) F1 and F2 are quartics in t_beta; their 8x8 Sylvester determinant, times
    ``(1 + t_alpha^2)^8``, is a polynomial of degree 16 in t_alpha: it is sampled at 32 points of
-   the unit circle and interpolated by FFT, and its real roots found as companion-matrix
-   eigenvalues (``numpy.roots``).
-4. Each real root gives t_beta from the real roots of F1's quartic and a pose; every candidate
-   is refined by Newton's method on the three torus equations, kept only if the inverse
-   kinematics reproduces all three motor angles (which also labels its working modes), and
-   duplicates are merged.
+   the unit circle and interpolated by FFT, and its roots found as companion-matrix eigenvalues
+   (``numpy.roots``).
+4. Each root within 0.05 of the real axis (near-double real roots, two poses with almost the
+   same theta_3's, come out as close complex pairs) seeds t_beta from the near-real roots of
+   both quartics, and z from ``2 dh z = K`` and from both roots of leg alpha's quadratic; every
+   seed is refined by Newton's method on the three torus equations, kept only if the inverse
+   kinematics reproduces all three motor angles to 1e-7 rad (which also labels its working
+   modes), and duplicates are merged.
 
-If all three B points lie at one height (e.g. equal motor angles) z drops out of ``S_j - S_i``:
-then F1 is ``S_beta - S_alpha - 2(d+e)b (sin_beta - sin_alpha)`` and z comes from the quadratic
-``S_alpha = 2 (d+e) b sin_alpha`` (both roots). For ``d + e = 0`` (Stamper 3.3.2) the tori are
-spheres of radius b and the FK is his closed form: two planes, a line, a quadratic (Eq. 3.35).
+For ``d + e = 0`` (Stamper 3.3.2) the tori are spheres of radius b and the FK is his closed
+form: two planes, a line, a quadratic (Eq. 3.35).
 The brute-force oracle is :func:`samm.mechanisms.delta.reference.fk_brute_force`.
 """
 
@@ -45,6 +47,7 @@ __all__ = ["FKResult", "fk", "leg_centres", "torus_residuals"]
 _SHIFT = (0.6180339887, 1.2360679775)   # half-angle shifts of theta_3alpha and theta_3beta
 _NA = 32                                 # samples of the degree-16 eliminant
 _ANGLE_TOL = 1e-7                         # IK must reproduce the motor angles to this (rad)
+_SEED_IMAG = 0.05                         # roots this close to the real axis seed a pose
 
 
 @dataclass(frozen=True)
@@ -140,44 +143,49 @@ def _trig(t, shift):
 
 
 class _Eliminant:
-    """F1, F2 of the chosen legs as functions of (cos, sin) of theta_3alpha, theta_3beta."""
+    """F1, F2 of the chosen legs as functions of (cos, sin) of theta_3alpha, theta_3beta.
 
-    def __init__(self, delta: Delta, theta, order, flat: bool):
-        self.delta, self.flat = delta, flat
+    With ``K = |C_b|^2 - |C_a|^2 - 2 (C_b - C_a)_xy . (x, y) - 2 D b (sin_b - sin_a)`` leg
+    beta's equation minus leg alpha's reads ``2 dh z = K`` (dh the height difference of their
+    centres) and leg alpha's own ``z^2 - 2 h_a z + M = 0``; F1 is their resultant in z,
+    ``K^2 - 4 dh h_a K + 4 dh^2 M`` (Stamper's Eq. 3.28 times ``4 dh^2``), which stays well
+    scaled as dh -> 0 and is ``K^2`` when all centres lie at one height. The third leg's sine
+    needs ``dh_g z = K dh_g / (2 dh)``, with ``|dh_g| <= |dh|`` by the choice of the pair.
+    """
+
+    def __init__(self, delta: Delta, theta, order):
+        self.delta = delta
         al, be, ga = order
         cen = leg_centres(delta, theta)
         n = _axes(delta)
         self.ca, self.cb, self.cg = cen[al], cen[be], cen[ga]
-        self.na, self.nb, self.ng = n[al], n[be], n[ga]
+        self.ng = n[ga]
         self.minv = np.linalg.inv(np.array([n[al, :2], n[be, :2]]))
         self.sf = delta.s - delta.f
+        self.dh = self.cb[2] - self.ca[2]
+        dhg = self.cg[2] - self.ca[2]
+        self.ratio = dhg / self.dh if self.dh != 0.0 else 0.0
 
     def pose(self, ca, sa, cb, sb):
-        """(x, y) from the cosines; z from S_beta - S_alpha (NaN when flat)."""
+        """(x, y) from the two cosines, and K (module docstring)."""
         b, big_d = self.delta.b, self.delta.offset
         ca, sa, cb, sb = np.broadcast_arrays(ca, sa, cb, sb)
         rhs = np.stack([b * ca + self.sf, b * cb + self.sf], axis=-1)
         xy = rhs @ self.minv.T
         dc = self.cb - self.ca
-        const = self.cb @ self.cb - self.ca @ self.ca - 2.0 * (xy @ dc[:2]) \
+        k = self.cb @ self.cb - self.ca @ self.ca - 2.0 * (xy @ dc[:2]) \
             - 2.0 * big_d * b * (sb - sa)
-        z = const / (2.0 * dc[2]) if not self.flat else np.full_like(xy[..., 0], np.nan)
-        return xy, z, const
+        return xy, k
 
     def values(self, ca, sa, cb, sb):
         b, big_d = self.delta.b, self.delta.offset
-        xy, z, const = self.pose(ca, sa, cb, sb)
-        if self.flat:   # every C_i at one height: z cancels from S_j - S_i
-            f1 = const
-            dz = 0.0
-        else:
-            dz = z - self.ca[2]
-            dxy = xy - self.ca[:2]
-            f1 = np.sum(dxy * dxy, axis=-1) + dz * dz - b * b - big_d**2 - 2 * big_d * b * sa
+        xy, k = self.pose(ca, sa, cb, sb)
+        dxy = xy - self.ca[:2]
+        m = np.sum(dxy * dxy, axis=-1) + self.ca[2] ** 2 - b * b - big_d**2 \
+            - 2.0 * big_d * b * np.broadcast_to(sa, k.shape)
+        f1 = k * k - 4.0 * self.dh * self.ca[2] * k + 4.0 * self.dh**2 * m
         dg = self.cg - self.ca
-        lin = self.cg @ self.cg - self.ca @ self.ca - 2.0 * (xy @ dg[:2])
-        if not self.flat:
-            lin = lin - 2.0 * z * dg[2]
+        lin = self.cg @ self.cg - self.ca @ self.ca - 2.0 * (xy @ dg[:2]) - self.ratio * k
         sg = sa + lin / (2.0 * big_d * b)
         cg = (xy @ self.ng[:2] - self.sf) / b
         return f1, sg * sg + cg * cg - 1.0
@@ -203,8 +211,22 @@ def _sylvester_det(p1, p2):
     return np.linalg.det(mat)
 
 
-def _general(delta: Delta, theta, order, flat: bool) -> list:
-    elim = _Eliminant(delta, theta, order, flat)
+def _seeds(coefficients, tol: float = _SEED_IMAG) -> np.ndarray:
+    """Real parts of the roots (descending coefficients) within ``tol`` of the real axis.
+
+    Near-double real roots (two poses with almost the same theta_3's, as when the B points lie
+    at almost one height) come out of the eigenvalue solver as close complex pairs: their real
+    parts are still good seeds, and every seed is refined and confirmed afterwards.
+    """
+    c = np.trim_zeros(np.asarray(coefficients), "f")
+    if len(c) < 2 or not np.all(np.isfinite(c)):
+        return np.zeros(0)
+    roots = np.roots(c)
+    return roots.real[np.abs(roots.imag) <= tol * (1.0 + np.abs(roots.real))]
+
+
+def _general(delta: Delta, theta, order) -> list:
+    elim = _Eliminant(delta, theta, order)
     nodes = np.exp(2j * np.pi * (np.arange(_NA) + 0.5) / _NA)
     q1, q2 = _quartic_coefficients(elim, nodes, _SHIFT[1])
     vals = _sylvester_det(q1, q2) * (1.0 + nodes**2) ** 8
@@ -214,27 +236,24 @@ def _general(delta: Delta, theta, order, flat: bool) -> list:
     scale = np.max(np.abs(poly))
     if scale == 0.0 or not np.isfinite(scale):
         return []
-    roots = np.roots(poly[::-1] / scale)
-    ta = roots.real[np.abs(roots.imag) <= 1e-6 * (1.0 + np.abs(roots))]
+    ta = _seeds(poly[::-1] / scale)
+    if len(ta) == 0:
+        return []
+    c1, c2 = _quartic_coefficients(elim, ta, _SHIFT[1])
     cands = []
-    for t in ta:
-        c1, _c2 = _quartic_coefficients(elim, np.array([t]), _SHIFT[1])
-        tb_all = np.roots(c1[0].real[::-1]) if np.any(c1[0].real) else np.array([])
-        tb = tb_all.real[np.abs(tb_all.imag) <= 1e-5 * (1.0 + np.abs(tb_all))]
+    for t, p1, p2 in zip(ta, c1.real, c2.real, strict=True):
         ca, sa = _trig(t, _SHIFT[0])
-        for u in tb:
+        for u in np.concatenate([_seeds(p1[::-1]), _seeds(p2[::-1])]):
             cb, sb = _trig(u, _SHIFT[1])
-            xy, z, _ = elim.pose(np.array(ca), np.array(sa), np.array(cb), np.array(sb))
-            zs = [float(z)] if not flat else []
-            # z also from leg alpha's own quadratic (both roots): exact when flat, a
-            # safeguard when the B heights nearly agree
-            za = elim.ca[2]
+            xy, k = elim.pose(ca, sa, cb, sb)
+            # z from 2 dh z = K where dh is not tiny, and from leg alpha's quadratic (both
+            # roots): exact when the centres lie at one height, a seed otherwise
+            zs = [float(k) / (2.0 * elim.dh)] if abs(elim.dh) > 1e-6 * delta.a else []
             dxy = xy - elim.ca[:2]
             rad = delta.b**2 + delta.offset**2 + 2 * delta.offset * delta.b * sa \
                 - float(dxy @ dxy)
-            if rad >= -1e-9 * delta.b**2:
-                root = np.sqrt(max(rad, 0.0))
-                zs += [za + root, za - root]
+            root = np.sqrt(max(rad, 0.0))
+            zs += [elim.ca[2] + root, elim.ca[2] - root]
             cands += [(xy[0], xy[1], zz) for zz in zs if np.isfinite(zz)]
     return cands
 
@@ -283,8 +302,7 @@ def fk(delta: Delta, theta) -> FKResult:
         heights = delta.a * np.sin(theta)
         pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
         order = max(pairs, key=lambda o: abs(heights[o[1]] - heights[o[0]]))
-        flat = abs(heights[order[1]] - heights[order[0]]) <= 1e-9 * delta.a
-        cands = _general(delta, theta, order, flat)
+        cands = _general(delta, theta, order)
     return _finish(delta, theta, cands)
 
 
