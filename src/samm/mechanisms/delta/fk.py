@@ -117,21 +117,27 @@ def torus_residuals(delta: Delta, theta, p):
 def _refine(delta: Delta, theta, p, iters: int = 40):
     """Newton's method on the three torus equations, from each row of p (n, 3).
 
-    Returns the refined points and whether each converged (step below 1e-13 of the size).
+    Returns the refined points and whether each converged (step below 1e-13 of the size);
+    converged rows leave the iteration.
     """
     p = np.array(p, dtype=float)
     scale = delta.a + delta.b + abs(delta.c) + abs(delta.r) + abs(delta.offset)
     done = np.zeros(len(p), dtype=bool)
+    active = np.arange(len(p))
     for _ in range(iters):
-        g, grad = torus_residuals(delta, theta, p)
-        ok = np.abs(np.linalg.det(grad)) > 1e-300
-        step = np.zeros_like(p)
-        step[ok] = np.linalg.solve(grad[ok], g[ok][..., None])[..., 0]
-        step = np.where(np.isfinite(step), step, 0.0)
-        p = p - step
-        done = np.linalg.norm(step, axis=-1) <= 1e-13 * scale
-        if np.all(done):
+        if len(active) == 0:
             break
+        q = p[active]
+        g, grad = torus_residuals(delta, theta, q)
+        ok = np.abs(np.linalg.det(grad)) > 1e-300
+        step = np.zeros_like(q)
+        step[ok] = np.linalg.solve(grad[ok], g[ok][..., None])[..., 0]
+        finite = np.all(np.isfinite(step), axis=1)
+        step[~finite] = 0.0
+        p[active] = q - step
+        fine = ok & finite & (np.max(np.abs(step), axis=-1) <= 1e-13 * scale)
+        done[active[fine]] = True
+        active = active[ok & finite & ~fine]
     return p, done
 
 
@@ -240,22 +246,25 @@ def _general(delta: Delta, theta, order) -> list:
     if len(ta) == 0:
         return []
     c1, c2 = _quartic_coefficients(elim, ta, _SHIFT[1])
-    cands = []
-    for t, p1, p2 in zip(ta, c1.real, c2.real, strict=True):
-        ca, sa = _trig(t, _SHIFT[0])
-        for u in np.concatenate([_seeds(p1[::-1]), _seeds(p2[::-1])]):
-            cb, sb = _trig(u, _SHIFT[1])
-            xy, k = elim.pose(ca, sa, cb, sb)
-            # z from 2 dh z = K where dh is not tiny, and from leg alpha's quadratic (both
-            # roots): exact when the centres lie at one height, a seed otherwise
-            zs = [float(k) / (2.0 * elim.dh)] if abs(elim.dh) > 1e-6 * delta.a else []
-            dxy = xy - elim.ca[:2]
-            rad = delta.b**2 + delta.offset**2 + 2 * delta.offset * delta.b * sa \
-                - float(dxy @ dxy)
-            root = np.sqrt(max(rad, 0.0))
-            zs += [elim.ca[2] + root, elim.ca[2] - root]
-            cands += [(xy[0], xy[1], zz) for zz in zs if np.isfinite(zz)]
-    return cands
+    pairs = [(t, u) for t, p1, p2 in zip(ta, c1.real, c2.real, strict=True)
+             for u in np.concatenate([_seeds(p1[::-1]), _seeds(p2[::-1])])]
+    if not pairs:
+        return []
+    t, u = np.array(pairs).T
+    ca, sa = _trig(t, _SHIFT[0])
+    cb, sb = _trig(u, _SHIFT[1])
+    xy, k = elim.pose(ca, sa, cb, sb)
+    # z from 2 dh z = K where dh is not tiny, and from leg alpha's quadratic (both roots):
+    # exact when the centres lie at one height, a seed otherwise
+    dxy = xy - elim.ca[:2]
+    rad = delta.b**2 + delta.offset**2 + 2 * delta.offset * delta.b * sa \
+        - np.sum(dxy * dxy, axis=-1)
+    root = np.sqrt(np.maximum(rad, 0.0))
+    zs = [elim.ca[2] + root, elim.ca[2] - root]
+    if abs(elim.dh) > 1e-6 * delta.a:
+        zs.append(k / (2.0 * elim.dh))
+    cands = np.concatenate([np.column_stack([xy, z]) for z in zs])
+    return list(cands[np.all(np.isfinite(cands), axis=1)])
 
 
 def _spheres(delta: Delta, theta) -> list:
@@ -321,10 +330,18 @@ def _finish(delta: Delta, theta, cands, refine: bool = True) -> FKResult:
     pts, err = pts[ok], err[ok]
     modes = np.argmax(err <= _ANGLE_TOL, axis=-1)
     scale = delta.a + delta.b + abs(delta.c) + abs(delta.r) + abs(delta.offset)
+    # many seeds refine to one pose: one representative per 1e-7 cell first, then the
+    # survivors merged pairwise
+    _, first = np.unique(np.round(pts / (1e-7 * scale)), axis=0, return_index=True)
+    first = np.sort(first)
+    pts, modes = pts[first], modes[first]
+    close = np.max(np.abs(pts[:, None, :] - pts[None, :, :]), axis=-1) <= 1e-8 * scale
     keep: list[int] = []
+    gone = np.zeros(len(pts), dtype=bool)
     for k in range(len(pts)):
-        if all(np.linalg.norm(pts[k] - pts[j]) > 1e-8 * scale for j in keep):
+        if not gone[k]:
             keep.append(k)
+            gone |= close[k]
     pts, modes = pts[keep], modes[keep]
     order = np.lexsort((pts[:, 1], pts[:, 0], pts[:, 2]))
     return FKResult(pts[order], modes[order].astype(np.intp))
