@@ -208,6 +208,15 @@ def test_jacobian_against_finite_differences():
         parts = jacobian(delta, p, modes)
         if abs(parts.type1) < 1e-3 or abs(parts.type2) < 1e-3:
             continue
+        # Stamper's Eq. 4.12, written out
+        t1, t2, t3 = (t[np.arange(3), list(modes)] for t in ik_all(delta, p))
+        ph = np.array(delta.phi)
+        j_f = np.stack([np.cos(t2) * np.sin(t3) * np.cos(ph) - np.cos(t3) * np.sin(ph),
+                        np.cos(t3) * np.cos(ph) + np.cos(t2) * np.sin(t3) * np.sin(ph),
+                        np.sin(t2) * np.sin(t3)], axis=1)
+        np.testing.assert_allclose(parts.a_matrix, j_f, atol=1e-14)
+        np.testing.assert_allclose(parts.b_diag, delta.a * np.sin(t2 - t1) * np.sin(t3),
+                                   atol=1e-14)
         h = 1e-6
         inv_fd = np.array([(ik(delta, p + h * e, modes) - ik(delta, p - h * e, modes)) / (2 * h)
                            for e in np.eye(3)]).T

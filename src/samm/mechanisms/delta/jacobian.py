@@ -1,23 +1,22 @@
 """The Delta's Jacobian, its two singularity types, statics and tracking FK (Stamper Ch. 4).
 
-Differentiating leg i's chain (Stamper's Eqs. 3.2-3.4) and projecting on the cross product of
-the passive directions d p / d theta_2i and d p / d theta_3i, which is ``rho b`` times the unit
-vector along the parallelogram side CD,
+Stamper's Section 4.2: differentiating leg i's loop closure (Eq. 4.5-4.7) and eliminating the
+passive rates gives ``a sin(t2 - t1) sin(t3) theta_1i_dot = l_i . p_dot`` (Eq. 4.9) with
 
     l_i = R(phi_i)^T (sin t3 cos t2, cos t3, sin t3 sin t2),
 
-removes the passive rates: ``l_i . p_dot = a sin(t3) sin(t2 - t1) theta_1i_dot``. Stacked,
+the unit vector along the parallelogram side CD (his n_CD,i, Eq. 4.20). Stacked (Eq. 4.11),
 
-    A p_dot = B theta_dot,   A = [l_1; l_2; l_3],   B = diag(a sin t3i sin(t2i - t1i)),
+    J_I theta_dot = J_F p_dot,   J_F = [l_1; l_2; l_3],   J_I = diag(a sin(t2i - t1i) sin t3i),
 
-so the forward Jacobian is ``J = A^-1 B`` (p_dot = J theta_dot) and the inverse one
-``J^-1 = B^-1 A``. ``det B = 0`` is the type-1 (serial, inverse-kinematic) singularity: a leg's
-arm and forearm in line (the two arm branches merge) or its parallelogram along the motor axis;
-``det A = 0`` the type-2 (parallel) singularity: the three CD directions coplanar (Stamper's
-Section 4.3 looks for the singular configurations the same way). Statics from virtual work:
-``tau = J^T f``. (libnifalcon's ``FalconKinematicStamper::jacobian`` builds the same rows over
-``den = a sin t3 sin(t2 - t1)`` up to sign, but with ``sin^2 t2`` for the z entry where the
-derivation gives ``sin t3 sin t2``.)
+(Eq. 4.12); here ``A = J_F`` and ``B = J_I``, so the forward Jacobian is ``J = A^-1 B``
+(p_dot = J theta_dot) and Stamper's ``J = J_I^-1 J_F`` (Eq. 4.13) is :attr:`inverse`.
+``det J_I = 0`` is the inverse-kinematic (type-1, serial) singularity (Eqs. 4.14-4.16: a leg's
+arm and parallelogram in one plane, or its parallelogram's links in line), ``det J_F = 0`` the
+forward-kinematic (type-2, parallel) one (Eq. 4.17: e.g. all parallelograms in the platform's
+plane, Eq. 4.19, or two of them parallel). Statics from virtual work: ``tau = J^T f``.
+(libnifalcon's ``FalconKinematicStamper::jacobian`` builds the rows l_i / jI_i up to sign, but
+with ``sin^2 t2`` for the z entry where Stamper's Eq. 4.12 has ``sin t2 sin t3``.)
 """
 
 from __future__ import annotations
