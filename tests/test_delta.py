@@ -100,6 +100,18 @@ def test_stamper_table_33_all_sixteen_poses():
     assert len({tuple(m) for m in res.modes}) == 16
 
 
+def test_full_degree_32_eliminant_gives_the_same_poses(monkeypatch):
+    """The fallback (Stamper's degree-32 polynomial, +-i roots kept) finds the same 16 poses."""
+    import importlib
+
+    fk_module = importlib.import_module("samm.mechanisms.delta.fk")
+    delta = Delta.stamper_table31()
+    short = fk(delta, THETA_31)
+    monkeypatch.setattr(fk_module, "_DEGREE16_TOL", -1.0)
+    full = fk(delta, THETA_31)
+    _same_poses(full, short, atol=1e-12)
+
+
 def test_stamper_table_34_special_case():
     delta = Delta.stamper_table34()
     res = fk(delta, THETA_31)

@@ -18,9 +18,10 @@ t = +-i (multiplicity 8 each). The same elimination is done here numerically, wi
    ``F2 = sin^2 + cos^2 - 1`` (Eq. 3.29). Both are quadratic in the four trigonometric unknowns.
 3. With the half-angle tangents (each shifted by a fixed angle so that no root sits at
    t = infinity) F1 and F2 are quartics in t_beta; their 8x8 Sylvester determinant, times
-   ``(1 + t_alpha^2)^8``, is a polynomial of degree 16 in t_alpha: it is sampled at 32 points of
-   the unit circle and interpolated by FFT, and its roots found as companion-matrix eigenvalues
-   (``numpy.roots``).
+   ``(1 + t_alpha^2)^8``, is a polynomial of degree 16 in t_alpha: it is sampled at 40 points of
+   the unit circle and interpolated by FFT (coefficients 17 to 39 must vanish, else the full
+   degree-32 determinant is interpolated from 64 points), and its roots found as
+   companion-matrix eigenvalues (``numpy.roots``).
 4. Each root within 0.05 of the real axis (near-double real roots, two poses with almost the
    same theta_3's, come out as close complex pairs) seeds t_beta from the near-real roots of
    both quartics, and z from ``2 dh z = K`` and from both roots of leg alpha's quadratic; every
@@ -45,9 +46,10 @@ from .ik import ik_all
 __all__ = ["FKResult", "fk", "leg_centres", "torus_residuals"]
 
 _SHIFT = (0.6180339887, 1.2360679775)   # half-angle shifts of theta_3alpha and theta_3beta
-_NA = 32                                 # samples of the degree-16 eliminant
+_NA = 40                                 # samples of the degree-16 eliminant (17..39: check)
 _ANGLE_TOL = 1e-7                         # IK must reproduce the motor angles to this (rad)
 _SEED_IMAG = 0.05                         # roots this close to the real axis seed a pose
+_DEGREE16_TOL = 1e-6                      # the eliminant's coefficients 17.. below this: degree 16
 
 
 @dataclass(frozen=True)
@@ -231,17 +233,29 @@ def _seeds(coefficients, tol: float = _SEED_IMAG) -> np.ndarray:
     return roots.real[np.abs(roots.imag) <= tol * (1.0 + np.abs(roots.real))]
 
 
+def _eliminant(elim, n: int, power: int) -> np.ndarray:
+    """Coefficients (ascending) of ``det Sylvester(t) (1 + t^2)^power``, n samples by FFT.
+
+    The n nodes lie on the unit circle, half a step off the roots of unity (so never at +-i).
+    """
+    nodes = np.exp(2j * np.pi * (np.arange(n) + 0.5) / n)
+    q1, q2 = _quartic_coefficients(elim, nodes, _SHIFT[1])
+    vals = _sylvester_det(q1, q2) * (1.0 + nodes**2) ** power
+    coef = np.fft.fft(vals) / n * np.exp(-1j * np.pi * np.arange(n) / n)   # the half step
+    return coef.real
+
+
 def _general(delta: Delta, theta, order) -> list:
     elim = _Eliminant(delta, theta, order)
-    nodes = np.exp(2j * np.pi * (np.arange(_NA) + 0.5) / _NA)
-    q1, q2 = _quartic_coefficients(elim, nodes, _SHIFT[1])
-    vals = _sylvester_det(q1, q2) * (1.0 + nodes**2) ** 8
-    coef = np.fft.fft(vals) / _NA * np.exp(-1j * np.pi * np.arange(_NA) / _NA)  # node phases
-    # coef[k]: coefficient of t^k; degree <= 16 (the +-i factor divided out)
-    poly = coef[:17].real
+    poly = _eliminant(elim, _NA, 8)
     scale = np.max(np.abs(poly))
     if scale == 0.0 or not np.isfinite(scale):
         return []
+    if np.max(np.abs(poly[17:])) <= _DEGREE16_TOL * scale:
+        poly = poly[:17]
+    else:   # not of degree 16 (not met in tests): the full degree-32 eliminant
+        poly = _eliminant(elim, 2 * _NA, 16)[:33]
+        scale = np.max(np.abs(poly))
     ta = _seeds(poly[::-1] / scale)
     if len(ta) == 0:
         return []
