@@ -133,8 +133,10 @@ class Delta:
         """The Novint Falcon as libnifalcon describes it, in metres.
 
         The values of ``include/falcon/core/FalconGeometry.h`` in libnifalcon at commit
-        f7c727aa24403ea10dc1507d7d396eeb7d55564a (the only version of the header in that
-        repository's ``include/``; the ``boneyard/`` kinematics are not used): a = 0.060,
+        f7c727aa24403ea10dc1507d7d396eeb7d55564a, i.e. its last version of values, commit
+        935a31e (2009, "Flipped r/s values ... advice from Steven Martin"; later commits only
+        switch ``const``/``constexpr``). Earlier versions had r = 0.02309, s = -0.0400
+        (5ca9c0b) and, before that, c = 0.014, r = 0.037233758, s = -0.027330909. Values: a = 0.060,
         b = 0.1025, c = 0.01443, d = e = 0.01125, f = -0.025, r = 0.0400, s = -0.02309, and
         ``phy = (pi/2 + pi/12, -pi/6 + pi/12, -5 pi/6 + pi/12)`` (the legs with the header's
         15 degree offset from the desk plane; the header's truncated PI = 3.14159265 is
