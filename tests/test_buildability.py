@@ -357,3 +357,48 @@ def test_sweep_clearance_min_equals_the_unpruned_reference():
     assert all(np.array_equal(a[c], b[c], equal_nan=True) for c in a)
     assert np.array_equal(b["clearance_min"], ref["clearance_min"])
     assert 0 < np.count_nonzero(b["clearance_min"] > 0) < len(b["clearance_min"])
+
+
+# ---- the build rule at the final step ------------------------------------------------------
+def test_a_design_unbuildable_at_the_final_step_ranks_after_every_buildable_one(tmp_path):
+    """The sweep keeps a workspace by its link clearance at the sweep's grid points (1.76 in
+    here); the final map's 0.3 in grid finds poses between them where two legs of some kept
+    designs come closer than build.link_width. Those rank after every buildable design, the
+    summary, the command's lines and the report say so, and the kept set is what it was."""
+    import pyarrow.parquet as pq
+
+    from samm.analysis.evaluation import evaluate
+    from samm.designs import design_space
+    from samm.io.run import FinishedRun
+    from samm.report import write_report
+    from samm.runs import run_study
+    from samm.study import load_study
+
+    study = load_study(preset="planar3-rpr3")
+    width = study.build.link_width
+    run_study(study, tmp_path / "run", progress=False)
+    smart = pq.read_table(tmp_path / "run" / "smart.parquet").to_pydict()
+    ok = np.asarray(smart["buildable_at_final"], dtype=bool)
+    final = np.asarray(smart["final_clearance_min"], dtype=float)
+    rank = np.asarray(smart["rank"])
+    assert ok.any() and not ok.all()  # this study has both
+    np.testing.assert_array_equal(ok, final >= width)
+    assert rank[ok].max() < rank[~ok].min()  # every buildable one first
+    assert np.all(np.isfinite(np.asarray(smart["score"])[ok]))
+    assert np.all(np.isnan(np.asarray(smart["score"])[~ok]))
+    # the final clearance is the final map's, by a fresh evaluation of one unbuildable design
+    i = int(np.flatnonzero(~ok)[0])
+    mech = design_space(study).mechanism(int(smart["design_id"][i]))
+    ev = evaluate(mech, study.workspace, step=study.workspace.final_h_step)
+    row = int(np.flatnonzero(ev.workspaces.label == smart["final_label"][i])[0]) \
+        if "final_label" in smart else 0
+    assert ev.layer_characteristics["clearance_min"][row] == pytest.approx(final[i], abs=1e-12)
+    assert ev.layer_characteristics["clearance_min"][row] < width
+    # what the user reads
+    conv = FinishedRun(tmp_path / "run").summary.convergence
+    assert conv.unbuildable == int((~ok).sum())
+    flagged = {d.design_id for d in conv.designs if d.unbuildable_at_final}
+    assert flagged == {int(d) for d, k in zip(smart["design_id"], ok, strict=True) if not k}
+    page = write_report(tmp_path / "run").read_text(encoding="utf-8")
+    assert page.count("Not buildable: at the final step two of its links") == len(flagged)
+    assert f"{len(flagged)} unbuildable there" in page

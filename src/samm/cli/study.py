@@ -306,12 +306,18 @@ def _convergence_lines(conv) -> list[str]:
              f" {conv.stability:.2f})"
              + (f", {conv.vanished} vanished" if conv.vanished else "")
              + (f", {conv.failing_thresholds} fail the thresholds there"
-                if conv.failing_thresholds else "")]
+                if conv.failing_thresholds else "")
+             + (f", {conv.unbuildable} unbuildable there (links closer than"
+                " build.link_width; ranked last)" if conv.unbuildable else "")]
     moves = [f"{name} {c.median:.1%} (max {c.max:.1%})"
              for name, c in conv.abs_relative_change.items() if c.median is not None]
     if moves:
         lines.append("  median |relative change|: " + ", ".join(moves))
     for d in conv.designs:
+        if d.unbuildable_at_final:
+            lines.append(f"  design {d.design_id} (workspace {d.workspace}): its links come"
+                         " closer than build.link_width at the final step (ranked last)")
+            continue
         if d.pareto_at_final:
             continue
         what = ("its workspace vanished at the final step" if d.vanished_at_final else

@@ -321,14 +321,20 @@ class ConvergenceDesign:
     passes_thresholds_at_final: bool
     change: Mapping[str, float | None]
     """The relative change of each objective, sweep step to final step (None: not finite)."""
+    unbuildable_at_final: bool = False
+    """With ``[build] link_width``: its links come closer than the link width at the final
+    step (ranked after every buildable design); written only when true."""
 
     def to_json(self) -> dict:
-        return {"design_id": self.design_id, "workspace": self.workspace,
-                "pareto_at_final": self.pareto_at_final,
-                "vanished_at_final": self.vanished_at_final,
-                "dominated_by": list(self.dominated_by),
-                "passes_thresholds_at_final": self.passes_thresholds_at_final,
-                "change": dict(self.change)}
+        out = {"design_id": self.design_id, "workspace": self.workspace,
+               "pareto_at_final": self.pareto_at_final,
+               "vanished_at_final": self.vanished_at_final,
+               "dominated_by": list(self.dominated_by),
+               "passes_thresholds_at_final": self.passes_thresholds_at_final,
+               "change": dict(self.change)}
+        if self.unbuildable_at_final:
+            out["unbuildable_at_final"] = True
+        return out
 
     @classmethod
     def from_json(cls, data: Any, where: str) -> ConvergenceDesign:
@@ -340,7 +346,8 @@ class ConvergenceDesign:
         return cls(r.get("design_id", _int), r.get("workspace", _int),
                    r.get("pareto_at_final", _bool), r.get("vanished_at_final", _bool),
                    tuple(r.get("dominated_by", _list(_int))),
-                   r.get("passes_thresholds_at_final", _bool), dict(change))
+                   r.get("passes_thresholds_at_final", _bool), dict(change),
+                   r.get("unbuildable_at_final", _bool, False))
 
 
 @dataclass(frozen=True)
@@ -390,6 +397,9 @@ class ConvergenceSummary:
     abs_relative_change: Mapping[str, Spread]
     designs: tuple[ConvergenceDesign, ...]
     second_sweep: SecondSweep | None = None
+    unbuildable: int = 0
+    """Kept designs whose links come closer than ``build.link_width`` at the final step
+    (written only when some are)."""
 
     def to_json(self) -> dict:
         out = {"sweep_step": self.sweep_step, "final_step": self.final_step, "kept": self.kept,
@@ -400,6 +410,8 @@ class ConvergenceSummary:
                "designs": [d.to_json() for d in self.designs]}
         if self.second_sweep is not None:
             out["second_sweep"] = self.second_sweep.to_json()
+        if self.unbuildable:
+            out["unbuildable"] = self.unbuildable
         return out
 
     @classmethod
@@ -416,7 +428,8 @@ class ConvergenceSummary:
                                  for k, v in change.items()},
             designs=tuple(ConvergenceDesign.from_json(d, f"{where}.designs[{i}]")
                           for i, d in enumerate(r.get("designs", _list(_dict)))),
-            second_sweep=None if second is None else SecondSweep.from_json(second))
+            second_sweep=None if second is None else SecondSweep.from_json(second),
+            unbuildable=r.get("unbuildable", _int, 0))
 
 
 @dataclass(frozen=True)

@@ -108,10 +108,14 @@ class RunData:
         return len(self.smart.get("design_id", ()))
 
     def usable_smart(self) -> np.ndarray:
-        """Rows of the smart table whose workspace survived the final re-mapping."""
+        """Rows of the smart table whose workspace survived the final re-mapping (and, with
+        ``[build] link_width``, kept the link clearance there: ``buildable_at_final``)."""
         if not self.n_smart:
             return np.empty(0, dtype=np.int64)
-        return np.flatnonzero(np.isfinite(np.asarray(self.smart["final_area"], dtype=float)))
+        ok = np.isfinite(np.asarray(self.smart["final_area"], dtype=float))
+        if "buildable_at_final" in self.smart:
+            ok &= np.asarray(self.smart["buildable_at_final"], dtype=bool)
+        return np.flatnonzero(ok)
 
 
 def load_run(run_dir) -> RunData:

@@ -137,6 +137,12 @@ def designs_section(run: RunData, figs: dict, unit: str, reason: str | None) -> 
         elif not np.isfinite(s["final_area"][i]):
             body = ('<p class="callout empty">Its workspace vanished at the final step: no map'
                     " to draw; it is ranked last.</p>")
+        elif "buildable_at_final" in s and not bool(s["buildable_at_final"][i]):
+            body = ('<p class="callout empty">Not buildable: at the final step two of its links'
+                    " come closer than the build's link width (link clearance"
+                    f" {_e(fmt(s['final_clearance_min'][i]))} {_e(unit)}; the sweep's coarser"
+                    " grid passed between those poses). It is ranked after every buildable"
+                    " design and not drawn.</p>")
         else:
             body = '<p class="note">Figures were not drawn (written with figures off).</p>'
         badge = certified_badge(certs.get(rank))

@@ -48,6 +48,8 @@ def convergence_section(run: RunData) -> str:
             + (f"; {conv.vanished} vanished" if conv.vanished else "")
             + (f"; {conv.failing_thresholds} no longer pass the thresholds"
                if conv.failing_thresholds else "")
+            + (f"; {conv.unbuildable} unbuildable there (links closer than the build's link"
+               " width; ranked last)" if conv.unbuildable else "")
             + ". A design that is dominated there would not have been kept had the sweep run"
             " at the final step.</p>")
     if n and not same_step:
@@ -58,6 +60,8 @@ def convergence_section(run: RunData) -> str:
         for d in conv.designs:
             if d.vanished_at_final:
                 status = "no: its workspace vanished"
+            elif d.unbuildable_at_final:
+                status = "unbuildable: links closer than the link width"
             elif d.pareto_at_final:
                 status = "yes"
             else:

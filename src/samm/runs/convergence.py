@@ -54,9 +54,10 @@ def _finite(value) -> float | None:
 
 
 def convergence_summary(conv: dict, columns: dict, kept, order, objectives,
-                        study) -> ConvergenceSummary:
+                        study, *, buildable=None) -> ConvergenceSummary:
     """The ``convergence`` entry of summary.json (designs, and who dominates them, in rank
-    order)."""
+    order); ``buildable`` (one bool per kept candidate, or None without a build rule): which
+    keep ``build.link_width`` at the final step."""
     designs = []
     ids = columns["design_id"][kept]
     position = np.empty(len(order), dtype=np.int64)
@@ -71,6 +72,8 @@ def convergence_summary(conv: dict, columns: dict, kept, order, objectives,
                                                            key=lambda j: position[j])),
             passes_thresholds_at_final=bool(conv["passes_thresholds"][i]),
             change={o.name: _finite(conv["change"][o.name][i]) for o in objectives},
+            unbuildable_at_final=(buildable is not None and not bool(buildable[i])
+                                  and not bool(conv["vanished"][i])),
         ))
     change = {}
     for o in objectives:
@@ -88,4 +91,5 @@ def convergence_summary(conv: dict, columns: dict, kept, order, objectives,
         failing_thresholds=int(np.count_nonzero(~conv["passes_thresholds"])),
         abs_relative_change=change,
         designs=tuple(designs),
+        unbuildable=sum(d.unbuildable_at_final for d in designs),
     )

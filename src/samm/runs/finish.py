@@ -46,6 +46,20 @@ def _buildable(table, space, build):
     return table.take(arrow_array(np.flatnonzero(keep), np.int64))
 
 
+def _buildable_at_final(final: dict, build) -> np.ndarray | None:
+    """Which kept candidates keep the build rule at the final step: their workspace's link
+    clearance there (``final_clearance_min``, the final map's) at least ``build.link_width``
+    (a workspace that vanished has none: False). None without ``build.link_width``.
+
+    The sweep keeps a workspace by its clearance at the sweep's grid points; the final map's
+    finer grid can find poses between them where two links come closer than a link's width.
+    """
+    if build is None or build.link_width is None or "final_clearance_min" not in final:
+        return None
+    with np.errstate(invalid="ignore"):
+        return np.asarray(final["final_clearance_min"], dtype=np.float64) >= build.link_width
+
+
 def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> StudyResult:
     """Select, re-map and rank the candidates of the finished ``sweep`` of ``study`` (over the
     designs ``space``) in the run ``store``; write its ``pareto`` and ``smart`` tables. The
@@ -92,6 +106,10 @@ def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> St
     smart = {name: columns[name][kept] for name in table.column_names}
     smart.update(final)
     usable = np.isfinite(final["final_area"])
+    buildable = _buildable_at_final(final, study.build)
+    if buildable is not None:  # issue 28: a design buildable only between the sweep's points
+        smart["buildable_at_final"] = buildable  # ranks after every buildable one
+        usable &= buildable
     ratios = {f"ratio_{o.name}": np.full(len(kept), np.nan) for o in objectives}
     score = np.full(len(kept), np.nan)
     rank = np.zeros(len(kept), dtype=np.int64)
@@ -102,7 +120,8 @@ def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> St
             ratios[f"ratio_{o.name}"][usable] = r[o.name]
         score[usable] = s
         rank[usable] = k
-    # Candidates whose workspace vanished at the final step rank after all the others.
+    # Candidates whose workspace vanished at the final step (or, with [build], whose links
+    # come closer there than build.link_width) rank after all the others.
     lost = np.flatnonzero(~usable)
     rank[lost] = usable.sum() + 1 + np.arange(len(lost))
     smart.update(ratios)
@@ -145,5 +164,6 @@ def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> St
     summary = run_summary(
         study, space, sweep, counts=counts, timings=timings, settings=settings,
         warnings=warnings, smart=smart,
-        convergence=convergence_summary(conv, columns, kept, order, objectives, study))
+        convergence=convergence_summary(conv, columns, kept, order, objectives, study,
+                                        buildable=buildable))
     return StudyResult(out, summary, smart)
