@@ -381,7 +381,8 @@ def test_a_design_unbuildable_at_the_final_step_ranks_after_every_buildable_one(
     ok = np.asarray(smart["buildable_at_final"], dtype=bool)
     final = np.asarray(smart["final_clearance_min"], dtype=float)
     rank = np.asarray(smart["rank"])
-    assert ok.any() and not ok.all()  # this study has both
+    assert ok.any()  # this study has both
+    assert not ok.all()
     np.testing.assert_array_equal(ok, final >= width)
     assert rank[ok].max() < rank[~ok].min()  # every buildable one first
     assert np.all(np.isfinite(np.asarray(smart["score"])[ok]))
