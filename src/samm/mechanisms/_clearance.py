@@ -188,11 +188,11 @@ def segments(kind, params, s, x, y, phi):
         _plate_sides(s, 6, x + o1x, y + o1y, x + o2x, y + o2y, x + o3x, y + o3y)
     elif kind == PRR3:
         o1x, o1y, o2x, o2y, o3x, o3y = _prr3.plate_offsets(params, phi)
-        ll = params[_prr3.L]
         for i in range(3):
             ox = o1x if i == 0 else (o2x if i == 1 else o3x)
             oy = o1y if i == 0 else (o2y if i == 1 else o3y)
             ax, ay, dx, dy = _prr3.rail(params, i)
+            ll = params[_prr3.L1 + i]
             vx = x + ox - ax
             vy = y + oy - ay
             n = vx * dy - vy * dx

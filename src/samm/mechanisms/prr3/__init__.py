@@ -77,27 +77,27 @@ from ..base import (
     Actuator,
     BatchSolutions,
     Coordinate,
-    DesignVariable,
     Drawing,
     MechanismBase,
     Solutions,
-    TableKey,
-    VariableGroup,
     require_instance,
 )
 from ..statics import unit_columns
+from . import _forms as _f
 from . import _params as _p
+from .space import PLACEMENT_SPACE
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
-__all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Prr3", "forward_kinematics",
+__all__ = ["ASSEMBLY_MODES", "WORKING_MODES", "BatchSolutions", "Prr3", "SymmetricPrr3",
+           "forward_kinematics",
            "forward_kinematics_batch", "implicit_jacobians", "inverse_condition_number",
            "inverse_kinematics", "jacobian", "manipulability", "omega", "plate_joints", "rails",
            "sliders", "solution_modes", "track"]
 
 WORKING_MODES = tuple("".join(s) for s in product("+-", repeat=3))
 ASSEMBLY_MODES = ("+", "-")
-ANGLES = (math.radians(210.0), math.radians(330.0), math.radians(90.0))
+ANGLES = _f.ANGLES
 _KEYS = ("type", "base_radius", "plate_radius", "l", "rail_angle", "rho_min", "rho_max",
          "working_mode", "assembly_mode", "min_transmission")
 
@@ -128,74 +128,83 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def _symmetric_call(kw) -> bool:
+    """Whether a call names the symmetric keys only (the :class:`SymmetricPrr3` form)."""
+    return (kw.get("base_radius") is not None and kw.get("plate_radius") is not None
+            and all(kw.get(k) is None for k in ("base_joints", "rail_angles", "plate_joints"))
+            and not isinstance(kw.get("l"), list | tuple | np.ndarray))
+
+
 @dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
 class Prr3(MechanismBase):
-    """Geometry of one symmetric planar 3-PRR (frame and modes: see the module docstring).
+    """Geometry of one planar 3-PRR (frame and modes: see the module docstring).
+
+    Two forms. The symmetric keys (``base_radius``, ``plate_radius``, ``rail_angle``, ``l``
+    one number) give a :class:`SymmetricPrr3` (a subclass: its design variables are those
+    keys); the general keys (``base_joints``, ``rail_angles``, ``plate_joints``, ``l`` one
+    number or three) the general form. Mixed input is the general form with the shortcut
+    expanded (:mod:`samm.mechanisms.prr3._forms`); a part given both ways (``base_radius`` and
+    ``base_joints``) must agree exactly.
 
     Parameters
     ----------
-    base_radius, plate_radius : float
-        R_b (the rails' base points) and R_p (the plate joints), > 0.
-    l : float
-        The distal links (> 0).
-    rail_angle : float, default pi/2
-        gamma, radians: rail i's direction is ``a_i + gamma``.
-    rho_min, rho_max : float, default -base_radius, base_radius
-        The sliders' stroke along each rail from A_i, ``rho_min < rho_max``.
+    l : float or sequence of 3 floats
+        The distal links l_i (> 0): one number for every leg, or three.
+    base_radius : float, optional
+        R_b: the rails' origins ``A_i = R_b u(a_i)``.
+    plate_radius : float, optional
+        R_p: the plate joints ``c_i = R_p u(a_i)``.
+    rail_angle : float, optional
+        gamma, radians: rail i's angle ``theta_i = a_i + gamma`` (default pi/2 when
+        ``rail_angles`` is not given either).
+    base_joints : 3 x 2 floats, optional
+        The rails' origins A_i (slider position rho_i = 0 there).
+    rail_angles : 3 floats, optional
+        The rails' absolute directions theta_i, radians from +x (degrees in tables).
+    plate_joints : 3 x 2 floats, optional
+        The plate joints c_i in the plate frame (the handle P at its origin, phi the plate
+        frame's angle: ``C_i = P + R(phi) c_i``); not collinear.
+    rho_min, rho_max : float, optional
+        The sliders' stroke along each rail from A_i, ``rho_min < rho_max``; default
+        ``-R, R`` with R = ``base_radius``, or the largest distance of a rail's origin from
+        their centroid.
     working_mode : str, default "+++"
     assembly_mode : {"+", "-"}, default "+"
     min_transmission : float, default 0.1
-        The type-1 margin, in [0, 1).
+        The type-1 margin, in [0, 1): every ``|b_i| >= min_transmission l_i``.
     """
 
-    base_radius: float
-    plate_radius: float
-    l: float  # noqa: E741
-    rail_angle: float = math.pi / 2.0
+    l: float | tuple[float, float, float] | None = None  # noqa: E741
+    base_radius: float | None = None
+    plate_radius: float | None = None
+    rail_angle: float | None = None
+    base_joints: tuple | None = None
+    rail_angles: tuple | None = None
+    plate_joints: tuple | None = None
     rho_min: float | None = None
     rho_max: float | None = None
     working_mode: str = "+++"
     assembly_mode: str = "+"
     min_transmission: float = 0.1
     type: str = field(default="prr3", init=False, repr=False)
+    _a: tuple = field(default=(), init=False, repr=False, compare=False)
+    _theta: tuple = field(default=(), init=False, repr=False, compare=False)
+    _c: tuple = field(default=(), init=False, repr=False, compare=False)
+    _legs: tuple = field(default=(), init=False, repr=False, compare=False)
     det_j_length_power: ClassVar[int] = 1
-    """omega = det A b_1 b_2 b_3 / l^6 is a length, like the 3-RPR's (as is det J = det A /
-    det B)."""
+    """omega = det A b_1 b_2 b_3 / (l_1 l_2 l_3)^2 is a length, like the 3-RPR's (as is det J
+    = det A / det B)."""
     manipulability_doc: ClassVar[str] = (
-        "omega = det Â det B̂ = det A b1 b2 b3 / l^6 (length): the det J of the 3-RPR left"
-        " when the sliders are held, times the product of the cosines of the distal links to"
-        " their rails; 0 at both singularity types, its sign det J's")
+        "omega = det Â det B̂ = det A b1 b2 b3 / (l1 l2 l3)^2 (length): the det J of the 3-RPR"
+        " left when the sliders are held, times the product of the cosines of the distal links"
+        " to their rails; 0 at both singularity types, its sign det J's")
     capabilities: ClassVar[frozenset[str]] = frozenset({
         "ik", "limits", "fk", "tracking", "jacobian", "statics", "modes", "characteristic_length"})
 
-    variables = (
-        DesignVariable("base_radius", LENGTH, "R_b", "radius of the rails' base points",
-                       "base_radius", None, _p.RB),
-        DesignVariable("plate_radius", LENGTH, "R_p", "radius of the plate joints' circle",
-                       "plate_radius", None, _p.RP),
-        DesignVariable("l", LENGTH, "l", "distal links", "l", None, _p.L),
-        DesignVariable("rail_angle", ANGLE, "γ", "rail direction from the radial one",
-                       "rail_angle", None, _p.GAMMA),
-        DesignVariable("rho_min", LENGTH, "ρ_min", "stroke start", "rho_min", None, _p.RHO_MIN),
-        DesignVariable("rho_max", LENGTH, "ρ_max", "stroke end", "rho_max", None, _p.RHO_MAX),
-    )
-    table_keys = (TableKey("type", "choice", "type"),
-                  TableKey("base_radius", LENGTH, "radius of the rails' base points, R_b"),
-                  TableKey("plate_radius", LENGTH, "radius of the plate joints' circle, R_p"),
-                  TableKey("l", LENGTH, "distal links, l"),
-                  TableKey("rail_angle", ANGLE, "rail direction from the radial one, γ"),
-                  TableKey("rho_min", LENGTH, "stroke start, ρ_min"),
-                  TableKey("rho_max", LENGTH, "stroke end, ρ_max"),
-                  TableKey("working_mode", "choice", "working mode (signs of b1, b2, b3)"),
-                  TableKey("assembly_mode", "choice", "assembly mode (sign of det A)"),
-                  TableKey("min_transmission", "dimensionless",
-                           "type-1 margin, least |cos| between distal link and rail"))
-    key_groups = (VariableGroup("R_b", ("base_radius",), "radius of the rails' base points"),
-                  VariableGroup("R_p", ("plate_radius",), "radius of the plate"),
-                  VariableGroup("l", ("l",), "distal links"),
-                  VariableGroup("γ", ("rail_angle",), "rail angle"),
-                  VariableGroup("ρ", ("rho_min", "rho_max"), "stroke", "min, max"))
-    spaces = ()
+    variables = _f.GENERAL_VARIABLES
+    table_keys = _f.TABLE_KEYS
+    key_groups = _f.GENERAL_GROUPS
+    spaces = (PLACEMENT_SPACE,)
     default_space = "grid"
     pose = (Coordinate("x", LENGTH), Coordinate("y", LENGTH), Coordinate("phi", ANGLE))
     # signed slider positions along the rails (any finite real), not leg lengths
@@ -205,14 +214,51 @@ class Prr3(MechanismBase):
     jacobian_doc = "qdot = J xdot, J = B^-1 A; third column per radian"
     jacobian_units = "columns: d(rho_i)/dx, d(rho_i)/dy, d(rho_i)/dphi per radian"
 
+    def __new__(cls, *args, **kw):
+        # the symmetric keys only: the symmetric form (also what pickle and replace rebuild)
+        if cls is Prr3 and _symmetric_call(kw):
+            cls = SymmetricPrr3
+        return object.__new__(cls)
+
     def __post_init__(self):
-        for key in ("base_radius", "plate_radius", "l"):
-            object.__setattr__(self, key, positive_number(key, getattr(self, key)))
-        object.__setattr__(self, "rail_angle", finite_number("rail_angle", self.rail_angle))
-        lo = -self.base_radius if self.rho_min is None else self.rho_min
-        hi = self.base_radius if self.rho_max is None else self.rho_max
-        object.__setattr__(self, "rho_min", finite_number("rho_min", lo))
-        object.__setattr__(self, "rho_max", finite_number("rho_max", hi))
+        put = object.__setattr__
+        legs = _f.legs_of(self.l)
+        put(self, "l", legs[0] if not isinstance(self.l, list | tuple | np.ndarray)
+            else legs)
+        symmetric = isinstance(self, SymmetricPrr3)
+        if symmetric and not _symmetric_call(self.__dict__):
+            put(self, "__class__", Prr3)  # dataclasses.replace of a symmetric design
+            symmetric = False
+        a = self._part("base_radius", "base_joints")
+        c = self._part("plate_radius", "plate_joints")
+        _f.check_plate(c)
+        theta = None
+        if self.rail_angle is not None:
+            put(self, "rail_angle", finite_number("rail_angle", self.rail_angle))
+            theta = _f.expand_rails(self.rail_angle)
+        if self.rail_angles is not None:
+            given = _f.check_three("rail_angles", self.rail_angles, False)
+            if theta is not None and given != theta:
+                raise ConfigError("rail_angles", [math.degrees(t) for t in given],
+                                  "disagrees with rail_angle (give one of them)")
+            put(self, "rail_angles", given)
+            theta = given
+        if theta is None:
+            if self.base_joints is not None:
+                raise ConfigError("rail_angles", None,
+                                  "is required with base_joints (or rail_angle)")
+            if symmetric:
+                put(self, "rail_angle", math.pi / 2.0)
+            theta = _f.expand_rails(math.pi / 2.0)
+        if self.base_radius is not None:
+            reach = self.base_radius
+        else:
+            mid = np.mean(np.array(a), axis=0)
+            reach = float(np.max(np.hypot(*(np.array(a) - mid).T)))
+        lo = -reach if self.rho_min is None else self.rho_min
+        hi = reach if self.rho_max is None else self.rho_max
+        put(self, "rho_min", finite_number("rho_min", lo))
+        put(self, "rho_max", finite_number("rho_max", hi))
         if not self.rho_min < self.rho_max:
             raise ConfigError("rho_min", self.rho_min,
                               f"must be smaller than rho_max ({self.rho_max})")
@@ -222,37 +268,108 @@ class Prr3(MechanismBase):
         t = finite_number("min_transmission", self.min_transmission)
         if not 0.0 <= t < 1.0:
             raise ConfigError("min_transmission", self.min_transmission, "must lie in [0, 1)")
-        object.__setattr__(self, "min_transmission", t)
+        put(self, "min_transmission", t)
+        put(self, "_a", a)
+        put(self, "_theta", theta)
+        put(self, "_c", c)
+        put(self, "_legs", legs)
+
+    def _part(self, radius_key: str, points_key: str) -> tuple:
+        """The three points of one part (the base or the plate) from its radius shortcut and
+        its points; both given must agree exactly."""
+        radius = getattr(self, radius_key)
+        points = getattr(self, points_key)
+        expanded = None
+        if radius is not None:
+            object.__setattr__(self, radius_key, positive_number(radius_key, radius))
+            expanded = _f.expand_circle(getattr(self, radius_key))
+        if points is None:
+            if expanded is None:
+                raise ConfigError(points_key, None, f"is required (or {radius_key})")
+            return expanded
+        pts = _f.check_points(points_key, points)
+        if expanded is not None and pts != expanded:
+            raise ConfigError(points_key, [list(p) for p in pts],
+                              f"disagrees with {radius_key} = {radius!r} (give one of them)")
+        object.__setattr__(self, points_key, pts)
+        return pts
+
+    @property
+    def legs(self) -> tuple[float, float, float]:
+        """The distal links (l_1, l_2, l_3)."""
+        return self._legs
+
+    @property
+    def plate_points(self) -> np.ndarray:
+        """The plate joints c_i in the plate frame, (3, 2) (the expanded geometry)."""
+        return np.array(self._c)
+
+    @property
+    def rail_thetas(self) -> np.ndarray:
+        """The rails' absolute angles theta_i, radians (the expanded geometry)."""
+        return np.array(self._theta)
+
+    @property
+    def plate_rho(self) -> float:
+        """max_i |c_i| (R_p for the symmetric plate, to rounding)."""
+        return _f.plate_rho(self._c)
 
     @classmethod
     def from_table(cls, table: Mapping[str, object]) -> Prr3:
         """Build a design from a ``[mechanism]`` table with ``type = "prr3"`` (angles in
-        degrees)."""
+        degrees); the symmetric keys give a :class:`SymmetricPrr3`."""
         for key in table:
-            if key not in _KEYS:
-                raise ConfigError(key, table[key], f"unknown key (known keys: {', '.join(_KEYS)})")
+            if key not in _f.KEYS:
+                raise ConfigError(key, table[key],
+                                  f"unknown key (known keys: {', '.join(_f.KEYS)})")
         if table.get("type", "prr3") != "prr3":
             raise ConfigError("type", table["type"], 'must be "prr3"')
-        for key in ("base_radius", "plate_radius", "l"):
-            if key not in table:
-                raise ConfigError(key, None, "is required")
+        if "l" not in table:
+            raise ConfigError("l", None, "is required")
         kw = {k: v for k, v in table.items() if k != "type"}
         if "rail_angle" in kw:
             kw["rail_angle"] = math.radians(finite_number("rail_angle", kw["rail_angle"]))
-        return cls(**kw)
+        if "rail_angles" in kw:
+            kw["rail_angles"] = [math.radians(v) for v in
+                                 _f.check_three("rail_angles", kw["rail_angles"], False)]
+        return Prr3(**kw)
 
     def to_table(self) -> dict[str, object]:
-        """The design as a ``[mechanism]`` table (angles in degrees)."""
-        return {"type": "prr3", "base_radius": self.base_radius,
-                "plate_radius": self.plate_radius, "l": self.l,
-                "rail_angle": tidy_degrees(self.rail_angle), "rho_min": self.rho_min,
-                "rho_max": self.rho_max, "working_mode": self.working_mode,
-                "assembly_mode": self.assembly_mode, "min_transmission": self.min_transmission}
+        """The design as a ``[mechanism]`` table in the general keys (angles in degrees; ``l``
+        one number when the three legs are equal)."""
+        legs = self._legs
+        return {"type": "prr3", "base_joints": [list(p) for p in self._a],
+                "rail_angles": [tidy_degrees(t) for t in self._theta],
+                "plate_joints": [list(p) for p in self._c],
+                "l": legs[0] if legs[0] == legs[1] == legs[2] else list(legs),
+                "rho_min": self.rho_min, "rho_max": self.rho_max,
+                "working_mode": self.working_mode, "assembly_mode": self.assembly_mode,
+                "min_transmission": self.min_transmission}
+
+    def variable_values(self) -> dict[str, float]:
+        """This design's value of every design variable (table units); ``l`` is NaN where the
+        legs differ."""
+        table = self.to_table()
+        out = {}
+        for v in self.variables:
+            value = table[v.key]
+            for i in (() if v.index is None else
+                      (v.index if isinstance(v.index, tuple) else (v.index,))):
+                value = value[i]
+            out[v.name] = math.nan if isinstance(value, list) else float(value)
+        return out
+
+    def __repr__(self) -> str:
+        """``Prr3(key=value, ...)`` of the table (angles in degrees)."""
+        items = ", ".join(f"{k}={v!r}" for k, v in self.to_table().items() if k != "type")
+        return f"{type(self).__name__}({items})"
 
     @cached_property
     def params(self) -> np.ndarray:
-        """Kernel parameters (layout :data:`samm.mechanisms.prr3._params.PARAMS`)."""
-        p = np.array([self.base_radius, self.plate_radius, self.l, self.rail_angle,
+        """Kernel parameters (layout :data:`samm.mechanisms.prr3._params.PARAMS`): A_i,
+        theta_i, c_i, l_i, the stroke, the modes' signs and the type-1 margin."""
+        p = np.array([*(v for pt in self._a for v in pt), *self._theta,
+                      *(v for pt in self._c for v in pt), *self._legs,
                       self.rho_min, self.rho_max, *_signs(self.working_mode),
                       1.0 if self.assembly_mode == "+" else -1.0, self.min_transmission])
         p.flags.writeable = False
@@ -264,7 +381,8 @@ class Prr3(MechanismBase):
         return PRR3
 
     def grid_center(self) -> tuple[float, float]:
-        """The base's centre (the origin)."""
+        """The base frame's origin: the square of :meth:`grid_half_width` about it holds the
+        reach box of any geometry (the symmetric base's centre)."""
         return (0.0, 0.0)
 
     def grid_half_width(self) -> float:
@@ -281,7 +399,8 @@ class Prr3(MechanismBase):
         det_a = np.linalg.det(a)
         sa = 1.0 if self.assembly_mode == "+" else -1.0
         bd = np.diagonal(b, axis1=-2, axis2=-1)
-        ok &= (sa * det_a > 0) & np.all(np.abs(bd) >= self.min_transmission * self.l, axis=-1)
+        legs = np.array(self._legs)
+        ok &= (sa * det_a > 0) & np.all(np.abs(bd) >= self.min_transmission * legs, axis=-1)
         ok &= np.prod(bd, axis=-1) != 0
         return ok, r0
 
@@ -299,9 +418,10 @@ class Prr3(MechanismBase):
         ok, rho = self._usable(x)
         x0 = np.where(ok[..., None], x, 0.0)
         r0 = np.where(ok[..., None], rho, 0.0)
-        if name == "det_j":  # omega = det Â det B̂, every row of A and B divided by l
+        if name == "det_j":  # omega = det Â det B̂, row i of A and B divided by l_i
             a, b = implicit_jacobians(self, x0, r0)
-            value = np.linalg.det(a / self.l) * np.linalg.det(b / self.l)
+            legs = np.array(self._legs)[:, None]
+            value = np.linalg.det(a / legs) * np.linalg.det(b / legs)
         elif name == "conditioning":
             length = (options or {}).get("characteristic_length")
             value = np.full(ok.shape, np.nan)  # only where usable: elsewhere b_i may be 0
@@ -335,16 +455,32 @@ class Prr3(MechanismBase):
     def invalid(cls, params: np.ndarray) -> np.ndarray:
         """Packed designs that are not a valid geometry."""
         p = np.asarray(params, dtype=np.float64)
+        c = p[:, _p.C1_X:_p.C1_X + 6]
+        cross = ((c[:, 2] - c[:, 0]) * (c[:, 5] - c[:, 1])
+                 - (c[:, 3] - c[:, 1]) * (c[:, 4] - c[:, 0]))
+        size = np.max(np.abs(c), axis=1)
         with np.errstate(invalid="ignore"):
-            return (super().invalid(p) | np.any(p[:, :3] <= 0, axis=1)
-                    | (p[:, _p.RHO_MIN] >= p[:, _p.RHO_MAX]))
+            return (super().invalid(p) | np.any(p[:, _p.L1:_p.L1 + 3] <= 0, axis=1)
+                    | (p[:, _p.RHO_MIN] >= p[:, _p.RHO_MAX])
+                    | ~(np.abs(cross) > 1e-12 * size * size))
+
+    @classmethod
+    def base_points(cls, params: np.ndarray) -> np.ndarray:
+        """The rails' origins A_i of packed designs, shape (n, 3, 2)."""
+        p = np.asarray(params, dtype=np.float64)
+        return p[:, _p.A1_X:_p.A1_X + 6].reshape(-1, 3, 2).copy()
 
     def describe(self, unit: str = "") -> str:
-        """``R_b=1, R_p=0.3, l=0.8, γ=90°, ρ in -1..1 m, modes +++/+``."""
+        """``A1=(0, 0) A2=(2, 0) A3=(1, 1.5), θ=(0°, 120°, 240°), l=0.8, ρ in -1..1 m, modes
+        +++/+`` (the plate is not described)."""
         u = f" {unit}" if unit else ""
-        return (f"R_b={self.base_radius:g}, R_p={self.plate_radius:g}, l={self.l:g},"
-                f" γ={tidy_degrees(self.rail_angle):g}°, ρ in {self.rho_min:g}..{self.rho_max:g}"
-                f"{u}, modes {self.working_mode}/{self.assembly_mode}")
+        pts = " ".join(f"A{i + 1}=({x:g}, {y:g})" for i, (x, y) in enumerate(self._a))
+        th = ", ".join(f"{tidy_degrees(t):g}°" for t in self._theta)
+        legs = self._legs
+        ls = (f"{legs[0]:g}" if legs[0] == legs[1] == legs[2]
+              else "(" + ", ".join(f"{v:g}" for v in legs) + ")")
+        return (f"{pts}, θ=({th}), l={ls}, ρ in {self.rho_min:g}..{self.rho_max:g}{u}, modes"
+                f" {self.working_mode}/{self.assembly_mode}")
 
     # -- kinematics ------------------------------------------------------------------------
     def _rho(self, pose) -> np.ndarray:
@@ -392,7 +528,7 @@ class Prr3(MechanismBase):
         x = _as_poses(pose).reshape(3)
         a, b = implicit_jacobians(self, x, self._rho(x))
         bd = np.diag(b)
-        if not np.all(np.abs(bd) > 1e-12 * self.l):
+        if not np.all(np.abs(bd) > 1e-12 * np.array(self._legs)):
             raise SingularPoseError(
                 f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is a type-1 singularity"
                 " (det B = 0: a distal link is perpendicular to its rail)")
@@ -401,7 +537,7 @@ class Prr3(MechanismBase):
     def default_characteristic_length(self) -> float:
         """The characteristic length the ``conditioning`` layer uses when none is given: R_p,
         the distance from the handle to the plate joints (the 3-RPR's rms definition)."""
-        return float(self.plate_radius)
+        return self.plate_rho
 
     def jacobian_at(self, pose) -> np.ndarray:
         """J = B^-1 A (``qdot = J xdot``) at a pose, in the design's working mode."""
@@ -446,18 +582,45 @@ class Prr3(MechanismBase):
 
     def _check_type2(self, x, a) -> None:
         det_a = float(np.linalg.det(a))
-        if not abs(det_a) > 1e-12 * self.l ** 3 * self.plate_radius:
+        if not abs(det_a) > 1e-12 * math.prod(self._legs) * self.plate_rho:
             raise SingularPoseError(
                 f"pose ({x[0]:g}, {x[1]:g}, {math.degrees(x[2]):g} deg) is a type-2 singularity"
                 f" (det A = {det_a:.3g}: the distal links' lines meet in one point)")
 
 
+@dataclass(frozen=True, kw_only=True, repr=False)
+class SymmetricPrr3(Prr3):
+    """The symmetric 3-PRR (``Prr3(base_radius=..., plate_radius=..., l=...)`` builds one):
+    the general geometry with ``A_i = R_b u(a_i)``, ``c_i = R_p u(a_i)``, ``theta_i = a_i +
+    gamma``, every leg l. Its design variables, table and description are the symmetric
+    keys'; everything else is :class:`Prr3`'s (the same kernels, the same ``params``)."""
+
+    variables = _f.SYMMETRIC_VARIABLES
+    key_groups = _f.SYMMETRIC_GROUPS
+    spaces = ()
+
+    def to_table(self) -> dict[str, object]:
+        """The design as a ``[mechanism]`` table of the symmetric keys (angles in degrees)."""
+        return {"type": "prr3", "base_radius": self.base_radius,
+                "plate_radius": self.plate_radius, "l": self.l,
+                "rail_angle": tidy_degrees(self.rail_angle), "rho_min": self.rho_min,
+                "rho_max": self.rho_max, "working_mode": self.working_mode,
+                "assembly_mode": self.assembly_mode, "min_transmission": self.min_transmission}
+
+    def describe(self, unit: str = "") -> str:
+        """``R_b=1, R_p=0.3, l=0.8, γ=90°, ρ in -1..1 m, modes +++/+``."""
+        u = f" {unit}" if unit else ""
+        return (f"R_b={self.base_radius:g}, R_p={self.plate_radius:g}, l={self.l:g},"
+                f" γ={tidy_degrees(self.rail_angle):g}°, ρ in {self.rho_min:g}..{self.rho_max:g}"
+                f"{u}, modes {self.working_mode}/{self.assembly_mode}")
+
+
 def rails(mech: Prr3) -> tuple[np.ndarray, np.ndarray]:
     """The rails' base points A_i (3, 2) and unit directions d_i (3, 2)."""
     _require(mech, "rails")
-    t = np.array(ANGLES)
-    a = mech.base_radius * np.column_stack([np.cos(t), np.sin(t)])
-    d = np.column_stack([np.cos(t + mech.rail_angle), np.sin(t + mech.rail_angle)])
+    t = np.array(mech._theta)
+    a = np.array(mech._a)
+    d = np.column_stack([np.cos(t), np.sin(t)])
     return a, d
 
 
@@ -465,8 +628,11 @@ def plate_joints(mech: Prr3, pose) -> np.ndarray:
     """The plate joints C_i at poses (..., 3) -> (..., 3, 2)."""
     _require(mech, "plate_joints")
     x = _as_poses(pose)
-    t = x[..., 2:3] + np.array(ANGLES)
-    return x[..., None, :2] + mech.plate_radius * np.stack([np.cos(t), np.sin(t)], axis=-1)
+    c = np.cos(x[..., 2:3])
+    s = np.sin(x[..., 2:3])
+    p = np.array(mech._c)
+    return x[..., None, :2] + np.stack([c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1]],
+                                       axis=-1)
 
 
 def sliders(mech: Prr3, rho) -> np.ndarray:
@@ -489,9 +655,10 @@ def inverse_kinematics(mech: Prr3, pose, working_mode: str | None = None) -> np.
     v = plate_joints(mech, pose) - a
     t = np.sum(v * d, axis=-1)
     n = _cross(v, d)
-    h2 = mech.l ** 2 - n * n
+    sq = np.array(mech._legs) ** 2
+    h2 = sq - n * n
     # a distal link perpendicular to its rail to within rounding reaches (h = 0)
-    h2 = np.where((h2 < 0) & (h2 >= -1e-12 * mech.l ** 2), 0.0, h2)
+    h2 = np.where((h2 < 0) & (h2 >= -1e-12 * sq), 0.0, h2)
     with np.errstate(invalid="ignore"):
         return t - s * np.sqrt(h2)
 
@@ -534,7 +701,8 @@ def omega(mech: Prr3, pose, rho) -> np.ndarray:
     method.md §2.11)."""
     _require(mech, "omega")
     a, b = implicit_jacobians(mech, pose, rho)
-    return np.linalg.det(a) * b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2] / mech.l ** 6
+    p = math.prod(mech._legs)
+    return np.linalg.det(a) * b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2] / (p * p)
 
 
 def inverse_condition_number(mech: Prr3, pose, rho, *, length: float | None = None
@@ -542,7 +710,7 @@ def inverse_condition_number(mech: Prr3, pose, rho, *, length: float | None = No
     """1/kappa of J with its phi column divided by L (default R_p), in [0, 1]."""
     _require(mech, "inverse_condition_number")
     if length is None:
-        length = mech.plate_radius
+        length = mech.plate_rho
     elif isinstance(length, bool) or not (isinstance(length, int | float | np.floating)
                                           and math.isfinite(length) and length > 0):
         raise ValueError(f"length must be a positive finite number, got {length!r}")
@@ -604,4 +772,4 @@ def _forward_kinematics_reference(mech: Prr3, rho) -> np.ndarray:
     :func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the sliders)."""
     _require(mech, "_forward_kinematics_reference")
     return hanging_plate_reference(sliders(mech, np.asarray(rho, dtype=np.float64)),
-                                    plate_joints(mech, np.zeros(3)), np.full(3, mech.l))
+                                    mech.plate_points, np.array(mech._legs))

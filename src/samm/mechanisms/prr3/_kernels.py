@@ -1,13 +1,13 @@
-"""Numba kernels of the symmetric planar 3-PRR mechanism.
+"""Numba kernels of the planar 3-PRR mechanism in general geometry.
 
-Parameters (see :attr:`samm.mechanisms.prr3.Prr3.params` and :data:`PARAMS`): the base radius
-R_b, the plate radius R_p, the distal links l, the rail angle gamma, the stroke
+Parameters (see :attr:`samm.mechanisms.prr3.Prr3.params` and :data:`PARAMS`): the rails'
+origins A_i, their absolute direction angles theta_i (radians from +x), the plate joints c_i in
+the plate frame (the handle P at its origin), the distal links l_i, the stroke
 [rho_min, rho_max], the working mode (the sign s_i of each leg's b_i = w_i . d_i), the assembly
-mode (the sign of det A) and the type-1 margin t. Rail i passes through ``A_i = R_b u(a_i)``
-with direction ``d_i = u(a_i + gamma)``, ``a = (210, 330, 90)`` degrees; the slider is at
-``B_i = A_i + rho_i d_i``; the plate joints ``C_i = P + R_p u(phi + a_i)``, ``|C_i - B_i| = l``.
-See :mod:`samm.mechanisms.prr3` for the model, :mod:`samm.mechanisms._dispatch` for the map
-kernels' contract. Kernels validate nothing.
+mode (the sign of det A) and the type-1 margin t. Rail i passes through A_i with direction
+``d_i = u(theta_i)``; the slider is at ``B_i = A_i + rho_i d_i``; the plate joints
+``C_i = P + R(phi) c_i``, ``|C_i - B_i| = l_i``. See :mod:`samm.mechanisms.prr3` for the model,
+:mod:`samm.mechanisms._dispatch` for the map kernels' contract. Kernels validate nothing.
 """
 
 from __future__ import annotations
@@ -19,33 +19,63 @@ import numpy as np
 from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
-from .._planar._kernels import CA, SNA, det3, torque_rows, wrench_prepare3, wrench_rows
+from .._planar._kernels import det3, torque_rows, wrench_prepare3, wrench_rows
 from ..rpr3 import hanging
 from ._params import (  # the layout and codes, also read without the kernels
-    GAMMA,
-    RB,
+    A1_X,
+    C1_X,
+    L1,
     RHO_MAX,
     RHO_MIN,
-    RP,
     S1,
     S2,
     S3,
     SA,
     T1,
+    TH1,
     TRACK_INVALID_LENGTHS,
-    L,
 )
-
-_R3 = math.sqrt(3.0)
 
 
 @jit
 def rail(params, i):
-    """(A_ix, A_iy, d_ix, d_iy): rail i's base point and unit direction."""
-    c = math.cos(params[GAMMA])
-    s = math.sin(params[GAMMA])
-    return (params[RB] * CA[i], params[RB] * SNA[i], c * CA[i] - s * SNA[i],
-            s * CA[i] + c * SNA[i])
+    """(A_ix, A_iy, d_ix, d_iy): rail i's origin and unit direction u(theta_i)."""
+    t = params[TH1 + i]
+    return params[A1_X + 2 * i], params[A1_X + 2 * i + 1], math.cos(t), math.sin(t)
+
+
+@jit
+def plate_rho(params):
+    """rho = max_i |c_i|, the plate joints' largest distance from the handle (R_p for the
+    symmetric plate): the plate's padding of the reach and the type-2 margin's length."""
+    out = 0.0
+    for i in range(3):
+        cx = params[C1_X + 2 * i]
+        cy = params[C1_X + 2 * i + 1]
+        out = max(out, math.sqrt(cx * cx + cy * cy))
+    return out
+
+
+@jit
+def plate3(params):
+    """The 3-RPR's plate constants of the plate joints c_i: (h1, h2, beta, e, alpha, delta).
+
+    The 3-RPR's plate is ``A = H - e u(phi' + alpha)``, ``B = A + h2 u(phi')``,
+    ``C = A + h1 u(phi' + beta)`` (:mod:`samm.mechanisms.rpr3.geometry`); with ``delta`` the
+    angle of ``c_2 - c_1``: ``h2 = |c_2 - c_1|``, ``h1 = |c_3 - c_1|``, ``beta = angle(c_3 -
+    c_1) - delta``, ``e = |c_1|``, ``alpha = angle(-c_1) - delta`` and ``phi = phi' - delta``.
+    For the symmetric plate delta = 0 and these are sqrt(3) R_p, sqrt(3) R_p, pi/3, R_p, pi/6
+    to rounding.
+    """
+    c1x = params[C1_X]
+    c1y = params[C1_X + 1]
+    ux = params[C1_X + 2] - c1x
+    uy = params[C1_X + 3] - c1y
+    vx = params[C1_X + 4] - c1x
+    vy = params[C1_X + 5] - c1y
+    delta = math.atan2(uy, ux)
+    return (math.hypot(vx, vy), math.hypot(ux, uy), math.atan2(vy, vx) - delta,
+            math.hypot(c1x, c1y), math.atan2(-c1y, -c1x) - delta, delta)
 
 
 @jit
@@ -58,8 +88,8 @@ def _table_rail(table, i):
 def _leg(params, table, i, x, y, ox, oy, s):
     """Leg i reaching the plate joint P + o in working mode s: (ok, wx, wy, b, rho).
 
-    With v = C - A, t = v . d and n = v x d, the slider is at rho = t - s sqrt(l^2 - n^2), the
-    distal link w = C - B = v - rho d and b = w . d = s sqrt(l^2 - n^2). ``ok`` is False out
+    With v = C - A, t = v . d and n = v x d, the slider is at rho = t - s sqrt(l_i^2 - n^2),
+    the distal link w = C - B = v - rho d and b = w . d = s sqrt(l_i^2 - n^2). ``ok`` is False out
     of reach or beyond the stroke. The rail (A_i, d_i) is read from the ``map_prepare`` table
     (row 7), where :func:`rail` put it once per design: its cosine and sine are not recomputed
     at every pose.
@@ -69,7 +99,7 @@ def _leg(params, table, i, x, y, ox, oy, s):
     vy = y + oy - ay
     t = vx * dx + vy * dy
     n = vx * dy - vy * dx
-    h2 = params[L] * params[L] - n * n
+    h2 = params[L1 + i] * params[L1 + i] - n * n
     if not (h2 >= 0.0):
         return False, 0.0, 0.0, 0.0, 0.0
     b = s * math.sqrt(h2)
@@ -97,41 +127,46 @@ def _pose(params, table, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
 @jit
 def _usable(params, r):
     """The design's assembly mode (sign of det A) and the type-1 margin: every
-    |b_i| >= t l (the distal link at least acos(t) from perpendicular to its rail)."""
+    |b_i| >= t l_i (the distal link at least acos(t) from perpendicular to its rail)."""
     if not r[0] or not (params[SA] * r[1] > 0.0):
         return False
-    lim = params[T1] * params[L]
-    return abs(r[12]) >= lim and abs(r[13]) >= lim and abs(r[14]) >= lim and r[2] != 0.0
+    t = params[T1]
+    return (abs(r[12]) >= t * params[L1] and abs(r[13]) >= t * params[L1 + 1]
+            and abs(r[14]) >= t * params[L1 + 2] and r[2] != 0.0)
 
 
 @jit
 def plate_offsets(params, phi):
-    """C_i - P for i = 1, 2, 3 at plate angle phi."""
-    rp = params[RP]
+    """C_i - P = R(phi) c_i for i = 1, 2, 3 at plate angle phi."""
     c = math.cos(phi)
     s = math.sin(phi)
-    return (rp * (c * CA[0] - s * SNA[0]), rp * (s * CA[0] + c * SNA[0]),
-            rp * (c * CA[1] - s * SNA[1]), rp * (s * CA[1] + c * SNA[1]),
-            rp * (c * CA[2] - s * SNA[2]), rp * (s * CA[2] + c * SNA[2]))
+    c1x, c1y = params[C1_X], params[C1_X + 1]
+    c2x, c2y = params[C1_X + 2], params[C1_X + 3]
+    c3x, c3y = params[C1_X + 4], params[C1_X + 5]
+    return (c * c1x - s * c1y, s * c1x + c * c1y, c * c2x - s * c2y, s * c2x + c * c2y,
+            c * c3x - s * c3y, s * c3x + c * c3y)
 
 
 # Forward kinematics and tracking: the sliders given, B_i are fixed and the plate hangs from them
-# like a 3-RPR with every leg l (samm.mechanisms.rpr3.hanging.fk_all).
+# like a 3-RPR with legs l_i (samm.mechanisms.rpr3.hanging.fk_all), its plate from plate3.
 @jit
 def rpr3_params(params, r1, r2, r3, out):
-    """The equivalent 3-RPR's parameter vector (13) for slider positions rho into ``out``."""
+    """The equivalent 3-RPR's parameter vector (13) for slider positions rho into ``out``;
+    returns delta (:func:`plate3`: the 3-RPR's plate angle is phi + delta)."""
     rs = (r1, r2, r3)
     for i in range(3):
         ax, ay, dx, dy = rail(params, i)
         out[2 * i] = ax + rs[i] * dx
         out[2 * i + 1] = ay + rs[i] * dy
-    out[6] = _R3 * params[RP]
-    out[7] = _R3 * params[RP]
-    out[8] = math.pi / 3.0
-    out[9] = params[RP]
-    out[10] = math.pi / 6.0
-    out[11] = 0.5 * params[L]
-    out[12] = 2.0 * params[L]
+    h1, h2, beta, e, alpha, delta = plate3(params)
+    out[6] = h1
+    out[7] = h2
+    out[8] = beta
+    out[9] = e
+    out[10] = alpha
+    out[11] = 0.5 * min(params[L1], params[L1 + 1], params[L1 + 2])
+    out[12] = 2.0 * max(params[L1], params[L1 + 1], params[L1 + 2])
+    return delta
 
 
 @jit
@@ -158,8 +193,23 @@ def fk_all(params, r1, r2, r3, scratch, out_poses, out_det, out_modes):
     """Every real assembly mode of slider positions rho: poses (6, 3) sorted by phi, their
     det J = det A / det B, and (sign det A, sign b_1, sign b_2, sign b_3); returns the count
     (-1 for a continuum)."""
-    rpr3_params(params, r1, r2, r3, scratch)
-    n = hanging.fk_all(scratch, params[L], params[L], params[L], out_poses, out_det)
+    delta = rpr3_params(params, r1, r2, r3, scratch)
+    n = hanging.fk_all(scratch, params[L1], params[L1 + 1], params[L1 + 2], out_poses, out_det)
+    if delta != 0.0:  # the 3-RPR's plate angle phi' = phi + delta: back to phi, sorted by phi
+        for i in range(max(n, 0)):
+            p = out_poses[i, 2] - delta
+            out_poses[i, 2] = math.atan2(math.sin(p), math.cos(p))
+        for i in range(1, max(n, 0)):
+            x, y, p = out_poses[i, 0], out_poses[i, 1], out_poses[i, 2]
+            j = i
+            while j > 0 and out_poses[j - 1, 2] > p:
+                out_poses[j, 0] = out_poses[j - 1, 0]
+                out_poses[j, 1] = out_poses[j - 1, 1]
+                out_poses[j, 2] = out_poses[j - 1, 2]
+                j -= 1
+            out_poses[j, 0] = x
+            out_poses[j, 1] = y
+            out_poses[j, 2] = p
     for i in range(max(n, 0)):
         det_a, b1, b2, b3 = modes_at(params, r1, r2, r3, out_poses[i, 0], out_poses[i, 1],
                                      out_poses[i, 2])
@@ -190,23 +240,44 @@ def track(params, rho, previous, out, max_iter):
         out[2] = previous[2]
         return TRACK_INVALID_LENGTHS
     scratch = np.empty(13)
-    rpr3_params(params, rho[0], rho[1], rho[2], scratch)
-    return hanging.track(scratch, np.full(3, params[L]), previous, out, max_iter)
+    delta = rpr3_params(params, rho[0], rho[1], rho[2], scratch)
+    lengths = np.empty(3)
+    prev = np.empty(3)
+    for i in range(3):
+        lengths[i] = params[L1 + i]
+        prev[i] = previous[i]
+    prev[2] += delta  # the 3-RPR's plate angle
+    status = hanging.track(scratch, lengths, prev, out, max_iter)
+    out[2] -= delta
+    return status
 
 
 # Map kernels (the contract is in samm.mechanisms._dispatch).
 @jit
 def map_prepare(params, phis):
     """Per-design table, shape (8, max(n_phi, 12)): rows 0-5 the plate offsets C_i - P at each
-    phi (column j); row 6: (l + R_p)^2, the squared reach of H from a point of a rail's stroke;
-    row 7: each rail's :func:`rail` (A_ix, A_iy, d_ix, d_iy) in columns 4i to 4i + 3."""
+    phi (column j); row 6: in column i (l_i + |c_i|)^2, the squared reach of H from a point of
+    rail i's stroke, in column 3 the product l_1 l_2 l_3 (omega's normalization), in column 4
+    the padding of :func:`map_span`, in column 5 + i the reach l_i + |c_i| itself; row 7: each
+    rail's :func:`rail` (A_ix, A_iy, d_ix, d_iy) in columns 4i to 4i + 3."""
     n = phis.shape[0]
     table = np.zeros((8, max(n, 12)))
     for k in range(n):
         o = plate_offsets(params, phis[k])
         for i in range(6):
             table[i, k] = o[i]
-    table[6, 0] = (params[L] + params[RP]) ** 2
+    size = 0.0
+    for i in range(3):
+        cx = params[C1_X + 2 * i]
+        cy = params[C1_X + 2 * i + 1]
+        r = params[L1 + i] + math.sqrt(cx * cx + cy * cy)
+        table[6, i] = r * r
+        table[6, 5 + i] = r
+        ax = params[A1_X + 2 * i]
+        ay = params[A1_X + 2 * i + 1]
+        size = max(size, r + math.sqrt(ax * ax + ay * ay))
+    table[6, 3] = params[L1] * params[L1 + 1] * params[L1 + 2]
+    table[6, 4] = 1e-9 * (size + abs(params[RHO_MIN]) + abs(params[RHO_MAX]))
     for i in range(3):
         ax, ay, dx, dy = rail(params, i)
         table[7, 4 * i] = ax
@@ -229,24 +300,25 @@ def _segment_dist2(params, table, i, x, y):
 
 @jit
 def map_reject(params, table, x, y):
-    """True if H is farther than l + R_p from some rail's stroke."""
-    r2 = table[6, 0]
-    return (_segment_dist2(params, table, 0, x, y) > r2
-            or _segment_dist2(params, table, 1, x, y) > r2
-            or _segment_dist2(params, table, 2, x, y) > r2)
+    """True if H is farther than l_i + |c_i| from some rail i's stroke."""
+    return (_segment_dist2(params, table, 0, x, y) > table[6, 0]
+            or _segment_dist2(params, table, 1, x, y) > table[6, 1]
+            or _segment_dist2(params, table, 2, x, y) > table[6, 2])
 
 
 @jit
 def map_box(params):
-    """The intersection of the boxes of the three capsules (stroke segments widened by
-    l + R_p)."""
-    r = params[L] + params[RP]
+    """The intersection of the boxes of the three capsules (rail i's stroke segment widened by
+    l_i + |c_i|): it holds every reachable handle position of any geometry."""
     x0 = -math.inf
     x1 = math.inf
     y0 = -math.inf
     y1 = math.inf
     for i in range(3):
         ax, ay, dx, dy = rail(params, i)
+        cx = params[C1_X + 2 * i]
+        cy = params[C1_X + 2 * i + 1]
+        r = params[L1 + i] + math.sqrt(cx * cx + cy * cy)
         px = ax + params[RHO_MIN] * dx
         py = ay + params[RHO_MIN] * dy
         qx = ax + params[RHO_MAX] * dx
@@ -271,16 +343,16 @@ def _chord(lo, hi, a, b):
 @jit
 def map_span(params, table, y):
     """(x_lo, x_hi) on the row at height y: the intersection of the three capsules' chords (a
-    capsule is the points within l + R_p of a rail's stroke segment PQ, the disc at P, the
-    disc at Q and the band between them; it is convex, so its chord is the union of theirs),
-    widened by 1e-9 of the mechanism's size so that rounding never drops a location that
-    :func:`map_reject` keeps."""
-    r = params[L] + params[RP]
-    pad = 1e-9 * (r + params[RB] + abs(params[RHO_MIN]) + abs(params[RHO_MAX]))
+    capsule is the points within r_i = l_i + |c_i| of rail i's stroke segment PQ, the disc at
+    P, the disc at Q and the band between them; it is convex, so its chord is the union of
+    theirs), widened by 1e-9 of the mechanism's size (``table[6, 4]``) so that rounding never
+    drops a location that :func:`map_reject` keeps."""
+    pad = table[6, 4]
     length = params[RHO_MAX] - params[RHO_MIN]
     lo_x = -math.inf
     hi_x = math.inf
     for i in range(3):
+        r = table[6, 5 + i]
         ax, ay, dx, dy = _table_rail(table, i)
         px = ax + params[RHO_MIN] * dx
         py = ay + params[RHO_MIN] * dy
@@ -323,7 +395,8 @@ def map_span(params, table, y):
 
 @jit
 def map_grid(params):
-    """(0, 0, L): the grid is centred on the base's centre, L the box's farthest side."""
+    """(0, 0, L): the grid is centred on the base frame's origin, L the farthest side of
+    :func:`map_box` (which holds every reachable handle position, whatever the geometry)."""
     x0, x1, y0, y1 = map_box(params)
     if x1 < x0 or y1 < y0:
         return 0.0, 0.0, 0.0
@@ -336,12 +409,13 @@ def map_point(params, table, k, x, y, phi):
     mode, the assembly mode, the type-1 margin. The manipulability ``omega = det Â det B̂ =
     det A b_1 b_2 b_3 / l^6`` (each row of A and B divided by l: Â's rows ``(ŵ_i, o_i x
     ŵ_i)`` with unit distal directions, ``B̂_ii = ŵ_i . d_i``), a length, 0 at both
-    singularity types (method.md §2.11)."""
+    singularity types (method.md §2.11); with legs l_i the rows are divided by l_i, so
+    ``omega = det A b_1 b_2 b_3 / (l_1 l_2 l_3)^2`` (``table[6, 3]`` the product)."""
     r = _pose(params, table, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
               table[4, k], table[5, k])
     if not _usable(params, r):
         return False, 0.0
-    l3 = params[L] * params[L] * params[L]
+    l3 = table[6, 3]
     return True, r[1] * r[2] / (l3 * l3)
 
 
@@ -359,8 +433,9 @@ def map_omega_all(params, table, k0, n, x, y, out):
 # Layer kernels.
 @jit
 def layer_conditioning_prepare(params, args, consts):
-    """``consts[0] = 1 / L``: L is ``args[0]`` when positive, else R_p."""
-    consts[0] = 1.0 / (args[0] if args[0] > 0.0 else params[RP])
+    """``consts[0] = 1 / L``: L is ``args[0]`` when positive, else max_i |c_i|
+    (:func:`plate_rho`; R_p for the symmetric plate)."""
+    consts[0] = 1.0 / (args[0] if args[0] > 0.0 else plate_rho(params))
     return True
 
 
