@@ -200,21 +200,34 @@ def rrr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
     return out
 
 
+def _prr3_plate(mech, pose):
+    """The 3-PRR's plate joints C_i = H + R(phi) c_i and o_i = C_i − H (its general plate)."""
+    x, y, phi = pose
+    c, s = cos(phi), sin(phi)
+    out = []
+    for px, py in mech.plate_points.tolist():
+        ox, oy = c * px - s * py, s * px + c * py
+        out.append(((x + ox, y + oy), (ox, oy)))
+    return out
+
+
 def prr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
-    """The 3-PRR's conditions (method.md §2.10): with v_i = C_i − A_i, n_i = v_i × d_i and
-    h_i = sqrt(l² − n_i²), the slider is at rho_i = v_i · d_i − s_i h_i (its stroke
-    [rho_min, rho_max] where set), the distal link w_i = v_i − rho_i d_i, b_i = s_i h_i;
-    omega = det A b_1 b_2 b_3 / l⁶; the type-1 margin |b_i| = h_i >= min_transmission · l
-    (> 0), the assembly's sign s_A det A > 0."""
-    from ..mechanisms.prr3 import ANGLES, rails
+    """The 3-PRR's conditions (method.md §2.10), in its general geometry: with
+    v_i = C_i − A_i, n_i = v_i × d_i and h_i = sqrt(l_i² − n_i²), the slider is at
+    rho_i = v_i · d_i − s_i h_i (its stroke [rho_min, rho_max] where set), the distal link
+    w_i = v_i − rho_i d_i, b_i = s_i h_i; omega = det A b_1 b_2 b_3 / (l_1 l_2 l_3)²; the
+    type-1 margin |b_i| = h_i >= min_transmission · l_i (> 0), the assembly's sign
+    s_A det A > 0."""
+    from ..mechanisms.prr3 import rails
 
     s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
     sa = 1.0 if mech.assembly_mode == "+" else -1.0
     a_pts, dirs = rails(mech)
-    ll = mech.l
+    legs = [float(v) for v in mech.legs]
     out, rows, b = [], [], []
-    for i, ((c, o), a, d) in enumerate(zip(_plate(mech, pose, ANGLES), a_pts, dirs,
+    for i, ((c, o), a, d) in enumerate(zip(_prr3_plate(mech, pose), a_pts, dirs,
                                            strict=True)):
+        ll = legs[i]
         dx, dy = float(d[0]), float(d[1])
         vx, vy = c[0] - float(a[0]), c[1] - float(a[1])
         n = vx * dy - vy * dx
@@ -230,7 +243,8 @@ def prr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
         rows.append(((vx - rho * dx, vy - rho * dy), o))
         b.append(s[i] * h)
     det_a = _det_rows(rows)
-    omega = det_a * b[0] * b[1] * b[2] / ll ** 6
+    p = legs[0] * legs[1] * legs[2]
+    omega = det_a * b[0] * b[1] * b[2] / p ** 2
     out.insert(0, _manipulability(sign * omega, threshold))
     out.append(("assembly mode", sa * det_a, True))
     return out

@@ -147,7 +147,11 @@ def _pivots(mech) -> tuple[np.ndarray, np.ndarray]:
         plate = np.array([[0.0, 0.0], [mech.h2, 0.0],
                           [mech.h1 * np.cos(mech.beta), mech.h1 * np.sin(mech.beta)]])
         return base, plate
-    if t in ("rrr3", "prr3"):
+    if t == "prr3":  # the rails' origins and the plate joints, general geometry
+        from ..mechanisms.prr3 import rails
+
+        return rails(mech)[0], np.asarray(mech.plate_points, dtype=np.float64)
+    if t == "rrr3":
         a = np.radians([210.0, 330.0, 90.0])
         u = np.stack([np.cos(a), np.sin(a)], axis=-1)
         return mech.base_radius * u, mech.plate_radius * u

@@ -405,7 +405,9 @@ def _prr3(b: _Builder, sheet: dict, mech) -> None:
             kinds[f"rail {i + 1} {end}"] = "rail"
     b.plate("base plate", "fixed base: three rails; per rail its base point A_i (rho = 0) and"
             " the axis points where the slider's pivot starts (rho_min) and ends (rho_max)"
-            " its stroke", pts, _base_datum(sheet, "the centre of the rails' base circle"),
+            " its stroke", pts, _base_datum(sheet, "the centre of the rails' base circle"
+                                            if mech.base_radius is not None
+                                            else "the base frame's origin"),
             kinds, note="rail points, not holes: the rail's axis passes through them")
     pts, kinds = _plate_points(sheet)
     b.plate("moving plate", "the plate: the distal links' pivots and the handle H", pts,
@@ -422,9 +424,10 @@ def _prr3(b: _Builder, sheet: dict, mech) -> None:
         b.stroke("slider", "the carriage on a rail (actuated), carrying one pivot hole: its"
                  " distal link's", None, None, f"slider {i + 1} (rail {i + 1})",
                  note=_used(sheet))
+    legs = t["l"] if isinstance(t["l"], list) else [t["l"]] * len(plate)  # one, or per leg
     for i in range(len(plate)):
         b.link("distal link", "passive: a hole at the slider's pivot, one at the plate joint",
-               t["l"], ("slider pivot", "plate joint"), f"link {i + 1} (to {plate[i]})")
+               legs[i], ("slider pivot", "plate joint"), f"link {i + 1} (to {plate[i]})")
 
 
 def _serial2r(b: _Builder, sheet: dict, mech) -> None:

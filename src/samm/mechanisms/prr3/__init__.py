@@ -124,6 +124,12 @@ def _as_poses(pose, name="pose") -> np.ndarray:
     return arr
 
 
+def _filled(j, ok):
+    """J where ``ok``, the identity elsewhere (the unusable poses' placeholder, whose J may be
+    singular: their values are masked out)."""
+    return np.where(ok[..., None, None], j, np.eye(3))
+
+
 def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
@@ -429,11 +435,11 @@ class Prr3(MechanismBase):
         elif name == "force":  # tau = J^-T w: limit / max_i ||(J^-T)[i, :2]||
             limit = (options or {}).get("actuator_limit") or 1.0
             with np.errstate(divide="ignore", invalid="ignore"):
-                jit_ = np.linalg.inv(np.swapaxes(jacobian(self, x0, r0), -1, -2))
+                jit_ = np.linalg.inv(np.swapaxes(_filled(jacobian(self, x0, r0), ok), -1, -2))
                 value = limit / np.max(np.linalg.norm(jit_[..., :2], axis=-1), axis=-1)
         elif name in ("torque", "wrench"):  # issue 15: tau = J^-T w, efforts M = J^-T
             with np.errstate(divide="ignore", invalid="ignore"):
-                jit_ = np.linalg.inv(np.swapaxes(jacobian(self, x0, r0), -1, -2))
+                jit_ = np.linalg.inv(np.swapaxes(_filled(jacobian(self, x0, r0), ok), -1, -2))
             value = effort_layer(jit_, name, options)
         else:
             raise ValueError(f"layer {name!r}: the 3-PRR has no such layer")

@@ -34,6 +34,7 @@ from ._params import (  # the layout and codes, also read without the kernels
     T1,
     TH1,
     TRACK_INVALID_LENGTHS,
+    TRACK_OK,
 )
 
 
@@ -246,9 +247,13 @@ def track(params, rho, previous, out, max_iter):
     for i in range(3):
         lengths[i] = params[L1 + i]
         prev[i] = previous[i]
+    p0 = previous[2]
     prev[2] += delta  # the 3-RPR's plate angle
     status = hanging.track(scratch, lengths, prev, out, max_iter)
-    out[2] -= delta
+    if status == TRACK_OK:
+        out[2] -= delta
+    else:  # the previous pose, exactly (out may be previous)
+        out[2] = p0
     return status
 
 

@@ -12,13 +12,13 @@ hanging-plate solver's bound and status code are the 3-RPR's
 
 from __future__ import annotations
 
-from ..rpr3.hanging import MAX_SOLUTIONS, TRACK_INVALID_LENGTHS
+from ..rpr3.hanging import MAX_SOLUTIONS, TRACK_INVALID_LENGTHS, TRACK_OK
 
 # in the kernel cache stamp (samm._jit): the kernels read these names
 __kernel_constants__ = True
 
 __all__ = ["A1_X", "C1_X", "L1", "MAX_SOLUTIONS", "N_PARAMS", "PARAMS", "RHO_MAX", "RHO_MIN",
-           "S1", "S2", "S3", "SA", "T1", "TH1", "TRACK_INVALID_LENGTHS"]
+           "S1", "S2", "S3", "SA", "T1", "TH1", "TRACK_INVALID_LENGTHS", "TRACK_OK"]
 
 A1_X = 0  # A_i = (params[A1_X + 2 i], params[A1_X + 2 i + 1])
 TH1 = 6  # theta_i = params[TH1 + i]
