@@ -284,12 +284,12 @@ def _prr3_pose(params, table, k, x, y):
 def _prr3_lam(params, table, consts, k, j):
     """Each slider's moving mass (``consts[6:9]``), the handle mass, and per leg the distal
     link B_i C_i (B_i carried along rail i, C_i rigid with the plate), a bar of mass
-    ``consts[9] l``."""
+    ``consts[9] l_i``."""
     lam = _lam_start(j, consts, 3)
     mu = consts[9]
     if mu > 0.0:
-        m = mu * params[_prr3.L]
         for i in range(3):
+            m = mu * params[_prr3.L1 + i]
             _, _, dx, dy = _prr3._table_rail(table, i)
             lam = _lam_bar(lam, m, _g_prismatic(dx, dy, j, i),
                            _g_handle(table[2 * i, k], table[2 * i + 1, k]))
