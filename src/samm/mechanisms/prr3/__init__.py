@@ -1,15 +1,19 @@
-"""The symmetric planar 3-PRR parallel mechanism: three sliders on rails, three distal links,
-one moving triangular plate (3 DOF).
+"""The planar 3-PRR parallel mechanism: three sliders on rails, three distal links, one moving
+triangular plate (3 DOF), in general geometry.
 
-Frame and conventions. Rail i passes through ``A_i = R_b u(a_i)`` (``u(t) = (cos t, sin t)``,
-``a = (210, 330, 90)`` degrees, the 3-RRR's base points) with direction
-``d_i = u(a_i + gamma)``, gamma the ``rail_angle`` (90 degrees: rails tangent to the base
-circle, counterclockwise). The actuated slider is at ``B_i = A_i + rho_i d_i`` with the stroke
-``rho_min <= rho_i <= rho_max`` (the joint limits); a distal link l joins it to the plate joint
-``C_i = P + R_p u(phi + a_i)`` of the 3-RRR's plate (the thesis's: side sqrt(3) R_p, the handle
-P at its centroid). The pose is ``(x, y, phi)``, radians in the Python API, degrees in files.
+Frame and conventions. Rail i passes through its origin A_i (``base_joints``) with direction
+``d_i = u(theta_i)`` (``u(t) = (cos t, sin t)``, ``rail_angles`` theta_i from +x). The actuated
+slider is at ``B_i = A_i + rho_i d_i`` with the stroke ``rho_min <= rho_i <= rho_max`` (the
+joint limits); a distal link l_i joins it to the plate joint ``C_i = P + R(phi) c_i``, c_i the
+``plate_joints`` in the plate frame (the handle P at its origin). The symmetric form
+(:class:`SymmetricPrr3`, the keys ``base_radius``, ``plate_radius``, ``rail_angle``, one ``l``)
+is the shortcut ``A_i = R_b u(a_i)``, ``c_i = R_p u(a_i)``, ``theta_i = a_i + gamma`` with
+``a = (210, 330, 90)`` degrees (gamma = 90 degrees: rails tangent to the base circle,
+counterclockwise; the 3-RRR's plate, the thesis's: side sqrt(3) R_p, the handle P at its
+centroid), expanded exactly (:mod:`samm.mechanisms.prr3._forms`). The pose is ``(x, y, phi)``,
+radians in the Python API, degrees in files.
 
-Implicit model. Differentiating ``|C_i - B_i|^2 = l^2`` gives ``A xdot = B qdot`` with
+Implicit model. Differentiating ``|C_i - B_i|^2 = l_i^2`` gives ``A xdot = B qdot`` with
 ``w_i = C_i - B_i``, ``o_i = C_i - P``::
 
     row i of A = (w_ix, w_iy, o_i x w_i)          B = diag(b_i),  b_i = w_i . d_i
@@ -20,14 +24,14 @@ convention for this mechanism with prismatic actuators: ``qdot = J xdot``, ``J =
 ``det J = det A / det B`` (:meth:`Prr3.det_j_at`) is a length: 0 at a type-2 singularity,
 infinite at a type-1 one. The maps use the manipulability (method.md §2.11, :func:`omega`)::
 
-    omega = det Â det B̂ = det A b_1 b_2 b_3 / l^6
+    omega = det Â det B̂ = det A b_1 b_2 b_3 / (l_1 l_2 l_3)^2
 
-(each row of A and B divided by l: Â's rows ``(ŵ_i, o_i x ŵ_i)`` with unit distal
+(row i of A and B divided by l_i: Â's rows ``(ŵ_i, o_i x ŵ_i)`` with unit distal
 directions ŵ_i, ``B̂_ii = ŵ_i . d_i`` the cosine of the distal link to its rail): a length,
 the thesis's det J of the 3-RPR the sliders leave when they are held, times the product of
 those cosines; 0 at both singularity types (the workspace threshold T keeps the maps away from
 both), with the sign of det J. The maps also keep the type-1 margin ``|b_i| >=
-min_transmission l`` (the distal link at least acos(min_transmission) from perpendicular to
+min_transmission l_i`` (the distal link at least acos(min_transmission) from perpendicular to
 its rail). Statics: ``w = J^T tau`` (the 3-RPR's), ``tau = J^-T w`` for a handle wrench
 ``w = (f_x, f_y, m)``.
 
@@ -41,8 +45,13 @@ Isotropy: as for the 3-RRR (:mod:`samm.mechanisms.rrr3`), at the symmetric pose 
 base's centre, one working mode for every leg) kappa = 1 at ``L = sqrt(2) d``, d the distance
 from P to a distal link's line.
 
-Design variables ``base_radius``, ``plate_radius``, ``l``, ``rail_angle``, ``rho_min``,
-``rho_max`` (the generic ``"grid"`` space). No published 3-PRR dimensions are reproduced here.
+Design variables: the symmetric form's ``base_radius``, ``plate_radius``, ``l``,
+``rail_angle``, ``rho_min``, ``rho_max`` (the generic ``"grid"`` space); the general form's
+``a1_x`` .. ``a3_y``, ``theta1`` .. ``theta3``, ``c1_x`` .. ``c3_y``, ``l`` (every leg; NaN for
+a design whose legs differ), ``rho_min``, ``rho_max`` (also ``space = "placement"``,
+:mod:`samm.mechanisms.prr3.space`). No published 3-PRR dimensions are reproduced here; the
+published 3-RPR forward-kinematics examples are 3-PRR examples exactly (rails through the
+3-RPR's base joints, sliders at rho = 0: tests/test_prr3_general.py).
 
 Examples
 --------
@@ -70,7 +79,6 @@ from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import PRR3
 from .._planar.efforts import effort_layer
-from .._planar.hanging import hanging_plate_reference
 from ..base import (
     ANGLE,
     LENGTH,
@@ -621,161 +629,19 @@ class SymmetricPrr3(Prr3):
                 f"{u}, modes {self.working_mode}/{self.assembly_mode}")
 
 
-def rails(mech: Prr3) -> tuple[np.ndarray, np.ndarray]:
-    """The rails' base points A_i (3, 2) and unit directions d_i (3, 2)."""
-    _require(mech, "rails")
-    t = np.array(mech._theta)
-    a = np.array(mech._a)
-    d = np.column_stack([np.cos(t), np.sin(t)])
-    return a, d
-
-
-def plate_joints(mech: Prr3, pose) -> np.ndarray:
-    """The plate joints C_i at poses (..., 3) -> (..., 3, 2)."""
-    _require(mech, "plate_joints")
-    x = _as_poses(pose)
-    c = np.cos(x[..., 2:3])
-    s = np.sin(x[..., 2:3])
-    p = np.array(mech._c)
-    return x[..., None, :2] + np.stack([c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1]],
-                                       axis=-1)
-
-
-def sliders(mech: Prr3, rho) -> np.ndarray:
-    """The sliders B_i of positions rho (..., 3) -> (..., 3, 2)."""
-    _require(mech, "sliders")
-    a, d = rails(mech)
-    return a + np.asarray(rho, dtype=np.float64)[..., None] * d
-
-
-def inverse_kinematics(mech: Prr3, pose, working_mode: str | None = None) -> np.ndarray:
-    """Slider positions (..., 3) of poses (..., 3) in ``working_mode`` (default: the design's);
-    NaN where a plate joint is farther than l from its rail (the stroke is not applied).
-
-    With ``v = C_i - A_i``, ``t = v . d_i`` and ``n = v x d_i``:
-    ``rho_i = t - s_i sqrt(l^2 - n^2)``, where ``b_i = w_i . d_i = s_i sqrt(l^2 - n^2)``.
-    """
-    _require(mech, "inverse_kinematics")
-    s = _signs(_check_mode(mech.working_mode if working_mode is None else working_mode))
-    a, d = rails(mech)
-    v = plate_joints(mech, pose) - a
-    t = np.sum(v * d, axis=-1)
-    n = _cross(v, d)
-    sq = np.array(mech._legs) ** 2
-    h2 = sq - n * n
-    # a distal link perpendicular to its rail to within rounding reaches (h = 0)
-    h2 = np.where((h2 < 0) & (h2 >= -1e-12 * sq), 0.0, h2)
-    with np.errstate(invalid="ignore"):
-        return t - s * np.sqrt(h2)
-
-
-def implicit_jacobians(mech: Prr3, pose, rho) -> tuple[np.ndarray, np.ndarray]:
-    """A and B of ``A xdot = B qdot`` at poses (..., 3) and slider positions (..., 3)."""
-    _require(mech, "implicit_jacobians")
-    x = _as_poses(pose)
-    c = plate_joints(mech, x)
-    w = c - sliders(mech, rho)
-    o = c - x[..., None, :2]
-    a = np.concatenate([w, _cross(o, w)[..., None]], axis=-1)
-    b = np.sum(w * rails(mech)[1], axis=-1)
-    bm = np.zeros((*b.shape, 3))
-    for i in range(3):
-        bm[..., i, i] = b[..., i]
-    return a, bm
-
-
-def jacobian(mech: Prr3, pose, rho) -> np.ndarray:
-    """J = B^-1 A (..., 3, 3), ``qdot = J xdot``."""
-    _require(mech, "jacobian")
-    a, b = implicit_jacobians(mech, pose, rho)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return a / np.diagonal(b, axis1=-2, axis2=-1)[..., None]
-
-
-def manipulability(mech: Prr3, pose, rho) -> np.ndarray:
-    """det J = det A / det B: infinite at a type-1 singularity (not what the maps use:
-    :func:`omega`)."""
-    _require(mech, "manipulability")
-    a, b = implicit_jacobians(mech, pose, rho)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.linalg.det(a) / (b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2])
-
-
-def omega(mech: Prr3, pose, rho) -> np.ndarray:
-    """The mapped manipulability ``omega = det A b_1 b_2 b_3 / l^6`` (a length) at poses
-    (..., 3) with slider positions (..., 3): 0 at both singularity types (module docstring,
-    method.md §2.11)."""
-    _require(mech, "omega")
-    a, b = implicit_jacobians(mech, pose, rho)
-    p = math.prod(mech._legs)
-    return np.linalg.det(a) * b[..., 0, 0] * b[..., 1, 1] * b[..., 2, 2] / (p * p)
-
-
-def inverse_condition_number(mech: Prr3, pose, rho, *, length: float | None = None
-                             ) -> np.ndarray:
-    """1/kappa of J with its phi column divided by L (default R_p), in [0, 1]."""
-    _require(mech, "inverse_condition_number")
-    if length is None:
-        length = mech.plate_rho
-    elif isinstance(length, bool) or not (isinstance(length, int | float | np.floating)
-                                          and math.isfinite(length) and length > 0):
-        raise ValueError(f"length must be a positive finite number, got {length!r}")
-    j = jacobian(mech, pose, rho) * np.array([1.0, 1.0, 1.0 / float(length)])
-    s = np.linalg.svd(j, compute_uv=False)
-    return s[..., -1] / s[..., 0]
-
-
-def solution_modes(mech: Prr3, values, pose) -> dict[str, str]:
-    """The working mode (signs of b_i) and assembly mode (sign of det A) of ``pose``."""
-    _require(mech, "solution_modes")
-    a, b = implicit_jacobians(mech, _as_poses(pose).reshape(3),
-                              np.asarray(values, dtype=np.float64))
-    return {"working_mode": "".join("+" if v > 0 else "-" for v in np.diag(b)),
-            "assembly_mode": "+" if np.linalg.det(a) > 0 else "-"}
-
-
-def forward_kinematics_batch(mech: Prr3, rho) -> BatchSolutions:
-    """Every assembly mode of each row of slider positions ``rho`` (m, 3) (compiled)."""
-    _require(mech, "forward_kinematics_batch")
-    r = np.asarray(rho, dtype=np.float64)
-    if r.ndim == 0 or r.shape[-1] != 3 or not np.all(np.isfinite(r)):
-        raise ValueError(f"slider positions must be finite, shape (..., 3); got {r.shape}")
-    r = np.ascontiguousarray(r.reshape(-1, 3))
-    m = r.shape[0]
-    poses = np.full((m, _p.MAX_SOLUTIONS, 3), np.nan)
-    det = np.full((m, _p.MAX_SOLUTIONS), np.nan)
-    modes = np.zeros((m, _p.MAX_SOLUTIONS, 4))
-    count = np.zeros(m, dtype=np.int64)
-    _k.fk_all_batch(np.ascontiguousarray(mech.params), r, poses, det, modes, count)
-    if np.any(count < 0):
-        raise ValueError("these slider positions leave the plate a continuum of poses")
-    return BatchSolutions(poses, det, count, modes)
-
-
-def forward_kinematics(mech: Prr3, rho) -> Solutions:
-    """Every real assembly mode of slider positions ``rho`` (3,), sorted by phi, each verified
-    by inverse kinematics, with its det J (the stroke is not applied)."""
-    _require(mech, "forward_kinematics")
-    r = np.asarray(rho, dtype=np.float64)
-    if r.shape != (3,):
-        raise ValueError(f"slider positions must have shape (3,); got shape {r.shape}")
-    return forward_kinematics_batch(mech, r[None])[0]
-
-
-def track(mech: Prr3, rho, previous_pose, max_iter: int = 30) -> tuple[np.ndarray, int]:
-    """The pose of slider positions ``rho`` by Newton's method from ``previous_pose``, keeping
-    the assembly mode: (pose, status 0 on success, the 3-RPR's codes otherwise)."""
-    _require(mech, "track")
-    r = np.ascontiguousarray(np.asarray(rho, dtype=np.float64).reshape(3))
-    prev = np.ascontiguousarray(_as_poses(previous_pose).reshape(3))
-    out = np.empty(3)
-    return out, int(_k.track(np.ascontiguousarray(mech.params), r, prev, out, int(max_iter)))
-
-
-def _forward_kinematics_reference(mech: Prr3, rho) -> np.ndarray:
-    """Plain NumPy reference of :func:`forward_kinematics`: every pose of slider positions
-    ``rho`` (3,), rows (x, y, phi) sorted by phi (the 3-RRR's
-    :func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the sliders)."""
-    _require(mech, "_forward_kinematics_reference")
-    return hanging_plate_reference(sliders(mech, np.asarray(rho, dtype=np.float64)),
-                                    mech.plate_points, np.array(mech._legs))
+from .kinematics import (  # noqa: E402
+    _forward_kinematics_reference,  # noqa: F401 (the tests and benchmarks use the reference)
+    forward_kinematics,
+    forward_kinematics_batch,
+    implicit_jacobians,
+    inverse_condition_number,
+    inverse_kinematics,
+    jacobian,
+    manipulability,
+    omega,
+    plate_joints,
+    rails,
+    sliders,
+    solution_modes,
+    track,
+)
