@@ -467,3 +467,64 @@ def test_nsga2_over_the_general_variables(tmp_path):
     result = run_study(study_from_tables(tables), tmp_path / "run", progress=False)
     search = result.summary.to_json()["search"]
     assert search["evaluations"] == 12
+
+
+@pytest.mark.parametrize("mech", GENERAL)
+def test_certified_conditions_of_a_general_design_match_the_mechanism(mech):
+    """The certify expressions (general plate, per-leg links) hold exactly where the
+    mechanism's reachable_manipulability counts a pose usable, with the same omega."""
+    from samm.certify.expressions import conditions
+    from samm.certify.search import is_strict
+
+    rng = np.random.default_rng(11)
+    (cx, cy), h = mech.grid_center(), mech.grid_half_width()
+    n = 20_000
+    poses = np.c_[rng.uniform(cx - h, cx + h, n), rng.uniform(cy - h, cy + h, n),
+                  rng.uniform(-1.0, 1.0, n)]
+    ok, w = mech.reachable_manipulability(poses)
+    assert 0.001 < ok.mean() < 0.99
+    with np.errstate(all="ignore"):
+        conds = conditions(mech, tuple(poses.T), 1.0, 0.0)
+    holds = np.ones(n, dtype=bool)
+    for cond in conds[1:]:
+        g = np.asarray(cond[1])
+        holds &= (g > 0) if is_strict(cond) else (g >= 0)
+    assert np.array_equal(holds, ok)
+    np.testing.assert_allclose(np.asarray(conds[0][1])[ok], w[ok], rtol=0,
+                               atol=1e-12 * max(1.0, float(np.abs(w).max())))
+
+
+@pytest.mark.parametrize("mech", GENERAL[:2])
+def test_the_c_code_of_a_general_design_matches_samm(mech, tmp_path):
+    """The generated C (per-leg constants, the general plate, the tracker's plate constants and
+    delta), compiled with the system's C compiler: ik, J, efforts and fk as samm's."""
+    from types import SimpleNamespace
+
+    import test_ccode as tc
+
+    cc = tc.c_compiler()
+    if cc is None:
+        pytest.skip("no C compiler (cc) found")
+    lib = tc.build(cc, mech, tmp_path / "c")
+    study = SimpleNamespace(mechanism=mech, workspace=SimpleNamespace(phi_min=-0.3,
+                                                                     phi_max=0.3))
+    rng = np.random.default_rng(41)
+    step = 2e-3 * mech.grid_half_width()
+    for pose in tc.usable_poses(study, rng, 40):
+        rc, q = lib.ik(pose)
+        assert rc == tc.OK
+        assert tc.rel_err(q, mech.ik(pose)) <= tc.RTOL
+        rc, j = lib.jacobian(pose)
+        assert rc == tc.OK
+        assert tc.rel_err(j, mech.jacobian_at(pose)) <= tc.RTOL
+        w = rng.normal(size=3)
+        rc, e = lib.efforts(pose, w)
+        assert rc == tc.OK
+        assert tc.rel_err(e, mech.forces_for_wrench(pose, w)) <= tc.RTOL
+        guess = pose + np.concatenate([rng.normal(0, step, 2), rng.normal(0, 2e-3, 1)])
+        rc, out = lib.fk(q, guess)
+        ref, status = mech.track_pose(q, guess)
+        assert rc == tc.OK
+        assert status == 0
+        assert tc.rel_err(out, pose) <= tc.RTOL
+        assert tc.rel_err(out, ref) <= tc.RTOL
