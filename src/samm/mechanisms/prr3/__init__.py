@@ -373,11 +373,6 @@ class Prr3(MechanismBase):
             out[v.name] = math.nan if isinstance(value, list) else float(value)
         return out
 
-    def __repr__(self) -> str:
-        """``Prr3(key=value, ...)`` of the table (angles in degrees)."""
-        items = ", ".join(f"{k}={v!r}" for k, v in self.to_table().items() if k != "type")
-        return f"{type(self).__name__}({items})"
-
     @cached_property
     def params(self) -> np.ndarray:
         """Kernel parameters (layout :data:`samm.mechanisms.prr3._params.PARAMS`): A_i,
