@@ -83,9 +83,11 @@ def test_optimize_sweeps_the_3rrr(run_dir):
     table = pq.read_table(run_dir / "candidates.parquet")
     cand = {name: table.column(name).to_numpy() for name in table.column_names}
     # the preset's [build] link_width maps the clearance layer (issue 28)
-    assert list(cand) == candidate_columns("rrr3", layers=("clearance",))
-    assert list(cand)[:4] == ["base_radius", "plate_radius", "l1", "l2"]
+    # the study's design (the symmetric form) names the columns; the type name alone is
+    # the general form's (issue 31)
     study = load_study(preset="rrr3-demo")
+    assert list(cand) == candidate_columns(study.mechanism, layers=("clearance",))
+    assert list(cand)[:4] == ["base_radius", "plate_radius", "l1", "l2"]
     space = design_space(study)
     for d in (0, 22, 44):  # a design's rows are those of evaluating it alone
         rows = np.flatnonzero(cand["design_id"] == d)

@@ -174,29 +174,30 @@ def _det_rows(rows):
 
 def rrr3(mech, pose, sign: float, threshold: float) -> list[tuple]:
     """The 3-RRR's conditions (method.md §2.10, §2.11), free of angles as the five-bar's: with
-    v_i = C_i − A_i, r_i² = |v_i|², m_i = l1² + r_i² − l2², g_i = sqrt(4 l1² r_i² − m_i²), the
-    distal link is w_i = ((2 r_i² − m_i) v_i + s_i g_i v_i⊥) / (2 r_i²) and b_i = s_i g_i / 2;
-    omega = det A b_1 b_2 b_3 / (l1³ l2⁶), A's rows (w_i, o_i × w_i); the type-2 margin
-    s_A det A >= min_transmission · l2³ · R_p; the motor limits as the five-bar's."""
-    from ..mechanisms.rrr3 import ANGLES, base_joints
-
+    C_i = H + R(phi) c_i, v_i = C_i − A_i, r_i² = |v_i|², m_i = l1_i² + r_i² − l2_i²,
+    g_i = sqrt(4 l1_i² r_i² − m_i²), the distal link is w_i = ((2 r_i² − m_i) v_i + s_i g_i
+    v_i⊥) / (2 r_i²) and b_i = s_i g_i / 2; omega = det A b_1 b_2 b_3 / (l1_1 l1_2 l1_3 (l2_1
+    l2_2 l2_3)²), A's rows (w_i, o_i × w_i); the type-2 margin s_A det A >= min_transmission ·
+    l2_1 l2_2 l2_3 · rho (rho = max_i |c_i|); the motor limits as the five-bar's."""
     s = [1.0 if c == "+" else -1.0 for c in mech.working_mode]
     sa = 1.0 if mech.assembly_mode == "+" else -1.0
-    l1, l2 = mech.l1, mech.l2
+    x, y, phi = pose
+    cp, sp = cos(phi), sin(phi)
     out, rows, b = [], [], []
-    for i, ((c, o), base) in enumerate(zip(_plate(mech, pose, ANGLES), base_joints(mech),
-                                           strict=True)):
-        reach, w, bi, _, p = _rr_leg(c[0] - float(base[0]), c[1] - float(base[1]), l1, l2,
-                                     s[i])
+    for i, ((cx, cy), (ax, ay), l1, l2) in enumerate(zip(mech.plate_xy, mech.base_xy,
+                                                         mech.l1_legs, mech.l2_legs,
+                                                         strict=True)):
+        o = (cp * cx - sp * cy, sp * cx + cp * cy)
+        reach, w, bi, _, p = _rr_leg(x + o[0] - float(ax), y + o[1] - float(ay), l1, l2, s[i])
         out.append((f"leg {i + 1} reaches", reach))
         out.extend(_motor_limits(f"q{i + 1}", p, getattr(mech, f"q{i + 1}_limits")))
         rows.append((w, o))
         b.append(bi)
     det_a = _det_rows(rows)
-    omega = det_a * b[0] * b[1] * b[2] / (l1 ** 3 * l2 ** 6)
+    omega = det_a * b[0] * b[1] * b[2] / mech._omega_scale
     out.insert(0, _manipulability(sign * omega, threshold))
     out.append(("min_transmission",
-                sa * det_a - mech.min_transmission * l2 ** 3 * mech.plate_radius, True))
+                sa * det_a - mech.min_transmission * mech._l2_product * mech.plate_rho, True))
     return out
 
 

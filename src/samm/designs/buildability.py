@@ -147,6 +147,9 @@ def _pivots(mech) -> tuple[np.ndarray, np.ndarray]:
         plate = np.array([[0.0, 0.0], [mech.h2, 0.0],
                           [mech.h1 * np.cos(mech.beta), mech.h1 * np.sin(mech.beta)]])
         return base, plate
+    if t == "rrr3":  # the general geometry (the symmetric keys expanded)
+        return (np.array(mech.base_xy, dtype=np.float64),
+                np.array(mech.plate_xy, dtype=np.float64))
     if t in ("rrr3", "prr3"):
         a = np.radians([210.0, 330.0, 90.0])
         u = np.stack([np.cos(a), np.sin(a)], axis=-1)

@@ -374,20 +374,20 @@ def _fivebar(b: _Builder, sheet: dict, mech) -> None:
 
 
 def _rrr3(b: _Builder, sheet: dict, mech) -> None:
-    t = sheet["mechanism"]
     bases = _points(sheet["base_joints"])
+    symmetric = "base_radius" in sheet["mechanism"]
     b.plate("base plate", "fixed base: the three motors' axes A1, A2, A3", bases,
-            _base_datum(sheet, "the centre of the motors' circle"))
+            _base_datum(sheet, "the centre of the motors' circle" if symmetric else ""))
     pts, kinds = _plate_points(sheet)
     b.plate("moving plate", "the plate: the distal links' pivots and the handle H", pts,
             PLATE_DATUM, kinds)
     plate = [r["name"] for r in sheet["plate_joints"]]
-    for i, (base, _, _) in enumerate(bases):
+    for i, (base, _, _) in enumerate(bases):  # each leg's own lengths (one per leg, or common)
         b.link("proximal link", "driven by its motor: a hole on the motor's axis, one at the"
-               " elbow", t["l1"], ("motor axis", "elbow"), f"leg {i + 1} (on {base})")
+               " elbow", mech.l1_legs[i], ("motor axis", "elbow"), f"leg {i + 1} (on {base})")
     for i in range(len(bases)):
         b.link("distal link", "passive: a hole at the elbow, one at the plate joint",
-               t["l2"], ("elbow", "plate joint"), f"leg {i + 1} (to {plate[i]})")
+               mech.l2_legs[i], ("elbow", "plate joint"), f"leg {i + 1} (to {plate[i]})")
 
 
 def _prr3(b: _Builder, sheet: dict, mech) -> None:

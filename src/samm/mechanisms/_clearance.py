@@ -30,7 +30,6 @@ import numpy as np
 
 from .._jit import jit
 from ._ids import FIVEBAR, PRR3, RPR3, RRR3
-from ._planar._kernels import CA, SNA
 from .fivebar import _kernels as _fb
 from .prr3 import _kernels as _prr3
 from .rpr3 import _kernels as _rpr3
@@ -172,15 +171,14 @@ def segments(kind, params, s, x, y, phi):
         _set(s, 3, e2x, e2y, x, y)
     elif kind == RRR3:
         o1x, o1y, o2x, o2y, o3x, o3y = _rrr3.plate_offsets(params, phi)
-        rb = params[_rrr3.RB]
         for i in range(3):
             ox = o1x if i == 0 else (o2x if i == 1 else o3x)
             oy = o1y if i == 0 else (o2y if i == 1 else o3y)
-            axi = rb * CA[i]
-            ayi = rb * SNA[i]
+            axi = params[_rrr3.A1X + 2 * i]
+            ayi = params[_rrr3.A1X + 2 * i + 1]
             sg = params[_rrr3.S1 + i]
-            _, wx, wy, _ = _rrr3._leg(x + ox - axi, y + oy - ayi, params[_rrr3.L1],
-                                      params[_rrr3.L2], sg)
+            _, wx, wy, _ = _rrr3._leg(x + ox - axi, y + oy - ayi, params[_rrr3.L1A + i],
+                                      params[_rrr3.L2A + i], sg)
             cx = x + ox
             cy = y + oy
             _set(s, i, axi, ayi, cx - wx, cy - wy)  # proximal: A_i to the elbow B_i = C_i - w_i

@@ -27,7 +27,6 @@ import math
 from .._jit import jit, per_kind
 from ._dispatch import prepare
 from ._ids import FIVEBAR, PRR3, RPR3, RRR3, SERIAL2R
-from ._planar._kernels import CA, SNA
 from .fivebar import _kernels as _fivebar
 from .prr3 import _kernels as _prr3
 from .rrr3 import _kernels as _rrr3
@@ -248,19 +247,17 @@ def _rrr3_lam(params, table, consts, k, x, y, j, r):
     lam = _lam_start(j, consts, 3)
     mu = consts[9]
     if mu > 0.0:
-        rb = params[_rrr3.RB]
-        m1 = mu * params[_rrr3.L1]
-        m2 = mu * params[_rrr3.L2]
         rest = _g_fixed()
         w = (r[3], r[4], r[6], r[7], r[9], r[10])  # the distal links w_i = C_i - B_i
         for i in range(3):
             ox = table[2 * i, k]
             oy = table[2 * i + 1, k]
-            ex = x + ox - rb * CA[i] - w[2 * i]  # B_i - A_i = (C_i - A_i) - w_i
-            ey = y + oy - rb * SNA[i] - w[2 * i + 1]
+            # B_i - A_i = (C_i - A_i) - w_i
+            ex = x + ox - params[_rrr3.A1X + 2 * i] - w[2 * i]
+            ey = y + oy - params[_rrr3.A1X + 2 * i + 1] - w[2 * i + 1]
             gb = _g_revolute(ex, ey, j, i)
-            lam = _lam_bar(lam, m1, rest, gb)
-            lam = _lam_bar(lam, m2, gb, _g_handle(ox, oy))
+            lam = _lam_bar(lam, mu * params[_rrr3.L1A + i], rest, gb)
+            lam = _lam_bar(lam, mu * params[_rrr3.L2A + i], gb, _g_handle(ox, oy))
     return lam
 
 

@@ -1,12 +1,13 @@
-"""Numba kernels of the symmetric planar 3-RRR mechanism.
+"""Numba kernels of the planar 3-RRR mechanism in general geometry.
 
-Parameters (see :attr:`samm.mechanisms.rrr3.Rrr3.params` and :data:`PARAMS`): the base radius
-R_b, the plate radius R_p, the proximal and distal links l1, l2, the working mode (the sign s_i
-of each leg's b_i), the assembly mode (the sign of det A) and the type-2 margin t, then the motor
-limits (lo_i, width_i) (a width > 2 pi: the motor is free) and ``motor_limited`` (1 when some
-motor has limits, so the unlimited maps skip the check). Base joints
-``A_i = R_b u(a_i)``, plate joints ``C_i = P + R_p u(phi + a_i)`` with
-``a = (210, 330, 90)`` degrees; the elbows ``B_i = A_i + l1 u(q_i)``, ``|C_i - B_i| = l2``.
+Parameters (see :attr:`samm.mechanisms.rrr3.Rrr3.params` and :data:`PARAMS`): the base joints
+A_i (the motors' axes), the plate joints c_i in the plate frame (the handle P at its origin),
+each leg's proximal and distal lengths l1_i, l2_i, the working mode (the sign s_i of each leg's
+b_i), the assembly mode (the sign of det A) and the type-2 margin t, then the motor limits
+(lo_i, width_i) (a width > 2 pi: the motor is free) and ``motor_limited`` (1 when some motor
+has limits, so the unlimited maps skip the check). Plate joints ``C_i = P + R(phi) c_i``; the
+elbows ``B_i = A_i + l1_i u(q_i)``, ``|C_i - B_i| = l2_i``. The symmetric design (base and plate
+joints on circles at a = 210, 330, 90 degrees) is the special case its class expands.
 See :mod:`samm.mechanisms.rrr3` for the model and :mod:`samm.mechanisms._dispatch` for the map
 kernels' contract. Kernels validate nothing.
 """
@@ -20,11 +21,18 @@ import numpy as np
 from ..._jit import jit
 from .._limits import limit_weights3
 from .._linalg import inverse_condition_3x3
-from .._planar._kernels import CA, SNA, det3, motor_ok, torque_rows, wrench_prepare3, wrench_rows
+from .._planar._kernels import det3, motor_ok, torque_rows, wrench_prepare3, wrench_rows
 from ..rpr3 import hanging
 from ._params import (  # the layout and codes, also read without the kernels
-    L1,
-    L2,
+    A1X,
+    C1X,
+    C1Y,
+    C2X,
+    C2Y,
+    C3X,
+    C3Y,
+    L1A,
+    L2A,
     MOTOR_LIMITED,
     Q1_LO,
     Q1_WIDTH,
@@ -32,8 +40,6 @@ from ._params import (  # the layout and codes, also read without the kernels
     Q2_WIDTH,
     Q3_LO,
     Q3_WIDTH,
-    RB,
-    RP,
     S1,
     S2,
     S3,
@@ -41,8 +47,6 @@ from ._params import (  # the layout and codes, also read without the kernels
     T2,
     TRACK_INVALID_LENGTHS,
 )
-
-_R3 = math.sqrt(3.0)
 
 
 @jit(inline="always")
@@ -70,12 +74,12 @@ def _pose(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """The implicit model at handle (x, y) with plate offsets o_i = C_i - P, in the design's
     working mode: (ok, det A, det B, rows of A (w_i, o_i x w_i), b_i). ``ok`` is False where a
     leg cannot reach; the assembly mode and the type-2 margin are not checked here."""
-    rb = params[RB]
-    l1 = params[L1]
-    l2 = params[L2]
-    ok1, w1x, w1y, b1 = _leg(x + o1x - rb * CA[0], y + o1y - rb * SNA[0], l1, l2, params[S1])
-    ok2, w2x, w2y, b2 = _leg(x + o2x - rb * CA[1], y + o2y - rb * SNA[1], l1, l2, params[S2])
-    ok3, w3x, w3y, b3 = _leg(x + o3x - rb * CA[2], y + o3y - rb * SNA[2], l1, l2, params[S3])
+    ok1, w1x, w1y, b1 = _leg(x + o1x - params[A1X], y + o1y - params[A1X + 1], params[L1A],
+                             params[L2A], params[S1])
+    ok2, w2x, w2y, b2 = _leg(x + o2x - params[A1X + 2], y + o2y - params[A1X + 3],
+                             params[L1A + 1], params[L2A + 1], params[S2])
+    ok3, w3x, w3y, b3 = _leg(x + o3x - params[A1X + 4], y + o3y - params[A1X + 5],
+                             params[L1A + 2], params[L2A + 2], params[S3])
     m1 = o1x * w1y - o1y * w1x
     m2 = o2x * w2y - o2y * w2x
     m3 = o3x * w3y - o3y * w3x
@@ -88,12 +92,11 @@ def _pose(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
 def _motors_ok(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y, r):
     """Whether every motor angle of a pose's ``_pose`` result ``r`` lies in its range: the
     proximal link ``B_i - A_i = (C_i - A_i) - w_i`` of leg i, its angle modulo a full turn."""
-    rb = params[RB]
-    return (motor_ok(x + o1x - rb * CA[0] - r[3], y + o1y - rb * SNA[0] - r[4],
+    return (motor_ok(x + o1x - params[A1X] - r[3], y + o1y - params[A1X + 1] - r[4],
                       params[Q1_LO], params[Q1_WIDTH])
-            and motor_ok(x + o2x - rb * CA[1] - r[6], y + o2y - rb * SNA[1] - r[7],
+            and motor_ok(x + o2x - params[A1X + 2] - r[6], y + o2y - params[A1X + 3] - r[7],
                           params[Q2_LO], params[Q2_WIDTH])
-            and motor_ok(x + o3x - rb * CA[2] - r[9], y + o3y - rb * SNA[2] - r[10],
+            and motor_ok(x + o3x - params[A1X + 4] - r[9], y + o3y - params[A1X + 5] - r[10],
                           params[Q3_LO], params[Q3_WIDTH]))
 
 
@@ -116,14 +119,32 @@ def _scaled_leg(vx, vy, c, f, s):
 
 
 @jit(inline="always")
-def _omega_constants(params):
+def plate_rho(params):
+    """rho = max_i |c_i|, the plate joints' largest distance from the handle (R_p for the
+    symmetric plate): the type-2 margin's moment unit."""
+    return max(math.hypot(params[C1X], params[C1Y]), math.hypot(params[C2X], params[C2Y]),
+               math.hypot(params[C3X], params[C3Y]))
+
+
+@jit(inline="always")
+def _omega_constants(params, rho):
     """:func:`_omega`'s per-design constants, read once (a loop that stores into an array
-    would reload them from ``params`` at every pose, and not vectorize): (R_b, l1^2 - l2^2,
-    4 l1^2, t l2^3 R_p, 1 / (64 l1^3 l2^6), s_1, s_2, s_3, s_A)."""
-    l1 = params[L1]
-    l2 = params[L2]
-    return (params[RB], l1 * l1 - l2 * l2, 4.0 * l1 * l1, params[T2] * l2 ** 3 * params[RP],
-            1.0 / (64.0 * l1 ** 3 * l2 ** 6), params[S1], params[S2], params[S3], params[SA])
+    would reload them from ``params`` at every pose, and not vectorize): (A_1, A_2, A_3 as six
+    numbers, l1_i^2 - l2_i^2 and 4 l1_i^2 for each leg, t (l2_1 l2_2 l2_3) rho,
+    1 / (64 l1_1 l1_2 l1_3 (l2_1 l2_2 l2_3)^2), s_1, s_2, s_3, s_A); ``rho`` is
+    :func:`plate_rho`."""
+    l1a = params[L1A]
+    l1b = params[L1A + 1]
+    l1c = params[L1A + 2]
+    l2a = params[L2A]
+    l2b = params[L2A + 1]
+    l2c = params[L2A + 2]
+    p2 = l2a * l2b * l2c
+    return (params[A1X], params[A1X + 1], params[A1X + 2], params[A1X + 3], params[A1X + 4],
+            params[A1X + 5], l1a * l1a - l2a * l2a, l1b * l1b - l2b * l2b,
+            l1c * l1c - l2c * l2c, 4.0 * l1a * l1a, 4.0 * l1b * l1b, 4.0 * l1c * l1c,
+            params[T2] * p2 * rho, 1.0 / (64.0 * (l1a * l1b * l1c) * (p2 * p2)), params[S1],
+            params[S2], params[S3], params[SA])
 
 
 @jit(inline="always")
@@ -131,19 +152,22 @@ def _omega(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """(usable but for the motor limits, omega) at handle (x, y) with plate offsets o_i, with
     one division and no branch (so that a loop of it vectorizes).
 
-    The manipulability (method.md §2.11) is ``omega = det Â det B̂`` with each row of A and B
-    divided by l2 (Â's rows ``(ŵ_i, o_i x ŵ_i)``, ŵ_i the unit distal directions) and B̂ by
-    l1 too (``B̂_ii = b_i / (l1 l2) = sin`` of the elbow angle): ``omega = det A b_1 b_2 b_3 /
-    (l1^3 l2^6)``, a length, 0 at both singularity types. Each row of A is linear in its w_i,
+    The manipulability (method.md §2.11) is ``omega = det Â det B̂`` with row i of A and B
+    divided by l2_i (Â's rows ``(ŵ_i, o_i x ŵ_i)``, ŵ_i the unit distal directions) and B̂'s
+    by l1_i too (``B̂_ii = b_i / (l1_i l2_i) = sin`` of the elbow angle): ``omega = det A b_1
+    b_2 b_3 / (l1_1 l1_2 l1_3 (l2_1 l2_2 l2_3)^2)``, a length, 0 at both singularity types
+    (``det A b_1 b_2 b_3 / (l1^3 l2^6)`` with equal legs). Each row of A is linear in its w_i,
     so with the rows scaled by 2|v_i|^2 (:func:`_scaled_leg`) det A = det Ã / (8 r_1 r_2 r_3),
-    r_i = |v_i|^2, and b_1 b_2 b_3 = g_1 g_2 g_3 / 8: omega = det Ã g_1 g_2 g_3 / (64 l1^3
-    l2^6 r_1 r_2 r_3), and the assembly mode with the type-2 margin, s_A det A >= t l2^3 R_p
-    (and > 0), reads s_A det Ã >= 8 r_1 r_2 r_3 t l2^3 R_p (and > 0).
+    r_i = |v_i|^2, and b_1 b_2 b_3 = g_1 g_2 g_3 / 8: omega = det Ã g_1 g_2 g_3 / (64 l1_1 l1_2
+    l1_3 (l2_1 l2_2 l2_3)^2 r_1 r_2 r_3), and the assembly mode with the type-2 margin, s_A
+    det A >= t l2_1 l2_2 l2_3 rho (and > 0; rho = max_i |c_i|, R_p for the symmetric plate),
+    reads s_A det Ã >= 8 r_1 r_2 r_3 t l2_1 l2_2 l2_3 rho (and > 0).
     """
-    rb, c, f, margin, k, s1, s2, s3, sa = consts
-    ok1, w1x, w1y, g1, r1 = _scaled_leg(x + o1x - rb * CA[0], y + o1y - rb * SNA[0], c, f, s1)
-    ok2, w2x, w2y, g2, r2 = _scaled_leg(x + o2x - rb * CA[1], y + o2y - rb * SNA[1], c, f, s2)
-    ok3, w3x, w3y, g3, r3 = _scaled_leg(x + o3x - rb * CA[2], y + o3y - rb * SNA[2], c, f, s3)
+    (a1x, a1y, a2x, a2y, a3x, a3y, c1, c2, c3, f1, f2, f3, margin, k, s1, s2, s3,
+     sa) = consts
+    ok1, w1x, w1y, g1, r1 = _scaled_leg(x + o1x - a1x, y + o1y - a1y, c1, f1, s1)
+    ok2, w2x, w2y, g2, r2 = _scaled_leg(x + o2x - a2x, y + o2y - a2y, c2, f2, s2)
+    ok3, w3x, w3y, g3, r3 = _scaled_leg(x + o3x - a3x, y + o3y - a3y, c3, f3, s3)
     det_a = det3(w1x, w1y, o1x * w1y - o1y * w1x, w2x, w2y, o2x * w2y - o2y * w2x,
                        w3x, w3y, o3x * w3y - o3y * w3x)
     rrr = r1 * r2 * r3
@@ -155,20 +179,20 @@ def _omega(consts, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
 
 @jit
 def plate_offsets(params, phi):
-    """C_i - P for i = 1, 2, 3 at plate angle phi: (o1x, o1y, o2x, o2y, o3x, o3y)."""
-    rp = params[RP]
+    """C_i - P = R(phi) c_i for i = 1, 2, 3 at plate angle phi: (o1x, o1y, o2x, o2y, o3x,
+    o3y)."""
     c = math.cos(phi)
     s = math.sin(phi)
-    return (rp * (c * CA[0] - s * SNA[0]), rp * (s * CA[0] + c * SNA[0]),
-            rp * (c * CA[1] - s * SNA[1]), rp * (s * CA[1] + c * SNA[1]),
-            rp * (c * CA[2] - s * SNA[2]), rp * (s * CA[2] + c * SNA[2]))
+    return (c * params[C1X] - s * params[C1Y], s * params[C1X] + c * params[C1Y],
+            c * params[C2X] - s * params[C2Y], s * params[C2X] + c * params[C2Y],
+            c * params[C3X] - s * params[C3Y], s * params[C3X] + c * params[C3Y])
 
 
 @jit(inline="always")
-def _usable_omega(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
+def _usable_omega(params, rho, x, y, o1x, o1y, o2x, o2y, o3x, o3y):
     """(usable, omega) at handle (x, y) with plate offsets o_i: :func:`_omega`, then, for a
     design with motor limits, every motor's angle within its range."""
-    ok, w = _omega(_omega_constants(params), x, y, o1x, o1y, o2x, o2y, o3x, o3y)
+    ok, w = _omega(_omega_constants(params, rho), x, y, o1x, o1y, o2x, o2y, o3x, o3y)
     if not ok:
         return False, 0.0
     if params[MOTOR_LIMITED] != 0.0 and not _motors_ok(
@@ -184,44 +208,53 @@ def det_j_point(params, x, y, phi):
     manipulability, the ``det_j`` layer); ok is False where a leg cannot reach, the pose is
     not in the assembly mode beyond the type-2 margin or a motor is beyond its limits."""
     o1x, o1y, o2x, o2y, o3x, o3y = plate_offsets(params, phi)
-    return _usable_omega(params, x, y, o1x, o1y, o2x, o2y, o3x, o3y)
+    return _usable_omega(params, plate_rho(params), x, y, o1x, o1y, o2x, o2y, o3x, o3y)
 
 
 # --------------------------------------------------------------------------------------------
 # Forward kinematics and tracking: with the motor angles given, the elbows B_i are fixed and the
-# plate hangs from them by three links of length l2 -- a 3-RPR with base joints B_i and every
-# leg l2 long, whose plate is the thesis's (side sqrt(3) R_p, handle at the centroid). Its
-# polynomial forward kinematics (samm.mechanisms.rpr3.hanging.fk_all) gives every real
-# assembly mode, each verified there by inverse kinematics.
+# plate hangs from them by the distal links l2_i -- a 3-RPR with base joints B_i and legs l2_i.
+# Its polynomial forward kinematics (samm.mechanisms.rpr3.hanging.fk_all) gives every real
+# assembly mode, each verified there by inverse kinematics. The 3-RPR's plate is
+# A = H - e u(phi' + alpha), B = A + h2 u(phi'), C = A + h1 u(phi' + beta) with H the handle:
+# with delta the angle of c_2 - c_1, h2 = |c_2 - c_1|, h1 = |c_3 - c_1|, beta = angle(c_3 -
+# c_1) - delta, e = |c_1|, alpha = angle(-c_1) - delta, its A, B, C are C_1, C_2, C_3 and its
+# angle phi' = phi + delta (delta = 0 for the symmetric plate).
 # --------------------------------------------------------------------------------------------
 @jit
+def plate_delta(params):
+    """delta, the angle of c_2 - c_1 in the plate frame (the 3-RPR's phi' = phi + delta)."""
+    return math.atan2(params[C2Y] - params[C1Y], params[C2X] - params[C1X])
+
+
+@jit
 def rpr3_params(params, q1, q2, q3, out):
-    """The equivalent 3-RPR's parameter vector (13) for motor angles q into ``out``."""
-    rb = params[RB]
-    l1 = params[L1]
-    rp = params[RP]
-    out[0] = rb * CA[0] + l1 * math.cos(q1)
-    out[1] = rb * SNA[0] + l1 * math.sin(q1)
-    out[2] = rb * CA[1] + l1 * math.cos(q2)
-    out[3] = rb * SNA[1] + l1 * math.sin(q2)
-    out[4] = rb * CA[2] + l1 * math.cos(q3)
-    out[5] = rb * SNA[2] + l1 * math.sin(q3)
-    out[6] = _R3 * rp  # h1 = |C3 - C1|
-    out[7] = _R3 * rp  # h2 = |C2 - C1|
-    out[8] = math.pi / 3.0  # beta
-    out[9] = rp  # e = |C1 - P|
-    out[10] = math.pi / 6.0  # alpha
-    out[11] = 0.5 * params[L2]
-    out[12] = 2.0 * params[L2]
+    """The equivalent 3-RPR's parameter vector (13) for motor angles q into ``out``; returns
+    delta (:func:`plate_delta`)."""
+    out[0] = params[A1X] + params[L1A] * math.cos(q1)
+    out[1] = params[A1X + 1] + params[L1A] * math.sin(q1)
+    out[2] = params[A1X + 2] + params[L1A + 1] * math.cos(q2)
+    out[3] = params[A1X + 3] + params[L1A + 1] * math.sin(q2)
+    out[4] = params[A1X + 4] + params[L1A + 2] * math.cos(q3)
+    out[5] = params[A1X + 5] + params[L1A + 2] * math.sin(q3)
+    delta = plate_delta(params)
+    out[6] = math.hypot(params[C3X] - params[C1X], params[C3Y] - params[C1Y])  # h1
+    out[7] = math.hypot(params[C2X] - params[C1X], params[C2Y] - params[C1Y])  # h2
+    out[8] = math.atan2(params[C3Y] - params[C1Y], params[C3X] - params[C1X]) - delta  # beta
+    out[9] = math.hypot(params[C1X], params[C1Y])  # e = |c_1|
+    out[10] = math.atan2(-params[C1Y], -params[C1X]) - delta  # alpha
+    out[11] = 0.5 * min(params[L2A], params[L2A + 1], params[L2A + 2])
+    out[12] = 2.0 * max(params[L2A], params[L2A + 1], params[L2A + 2])
+    return delta
 
 
 @jit(inline="always")
 def _leg_at(params, i, q, x, y, ox, oy):
     """(w_x, w_y, o x w, b) of leg i at motor angle q and handle (x, y), plate offset o."""
-    ex = params[L1] * math.cos(q)
-    ey = params[L1] * math.sin(q)
-    wx = x + ox - params[RB] * CA[i] - ex
-    wy = y + oy - params[RB] * SNA[i] - ey
+    ex = params[L1A + i] * math.cos(q)
+    ey = params[L1A + i] * math.sin(q)
+    wx = x + ox - params[A1X + 2 * i] - ex
+    wy = y + oy - params[A1X + 2 * i + 1] - ey
     return wx, wy, ox * wy - oy * wx, ex * wy - ey * wx
 
 
@@ -242,11 +275,28 @@ def fk_all(params, q1, q2, q3, scratch, out_poses, out_det, out_modes):
     Writes up to six poses (x, y, phi) into ``out_poses`` (6, 3), sorted by phi, their
     det J = det B / det A into ``out_det`` (6,) and (sign det A, sign b_1, sign b_2, sign b_3)
     into ``out_modes`` (6, 4); ``scratch`` has length 13. Returns the number of poses, -1 for a
-    continuum (an architecture singularity of the equivalent 3-RPR).
+    continuum (an architecture singularity of the equivalent 3-RPR). The 3-RPR's angles phi'
+    become phi = phi' - delta, wrapped to (-pi, pi] and re-sorted (no change when delta = 0).
     """
-    rpr3_params(params, q1, q2, q3, scratch)
-    l2 = params[L2]
-    n = hanging.fk_all(scratch, l2, l2, l2, out_poses, out_det)
+    delta = rpr3_params(params, q1, q2, q3, scratch)
+    n = hanging.fk_all(scratch, params[L2A], params[L2A + 1], params[L2A + 2], out_poses,
+                       out_det)
+    if delta != 0.0:
+        for i in range(max(n, 0)):
+            phi = out_poses[i, 2] - delta
+            if phi > math.pi:
+                phi -= 2.0 * math.pi
+            elif phi <= -math.pi:
+                phi += 2.0 * math.pi
+            out_poses[i, 2] = phi
+        for i in range(1, max(n, 0)):  # insertion sort by phi (at most six rows)
+            j = i
+            while j > 0 and out_poses[j - 1, 2] > out_poses[j, 2]:
+                for c in range(3):
+                    t = out_poses[j - 1, c]
+                    out_poses[j - 1, c] = out_poses[j, c]
+                    out_poses[j, c] = t
+                j -= 1
     for i in range(max(n, 0)):
         det_a, b1, b2, b3 = modes_at(params, q1, q2, q3, out_poses[i, 0], out_poses[i, 1],
                                      out_poses[i, 2])
@@ -273,9 +323,10 @@ def track(params, q, previous, out, max_iter):
     """Tracking forward kinematics: the pose of motor angles ``q`` (3,) nearest ``previous``.
 
     Newton's method on the three loop closures from ``previous`` (the equivalent 3-RPR's
-    :func:`samm.mechanisms.rpr3.hanging.track`); a change of the sign of det A (the assembly
-    mode) is refused (``TRACK_MODE_CHANGE``), as are non-finite angles
-    (``TRACK_INVALID_LENGTHS``). Writes the pose (or ``previous`` on failure) into ``out``.
+    :func:`samm.mechanisms.rpr3.hanging.track`, its angle phi' = phi + delta); a change of the
+    sign of det A (the assembly mode) is refused (``TRACK_MODE_CHANGE``), as are non-finite
+    angles (``TRACK_INVALID_LENGTHS``). Writes the pose (or ``previous`` on failure) into
+    ``out``.
     """
     if not (math.isfinite(q[0]) and math.isfinite(q[1]) and math.isfinite(q[2])):
         out[0] = previous[0]
@@ -283,9 +334,20 @@ def track(params, q, previous, out, max_iter):
         out[2] = previous[2]
         return TRACK_INVALID_LENGTHS
     scratch = np.empty(13)
-    rpr3_params(params, q[0], q[1], q[2], scratch)
-    lengths = np.full(3, params[L2])
-    return hanging.track(scratch, lengths, previous, out, max_iter)
+    delta = rpr3_params(params, q[0], q[1], q[2], scratch)
+    lengths = np.empty(3)
+    lengths[0] = params[L2A]
+    lengths[1] = params[L2A + 1]
+    lengths[2] = params[L2A + 2]
+    prev = np.empty(3)
+    prev[0] = previous[0]
+    prev[1] = previous[1]
+    prev[2] = previous[2] + delta
+    status = hanging.track(scratch, lengths, prev, out, max_iter)
+    out[2] = out[2] - delta
+    if status != 0:
+        out[2] = previous[2]
+    return status
 
 
 # --------------------------------------------------------------------------------------------
@@ -293,32 +355,35 @@ def track(params, q, previous, out, max_iter):
 # --------------------------------------------------------------------------------------------
 @jit
 def map_prepare(params, phis):
-    """Per-design table, shape (7, max(n_phi, 2)): rows 0-5 the plate offsets C_i - P at each
-    phi (column j); row 6 the squared reach bounds of |H - A_i|,
-    ((l1 + l2 + R_p)^2, max(|l1 - l2| - R_p, 0)^2)."""
+    """Per-design table, shape (8, max(n_phi, 6)): rows 0-5 the plate offsets C_i - P at each
+    phi (column j); row 6 the squared reach bounds of |H - A_i| for each leg i (columns 2 i,
+    2 i + 1), ((l1_i + l2_i + |c_i|)^2, max(|l1_i - l2_i| - |c_i|, 0)^2); row 7 column 0
+    rho = max_i |c_i| (:func:`plate_rho`)."""
     n = phis.shape[0]
-    table = np.zeros((7, max(n, 2)))
+    table = np.zeros((8, max(n, 6)))
     for k in range(n):
         o = plate_offsets(params, phis[k])
         for i in range(6):
             table[i, k] = o[i]
-    table[6, 0] = (params[L1] + params[L2] + params[RP]) ** 2
-    table[6, 1] = max(abs(params[L1] - params[L2]) - params[RP], 0.0) ** 2
+    for i in range(3):
+        ci = math.hypot(params[C1X + 2 * i], params[C1X + 2 * i + 1])
+        l1 = params[L1A + i]
+        l2 = params[L2A + i]
+        table[6, 2 * i] = (l1 + l2 + ci) ** 2
+        table[6, 2 * i + 1] = max(abs(l1 - l2) - ci, 0.0) ** 2
+    table[7, 0] = plate_rho(params)
     return table
 
 
 @jit
 def map_reject(params, table, x, y):
     """True if some leg cannot reach (x, y) at any plate angle: |H - A_i| outside
-    [|l1 - l2| - R_p, l1 + l2 + R_p]."""
-    hi = table[6, 0]
-    lo = table[6, 1]
-    rb = params[RB]
+    [|l1_i - l2_i| - |c_i|, l1_i + l2_i + |c_i|]."""
     for i in range(3):
-        dx = x - rb * CA[i]
-        dy = y - rb * SNA[i]
+        dx = x - params[A1X + 2 * i]
+        dy = y - params[A1X + 2 * i + 1]
         d2 = dx * dx + dy * dy
-        if d2 > hi or d2 < lo:
+        if d2 > table[6, 2 * i] or d2 < table[6, 2 * i + 1]:
             return True
     return False
 
@@ -326,36 +391,44 @@ def map_reject(params, table, x, y):
 @jit
 def map_span(params, table, y):
     """(x_lo, x_hi) on the row at height y: the chords of the reach discs about A_i."""
-    hi = table[6, 0]
-    rb = params[RB]
     lo_x = -math.inf
     hi_x = math.inf
     for i in range(3):
-        dy = y - rb * SNA[i]
-        h2 = hi - dy * dy
+        dy = y - params[A1X + 2 * i + 1]
+        h2 = table[6, 2 * i] - dy * dy
         if h2 < 0.0:
             return 1.0, 0.0
         h = math.sqrt(h2)
-        lo_x = max(lo_x, rb * CA[i] - h)
-        hi_x = min(hi_x, rb * CA[i] + h)
+        lo_x = max(lo_x, params[A1X + 2 * i] - h)
+        hi_x = min(hi_x, params[A1X + 2 * i] + h)
     return lo_x, hi_x
 
 
 @jit
 def map_box(params):
-    """The intersection of the reach discs' bounding boxes (empty when x_min > x_max)."""
-    r = params[L1] + params[L2] + params[RP]
-    rb = params[RB]
-    x0 = max(rb * CA[0], rb * CA[1], rb * CA[2]) - r
-    x1 = min(rb * CA[0], rb * CA[1], rb * CA[2]) + r
-    y0 = max(rb * SNA[0], rb * SNA[1], rb * SNA[2]) - r
-    y1 = min(rb * SNA[0], rb * SNA[1], rb * SNA[2]) + r
+    """The intersection of the reach discs' bounding boxes (empty when x_min > x_max): disc i
+    about A_i of radius l1_i + l2_i + |c_i|."""
+    x0 = -math.inf
+    x1 = math.inf
+    y0 = -math.inf
+    y1 = math.inf
+    for i in range(3):
+        r = params[L1A + i] + params[L2A + i] + math.hypot(params[C1X + 2 * i],
+                                                           params[C1X + 2 * i + 1])
+        ax = params[A1X + 2 * i]
+        ay = params[A1X + 2 * i + 1]
+        x0 = max(x0, ax - r)
+        x1 = min(x1, ax + r)
+        y0 = max(y0, ay - r)
+        y1 = min(y1, ay + r)
     return x0, x1, y0, y1
 
 
 @jit
 def map_grid(params):
-    """(0, 0, L): the grid is centred on the base's centre, L the box's farthest side."""
+    """(0, 0, L): the grid is centred on the base frame's origin, L the farthest side of
+    :func:`map_box` from it (so the square covers every reachable handle position of any
+    geometry; the symmetric base's centre is the origin)."""
     x0, x1, y0, y1 = map_box(params)
     if x1 < x0 or y1 < y0:
         return 0.0, 0.0, 0.0
@@ -366,9 +439,9 @@ def map_grid(params):
 def map_point(params, table, k, x, y, phi):
     """(usable, omega) at pose (x, y, phis[k]): every leg reaches in its working mode, the
     pose is in the design's assembly mode beyond the type-2 margin and every motor within its
-    limits; omega = det A b_1 b_2 b_3 / (l1^3 l2^6) (:func:`_omega`)."""
-    return _usable_omega(params, x, y, table[0, k], table[1, k], table[2, k], table[3, k],
-                         table[4, k], table[5, k])
+    limits; omega = det A b_1 b_2 b_3 / (l1_1 l1_2 l1_3 (l2_1 l2_2 l2_3)^2) (:func:`_omega`)."""
+    return _usable_omega(params, table[7, 0], x, y, table[0, k], table[1, k], table[2, k],
+                         table[3, k], table[4, k], table[5, k])
 
 
 @jit
@@ -384,7 +457,7 @@ def map_omega_all(params, table, k0, n, x, y, out):
             out[k] = w
             every &= ok
         return every
-    consts = _omega_constants(params)
+    consts = _omega_constants(params, table[7, 0])
     bad = 0
     for k in range(k0, n):
         ok, w = _omega(consts, x, y, table[0, k], table[1, k], table[2, k],
@@ -399,9 +472,11 @@ def map_omega_all(params, table, k0, n, x, y, out):
 # --------------------------------------------------------------------------------------------
 @jit
 def characteristic_length(params):
-    """The default characteristic length: the distance R_p from the handle to the plate joints
-    (the 3-RPR's rms definition, for this plate)."""
-    return params[RP]
+    """The default characteristic length: the rms distance ``sqrt(mean_i |c_i|^2)`` from the
+    handle to the plate joints (the 3-RPR's definition; R_p for the symmetric plate)."""
+    return math.sqrt((params[C1X] * params[C1X] + params[C1Y] * params[C1Y]
+                      + params[C2X] * params[C2X] + params[C2Y] * params[C2Y]
+                      + params[C3X] * params[C3X] + params[C3Y] * params[C3Y]) / 3.0)
 
 
 @jit

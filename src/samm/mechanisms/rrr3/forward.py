@@ -12,8 +12,9 @@ import numpy as np
 from ..._lazy import lazy_module
 from .._planar.hanging import hanging_plate_reference
 from ..base import BatchSolutions, Solutions
-from . import Rrr3, _as_poses, _require, elbows, plate_joints
+from . import Rrr3, _as_poses, _require
 from . import _params as _p
+from .kinematics import elbows
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
@@ -75,4 +76,4 @@ def _forward_kinematics_reference(mech: Rrr3, q) -> np.ndarray:
     (:func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the elbows)."""
     _require(mech, "_forward_kinematics_reference")
     return hanging_plate_reference(elbows(mech, np.asarray(q, dtype=np.float64)),
-                                    plate_joints(mech, np.zeros(3)), np.full(3, mech.l2))
+                                    np.array(mech.plate_xy), np.array(mech.l2_legs))
