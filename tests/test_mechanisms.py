@@ -69,7 +69,9 @@ def test_every_registered_mechanism_has_an_example_and_the_whole_protocol():
         assert cls.type == kind
         assert protocol_problems(cls, kinematics=True) == [], kind
         mech = mechanisms.mechanism_from_table(EXAMPLES[kind][0])
-        assert type(mech) is cls
+        # the registry's class, or one of its forms (the 3-RRR's symmetric form, issue 31)
+        assert isinstance(mech, cls)
+        assert protocol_problems(type(mech), kinematics=True) == [], kind
         ids.append(mech.kernel_id)
     assert len(set(ids)) == len(ids)  # one id each
     assert sorted(ids) == sorted(_dispatch.KERNEL_IDS)  # ... each with its dispatch branches
@@ -143,7 +145,8 @@ def test_design_variables_pack_into_the_kernel_parameters(mech, pose):
     other = mechanisms.mechanism_from_table(OTHERS[mech.type])
     packed = cls.pack(other, names, row)[0]
     covered = np.zeros(mech.params.size, dtype=bool)
-    covered[[v.param for v in cls.variables]] = True
+    for v in cls.variables:  # a linked variable (a symmetric shortcut) sets its links'
+        covered[[i for i, _, _ in v.links] if v.links else [v.param]] = True
     np.testing.assert_array_equal(packed[covered], mech.params[covered])
     np.testing.assert_array_equal(packed[~covered], other.params[~covered])
     # changing one variable changes its table key, and only it

@@ -436,3 +436,110 @@ l2 = [3.5, 4.5]""")
     assert len(a2) > 0
     assert np.all((a2 >= 5.0) & (a2 <= 10.0))
     assert np.all(table.column("l1").to_numpy() != table.column("l1").to_numpy())  # NaN
+
+
+# -- the C export of a general design (the real C compiler) --------------------------------
+def test_c_export_of_a_general_design_follows_samm(tmp_path):
+    """A general design (the plate turned in its frame, delta != 0; legs of their own
+    lengths; motor limits): the compiled C's IK, Jacobian, efforts and tracking FK against
+    samm's to 1e-9, and its codes where samm refuses."""
+    from test_ccode import LIMITS, OK, RTOL, UNREACHABLE, build, c_compiler, rel_err
+
+    cc = c_compiler()
+    if cc is None:
+        pytest.skip("no C compiler (cc) found")
+    rng = np.random.default_rng(41)
+    mech = random_design(rng)
+    turn = 0.6
+    rot = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    plate = (np.array(mech.plate_xy) @ rot.T).tolist()
+    mech = dataclasses.replace(mech, plate_joints=plate, q1_limits=(-3.0, 2.0))
+    lib = build(cc, mech, tmp_path / "c")
+    seen = set()
+    checked = usable = 0
+    for _ in range(400):
+        pose = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-1, 1)])
+        rc, q = lib.ik(pose)
+        q_py = mech.ik(pose)
+        if not np.all(np.isfinite(q_py)):
+            assert rc == UNREACHABLE
+            seen.add(rc)
+            continue
+        want = OK if np.all(mech.actuators_within_limits(q_py)) else LIMITS
+        assert rc == want, (pose, rc, want)
+        seen.add(rc)
+        assert rel_err(np.angle(np.exp(1j * (q - q_py))) + q_py, q_py) <= RTOL
+        guess = pose + np.r_[rng.normal(0, 0.01, 2), rng.normal(0, 2e-3)]
+        frc, out = lib.fk(q_py, guess)
+        ref, status = mech.track_pose(q_py, guess)
+        if status == 0:
+            assert frc == want
+            assert rel_err(out, ref) <= RTOL
+            if mech.reachable_manipulability(pose)[0]:  # usable: away from type 2
+                assert rel_err(out, pose) <= 1e-8
+                usable += 1
+        try:
+            j = mech.jacobian_at(pose)
+        except Exception:  # noqa: BLE001 (a type-2 pose: the C refuses it too, tested elsewhere)
+            continue
+        jrc, jc = lib.jacobian(pose)
+        assert jrc == OK
+        assert rel_err(jc, j) <= RTOL
+        w = rng.normal(size=3)
+        erc, e = lib.efforts(pose, w)
+        assert erc == OK
+        assert rel_err(e, mech.forces_for_wrench(pose, w)) <= RTOL
+        checked += 1
+    assert seen == {OK, UNREACHABLE, LIMITS}
+    assert checked > 50
+    assert usable > 10
+
+
+# -- outside the package: certify's conditions, buildability, parts ------------------------
+def test_certify_conditions_of_a_general_design_follow_the_numpy_model():
+    """The interval conditions (samm.certify.expressions.rrr3), evaluated at points: omega
+    equals the NumPy model's, and every other condition holds exactly where the pose is
+    usable (the workspace's sign of omega, the manipulability condition, is the caller's)."""
+    from samm.certify.expressions import rrr3 as conditions
+
+    mech = random_design(np.random.default_rng(11))
+    q2 = float(mech.ik([0.0, 0.0, 0.0])[1])
+    mech = dataclasses.replace(mech, q2_limits=(q2 - 0.3, q2 + 0.4))  # some poses beyond
+    rng = np.random.default_rng(12)
+    poses = np.column_stack([rng.uniform(-0.4, 0.4, (600, 2)), rng.uniform(-0.6, 0.6, 600)])
+    ok, w = mech.reachable_manipulability(poses)
+    assert 50 < ok.sum() < 590
+    for pose, good, wi in zip(poses, ok, w, strict=True):
+        conds = conditions(mech, tuple(pose), 1.0, 0.0)
+        values = {c[0]: float(c[1]) for c in conds}
+        holds = all((float(c[1]) > 0) if (len(c) > 2 and c[2]) else (float(c[1]) >= 0)
+                    for c in conds if c[0] != "manipulability")  # the sign: the workspace's
+        assert holds == bool(good), (pose, values)
+        if good:
+            assert values["manipulability"] == pytest.approx(wi, rel=1e-9)
+
+
+def test_buildability_and_parts_of_a_general_design():
+    from samm.designs.buildability import design_pivot_spacing, pose_clearance
+    from samm.exports.parts import design_parts
+
+    mech = Rrr3(base_joints=[[0, 0], [3, 0], [1, 2.5]],
+                plate_joints=[[-0.4, -0.2], [0.5, -0.3], [0.1, 0.45]], l1=[1.5, 1.6, 1.7],
+                l2=[1.4, 1.5, 1.45])
+    pts = [np.array(p) for p in (*mech.base_xy, *mech.plate_xy)]
+    want = min(min(np.hypot(*(pts[i] - pts[j])) for i in range(3) for j in range(i + 1, 3)),
+               min(np.hypot(*(pts[i] - pts[j])) for i in range(3, 6) for j in range(i + 1, 6)))
+    assert design_pivot_spacing(mech) == pytest.approx(want, rel=1e-12)
+    pose = np.array([1.3, 0.9, 0.1])
+    assert np.all(np.isfinite(mech.ik(pose)))
+    assert np.isfinite(pose_clearance(mech, pose))
+    d = mech.drawing(pose)
+    sheet = {"unit": "in", "mechanism": mech.to_table(), "actuators": [],
+             "base_joints": [{"name": n, "x": float(x), "y": float(y)}
+                             for n, (x, y) in zip(("A1", "A2", "A3"), d.bases, strict=True)],
+             "plate_joints": [{"name": f"C{i + 1}", "x": float(x), "y": float(y)}
+                              for i, (x, y) in enumerate(mech.plate_xy)]}
+    parts = design_parts(sheet, mech)
+    lengths = sorted(round(p.length, 9) for p in parts if getattr(p, "length", None)
+                     for _ in range(p.quantity))
+    assert lengths == sorted([1.5, 1.6, 1.7, 1.4, 1.5, 1.45])

@@ -462,8 +462,9 @@ class Rrr3(MechanismBase):
         per motor), ``required_force`` and ``required_torque`` (``wrench``); None: the
         defaults."""
         x = _as_poses(poses)
-        ok, q = self._usable(x)
-        x0 = np.where(ok[..., None], x, 0.0)
+        ok, q_all = self._usable(x)
+        out = np.full(ok.shape, np.nan)
+        x0, q = x[ok], q_all[ok]  # the usable poses only (no solve on a placeholder)
         if name == "det_j":  # omega = det Â det B̂: rows divided by l2_i, B̂'s by l1_i too
             a, b = implicit_jacobians(self, x0, q)
             l1, l2 = np.array(self.l1_legs), np.array(self.l2_legs)
@@ -481,7 +482,8 @@ class Rrr3(MechanismBase):
             value = effort_layer(np.swapaxes(jacobian(self, x0, q), -1, -2), name, options)
         else:
             raise ValueError(f"layer {name!r}: the 3-RRR has no such layer")
-        return np.where(ok, value, np.nan)
+        out[ok] = value
+        return out
 
     def drawing(self, pose) -> Drawing:
         """Motors, legs, plate and handle at ``pose`` (the design's working mode)."""
