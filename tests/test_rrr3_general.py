@@ -543,3 +543,23 @@ def test_buildability_and_parts_of_a_general_design():
     lengths = sorted(round(p.length, 9) for p in parts if getattr(p, "length", None)
                      for _ in range(p.quantity))
     assert lengths == sorted([1.5, 1.6, 1.7, 1.4, 1.5, 1.45])
+
+
+def test_base_points_feed_the_designers_base_constraints():
+    """``Rrr3.base_points`` of packed general designs: the base-joint constraints of a search
+    (min_base_spacing, max_base_span) against the pairwise distances of the motor axes."""
+    import itertools
+
+    from samm.optimizers import base_violations
+
+    base = random_design(np.random.default_rng(5))
+    names = ("a2_x", "a2_y", "a3_x", "a3_y")
+    values = np.random.default_rng(6).uniform(-3, 3, size=(40, 4))
+    params = Rrr3.pack(base, names, values)
+    assert np.array_equal(Rrr3.base_points(params)[:, 0], np.tile(base.base_xy[0], (40, 1)))
+    g = base_violations(Rrr3, params, {"min_base_spacing": 1.5, "max_base_span": 4.0})
+    for i, v in enumerate(values):
+        pts = [base.base_xy[0], (v[0], v[1]), (v[2], v[3])]
+        d = [math.dist(a, b) for a, b in itertools.combinations(pts, 2)]
+        assert g["min_base_spacing"][i] == pytest.approx(1.5 - min(d))
+        assert g["max_base_span"][i] == pytest.approx(max(d) - 4.0)

@@ -220,7 +220,7 @@ half = mech.grid_half_width()
 assert "samm.mechanisms.rrr3._kernels" in sys.modules and "numba" in sys.modules
 from samm.mechanisms.rrr3 import _kernels
 assert pkg._k.map_grid is _kernels.map_grid and half == float(_kernels.map_grid(mech.params)[2])
-assert _kernels.RB == _params.RB and _kernels.MOTOR_LIMITED == _params.MOTOR_LIMITED
+assert _kernels.A1X == _params.A1X and _kernels.MOTOR_LIMITED == _params.MOTOR_LIMITED
 print("ok")
 '''
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

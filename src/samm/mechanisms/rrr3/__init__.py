@@ -142,6 +142,7 @@ WORKING_MODES = tuple("".join(s) for s in product("+-", repeat=3))
 ASSEMBLY_MODES = ("+", "-")
 ANGLES = (math.radians(210.0), math.radians(330.0), math.radians(90.0))
 _LIMIT_KEYS = ("q1_limits", "q2_limits", "q3_limits")
+_GEOMETRY_KEYS = ("base_radius", "plate_radius", "base_joints", "plate_joints")
 _KEYS = ("type", "base_radius", "plate_radius", "base_joints", "plate_joints", "l1", "l2",
          "working_mode", "assembly_mode", "min_transmission", *_LIMIT_KEYS)
 
@@ -302,6 +303,22 @@ class Rrr3(MechanismBase):
         object.__setattr__(self, "min_transmission", t)
         for key in _LIMIT_KEYS:
             object.__setattr__(self, key, motor_limits(key, getattr(self, key)))
+
+    def __repr__(self) -> str:
+        """``Rrr3(...)`` for either form, angles in degrees (MechanismBase's), the geometry
+        keys the design was not given left out."""
+        import dataclasses
+
+        from ..._display import _angle_keys, _degrees
+
+        angles = _angle_keys(self)
+        parts = []
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if not f.repr or (value is None and f.name in _GEOMETRY_KEYS):
+                continue
+            parts.append(f"{f.name}={_degrees(value) if f.name in angles else repr(value)}")
+        return f"Rrr3({', '.join(parts)})"
 
     # -- the general geometry -------------------------------------------------------------
     @property
