@@ -480,7 +480,7 @@ def test_c_export_of_a_general_design_follows_samm(tmp_path):
                 usable += 1
         try:
             j = mech.jacobian_at(pose)
-        except Exception:  # noqa: BLE001 (a type-2 pose: the C refuses it too, tested elsewhere)
+        except Exception:
             continue
         jrc, jc = lib.jacobian(pose)
         assert jrc == OK
