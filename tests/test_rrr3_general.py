@@ -563,3 +563,21 @@ def test_base_points_feed_the_designers_base_constraints():
         d = [math.dist(a, b) for a, b in itertools.combinations(pts, 2)]
         assert g["min_base_spacing"][i] == pytest.approx(1.5 - min(d))
         assert g["max_base_span"][i] == pytest.approx(max(d) - 4.0)
+
+
+def test_general_effort_matrices_batch_and_ik_batch_follow_the_pose_by_pose_values():
+    mech = random_design(np.random.default_rng(21))
+    rng = np.random.default_rng(22)
+    poses = np.column_stack([rng.uniform(-0.4, 0.4, (80, 2)), rng.uniform(-0.5, 0.5, 80)])
+    batch = mech.effort_matrices_at(poses)
+    q = mech.ik_batch(poses)
+    some = 0
+    for pose, m, qi in zip(poses, batch, q, strict=True):
+        np.testing.assert_array_equal(qi, mech.ik(pose))
+        if np.all(np.isnan(m)):
+            continue
+        np.testing.assert_array_equal(m, mech.effort_matrix_at(pose))
+        w = rng.normal(size=3)
+        np.testing.assert_allclose(m @ w, mech.forces_for_wrench(pose, w), rtol=1e-12)
+        some += 1
+    assert some > 20
