@@ -276,27 +276,20 @@ def fk_all(params, q1, q2, q3, scratch, out_poses, out_det, out_modes):
     det J = det B / det A into ``out_det`` (6,) and (sign det A, sign b_1, sign b_2, sign b_3)
     into ``out_modes`` (6, 4); ``scratch`` has length 13. Returns the number of poses, -1 for a
     continuum (an architecture singularity of the equivalent 3-RPR). The 3-RPR's angles phi'
-    become phi = phi' - delta, wrapped to (-pi, pi] and re-sorted (no change when delta = 0).
+    become phi = phi' - delta, wrapped to (-pi, pi] (no change when delta = 0); sorted by
+    the 3-RPR's phi', so re-sorted by phi where delta != 0 (the caller,
+    :func:`samm.mechanisms.rrr3.forward_kinematics_batch`).
     """
     delta = rpr3_params(params, q1, q2, q3, scratch)
     n = hanging.fk_all(scratch, params[L2A], params[L2A + 1], params[L2A + 2], out_poses,
                        out_det)
-    if delta != 0.0:
-        for i in range(max(n, 0)):
-            phi = out_poses[i, 2] - delta
-            if phi > math.pi:
-                phi -= 2.0 * math.pi
-            elif phi <= -math.pi:
-                phi += 2.0 * math.pi
-            out_poses[i, 2] = phi
-        for i in range(1, max(n, 0)):  # insertion sort by phi (at most six rows)
-            j = i
-            while j > 0 and out_poses[j - 1, 2] > out_poses[j, 2]:
-                for c in range(3):
-                    t = out_poses[j - 1, c]
-                    out_poses[j - 1, c] = out_poses[j, c]
-                    out_poses[j, c] = t
-                j -= 1
+    for i in range(max(n, 0)):
+        phi = out_poses[i, 2] - delta
+        if phi > math.pi:
+            phi -= 2.0 * math.pi
+        elif phi <= -math.pi:
+            phi += 2.0 * math.pi
+        out_poses[i, 2] = phi
     for i in range(max(n, 0)):
         det_a, b1, b2, b3 = modes_at(params, q1, q2, q3, out_poses[i, 0], out_poses[i, 1],
                                      out_poses[i, 2])

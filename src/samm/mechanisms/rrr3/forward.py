@@ -7,6 +7,8 @@ Importable from :mod:`samm.mechanisms.rrr3`, which imports this module after def
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..._lazy import lazy_module
@@ -40,6 +42,12 @@ def forward_kinematics_batch(mech: Rrr3, q) -> BatchSolutions:
     modes = np.zeros((m, _p.MAX_SOLUTIONS, 4))
     count = np.zeros(m, dtype=np.int64)
     _k.fk_all_batch(np.ascontiguousarray(mech.params), q, poses, det, modes, count)
+    (c1x, c1y), (c2x, c2y), _ = mech.plate_xy
+    if math.atan2(c2y - c1y, c2x - c1x) != 0.0:  # delta: the kernel's phi' order, turned
+        order = np.argsort(poses[:, :, 2], axis=1, kind="stable")  # unfilled rows (NaN) last
+        poses = np.take_along_axis(poses, order[:, :, None], axis=1)
+        det = np.take_along_axis(det, order, axis=1)
+        modes = np.take_along_axis(modes, order[:, :, None], axis=1)
     if np.any(count < 0):
         raise ValueError("these motor angles leave the plate a continuum of poses (an"
                          " architecture singularity)")
