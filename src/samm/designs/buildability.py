@@ -151,10 +151,9 @@ def _pivots(mech) -> tuple[np.ndarray, np.ndarray]:
         from ..mechanisms.prr3 import rails
 
         return rails(mech)[0], np.asarray(mech.plate_points, dtype=np.float64)
-    if t == "rrr3":
-        a = np.radians([210.0, 330.0, 90.0])
-        u = np.stack([np.cos(a), np.sin(a)], axis=-1)
-        return mech.base_radius * u, mech.plate_radius * u
+    if t == "rrr3":  # the general geometry (the symmetric keys expanded)
+        return (np.array(mech.base_xy, dtype=np.float64),
+                np.array(mech.plate_xy, dtype=np.float64))
     if t == "fivebar":
         return np.array([[0.0, 0.0], [float(mech.d), 0.0]]), np.zeros((0, 2))
     return np.zeros((1, 2)), np.zeros((0, 2))

@@ -7,13 +7,16 @@ Importable from :mod:`samm.mechanisms.rrr3`, which imports this module after def
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..._lazy import lazy_module
 from .._planar.hanging import hanging_plate_reference
 from ..base import BatchSolutions, Solutions
-from . import Rrr3, _as_poses, _require, elbows, plate_joints
+from . import Rrr3, _as_poses, _require
 from . import _params as _p
+from .kinematics import elbows
 
 _k = lazy_module("._kernels", __package__)  # the compiled kernels, imported on first call
 
@@ -39,6 +42,12 @@ def forward_kinematics_batch(mech: Rrr3, q) -> BatchSolutions:
     modes = np.zeros((m, _p.MAX_SOLUTIONS, 4))
     count = np.zeros(m, dtype=np.int64)
     _k.fk_all_batch(np.ascontiguousarray(mech.params), q, poses, det, modes, count)
+    (c1x, c1y), (c2x, c2y), _ = mech.plate_xy
+    if math.atan2(c2y - c1y, c2x - c1x) != 0.0:  # delta: the kernel's phi' order, turned
+        order = np.argsort(poses[:, :, 2], axis=1, kind="stable")  # unfilled rows (NaN) last
+        poses = np.take_along_axis(poses, order[:, :, None], axis=1)
+        det = np.take_along_axis(det, order, axis=1)
+        modes = np.take_along_axis(modes, order[:, :, None], axis=1)
     if np.any(count < 0):
         raise ValueError("these motor angles leave the plate a continuum of poses (an"
                          " architecture singularity)")
@@ -75,4 +84,4 @@ def _forward_kinematics_reference(mech: Rrr3, q) -> np.ndarray:
     (:func:`samm.mechanisms._planar.hanging.hanging_plate_reference` on the elbows)."""
     _require(mech, "_forward_kinematics_reference")
     return hanging_plate_reference(elbows(mech, np.asarray(q, dtype=np.float64)),
-                                    plate_joints(mech, np.zeros(3)), np.full(3, mech.l2))
+                                    np.array(mech.plate_xy), np.array(mech.l2_legs))
