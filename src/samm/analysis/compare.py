@@ -204,8 +204,9 @@ class Comparison:
         out = []
         for key, what in (("step", "handle steps"), ("characteristic_length",
                                                      "characteristic lengths L")):
-            values = {r[key] for r in rows if r[key] is not None}
-            if len(values) > 1:
+            values = [r[key] for r in rows if r[key] is not None]
+            # equal to rounding (one plate's rms joint distance computed per mechanism)
+            if values and max(values) - min(values) > 1e-9 * max(abs(v) for v in values):
                 out.append(f"the {what} differ: "
                            + ", ".join(f"{r['study']} {r[key]:g}" for r in rows
                                        if r[key] is not None))

@@ -44,9 +44,10 @@ def add_parsers(sub) -> None:
     """Add ``ik``, ``fk``, ``jacobian``, ``force`` and ``conditioning`` to ``sub``."""
     actuators = per_mechanism(actuator_names)
     p = study_command(sub, "ik",
-                      "Inverse kinematics: the actuator values of a handle pose (lengths of"
-                      " prismatic actuators, angles in degrees of revolute ones, on the study's"
-                      f" working mode: {actuators}), and whether each lies within its limits.")
+                      "Inverse kinematics: the actuator values of a handle pose (a prismatic"
+                      " actuator's leg length or slider position along its rail, in the study's"
+                      " unit; a revolute one's angle in degrees; in the study's working mode:"
+                      f" {actuators}), and whether each lies within its limits.")
     add_study_args(p)
     add_pose_arg(p)
     p.set_defaults(run=_run_ik)
@@ -58,8 +59,9 @@ def add_parsers(sub) -> None:
     add_study_args(p)
     p.add_argument("--lengths", "--joints", "--actuators", dest="actuators", nargs="+",
                    required=True,
-                   metavar="V", help="actuator values, one per actuator (lengths of prismatic"
-                                     " actuators, angles in degrees of revolute ones)")
+                   metavar="V", help="actuator values, one per actuator (a prismatic"
+                                     " actuator's leg length or signed slider position, in"
+                                     " the study's unit; a revolute one's angle in degrees)")
     p.set_defaults(run=_run_fk)
 
     conventions = per_mechanism(lambda cls: cls.jacobian_doc.replace("; ", ", "))
