@@ -322,3 +322,21 @@ def test_cli_compares_runs_and_refuses_a_folder_that_is_no_run(finished, capsys,
     assert "is not a finished samm run" in err
     assert str(empty) in err
     assert list(empty.iterdir()) == []
+
+
+def test_a_run_whose_kept_designs_are_all_unbuildable_says_so(tmp_path):
+    """Swept at the thesis's 1.76 in, the planar3-rrr3 study keeps designs whose links come
+    closer than the build's link width on the 0.3 in final map; when none is left buildable,
+    the compared row is rank 1 still, and its name says it is not buildable."""
+    pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    from samm.runs import run_study
+
+    run_study(load_study(preset="planar3-rrr3", overrides=["workspace.h_step=1.76"]),
+              tmp_path / "run", progress=False)
+    smart = pq.read_table(tmp_path / "run" / "smart.parquet").to_pydict()
+    if any(smart["buildable_at_final"]):  # what this test needs: none buildable
+        pytest.fail(f"a kept design is buildable here now: {smart['buildable_at_final']}")
+    study = resolve_study(str(tmp_path / "run"))
+    assert study.name.endswith("unbuildable at the final step: no kept design is buildable)")

@@ -259,7 +259,8 @@ def _power(study, name: str) -> int:
 def _column_power(study, col: str) -> int:
     """The length power of a column of a run's tables."""
     if col in ("design_id", "workspace", "rank", "score", "pareto_at_final",
-               "passes_thresholds_at_final") or col.startswith(("ratio_", "change_")):
+               "passes_thresholds_at_final", "buildable_at_final") \
+            or col.startswith(("ratio_", "change_")):
         return 0  # ids, ranks, flags, ratios to the best and relative changes
     if col == "pivot_spacing":  # the [build] check's smallest distance between two pivots
         return 1
@@ -283,7 +284,10 @@ def _same_run(study, k, a, b):
     for ra, rb in zip(sa["smart"], sb["smart"], strict=True):
         assert (ra["rank"], ra["design_id"], ra["workspace"]) == \
             (rb["rank"], rb["design_id"], rb["workspace"])
-        assert rb["score"] == pytest.approx(ra["score"], rel=1e-9)
+        if ra["score"] is None:  # not scored: unbuildable, or vanished, at the final step
+            assert rb["score"] is None
+        else:
+            assert rb["score"] == pytest.approx(ra["score"], rel=1e-9)
         for key, value in ra.items():
             if key in ("rank", "design_id", "workspace", "score"):
                 continue

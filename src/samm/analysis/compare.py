@@ -94,9 +94,11 @@ def run_best_study(run_dir, overrides: Iterable[str] = ()) -> Study:
     """The study of finished run ``run_dir`` with its best-ranked design as its mechanism.
 
     The design is rank 1 of the run's ``smart`` table (the run's own ranking, its study's
-    objectives), rebuilt from the run's design space by its design id; the study's other
-    settings are the run's (``overrides`` applied to them, as ``--set`` does). Its name reads
-    ``NAME (run DIR, rank 1: design ID)``.
+    objectives: a design whose workspace vanished at the final step, or with ``[build]`` one
+    whose links come closer there than the link width, ranks after every other; the name says
+    so when no other is left), rebuilt from the run's design space by its design id; the
+    study's other settings are the run's (``overrides`` applied to them, as ``--set`` does).
+    Its name reads ``NAME (run DIR, rank 1: design ID)``.
 
     Raises
     ------
@@ -120,7 +122,13 @@ def run_best_study(run_dir, overrides: Iterable[str] = ()) -> Study:
     if ranks.size == 0:
         raise RunDirectoryError(run.path, "ranks no design (its selection kept none); nothing"
                                           " to compare")
-    design_id = int(np.asarray(smart["design_id"])[int(np.argmin(ranks))])
+    best = int(np.argmin(ranks))  # a buildable, still usable design ranks before any other
+    design_id = int(np.asarray(smart["design_id"])[best])
+    caveat = ""
+    if "buildable_at_final" in smart and not bool(np.asarray(smart["buildable_at_final"])[best]):
+        caveat = ", unbuildable at the final step: no kept design is buildable"
+    elif not np.isfinite(float(np.asarray(smart["final_area"])[best])):
+        caveat = ", its workspace vanished at the final step"
     if study.search.strategy == "grid":
         space = design_space(study)
     else:  # a search's designs are its candidates' rows, by design id
@@ -136,9 +144,9 @@ def run_best_study(run_dir, overrides: Iterable[str] = ()) -> Study:
         apply_override(tables, override)
     tables.pop("design", None)  # the design is chosen: no space to validate it against
     tables.pop("selection", None)
-    best = study_from_tables(tables, default_name=study.name)
-    return dataclasses.replace(best, name=f"{study.name} (run {run.path.name}, rank 1:"
-                                          f" design {design_id})")
+    chosen = study_from_tables(tables, default_name=study.name)
+    return dataclasses.replace(chosen, name=f"{study.name} (run {run.path.name}, rank 1:"
+                                            f" design {design_id}{caveat})")
 
 
 @dataclass(frozen=True, eq=False)
