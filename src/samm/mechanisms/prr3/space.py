@@ -23,16 +23,12 @@ not removed (a mirrored 3-PRR has mirrored rails and working modes).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 
 import numpy as np
 
-from ..base import LENGTH, NamedSpace, SpaceOption, grid_length
-from ..base import clean_grid as _clean
+from .._planar.placement import placement_space
 
 __all__ = ["PLACEMENT_SPACE", "placement_sizes"]
-
-_SETS = ("a1_x", "a1_y", "a2_x", "a2_y", "a3_x", "a3_y")
 
 
 def placement_sizes(mech) -> tuple[float, float, float]:
@@ -42,44 +38,7 @@ def placement_sizes(mech) -> tuple[float, float, float]:
     return (reach, float(math.hypot(*(c[2] - c[0]))), float(math.hypot(*(c[1] - c[0]))))
 
 
-def _axes(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    reach, h1, h2 = placement_sizes(mech)
-    half = 2 * reach + h1
-    return (grid_length(0.0, 2 * reach + h2, options["q_step"]),
-            grid_length(-half, half, options["r_step"]))
-
-
-def _count(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    """(about, at most) designs: A3 is kept within the disc inscribed in its square grid."""
-    n_q, n_r = _axes(mech, options)
-    return max(1, round(n_q * math.pi / 4 * n_r * n_r)), n_q * n_r * n_r
-
-
-def _enumerate(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
-    """A1 at the origin, A2 on the x-axis, A3 on a square grid within reach."""
-    q_step, r_step = options["q_step"], options["r_step"]
-    n_q, n_r = _axes(mech, options)
-    reach, h1, _ = placement_sizes(mech)
-    half = 2 * reach + h1
-    qs = _clean(np.arange(n_q) * q_step, q_step)
-    rs = _clean(-half + r_step * np.arange(n_r), r_step)
-    rx, ry = np.meshgrid(rs, rs, indexing="xy")  # A3 row by row: y outer, x inner
-    keep = np.hypot(rx, ry) <= half + 1e-9
-    r_pts = np.column_stack([rx[keep], ry[keep]])
-    q_col = np.repeat(qs, len(r_pts))
-    r_cols = np.tile(r_pts, (len(qs), 1))
-    zero = np.zeros(len(q_col))
-    return _SETS, [zero, zero, q_col, zero, r_cols[:, 0], r_cols[:, 1]]
-
-
-PLACEMENT_SPACE = NamedSpace(
-    name="placement",
-    doc="the rails' placement (method.md §2.1, the thesis's kind): A1 at the origin, A2 on the"
-        " x-axis, A3 on a square grid within reach; plate, links, stroke and rail angles from"
-        " the design",
-    options=(SpaceOption("q_step", 1.1, LENGTH, "A2 step (on the x-axis)"),
-             SpaceOption("r_step", 2.2, LENGTH, "A3 step (square grid)")),
-    sets=_SETS,
-    enumerate=_enumerate,
-    count=_count,
-)
+PLACEMENT_SPACE = placement_space(
+    placement_sizes, "the rails' placement (method.md §2.1, the thesis's kind): A1 at the"
+    " origin, A2 on the x-axis, A3 on a square grid within reach; plate, links, stroke and"
+    " rail angles from the design", q_step=1.1, r_step=2.2)

@@ -31,22 +31,11 @@ it is a different design.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
-
 import numpy as np
 
 from .._planar.circle import CA, SNA
-from ..base import (
-    LENGTH,
-    DesignVariable,
-    NamedSpace,
-    SpaceOption,
-    TableKey,
-    VariableGroup,
-    grid_length,
-)
-from ..base import clean_grid as _clean
+from .._planar.placement import placement_space
+from ..base import LENGTH, DesignVariable, TableKey, VariableGroup
 from . import _params as _p
 
 __all__ = ["GENERAL_GROUPS", "GENERAL_VARIABLES", "PLACEMENT_SPACE", "SYMMETRIC_GROUPS",
@@ -126,45 +115,6 @@ def _sizes(mech) -> tuple[float, float, float]:
     return (float(reach), float(np.hypot(*(c[2] - c[0]))), float(np.hypot(*(c[1] - c[0]))))
 
 
-def _axes(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    reach, h1, h2 = _sizes(mech)
-    half = 2 * reach + h1
-    return (grid_length(0.0, 2 * reach + h2, options["q_step"]),
-            grid_length(-half, half, options["r_step"]))
-
-
-def _count(mech, options: Mapping[str, float]) -> tuple[int, int]:
-    """(about, at most) designs: A3 is kept within the disc inscribed in its square grid."""
-    n_q, n_r = _axes(mech, options)
-    return max(1, round(n_q * math.pi / 4 * n_r * n_r)), n_q * n_r * n_r
-
-
-def _placement(mech, options: Mapping[str, float]) -> tuple[tuple[str, ...], list[np.ndarray]]:
-    """A1 at the origin, A2 on the x-axis, A3 on a square grid within reach (module
-    docstring)."""
-    q_step, r_step = options["q_step"], options["r_step"]
-    n_q, n_r = _axes(mech, options)
-    reach, h1, _ = _sizes(mech)
-    half = 2 * reach + h1
-    qs = _clean(np.arange(n_q) * q_step, q_step)
-    rs = _clean(-half + r_step * np.arange(n_r), r_step)
-    rx, ry = np.meshgrid(rs, rs, indexing="xy")  # A3 row by row: y outer, x inner
-    keep = np.hypot(rx, ry) <= half + 1e-9
-    pts = np.column_stack([rx[keep], ry[keep]])
-    q_col = np.repeat(qs, len(pts))
-    r_cols = np.tile(pts, (len(qs), 1))
-    zero = np.zeros(len(q_col))
-    return (("a1_x", "a1_y", "a2_x", "a2_y", "a3_x", "a3_y"),
-            [zero, zero.copy(), q_col, zero.copy(), r_cols[:, 0], r_cols[:, 1]])
-
-
-PLACEMENT_SPACE = NamedSpace(
-    name="placement",
-    doc="the thesis's placement space (method.md §2.1): A1 at the origin, A2 on the x-axis,"
-        " A3 on a square grid within reach",
-    options=(SpaceOption("q_step", 1.0, LENGTH, "A2 step (on the x-axis)"),
-             SpaceOption("r_step", 2.0, LENGTH, "A3 step (square grid)")),
-    sets=("a1_x", "a1_y", "a2_x", "a2_y", "a3_x", "a3_y"),
-    enumerate=_placement,
-    count=_count,
-)
+PLACEMENT_SPACE = placement_space(
+    _sizes, "the thesis's placement space (method.md §2.1): A1 at the origin, A2 on the x-axis,"
+    " A3 on a square grid within reach", q_step=1.0, r_step=2.0)
