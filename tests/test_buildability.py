@@ -361,10 +361,11 @@ def test_sweep_clearance_min_equals_the_unpruned_reference():
 
 # ---- the build rule at the final step ------------------------------------------------------
 def test_a_design_unbuildable_at_the_final_step_ranks_after_every_buildable_one(tmp_path):
-    """The sweep keeps a workspace by its link clearance at the sweep's grid points (1.76 in
-    here); the final map's 0.3 in grid finds poses between them where two legs of some kept
-    designs come closer than build.link_width. Those rank after every buildable design, the
-    summary, the command's lines and the report say so, and the kept set is what it was."""
+    """The sweep keeps a workspace by its link clearance at the sweep's grid points (the
+    thesis's 1.76 in here; the preset sweeps at 0.3 in for this reason); the final map's 0.3 in
+    grid finds poses between them where two legs of some kept designs come closer than
+    build.link_width. Those rank after every buildable design, the summary, the command's lines
+    and the report say so, and the kept set is what it was."""
     import pyarrow.parquet as pq
 
     from samm.analysis.evaluation import evaluate
@@ -374,7 +375,7 @@ def test_a_design_unbuildable_at_the_final_step_ranks_after_every_buildable_one(
     from samm.runs import run_study
     from samm.study import load_study
 
-    study = load_study(preset="planar3-rpr3")
+    study = load_study(preset="planar3-rpr3", overrides=["workspace.h_step=1.76"])
     width = study.build.link_width
     run_study(study, tmp_path / "run", progress=False)
     smart = pq.read_table(tmp_path / "run" / "smart.parquet").to_pydict()

@@ -24,7 +24,7 @@ PAGE = ROOT / "docs" / "tutorial.md"
 SRC = str(ROOT / "src")
 NOT_RUN = {r"^samm explore\b": "a web server that runs until stopped"}
 # the designs the page picks, per run directory
-PICKED = {"runs/pantograph": 85, "runs/3rpr": 3744}
+PICKED = {"runs/pantograph": 85, "runs/3rpr": 827}
 
 
 def _blocks():
@@ -93,12 +93,15 @@ def test_the_tutorial_runs_as_written(tmp_path, shim):  # noqa: F811 - the fixtu
         assert ",0.01,m," in holes or ",0.875,in," in holes  # drilled at [build] joint_diameter
     assert f"design {PICKED['runs/pantograph']} (inner): certified" in out
     assert f"design {PICKED['runs/3rpr']} (inner): certified" in out
-    assert (work / "runs/3rpr/export-design-3744/design-3744.pdf").stat().st_size > 0
+    assert (work / "runs/3rpr/export-design-827/design-827.pdf").stat().st_size > 0
     # the numbers the page quotes from the datasheets
     text = PAGE.read_text("utf-8")
     for quote in ("usable area: 0.02329 m²", "least over the workspace: 1.548 N",
                   "mean: 1.844 N", "0.1 to 90.1 deg at every location",
-                  "usable area: 24.66 in²"):
+                  "usable area: 20.07 in²",
+                  # the largest workspace is not buildable at the final step: ranked last
+                  "design 3744 (workspace 0): its links come closer than build.link_width at"
+                  " the final step"):
         assert quote in out, quote
-    for quote in ("0.02329 m²", "1.548 N", "24.66 in²"):
+    for quote in ("0.02329 m²", "1.548 N", "20.07 in²", "24.66 in²"):
         assert quote in text, quote

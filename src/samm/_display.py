@@ -108,9 +108,13 @@ def mechanism_repr(mech) -> str:
     if not dataclasses.is_dataclass(mech):
         return object.__repr__(mech)
     angles = _angle_keys(mech)
+    # a class may leave out fields that are None (a form's unused keys) and name itself as
+    # its public class (a form's subclass): MechanismBase.repr_omit_none, .repr_name
+    omit = set(getattr(mech, "repr_omit_none", ()))
     parts = [f"{f.name}={_degrees(getattr(mech, f.name)) if f.name in angles else repr(getattr(mech, f.name))}"  # noqa: E501
-             for f in dataclasses.fields(mech) if f.repr]
-    return f"{type(mech).__name__}({', '.join(parts)})"
+             for f in dataclasses.fields(mech)
+             if f.repr and not (f.name in omit and getattr(mech, f.name) is None)]
+    return f"{getattr(mech, 'repr_name', None) or type(mech).__name__}({', '.join(parts)})"
 
 
 def _value(v) -> str:

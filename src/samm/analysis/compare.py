@@ -49,7 +49,7 @@ import numpy as np
 from .._units import tidy_degrees
 from ..errors import ConfigError
 from ..study import Study, load_study, preset_names
-from ..workspaces.characteristics import Units
+from ..workspaces.characteristics import Units, by_name
 from .dexterity import default_characteristic_length
 from .evaluation import Evaluation, evaluate
 
@@ -60,7 +60,7 @@ DEXTERITY_LAYERS = ("conditioning", "dexterity", "force")
 
 # The table's columns: (key, header); the units go into the headers where they apply.
 COLUMNS = (("study", "study"), ("mechanism", "mechanism"), ("design", "design"),
-           ("area", "area"), ("compactness", "compactness"), ("mean", "mean |ω|"),
+           ("area", "area"), ("compactness", "compactness"), ("mean", by_name("mean").label),
            ("conditioning_min", "worst 1/κ"), ("dexterity_mean", "GCI"),
            ("force_min", "worst force"), ("threshold", "T"),
            ("characteristic_length", "L"), ("step", "step"))

@@ -26,7 +26,7 @@ def add_parsers(sub) -> None:
                     " characteristic length L (--length; default each study's"
                     " workspace.characteristic_length, else its mechanism's default, the rms"
                     " distance from the handle to the plate joints). Prints one row per study: the"
-                    " largest workspace's area, its compactness and mean |ω|, the"
+                    " largest workspace's area, its compactness and mean manipulability, the"
                     " worst 1/kappa over it, the global conditioning index (GCI, mean 1/kappa;"
                     " Gosselin & Angeles 1991), the worst isotropic force (the actuators within"
                     " the study's [actuators] limits, else workspace.actuator_limit, else 1), T"
@@ -92,8 +92,10 @@ def _compare_table(cmp) -> list[str]:
     def num(v, digits=4):
         return "-" if v is None else f"{v:.{digits}g}"
 
-    heads = ("study", "mechanism", f"area ({u}²)", "compactness", "mean |ω|", "worst 1/κ", "GCI",
-             "worst force", "T", f"L ({u})", "design")
+    from ..workspaces.characteristics import by_name
+
+    heads = ("study", "mechanism", f"area ({u}²)", "compactness", by_name("mean").label,
+             "worst 1/κ", "GCI", "worst force", "T", f"L ({u})", "design")
     rows = [(r["study"], r["mechanism"],
              "none" if r["area"] is None else num(r["area"]), num(r["compactness"]),
              num(r["mean"]), num(r["conditioning_min"]), num(r["dexterity_mean"]),

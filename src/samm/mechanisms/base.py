@@ -163,6 +163,10 @@ class MechanismBase:
     # What it offers (a subset of CAPABILITIES); a kinematics method of a capability it does
     # not declare raises NotAvailableError. The base declares nothing.
     capabilities: ClassVar[frozenset[str]] = frozenset()
+    # The notebook repr (samm._display.mechanism_repr): fields left out where they are None
+    # (a form's unused keys), and the class name it shows (None: the class's own).
+    repr_omit_none: ClassVar[tuple[str, ...]] = ()
+    repr_name: ClassVar[str | None] = None
 
     # -- design variables ------------------------------------------------------------------
     @classmethod

@@ -17,6 +17,7 @@ from html import escape
 from pathlib import Path
 
 from ..io.atomic import atomic_write_bytes
+from ..workspaces.characteristics import by_name
 
 __all__ = ["comparison_figures", "not_a_folder", "render_comparison", "write_comparison"]
 
@@ -66,8 +67,8 @@ def render_comparison(cmp, figures: list[bytes] | None = None) -> str:
     rows = cmp.rows()
     u = cmp.unit
     heads = ["study", "mechanism", "design", f"largest workspace area ({u}²)", "compactness",
-             "mean |ω|", "worst 1/κ", "GCI (mean 1/κ)", "worst isotropic force", "threshold T",
-             f"L ({u})", f"step ({u})", "φ range (deg)"]
+             by_name("mean").label, "worst 1/κ", "GCI (mean 1/κ)", "worst isotropic force",
+             "threshold T", f"L ({u})", f"step ({u})", "φ range (deg)"]
     cells = []
     for r in rows:
         cells.append([

@@ -256,6 +256,9 @@ class Rrr3(MechanismBase):
     wrench = (Coordinate("fx", "force"), Coordinate("fy", "force"), Coordinate("m", "moment"))
     jacobian_doc = "xdot = J qdot, J = A^-1 B; columns per radian"
     jacobian_units = "columns: d(x, y, phi)/dq_i per radian (x, y: length; phi: radian)"
+    # the repr: Rrr3(...) for either form, the geometry keys the design was not given left out
+    repr_omit_none = _GEOMETRY_KEYS
+    repr_name = "Rrr3"
 
     def __new__(cls, *args, **kwargs):
         """The symmetric form for a call with the symmetric keys only (class docstring), the
@@ -303,22 +306,6 @@ class Rrr3(MechanismBase):
         object.__setattr__(self, "min_transmission", t)
         for key in _LIMIT_KEYS:
             object.__setattr__(self, key, motor_limits(key, getattr(self, key)))
-
-    def __repr__(self) -> str:
-        """``Rrr3(...)`` for either form, angles in degrees (MechanismBase's), the geometry
-        keys the design was not given left out."""
-        import dataclasses
-
-        from ..._display import _angle_keys, _degrees
-
-        angles = _angle_keys(self)
-        parts = []
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not f.repr or (value is None and f.name in _GEOMETRY_KEYS):
-                continue
-            parts.append(f"{f.name}={_degrees(value) if f.name in angles else repr(value)}")
-        return f"Rrr3({', '.join(parts)})"
 
     # -- the general geometry -------------------------------------------------------------
     @property
