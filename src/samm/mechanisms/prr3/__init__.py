@@ -79,6 +79,7 @@ from ..._units import tidy_degrees
 from ...errors import ConfigError, SingularPoseError, UnreachablePoseError
 from .._ids import PRR3
 from .._planar.efforts import effort_layer
+from .._planar.shortcut import circle_points
 from ..base import (
     ANGLE,
     LENGTH,
@@ -296,7 +297,7 @@ class Prr3(MechanismBase):
         expanded = None
         if radius is not None:
             object.__setattr__(self, radius_key, positive_number(radius_key, radius))
-            expanded = _f.expand_circle(getattr(self, radius_key))
+            expanded = circle_points(getattr(self, radius_key))
         if points is None:
             if expanded is None:
                 raise ConfigError(points_key, None, f"is required (or {radius_key})")

@@ -24,23 +24,18 @@ import numpy as np
 
 from ..._checks import finite_number, positive_number
 from ...errors import ConfigError
-from .._planar.circle import CA, SNA
+from .._planar.shortcut import circle_links
 from ..base import ANGLE, LENGTH, DesignVariable, TableKey, VariableGroup
 from . import _params as _p
 
 __all__ = ["ANGLES", "GENERAL_GROUPS", "GENERAL_VARIABLES", "KEYS", "SYMMETRIC_GROUPS",
-           "SYMMETRIC_VARIABLES", "TABLE_KEYS", "check_points", "expand_circle", "expand_rails",
+           "SYMMETRIC_VARIABLES", "TABLE_KEYS", "check_points", "expand_rails",
            "legs_of", "plate_rho"]
 
 ANGLES = (math.radians(210.0), math.radians(330.0), math.radians(90.0))
 KEYS = ("type", "base_radius", "plate_radius", "l", "rail_angle", "base_joints", "rail_angles",
         "plate_joints", "rho_min", "rho_max", "working_mode", "assembly_mode",
         "min_transmission")
-
-
-def expand_circle(radius: float) -> tuple[tuple[float, float], ...]:
-    """The three points ``radius u(a_i)``, as ``pack``'s links compute them."""
-    return tuple((CA[i] * radius + 0.0, SNA[i] * radius + 0.0) for i in range(3))
 
 
 def expand_rails(gamma: float) -> tuple[float, float, float]:
@@ -99,11 +94,6 @@ def check_plate(c) -> None:
                           "must be a triangle (the three joints are collinear)")
 
 
-def _circle_links(first: int) -> tuple[tuple[int, float, float], ...]:
-    return tuple(link for i in range(3) for link in ((first + 2 * i, CA[i], 0.0),
-                                                      (first + 2 * i + 1, SNA[i], 0.0)))
-
-
 _LEGS = tuple((_p.L1 + i, 1.0, 0.0) for i in range(3))
 _STROKE = (DesignVariable("rho_min", LENGTH, "ρ_min", "stroke start", "rho_min", None,
                           _p.RHO_MIN),
@@ -111,9 +101,9 @@ _STROKE = (DesignVariable("rho_min", LENGTH, "ρ_min", "stroke start", "rho_min"
 
 SYMMETRIC_VARIABLES = (
     DesignVariable("base_radius", LENGTH, "R_b", "radius of the rails' base points",
-                   "base_radius", None, -1, _circle_links(_p.A1_X)),
+                   "base_radius", None, -1, circle_links(_p.A1_X)),
     DesignVariable("plate_radius", LENGTH, "R_p", "radius of the plate joints' circle",
-                   "plate_radius", None, -1, _circle_links(_p.C1_X)),
+                   "plate_radius", None, -1, circle_links(_p.C1_X)),
     DesignVariable("l", LENGTH, "l", "distal links", "l", None, -1, _LEGS),
     DesignVariable("rail_angle", ANGLE, "γ", "rail direction from the radial one",
                    "rail_angle", None, -1, tuple((_p.TH1 + i, 1.0, ANGLES[i])

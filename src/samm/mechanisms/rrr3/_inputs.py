@@ -7,7 +7,7 @@ import numpy as np
 
 from ..._checks import positive_number
 from ...errors import ConfigError
-from .._planar.circle import CA, SNA
+from .._planar.shortcut import circle_points
 
 __all__ = ["circle_points", "flat", "leg_lengths", "symmetric_call", "three_points"]
 
@@ -46,12 +46,6 @@ def leg_lengths(key: str, value) -> float | tuple[float, float, float]:
             raise ConfigError(key, value, "must be a positive number or three (one per leg)")
         return tuple(positive_number(key, v) for v in value)
     return positive_number(key, value)
-
-
-def circle_points(r: float) -> tuple[tuple[float, float], ...]:
-    """``r u(a_i)``, a = 210, 330, 90 degrees, as ``pack``'s links compute it (scale * r +
-    offset 0), so that the two agree bit for bit."""
-    return tuple((CA[i] * r + 0.0, SNA[i] * r + 0.0) for i in range(3))
 
 
 def flat(c) -> bool:

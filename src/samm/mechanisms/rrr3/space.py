@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._planar.circle import CA, SNA
 from .._planar.placement import placement_space
+from .._planar.shortcut import circle_links
 from ..base import LENGTH, DesignVariable, TableKey, VariableGroup
 from . import _params as _p
 
@@ -45,20 +45,11 @@ _LEGS1 = tuple((_p.L1A + i, 1.0, 0.0) for i in range(3))
 _LEGS2 = tuple((_p.L2A + i, 1.0, 0.0) for i in range(3))
 
 
-def _circle(first: int) -> tuple[tuple[int, float, float], ...]:
-    """The links of a radius: params[first + 2 i] = CA[i] r, params[first + 2 i + 1] = SNA[i] r
-    (the expansion :class:`~samm.mechanisms.rrr3.Rrr3` computes the same way)."""
-    out = []
-    for i in range(3):
-        out += [(first + 2 * i, CA[i], 0.0), (first + 2 * i + 1, SNA[i], 0.0)]
-    return tuple(out)
-
-
 SYMMETRIC_VARIABLES = (
     DesignVariable("base_radius", LENGTH, "R_b", "radius of the motors' circle", "base_radius",
-                   None, -1, _circle(_p.A1X)),
+                   None, -1, circle_links(_p.A1X)),
     DesignVariable("plate_radius", LENGTH, "R_p", "radius of the plate joints' circle",
-                   "plate_radius", None, -1, _circle(_p.C1X)),
+                   "plate_radius", None, -1, circle_links(_p.C1X)),
     DesignVariable("l1", LENGTH, "l1", "proximal links", "l1", None, -1, _LEGS1),
     DesignVariable("l2", LENGTH, "l2", "distal links", "l2", None, -1, _LEGS2),
 )
