@@ -52,11 +52,14 @@ def _example_mechanisms():
     return {kind: mechanisms.mechanism_from_table(EXAMPLES[kind][0]) for kind in EXAMPLES}
 
 
-MECHS = _example_mechanisms()
+EVERY = _example_mechanisms()
+MECHS = {kind: m for kind, m in EVERY.items() if not m.spatial}
+"""The mechanisms with the planar map stage (the spatial Delta has no map kernels yet)."""
 
 
 def test_every_registered_mechanism_has_an_example_and_a_named_kernel_id():
-    assert set(MECHS) == set(mechanisms.registered_mechanisms())
+    assert set(EVERY) == set(mechanisms.registered_mechanisms())
+    assert set(EVERY) - set(MECHS) == {"delta"}
     ids = [m.kernel_id for m in MECHS.values()]
     assert len(set(ids)) == len(ids)
     assert set(ids) <= set(ID_NAMES)

@@ -394,6 +394,6 @@ def test_every_mechanism_documents_and_implements_its_omega():
     for name, cls in mechanisms.registered_mechanisms().items():
         assert cls.manipulability_doc.startswith("omega = "), name
         assert cls.manipulability_at is not MechanismBase.manipulability_at, name
-        assert cls.det_j_length_power in (1, 2), name
+        assert cls.det_j_length_power in ((3,) if cls.spatial else (1, 2)), name
     assert Rrr3.det_j_length_power == 1  # omega is a length, like the 3-RPR's
     assert FiveBar.det_j_length_power == 2  # omega is a length², like det J

@@ -40,6 +40,10 @@ EXAMPLES = {
     "prr3": ({"type": "prr3", "base_radius": 1.0, "plate_radius": 0.3, "l": 0.8,
               "rail_angle": 85.0, "rho_min": -0.8, "rho_max": 0.9},
              [0.03, 0.02, math.radians(5.0)]),
+    # issue 35: the Delta, spatial (a pose (x, y, z)); the Novint Falcon's geometry
+    "delta": ({"type": "delta", "a": 0.06, "b": 0.1025, "c": 0.01443, "d": 0.01125,
+               "e": 0.01125, "f": -0.025, "r": 0.04, "s": -0.02309,
+               "phi": [105.0, -15.0, -135.0]}, [0.01, -0.02, 0.11]),
 }
 
 
@@ -52,12 +56,18 @@ OTHERS = {"rpr3": {"type": "rpr3", "base_q": [3.0, 1.0], "base_r": [2.0, 4.0]},
                    "min_transmission": 0.2},
           "prr3": {"type": "prr3", "base_radius": 2.0, "plate_radius": 0.5, "l": 1.7,
                    "rail_angle": 100.0, "rho_min": -1.0, "rho_max": 1.5,
-                   "working_mode": "-+-", "assembly_mode": "-", "min_transmission": 0.2}}
+                   "working_mode": "-+-", "assembly_mode": "-", "min_transmission": 0.2},
+          "delta": {"type": "delta", "a": 4.0, "b": 5.8, "c": 5.0, "d": 0.1, "e": 0.1,
+                    "r": 5.0, "phi": [0.0, 120.0, 240.0], "working_mode": [1, 0, 2]}}
 
 
-def _designs():
-    return [pytest.param(mechanisms.mechanism_from_table(table), np.array(pose), id=kind)
-            for kind, (table, pose) in EXAMPLES.items()]
+def _designs(planar: bool = False):
+    """Every example as a test parameter (``planar``: only those with the planar map stage;
+    a spatial mechanism, the Delta, has no map kernels yet)."""
+    return [pytest.param(mech, np.array(pose), id=kind)
+            for kind, (table, pose) in EXAMPLES.items()
+            for mech in [mechanisms.mechanism_from_table(table)]
+            if not (planar and mech.spatial)]
 
 
 def test_every_registered_mechanism_has_an_example_and_the_whole_protocol():
@@ -72,12 +82,16 @@ def test_every_registered_mechanism_has_an_example_and_the_whole_protocol():
         # the registry's class, or one of its forms (the 3-RRR's symmetric form, issue 31)
         assert isinstance(mech, cls)
         assert protocol_problems(type(mech), kinematics=True) == [], kind
+        if mech.spatial:  # no planar map kernels: the map stage refuses it, naming it
+            with pytest.raises(NotAvailableError, match=f"mechanism {kind}: it moves in"):
+                mech.kernel_id  # noqa: B018
+            continue
         ids.append(mech.kernel_id)
     assert len(set(ids)) == len(ids)  # one id each
     assert sorted(ids) == sorted(_dispatch.KERNEL_IDS)  # ... each with its dispatch branches
 
 
-@pytest.mark.parametrize(("mech", "pose"), _designs())
+@pytest.mark.parametrize(("mech", "pose"), _designs(planar=True))
 def test_every_kernel_is_dispatched_to_the_mechanism_own(mech, pose):
     kernels = importlib.import_module(f"samm.mechanisms.{mech.type}._kernels")
     kind, p = mech.kernel_id, np.ascontiguousarray(mech.params)
@@ -284,9 +298,9 @@ def test_registry_lookups():
     assert mechanisms.mechanism_class("rpr3") is Rpr3
     assert mechanisms.mechanism_class(Serial2R) is Serial2R
     assert mechanisms.mechanism_class(Serial2R(a1=1.0, a2=1.0)) is Serial2R
-    with pytest.raises(ConfigError, match=r"type = 'delta': unknown mechanism \(known: rpr3,"
-                                          r" serial2r, fivebar, rrr3, prr3\)"):
-        mechanisms.mechanism_class("delta")
+    with pytest.raises(ConfigError, match=r"type = 'hexapod': unknown mechanism \(known: rpr3,"
+                                          r" serial2r, fivebar, rrr3, prr3, delta\)"):
+        mechanisms.mechanism_class("hexapod")
     with pytest.raises(ConfigError, match="unknown mechanism"):
         mechanisms.mechanism_class(["rpr3"])
     assert type(mechanisms.mechanism_from_table({"base_q": [1, 0], "base_r": [1, 1]})) is Rpr3
@@ -418,13 +432,19 @@ def test_the_domains_of_the_built_in_actuators():
     domains = {kind: {a.domain for a in cls.actuators}
                for kind, cls in mechanisms.registered_mechanisms().items()}
     assert domains == {"rpr3": {"positive"}, "prr3": {"signed"}, "rrr3": {"angle"},
-                       "fivebar": {"angle"}, "serial2r": {"angle"}}
+                       "fivebar": {"angle"}, "serial2r": {"angle"}, "delta": {"angle"}}
     with pytest.raises(ValueError, match="domain 'signed' is not one of angle"):
         Actuator("q", "revolute", "signed")
 
 
 @pytest.mark.parametrize(("mech", "pose"), _designs())
 def test_orientation_and_pose_labels(mech, pose):
+    if mech.spatial:  # (x, y, z): three lengths, no orientation
+        assert not mech.has_orientation
+        assert mech.orientation_index() is None
+        assert mech.orientation(pose) is None
+        assert mech.pose_label([1.25, -2.5, 0.5], unit="m") == "(1.25, -2.5, 0.5) m"
+        return
     three = len(mech.pose) == 3
     assert mech.has_orientation is three
     assert mech.orientation_index() == (2 if three else None)

@@ -72,12 +72,12 @@ def test_the_registry_imports_a_mechanism_on_first_use():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=_env(), timeout=120, check=True)
     names, before, after, name = json.loads(out.stdout)
-    assert names == ["rpr3", "serial2r", "fivebar", "rrr3", "prr3"]
+    assert names == ["rpr3", "serial2r", "fivebar", "rrr3", "prr3", "delta"]
     assert name == "FiveBar"
     assert not [m for m in before if m.split(".")[2] in names], before
     packages = {m.split(".")[2] for m in after}
     assert "fivebar" in packages
-    assert not {"rpr3", "serial2r", "rrr3", "prr3"} & packages, after
+    assert not {"rpr3", "serial2r", "rrr3", "prr3", "delta"} & packages, after
     code, _, stdout = _imported_by("ik", "--preset", "haply-2diy", "--pose", "0.01", "0.08",
                                    "--json")
     assert code == 0
@@ -95,7 +95,7 @@ def test_import_samm_imports_no_numba_and_every_public_name_works():
             "assert Rpr3 is samm.Rpr3 and load_study is samm.study.load_study")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120, env=_env())
     # every public name resolves, to the object its defining module has
-    from samm.mechanisms import fivebar, prr3, rpr3, rrr3, serial2r
+    from samm.mechanisms import delta, fivebar, prr3, rpr3, rrr3, serial2r
     from samm.study import Study, WorkspaceSettings, load_study
 
     for name in samm.__all__:
@@ -105,6 +105,7 @@ def test_import_samm_imports_no_numba_and_every_public_name_works():
     assert samm.Rrr3 is rrr3.Rrr3
     assert samm.Prr3 is prr3.Prr3
     assert samm.Serial2R is serial2r.Serial2R
+    assert samm.Delta is delta.Delta
     assert samm.track is rpr3.track
     assert samm.Tracker is rpr3.Tracker
     assert samm.Study is Study
@@ -121,7 +122,8 @@ def test_import_samm_imports_no_numba_and_every_public_name_works():
     mech = samm.Rpr3(base_q=(10.0, 0.0), base_r=(5.0, 8.0))
     assert samm.mechanism_from_table({"type": "rpr3", "base_q": [10.0, 0.0],
                                       "base_r": [5.0, 8.0]}) == mech
-    assert set(samm.registered_mechanisms()) == {"rpr3", "serial2r", "fivebar", "rrr3", "prr3"}
+    assert set(samm.registered_mechanisms()) == {"rpr3", "serial2r", "fivebar", "rrr3", "prr3",
+                                                 "delta"}
     assert samm.manipulability(mech, [5.0, 3.0, 0.2]) == pytest.approx(
         samm.manipulability_at(mech, [5.0, 3.0, 0.2]))
     assert isinstance(samm.ConfigError("k", 1, "bad"), samm.SammError)

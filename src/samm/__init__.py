@@ -20,7 +20,7 @@ The same functions take every registered mechanism (``samm.registered_mechanisms
 ...     float(arm.det_j_at([1.5, 1.0])), 6)
 True
 >>> sorted(samm.registered_mechanisms())
-['fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
+['delta', 'fivebar', 'prr3', 'rpr3', 'rrr3', 'serial2r']
 """
 
 from typing import TYPE_CHECKING
@@ -32,6 +32,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API reference (nev
     from .analysis.evaluation import evaluate
     from .io.run import FinishedRun
     from .mechanisms import mechanism_from_table, registered_mechanisms
+    from .mechanisms.delta import Delta
     from .mechanisms.fivebar import FiveBar
     from .mechanisms.prr3 import Prr3
     from .mechanisms.rpr3 import Rpr3, Tracker, forward_kinematics_batch, manipulability, track
@@ -43,6 +44,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API reference (nev
 # The public API beside the errors, imported on first use (PEP 562, :mod:`samm._lazy`): `import
 # samm` imports no kernel and no Numba; a mechanism's class imports that mechanism.
 _WHERE = {
+    "Delta": ".mechanisms.delta",
     "FinishedRun": ".io.run",
     "FiveBar": ".mechanisms.fivebar",
     "Prr3": ".mechanisms.prr3",
@@ -114,6 +116,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError",
+    "Delta",
     "FinishedRun",
     "FiveBar",
     "Prr3",

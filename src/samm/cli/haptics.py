@@ -63,7 +63,7 @@ def _run_haptics(args) -> int:
         if "rotational" in mass:
             lines.append(f"apparent rotational inertia {mass['rotational']:.6g} kg·{unit}²")
     lines.append(f"isotropic force {iso:.6g} N")
-    if len(mech.wrench) >= 3:
+    if statics.moment_column(mech) is not None:
         payload["isotropic_torque"] = statics.isotropic_torque(mech, pose, limit)
         lines.append(f"isotropic torque {payload['isotropic_torque']:.6g} N·{unit}")
     lines.append("force resolution "

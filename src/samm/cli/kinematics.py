@@ -89,11 +89,12 @@ def add_parsers(sub) -> None:
                       " force available in every direction with zero moment, N), the isotropic"
                       " torque (3-DOF mechanisms: the largest moment with zero force), the"
                       " largest force along --direction, and the vertices of the zero-moment"
-                      " force polygon.")
+                      " force polygon (the force polytope's, for a spatial mechanism).")
     add_study_args(p)
     add_pose_arg(p)
-    p.add_argument("--direction", nargs=2, metavar=("FX", "FY"),
-                   help="a force direction: print the largest force along it")
+    p.add_argument("--direction", nargs="+", metavar="F",
+                   help="a force direction, FX FY (FX FY FZ for a spatial mechanism): print"
+                        " the largest force along it")
     p.set_defaults(run=_run_force)
 
     p = study_command(sub, "conditioning",
@@ -122,7 +123,8 @@ def add_parsers(sub) -> None:
 def _three_dof() -> list[str]:
     from ..mechanisms import registered_mechanisms
 
-    return [kind for kind, cls in registered_mechanisms().items() if len(cls.pose) == 3]
+    return [kind for kind, cls in registered_mechanisms().items()
+            if len(cls.pose) == 3 and cls.orientation_index() is not None]
 
 
 def _run_ik(args) -> int:
@@ -192,7 +194,8 @@ def _run_fk(args) -> int:
         lines.append(f"  {'#':>2}  " + " ".join(f"{h:>12}" for h in [*heads, "det J"]))
         for i, s in enumerate(solutions, 1):
             lines.append(f"  {i:>2}  " + " ".join(
-                f"{v:12.6f}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()))
+                f"{v:12.6g}" if k == "det_j" else f"{v:12.6f}" if isinstance(v, float)
+                else f"{k}={v}" for k, v in s.items()))
     emit(args, payload, "\n".join(lines))
     return 0
 
@@ -263,19 +266,29 @@ def _run_force(args) -> int:
                   if study.actuators is not None else ", ".join(f"+-{v:g}" for v in limit))
     lines = [header(study), f"pose {pose_text(mech, pose, study.unit)}",
              f"actuator limits {limit_text}", f"isotropic force {iso:.9g} N"]
-    if len(mech.wrench) >= 3:
+    if statics.moment_column(mech) is not None:
         payload["isotropic_torque"] = statics.isotropic_torque(mech, pose, limit)
         lines.append(f"isotropic torque {payload['isotropic_torque']:.9g} N·{study.unit}")
     if given["direction"] is not None:
         u = given["direction"]
+        names = [mech.wrench[i].name for i in statics.force_columns(mech)]
+        if len(u) != len(names):
+            raise UsageError(f"samm {args.command}: error: --direction takes"
+                             f" {len(names)} numbers ({' '.join(n.upper() for n in names)})"
+                             f" for mechanism {mech.type}, got {len(u)}")
         if not (all(map(math.isfinite, u)) and math.hypot(*u) > 0):
             raise UsageError(f"samm {args.command}: error: --direction must be a nonzero,"
-                             f" finite FX FY, got {u}")
+                             f" finite {' '.join(n.upper() for n in names)}, got {u}")
         payload["direction"] = u
         payload["max_force"] = statics.max_force_along(mech, pose, u, limit)
-        lines.append(f"largest force along ({u[0]:g}, {u[1]:g}): {payload['max_force']:.9g} N")
-    lines.append("force polygon (zero moment), N:")
-    lines += [f"  ({fx:12.6f}, {fy:12.6f})" for fx, fy in poly]
+        shown = ", ".join(f"{v:g}" for v in u)
+        lines.append(f"largest force along ({shown}): {payload['max_force']:.9g} N")
+    if poly.shape[1] == 2:
+        lines.append("force polygon (zero moment), N:")
+        lines += [f"  ({fx:12.6f}, {fy:12.6f})" for fx, fy in poly]
+    else:
+        lines.append(f"force polytope, {len(poly)} vertices, N:")
+        lines += ["  (" + ", ".join(f"{v:12.6f}" for v in row) + ")" for row in poly]
     emit(args, payload, "\n".join(lines))
     return 0
 

@@ -45,6 +45,7 @@ _BUILT_IN: dict[str, tuple[str, str]] = {
     "fivebar": (".fivebar", "FiveBar"),
     "rrr3": (".rrr3", "Rrr3"),
     "prr3": (".prr3", "Prr3"),
+    "delta": (".delta", "Delta"),  # issue 35: spatial; its kinematics only so far
 }
 _REGISTRY: dict[str, type[MechanismBase] | None] = dict.fromkeys(_BUILT_IN)  # None: not imported
 MECHANISM_TYPES = tuple(_REGISTRY)

@@ -167,6 +167,10 @@ class MechanismBase:
     # (a form's unused keys), and the class name it shows (None: the class's own).
     repr_omit_none: ClassVar[tuple[str, ...]] = ()
     repr_name: ClassVar[str | None] = None
+    # A spatial mechanism (the Delta: a pose (x, y, z)) has no planar map stage yet: its
+    # kernel_id, grid_center, grid_half_width and drawing raise NotAvailableError, which the
+    # maps, sweeps and runs pass on (issue 35).
+    spatial: ClassVar[bool] = False
 
     # -- design variables ------------------------------------------------------------------
     @classmethod

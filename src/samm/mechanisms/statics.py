@@ -40,14 +40,16 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import itertools
 
 import numpy as np
 
 from ..errors import ConfigError
 
 __all__ = ["actuator_limits", "effort_matrices", "effort_matrices_by_pose", "effort_matrix",
-           "force_polygon", "isotropic_force", "isotropic_torque", "max_force_along",
-           "transposed_columns", "unit_columns", "wrench_layer_reference", "wrench_margin"]
+           "force_columns", "force_polygon", "isotropic_force", "isotropic_torque",
+           "max_force_along", "moment_column", "transposed_columns", "unit_columns",
+           "wrench_layer_reference", "wrench_margin"]
 
 
 def actuator_limits(limit, n: int, key: str = "actuators.limit"
@@ -169,11 +171,26 @@ def _split(mech, pose, limit):
     return m, lo, hi
 
 
+def force_columns(mech) -> list[int]:
+    """The indices of the force components of ``mech``'s wrench (``(fx, fy)`` of a planar
+    mechanism, ``(fx, fy, fz)`` of a spatial one): the wrench coordinates of dimension
+    ``"force"``."""
+    return [i for i, c in enumerate(mech.wrench) if c.dimension == "force"]
+
+
+def moment_column(mech) -> int | None:
+    """The index of the moment component of ``mech``'s wrench, or None (a mechanism whose
+    handle only translates)."""
+    cols = [i for i, c in enumerate(mech.wrench) if c.dimension != "force"]
+    return cols[0] if len(cols) == 1 else None
+
+
 def isotropic_force(mech, pose, limit=1.0) -> float:
     """The largest force magnitude available in every direction with zero moment at ``pose``:
-    ``min_i min(hi_i, -lo_i) / ||M[i, :2]||`` (N for limits in N / N·length)."""
+    ``min_i min(hi_i, -lo_i) / ||M[i, force]||`` (N for limits in N / N·length; ``force``
+    the wrench's force components, :func:`force_columns`)."""
     m, lo, hi = _split(mech, pose, limit)
-    norms = np.linalg.norm(m[:, :2], axis=1)
+    norms = np.linalg.norm(m[:, force_columns(mech)], axis=1)
     with np.errstate(divide="ignore"):
         return float(np.min(np.minimum(hi, -lo) / norms))
 
@@ -187,11 +204,12 @@ def isotropic_torque(mech, pose, limit=1.0) -> float:
     ValueError
         For a mechanism whose wrench has no moment (fewer than 3 components).
     """
-    if len(mech.wrench) < 3:
+    k = moment_column(mech)
+    if k is None:
         raise ValueError(f"{type(mech).__name__}: its handle wrench has no moment")
     m, lo, hi = _split(mech, pose, limit)
     with np.errstate(divide="ignore"):
-        return float(np.min(np.minimum(hi, -lo) / np.abs(m[:, 2])))
+        return float(np.min(np.minimum(hi, -lo) / np.abs(m[:, k])))
 
 
 def wrench_margin(mech, pose, force, torque=0.0, limit=1.0) -> float:
@@ -201,9 +219,10 @@ def wrench_margin(mech, pose, force, torque=0.0, limit=1.0) -> float:
     is feasible where it is >= 1 (inf when nothing is required). ``torque`` must be 0 for a
     mechanism without a moment at the handle."""
     m, lo, hi = _split(mech, pose, limit)
-    need = force * np.linalg.norm(m[:, :2], axis=1)
-    if m.shape[1] >= 3:
-        need = need + torque * np.abs(m[:, 2])
+    need = force * np.linalg.norm(m[:, force_columns(mech)], axis=1)
+    k = moment_column(mech)
+    if k is not None:
+        need = need + torque * np.abs(m[:, k])
     elif torque:
         raise ValueError(f"{type(mech).__name__}: its handle wrench has no moment")
     with np.errstate(divide="ignore"):
@@ -213,38 +232,46 @@ def wrench_margin(mech, pose, force, torque=0.0, limit=1.0) -> float:
 def max_force_along(mech, pose, direction, limit=1.0) -> float:
     """The largest t >= 0 such that the force ``t u`` (``u`` = ``direction`` normalized, zero
     moment) keeps every actuator within its limits."""
+    cols = force_columns(mech)
+    names = ", ".join(mech.wrench[i].name for i in cols)
     u = np.asarray(direction, dtype=np.float64)
-    if u.shape != (2,) or not np.all(np.isfinite(u)) or not np.hypot(*u) > 0:
-        raise ValueError(f"direction must be a nonzero (fx, fy); got {direction!r}")
-    u = u / np.hypot(*u)
+    if u.shape != (len(cols),) or not np.all(np.isfinite(u)) or not np.linalg.norm(u) > 0:
+        raise ValueError(f"direction must be a nonzero ({names}); got {direction!r}")
+    u = u / (np.hypot(*u) if len(cols) == 2 else np.linalg.norm(u))
     m, lo, hi = _split(mech, pose, limit)
-    a = m[:, :2] @ u
+    a = m[:, cols] @ u
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(a > 0, hi / a, np.where(a < 0, lo / a, np.inf))
     return float(np.min(t))
 
 
 def force_polygon(mech, pose, limit=1.0) -> np.ndarray:
-    """The vertices (k, 2) of the zero-moment force polytope ``{f : lo <= M[:, :2] f <= hi}``,
-    counter-clockwise from the first vertex at or after angle 0: every intersection of two
-    constraint lines that satisfies all constraints."""
+    """The vertices of the zero-moment force polytope ``{f : lo <= M[:, force] f <= hi}``:
+    for two force components (k, 2), counter-clockwise from the first vertex at or after angle
+    0, every intersection of two constraint lines that satisfies all constraints; for three
+    (a spatial mechanism's ``(fx, fy, fz)``) the (k, 3) intersections of three constraint
+    planes that satisfy all, sorted by azimuth, then elevation."""
     m, lo, hi = _split(mech, pose, limit)
-    a = np.concatenate([m[:, :2], -m[:, :2]])
+    cols = force_columns(mech)
+    n = len(cols)
+    a = np.concatenate([m[:, cols], -m[:, cols]])
     b = np.concatenate([hi, -lo])
     pts = []
-    for i in range(len(a)):
-        for j in range(i + 1, len(a)):
-            mat = np.stack([a[i], a[j]])
-            if abs(np.linalg.det(mat)) < 1e-12 * max(1.0, np.abs(mat).max()) ** 2:
-                continue
-            p = np.linalg.solve(mat, [b[i], b[j]])
-            if np.all(a @ p <= b + 1e-9 * np.maximum(1.0, np.abs(b))):
-                pts.append(p)
+    for idx in itertools.combinations(range(len(a)), n):
+        mat = a[list(idx)]
+        if abs(np.linalg.det(mat)) < 1e-12 * max(1.0, np.abs(mat).max()) ** n:
+            continue
+        p = np.linalg.solve(mat, b[list(idx)])
+        if np.all(a @ p <= b + 1e-9 * np.maximum(1.0, np.abs(b))):
+            pts.append(p)
     if not pts:
-        return np.zeros((0, 2))
+        return np.zeros((0, n))
     pts = np.unique(np.round(np.array(pts), 12), axis=0)
     ang = np.mod(np.arctan2(pts[:, 1], pts[:, 0]), 2 * np.pi)
-    return pts[np.argsort(ang)]
+    if n == 2:
+        return pts[np.argsort(ang)]
+    elev = np.arctan2(pts[:, 2], np.hypot(pts[:, 0], pts[:, 1]))
+    return pts[np.lexsort((elev, np.round(ang, 12)))]
 
 
 def wrench_layer_reference(mech, poses, options=None, usable=None) -> np.ndarray:

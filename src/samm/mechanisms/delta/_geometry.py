@@ -21,9 +21,15 @@ v-components ``f`` (platform) and ``s`` (leg base) are the extension libnifalcon
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
+
+from ..._units import tidy_degrees
+from ...errors import ConfigError, NotAvailableError
+from ..base import MechanismBase
+from ._protocol import DeltaKinematics
 
 __all__ = ["FALCON_COMMIT", "Delta", "falcon_encoder_to_theta", "falcon_theta_to_encoder"]
 
@@ -35,8 +41,26 @@ _FALCON_WHEEL_SLOTS = 320
 _FALCON_THETA_OFFSET_DEG = 35.0
 
 
-@dataclass(frozen=True)
-class Delta:
+_KEYS = ("type", "a", "b", "c", "d", "e", "f", "r", "s", "phi", "working_mode")
+_REQUIRED = ("a", "b", "c", "r", "phi")
+
+
+def _mode_triple(value) -> tuple[int, int, int]:
+    """``working_mode``: three integers 0..3 (ConfigError naming the key otherwise)."""
+    try:
+        modes = tuple(value)
+    except TypeError:
+        modes = ()
+    if len(modes) != 3 or not all(isinstance(m, (int, np.integer)) and not isinstance(m, bool)
+                                  and 0 <= int(m) <= 3 for m in modes):
+        raise ConfigError("working_mode", value,
+                          "must be three integers 0..3, each leg's branch 2 k3 + k1"
+                          " (samm.mechanisms.delta.ik)")
+    return tuple(int(m) for m in modes)
+
+
+@dataclass(frozen=True, kw_only=True, repr=False)  # MechanismBase.__repr__: degrees
+class Delta(DeltaKinematics, MechanismBase):
     """One Delta design in Stamper's parameterization (lengths in one unit, angles in radians).
 
     Parameters
@@ -54,9 +78,12 @@ class Delta:
     r : float
         Leg-base offset along u_i, from the base centre O to A_i.
     phi : tuple of 3 float
-        The legs' angles about the vertical axis, radians (files give degrees).
+        The legs' angles about the vertical axis, radians (study files give degrees).
     f, s : float, optional
         Platform and leg-base offsets along v_i (0 in Stamper; the Falcon's header has both).
+    working_mode : tuple of 3 int, optional
+        Each leg's inverse-kinematics branch, 0..3 (``2 k3 + k1``,
+        :mod:`samm.mechanisms.delta.ik`); (0, 0, 0), the Falcon's, by default.
 
     Examples
     --------
@@ -67,45 +94,109 @@ class Delta:
     a: float
     b: float
     c: float
-    d: float
-    e: float
+    d: float = 0.0
+    e: float = 0.0
     r: float
     phi: tuple[float, float, float]
     f: float = 0.0
     s: float = 0.0
+    working_mode: tuple[int, int, int] = (0, 0, 0)
+    type: str = field(default="delta", init=False, repr=False)
 
     def __post_init__(self):
         for name in ("a", "b"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"Delta: {name} must be a finite length > 0, got {value!r}")
+            if not (isinstance(value, (int, float, np.number)) and math.isfinite(value)
+                    and value > 0.0):
+                raise ConfigError(name, value, "must be a finite length > 0")
+            object.__setattr__(self, name, float(value))
         for name in ("c", "d", "e", "r", "f", "s"):
             value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"Delta: {name} must be finite, got {value!r}")
-        phi = tuple(float(p) for p in self.phi)
+            if not (isinstance(value, (int, float, np.number)) and math.isfinite(value)):
+                raise ConfigError(name, value, "must be a finite length")
+            object.__setattr__(self, name, float(value))
+        try:
+            phi = tuple(float(p) for p in self.phi)
+        except (TypeError, ValueError):
+            phi = ()
         if len(phi) != 3 or not all(math.isfinite(p) for p in phi):
-            raise ValueError(f"Delta: phi must be three finite angles (radians), got {self.phi!r}")
+            raise ConfigError("phi", self.phi, "must be three finite leg angles")
         for i in range(3):
             for j in range(i + 1, 3):
                 if abs(math.sin(phi[i] - phi[j])) < 1e-6:
-                    raise ValueError(f"Delta: phi[{i}] and phi[{j}] are parallel legs "
-                                     f"({phi[i]!r}, {phi[j]!r} rad): no finite FK")
+                    raise ConfigError("phi", [tidy_degrees(p) for p in phi],
+                                      f"legs {i + 1} and {j + 1} are parallel (their angles"
+                                      " differ by 0 or 180 degrees): no finite forward"
+                                      " kinematics")
         object.__setattr__(self, "phi", phi)
+        object.__setattr__(self, "working_mode", _mode_triple(self.working_mode))
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, object]) -> Delta:
+        """Build a Delta from a ``[mechanism]`` table with ``type = "delta"`` (``phi`` in
+        degrees)."""
+        for key in table:
+            if key not in _KEYS:
+                raise ConfigError(key, table[key], f"unknown key (known keys: {', '.join(_KEYS)})")
+        for key in _REQUIRED:
+            if key not in table:
+                raise ConfigError(key, None, "is required")
+        kwargs = {k: v for k, v in table.items() if k != "type"}
+        deg = kwargs["phi"]
+        try:
+            values = [float(v) for v in deg]
+        except (TypeError, ValueError):
+            raise ConfigError("phi", deg, "must be three leg angles in degrees") from None
+        if len(values) != 3:
+            raise ConfigError("phi", deg, "must be three leg angles in degrees")
+        kwargs["phi"] = tuple(math.radians(v) for v in values)
+        return cls(**kwargs)
+
+    def to_table(self) -> dict[str, object]:
+        """The design as a ``[mechanism]`` table (``phi`` in degrees)."""
+        return {"type": "delta", "a": self.a, "b": self.b, "c": self.c, "d": self.d,
+                "e": self.e, "f": self.f, "r": self.r, "s": self.s,
+                "phi": [tidy_degrees(p) for p in self.phi],
+                "working_mode": list(self.working_mode)}
 
     @property
     def offset(self) -> float:
         """``d + e``, the only combination of the two offsets the kinematics sees."""
         return self.d + self.e
 
-    def describe(self) -> str:
-        """One line: the parameters, the leg angles in degrees."""
+    def describe(self, unit: str = "") -> str:
+        """One line: the parameters (lengths in ``unit`` when given), the leg angles in
+        degrees, the working modes when not (0, 0, 0)."""
         deg = tuple(round(math.degrees(p), 6) for p in self.phi)
+        u = f" {unit}" if unit else ""
         text = (f"Delta a={self.a:g}, b={self.b:g}, c={self.c:g}, d={self.d:g}, e={self.e:g}, "
-                f"r={self.r:g}, phi=({deg[0]:g}, {deg[1]:g}, {deg[2]:g}) deg")
+                f"r={self.r:g}")
         if self.f or self.s:
             text += f", f={self.f:g}, s={self.s:g}"
+        text += f"{u}, phi=({deg[0]:g}, {deg[1]:g}, {deg[2]:g}) deg"
+        if self.working_mode != (0, 0, 0):
+            text += ", working mode " + " ".join(str(m) for m in self.working_mode)
         return text
+
+    # -- the planar pipeline's members: a spatial mechanism has none yet ---------------------
+    def _planar_only(self, what: str):
+        raise NotAvailableError(
+            f"{what} is not available for mechanism delta: it moves in (x, y, z), and samm's"
+            " maps, sweeps and runs cover (x, y) only so far (the 3-D pipeline is issue 35's"
+            " next step; ik, fk, jacobian, force and haptics work)")
+
+    @property
+    def kernel_id(self) -> int:
+        """Not available: the planar map kernels (the Delta is spatial)."""
+        self._planar_only("a map over the (x, y) plane")
+
+    def grid_center(self) -> tuple[float, float]:
+        """Not available: the planar handle grid (the Delta is spatial)."""
+        self._planar_only("a map over the (x, y) plane")
+
+    def grid_half_width(self) -> float:
+        """Not available: the planar handle grid (the Delta is spatial)."""
+        self._planar_only("a map over the (x, y) plane")
 
     def rotations(self) -> np.ndarray:
         """The three base-to-leg rotations R(phi_i) of Stamper's Eq. 3.1, shape (3, 3, 3)."""

@@ -29,7 +29,7 @@ import numpy as np
 from ._geometry import Delta
 from .ik import FALCON_MODES, _check_modes, ik_all
 
-__all__ = ["JacobianParts", "jacobian", "torques", "track"]
+__all__ = ["JacobianParts", "jacobian", "omega_reference", "torques", "track"]
 
 
 @dataclass(frozen=True)
@@ -167,3 +167,34 @@ def track(delta: Delta, theta, p_prev, modes=FALCON_MODES, tol: float = 1e-12,
     parts = jacobian(delta, p, modes)
     err = np.angle(np.exp(1j * (theta - parts.theta)))
     return p, bool(np.all(np.isfinite(err)) and np.max(np.abs(err)) <= tol)
+
+
+def omega_reference(delta: Delta, p, modes=FALCON_MODES) -> tuple[np.ndarray, np.ndarray]:
+    """The manipulability omega = det A det B at handle points, plain NumPy (the reference of
+    the map kernels).
+
+    Parameters
+    ----------
+    delta : Delta
+        The design.
+    p : array_like, shape (..., 3)
+        Handle positions.
+    modes : sequence of 3 int
+        Working modes.
+
+    Returns
+    -------
+    reachable : numpy.ndarray of bool, shape (...)
+        Every leg reaches the point in its mode.
+    omega : numpy.ndarray, shape (...)
+        ``det A * prod_i b_i`` (:class:`JacobianParts`), 0 where not reachable.
+    """
+    modes = _check_modes(modes)
+    p = np.asarray(p, dtype=float)
+    t1, t2, t3 = (t[..., np.arange(3), modes] for t in ik_all(delta, p))
+    ok = np.all(np.isfinite(t1), axis=-1)
+    t1, t2, t3 = (np.where(ok[..., None], t, 0.0) for t in (t1, t2, t3))
+    local = np.stack([np.sin(t3) * np.cos(t2), np.cos(t3), np.sin(t3) * np.sin(t2)], axis=-1)
+    rows = np.einsum("ikj,...ik->...ij", delta.rotations(), local)
+    bprod = np.prod(delta.a * np.sin(t3) * np.sin(t2 - t1), axis=-1)
+    return ok, np.where(ok, np.linalg.det(rows) * bprod, 0.0)
