@@ -204,21 +204,20 @@ def _inscribed3d_kernel(labels, lo, hi):
         d = hi[j, 2] - lo[j, 2] + 3
         hw = h * w
         # Pass 1, along x: distance to the nearest non-member on the same x line (finite: the
-        # padding is outside), squared. The padding planes and rows hold 0.
-        for rz in range(d):
+        # padding is outside), squared. The padding planes, rows and columns hold 0; inside the
+        # padding every index lies in the grid.
+        g[:d * hw] = 0
+        for rz in range(1, d - 1):
             iz = z0 + rz
-            for ry in range(h):
+            for ry in range(1, h - 1):
                 iy = y0 + ry
                 base = rz * hw + ry * w
                 run = 0
-                for c in range(w):
-                    ix = x0 + c
-                    inside = (0 <= iz < nz and 0 <= iy < ny and 0 <= ix < nx
-                              and labels[iz, iy, ix] == lab)
-                    run = run + 1 if inside else 0
+                for c in range(1, w - 1):
+                    run = run + 1 if labels[iz, iy, x0 + c] == lab else 0
                     g[base + c] = run
                 run = 0
-                for c in range(w - 1, -1, -1):
+                for c in range(w - 2, 0, -1):
                     gi = g[base + c]
                     if gi != 0:
                         run += 1
@@ -226,40 +225,46 @@ def _inscribed3d_kernel(labels, lo, hi):
                     else:
                         run = 0
                     g[base + c] = gi * gi
-        # Pass 2, along y (lines in the padding planes or columns are all 0: skipped).
+        # Pass 2, along y (lines in the padding planes or columns are all 0: skipped); each
+        # z line's largest value after it bounds the final values on that line from above.
+        ncol = (h - 2) * (w - 2)
+        colmax = np.zeros(ncol, dtype=np.int64)
         for rz in range(1, d - 1):
             for c in range(1, w - 1):
                 base = rz * hw + c
+                nonzero = False
                 for ry in range(h):
                     f[ry] = g[base + ry * w]
+                    nonzero = nonzero or f[ry] != 0
+                if not nonzero:  # no member on the line: it stays 0
+                    continue
                 _edt_rows(f, h, out, v, z)
-                for ry in range(h):
+                for ry in range(1, h - 1):
                     g[base + ry * w] = out[ry]
-        # Pass 3, along z; then the first maximum over member points in C order.
-        for ry in range(1, h - 1):
-            for c in range(1, w - 1):
-                base = ry * w + c
-                for rz in range(d):
-                    f[rz] = g[base + rz * hw]
-                _edt_rows(f, d, out, v, z)
-                for rz in range(d):
-                    g[base + rz * hw] = out[rz]
+                    q = (ry - 1) * (w - 2) + (c - 1)
+                    colmax[q] = max(colmax[q], out[ry])
+        # Pass 3, along z, on the z lines in decreasing order of that bound, until it falls
+        # below the best value found: the first maximum over member points in C order.
         b = -1
-        bx = 0
-        by = 0
-        bz = 0
-        for rz in range(1, d - 1):
-            iz = z0 + rz
-            for ry in range(1, h - 1):
-                iy = y0 + ry
-                base = rz * hw + ry * w
-                for c in range(1, w - 1):
-                    ix = x0 + c
-                    if g[base + c] > b and labels[iz, iy, ix] == lab:
-                        b = g[base + c]
-                        bx = ix
-                        by = iy
-                        bz = iz
+        bi = 0
+        for q in np.argsort(-colmax, kind="mergesort"):
+            if colmax[q] < b:
+                break
+            ry = q // (w - 2) + 1
+            c = q - (ry - 1) * (w - 2) + 1
+            base = ry * w + c
+            for rz in range(d):
+                f[rz] = g[base + rz * hw]
+            _edt_rows(f, d, out, v, z)
+            for rz in range(1, d - 1):
+                if out[rz] >= b and out[rz] > 0:
+                    idx = ((z0 + rz) * ny + (y0 + ry)) * nx + (x0 + c)  # C order in the grid
+                    if out[rz] > b or idx < bi:
+                        b = out[rz]
+                        bi = idx
+        bz = bi // (ny * nx)
+        by = (bi - bz * ny * nx) // nx
+        bx = bi - (bz * ny + by) * nx
         best[j] = b
         centre[j, 0] = bx
         centre[j, 1] = by
@@ -271,17 +276,19 @@ def _inscribed3d_kernel(labels, lo, hi):
 def _box_kernel(mask, step, width, height, depth, prune):
     """The largest all-true block of the 3-D bool ``mask`` and the largest box scale.
 
-    For each z-start ``z0`` the slices ``z0..z1`` are ANDed downwards into a slab, and the
+    For each z-start ``z0`` (in decreasing order of a bound) the slices ``z0..z1`` are ANDed
+    downwards into a slab, and the
     histogram-stack maximal rectangle (``rectangle.py``'s method) runs on each slab: every
     maximal block is met, O(nz²·ny·nx). Returns ``(volume, a, b, c, x_lo, y_lo, z_lo, scale)``:
     the block of ``a x b x c`` points (along x, y, z) with the largest ``a·b·c``, ties to the
     smallest ``(z_lo, y_lo, x_lo, z_hi, y_hi, x_hi)`` in lexicographic order (0 and -1 corners
     when ``mask`` has no true point), and the largest ``min(a·step/width, b·step/height,
     c·step/depth)`` over the blocks. ``prune = 1``: the volume only (the scale is then not
-    computed, 0.0): a slab whose point count times the remaining depth is below the best volume
-    ends its ``z0``; ``prune = 2``: the scale only (the block is then not computed): a slab
-    whose ``sqrt(count·step²/(width·height))`` is below the best scale ends its ``z0``; 0: both,
-    no pruning. Validates nothing."""
+    computed, 0.0): a slab whose point count (or, once scanned, its largest rectangle's area)
+    times the remaining depth is below the best volume ends its ``z0``; ``prune = 2``: the scale only (the block is then not computed): a slab
+    whose ``sqrt(count·step²/(width·height))`` (or the same with its largest rectangle's area)
+    is below the best scale ends its ``z0``; 0: both, no pruning. The bounds are strict, so the
+    pruning changes no result. Validates nothing."""
     nz, ny, nx = mask.shape
     slab = np.empty((ny, nx), dtype=np.bool_)
     hist = np.zeros(nx, dtype=np.int64)
@@ -291,12 +298,26 @@ def _box_kernel(mask, step, width, height, depth, prune):
     scale = 0.0
     want_volume = prune != 2
     want_scale = prune != 1
-    for z0 in range(nz):
+    # The result does not depend on the order of the z-starts (the tie-break is a total order):
+    # take them by decreasing bound (the slice's count times the depth below it) so that a
+    # large box is met early and the bounds prune the rest.
+    bound = np.zeros(nz, dtype=np.int64)
+    for iz in range(nz):
+        for iy in range(ny):
+            for ix in range(nx):
+                bound[iz] += mask[iz, iy, ix]
+        bound[iz] *= nz - iz
+    for z0 in np.argsort(-bound, kind="mergesort"):
+        if prune == 1 and bound[z0] < best:
+            break
         cnt = 0
         for iy in range(ny):
             for ix in range(nx):
                 slab[iy, ix] = mask[z0, iy, ix]
                 cnt += slab[iy, ix]
+        if prune == 2 and min(math.sqrt(cnt * (step * step) / (width * height)),
+                              (nz - z0) * step / depth) < scale:
+            continue
         for z1 in range(z0, nz):
             if z1 > z0:
                 cnt = 0
@@ -312,6 +333,7 @@ def _box_kernel(mask, step, width, height, depth, prune):
             if prune == 2 and math.sqrt(cnt * (step * step) / (width * height)) < scale:
                 break
             c = z1 - z0 + 1
+            area = 0
             for ix in range(nx):
                 hist[ix] = 0
             for iy in range(ny):
@@ -327,6 +349,7 @@ def _box_kernel(mask, step, width, height, depth, prune):
                         a = ix - left
                         if a <= 0 or b <= 0:
                             continue
+                        area = max(area, a * b)
                         if want_scale:
                             sc = min(min(a * step / width, b * step / height), c * step / depth)
                             if sc > scale:
@@ -356,6 +379,11 @@ def _box_kernel(mask, step, width, height, depth, prune):
                                 bx, by, bz, bx1, by1, bz1 = left, y_lo, z0, x1, iy, z1
                     stack[top] = ix
                     top += 1
+            # A deeper slab's rectangles are no larger than this one's largest.
+            if prune == 1 and area * (nz - z0) < best:
+                break
+            if prune == 2 and math.sqrt(area * (step * step) / (width * height)) < scale:
+                break
     if best == 0:
         bx, by, bz = 0, 0, 0
     return best, ba, bb, bc, bx, by, bz, scale
