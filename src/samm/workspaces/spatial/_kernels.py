@@ -173,7 +173,7 @@ def _inscribed3d_kernel(labels, lo, hi):
 
     Exact separable squared EDT on each label's padded bounding box: run lengths along x
     (squared), then the Felzenszwalb-Huttenlocher lower envelope along y, then along z."""
-    nz, ny, nx = labels.shape
+    _, ny, nx = labels.shape
     k = lo.shape[0]
     best = np.zeros(k, dtype=np.int64)
     centre = np.zeros((k, 3), dtype=np.int64)
@@ -276,19 +276,20 @@ def _inscribed3d_kernel(labels, lo, hi):
 def _box_kernel(mask, step, width, height, depth, prune):
     """The largest all-true block of the 3-D bool ``mask`` and the largest box scale.
 
-    For each z-start ``z0`` (in decreasing order of a bound) the slices ``z0..z1`` are ANDed
-    downwards into a slab, and the
-    histogram-stack maximal rectangle (``rectangle.py``'s method) runs on each slab: every
-    maximal block is met, O(nz²·ny·nx). Returns ``(volume, a, b, c, x_lo, y_lo, z_lo, scale)``:
-    the block of ``a x b x c`` points (along x, y, z) with the largest ``a·b·c``, ties to the
-    smallest ``(z_lo, y_lo, x_lo, z_hi, y_hi, x_hi)`` in lexicographic order (0 and -1 corners
-    when ``mask`` has no true point), and the largest ``min(a·step/width, b·step/height,
-    c·step/depth)`` over the blocks. ``prune = 1``: the volume only (the scale is then not
-    computed, 0.0): a slab whose point count (or, once scanned, its largest rectangle's area)
-    times the remaining depth is below the best volume ends its ``z0``; ``prune = 2``: the scale only (the block is then not computed): a slab
-    whose ``sqrt(count·step²/(width·height))`` (or the same with its largest rectangle's area)
-    is below the best scale ends its ``z0``; 0: both, no pruning. The bounds are strict, so the
-    pruning changes no result. Validates nothing."""
+    For each z-start ``z0`` (taken in decreasing order of a bound) the slices ``z0..z1`` are
+    ANDed downwards into a slab, and the histogram-stack maximal rectangle (``rectangle.py``'s
+    method) runs on each slab: every maximal block is met, O(nz²·ny·nx). Returns ``(volume, a,
+    b, c, x_lo, y_lo, z_lo, scale)``: the block of ``a x b x c`` points (along x, y, z) with the
+    largest ``a·b·c``, ties to the smallest ``(z_lo, y_lo, x_lo, z_hi, y_hi, x_hi)`` in
+    lexicographic order (all 0 when ``mask`` has no true point), and the largest
+    ``min(a·step/width, b·step/height, c·step/depth)`` over the blocks.
+
+    ``prune = 1``: the volume only (the scale is then 0.0): a z-start whose slice count times its
+    depth, or a slab whose point count (or, once scanned, its largest rectangle's area) times
+    the remaining depth, is below the best volume is not pursued; ``prune = 2``: the scale only
+    (the block is then all 0): the same with ``sqrt(count·step²/(width·height))`` (and
+    ``depth``) against the best scale; 0: both, no pruning. The bounds are strict, so pruning
+    changes no result. Validates nothing."""
     nz, ny, nx = mask.shape
     slab = np.empty((ny, nx), dtype=np.bool_)
     hist = np.zeros(nx, dtype=np.int64)
