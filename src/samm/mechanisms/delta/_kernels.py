@@ -237,23 +237,37 @@ def omega_map(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, out):
 # Tracking FK (jacobian.py's track)
 # ----------------------------------------------------------------------------------------------
 @jit(inline="always")
-def _parts(params, modes, x, y, z, theta, rows, berr):
-    """The rows l_i of A into ``rows`` and ``b_i wrap(theta_i - theta_IK,i)`` into ``berr``;
-    returns (every leg reaches, max |angle error|)."""
+def _parts(params, modes, x, y, z, ctheta, stheta, rows, rhs):
+    """The rows of A times ``rho_i q2_i`` into ``rows`` and the matching right-hand side
+    ``q2_i rho_i b_i wrap(theta_i - theta_IK,i)`` into ``rhs`` (the module docstring's algebra:
+    the arm's direction ``e(theta_1) q2 = (m q_u - s1 h z, m z + s1 h q_u)``, the angle error
+    one atan2 against (cos theta_i, sin theta_i)); returns (every leg reaches, max |error|)."""
     a = params[P_A]
+    inv2a = 0.5 / a
+    zz = z * z
     worst = 0.0
+    every = True
     for i in range(3):
-        ok, t1, t2, t3 = _leg_ik(params, i, x, y, z, modes[i])
-        if not ok:
-            return False, np.nan
-        st3 = math.sin(t3)
-        lu, lv, lw = st3 * math.cos(t2), math.cos(t3), st3 * math.sin(t2)
+        s1 = -1.0 if modes[i] % 2 == 0 else 1.0
+        ok3, qu, st3, ctr, _, kk = _column(params, i, x, y, modes[i])
+        q2 = qu * qu + zz
+        m = (q2 + kk) * inv2a
+        mm = m * m
+        ok = ok3 and q2 > 0.0 and mm <= q2 * _REACH2
+        h = math.sqrt(max(q2 - mm, 0.0))
+        g = q2 - a * m
+        ah = s1 * a * h
+        lu = st3 * (qu * g + ah * z)
+        lw = st3 * (z * g - ah * qu)
+        lv = ctr * q2
         c, s = params[P_COS1 + i], params[P_SIN1 + i]
         rows[i, 0], rows[i, 1], rows[i, 2] = c * lu - s * lv, s * lu + c * lv, lw
-        err = _wrap(theta[i] - t1)
+        eu, ew = m * qu - s1 * h * z, m * z + s1 * h * qu
+        err = math.atan2(stheta[i] * eu - ctheta[i] * ew, ctheta[i] * eu + stheta[i] * ew)
         worst = max(worst, abs(err))
-        berr[i] = a * st3 * math.sin(t2 - t1) * err
-    return True, worst
+        rhs[i] = -ah * st3 * q2 * err
+        every = every and ok
+    return every, worst
 
 
 @jit(inline="always")
@@ -271,7 +285,8 @@ def _solve3(m, r, out):
 @jit
 def track(params, theta, p_prev, m0, m1, m2, tol, max_iter, out):
     """Newton's method from ``p_prev`` to the pose of motor angles ``theta`` in the modes:
-    ``p <- p + A^-1 (b * wrap(theta - theta_IK(p)))``; the pose into ``out`` (3,).
+    ``p <- p + A^-1 (b * wrap(theta - theta_IK(p)))`` (jacobian.py's track, without
+    trigonometry but one atan2 a leg a step); the pose into ``out`` (3,).
 
     Returns the number of Newton steps taken when the angle error fell to ``tol`` (>= 0), else
     a negative code: ``TRACK_NO_CONVERGENCE`` (``max_iter`` steps), ``TRACK_UNREACHABLE``
@@ -281,10 +296,14 @@ def track(params, theta, p_prev, m0, m1, m2, tol, max_iter, out):
     rows = np.empty((3, 3))
     berr = np.empty(3)
     step = np.empty(3)
+    ctheta = np.empty(3)
+    stheta = np.empty(3)
+    for i in range(3):
+        ctheta[i], stheta[i] = math.cos(theta[i]), math.sin(theta[i])
     x, y, z = p_prev[0], p_prev[1], p_prev[2]
     code = TRACK_NO_CONVERGENCE
     for it in range(max_iter + 1):
-        ok, worst = _parts(params, modes, x, y, z, theta, rows, berr)
+        ok, worst = _parts(params, modes, x, y, z, ctheta, stheta, rows, berr)
         if not ok:
             code = TRACK_UNREACHABLE
             break
