@@ -52,6 +52,7 @@ _ANGLE_TOL = 1e-7
 _SEED_IMAG = 0.05
 _DEGREE16_TOL = 1e-6
 _NEWTON_ITERS = 40
+_SEED_RESIDUAL = 1e-2         # seeds refined: torus residuals (fk.py's g, over b^4) below this
 
 
 # ----------------------------------------------------------------------------------------------
@@ -326,8 +327,8 @@ def track(params, theta, p_prev, m0, m1, m2, tol, max_iter, out):
 @jit(inline="always")
 def _trig(t, cs, sn):
     """cos and sin of ``2 atan(t) + shift`` (``cs``, ``sn`` its cosine and sine)."""
-    den = 1.0 + t * t
-    c0, s0 = (1.0 - t * t) / den, 2.0 * t / den
+    inv = 1.0 / (1.0 + t * t)
+    c0, s0 = (1.0 - t * t) * inv, 2.0 * t * inv
     return c0 * cs - s0 * sn, s0 * cs + c0 * sn
 
 
@@ -400,12 +401,11 @@ def _values(params, el, ca, sa, cb, sb):
 
 
 @jit
-def _quartics(params, el, ta, nodes, q1, q2):
+def _quartics(params, el, ta, nodes, q1, q2, v1, v2):
     """Coefficients (ascending) in t_beta of F1, F2 times (1 + t_beta^2)^2 at t_alpha = ta
-    (complex), by the 5-point DFT on ``nodes`` (rows: cos, sin of theta_3beta, weight, node)."""
+    (complex), by the 5-point DFT on ``nodes`` (rows: cos, sin of theta_3beta, weight, node,
+    its conjugate); ``v1``, ``v2`` (5,) are scratch."""
     ca, sa = _trig(ta, math.cos(_SHIFT_A), math.sin(_SHIFT_A))
-    v1 = np.empty(5, dtype=np.complex128)
-    v2 = np.empty(5, dtype=np.complex128)
     for j in range(5):
         f1, f2 = _values(params, el, ca, sa, nodes[0, j], nodes[1, j])
         v1[j], v2[j] = f1 * nodes[2, j], f2 * nodes[2, j]
@@ -413,7 +413,7 @@ def _quartics(params, el, ta, nodes, q1, q2):
         s1 = 0j
         s2 = 0j
         for j in range(5):
-            tw = nodes[3, (j * k) % 5].conjugate()
+            tw = nodes[4, (j * k) % 5]
             s1 += v1[j] * tw
             s2 += v2[j] * tw
         q1[k], q2[k] = s1 / 5.0, s2 / 5.0
@@ -421,46 +421,54 @@ def _quartics(params, el, ta, nodes, q1, q2):
 
 @jit
 def _quartic_nodes():
-    nodes = np.empty((4, 5), dtype=np.complex128)
+    nodes = np.empty((5, 5), dtype=np.complex128)
     cs, sn = math.cos(_SHIFT_B), math.sin(_SHIFT_B)
     for j in range(5):
         u = complex(math.cos(2.0 * math.pi * j / 5.0), math.sin(2.0 * math.pi * j / 5.0))
         cb, sb = _trig(u, cs, sn)
         w = 1.0 + u * u
         nodes[0, j], nodes[1, j], nodes[2, j], nodes[3, j] = cb, sb, w * w, u
+        nodes[4, j] = u.conjugate()
     return nodes
+
+
+@jit(inline="always")
+def _cabs1(z):
+    return abs(z.real) + abs(z.imag)
 
 
 @jit
 def _sylvester_det(p1, p2, mat):
-    """det of the 8x8 Sylvester matrix of two quartics (Gaussian elimination, partial
-    pivoting)."""
+    """The resultant of two quartics (ascending coefficients): the determinant of their 4x4
+    Bezout matrix, which equals that of the 8x8 Sylvester matrix fk.py takes (Gaussian
+    elimination with partial pivoting)."""
     mat[:, :] = 0j
-    for k in range(4):
-        for j in range(5):
-            mat[k, k + j] = p1[j]
-            mat[4 + k, k + j] = p2[j]
+    for p in range(5):
+        for q in range(p):
+            mpq = p1[p] * p2[q] - p1[q] * p2[p]
+            for k in range(p - q):
+                mat[q + k, p - 1 - k] += mpq
     det = 1.0 + 0j
-    for c in range(8):
+    for c in range(4):
         piv = c
-        best = abs(mat[c, c])
-        for r in range(c + 1, 8):
-            v = abs(mat[r, c])
+        best = _cabs1(mat[c, c])
+        for r in range(c + 1, 4):
+            v = _cabs1(mat[r, c])
             if v > best:
                 best, piv = v, r
         if best == 0.0:
             return 0j
         if piv != c:
-            for j in range(c, 8):
+            for j in range(c, 4):
                 mat[c, j], mat[piv, j] = mat[piv, j], mat[c, j]
             det = -det
         d = mat[c, c]
         det *= d
-        for r in range(c + 1, 8):
-            f = mat[r, c] / d
-            if f != 0j:
-                for j in range(c + 1, 8):
-                    mat[r, j] -= f * mat[c, j]
+        inv = 1.0 / d
+        for r in range(c + 1, 4):
+            f = mat[r, c] * inv
+            for j in range(c + 1, 4):
+                mat[r, j] -= f * mat[c, j]
     return det
 
 
@@ -475,10 +483,12 @@ def _eliminant(params, el, nodes, n, power, coef):
     vals = np.empty(n, dtype=np.complex128)
     q1 = np.empty(5, dtype=np.complex128)
     q2 = np.empty(5, dtype=np.complex128)
-    mat = np.empty((8, 8), dtype=np.complex128)
+    v1 = np.empty(5, dtype=np.complex128)
+    v2 = np.empty(5, dtype=np.complex128)
+    mat = np.empty((4, 4), dtype=np.complex128)
     for j in range(n):
         node = tw[(2 * j + 1) % (2 * n)].conjugate()
-        _quartics(params, el, node, nodes, q1, q2)
+        _quartics(params, el, node, nodes, q1, q2, v1, v2)
         w = 1.0 + node * node
         wp = 1.0 + 0j
         for _ in range(power):
@@ -622,6 +632,8 @@ def _general_candidates(params, theta, cen, cands):
     nta = _real_roots(poly, deg, _SEED_IMAG, roots, ta, 0)
     q1 = np.empty(5, dtype=np.complex128)
     q2 = np.empty(5, dtype=np.complex128)
+    v1 = np.empty(5, dtype=np.complex128)
+    v2 = np.empty(5, dtype=np.complex128)
     r1 = np.empty(5)
     r2 = np.empty(5)
     ub = np.empty(8)
@@ -631,7 +643,7 @@ def _general_candidates(params, theta, cen, cands):
     n = 0
     for it in range(nta):
         t = ta[it]
-        _quartics(params, el, complex(t, 0.0), nodes, q1, q2)
+        _quartics(params, el, complex(t, 0.0), nodes, q1, q2, v1, v2)
         for k in range(5):
             r1[k], r2[k] = q1[k].real, q2[k].real
         nu = _real_roots(r1, 4, _SEED_IMAG, roots, ub, 0)
@@ -711,7 +723,25 @@ def fk_all(params, theta, out, modes_out):
     nseen = 0
     cap = out.shape[0]
     n = 0
+    kept = np.empty(nc, dtype=np.int64)
+    nk = 0
     for c in range(nc):
+        # a seed far from all three tori (a t_beta root of one quartic only, z's other branch)
+        # is not refined: fk.py refines it too, and it converges to a pose a good seed gives
+        _torus(params, cen, cands[c, 0], cands[c, 1], cands[c, 2], g, jac)
+        if not (max(abs(g[0]), abs(g[1]), abs(g[2])) <= _SEED_RESIDUAL):
+            continue
+        same = False   # a seed met before (a t_beta root of both quartics) refines the same
+        for kk in range(nk):
+            k = kept[kk]
+            if max(abs(cands[k, 0] - cands[c, 0]), abs(cands[k, 1] - cands[c, 1]),
+                   abs(cands[k, 2] - cands[c, 2])) <= 1e-12 * scale:
+                same = True
+                break
+        if same:
+            continue
+        kept[nk] = c
+        nk += 1
         p[0], p[1], p[2] = cands[c, 0], cands[c, 1], cands[c, 2]
         if not _refine(params, cen, p, scale, g, jac, step):
             continue
