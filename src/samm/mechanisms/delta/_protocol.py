@@ -257,6 +257,24 @@ class DeltaKinematics:
         ``forces_for_wrench(pose, e_k)`` bit for bit."""
         return transposed_columns(self.jacobian_at(pose))
 
+    # -- the 3-D map stage (samm.maps.spatial) -----------------------------------------------
+    def spatial_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box ``(lo, hi)`` holding every handle position the design reaches
+        (:func:`samm.mechanisms.delta.reach.reach_box`): the 3-D maps cover it."""
+        from .reach import reach_box
+
+        return reach_box(self)
+
+    def omega_grid(self, origin, step: float, shape, threshold: float) -> np.ndarray:
+        """The compiled map of omega over the grid ``origin + step (ix, iy, iz)``, shape
+        ``(nz, ny, nx)`` for ``shape = (nx, ny, nz)``, in the design's working modes: omega
+        where every leg reaches and ``|omega| >= threshold``, else 0
+        (:func:`samm.mechanisms.delta.compiled.omega_map`; its reference
+        :meth:`reachable_manipulability`)."""
+        from .compiled import omega_map
+
+        return omega_map(self, self.working_mode, origin, step, shape, threshold)
+
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
         """Plain NumPy pointwise reference: (reachable, omega) at handle points (..., 3) in the
         design's working modes (omega 0 where unreachable)."""
