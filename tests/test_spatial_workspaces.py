@@ -396,3 +396,39 @@ def test_the_cache_stamp_covers_the_spatial_kernels():
     package = Path(_jit.__file__).resolve().parent
     stamped = {p.relative_to(package).as_posix() for p in _jit._kernel_sources(package)}
     assert {"workspaces/spatial/_kernels.py", "workspaces/spatial/_columns.py"} <= stamped
+
+
+def test_the_package_loads_without_numba_and_its_lazy_names_resolve():
+    """``import samm.workspaces.spatial`` (the result type, the columns) imports no Numba; the
+    kernels load on first use, and the ``if TYPE_CHECKING:`` imports are the ``_WHERE`` table."""
+    import ast
+    import importlib.util
+    import subprocess
+    import sys
+
+    code = """
+import sys
+import samm.workspaces.spatial as sp
+assert "numba" not in sys.modules, "numba imported"
+from samm.workspaces.spatial import label3d, _box_kernel
+from samm.workspaces.spatial._compute import label3d as lab
+assert label3d is lab and "characterize3d" in dir(sp)
+print("ok")
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "ok"
+    import samm.workspaces.spatial as mod
+
+    tree = ast.parse(Path(mod.__file__).read_text(encoding="utf-8"))
+    block = next(node for node in tree.body if isinstance(node, ast.If)
+                 and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING")
+    imported = {}
+    for node in block.body:
+        source = importlib.util.resolve_name("." * node.level + (node.module or ""), mod.__name__)
+        for alias in node.names:
+            imported[alias.asname or alias.name] = source
+    where = {name: importlib.util.resolve_name(path, mod.__name__)
+             for name, path in mod._WHERE.items()}
+    assert imported == where
