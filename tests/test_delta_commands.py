@@ -235,14 +235,16 @@ def test_an_unreachable_pose_is_said(capsys, falcon):
     assert "out of reach" in err
 
 
-@pytest.mark.parametrize("command", ["optimize", "evaluate", "aspects"])
+@pytest.mark.parametrize("command", ["optimize", "aspects", "map"])
 def test_the_planar_map_stage_refuses_the_delta_and_writes_nothing(capsys, falcon, tmp_path,
                                                                     command):
     out_dir = tmp_path / "run"
-    argv = [command, falcon] + (["--out", str(out_dir)] if command == "optimize" else [])
+    argv = [command, falcon] + {"optimize": ["--out", str(out_dir)], "aspects": [],
+                                "map": ["--save", str(tmp_path / "map.npy")]}[command]
     code, _out, err = run(capsys, *argv)
     assert code == 2
     assert "not available for mechanism delta: it moves in (x, y, z)" in err
     assert not out_dir.exists()
+    assert not (tmp_path / "map.npy").exists()
     with pytest.raises(NotAvailableError, match="delta"):
         load_study(falcon).mechanism.grid_half_width()

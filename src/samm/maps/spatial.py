@@ -129,7 +129,7 @@ def spatial_map(mech, step: float, threshold: float = 0.0, *,
     >>> from samm.mechanisms.delta import Delta
     >>> m = spatial_map(Delta.novint_falcon(), 0.01, 1e-5)
     >>> m.shape
-    (39, 37, 37)
+    (39, 25, 25)
     """
     if isinstance(threshold, bool) or not isinstance(threshold, int | float) \
             or not (math.isfinite(threshold) and threshold >= 0.0):
