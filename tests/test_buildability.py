@@ -180,7 +180,11 @@ THESIS = ("harris2010", "harris2010-refined", "harris2010-nsga2")
 def _presets():
     from samm.study import preset_names
 
-    return [n for n in preset_names() if n not in THESIS]
+    from samm.study import load_study
+
+    # and not the spatial ones (the Delta's): no sweep nor [build] for them yet (issue 35)
+    return [n for n in preset_names()
+            if n not in THESIS and not load_study(preset=n).mechanism.spatial]
 
 
 @pytest.mark.parametrize("name", THESIS)

@@ -155,7 +155,17 @@ def test_the_override_lets_an_estimate_through_and_it_is_right():
     assert "6,657 designs" in est.describe()
 
 
-@pytest.mark.parametrize("preset", preset_names())
+def _planar_presets():
+    """Every preset, the spatial ones (the Delta's) marked: their sweep's work is not the planar
+    budget's (issue 35: no spatial sweep yet; `samm optimize` refuses them)."""
+    from samm.mechanisms import mechanism_class
+
+    return [pytest.param(p, marks=pytest.mark.skip(reason="a spatial study: no sweep yet"))
+            if mechanism_class(load_study(preset=p).mechanism.type).spatial else p
+            for p in preset_names()]
+
+
+@pytest.mark.parametrize("preset", _planar_presets())
 def test_every_preset_passes(preset):
     study = load_study(preset=preset)
     est = check_work(study)

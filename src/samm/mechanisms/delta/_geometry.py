@@ -181,9 +181,9 @@ class Delta(DeltaKinematics, MechanismBase):
     # -- the planar pipeline's members: a spatial mechanism has none yet ---------------------
     def _planar_only(self, what: str):
         raise NotAvailableError(
-            f"{what} is not available for mechanism delta: it moves in (x, y, z), and samm's"
-            " maps, sweeps and runs cover (x, y) only so far (the 3-D pipeline is issue 35's"
-            " next step; ik, fk, jacobian, force and haptics work)")
+            f"{what} is not available for mechanism delta: it moves in (x, y, z); samm"
+            " evaluate maps it in three dimensions, and ik, fk, jacobian, force and haptics"
+            " work, but the planar maps, sweeps and runs do not cover it yet (issue 35)")
 
     @property
     def kernel_id(self) -> int:
