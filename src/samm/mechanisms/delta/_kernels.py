@@ -234,6 +234,52 @@ def omega_map(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, out):
                 out[iz, iy, ix] = w if usable else 0.0
 
 
+@jit
+def omega_map_into(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, tab, good,
+                   out):
+    """:func:`omega_map` in one thread, into the caller's buffers: ``tab`` (15, >= nx ny) and
+    ``good`` (>= nx ny) for the per-column table, ``out`` (nz, ny, nx) for the map. The same
+    operations in the same order, so the same values bit for bit; for a loop that is itself
+    parallel over designs (:mod:`samm.sweep._spatial_kernels`), where a parallel map would
+    nest."""
+    modes = (m0, m1, m2)
+    a = params[P_A]
+    inv2a = 0.5 / a
+    for j in range(nx * ny):
+        iy = j // nx
+        x = x0 + (j - iy * nx) * step
+        y = y0 + iy * step
+        every = True
+        for i in range(3):
+            ok, qu, st3, ctr, rho2, kk = _column(params, i, x, y, modes[i])
+            tab[5 * i, j], tab[5 * i + 1, j], tab[5 * i + 2, j] = qu, st3, ctr
+            tab[5 * i + 3, j], tab[5 * i + 4, j] = rho2, kk
+            every = every and ok
+        good[j] = every
+    s10 = -1.0 if m0 % 2 == 0 else 1.0
+    s11 = -1.0 if m1 % 2 == 0 else 1.0
+    s12 = -1.0 if m2 % 2 == 0 else 1.0
+    c0, c1, c2 = params[P_COS1], params[P_COS1 + 1], params[P_COS1 + 2]
+    n0, n1, n2 = params[P_SIN1], params[P_SIN1 + 1], params[P_SIN1 + 2]
+    for iz in range(nz):
+        z = z0 + iz * step
+        zz = z * z
+        for iy in range(ny):
+            base = iy * nx
+            for ix in range(nx):
+                j = base + ix
+                v0, a00, a01, a02, b0, d0 = _row(a, inv2a, s10, c0, n0, z, zz, tab[0, j],
+                                                 tab[1, j], tab[2, j], tab[3, j], tab[4, j])
+                v1, a10, a11, a12, b1, d1 = _row(a, inv2a, s11, c1, n1, z, zz, tab[5, j],
+                                                 tab[6, j], tab[7, j], tab[8, j], tab[9, j])
+                v2, a20, a21, a22, b2, d2 = _row(a, inv2a, s12, c2, n2, z, zz, tab[10, j],
+                                                 tab[11, j], tab[12, j], tab[13, j], tab[14, j])
+                w = (_det3(a00, a01, a02, a10, a11, a12, a20, a21, a22) * (b0 * b1 * b2)
+                     / (d0 * d1 * d2))
+                usable = good[j] & v0 & v1 & v2 & (abs(w) >= threshold)
+                out[iz, iy, ix] = w if usable else 0.0
+
+
 # ----------------------------------------------------------------------------------------------
 # Tracking FK (jacobian.py's track)
 # ----------------------------------------------------------------------------------------------
