@@ -178,9 +178,7 @@ THESIS = ("harris2010", "harris2010-refined", "harris2010-nsga2")
 
 
 def _presets():
-    from samm.study import preset_names
-
-    from samm.study import load_study
+    from samm.study import load_study, preset_names
 
     # and not the spatial ones (the Delta's): no sweep nor [build] for them yet (issue 35)
     return [n for n in preset_names()

@@ -72,9 +72,9 @@ def test_a_huge_map_is_refused_before_allocation_naming_the_key():
         spatial_map(FALCON, 1e-5, T)
     assert err.value.key == "workspace.h_step"
     for bad in (0.0, -0.01, math.nan, "0.01"):
-        with pytest.raises(ConfigError, match="workspace.h_step"):
+        with pytest.raises(ConfigError, match=r"workspace\.h_step"):
             spatial_map(FALCON, bad, T)
-    with pytest.raises(ConfigError, match="workspace.threshold = -1"):
+    with pytest.raises(ConfigError, match=r"workspace\.threshold = -1"):
         spatial_map(FALCON, 0.01, -1)
 
 
@@ -89,7 +89,7 @@ def test_evaluate_spatial_labels_the_map_six_connected():
     six = scipy_ndimage.generate_binary_structure(3, 1)
     volumes = []
     for sign in (1, -1):
-        lab, n = scipy_ndimage.label(np.sign(ev.map.values) == sign, structure=six)
+        lab, _ = scipy_ndimage.label(np.sign(ev.map.values) == sign, structure=six)
         volumes += np.bincount(lab.ravel())[1:].tolist()
     assert sorted(volumes, reverse=True) == ev.workspaces.volume_points.tolist()
     np.testing.assert_allclose(ev.workspaces.volume, ev.workspaces.volume_points * 0.008 ** 3)

@@ -42,5 +42,5 @@ _WHERE = {
 }
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)
 
-__all__ = ["BOX_COLUMNS", "COLUMNS3D", "DISPLAY3D", "SpatialWorkspaces", "box_scale3d", "characterize3d",
-           "label3d"]
+__all__ = ["BOX_COLUMNS", "COLUMNS3D", "DISPLAY3D", "SpatialWorkspaces", "box_scale3d",
+           "characterize3d", "label3d"]
