@@ -116,6 +116,7 @@ def test_samm_evaluate_prints_the_spatial_workspaces(capsys, tmp_path):
     assert data["units"]["mean"] == "m³"
     assert data["units"]["inscribed_radius"] == "m"
     assert data["units"]["compactness"] == ""
+    assert data["units"]["volume_points"] == "pts"
     assert [w["volume"] for w in data["workspaces"]] == ev.workspaces.volume.tolist()
     assert main(["evaluate", str(study)]) == 0
     text = capsys.readouterr().out
@@ -124,7 +125,7 @@ def test_samm_evaluate_prints_the_spatial_workspaces(capsys, tmp_path):
         in text
     assert f"{len(ev.workspaces)} workspace(s) (6-connected), largest first:" in text
     head = next(line for line in text.splitlines() if line.strip().startswith("#"))
-    for column in ("volume (m³)", "compactness", "mean |ω| (m³)", "sphere r (m)", "box x (m)"):
+    for column in ("volume (m³)", "compact", "mean (m³)", "sphere r (m)", "box x (m)"):
         assert column in head
     first = next(line for line in text.splitlines() if line.strip().startswith("1 "))
     assert f"{ev.workspaces.volume[0]:.4g}" in first.replace(",", "")

@@ -144,9 +144,9 @@ def _run_evaluate(args) -> int:
 def _run_evaluate_spatial(args, study, step: float) -> int:
     """``samm evaluate`` of a spatial mechanism (the Delta): its (x, y, z) map over the reach
     box and its 3-D workspaces (:func:`samm.analysis.spatial.evaluate_spatial`)."""
-    from .._units import format_quantity, power_unit
     from ..analysis.spatial import evaluate_spatial
-    from ..workspaces.spatial import DISPLAY3D
+    from ..workspaces.spatial.characteristics import SpatialUnits, spatial_table_columns
+    from .tables import cell
 
     for flag, given in (("--certify", args.certify), ("--plot", args.plot)):
         if given is not None:
@@ -155,30 +155,25 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
                                     " workspaces are listed, not drawn or certified)")
     ev = evaluate_spatial(study.mechanism, study.workspace,
                           step=None if args.step is None else step, unit=study.unit)
-    power = study.mechanism.det_j_length_power
-    dims = {name: power if dim == "omega" else dim for name, (_, dim, _) in DISPLAY3D.items()}
-    units = {name: power_unit(study.unit, d) if d else "" for name, d in dims.items()}
-    payload = {**ev.to_dict(), "unit": study.unit, "units": units}
+    units = SpatialUnits.of_study(study)
+    rows = ev.workspace_rows()
+    payload = {**ev.to_dict(), "unit": study.unit,
+               "units": units.column_units(rows[0] if rows else ())}
     m = payload["map"]
-    omega_unit = power_unit(study.unit, power)
     lines = [header(study),
              f"map: {m['nx']} x {m['ny']} x {m['nz']} points at step {m['step']:g}"
-             f" {study.unit} over the reach box, T = {m['threshold']:g} {omega_unit};"
+             f" {study.unit} over the reach box, T = {m['threshold']:g} {units.det_j};"
              f" {m['usable_points']} usable points",
-             f"{len(payload['workspaces'])} workspace(s) (6-connected), largest first:"]
-    names = [n for n, (_, _, shown) in DISPLAY3D.items() if shown]
-    heads = [DISPLAY3D[n][0] + (f" ({units[n]})" if units[n] else "") for n in names]
+             f"{len(rows)} workspace(s) (6-connected), largest first:"]
+    columns = spatial_table_columns("workspaces")
+    heads = [units.header(c.name) for c in columns]
     widths = [max(9, len(h)) for h in heads]
     lines.append(f"  {'#':>3}  " + "  ".join(f"{h:>{w}}"
                                              for h, w in zip(heads, widths, strict=True)))
-    for i, row in enumerate(payload["workspaces"], 1):
-        cells = []
-        for n, w in zip(names, widths, strict=True):
-            v = row.get(n)
-            text = ("-" if v is None else f"{int(v):+d}" if n == "sign"
-                    else f"{int(v):d}" if isinstance(v, int) else format_quantity(v))
-            cells.append(f"{text:>{w}}")
-        lines.append(f"  {i:>3}  " + "  ".join(cells))
+    for i, row in enumerate(rows, 1):
+        cells = ("-" if row.get(c.name) is None else cell(row[c.name], c) for c in columns)
+        lines.append(f"  {i:>3}  " + "  ".join(f"{t:>{w}}" for t, w in zip(cells, widths,
+                                                                          strict=True)))
     emit(args, payload, "\n".join(lines))
     return 0
 

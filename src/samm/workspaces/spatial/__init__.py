@@ -23,7 +23,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..._lazy import lazy_exports
-from ._columns import BOX_COLUMNS, COLUMNS3D, DISPLAY3D
+from ._columns import BOX_COLUMNS, COLUMNS3D
 from ._result import SpatialWorkspaces
 
 if TYPE_CHECKING:  # the same names for type checkers and the API reference (never run)
@@ -42,5 +42,5 @@ _WHERE = {
 }
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)
 
-__all__ = ["BOX_COLUMNS", "COLUMNS3D", "DISPLAY3D", "SpatialWorkspaces", "box_scale3d",
-           "characterize3d", "label3d"]
+__all__ = ["BOX_COLUMNS", "COLUMNS3D", "SpatialWorkspaces", "box_scale3d", "characterize3d",
+           "label3d"]

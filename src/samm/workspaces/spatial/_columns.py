@@ -10,7 +10,7 @@ from collections import namedtuple
 # module (marker: __kernel_constants__).
 __kernel_constants__ = True
 
-__all__ = ["BOX_COLUMNS", "C3", "COLUMNS3D", "DISPLAY3D", "DTYPES3D", "N_COLUMNS3D"]
+__all__ = ["BOX_COLUMNS", "C3", "COLUMNS3D", "DTYPES3D", "N_COLUMNS3D"]
 
 _SPEC: tuple[tuple[str, str], ...] = (
     ("label", "int32"),
@@ -61,27 +61,3 @@ Columns3D = namedtuple("Columns3D", COLUMNS3D)
 C3 = Columns3D(*range(N_COLUMNS3D))
 """``C3.<name>`` is the column index of characteristic ``<name>`` in the kernel's rows."""
 
-# What the tables print of each column: its header, its dimension (the power of the study's
-# length unit; 0: a count or a number; "omega": the mechanism's omega, a length to its
-# det_j_length_power) and whether the command line's text table shows it (its JSON has every
-# column). The command line and the report read these, never their own.
-DISPLAY3D: dict[str, tuple[str, int | str, bool]] = {
-    "sign": ("sign", 0, True),
-    "volume": ("volume", 3, True),
-    "volume_points": ("points", 0, False),
-    "surface_points": ("surface pts", 0, False),
-    "compactness": ("compactness", 0, True),
-    "mean": ("mean |ω|", "omega", True),
-    "std": ("std |ω|", "omega", True),
-    "median": ("median |ω|", "omega", False),
-    "min": ("min |ω|", "omega", False),
-    "inscribed_radius": ("sphere r", 1, True),
-    "box_size_x": ("box x", 1, True),
-    "box_size_y": ("box y", 1, True),
-    "box_size_z": ("box z", 1, True),
-    "box_volume": ("box volume", 3, False),
-    "centroid_x": ("centroid x", 1, False),
-    "centroid_y": ("centroid y", 1, False),
-    "centroid_z": ("centroid z", 1, True),
-}
-"""Header, dimension and text-table flag of the columns of a table of 3-D workspaces."""
