@@ -157,10 +157,10 @@ def test_the_override_lets_an_estimate_through_and_it_is_right():
 
 def _planar_presets():
     """Every preset, the spatial ones (the Delta's) marked: their sweep's work is not the planar
-    budget's (issue 35: no spatial sweep yet; `samm optimize` refuses them)."""
+    budget's (issue 35: samm.runs.spatial bounds it; tests/test_spatial_run.py)."""
     from samm.mechanisms import mechanism_class
 
-    return [pytest.param(p, marks=pytest.mark.skip(reason="a spatial study: no sweep yet"))
+    return [pytest.param(p, marks=pytest.mark.skip(reason="a spatial study: its own budget"))
             if mechanism_class(load_study(preset=p).mechanism.type).spatial else p
             for p in preset_names()]
 

@@ -29,9 +29,9 @@ from ._numba_start import install as _start_numba_without_scipy_linalg
 
 _start_numba_without_scipy_linalg()
 
-__all__ = ["FIRST_CALLS", "HAPTIC_CALLS", "LAYERED_CALLS", "PerKind", "cache_enabled",
-           "cold_start_seconds", "compile_seconds", "entry_seconds", "jit", "per_kind",
-           "uncached"]
+__all__ = ["FIRST_CALLS", "HAPTIC_CALLS", "LAYERED_CALLS", "SPATIAL_CALLS", "PerKind",
+           "cache_enabled", "cold_start_seconds", "compile_seconds", "entry_seconds", "jit",
+           "per_kind", "uncached"]
 
 _CACHE = os.environ.get("SAMM_JIT_CACHE", "1").strip().lower() not in {"0", "false", "no", "off"}
 
@@ -355,6 +355,18 @@ machine, scaled by 0.8): 26.0 s for the 3-RPR and 25.7 s for the serial 2R, 18-2
 others; one figure for all."""
 
 
+SPATIAL_CALLS: dict[str, tuple[tuple[str, str, int | dict[str, int]], ...]] = {
+    "run_study": (("samm.sweep._spatial_kernels", "sweep3d", 25),
+                  ("samm.workspaces.spatial._kernels", "_characterize3d_kernel", 8),
+                  ("samm.selection._kernels", "_front_kernel", 2)),
+    "evaluate": (("samm.mechanisms.delta._kernels", "omega_map", 3),
+                 ("samm.workspaces.spatial._kernels", "_characterize3d_kernel", 8)),
+}
+""":data:`FIRST_CALLS` of a spatial study (the Delta's, issue 35): its 3-D sweep (25 s cold,
+measured with a fresh cache on this 2-core machine), the 3-D workspaces of its final maps and
+the selection; ``evaluate``: the one-design map and characterization."""
+
+
 def entry_seconds(seconds: int | dict[str, int], mechanism: str | None = None) -> int:
     """The seconds of one :data:`FIRST_CALLS` entry for ``mechanism`` (a type name; the
     largest figure when None)."""
@@ -395,6 +407,9 @@ def cold_start_seconds(operation: str, study=None) -> int:
                        ) from None
     mechanism = None if study is None else study.mechanism
     layers = () if study is None else tuple(study.workspace.layers)
+    if getattr(mechanism, "spatial", False):  # one spatial kind so far: any kind's counts
+        entries = SPATIAL_CALLS.get(operation, ())
+        mechanism, layers = None, ()
     if layers:
         layer_module = importlib.import_module("samm.maps.layers")
         if layer_module.kernel_layer_names(layers):  # the haptic layers are not the kernels'

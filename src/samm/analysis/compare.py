@@ -117,6 +117,7 @@ def run_best_study(run_dir, overrides: Iterable[str] = ()) -> Study:
 
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
+    run.require_planar(study, "samm compare")
     smart = run.smart_table()
     ranks = np.asarray(smart["rank"])
     if ranks.size == 0:

@@ -98,6 +98,7 @@ def certify_run(run_dir: str | os.PathLike, *, region: str = "inner",
     t0 = time.perf_counter()
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
+    run.require_planar(study, "certify")
     if study.search.strategy == "grid":
         from ..designs import design_space
 

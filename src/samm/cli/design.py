@@ -153,6 +153,7 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
             raise NotAvailableError(f"samm evaluate {flag} is not available for mechanism"
                                     f" {study.mechanism.type} yet (a spatial mechanism: its"
                                     " workspaces are listed, not drawn or certified)")
+    first_run_notice(args, "evaluate", study)
     ev = evaluate_spatial(study.mechanism, study.workspace,
                           step=None if args.step is None else step, unit=study.unit)
     units = SpatialUnits.of_study(study)

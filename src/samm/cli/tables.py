@@ -66,10 +66,14 @@ def ranked_table(study, smart_rows: list[dict], smart_columns: dict) -> list[str
     smart_columns : dict
         The ranked table's columns (``result.smart``), for the design variables' values.
     """
-    units = units_of(study)
+    if study.mechanism.spatial:  # the 3-D characteristics' registry (issue 35)
+        from ..workspaces.spatial.characteristics import SpatialUnits, spatial_table_columns
+
+        units, ranked = SpatialUnits.of_study(study), spatial_table_columns("ranked")
+    else:
+        units, ranked = units_of(study), table_columns("ranked", study.workspace.layers)
     describe = type(study.mechanism).describe_row
-    columns = [c for c in table_columns("ranked", study.workspace.layers)
-               if f"final_{c.name}" in smart_rows[0]]
+    columns = [c for c in ranked if f"final_{c.name}" in smart_rows[0]]
     heads = [units.header(c.name) for c in columns]
     specs = [_width_and_spec(c.rank_cell_format) for c in columns]
     widths = [max(len(h), least) for h, (least, _) in zip(heads, specs, strict=True)]

@@ -107,6 +107,7 @@ class ExplorerRun(DesignExports, DesignPoses):
         self.manifest = run.manifest
         self.summary = run.summary
         self.study = run.study(study_from_tables)
+        run.require_planar(self.study, "the explorer")
         self.defaults: SelectionSettings = self.study.selection
 
         # The study's extra map layers: their summaries are characteristics of this run too.

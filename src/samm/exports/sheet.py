@@ -282,6 +282,7 @@ def design_context(run_dir, design_id: int) -> DesignContext:
 
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
+    run.require_planar(study, "a design of the run (its sheet, drawing, datasheet, certificate)")
     if study.search.strategy == "grid":
         space = design_space(study)
     else:  # a search's designs are its candidates' rows, by design id

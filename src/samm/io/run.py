@@ -255,6 +255,18 @@ class FinishedRun:
         except ConfigError as exc:
             raise RunDirectoryError(self.path, f"the run's study does not load: {exc}") from None
 
+    def require_planar(self, study, what: str) -> None:
+        """NotAvailableError unless the run's ``study`` is of a planar mechanism: ``what``
+        (the report, the explorer, ...) reads the planar run's tables (issue 35: a spatial
+        run has its candidate, Pareto and ranked tables and summary.json, not these yet)."""
+        if getattr(study.mechanism, "spatial", False):
+            from ..errors import NotAvailableError
+
+            raise NotAvailableError(
+                f"{what}: not available yet for a run of a spatial study (mechanism"
+                f" {study.mechanism.type}); its tables (candidates, pareto, smart) and"
+                f" summary.json are in {self.path}")
+
     def table_path(self, name: str) -> Path:
         """The file of table ``name`` (one of :data:`TABLES`)."""
         return self.layout.table(name)

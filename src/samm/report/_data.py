@@ -132,6 +132,7 @@ def load_run(run_dir) -> RunData:
 
     run = FinishedRun(run_dir)
     study = run.study(study_from_tables)
+    run.require_planar(study, "the report")
     try:
         settings = SelectionSettings.from_table(run.summary.selection,
                                                 layers=study.workspace.layers)

@@ -14,6 +14,22 @@ from .search import run_search
 __all__ = ["run_study"]
 
 
+def _run_spatial(study, out, *, scheduler, workers, convergence_step, **options):
+    """A spatial study (issue 35): a grid sweep in this process, without the planar run's
+    options it does not have yet (refused, naming them, before anything is created)."""
+    from ..errors import ConfigError
+    from .spatial import run_spatial
+
+    if study.search.strategy != "grid":
+        raise ConfigError("design.strategy", study.search.strategy,
+                          "a spatial study (mechanism delta) runs a grid only so far")
+    for name, value in (("scheduler", scheduler), ("workers", workers),
+                        ("convergence_step", convergence_step)):
+        if value is not None:
+            raise ConfigError(name, value, "is not available for a spatial study yet")
+    return run_spatial(study, out, **options)
+
+
 def _temporary_run_directory() -> str:
     """A new, empty temporary directory for a run, removed (with what the run wrote there)
     when the process exits."""
@@ -82,6 +98,10 @@ def run_study(study, out: str | os.PathLike | None = None, *, resume: bool = Fal
             raise ValueError("resume needs the run directory (out) of the run to resume")
         out = _temporary_run_directory()
     t_start = time.perf_counter()
+    if getattr(study.mechanism, "spatial", False):
+        return _run_spatial(study, out, resume=resume, chunk_size=chunk_size, threads=threads,
+                            progress=progress, scheduler=scheduler, workers=workers,
+                            convergence_step=convergence_step, t_start=t_start)
     if study.search.strategy != "grid":
         return run_search(study, out, resume=resume, threads=threads, progress=progress,
                           scheduler=scheduler, workers=workers, baseline=baseline,

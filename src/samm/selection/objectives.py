@@ -10,7 +10,7 @@ import numpy as np
 
 from ._columns import _real_column, _table_length
 
-__all__ = ["DEFAULT_OBJECTIVES", "Objective", "objective_matrix"]
+__all__ = ["DEFAULT_OBJECTIVES", "DEFAULT_SPATIAL_OBJECTIVES", "Objective", "objective_matrix"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,15 @@ DEFAULT_OBJECTIVES: tuple[Objective, ...] = (
 )
 """The thesis's objectives: area λ and mean manipulability ω̄ maximized, compactness ζ and the
 standard deviation σ minimized, i.e. (−λ, ζ, −ω̄, σ) minimized."""
+
+DEFAULT_SPATIAL_OBJECTIVES: tuple[Objective, ...] = (
+    Objective("volume", "max"),
+    Objective("compactness", "min"),
+    Objective("mean", "max"),
+    Objective("std", "min"),
+)
+"""The thesis's objectives in three dimensions (a spatial study's default): the volume and the
+mean manipulability maximized, the compactness σ³/V² and the standard deviation minimized."""
 
 
 def _objectives(objectives: Sequence[Objective] | None) -> tuple[Objective, ...]:

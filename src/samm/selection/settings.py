@@ -36,7 +36,7 @@ from ..maps.layers import check_layer_names, extra_layers
 from ..workspaces.characteristics import COLUMNS as _WORKSPACE_COLUMNS
 from ..workspaces.characteristics import KEPT_NAMES, LAYER_CHARACTERISTICS, layer_columns
 from ._methods import METHOD_OPTIONS, METHODS
-from .objectives import DEFAULT_OBJECTIVES, Objective
+from .objectives import DEFAULT_OBJECTIVES, DEFAULT_SPATIAL_OBJECTIVES, Objective
 
 __all__ = ["CANDIDATES", "DEFAULT_SELECTION", "KEYS", "SelectionSettings", "Threshold",
            "characteristic_names"]
@@ -53,7 +53,8 @@ _LAYER_CHARACTERISTICS = {c.name: c for c in LAYER_CHARACTERISTICS}
 _MIN_EPS = 1e-300  # normalized objectives lie in [0, 1]: 1 / eps stays finite
 
 
-def characteristic_names(layers: Iterable[str] = ()) -> tuple[str, ...]:
+def characteristic_names(layers: Iterable[str] = (), *, spatial: bool = False
+                         ) -> tuple[str, ...]:
     """The characteristics a threshold or an objective may name (the candidate table's).
 
     Parameters
@@ -68,7 +69,16 @@ def characteristic_names(layers: Iterable[str] = ()) -> tuple[str, ...]:
     ('sign', 'area_points', 'area', 'perimeter_points')
     >>> characteristic_names(["conditioning"])[-2:]
     ('conditioning_min', 'conditioning_mean')
+    >>> characteristic_names(spatial=True)[:3]
+    ('sign', 'volume_points', 'volume')
+
+    With ``spatial``, the characteristics of 3-D workspaces
+    (:mod:`samm.workspaces.spatial.characteristics`; no layers).
     """
+    if spatial:
+        from ..workspaces.spatial.characteristics import SPATIAL_TABLE_CHARACTERISTICS
+
+        return tuple(c.name for c in SPATIAL_TABLE_CHARACTERISTICS)
     return (*(c for c in _WORKSPACE_COLUMNS if c != "label"), *layer_columns(layers))
 
 
@@ -157,14 +167,16 @@ class SelectionSettings:
     weights: tuple[tuple[str, float], ...] = ()
     given: dict | None = field(default=None, init=False, compare=False, repr=False)
     layers: tuple[str, ...] | None = field(default=None, init=False, compare=False, repr=False)
+    spatial: bool = False
 
     def __post_init__(self) -> None:
-        for name, value in _parse(self.to_table()).items():
+        for name, value in _parse(self.to_table(), spatial=self.spatial).items():
             object.__setattr__(self, name, value)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any] | None, *,
-                   layers: Iterable[str] | None = ()) -> SelectionSettings:
+                   layers: Iterable[str] | None = (), spatial: bool = False
+                   ) -> SelectionSettings:
         """Validate a ``[selection]`` table; keys left out take their defaults.
 
         Parameters
@@ -176,6 +188,10 @@ class SelectionSettings:
             or an objective may name their summaries (``conditioning_min``, ...), and only
             theirs. None accepts the summaries of every registered layer, as settings built
             directly (or by :func:`dataclasses.replace`) do: the study's check is this one.
+        spatial : bool, optional
+            The settings of a spatial study (the Delta's): thresholds and objectives name the
+            characteristics of 3-D workspaces (``volume``, ``compactness`` = σ³/V², ...), and
+            the default objectives are :data:`~.objectives.DEFAULT_SPATIAL_OBJECTIVES`.
 
         Returns
         -------
@@ -190,8 +206,10 @@ class SelectionSettings:
         """
         out = object.__new__(cls)  # the fields are validated: no second pass through __post_init__
         layers = None if layers is None else tuple(check_layer_names(layers, "workspace.layers"))
-        for name, value in _parse({} if table is None else table, layers).items():
+        for name, value in _parse({} if table is None else table, layers,
+                                  spatial=bool(spatial)).items():
             object.__setattr__(out, name, value)
+        object.__setattr__(out, "spatial", bool(spatial))
         object.__setattr__(out, "given", copy.deepcopy(dict(table or {})))
         object.__setattr__(out, "layers", layers)
         return out
@@ -278,9 +296,11 @@ def _all_of(value, kind) -> bool:
 # ------------------------------------------------------------------------------------------------
 # Validation
 # ------------------------------------------------------------------------------------------------
-def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> dict[str, Any]:
+def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None, *,
+           spatial: bool = False) -> dict[str, Any]:
     """The fields of :class:`SelectionSettings` from a ``[selection]`` table, validated; the
-    summaries of extra layers ``layers`` (of every registered one when None) may be named."""
+    summaries of extra layers ``layers`` (of every registered one when None) may be named;
+    ``spatial``: the names and default objectives of a spatial study."""
     if not isinstance(table, Mapping):
         raise ConfigError("selection", table, "must be a table")
     for key in table:
@@ -288,7 +308,7 @@ def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> d
             raise ConfigError(f"selection.{key}", table[key],
                               f"unknown key (known keys: {', '.join(KEYS)})")
     default = {f.name: f.default for f in fields(SelectionSettings) if f.init}
-    names = characteristic_names(extra_layers() if layers is None else layers)
+    names = characteristic_names(extra_layers() if layers is None else layers, spatial=spatial)
     out: dict[str, Any] = {}
 
     candidates = table.get("candidates", default["candidates"])
@@ -316,7 +336,8 @@ def _parse(table: Mapping[str, Any], layers: tuple[str, ...] | None = None) -> d
         parsed_thresholds.append(Threshold(name, side.get("min"), side.get("max")))
     out["thresholds"] = tuple(parsed_thresholds)
 
-    objectives = table.get("objectives", [f"{o.name}:{o.direction}" for o in DEFAULT_OBJECTIVES])
+    defaults = DEFAULT_SPATIAL_OBJECTIVES if spatial else DEFAULT_OBJECTIVES
+    objectives = table.get("objectives", [f"{o.name}:{o.direction}" for o in defaults])
     if not isinstance(objectives, list | tuple) or not objectives:
         raise ConfigError("selection.objectives", objectives,
                           'must be a non-empty list like ["area:max", "compactness:min"]')

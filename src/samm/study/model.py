@@ -125,7 +125,9 @@ class Study:
             raise ConfigError("build", self.build, "must be a BuildSettings")
         _set_build_layer(self)
         object.__setattr__(self, "design", _design(self.design, self.mechanism))
-        object.__setattr__(self, "selection", _selection(self.selection, self.workspace.layers))
+        object.__setattr__(self, "selection", _selection(
+            self.selection, self.workspace.layers, bool(getattr(self.mechanism, "spatial",
+                                                                 False))))
         object.__setattr__(self, "search", self.design.search)
         _check_study_layers(self)
         _set_haptic_inputs(self)
@@ -207,14 +209,16 @@ def _design(value: DesignSettings | Mapping, mechanism) -> DesignSettings:
     return DesignSettings.from_table(value, mechanism)
 
 
-def _selection(value: SelectionSettings | Mapping, layers: tuple[str, ...]) -> SelectionSettings:
-    """``selection`` validated knowing the study's ``layers``: settings validated for them kept
-    as they are, a table (or other settings) validated, once."""
+def _selection(value: SelectionSettings | Mapping, layers: tuple[str, ...],
+               spatial: bool = False) -> SelectionSettings:
+    """``selection`` validated knowing the study's ``layers`` and whether its mechanism is
+    spatial (the 3-D characteristics): settings validated for them kept as they are, a table
+    (or other settings) validated, once."""
     if isinstance(value, SelectionSettings):
-        if value.layers == tuple(layers):
+        if value.layers == tuple(layers) and value.spatial == spatial:
             return value
         value = value.given_table()
-    return SelectionSettings.from_table(value, layers=layers)
+    return SelectionSettings.from_table(value, layers=layers, spatial=spatial)
 
 
 def _check_study_actuators(study) -> None:

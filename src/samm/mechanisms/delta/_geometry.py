@@ -182,8 +182,9 @@ class Delta(DeltaKinematics, MechanismBase):
     def _planar_only(self, what: str):
         raise NotAvailableError(
             f"{what} is not available for mechanism delta: it moves in (x, y, z); samm"
-            " evaluate maps it in three dimensions, and ik, fk, jacobian, force and haptics"
-            " work, but the planar maps, sweeps and runs do not cover it yet (issue 35)")
+            " evaluate and samm optimize map it in three dimensions, and ik, fk, jacobian,"
+            " force and haptics work, but the planar maps (samm map, aspects), the drawing"
+            " and the report do not cover it yet (issue 35)")
 
     @property
     def kernel_id(self) -> int:
