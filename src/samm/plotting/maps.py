@@ -116,24 +116,25 @@ def merged_outline(mask, xs, ys, step: float):
 
 
 def _outline(ax, mask, xs, ys, step, *, merged: bool = True, colors="black", linewidths=1.0,
-             zorder: float = 2) -> None:
+             zorder: float = 2):
     """Outline the masked cells: one path of :func:`merged_outline`'s segments (added without
     updating the data limits, which the caller sets), or, ``merged=False``, a
-    :class:`~matplotlib.collections.LineCollection` of :func:`cell_outline`'s."""
+    :class:`~matplotlib.collections.LineCollection` of :func:`cell_outline`'s. Returns the
+    artist added."""
     if not merged:
         from matplotlib.collections import LineCollection
 
-        ax.add_collection(LineCollection(cell_outline(mask, xs, ys, step),
-                                         capstyle="projecting", colors=colors,
-                                         linewidths=linewidths, zorder=zorder))
-        return
+        return ax.add_collection(LineCollection(cell_outline(mask, xs, ys, step),
+                                                capstyle="projecting", colors=colors,
+                                                linewidths=linewidths, zorder=zorder))
     from matplotlib.patches import PathPatch
     from matplotlib.path import Path as MplPath
 
     seg = merged_outline(mask, xs, ys, step)
     codes = np.tile([MplPath.MOVETO, MplPath.LINETO], len(seg)).astype(MplPath.code_type)
-    ax.add_artist(PathPatch(MplPath(seg.reshape(-1, 2), codes), fill=False, edgecolor=colors,
-                            linewidth=linewidths, capstyle="projecting", zorder=zorder))
+    return ax.add_artist(PathPatch(MplPath(seg.reshape(-1, 2), codes), fill=False,
+                                   edgecolor=colors, linewidth=linewidths,
+                                   capstyle="projecting", zorder=zorder))
 
 
 def _zoom(ax, fmap, mask, extra_points, *, margin=0.08):
