@@ -267,3 +267,51 @@ def test_files_written_where_asked_only(ev, tmp_path, monkeypatch, suffix):
         assert data.startswith(magic)
         assert len(data) < 600_000
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+@pytest.mark.parametrize("p", [(0.0, 0.0, 0.11), (0.03, -0.02, 0.09), (-0.04, 0.03, 0.14)])
+def test_delta_joints_close_every_leg_at_the_handle(p):
+    from samm.mechanisms.delta import ik_all, leg_point
+    from samm.plotting.spatial import delta_joints
+
+    d = Delta.novint_falcon()
+    j = delta_joints(d, p)
+    np.testing.assert_allclose(j["P"], np.tile(p, (3, 1)), rtol=0, atol=1e-13)
+    t1, t2, t3 = ik_all(d, np.asarray(p))
+    for i in range(3):  # the chain drawn is the module's forward chain of each leg
+        angles = [t[i, d.working_mode[i]] for t in (t1, t2, t3)]
+        np.testing.assert_allclose(j["P"][i], leg_point(d, i, *angles), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(np.linalg.norm(j["B"] - j["A"], axis=1), d.a, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(j["C"] - j["B"], axis=1), d.d, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(j["E"] - j["D"], axis=1), d.e, rtol=1e-12)
+    rods = j["rods"]
+    np.testing.assert_allclose(np.linalg.norm(rods[:, :, 1] - rods[:, :, 0], axis=-1), d.b,
+                               rtol=1e-12)
+    # a parallelogram: both rods the same vector, its short sides along the motor axis
+    np.testing.assert_allclose(rods[:, 0, 1] - rods[:, 0, 0], rods[:, 1, 1] - rods[:, 1, 0],
+                               rtol=0, atol=1e-14)
+    axis = j["axes"][:, 1] - j["axes"][:, 0]
+    for end in (0, 1):
+        side = rods[:, 1, end] - rods[:, 0, end]
+        np.testing.assert_allclose(np.cross(side, axis), 0.0, atol=1e-15)
+        np.testing.assert_allclose(np.linalg.norm(side, axis=1), 0.3 * d.b, rtol=1e-12)
+
+
+def test_delta_drawing_text_and_refusal(ev, tmp_path):
+    from samm.errors import UnreachablePoseError
+    from samm.plotting.spatial import draw_delta_3d
+
+    d = Delta.novint_falcon()
+    fig = draw_delta_3d(d, (0.0, 0.0, 0.11), unit="m", path=tmp_path / "delta.svg")
+    ax = fig.axes[0]
+    assert ax.get_title() == "delta at handle (0, 0, 0.110) (m)"
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (m)", "y (m)", "z (m)")
+    assert {a.get_gid() for a in ax.get_children()} >= {
+        "arms", "parallelogram-rods", "parallelogram-ends", "motor-axes", "base", "platform"}
+    assert [p.name for p in tmp_path.iterdir()] == ["delta.svg"]
+    over = plot_workspace_3d(ev)  # drawn over the workspace view, its title kept
+    title = over.axes[0].get_title()
+    draw_delta_3d(d, (0.0, 0.0, 0.11), ax=over.axes[0])
+    assert over.axes[0].get_title() == title
+    with pytest.raises(UnreachablePoseError, match=r"point \(0, 0, 1\) is out of reach of leg"):
+        draw_delta_3d(d, (0.0, 0.0, 1.0))

@@ -14,7 +14,8 @@ safe (cividis for magnitudes, RdBu for signed values), the lines Okabe and Ito's
 - :mod:`~samm.plotting.design` -- the report's figure of one design (:func:`design_figure`,
   drawn on a reusable :class:`DesignCanvas`);
 - :mod:`~samm.plotting.spatial` -- a spatial design's map sliced at stated z
-  (:func:`plot_slices`) and a 3-D view of one of its workspaces (:func:`plot_workspace_3d`).
+  (:func:`plot_slices`), a 3-D view of one of its workspaces (:func:`plot_workspace_3d`) and
+  a Delta drawn in 3-D at a handle position (:func:`draw_delta_3d`).
 
 The run-level figures (the selection's funnel, Pareto fronts, rankings, a search's
 convergence) are the report's (:mod:`samm.report.figures`).
@@ -34,10 +35,10 @@ from .maps import (
     plot_evaluation,
     plot_fixed_phi_map,
 )
-from .spatial import plot_slices, plot_workspace_3d
+from .spatial import draw_delta_3d, plot_slices, plot_workspace_3d
 
 __all__ = ["OKABE_ITO", "DesignCanvas", "ForcePolygon", "cell_outline", "design_figure",
-           "draw_device", "fixed_phi_figure", "force_figure", "force_point", "force_polygon_at",
-           "inscribed_radius", "merged_outline", "plot_aspects", "plot_evaluation",
-           "plot_fixed_phi_map", "plot_slices", "plot_workspace_3d", "save_figure",
-           "surface_faces"]
+           "draw_delta_3d", "draw_device", "fixed_phi_figure", "force_figure", "force_point",
+           "force_polygon_at", "inscribed_radius", "merged_outline", "plot_aspects",
+           "plot_evaluation", "plot_fixed_phi_map", "plot_slices", "plot_workspace_3d",
+           "save_figure", "surface_faces"]

@@ -6,7 +6,9 @@ one of its workspaces.
   inscribed box;
 - :func:`plot_workspace_3d` -- the chosen workspace's surface points coloured by |omega|, its
   inscribed box as a wireframe, its volume in the title;
-- :func:`surface_points` -- the members of a workspace with a face neighbour outside it.
+- :func:`surface_points` -- the members of a workspace with a face neighbour outside it;
+- :func:`draw_delta_3d` -- a Delta at a handle position as a 3-D line drawing (base, arms,
+  parallelograms, platform), its joints from :func:`delta_joints`.
 
 Both take a :class:`~samm.analysis.spatial.SpatialEvaluation`
 (:func:`~samm.analysis.spatial.evaluate_spatial`); the workspace index ``workspace`` counts as
@@ -25,8 +27,8 @@ from .._units import format_quantity, power_unit
 from ._common import OKABE_ITO, _figure, save_figure
 from .maps import _outline, _paren
 
-__all__ = ["MAX_SURFACE_POINTS", "plot_slices", "plot_workspace_3d", "slice_planes",
-           "surface_points"]
+__all__ = ["MAX_SURFACE_POINTS", "delta_joints", "draw_delta_3d", "plot_slices",
+           "plot_workspace_3d", "slice_planes", "surface_points"]
 
 C = OKABE_ITO
 MAX_SURFACE_POINTS = 6000
@@ -328,6 +330,138 @@ def plot_workspace_3d(ev, workspace: int = 0, *, path: str | os.PathLike | None 
     unit_w = power_unit(unit, ev.mechanism.det_j_length_power) if unit else ""
     fig.colorbar(sc, ax=ax, label=f"|ω|{_paren(unit_w)}", shrink=0.7, pad=0.1)
     ax.legend(handles=handles, loc="upper left", fontsize=8)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def delta_joints(delta, p, *, width: float | None = None) -> dict[str, np.ndarray]:
+    """The joints of a Delta with its handle at ``p``, in its working modes, in the base frame.
+
+    Stamper's chain (:mod:`samm.mechanisms.delta`), in leg i's frame shifted to the base
+    centre: the motor axis point A = (r, s, 0) (the axis along v), the elbow
+    B = A + a (cos t1, 0, sin t1), C = B + d e2 and E = D + e e2 with e2 = (cos t2, 0, sin t2),
+    the parallelogram side D - C = b (sin t3 e2 + cos t3 v), the handle P = E - (c, f, 0).
+    The parallelogram's short sides run along v (so the platform translates); their length is
+    no design parameter and is drawn as ``width``.
+
+    Parameters
+    ----------
+    delta : Delta
+    p : array_like of 3 float
+        The handle position (x, y, z).
+    width : float, optional
+        The parallelograms' drawn width (default ``0.3 b``).
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``"A"``, ``"B"``, ``"C"``, ``"D"``, ``"E"``, ``"P"``: shape (3, 3), row i leg i's joint
+        (``"P"``: the handle as each leg's chain puts it); ``"rods"``: (3, 2, 2, 3), leg i's two
+        parallelogram rods (ends C, D), and ``"axes"``: (3, 2, 3), each motor axis drawn
+        ``width`` long.
+
+    Raises
+    ------
+    UnreachablePoseError
+        Where a leg does not reach ``p`` in its working mode.
+    """
+    from ..errors import UnreachablePoseError
+    from ..mechanisms.delta import ik_all
+
+    p = np.asarray(p, dtype=float).reshape(3)
+    t1, t2, t3 = ik_all(delta, p)
+    modes = np.asarray(delta.working_mode)
+    t1, t2, t3 = (t[np.arange(3), modes] for t in (t1, t2, t3))
+    if not np.all(np.isfinite(t1)):
+        leg = int(np.argmax(~np.isfinite(t1)))
+        raise UnreachablePoseError(f"point ({p[0]:g}, {p[1]:g}, {p[2]:g}) is out of reach of"
+                                   f" leg {leg + 1} in working mode {list(delta.working_mode)}")
+    w = 0.3 * delta.b if width is None else float(width)
+    zero, one = np.zeros(3), np.ones(3)
+    v = np.stack([zero, one, zero], axis=-1)
+    e2 = np.stack([np.cos(t2), zero, np.sin(t2)], axis=-1)
+    a_ = np.stack([np.full(3, delta.r), np.full(3, delta.s), zero], axis=-1)
+    b_ = a_ + delta.a * np.stack([np.cos(t1), zero, np.sin(t1)], axis=-1)
+    c_ = b_ + delta.d * e2
+    d_ = c_ + delta.b * (np.sin(t3)[:, None] * e2 + np.cos(t3)[:, None] * v)
+    e_ = d_ + delta.e * e2
+    p_ = e_ - np.array([delta.c, delta.f, 0.0])
+    half = 0.5 * w * v
+    rods = np.stack([np.stack([c_ - half, d_ - half], axis=1),
+                     np.stack([c_ + half, d_ + half], axis=1)], axis=1)
+    axes = np.stack([a_ - half, a_ + half], axis=1)
+    rot = delta.rotations()  # base = R^T (leg frame): row vector times R, leg by leg
+
+    def base(x):
+        return np.einsum("i...k,ikl->i...l", x, rot)
+
+    return {"A": base(a_), "B": base(b_), "C": base(c_), "D": base(d_), "E": base(e_),
+            "P": base(p_), "rods": base(rods), "axes": base(axes)}
+
+
+def draw_delta_3d(delta, p, *, ax=None, path: str | os.PathLike | None = None,
+                  unit: str | None = None, width: float | None = None):
+    """A Delta with its handle at ``p`` as a 3-D line drawing (:func:`delta_joints`): the base
+    triangle through the motor axes, each arm A-B, the offsets B-C and D-E, each parallelogram
+    (two rods and its short sides), the platform triangle through the E joints, the handle.
+
+    Parameters
+    ----------
+    delta : Delta
+    p : array_like of 3 float
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D, optional
+        Draw on these axes (e.g. over :func:`plot_workspace_3d`'s) instead of a new figure.
+    path : path-like, optional
+    unit : str, optional
+        The length unit for the labels.
+    width : float, optional
+        The parallelograms' drawn width (default ``0.3 b``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    j = delta_joints(delta, p, width=width)
+    own = ax is None
+    if own:
+        fig = _figure(6.0, 6.0)
+        ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    else:
+        fig = ax.figure
+    arms = np.stack([j["A"], j["B"]], axis=1)
+    offsets = np.concatenate([np.stack([j["B"], j["C"]], axis=1),
+                              np.stack([j["D"], j["E"]], axis=1)])
+    rods = j["rods"].reshape(-1, 2, 3)
+    ends = j["rods"].transpose(0, 2, 1, 3).reshape(-1, 2, 3)  # short sides: at C, at D
+    for segs, color, lw, gid in ((j["axes"], C["black"], 3.0, "motor-axes"),
+                                 (arms, C["blue"], 2.5, "arms"),
+                                 (offsets, C["blue"], 1.5, "offsets"),
+                                 (rods, C["green"], 1.5, "parallelogram-rods"),
+                                 (ends, C["green"], 1.5, "parallelogram-ends")):
+        ax.add_collection3d(Line3DCollection(segs, colors=color, linewidths=lw, gid=gid))
+    for tri, color, gid in ((j["A"], C["black"], "base"), (j["E"], C["vermillion"],
+                                                          "platform")):
+        loop = np.vstack([tri, tri[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], "-", color=color, lw=1.5, gid=gid)
+    q = np.asarray(p, dtype=float).reshape(3)
+    ax.scatter([q[0]], [q[1]], [q[2]], marker="*", s=120, color=C["orange"],
+               edgecolors="black", depthshade=False, gid="handle")
+    pts = np.vstack([j["axes"].reshape(-1, 3), j["rods"].reshape(-1, 3), j["E"], q[None]])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    c, half = 0.5 * (lo + hi), 0.55 * float((hi - lo).max())
+    if own:  # a figure of its own: a cube around the device
+        ax.set_xlim(c[0] - half, c[0] + half)
+        ax.set_ylim(c[1] - half, c[1] + half)
+        ax.set_zlim(c[2] - half, c[2] + half)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_xlabel(f"x{_paren(unit)}")
+        ax.set_ylabel(f"y{_paren(unit)}")
+        ax.set_zlabel(f"z{_paren(unit)}")
+        where = ", ".join(format_quantity(float(v), digits=3) for v in q)
+        ax.set_title(f"{delta.type} at handle ({where}){_paren(unit)}", fontsize=10)
     if path is not None:
         save_figure(fig, path)
     return fig
