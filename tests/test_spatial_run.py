@@ -140,12 +140,52 @@ def test_samm_optimize_prints_the_ranked_spatial_designs(capsys, tmp_path):
     smart = _columns(out / "smart.parquet")
     first = next(line for line in text.splitlines() if line.split()[:1] == ["1"])
     assert first.split()[2] == str(int(smart["design_id"][0]))
-    assert "report: not written (the report of a spatial study is not available yet" in text
-    assert not (out / "report").exists()
-    assert main(["report", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert "the report: not available yet for a run of a spatial study" in err
-    assert not (out / "report").exists()
+    assert f"report: {out / 'report.html'}" in text
+    _check_report(out, smart)
+
+
+def _check_report(out, smart):
+    """The page a designer reads: its ranked table, each drawn design's figures and their
+    text (the SVGs' titles and axis labels), nothing else written."""
+    from html.parser import HTMLParser
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.cells, self.heads, self.alts, self._tag = [], [], [], None
+
+        def handle_starttag(self, tag, attrs):
+            self._tag = tag
+            if tag == "img":
+                self.alts.append(dict(attrs)["alt"])
+
+        def handle_data(self, data):
+            if self._tag == "td":
+                self.cells.append(data)
+            elif self._tag == "th":
+                self.heads.append(data)
+
+        def handle_endtag(self, tag):
+            self._tag = None
+
+    page = Cells()
+    page.feed((out / "report.html").read_text(encoding="utf-8"))
+    for head in ("volume (m³)", "compact", "mean (m³)", "sphere r (m)", "box x (m)"):
+        assert head in page.heads
+    n = len(smart["rank"])
+    assert "6 designs → " in " ".join(page.cells)
+    drawn = [int(d) for d in smart["design_id"][:3]]
+    assert page.alts == [x for d in drawn for x in (f"design {d}: |ω| on planes z",
+                                                    f"design {d}: its workspace in 3-D")]
+    files = sorted(p.name for p in (out / "figures").iterdir())
+    assert files == sorted(f"spatial-design-{d}-{k}.{e}" for d in drawn
+                           for k in ("slices", "3d") for e in ("png", "svg"))
+    svg = (out / "figures" / f"spatial-design-{drawn[0]}-slices.svg").read_text()
+    assert "z = " in svg and "x (m)" in svg and "|ω| (m³)" in svg
+    view = (out / "figures" / f"spatial-design-{drawn[0]}-3d.svg").read_text()
+    assert f"volume {float(smart['final_volume'][0]):.4g} m³" in view
+    assert n >= 3
+    assert main(["report", str(out), "--no-figures"]) == 0
 
 
 @pytest.mark.parametrize(("extra", "flags", "message"), [
@@ -178,3 +218,20 @@ def test_the_selection_names_the_3d_characteristics():
     assert "box_volume" in spatial_candidate_columns(type(study.mechanism), True)
     assert "box_volume" not in spatial_candidate_columns(type(study.mechanism), False)
     assert not math.isnan(study.workspace.threshold)
+
+
+def test_the_explorer_and_the_exports_refuse_a_spatial_run_in_one_line(capsys, finished):
+    from samm.errors import NotAvailableError
+    from samm.explorer.state import ExplorerRun
+
+    _, result = finished
+    with pytest.raises(NotAvailableError, match="the explorer: not available yet for a run of"
+                                                " a spatial study"):
+        ExplorerRun(result.path)
+    before = sorted(p.name for p in result.path.iterdir())
+    d = str(result.summary.smart[0]["design_id"])
+    for argv in (["export", str(result.path), "--design", d],
+                 ["datasheet", str(result.path), "--design", d]):
+        assert main(argv) == 2
+        assert "not available yet for a run of a spatial study" in capsys.readouterr().err
+    assert sorted(p.name for p in result.path.iterdir()) == before

@@ -209,8 +209,7 @@ def _run_optimize(args) -> int:
               " the manifest (damaged or replaced) and were computed again", file=sys.stderr)
     c, t = s.counts, s.timings
     report_s = None
-    spatial = study.mechanism.spatial  # issue 35: no report of a spatial run yet
-    if args.report and not spatial:  # written first, so that the total below counts it
+    if args.report:  # written first, so that the total below counts it
         from ..report import write_report
 
         t_report = time.perf_counter()
@@ -244,10 +243,7 @@ def _run_optimize(args) -> int:
     else:
         lines.append("no design passed the selection (see summary.json)")
     lines.append(f"results in {out}/ (candidates, pareto and smart tables, summary.json)")
-    if args.report and spatial:
-        lines.append("report: not written (the report of a spatial study is not available"
-                     " yet; samm evaluate lists a design's workspaces)")
-    elif args.report:
+    if args.report:
         lines.append(f"report: {summary['report']}")
     emit(args, summary, "\n".join(lines))
     return 0

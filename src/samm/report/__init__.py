@@ -407,6 +407,15 @@ def _n_kept(run_dir: Path) -> int:
         return 0
 
 
+def _spatial(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a finished run of a spatial study (the Delta's)."""
+    from ..io.run import FinishedRun
+    from ..study import study_from_tables
+
+    return bool(getattr(FinishedRun(run_dir).study(study_from_tables).mechanism, "spatial",
+                        False))
+
+
 def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
                  workers: int | None = None, shared_scale: bool = False) -> Path:
     """Write ``run_dir/report.html`` and ``run_dir/figures/`` for a finished study.
@@ -450,6 +459,10 @@ def write_report(run_dir: str | os.PathLike, *, figures: bool = True,
     if figures and importlib.util.find_spec("matplotlib") is None:
         raise SammError("the report's figures need matplotlib (pip install 'samm[plot]');"
                         " write it without them with figures=False (samm report --no-figures)")
+    if _spatial(Path(run_dir)):  # issue 35: a spatial run's page (report/spatial.py)
+        from .spatial import write_spatial_report
+
+        return write_spatial_report(run_dir, figures=figures)
     for name, want_dir in ((_FIGURES, True), (REPORT, False)):
         target = Path(run_dir) / name
         if target.exists() and target.is_dir() != want_dir:

@@ -183,8 +183,8 @@ class Delta(DeltaKinematics, MechanismBase):
         raise NotAvailableError(
             f"{what} is not available for mechanism delta: it moves in (x, y, z); samm"
             " evaluate and samm optimize map it in three dimensions, and ik, fk, jacobian,"
-            " force and haptics work, but the planar maps (samm map, aspects), the drawing"
-            " and the report do not cover it yet (issue 35)")
+            " force and haptics work, but the planar maps (samm map, aspects), the planar"
+            " drawing and the exports do not cover it yet (issue 35)")
 
     @property
     def kernel_id(self) -> int:
