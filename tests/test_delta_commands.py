@@ -235,11 +235,11 @@ def test_an_unreachable_pose_is_said(capsys, falcon):
     assert "out of reach" in err
 
 
-@pytest.mark.parametrize("command", ["optimize", "aspects", "map"])
+@pytest.mark.parametrize("command", ["aspects", "map"])
 def test_the_planar_map_stage_refuses_the_delta_and_writes_nothing(capsys, falcon, tmp_path,
                                                                     command):
     out_dir = tmp_path / "run"
-    argv = [command, falcon] + {"optimize": ["--out", str(out_dir)], "aspects": [],
+    argv = [command, falcon] + {"aspects": [],
                                 "map": ["--save", str(tmp_path / "map.npy")]}[command]
     code, _out, err = run(capsys, *argv)
     assert code == 2

@@ -181,7 +181,8 @@ def _check_report(out, smart):
     assert files == sorted(f"spatial-design-{d}-{k}.{e}" for d in drawn
                            for k in ("slices", "3d") for e in ("png", "svg"))
     svg = (out / "figures" / f"spatial-design-{drawn[0]}-slices.svg").read_text()
-    assert "z = " in svg and "x (m)" in svg and "|ω| (m³)" in svg
+    for text in ("z = ", "x (m)", "|ω| (m³)"):
+        assert text in svg
     view = (out / "figures" / f"spatial-design-{drawn[0]}-3d.svg").read_text()
     assert f"volume {float(smart['final_volume'][0]):.4g} m³" in view
     assert n >= 3
