@@ -10,6 +10,11 @@ spatial mechanism supplies, under its id in :data:`SPATIAL_KINDS`:
     (nz, ny, nx): omega where usable, else 0, in one thread, with ``tab`` (:data:`N_TABLE`,
     >= nx ny) and ``good`` (>= nx ny) as its scratch; bit for bit its one-design map.
 
+``cond_into(kind, params, modes, z0, step, nx, ny, nz, omega, tab, out)``
+    Its ``conditioning`` layer, 1/kappa of its Jacobian, at the usable (nonzero) points of the
+    map ``omega`` that ``map_into`` has just written with ``tab``, NaN elsewhere, into ``out``;
+    bit for bit its one-design layer. Only the layered sweep's kernel reaches it.
+
 and, in Python, :func:`sweep_inputs`: the kernels' parameter rows, working modes and reach
 boxes of many packed designs (``Mechanism.pack``'s rows).
 """
@@ -19,9 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import jit
+from .delta import _conditioning as _delta_cond
 from .delta import _kernels as _delta
 
-__all__ = ["DELTA", "N_TABLE", "SPATIAL_KINDS", "map_into", "sweep_inputs"]
+__all__ = ["DELTA", "N_TABLE", "SPATIAL_KINDS", "cond_into", "map_into", "sweep_inputs"]
 
 DELTA = 0
 SPATIAL_KINDS = {"delta": DELTA}
@@ -35,6 +41,15 @@ def map_into(kind, params, modes, x0, y0, z0, step, nx, ny, nz, threshold, tab, 
     if kind == DELTA:
         _delta.omega_map_into(params, modes[0], modes[1], modes[2], x0, y0, z0, step, nx, ny,
                               nz, threshold, tab, good, out)
+        return True
+    return False
+
+
+@jit(inline="always")
+def cond_into(kind, params, modes, z0, step, nx, ny, nz, omega, tab, out):
+    if kind == DELTA:
+        _delta_cond.cond_map_into(params, modes[0], modes[1], modes[2], z0, step, nx, ny, nz,
+                                  omega, tab, out)
         return True
     return False
 

@@ -13,6 +13,11 @@ the one-design kernels, so a design's rows equal those of
 The rows are the workspaces, the largest first within a design; at most ``max_workspaces`` of
 each design are kept, the rest are counted (``n_workspaces`` is the design's number of them,
 kept or not), not redone.
+
+``layers=("conditioning",)`` adds, per kept workspace, the columns of the layer
+(:data:`~samm.workspaces.spatial._columns.LAYER3D_COLUMNS`: ``conditioning_mean``,
+``conditioning_min``, ``gci_integral``) through a kernel of its own; without it the sweep is
+the same kernel as before, bit for bit and at the same speed.
 """
 
 from __future__ import annotations
@@ -47,6 +52,18 @@ def _check_step(step) -> float:
     return float(step)
 
 
+def _check_layers(layers) -> tuple[str, ...]:
+    from ..workspaces.spatial._columns import LAYERS3D
+
+    if isinstance(layers, str) or not isinstance(layers, list | tuple):
+        raise ConfigError("layers", layers, 'must be a list of layer names like ["conditioning"]')
+    for name in layers:
+        if name not in LAYERS3D:
+            raise ConfigError("layers", list(layers), f"{name!r} is not a layer of a 3-D map"
+                              f" (known: {', '.join(LAYERS3D)})")
+    return tuple(dict.fromkeys(layers))
+
+
 def _grids(lo: np.ndarray, hi: np.ndarray, step: float):
     """Each box's grid as :func:`samm.maps.spatial.spatial_axes` lays it: the origin
     ``k0 step`` (``k0 = floor(lo / step)``) and the counts ``ceil(hi / step) - k0 + 1``."""
@@ -57,7 +74,7 @@ def _grids(lo: np.ndarray, hi: np.ndarray, step: float):
 
 def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0, *,
                   box: bool = False, max_workspaces: int = 16,
-                  threads: int | None = None) -> dict[str, np.ndarray]:
+                  threads: int | None = None, layers=()) -> dict[str, np.ndarray]:
     """Map and characterize many designs of a spatial mechanism.
 
     Parameters
@@ -80,6 +97,9 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
         ``n_workspaces``.
     threads : int, optional
         Numba threads (default: all); the process's setting is restored afterwards.
+    layers : sequence of str, optional
+        Per-point layers to summarize per workspace (:data:`~samm.workspaces.spatial._columns.
+        LAYERS3D`: ``"conditioning"``, 1/kappa of the Jacobian); none by default.
 
     Returns
     -------
@@ -88,16 +108,18 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
         ``design_id`` (the row of ``values``), ``workspace`` (its rank in the design, 0 the
         largest), ``n_workspaces`` (the design's number of workspaces), then the
         characteristics of :data:`~samm.workspaces.spatial.COLUMNS3D` but ``label`` (the
-        ``box_*`` ones only with ``box``). Invalid designs, those whose legs reach no common
-        point and those with no workspace have no row.
+        ``box_*`` ones only with ``box``), then each layer's columns (``conditioning_mean``,
+        ``conditioning_min``: the mean and min of 1/kappa over the workspace's points;
+        ``gci_integral``: their sum times step³, ∫ 1/kappa dV). Invalid designs, those whose
+        legs reach no common point and those with no workspace have no row.
 
     Raises
     ------
     NotAvailableError
         For a planar mechanism.
     ConfigError
-        A bad step, threshold or ``max_workspaces`` (named), or buffers beyond the memory limit
-        (``workspace.h_step``, before anything is allocated).
+        A bad step, threshold, ``max_workspaces`` or ``layers`` (named), or buffers beyond the
+        memory limit (``workspace.h_step``, before anything is allocated).
     ValueError
         A design variable the mechanism does not have, or ``values`` of the wrong shape.
 
@@ -115,7 +137,7 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
     from ..errors import NotAvailableError
     from ..mechanisms._spatial_dispatch import sweep_inputs
     from ..workspaces.spatial import BOX_COLUMNS, COLUMNS3D
-    from ..workspaces.spatial._columns import DTYPES3D, N_COLUMNS3D
+    from ..workspaces.spatial._columns import DTYPES3D, LAYER3D_COLUMNS, N_COLUMNS3D
     from ._spatial_kernels import sweep3d
 
     if not getattr(mech_base, "spatial", False):
@@ -126,6 +148,7 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
     if isinstance(max_workspaces, bool) or not isinstance(max_workspaces, int | np.integer) \
             or max_workspaces < 1:
         raise ConfigError("max_workspaces", max_workspaces, "must be an integer >= 1")
+    layers = _check_layers(layers)
     names = list(names)
     known = mech_base.variable_names()
     for name in names:
@@ -148,19 +171,27 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
     n = ok.size
     points = shapes.prod(axis=1).astype(np.float64) if n else np.zeros(1)
     largest = float(points.max())
-    need = (min(threads, max(n, 1)) * largest * SWEEP3D_BYTES_PER_POINT
-            + float(n) * max_workspaces * N_COLUMNS3D * 8)
+    per_point = SWEEP3D_BYTES_PER_POINT + 8 * len(layers)   # a layer: one more float64 map
+    need = (min(threads, max(n, 1)) * largest * per_point
+            + float(n) * max_workspaces * (N_COLUMNS3D + 3 * len(layers)) * 8)
     check_memory("workspace.h_step", step, need,
                  f"the sweep of {n:,} designs (the largest grid {largest:,.0f} points, on"
                  f" {threads} threads) needs")
     rows = np.full((n, int(max_workspaces), N_COLUMNS3D), np.nan)
     counts = np.zeros(n, dtype=np.int64)
+    lrows = np.full((n, int(max_workspaces), 3), np.nan) if layers else None
     if n:
         before = numba.get_num_threads()
         numba.set_num_threads(threads)
         try:
-            sweep3d(kind, params, modes, np.ascontiguousarray(origins), shapes, step,
-                    threshold, bool(box), rows, counts)
+            if layers:
+                from ._spatial_kernels import sweep3d_cond
+
+                sweep3d_cond(kind, params, modes, np.ascontiguousarray(origins), shapes, step,
+                             threshold, bool(box), rows, counts, lrows)
+            else:
+                sweep3d(kind, params, modes, np.ascontiguousarray(origins), shapes, step,
+                        threshold, bool(box), rows, counts)
         finally:
             numba.set_num_threads(before)
     kept = np.minimum(counts, max_workspaces)
@@ -177,4 +208,8 @@ def sweep_spatial(mech_base, names, values, step: float, threshold: float = 0.0,
         if name == "label" or (name in BOX_COLUMNS and not box):
             continue
         out[name] = flat[:, c].astype(DTYPES3D[name])
+    for layer in layers:
+        lflat = lrows[design, rank]
+        for c, name in enumerate(LAYER3D_COLUMNS[layer]):
+            out[name] = lflat[:, c].copy()
     return out

@@ -275,6 +275,14 @@ class DeltaKinematics:
 
         return omega_map(self, self.working_mode, origin, step, shape, threshold)
 
+    def conditioning_grid(self, origin, step: float, omega) -> np.ndarray:
+        """The ``conditioning`` layer of :meth:`omega_grid`'s map ``omega`` (same origin and
+        step): 1/kappa of Stamper's ``J = J_I^-1 J_F`` (2-norm) at its usable points, NaN
+        elsewhere (:func:`samm.mechanisms.delta.compiled.cond_map`)."""
+        from .compiled import cond_map
+
+        return cond_map(self, self.working_mode, origin, step, omega)
+
     def reachable_manipulability(self, poses) -> tuple[np.ndarray, np.ndarray]:
         """Plain NumPy pointwise reference: (reachable, omega) at handle points (..., 3) in the
         design's working modes (omega 0 where unreachable)."""

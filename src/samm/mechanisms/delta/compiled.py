@@ -26,7 +26,8 @@ from ._params import MAX_POSES, pack
 from .fk import FKResult
 from .ik import FALCON_MODES, _check_modes
 
-__all__ = ["fk_compiled", "ik_compiled", "omega_compiled", "omega_map", "track_compiled"]
+__all__ = ["cond_compiled", "cond_map", "fk_compiled", "ik_compiled", "omega_compiled", "omega_map",
+           "track_compiled"]
 
 _MAP_BYTES_PER_POINT = 8   # the float64 map; the per-column table is 121 bytes a column
 
@@ -135,6 +136,55 @@ def omega_map(delta: Delta, modes, origin, step: float, shape,
     out = np.empty((nz, ny, nx))
     _kernels.omega_map(pack(delta), *m, o[0], o[1], o[2], float(step), nx, ny, nz,
                        float(threshold), out)
+    return out
+
+
+def cond_compiled(delta: Delta, p, modes=FALCON_MODES) -> float:
+    """1/kappa (2-norm) of Stamper's ``J = J_I^-1 J_F`` at p (NaN where a leg does not reach).
+
+    :func:`~samm.mechanisms.delta.jacobian`'s ``1 / numpy.linalg.cond(parts.inverse, 2)``
+    (:mod:`._conditioning`).
+    """
+    from . import _conditioning
+
+    _check_delta(delta)
+    p = _vector3(p, "p")
+    return float(_conditioning.cond_point(pack(delta), p[0], p[1], p[2], *_modes(modes)))
+
+
+def cond_map(delta: Delta, modes, origin, step: float, omega) -> np.ndarray:
+    """The ``conditioning`` layer of a map: 1/kappa at its usable points.
+
+    Parameters
+    ----------
+    delta, modes, origin, step
+        As the map's (:func:`omega_map`).
+    omega : numpy.ndarray, shape (nz, ny, nx)
+        :func:`omega_map`'s map of that design, modes and grid (0: unusable).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nz, ny, nx)
+        1/kappa of ``J = B^-1 A`` in [0, 1] where ``omega`` is nonzero, NaN elsewhere.
+    """
+    from . import _conditioning
+
+    _check_delta(delta)
+    m = _modes(modes)
+    o = _vector3(origin, "origin")
+    if isinstance(step, bool) or not isinstance(step, int | float) \
+            or not (math.isfinite(step) and step > 0.0):
+        raise ValueError(f"step must be a finite number > 0, got {step!r}")
+    omega = np.asarray(omega)
+    if omega.ndim != 3 or omega.dtype != np.float64:
+        raise ValueError(f"omega must be a 3-D float64 map, got {omega.dtype} of shape"
+                         f" {omega.shape}")
+    nz, ny, nx = omega.shape
+    check_memory("omega", list(omega.shape), float(omega.size) * 8 + float(nx) * ny * 120,
+                 f"the Delta's conditioning layer of {nx} x {ny} x {nz} points x 8 bytes needs")
+    out = np.empty(omega.shape)
+    _conditioning.cond_map(pack(delta), *m, o[0], o[1], o[2], float(step), nx, ny, nz,
+                           np.ascontiguousarray(omega), out)
     return out
 
 

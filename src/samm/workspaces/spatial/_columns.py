@@ -10,7 +10,8 @@ from collections import namedtuple
 # module (marker: __kernel_constants__).
 __kernel_constants__ = True
 
-__all__ = ["BOX_COLUMNS", "C3", "COLUMNS3D", "DISPLAY3D", "DTYPES3D", "N_COLUMNS3D"]
+__all__ = ["BOX_COLUMNS", "C3", "COLUMNS3D", "DISPLAY3D", "DTYPES3D", "LAYER3D_COLUMNS",
+           "LAYERS3D", "N_COLUMNS3D"]
 
 _SPEC: tuple[tuple[str, str], ...] = (
     ("label", "int32"),
@@ -57,6 +58,18 @@ BOX_COLUMNS: tuple[str, ...] = tuple(name for name in COLUMNS3D if name.startswi
 """The columns of the largest inscribed box (NaN in the rows, None in the result, with
 ``box=False``)."""
 
+LAYERS3D: tuple[str, ...] = ("conditioning",)
+"""The per-point layers a 3-D map may carry beside omega (``layers=`` of
+:func:`samm.analysis.spatial.evaluate_spatial` and :func:`samm.sweep.spatial.sweep_spatial`):
+``conditioning``, 1/kappa = sigma_min/sigma_max of the mechanism's Jacobian (2-norm)."""
+LAYER3D_COLUMNS: dict[str, tuple[str, str, str]] = {
+    "conditioning": ("conditioning_mean", "conditioning_min", "gci_integral"),
+}
+"""Each layer's per-workspace columns (float64), in the layer kernel's order: the mean and the
+min of the layer over the workspace's points and its integral, the sum times s³ (for
+``conditioning`` the unnormalized global conditioning index of Stamper 1997, Eq. 5.1,
+restricted to the workspace: ∫ 1/κ dV, a volume)."""
+
 Columns3D = namedtuple("Columns3D", COLUMNS3D)
 C3 = Columns3D(*range(N_COLUMNS3D))
 """``C3.<name>`` is the column index of characteristic ``<name>`` in the kernel's rows."""
@@ -83,5 +96,8 @@ DISPLAY3D: dict[str, tuple[str, int | str, bool]] = {
     "centroid_x": ("centroid x", 1, False),
     "centroid_y": ("centroid y", 1, False),
     "centroid_z": ("centroid z", 1, True),
+    "conditioning_mean": ("1/κ mean", 0, False),
+    "conditioning_min": ("1/κ min", 0, False),
+    "gci_integral": ("∫1/κ dV", 3, False),
 }
 """Header, dimension and text-table flag of the columns of a table of 3-D workspaces."""

@@ -15,7 +15,7 @@ from ..._jit import jit
 from .._kernels import _edt_rows
 from ._columns import C3, N_COLUMNS3D
 
-__all__ = ["_box_kernel", "_characterize3d_kernel", "_label3d_kernel"]
+__all__ = ["_box_kernel", "_characterize3d_kernel", "_label3d_kernel", "_layer3d_kernel"]
 
 
 @jit
@@ -446,3 +446,45 @@ def _characterize3d_kernel(values, labels, signs, step, x0, y0, z0, box):
             for col in range(C3.box_nx, N_COLUMNS3D):
                 rows[r, col] = np.nan
     return rows
+
+
+@jit
+def _layer3d_kernel(layer, labels, order, step):
+    """Per workspace, in the order of ``order`` (int64: the label of each row of
+    :func:`_characterize3d_kernel`, its column ``C3.label``), the mean and the min of the
+    per-point ``layer`` over the workspace's points and their sum times ``step³``
+    (Neumaier-compensated, as the |values| mean): a (k, 3) array, columns mean, min, integral
+    (:data:`~._columns.LAYER3D_COLUMNS`'s order)."""
+    nz, ny, nx = labels.shape
+    k = order.shape[0]
+    slot = np.full(k, -1, dtype=np.int64)   # label - 1 -> row
+    for r in range(k):
+        slot[order[r] - 1] = r
+    count = np.zeros(k, dtype=np.int64)
+    total = np.zeros(k, dtype=np.float64)
+    comp = np.zeros(k, dtype=np.float64)
+    vmin = np.full(k, np.inf)
+    for iz in range(nz):
+        for iy in range(ny):
+            for ix in range(nx):
+                lab = labels[iz, iy, ix]
+                if lab == 0:
+                    continue
+                j = slot[lab - 1]
+                a = layer[iz, iy, ix]
+                count[j] += 1
+                t = total[j] + a
+                if abs(total[j]) >= abs(a):
+                    comp[j] += (total[j] - t) + a
+                else:
+                    comp[j] += (a - t) + total[j]
+                total[j] = t
+                vmin[j] = min(vmin[j], a)
+    s3 = step * step * step
+    out = np.empty((k, 3))
+    for j in range(k):
+        full = total[j] + comp[j]
+        out[j, 0] = full / count[j] if count[j] > 0 else np.nan
+        out[j, 1] = vmin[j] if count[j] > 0 else np.nan
+        out[j, 2] = full * s3
+    return out
