@@ -36,8 +36,9 @@ from ..characteristics import (
 )
 from ._columns import COLUMNS3D
 
-__all__ = ["SPATIAL_CHARACTERISTICS", "SPATIAL_TABLE_CHARACTERISTICS", "SpatialUnits",
-           "spatial_by_name", "spatial_table_columns"]
+__all__ = ["SPATIAL_CHARACTERISTICS", "SPATIAL_LAYER_CHARACTERISTICS",
+           "SPATIAL_TABLE_CHARACTERISTICS", "SpatialUnits",
+           "spatial_by_name", "spatial_layer_columns", "spatial_table_columns"]
 
 VOLUME = Dimension(length=3)
 _F = "float64"
@@ -119,7 +120,22 @@ if tuple(c.name for c in SPATIAL_CHARACTERISTICS) != COLUMNS3D:  # pragma: no co
 
 SPATIAL_TABLE_CHARACTERISTICS = tuple(c for c in SPATIAL_CHARACTERISTICS if c.in_table)
 """The characteristics that are columns of a spatial study's candidate table."""
-_BY_NAME = {c.name: c for c in SPATIAL_CHARACTERISTICS}
+
+SPATIAL_LAYER_CHARACTERISTICS: tuple[Characteristic, ...] = (
+    Characteristic("conditioning_mean", _F, DIMENSIONLESS, "", "mean 1/κ", "1/κ mean",
+                   "Mean over its points of 1/κ = σ_min/σ_max of the Jacobian (2-norm): the"
+                   " global conditioning index of Gosselin and Angeles over the workspace.",
+                   layer="conditioning", statistic="mean"),
+    Characteristic("conditioning_min", _F, DIMENSIONLESS, "", "worst 1/κ", "1/κ min",
+                   "Smallest 1/κ over its points.", layer="conditioning", statistic="min"),
+    Characteristic("gci_integral", _F, VOLUME, "η", "∫ 1/κ dV", "∫1/κ dV",
+                   "The sum of 1/κ·step³ over its points: Stamper's (1997, Eq. 5.1)"
+                   " unnormalized global conditioning index, restricted to the workspace.",
+                   layer="conditioning", statistic="integral"),
+)
+"""The per-workspace summaries of the 3-D layers (``conditioning``), in
+:data:`~samm.workspaces.spatial._columns.LAYER3D_COLUMNS`' order."""
+_BY_NAME = {c.name: c for c in (*SPATIAL_CHARACTERISTICS, *SPATIAL_LAYER_CHARACTERISTICS)}
 
 
 def spatial_by_name(name: str) -> Characteristic:
@@ -168,6 +184,12 @@ class SpatialUnits(Units):
     def table(self, layers: Iterable[str] = ()) -> dict[str, dict[str, object]]:
         """``{name: description}`` of every 3-D characteristic, for JSON."""
         return {c.name: c.to_dict(self) for c in SPATIAL_CHARACTERISTICS}
+
+
+def spatial_layer_columns(layers) -> tuple[str, ...]:
+    """The per-workspace columns of the 3-D layers ``layers`` (a study's ``workspace.layers``
+    that a spatial map carries: ``conditioning``)."""
+    return tuple(c.name for c in SPATIAL_LAYER_CHARACTERISTICS if c.layer in tuple(layers))
 
     def column_units(self, names: Iterable[str]) -> dict[str, str]:
         """``{column: unit}`` for the 3-D characteristic columns among ``names`` (``final_``
