@@ -236,3 +236,43 @@ def test_the_explorer_and_the_exports_refuse_a_spatial_run_in_one_line(capsys, f
         assert main(argv) == 2
         assert "not available yet for a run of a spatial study" in capsys.readouterr().err
     assert sorted(p.name for p in result.path.iterdir()) == before
+
+
+def test_the_conditioning_layer_runs_through_the_spatial_study(tmp_path, capsys):
+    """workspace.layers = ["conditioning"]: its per-workspace columns in the candidates (the
+    sweep's), an objective on them, their final values (the final map's), the printed table."""
+    from samm.analysis.spatial import evaluate_spatial
+    from samm.runs import run_study
+
+    extra = ['workspace.layers=["conditioning"]',
+             'selection.objectives=["volume:max", "conditioning_mean:max"]']
+    study = _study(extra)
+    result = run_study(study, tmp_path / "run", chunk_size=4)
+    space = design_space(study)
+    got = _columns(result.path / "candidates.parquet")
+    ref = sweep_spatial(space.base, space.names, space.values, study.workspace.h_step,
+                        study.workspace.threshold, layers=["conditioning"])
+    for name in ("conditioning_mean", "conditioning_min", "gci_integral"):
+        np.testing.assert_array_equal(got[name], ref[name], err_msg=name)
+    smart = _columns(result.path / "smart.parquet")
+    d = int(smart["design_id"][0])
+    ev = evaluate_spatial(space.mechanism(d), study.workspace, box=True,
+                          step=study.workspace.final_h_step, layers=["conditioning"])
+    j = int(np.flatnonzero(ev.workspaces.volume == smart["final_volume"][0])[0])
+    assert ev.layer_columns["conditioning_mean"][j] == smart["final_conditioning_mean"][0]
+    assert ev.layer_columns["gci_integral"][j] == smart["final_gci_integral"][0]
+    assert result.summary.selection["objectives"] == ["volume:max", "conditioning_mean:max"]
+    argv = ["evaluate", "--preset", "novint-falcon"]
+    argv += [x for o in [*OVERRIDES, *extra] for x in ("--set", o)]
+    assert main(argv) == 0
+    head = next(line for line in capsys.readouterr().out.splitlines()
+                if line.strip().startswith("#"))
+    assert "1/κ mean" in head
+    assert "∫1/κ dV (m³)" in head
+    with pytest.raises(ConfigError, match="add 'conditioning' to workspace.layers"):
+        _study(['selection.objectives=["conditioning_mean:max"]'])
+    argv = ["optimize", "--preset", "novint-falcon", "--out", str(tmp_path / "other")]
+    argv += [x for o in [*OVERRIDES, 'workspace.layers=["force"]'] for x in ("--set", o)]
+    assert main(argv) == 2
+    assert "'force' is not available for a spatial study" in capsys.readouterr().err
+    assert not (tmp_path / "other").exists()

@@ -154,8 +154,11 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
                                     f" {study.mechanism.type} yet (a spatial mechanism: its"
                                     " workspaces are listed, not drawn or certified)")
     first_run_notice(args, "evaluate", study)
+    from ..runs.spatial import spatial_layers
+
     ev = evaluate_spatial(study.mechanism, study.workspace,
-                          step=None if args.step is None else step, unit=study.unit)
+                          step=None if args.step is None else step, unit=study.unit,
+                          layers=spatial_layers(study))
     units = SpatialUnits.of_study(study)
     rows = ev.workspace_rows()
     payload = {**ev.to_dict(), "unit": study.unit,
@@ -166,7 +169,7 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
              f" {study.unit} over the reach box, T = {m['threshold']:g} {units.det_j};"
              f" {m['usable_points']} usable points",
              f"{len(rows)} workspace(s) (6-connected), largest first:"]
-    columns = spatial_table_columns("workspaces")
+    columns = spatial_table_columns("workspaces", study.workspace.layers)
     heads = [units.header(c.name) for c in columns]
     widths = [max(9, len(h)) for h in heads]
     lines.append(f"  {'#':>3}  " + "  ".join(f"{h:>{w}}"

@@ -69,7 +69,8 @@ def ranked_table(study, smart_rows: list[dict], smart_columns: dict) -> list[str
     if study.mechanism.spatial:  # the 3-D characteristics' registry (issue 35)
         from ..workspaces.spatial.characteristics import SpatialUnits, spatial_table_columns
 
-        units, ranked = SpatialUnits.of_study(study), spatial_table_columns("ranked")
+        units = SpatialUnits.of_study(study)
+        ranked = spatial_table_columns("ranked", study.workspace.layers)
     else:
         units, ranked = units_of(study), table_columns("ranked", study.workspace.layers)
     describe = type(study.mechanism).describe_row

@@ -102,12 +102,15 @@ def write_spatial_report(run_dir: str | os.PathLike, *, figures: bool = True,
         ("time", esc(f"{s.timings.total_s:.1f} s (of which {s.timings.compile_s:.1f} s"
                      " compile/load)")),
     ]) + "</section>")
-    heads = ["rank", "score", "design"] + [esc(units.header(n)) for n in _RANKED]
+    from ..workspaces.spatial.characteristics import spatial_layer_columns
+
+    ranked = (*_RANKED, *spatial_layer_columns(study.workspace.layers))
+    heads = ["rank", "score", "design"] + [esc(units.header(n)) for n in ranked]
     rows = []
     for r in s.smart:
         score = "–" if r["score"] is None else f"{r['score']:.3f}"
         cells = [str(r["rank"]), score, str(r["design_id"])]
-        cells += [fmt(r.get(f"final_{n}")) for n in _RANKED]
+        cells += [fmt(r.get(f"final_{n}")) for n in ranked]
         rows.append(cells)
     parts.append("<section id=\"ranked\"><h2>Ranked designs</h2>"
                  + table(heads, rows, num=range(len(heads)))

@@ -31,7 +31,11 @@ from ..maps.spatial import SPATIAL_BYTES_PER_POINT, spatial_axes
 from ..selection import select_sets, tradeoff_scores
 from ..selection.convergence import grid_convergence
 from ..sweep.progress import Progress
-from ..workspaces.spatial.characteristics import SPATIAL_TABLE_CHARACTERISTICS, SpatialUnits
+from ..workspaces.spatial.characteristics import (
+    SPATIAL_TABLE_CHARACTERISTICS,
+    SpatialUnits,
+    spatial_layer_columns,
+)
 from .convergence import convergence_summary
 from .options import StudyResult
 from .tables import write_table
@@ -51,11 +55,29 @@ def _needs_box(settings) -> bool:
     return any(n.startswith("box_") for n in names)
 
 
-def spatial_candidate_columns(mechanism_class, box: bool = False) -> list[str]:
-    """The candidate table's columns of a spatial study (module docstring)."""
+def spatial_candidate_columns(mechanism_class, box: bool = False, layers=()) -> list[str]:
+    """The candidate table's columns of a spatial study (module docstring), then the
+    per-workspace columns of its 3-D layers (``conditioning``: ``conditioning_mean``,
+    ``conditioning_min``, ``gci_integral``)."""
     return [*mechanism_class.variable_names(), "design_id", "workspace", "n_workspaces",
             *(c.name for c in SPATIAL_TABLE_CHARACTERISTICS
-              if box or not c.name.startswith("box_"))]
+              if box or not c.name.startswith("box_")), *spatial_layer_columns(layers)]
+
+
+def spatial_layers(study) -> tuple[str, ...]:
+    """The study's ``workspace.layers`` that a 3-D map carries (``conditioning``); a
+    ConfigError naming the key for any other (none is available in 3-D yet)."""
+    from ..errors import ConfigError
+    from ..workspaces.spatial._columns import LAYERS3D
+
+    layers = tuple(study.workspace.layers)
+    other = [name for name in layers if name not in LAYERS3D]
+    if other:
+        raise ConfigError("workspace.layers", list(layers),
+                          f"{other[0]!r} is not available for a spatial study (mechanism"
+                          f" {study.mechanism.type}) yet; its maps carry"
+                          f" {', '.join(LAYERS3D)}")
+    return layers
 
 
 def _check_final_map(space, study) -> None:
@@ -112,7 +134,8 @@ def _chunk_rows(space, study, start: int, stop: int, columns, box: bool, threads
 
     ws = study.workspace
     rows = sweep_spatial(space.base, space.names, space.values[start:stop], ws.h_step,
-                         ws.threshold, box=box, max_workspaces=MAX_WORKSPACES, threads=threads)
+                         ws.threshold, box=box, max_workspaces=MAX_WORKSPACES, threads=threads,
+                         layers=ws.layers)
     n = len(rows["design_id"])
     base = space.base.variable_values()
     out = {}
@@ -130,13 +153,15 @@ def _final(space, study, columns: dict, kept) -> dict:
     from ..analysis.spatial import evaluate_spatial
 
     names = [c.name for c in SPATIAL_TABLE_CHARACTERISTICS]
+    names += list(spatial_layer_columns(study.workspace.layers))
     final = {f"final_{c}": np.full(len(kept), np.nan) for c in names}
     cache: dict[int, object] = {}
     for i, r in enumerate(kept):
         d = int(columns["design_id"][r])
         if d not in cache:
             cache[d] = evaluate_spatial(space.mechanism(d), study.workspace,
-                                        step=study.workspace.final_h_step, box=True)
+                                        step=study.workspace.final_h_step, box=True,
+                                        layers=study.workspace.layers)
         ws = cache[d].workspaces
         same = np.flatnonzero(ws.sign == columns["sign"][r])
         if len(same) == 0:
@@ -146,7 +171,8 @@ def _final(space, study, columns: dict, kept) -> dict:
                        + (ws.centroid_z[same] - columns["centroid_z"][r]) ** 2)
         j = same[int(np.argmin(dist))]
         for c in names:
-            final[f"final_{c}"][i] = getattr(ws, c)[j]
+            column = cache[d].layer_columns.get(c)
+            final[f"final_{c}"][i] = (getattr(ws, c) if column is None else column)[j]
     return final
 
 
@@ -194,7 +220,7 @@ def run_spatial(study, out, *, resume: bool = False, chunk_size: int = 8192,
     space = design_space(study)
     settings = study.selection
     box = _needs_box(settings)
-    columns = spatial_candidate_columns(space.mechanism_class, box)
+    columns = spatial_candidate_columns(space.mechanism_class, box, spatial_layers(study))
     _check_sweep(space, study, chunk_size, threads)
     _check_final_map(space, study)
     units = SpatialUnits.of_study(study)

@@ -76,9 +76,13 @@ def characteristic_names(layers: Iterable[str] = (), *, spatial: bool = False
     (:mod:`samm.workspaces.spatial.characteristics`; no layers).
     """
     if spatial:
-        from ..workspaces.spatial.characteristics import SPATIAL_TABLE_CHARACTERISTICS
+        from ..workspaces.spatial.characteristics import (
+            SPATIAL_TABLE_CHARACTERISTICS,
+            spatial_layer_columns,
+        )
 
-        return tuple(c.name for c in SPATIAL_TABLE_CHARACTERISTICS)
+        return (*(c.name for c in SPATIAL_TABLE_CHARACTERISTICS),
+                *spatial_layer_columns(layers))
     return (*(c for c in _WORKSPACE_COLUMNS if c != "label"), *layer_columns(layers))
 
 

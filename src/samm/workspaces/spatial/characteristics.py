@@ -147,9 +147,11 @@ def spatial_by_name(name: str) -> Characteristic:
                        ) from None
 
 
-def spatial_table_columns(table: str) -> tuple[Characteristic, ...]:
-    """The characteristics a printed table (``"workspaces"`` or ``"ranked"``) shows."""
-    return tuple(c for c in SPATIAL_CHARACTERISTICS if table in c.tables)
+def spatial_table_columns(table: str, layers=()) -> tuple[Characteristic, ...]:
+    """The characteristics a printed table (``"workspaces"`` or ``"ranked"``) shows, then the
+    summaries of the 3-D layers ``layers`` (in both tables)."""
+    return (*(c for c in SPATIAL_CHARACTERISTICS if table in c.tables),
+            *(c for c in SPATIAL_LAYER_CHARACTERISTICS if c.layer in tuple(layers)))
 
 
 @dataclass(frozen=True)
@@ -186,11 +188,6 @@ class SpatialUnits(Units):
         return {c.name: c.to_dict(self) for c in SPATIAL_CHARACTERISTICS}
 
 
-def spatial_layer_columns(layers) -> tuple[str, ...]:
-    """The per-workspace columns of the 3-D layers ``layers`` (a study's ``workspace.layers``
-    that a spatial map carries: ``conditioning``)."""
-    return tuple(c.name for c in SPATIAL_LAYER_CHARACTERISTICS if c.layer in tuple(layers))
-
     def column_units(self, names: Iterable[str]) -> dict[str, str]:
         """``{column: unit}`` for the 3-D characteristic columns among ``names`` (``final_``
         ones included)."""
@@ -200,3 +197,9 @@ def spatial_layer_columns(layers) -> tuple[str, ...]:
             if base in _BY_NAME:
                 out[name] = self.of(base)
         return out
+
+
+def spatial_layer_columns(layers) -> tuple[str, ...]:
+    """The per-workspace columns of the 3-D layers ``layers`` (a study's ``workspace.layers``
+    that a spatial map carries: ``conditioning``)."""
+    return tuple(c.name for c in SPATIAL_LAYER_CHARACTERISTICS if c.layer in tuple(layers))
