@@ -269,7 +269,7 @@ def test_the_conditioning_layer_runs_through_the_spatial_study(tmp_path, capsys)
                 if line.strip().startswith("#"))
     assert "1/κ mean" in head
     assert "∫1/κ dV (m³)" in head
-    with pytest.raises(ConfigError, match="add 'conditioning' to workspace.layers"):
+    with pytest.raises(ConfigError, match=r"add 'conditioning' to workspace\.layers"):
         _study(['selection.objectives=["conditioning_mean:max"]'])
     argv = ["optimize", "--preset", "novint-falcon", "--out", str(tmp_path / "other")]
     argv += [x for o in [*OVERRIDES, 'workspace.layers=["force"]'] for x in ("--set", o)]
