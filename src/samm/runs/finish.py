@@ -24,7 +24,7 @@ from .summary import run_summary
 from .tables import write_table
 from .thresholds import sweep_settings, threshold_warnings
 
-__all__ = ["select_and_rank"]
+__all__ = ["final_ranks", "select_and_rank"]
 
 
 def _buildable(table, space, build):
@@ -58,6 +58,27 @@ def _buildable_at_final(final: dict, build) -> np.ndarray | None:
         return None
     with np.errstate(invalid="ignore"):
         return np.asarray(final["final_clearance_min"], dtype=np.float64) >= build.link_width
+
+
+def final_ranks(final: dict, objectives, settings, usable: np.ndarray):
+    """The trade-off ratios, scores and ranks of the kept candidates from their final values
+    (``final_<objective>``): the ``usable`` ones ranked among themselves
+    (:func:`samm.selection.tradeoff_scores`, the settings' weights), the others after them in
+    their order (NaN ratios and scores)."""
+    n = len(usable)
+    ratios = {f"ratio_{o.name}": np.full(n, np.nan) for o in objectives}
+    score = np.full(n, np.nan)
+    rank = np.zeros(n, dtype=np.int64)
+    if usable.any():
+        fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
+        r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
+        for o in objectives:
+            ratios[f"ratio_{o.name}"][usable] = r[o.name]
+        score[usable] = s
+        rank[usable] = k
+    lost = np.flatnonzero(~usable)
+    rank[lost] = usable.sum() + 1 + np.arange(len(lost))
+    return ratios, score, rank
 
 
 def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> StudyResult:
@@ -110,20 +131,9 @@ def select_and_rank(store, space, study, sweep, t_start, *, progress=None) -> St
     if buildable is not None:  # issue 28: a design buildable only between the sweep's points
         smart["buildable_at_final"] = buildable  # ranks after every buildable one
         usable &= buildable
-    ratios = {f"ratio_{o.name}": np.full(len(kept), np.nan) for o in objectives}
-    score = np.full(len(kept), np.nan)
-    rank = np.zeros(len(kept), dtype=np.int64)
-    if usable.any():
-        fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
-        r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
-        for o in objectives:
-            ratios[f"ratio_{o.name}"][usable] = r[o.name]
-        score[usable] = s
-        rank[usable] = k
     # Candidates whose workspace vanished at the final step (or, with [build], whose links
     # come closer there than build.link_width) rank after all the others.
-    lost = np.flatnonzero(~usable)
-    rank[lost] = usable.sum() + 1 + np.arange(len(lost))
+    ratios, score, rank = final_ranks(final, objectives, settings, usable)
     smart.update(ratios)
     smart["score"] = score
     smart["rank"] = rank

@@ -28,7 +28,7 @@ from ..io.run import table_digests
 from ..io.store import RunDirectoryError, RunStore
 from ..io.summary import Counts, RunSummary, Timings
 from ..maps.spatial import SPATIAL_BYTES_PER_POINT, spatial_axes
-from ..selection import select_sets, tradeoff_scores
+from ..selection import select_sets
 from ..selection.convergence import grid_convergence
 from ..sweep.progress import Progress
 from ..workspaces.spatial.characteristics import (
@@ -37,6 +37,7 @@ from ..workspaces.spatial.characteristics import (
     spatial_layer_columns,
 )
 from .convergence import convergence_summary
+from .finish import final_ranks
 from .options import StudyResult
 from .tables import write_table
 from .thresholds import threshold_warnings
@@ -256,19 +257,8 @@ def run_spatial(study, out, *, resume: bool = False, chunk_size: int = 8192,
         final_s = time.perf_counter() - t0
         smart = {name: cols[name][kept] for name in table.column_names}
         smart.update(final)
-        usable = np.isfinite(final["final_volume"])
-        ratios = {f"ratio_{o.name}": np.full(len(kept), np.nan) for o in objectives}
-        score = np.full(len(kept), np.nan)
-        rank = np.zeros(len(kept), dtype=np.int64)
-        if usable.any():
-            fin = {o.name: final[f"final_{o.name}"][usable] for o in objectives}
-            r, s, k = tradeoff_scores(fin, objectives, weights=settings.weights_by_name or None)
-            for o in objectives:
-                ratios[f"ratio_{o.name}"][usable] = r[o.name]
-            score[usable] = s
-            rank[usable] = k
-        lost = np.flatnonzero(~usable)  # vanished at the final step: ranked last
-        rank[lost] = usable.sum() + 1 + np.arange(len(lost))
+        usable = np.isfinite(final["final_volume"])  # vanished at the final step: last
+        ratios, score, rank = final_ranks(final, objectives, settings, usable)
         smart.update(ratios)
         smart["score"] = score
         smart["rank"] = rank

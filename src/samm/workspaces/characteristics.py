@@ -641,12 +641,18 @@ class Units:
 
         A name the registry does not know (a design variable, say) has no unit here: ''.
         """
-        c = _BY_NAME.get(name)
+        c = self._known(name)
         return c.dimension.unit(self.length, self.det_j_length_power) if c is not None else ""
+
+    def _known(self, name: str) -> Characteristic | None:
+        """The characteristic called ``name`` in the registry these units read (None for a
+        name it does not know); :class:`~samm.workspaces.spatial.characteristics.SpatialUnits`
+        reads the 3-D one."""
+        return _BY_NAME.get(name)
 
     def label(self, name: str, direction: str | None = None) -> str:
         """An axis label with its unit, e.g. ``mean |ω| (in)``, and which way is better."""
-        c = _BY_NAME.get(name)
+        c = self._known(name)
         label = c.label if c is not None else name
         parts = [u] if (u := self.of(name)) else []
         if direction in _BETTER:
@@ -655,7 +661,9 @@ class Units:
 
     def header(self, name: str) -> str:
         """A short table header with its unit, e.g. ``area (in²)``; counts keep their words."""
-        c = by_name(name)
+        c = self._known(name)
+        if c is None:
+            by_name(name)  # the KeyError naming the known ones
         u = self.of(name)
         return f"{c.short} ({u})" if u and not c.dimension.count else c.short
 
@@ -678,6 +686,6 @@ class Units:
         out = {}
         for name in names:
             base = name[len("final_"):] if name.startswith("final_") else name
-            if base in _BY_NAME:
+            if self._known(base) is not None:
                 out[name] = self.of(base)
         return out

@@ -163,40 +163,19 @@ class SpatialUnits(Units):
         """The units of a spatial :class:`samm.study.Study`."""
         return cls(study.unit, study.mechanism.det_j_length_power)
 
-    def of(self, name: str) -> str:
-        """The unit of 3-D characteristic ``name`` ('' for a name it does not know)."""
-        c = _BY_NAME.get(name)
-        return c.dimension.unit(self.length, self.det_j_length_power) if c is not None else ""
-
-    def label(self, name: str, direction: str | None = None) -> str:
-        """An axis label with its unit, e.g. ``volume V·s³ (m³; higher is better)``."""
-        c = _BY_NAME.get(name)
-        label = c.label if c is not None else name
-        parts = [u] if (u := self.of(name)) else []
-        if direction in ("max", "min"):
-            parts.append("higher is better" if direction == "max" else "lower is better")
-        return f"{label} ({'; '.join(parts)})" if parts else label
+    def _known(self, name: str) -> Characteristic | None:
+        """The 3-D characteristic called ``name`` (None for a name it does not know)."""
+        return _BY_NAME.get(name)
 
     def header(self, name: str) -> str:
         """A short header with its unit, e.g. ``volume (m³)``; counts keep their words."""
-        c = spatial_by_name(name)
-        u = self.of(name)
-        return f"{c.short} ({u})" if u and not c.dimension.count else c.short
+        if self._known(name) is None:
+            spatial_by_name(name)  # the KeyError naming the known 3-D ones
+        return super().header(name)
 
     def table(self, layers: Iterable[str] = ()) -> dict[str, dict[str, object]]:
         """``{name: description}`` of every 3-D characteristic, for JSON."""
         return {c.name: c.to_dict(self) for c in SPATIAL_CHARACTERISTICS}
-
-
-    def column_units(self, names: Iterable[str]) -> dict[str, str]:
-        """``{column: unit}`` for the 3-D characteristic columns among ``names`` (``final_``
-        ones included)."""
-        out = {}
-        for name in names:
-            base = name[len("final_"):] if name.startswith("final_") else name
-            if base in _BY_NAME:
-                out[name] = self.of(base)
-        return out
 
 
 def spatial_layer_columns(layers) -> tuple[str, ...]:
