@@ -35,7 +35,10 @@ def add_parsers(sub) -> None:
                       " the handle grid and the orientation range of [workspace], split into"
                       " singularity-free workspaces, each characterized (area, perimeter,"
                       " compactness, mean, std, median, inscribed disc, ...). Largest workspace"
-                      " first.")
+                      " first. For a spatial mechanism (delta): its map over an (x, y, z) grid"
+                      " covering the design's reach, split into 6-connected 3-D workspaces"
+                      " (volume, compactness, |ω| statistics, inscribed sphere, largest"
+                      " inscribed box; workspace.layers = [\"conditioning\"] adds 1/κ).")
     add_study_args(p)
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
