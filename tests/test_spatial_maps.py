@@ -130,9 +130,16 @@ def test_samm_evaluate_prints_the_spatial_workspaces(capsys, tmp_path):
     first = next(line for line in text.splitlines() if line.strip().startswith("1 "))
     assert f"{ev.workspaces.volume[0]:.4g}" in first.replace(",", "")
     assert first.split()[1] == f"{int(ev.workspaces.sign[0]):+d}"
-    for flag in (["--plot", str(tmp_path / "x.png")], ["--certify", "cells"]):
-        assert main(["evaluate", str(study), *flag]) == 2
-        assert "not available for mechanism delta yet" in capsys.readouterr().err
+    assert main(["evaluate", str(study), "--certify", "cells"]) == 2
+    assert "not available for mechanism delta yet" in capsys.readouterr().err
+    figure = tmp_path / "slices.svg"
+    assert main(["evaluate", str(study), "--plot", str(figure)]) == 0
+    assert f"figure written to {figure} (the largest workspace on three planes z)" in \
+        capsys.readouterr().out
+    svg = figure.read_text(encoding="utf-8")
+    for text in ("z = ", "x (m)", "y (m)", "|ω| (m³)"):
+        assert text in svg
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["falcon.toml", "slices.svg"]
 
 
 def test_grid_corners_follow_the_reach_box_of_each_leg_angle_set():

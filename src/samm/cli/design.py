@@ -38,7 +38,8 @@ def add_parsers(sub) -> None:
                       " first. For a spatial mechanism (delta): its map over an (x, y, z) grid"
                       " covering the design's reach, split into 6-connected 3-D workspaces"
                       " (volume, compactness, |ω| statistics, inscribed sphere, largest"
-                      " inscribed box; workspace.layers = [\"conditioning\"] adds 1/κ).")
+                      " inscribed box; workspace.layers = [\"conditioning\"] adds 1/κ; --plot:"
+                      " the largest workspace on three planes z = const).")
     add_study_args(p)
     p.add_argument("--step", type=float, metavar="S",
                    help="handle grid step (default: workspace.h_step)")
@@ -151,11 +152,11 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
     from ..workspaces.spatial.characteristics import SpatialUnits, spatial_table_columns
     from .tables import cell
 
-    for flag, given in (("--certify", args.certify), ("--plot", args.plot)):
-        if given is not None:
-            raise NotAvailableError(f"samm evaluate {flag} is not available for mechanism"
-                                    f" {study.mechanism.type} yet (a spatial mechanism: its"
-                                    " workspaces are listed, not drawn or certified)")
+    if args.certify is not None:
+        raise NotAvailableError(f"samm evaluate --certify is not available for mechanism"
+                                f" {study.mechanism.type} yet (a spatial mechanism: its"
+                                " workspaces are listed and drawn, not certified)")
+    plot = plot_path(args)
     first_run_notice(args, "evaluate", study)
     from ..runs.spatial import spatial_layers
 
@@ -181,6 +182,17 @@ def _run_evaluate_spatial(args, study, step: float) -> int:
         cells = ("-" if row.get(c.name) is None else cell(row[c.name], c) for c in columns)
         lines.append(f"  {i:>3}  " + "  ".join(f"{t:>{w}}" for t, w in zip(cells, widths,
                                                                           strict=True)))
+    if plot is not None:
+        from ..plotting import plot_slices
+
+        if not rows:
+            raise UsageError(f"samm evaluate: error: --plot {plot}: the design has no"
+                             " workspace to draw")
+        import matplotlib.pyplot as plt
+
+        plt.close(plot_slices(ev, workspace=0, path=plot, unit=study.unit))
+        payload["plot"] = str(plot)
+        lines.append(f"figure written to {plot} (the largest workspace on three planes z)")
     emit(args, payload, "\n".join(lines))
     return 0
 
