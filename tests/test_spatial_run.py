@@ -194,6 +194,10 @@ def _check_report(out, smart):
     ([], ["--convergence", "0.02"], "convergence"),
     (["workspace.h_step=1e-5"], [], "workspace.h_step = 1e-05: the sweep"),
     (["workspace.final_h_step=1e-5"], [], "workspace.final_h_step = 1e-05"),
+    (["build.joint_diameter=0.01"], [], "a spatial study has no build rule yet"),
+    (["design.constraints={workspace_rect=[0.05, 0.05]}"], [],
+     "design.constraints = {'workspace_rect': (0.05, 0.05)}: are not available for a spatial"),
+    ([], ["--certify"], "--certify is not available for a spatial study"),
 ])
 def test_what_a_spatial_run_cannot_do_is_refused_before_anything_is_written(
         capsys, tmp_path, extra, flags, message):

@@ -182,6 +182,9 @@ def _run_optimize(args) -> int:
         while out.exists():  # two runs in the same second
             out = Path("results") / f"{slug}-{stamp}-{n}"
             n += 1
+    if args.certify is not None and study.mechanism.spatial:
+        raise UsageError(f"samm optimize: error: --certify is not available for a spatial"
+                         f" study (mechanism {study.mechanism.type}) yet")
     require_pyarrow()  # a run directory needs it: say so before compiling and sweeping
     first_run_notice(args, "run_study", study)
     try:

@@ -27,6 +27,13 @@ def _run_spatial(study, out, *, scheduler, workers, convergence_step, **options)
                         ("convergence_step", convergence_step)):
         if value is not None:
             raise ConfigError(name, value, "is not available for a spatial study yet")
+    if study.search.constraints:
+        raise ConfigError("design.constraints", dict(study.search.constraints),
+                          "are not available for a spatial study yet")
+    if study.build is not None:
+        raise ConfigError("build", study.to_dict().get("build"),
+                          "a spatial study has no build rule yet (its joints and links are not"
+                          " modelled): remove the [build] table")
     return run_spatial(study, out, **options)
 
 
