@@ -248,3 +248,45 @@ def test_the_planar_map_stage_refuses_the_delta_and_writes_nothing(capsys, falco
     assert not (tmp_path / "map.npy").exists()
     with pytest.raises(NotAvailableError, match="delta"):
         load_study(falcon).mechanism.grid_half_width()
+
+
+def test_haptics_of_the_delta_in_three_dimensions(capsys, falcon):
+    """`samm haptics`: the position resolution (the worst handle step of one encoder count on
+    every motor, each sign pattern tracked by the FK), the rotors' apparent mass (from a finite
+    difference of the IK), the handle mass in x, y and z; no rotational entry; [links] said."""
+    import itertools
+
+    pose = np.array([0.01, -0.02, 0.11])
+    cpr, inertia, mass = 4000, 2e-5, 0.05
+    argv = ["haptics", falcon, "--pose", *map(str, pose), "--json",
+            "--set", f"actuators.encoder_cpr={cpr}", "--set", f"actuators.rotor_inertia={inertia}",
+            "--set", "actuators.limit=0.5"]
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    data = json.loads(out)
+    mech = load_study(falcon).mechanism
+    theta = mech.ik(pose)
+    dq = 2 * math.pi / cpr
+    worst = 0.0
+    for signs in itertools.product((1.0, -1.0), repeat=3):
+        moved, status = mech.track_pose(theta + dq * np.array(signs), pose)
+        assert status == 0
+        worst = max(worst, float(np.linalg.norm(moved - pose)))
+    assert data["position_resolution"] == pytest.approx(worst, rel=1e-3)
+    h = 1e-7
+    jq = np.column_stack([(mech.ik(pose + e) - mech.ik(pose - e)) / (2 * h)
+                          for e in h * np.eye(3)])
+    lam = inertia * jq.T @ jq
+    eig = np.linalg.eigvalsh(lam)
+    am = data["apparent_mass"]
+    assert am["min"] == pytest.approx(eig[0], rel=1e-6)
+    assert am["max"] == pytest.approx(eig[-1], rel=1e-6)
+    assert "rotational" not in am
+    code, out, err = run(capsys, *argv, "--set", f"links.handle_mass={mass}")
+    assert code == 0, err
+    lam2 = np.array(json.loads(out)["apparent_mass_matrix"])
+    np.testing.assert_allclose(lam2 - np.array(data["apparent_mass_matrix"]),
+                               mass * np.eye(3), atol=1e-15)
+    code, out, err = run(capsys, *argv, "--set", "links.mass_per_length=0.1")
+    assert code == 2
+    assert "the apparent mass of the links ([links]) is not available for mechanism delta" in err

@@ -5,8 +5,11 @@ Astley [1]_; method.md §2.12).
 Every mechanism's statics give ``tau = M w`` (:func:`samm.mechanisms.statics.effort_matrix`);
 power balance ``tau . qdot = w . xdot`` makes the joint rates ``qdot = Jq xdot`` with
 ``Jq = M^-T`` and the handle rates ``xdot = Jx qdot`` with ``Jx = M^T``, whatever convention the
-mechanism's own ``jacobian_at`` uses. X is the pose (x, y) or (x, y, phi); q the actuators
-(radians for revolute, the study's length unit for prismatic ones).
+mechanism's own ``jacobian_at`` uses. X is the pose (x, y) or (x, y, phi), or a spatial
+mechanism's (x, y, z); q the actuators (radians for revolute, the study's length unit for
+prismatic ones). The handle's translational coordinates are the wrench's force components
+(:func:`samm.mechanisms.statics.force_columns`: x, y in the plane; x, y, z for the Delta); the
+figures below take those rows, written ``[:2]`` for a planar mechanism.
 
 :func:`position_resolution`
     ``max_{s in {-1, 1}^n} ||Jx[:2] diag(dq) s||``: the largest handle displacement that a change
@@ -62,7 +65,7 @@ import math
 import numpy as np
 
 from ..errors import ConfigError
-from .statics import effort_matrix
+from .statics import effort_matrix, force_columns
 
 __all__ = ["apparent_mass", "apparent_mass_matrix", "bars", "count_steps", "force_resolution",
            "force_steps", "handle_jacobians", "haptic_figures", "position_resolution",
@@ -85,7 +88,7 @@ def handle_jacobians(mech, pose, effort=None) -> tuple[np.ndarray, np.ndarray]:
 
 
 def worst_sum(vectors) -> float:
-    """``max_{s in {-1, 1}^n} ||sum_i s_i v_i||`` of the rows ``v_i`` of ``vectors`` (n, 2), by
+    """``max_{s in {-1, 1}^n} ||sum_i s_i v_i||`` of the rows ``v_i`` of ``vectors`` (n, d), by
     enumeration of the sign patterns (``s_1 = +1``: a pattern and its negative give the same
     norm)."""
     v = np.asarray(vectors, dtype=np.float64)
@@ -116,14 +119,14 @@ def position_resolution(mech, pose, steps) -> float:
     """The worst-case handle position quantization at ``pose`` (study length unit), for joint
     count steps ``steps`` (:func:`count_steps`): ``max_s ||Jx[:2] diag(steps) s||``."""
     _, jx = handle_jacobians(mech, pose)
-    return worst_sum((jx[:2] * np.asarray(steps, dtype=np.float64)).T)
+    return worst_sum((jx[force_columns(mech)] * np.asarray(steps, dtype=np.float64)).T)
 
 
 def force_resolution(mech, pose, steps) -> float:
     """The worst-case handle force quantum at ``pose`` (N), for joint effort steps ``steps``
     (:func:`force_steps`): ``max_s ||(Jq^T diag(steps) s)[:2]||``."""
     jq, _ = handle_jacobians(mech, pose)
-    return worst_sum(jq[:, :2] * np.asarray(steps, dtype=np.float64)[:, None])
+    return worst_sum(jq[:, force_columns(mech)] * np.asarray(steps, dtype=np.float64)[:, None])
 
 
 # -- the moving parts ---------------------------------------------------------------------------
@@ -133,6 +136,12 @@ def force_resolution(mech, pose, steps) -> float:
 def bars(mech, pose) -> list[tuple[np.ndarray, np.ndarray, tuple, tuple]]:
     """The moving links of ``mech`` at ``pose`` as bars ``(a, b, end_a, end_b)``: the end
     points and how each moves (see the module's mass models)."""
+    if getattr(mech, "spatial", False):
+        from ..errors import NotAvailableError
+
+        raise NotAvailableError(f"the apparent mass of the links ([links]) is not available for"
+                                f" mechanism {mech.type} yet (no mass model of its links; the"
+                                " rotors' part, [actuators] rotor_inertia, is)")
     d = mech.drawing(pose)
     links = [np.asarray(seg, dtype=np.float64) for seg in d.links]
     kind = mech.type
@@ -226,21 +235,27 @@ def apparent_mass_matrix(mech, pose, *, mass_per_length=0.0, handle_mass=0.0,
     r = np.broadcast_to(np.asarray(transmission, dtype=np.float64), (n,))
     rotor = np.broadcast_to(np.asarray(rotor_inertia, dtype=np.float64), (n,))
     lam += (jq.T * (rotor * r * r)) @ jq
-    lam[0, 0] += handle_mass
-    lam[1, 1] += handle_mass
+    for i in force_columns(mech):  # the handle's mass in each translational direction
+        lam[i, i] += handle_mass
     return lam
 
 
-def apparent_mass(lam) -> dict[str, float]:
-    """The figures of an apparent mass matrix: ``min`` and ``max``, the eigenvalues of its
-    translational 2 x 2 block (kg), ``ratio`` = max / min (inf when min is 0), and for a 3 x 3
-    matrix ``rotational``, ``Lambda[2, 2]``."""
+def apparent_mass(lam, translational=(0, 1)) -> dict[str, float]:
+    """The figures of an apparent mass matrix: ``min`` and ``max``, the least and largest
+    eigenvalues of its translational block (rows and columns ``translational``: the 2 x 2 one
+    of a planar mechanism, the whole 3 x 3 of the Delta's; kg), ``ratio`` = max / min (inf when
+    min is 0), and ``rotational``, the entry of the one other coordinate where there is one
+    (a planar 3-DOF mechanism's ``Lambda[2, 2]``)."""
     lam = np.asarray(lam, dtype=np.float64)
-    lo, hi = np.linalg.eigvalsh(0.5 * (lam[:2, :2] + lam[:2, :2].T))
+    t = list(translational)
+    block = lam[np.ix_(t, t)]
+    eig = np.linalg.eigvalsh(0.5 * (block + block.T))
+    lo, hi = eig[0], eig[-1]
     out = {"min": float(lo), "max": float(hi),
            "ratio": float(hi / lo) if lo > 0 else math.inf}
-    if lam.shape[0] == 3:
-        out["rotational"] = float(lam[2, 2])
+    rest = [i for i in range(lam.shape[0]) if i not in t]
+    if len(rest) == 1:
+        out["rotational"] = float(lam[rest[0], rest[0]])
     return out
 
 
@@ -283,7 +298,7 @@ def haptic_figures(study, pose) -> dict[str, object]:
         lam = apparent_mass_matrix(mech, pose, mass_per_length=mu, handle_mass=mh,
                                    rotor_inertia=0.0 if rotor is None else rotor,
                                    transmission=r)
-        out["apparent_mass"] = apparent_mass(lam)
+        out["apparent_mass"] = apparent_mass(lam, force_columns(mech))
         out["apparent_mass_matrix"] = lam.tolist()
     out["inputs"] = inputs
     return out
