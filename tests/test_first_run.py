@@ -211,3 +211,18 @@ def test_the_command_line_names_only_known_operations():
     assert asked == set(_jit.FIRST_CALLS)
     with pytest.raises(KeyError, match=r"unknown operation 'optimize' .*run_study"):
         _jit.cold_start_seconds("optimize")
+
+
+def test_a_spatial_study_counts_its_own_kernels(monkeypatch):
+    """The first-run estimate of a Delta's study sums the 3-D stage's kernels
+    (:data:`samm._jit.SPATIAL_CALLS`), not the planar ones (its mechanism has no planar
+    kernel id)."""
+    from samm.study import load_study
+
+    study = load_study(preset="novint-falcon")
+    monkeypatch.setattr(_jit, "uncached", lambda kernels, kind=None: list(kernels))
+    for operation in ("run_study", "evaluate"):
+        want = sum(_jit.entry_seconds(s) for _, _, s in _jit.SPATIAL_CALLS[operation])
+        assert _jit.cold_start_seconds(operation, study) == want
+    monkeypatch.setattr(_jit, "uncached", lambda kernels, kind=None: [])
+    assert _jit.cold_start_seconds("run_study", study) == 0
