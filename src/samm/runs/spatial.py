@@ -27,7 +27,7 @@ from ..io.layout import MANIFEST, SUMMARY, TABLES, RunLayout
 from ..io.run import table_digests
 from ..io.store import RunDirectoryError, RunStore
 from ..io.summary import Counts, RunSummary, Timings
-from ..maps.spatial import SPATIAL_BYTES_PER_POINT, spatial_axes
+from ..maps.spatial import SPATIAL_BYTES_PER_POINT
 from ..selection import select_sets
 from ..selection.convergence import grid_convergence
 from ..sweep.progress import Progress
@@ -81,20 +81,12 @@ def spatial_layers(study) -> tuple[str, ...]:
     return layers
 
 
-def _check_final_map(space, study) -> None:
-    """Bound the final re-mapping's work before the run starts: the base design's map at the
-    final step (each kept design is re-mapped alone; a ConfigError naming
-    ``workspace.final_h_step``)."""
-    axes = spatial_axes(space.base, study.workspace.final_h_step, key="workspace.final_h_step")
-    n = float(axes[0].size) * axes[1].size * axes[2].size
-    check_memory("workspace.final_h_step", study.workspace.final_h_step,
-                 n * SPATIAL_BYTES_PER_POINT * 4, f"the final map of {n:,.0f} grid points needs")
-
-
-def _check_sweep(space, study, chunk_size: int, threads: int | None) -> None:
-    """Bound the sweep's memory before the run is created: the threads' buffers for the
-    largest design's grid and one chunk's rows (the figures of
-    :func:`samm.sweep.spatial.sweep_spatial`, which checks each chunk again)."""
+def _check_work(space, study, chunk_size: int, threads: int | None) -> None:
+    """Bound the run's memory before the run is created: the sweep's (the threads' buffers for
+    the largest design's grid and one chunk's rows: the figures of
+    :func:`samm.sweep.spatial.sweep_spatial`, which checks each chunk again) and the final
+    re-mapping's (the largest design's map at ``workspace.final_h_step``, its labels, the
+    characterization's scratch and a layer: four times the map's bytes a point)."""
     import numba
 
     from ..mechanisms._spatial_dispatch import sweep_inputs
@@ -115,6 +107,12 @@ def _check_sweep(space, study, chunk_size: int, threads: int | None) -> None:
     check_memory("workspace.h_step", step, need,
                  f"the sweep (its largest design's grid {largest:,.0f} points, on {threads}"
                  " threads) needs")
+    # the final re-mapping: one kept design at a time, the largest's grid at the final step
+    final = study.workspace.final_h_step
+    points = np.prod(np.ceil(hi[reach] / final) - np.floor(lo[reach] / final) + 1, axis=1)
+    largest = float(points.max()) if points.size else 0.0
+    check_memory("workspace.final_h_step", final, largest * SPATIAL_BYTES_PER_POINT * 4,
+                 f"the final map of the largest design ({largest:,.0f} grid points) needs")
 
 
 def _open(study, out: Path, space, columns, *, resume: bool, chunk_size: int) -> RunStore:
@@ -222,8 +220,7 @@ def run_spatial(study, out, *, resume: bool = False, chunk_size: int = 8192,
     settings = study.selection
     box = _needs_box(settings)
     columns = spatial_candidate_columns(space.mechanism_class, box, spatial_layers(study))
-    _check_sweep(space, study, chunk_size, threads)
-    _check_final_map(space, study)
+    _check_work(space, study, chunk_size, threads)
     units = SpatialUnits.of_study(study)
     store = _open(study, out, space, columns, resume=resume, chunk_size=chunk_size)
     with store.lock():
