@@ -17,10 +17,16 @@ __all__ = ["_characterize_reference", "_label_reference", "_rectangle_scale_refe
 
 def _label_reference(values) -> tuple[np.ndarray, np.ndarray]:
     """Reference of :func:`label` with ``scipy.ndimage.label``."""
+    return _label_by_sign(_check_values(values))
+
+
+def _label_by_sign(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.ndimage.label`` of the positive and of the negative points of ``arr`` (any
+    dimension, face neighbours only: 4-connectivity in 2-D, 6 in 3-D), renumbered in C order
+    of each component's first point; ``(labels int32, signs int8)``."""
     from scipy import ndimage
 
-    arr = _check_values(values)
-    structure = ndimage.generate_binary_structure(2, 1)
+    structure = ndimage.generate_binary_structure(arr.ndim, 1)
     lp, kp = ndimage.label(arr > 0, structure)
     ln, kn = ndimage.label(arr < 0, structure)
     combined = np.where(ln > 0, ln + kp, lp).ravel()

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from ..._jit import jit
-from .._kernels import _edt_rows
+from .._kernels import _edt_rows, _gather_kernel
 from ._columns import C3, N_COLUMNS3D
 
 __all__ = ["_box_kernel", "_characterize3d_kernel", "_label3d_kernel", "_layer3d_kernel"]
@@ -133,36 +133,12 @@ def _stats3d_kernel(values, labels, k):
 
 @jit
 def _gather3d_kernel(values, labels, count, mean):
-    """Median and population std (two-pass, about ``mean``) of |values| per label, from a
-    counting-sort gather by label (the planar ``_gather_kernel`` in 3-D)."""
+    """Median and population std (two-pass, about ``mean``) of |values| per label: the planar
+    ``_gather_kernel`` on the (nz·ny, nx) view of the C-contiguous map, whose row-major order is
+    the 3-D map's C order."""
     nz, ny, nx = values.shape
-    k = count.shape[0]
-    start = np.zeros(k + 1, dtype=np.int64)
-    for j in range(k):
-        start[j + 1] = start[j] + count[j]
-    fill = start[:k].copy()
-    gathered = np.empty(start[k], dtype=np.float64)
-    for iz in range(nz):
-        for iy in range(ny):
-            for ix in range(nx):
-                lab = labels[iz, iy, ix]
-                if lab != 0:
-                    gathered[fill[lab - 1]] = abs(values[iz, iy, ix])
-                    fill[lab - 1] += 1
-    med = np.zeros(k, dtype=np.float64)
-    std = np.zeros(k, dtype=np.float64)
-    for j in range(k):
-        n = count[j]
-        if n == 0:
-            continue
-        seg = gathered[start[j]:start[j + 1]]
-        med[j] = np.median(seg)
-        m = mean[j]
-        ss = 0.0
-        for i in range(n):
-            ss += (seg[i] - m) * (seg[i] - m)
-        std[j] = math.sqrt(ss / n)
-    return med, std
+    return _gather_kernel(values.reshape((nz * ny, nx)), labels.reshape((nz * ny, nx)),
+                          count, mean)
 
 
 @jit

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._inputs import _check_labels
+from .._reference import _label_by_sign
 from ._columns import BOX_COLUMNS, COLUMNS3D
 from ._inputs import _check_grid3d, _check_values3d
 from ._result import SpatialWorkspaces, _empty3d
@@ -18,22 +19,7 @@ __all__ = ["_box_reference", "_box_scale3d_reference", "_characterize3d_referenc
 def _label3d_reference(values) -> tuple[np.ndarray, np.ndarray]:
     """Reference of :func:`label3d`: ``scipy.ndimage.label`` with the 6-connectivity structure
     on the positive and on the negative points, renumbered in C order of first points."""
-    from scipy import ndimage
-
-    arr = _check_values3d(values)
-    structure = ndimage.generate_binary_structure(3, 1)
-    lp, kp = ndimage.label(arr > 0, structure)
-    ln, kn = ndimage.label(arr < 0, structure)
-    combined = np.where(ln > 0, ln + kp, lp).ravel()
-    uniq, first = np.unique(combined, return_index=True)
-    keep = uniq > 0
-    uniq, first = uniq[keep], first[keep]
-    old = uniq[np.argsort(first)]
-    mapping = np.zeros(kp + kn + 1, dtype=np.int32)
-    mapping[old] = np.arange(1, old.size + 1, dtype=np.int32)
-    labels = mapping[combined].reshape(arr.shape)
-    signs = np.where(old <= kp, 1, -1).astype(np.int8)
-    return labels, signs
+    return _label_by_sign(_check_values3d(values))
 
 
 def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
