@@ -33,6 +33,18 @@ __all__ = ["sweep3d", "sweep3d_cond"]
 
 
 @jit(inline="always")
+def _largest_grid(shapes):
+    """The most points and the most (x, y) columns of the designs' grids ``shapes`` (n, 3),
+    each at least 1: the size of a thread's buffers."""
+    max_points = 1
+    max_columns = 1
+    for d in range(shapes.shape[0]):
+        max_points = max(max_points, shapes[d, 0] * shapes[d, 1] * shapes[d, 2])
+        max_columns = max(max_columns, shapes[d, 0] * shapes[d, 1])
+    return max_points, max_columns
+
+
+@jit(inline="always")
 def _sweep3d(kind, params, modes, origins, shapes, step, threshold, box, rows, counts):
     """Map, label and characterize every design (row of ``params``).
 
@@ -44,11 +56,7 @@ def _sweep3d(kind, params, modes, origins, shapes, step, threshold, box, rows, c
     """
     n = params.shape[0]
     capacity = rows.shape[1]
-    max_points = 1
-    max_columns = 1
-    for d in range(n):
-        max_points = max(max_points, shapes[d, 0] * shapes[d, 1] * shapes[d, 2])
-        max_columns = max(max_columns, shapes[d, 0] * shapes[d, 1])
+    max_points, max_columns = _largest_grid(shapes)
     claim = new_counter()  # dynamic: see samm._atomic
     for _worker in prange(WORKERS):
         d = fetch_add(claim)
@@ -93,11 +101,7 @@ def _sweep3d_cond(kind, params, modes, origins, shapes, step, threshold, box, ro
     ``lrows[d, i, :3]``."""
     n = params.shape[0]
     capacity = rows.shape[1]
-    max_points = 1
-    max_columns = 1
-    for d in range(n):
-        max_points = max(max_points, shapes[d, 0] * shapes[d, 1] * shapes[d, 2])
-        max_columns = max(max_columns, shapes[d, 0] * shapes[d, 1])
+    max_points, max_columns = _largest_grid(shapes)
     claim = new_counter()  # dynamic: see samm._atomic
     for _worker in prange(WORKERS):
         d = fetch_add(claim)

@@ -179,6 +179,38 @@ def _omega(params, modes, x, y, z):
     return _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22) * (b0 * b1 * b2) / (d0 * d1 * d2)
 
 
+@jit(inline="always")
+def _table_column(params, modes, x0, y0, step, nx, j, tab, good):
+    """Column ``j`` (``ix + nx iy``) of the maps' per-column table: each leg's (x, y)-only part
+    (:func:`_column`) into ``tab[5 i : 5 i + 5, j]``, and whether every leg can reach some z
+    there into ``good[j]``."""
+    iy = j // nx
+    x = x0 + (j - iy * nx) * step
+    y = y0 + iy * step
+    every = True
+    for i in range(3):
+        ok, qu, st3, ctr, rho2, kk = _column(params, i, x, y, modes[i])
+        tab[5 * i, j], tab[5 * i + 1, j], tab[5 * i + 2, j] = qu, st3, ctr
+        tab[5 * i + 3, j], tab[5 * i + 4, j] = rho2, kk
+        every = every and ok
+    good[j] = every
+
+
+@jit(inline="always")
+def _table_point(a, inv2a, s10, s11, s12, c0, c1, c2, n0, n1, n2, z, zz, tab, j):
+    """``(omega, every leg reaches)`` at height ``z`` of table column ``j`` (:func:`_row` of
+    each leg, one division)."""
+    v0, a00, a01, a02, b0, d0 = _row(a, inv2a, s10, c0, n0, z, zz, tab[0, j],
+                                     tab[1, j], tab[2, j], tab[3, j], tab[4, j])
+    v1, a10, a11, a12, b1, d1 = _row(a, inv2a, s11, c1, n1, z, zz, tab[5, j],
+                                     tab[6, j], tab[7, j], tab[8, j], tab[9, j])
+    v2, a20, a21, a22, b2, d2 = _row(a, inv2a, s12, c2, n2, z, zz, tab[10, j],
+                                     tab[11, j], tab[12, j], tab[13, j], tab[14, j])
+    w = (_det3(a00, a01, a02, a10, a11, a12, a20, a21, a22) * (b0 * b1 * b2)
+         / (d0 * d1 * d2))
+    return w, v0 & v1 & v2
+
+
 @jit
 def omega_point(params, x, y, z, m0, m1, m2):
     """The manipulability omega = det A prod b_i at (x, y, z) in the modes (NaN where a leg
@@ -200,16 +232,7 @@ def omega_map(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, out):
     tab = np.empty((15, ncol))
     good = np.empty(ncol, dtype=np.bool_)
     for j in prange(ncol):
-        iy = j // nx
-        x = x0 + (j - iy * nx) * step
-        y = y0 + iy * step
-        every = True
-        for i in range(3):
-            ok, qu, st3, ctr, rho2, kk = _column(params, i, x, y, modes[i])
-            tab[5 * i, j], tab[5 * i + 1, j], tab[5 * i + 2, j] = qu, st3, ctr
-            tab[5 * i + 3, j], tab[5 * i + 4, j] = rho2, kk
-            every = every and ok
-        good[j] = every
+        _table_column(params, modes, x0, y0, step, nx, j, tab, good)
     s10 = -1.0 if m0 % 2 == 0 else 1.0
     s11 = -1.0 if m1 % 2 == 0 else 1.0
     s12 = -1.0 if m2 % 2 == 0 else 1.0
@@ -222,15 +245,9 @@ def omega_map(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, out):
             base = iy * nx
             for ix in range(nx):
                 j = base + ix
-                v0, a00, a01, a02, b0, d0 = _row(a, inv2a, s10, c0, n0, z, zz, tab[0, j],
-                                                 tab[1, j], tab[2, j], tab[3, j], tab[4, j])
-                v1, a10, a11, a12, b1, d1 = _row(a, inv2a, s11, c1, n1, z, zz, tab[5, j],
-                                                 tab[6, j], tab[7, j], tab[8, j], tab[9, j])
-                v2, a20, a21, a22, b2, d2 = _row(a, inv2a, s12, c2, n2, z, zz, tab[10, j],
-                                                 tab[11, j], tab[12, j], tab[13, j], tab[14, j])
-                w = (_det3(a00, a01, a02, a10, a11, a12, a20, a21, a22) * (b0 * b1 * b2)
-                     / (d0 * d1 * d2))
-                usable = good[j] & v0 & v1 & v2 & (abs(w) >= threshold)
+                w, v = _table_point(a, inv2a, s10, s11, s12, c0, c1, c2, n0, n1, n2, z, zz,
+                                    tab, j)
+                usable = good[j] & v & (abs(w) >= threshold)
                 out[iz, iy, ix] = w if usable else 0.0
 
 
@@ -246,16 +263,7 @@ def omega_map_into(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, 
     a = params[P_A]
     inv2a = 0.5 / a
     for j in range(nx * ny):
-        iy = j // nx
-        x = x0 + (j - iy * nx) * step
-        y = y0 + iy * step
-        every = True
-        for i in range(3):
-            ok, qu, st3, ctr, rho2, kk = _column(params, i, x, y, modes[i])
-            tab[5 * i, j], tab[5 * i + 1, j], tab[5 * i + 2, j] = qu, st3, ctr
-            tab[5 * i + 3, j], tab[5 * i + 4, j] = rho2, kk
-            every = every and ok
-        good[j] = every
+        _table_column(params, modes, x0, y0, step, nx, j, tab, good)
     s10 = -1.0 if m0 % 2 == 0 else 1.0
     s11 = -1.0 if m1 % 2 == 0 else 1.0
     s12 = -1.0 if m2 % 2 == 0 else 1.0
@@ -268,15 +276,9 @@ def omega_map_into(params, m0, m1, m2, x0, y0, z0, step, nx, ny, nz, threshold, 
             base = iy * nx
             for ix in range(nx):
                 j = base + ix
-                v0, a00, a01, a02, b0, d0 = _row(a, inv2a, s10, c0, n0, z, zz, tab[0, j],
-                                                 tab[1, j], tab[2, j], tab[3, j], tab[4, j])
-                v1, a10, a11, a12, b1, d1 = _row(a, inv2a, s11, c1, n1, z, zz, tab[5, j],
-                                                 tab[6, j], tab[7, j], tab[8, j], tab[9, j])
-                v2, a20, a21, a22, b2, d2 = _row(a, inv2a, s12, c2, n2, z, zz, tab[10, j],
-                                                 tab[11, j], tab[12, j], tab[13, j], tab[14, j])
-                w = (_det3(a00, a01, a02, a10, a11, a12, a20, a21, a22) * (b0 * b1 * b2)
-                     / (d0 * d1 * d2))
-                usable = good[j] & v0 & v1 & v2 & (abs(w) >= threshold)
+                w, v = _table_point(a, inv2a, s10, s11, s12, c0, c1, c2, n0, n1, n2, z, zz,
+                                    tab, j)
+                usable = good[j] & v & (abs(w) >= threshold)
                 out[iz, iy, ix] = w if usable else 0.0
 
 
