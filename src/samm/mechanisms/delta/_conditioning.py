@@ -8,19 +8,13 @@ kappa is the same for ``J`` and its inverse ``A^-1 B``. Its rows come from the m
 ``B^-1 A`` is that row over ``q2_i (b_i rho_i)`` (``q2_i = d_i / rho_i^2``; a row's sign changes
 no singular value).
 
-No LAPACK: with ``M`` scaled by its largest entry and ``S = M^T M``, the largest eigenvalue
-``lambda_1`` of S is the closed form of a symmetric 3x3 (the trigonometric solution of the
-characteristic cubic; its absolute error is a few ulps of ``lambda_1``, so it is accurate to
-the last digits). The two others come from the invariants instead of the trace, so that they
-keep their relative accuracy near both singularities (a row of M large: type 1, ``b_i -> 0``;
-``det M -> 0``: type 2): ``e3 = lambda_1 lambda_2 lambda_3 = det(M)^2`` and ``e2 = lambda_1
-lambda_2 + lambda_1 lambda_3 + lambda_2 lambda_3`` = the sum of the squared 2x2 minors of M
-(its cofactors), each a sum of products with one factor from each of two rows, so a row scale
-factors out of it. Then ``lambda_2 lambda_3 = e3 / lambda_1``, ``lambda_2 + lambda_3 = (e2 -
-lambda_2 lambda_3) / lambda_1`` (no cancellation: ``lambda_2 lambda_3 <= e2 / 3``),
-``lambda_2`` the larger root of that quadratic, ``lambda_3 = (lambda_2 lambda_3) / lambda_2``,
-and ``1/kappa = sqrt(lambda_3 / lambda_1)``. Its NumPy reference is ``1 /
-numpy.linalg.cond(jacobian(...).inverse, 2)`` (``tests/test_delta_conditioning.py``).
+No LAPACK: 1/kappa is the mechanisms' one closed form for a 3x3 matrix
+(:func:`samm.mechanisms._linalg.inverse_condition_3x3`: the largest eigenvalue of ``M^T M``
+from the trigonometric solution of its characteristic cubic, the other two from ``det M`` and
+the squared cofactors of M, so that they keep their relative accuracy near both singularities,
+and one-sided Jacobi where that loses digits), NaN where an entry is not finite. Its NumPy
+reference is ``1 / numpy.linalg.cond(jacobian(...).inverse, 2)``
+(``tests/test_delta_conditioning.py``).
 """
 
 from __future__ import annotations
@@ -31,7 +25,8 @@ import numpy as np
 from numba import prange
 
 from ..._jit import jit
-from ._kernels import _column, _det3, _omega, _row
+from .._linalg import inverse_condition_3x3
+from ._kernels import _column, _omega, _row
 from ._params import P_A, P_COS1, P_SIN1
 
 __all__ = ["cond_map", "cond_map_into", "cond_point", "inv_cond3"]
@@ -40,56 +35,13 @@ __all__ = ["cond_map", "cond_map_into", "cond_point", "inv_cond3"]
 @jit(inline="always")
 def _inv_cond(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     """1/kappa (2-norm) of the 3x3 matrix ``m`` (row major): 0.0 for a singular or zero
-    matrix, NaN where an entry is not finite (the module docstring's method)."""
-    big = max(max(max(abs(m00), abs(m01)), max(abs(m02), abs(m10))),
-              max(max(abs(m11), abs(m12)), max(max(abs(m20), abs(m21)), abs(m22))))
-    if not math.isfinite(big):
-        return np.nan
-    if big == 0.0:
-        return 0.0
-    inv = 1.0 / big
-    m00, m01, m02 = m00 * inv, m01 * inv, m02 * inv
-    m10, m11, m12 = m10 * inv, m11 * inv, m12 * inv
-    m20, m21, m22 = m20 * inv, m21 * inv, m22 * inv
-    s00 = m00 * m00 + m10 * m10 + m20 * m20
-    s11 = m01 * m01 + m11 * m11 + m21 * m21
-    s22 = m02 * m02 + m12 * m12 + m22 * m22
-    s01 = m00 * m01 + m10 * m11 + m20 * m21
-    s02 = m00 * m02 + m10 * m12 + m20 * m22
-    s12 = m01 * m02 + m11 * m12 + m21 * m22
-    q = (s00 + s11 + s22) / 3.0
-    p1 = s01 * s01 + s02 * s02 + s12 * s12
-    d0, d1, d2 = s00 - q, s11 - q, s22 - q
-    p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * p1
-    if p2 > 0.0:
-        p = math.sqrt(p2 / 6.0)
-        ip = 1.0 / p
-        r = 0.5 * _det3(d0 * ip, s01 * ip, s02 * ip, s01 * ip, d1 * ip, s12 * ip,
-                        s02 * ip, s12 * ip, d2 * ip)
-        r = min(max(r, -1.0), 1.0)
-        lam1 = q + 2.0 * p * math.cos(math.acos(r) / 3.0)
-    else:  # S = q I
-        lam1 = q
-    # the cofactors of m: e2 their squares' sum, det m from the first row's
-    c00 = m11 * m22 - m12 * m21
-    c01 = m12 * m20 - m10 * m22
-    c02 = m10 * m21 - m11 * m20
-    c10 = m02 * m21 - m01 * m22
-    c11 = m00 * m22 - m02 * m20
-    c12 = m01 * m20 - m00 * m21
-    c20 = m01 * m12 - m02 * m11
-    c21 = m02 * m10 - m00 * m12
-    c22 = m00 * m11 - m01 * m10
-    e2 = (c00 * c00 + c01 * c01 + c02 * c02 + c10 * c10 + c11 * c11 + c12 * c12
-          + c20 * c20 + c21 * c21 + c22 * c22)
-    det = _det3(m00, m01, m02, m10, m11, m12, m20, m21, m22)
-    prod = det * det / lam1                 # lambda_2 lambda_3
-    total = (e2 - prod) / lam1              # lambda_2 + lambda_3
-    lam2 = 0.5 * (total + math.sqrt(max(total * total - 4.0 * prod, 0.0)))
-    if not (lam2 > 0.0):
-        return 0.0
-    lam3 = prod / lam2
-    return min(math.sqrt(max(lam3, 0.0) / lam1), 1.0)
+    matrix, NaN where an entry is not finite; the mechanisms' one closed form
+    (:func:`samm.mechanisms._linalg.inverse_condition_3x3`, with its Jacobi fallback)."""
+    if not (math.isfinite(m00) and math.isfinite(m01) and math.isfinite(m02)
+            and math.isfinite(m10) and math.isfinite(m11) and math.isfinite(m12)
+            and math.isfinite(m20) and math.isfinite(m21) and math.isfinite(m22)):
+        return math.nan
+    return inverse_condition_3x3(m00, m01, m02, m10, m11, m12, m20, m21, m22)
 
 
 @jit
